@@ -1,0 +1,24 @@
+//! Controllers and the hardware-facing control loop of twinrotor.
+//!
+//! `no_std`, no allocation, `f32` arithmetic (Cortex-M4F hardware float). Every controller is a
+//! plain struct implementing [`Controller`]; its `step()` never allocates, never panics and costs
+//! the same on every call. Gains are data produced offline by `twinrotor-design`.
+//!
+//! Axis order everywhere is `[first, second]` = the axis driven by the first motor input:
+//! TRMS `[pitch, yaw]`, TRAS `[horizontal, vertical]`.
+#![no_std]
+// Nothing on a path reachable from the control loop may panic.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+pub mod controller;
+pub mod math;
+
+pub use controller::{Command, Controller, Measurement, Reference};

@@ -1,0 +1,19 @@
+//! Nonlinear plant models of twin-rotor laboratory rigs, a fixed-step RK4 integrator and
+//! numeric linearisation.
+//!
+//! `no_std` and `f64`, so the same model runs in the host simulator, in tests and, if wanted,
+//! on a target. The readings of the papers' equations are documented next to each model
+//! ([`trms`]: Taskin 2014, Eq. 1–2 and (a.5); [`tras`]: Al-Haddad & Wahid, Eq. 1–12).
+#![no_std]
+
+pub mod linearise;
+pub mod model;
+pub mod rk4;
+pub mod tras;
+pub mod trms;
+
+pub use linearise::{Linearisation, linearise};
+pub use model::Plant;
+pub use rk4::{rk4_step, step_zoh};
+pub use tras::{Tras, TrasCoupling, TrasParams, TrasPlane};
+pub use trms::{Trms, TrmsParams};

@@ -1,0 +1,48 @@
+//! The plant interface.
+
+use core::f64::consts::TAU;
+
+/// A continuous-time nonlinear plant with `N` states and two inputs.
+///
+/// Inputs are in the rig's units (TRMS: volts, TRAS: normalised `[-1, 1]`); the plant applies its
+/// own actuator limits, so `derivative` is defined for any finite input.
+pub trait Plant<const N: usize> {
+    /// Names of the two controlled axes, in input order (TRMS `pitch`, `yaw`).
+    const AXES: [&'static str; 2];
+
+    /// State derivative `ẋ = f(x, sat(u + d))`: `u` is the controller's command and `d` an
+    /// additive input disturbance (same units). The disturbance enters *before* the actuator
+    /// saturation, as a voltage added in the forward path ahead of the amplifier would.
+    fn derivative(&self, x: &[f64; N], u: &[f64; 2], d: &[f64; 2]) -> [f64; N];
+
+    /// The two measured angles (rad) of state `x`.
+    fn angles(&self, x: &[f64; N]) -> [f64; 2];
+
+    /// The two angular rates (rad/s) of state `x`.
+    fn rates(&self, x: &[f64; N]) -> [f64; 2];
+
+    /// Symmetric actuator limits `|u_i| <= limit[i]` (rig units).
+    fn input_limits(&self) -> [f64; 2];
+
+    /// Encoder resolution of the rig, counts per revolution, per axis.
+    fn counts_per_rev(&self) -> [u32; 2];
+
+    /// The angles as the rig's encoders would report them: counts, rounded to the nearest count
+    /// (no wrap-around here: the counter width is the firmware's concern).
+    fn encoder_counts(&self, x: &[f64; N]) -> [i64; 2] {
+        let a = self.angles(x);
+        let c = self.counts_per_rev();
+        [
+            libm::round(a[0] / TAU * f64::from(c[0])) as i64,
+            libm::round(a[1] / TAU * f64::from(c[1])) as i64,
+        ]
+    }
+
+    /// The input after disturbance and actuator saturation, `sat(u + d)`. A NaN input is
+    /// treated as 0 so that it cannot poison the state.
+    fn actuator(&self, u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
+        let lim = self.input_limits();
+        let sat = |v: f64, l: f64| if v.is_nan() { 0.0 } else { v.max(-l).min(l) };
+        [sat(u[0] + d[0], lim[0]), sat(u[1] + d[1], lim[1])]
+    }
+}

@@ -1,0 +1,377 @@
+//! INTECO Two Rotor Aero-dynamical System (Al-Haddad & Wahid, Eq. 1–12, Table 1).
+//!
+//! States `[α_h, S_h, I_h ω_h, α_v, S_v, I_v ω_v]`: azimuth angle (rad), azimuth angular
+//! momentum, tail-rotor momentum, then the same for the vertical (pitch) plane with the main
+//! rotor. Inputs `[u_h, u_v]` normalised to `[-1, 1]` (±24 V on the rig).
+//!
+//! ```text
+//! ω_h = x3/I_h   ω_v = x6/I_v   Ω_h = x2/J_h(α_v)   Ω_v = x5/J_v
+//! x1' = Ω_h
+//! x2' = l_t F_h(ω_h) cos α_v − k_h Ω_h − a1 Ω_h |ω_h| cos α_v + k_vh u_v cos α_v
+//! x3' = u_h − H_h(ω_h)
+//! x4' = Ω_v
+//! x5' = l_m F_v(ω_v) − k_v Ω_v − a2 Ω_v |ω_v| + G(α_v) − c_g Ω_h² sin α_v cos α_v + k_hv u_h
+//! x6' = u_v − H_v(ω_v)
+//! ```
+//!
+//! Readings (see `shared/MODELS.md` §B), each a deliberate choice:
+//! - Rotor state is the momentum `I ω` (Eq. 3/8 divide `u(x)` by `I`): this reproduces Eq. 11
+//!   entry by entry with `B = [0 0 1]ᵀ`.
+//! - The friction terms are dissipative (Eq. 2 prints `+a1`), and Eq. 7's `a2 k_v` is read `a2`.
+//! - Gravity is the INTECO `G(α) = −0.050058 cos α − 0.093601 sin α`, not Eq. 7's
+//!   `g((A−B) cos + C sin)`, which needs more negative thrust than Eq. 9 can give and has the
+//!   wrong sign for Eq. 12's `A21 = −0.10`.
+//! - Eq. 10 as printed is non-monotone (max ≈ 0.322 near ω ≈ 2077), so any sustained
+//!   `u_v > 0.322` lets the main rotor run away. We use its linear part
+//!   `H_v(ω) = 0.00021664 ω − 0.003139`; Eq. 4, 5 and 9 are used as printed.
+//! - The coupling terms (`J_h(α_v)`, the `cos α_v` factors, `k_vh`, `k_hv`, `c_g`) are the
+//!   INTECO model's; [`TrasCoupling::NONE`] gives the paper's decoupled Eq. 1–10.
+
+use crate::linearise::Linearisation;
+use crate::model::Plant;
+
+/// Evaluate `c[0] x⁵ + c[1] x⁴ + … + c[5]` (coefficients highest power first, as printed).
+fn poly5(c: &[f64; 6], x: f64) -> f64 {
+    c.iter().fold(0.0, |acc, &k| acc * x + k)
+}
+
+/// Physical parameters (Table 1) and the rotor curves (Eq. 4, 5, 9, 10).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrasParams {
+    /// Tail-rotor arm `l_t`, m.
+    pub l_t: f64,
+    /// Main-rotor arm `l_m`, m.
+    pub l_m: f64,
+    /// Horizontal friction `k_h`.
+    pub k_h: f64,
+    /// Vertical friction `k_v`.
+    pub k_v: f64,
+    /// Moment of inertia about the vertical axis `J_h`, kg·m².
+    pub j_h: f64,
+    /// Moment of inertia about the horizontal axis `J_v`, kg·m².
+    pub j_v: f64,
+    /// Tail-rotor inertia `I_h`, kg·m².
+    pub i_h: f64,
+    /// Main-rotor inertia `I_v`, kg·m².
+    pub i_v: f64,
+    /// Mechanical constant `a1`.
+    pub a1: f64,
+    /// Mechanical constant `a2`.
+    pub a2: f64,
+    /// Tail thrust `F_h(ω)`, Eq. 4 (x⁵ … x⁰).
+    pub f_h: [f64; 6],
+    /// Tail rotor drive curve `H_h(ω)` (the paper's `u_h(x3)`), Eq. 5.
+    pub h_h: [f64; 6],
+    /// Main thrust `F_v(ω)`, Eq. 9.
+    pub f_v: [f64; 6],
+    /// Main rotor drive curve `H_v(ω)`: the linear part of Eq. 10 (see the module docs).
+    pub h_v: [f64; 6],
+    /// Gravity torque `G(α) = g_cos cos α + g_sin sin α`: `[g_cos, g_sin]`.
+    pub gravity: [f64; 2],
+    /// Cross-coupling terms.
+    pub coupling: TrasCoupling,
+    /// Encoder resolution, counts/rev (INTECO: 4096 per revolution on both axes).
+    pub counts_per_rev: [u32; 2],
+}
+
+/// Eq. 10 exactly as printed: non-monotone, kept for the record and for its test.
+pub const EQ10_AS_PRINTED: [f64; 6] = [
+    -1.1e-18, 1.522e-16, -8.796e-12, -1.46e-9, 0.00021664, -0.003139,
+];
+
+impl Default for TrasParams {
+    fn default() -> Self {
+        Self {
+            l_t: 0.216,
+            l_m: 0.202,
+            k_h: 0.00589,
+            k_v: 0.01271,
+            j_h: 0.02683,
+            j_v: 0.0300571,
+            i_h: 2.7027e-5,
+            i_v: 1.64e-4,
+            a1: 3.3e-6,
+            a2: 9.28e-6,
+            f_h: [
+                -4.869e-20, -5.035e-17, 4.64e-12, 7.562e-9, 2.435e-5, -0.003716,
+            ],
+            h_h: [
+                -1.08e-20, 5.25e-18, 1.43e-12, -8.13e-10, 0.0001534, 0.002067,
+            ],
+            f_v: [
+                -1.345e-18, -5.221e-16, 3.513e-11, 2.17e-18, 0.0002012, -0.01453,
+            ],
+            h_v: [0.0, 0.0, 0.0, 0.0, 0.00021664, -0.003139],
+            gravity: [-0.050058, -0.093601],
+            coupling: TrasCoupling::INTECO,
+            counts_per_rev: [4096, 4096],
+        }
+    }
+}
+
+/// The INTECO cross-coupling terms between the two planes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrasCoupling {
+    /// Whether `J_h` varies with the pitch angle and the horizontal forces carry `cos α_v`.
+    pub geometric: bool,
+    /// Part of `J_h` that does not scale with `cos² α_v`: `J_h(α) = (J_h − j0) cos² α + j0`.
+    pub j_h_fixed: f64,
+    /// Main-rotor input reaction on the azimuth `k_vh`.
+    pub k_vh: f64,
+    /// Tail-rotor input reaction on the pitch `k_hv`.
+    pub k_hv: f64,
+    /// Centrifugal (gyroscopic) coefficient `c_g`.
+    pub c_g: f64,
+}
+
+impl TrasCoupling {
+    /// The INTECO model's coupling (P. Petkov's TRAS model; Table 1 matches it to 3–4 digits).
+    pub const INTECO: Self = Self {
+        geometric: true,
+        j_h_fixed: 0.0030096,
+        k_vh: 0.0178200,
+        k_hv: 0.0041750,
+        c_g: 0.0212483,
+    };
+    /// No coupling: the paper's decoupled Eq. 1–10.
+    pub const NONE: Self = Self {
+        geometric: false,
+        j_h_fixed: 0.0,
+        k_vh: 0.0,
+        k_hv: 0.0,
+        c_g: 0.0,
+    };
+}
+
+/// The two planes of the TRAS, each a 3-state single-input subsystem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrasPlane {
+    /// Azimuth: states `x1..x3`, input `u_h`.
+    Horizontal,
+    /// Pitch: states `x4..x6`, input `u_v`.
+    Vertical,
+}
+
+impl TrasPlane {
+    /// Index of the plane's first state and of its input.
+    fn offsets(self) -> (usize, usize) {
+        match self {
+            Self::Horizontal => (0, 0),
+            Self::Vertical => (3, 1),
+        }
+    }
+
+    /// The plane's own `(A, B)` block of a full linearisation (cross terms dropped: the
+    /// decoupled design of the paper).
+    pub fn block(self, lin: &Linearisation<6>) -> ([[f64; 3]; 3], [f64; 3]) {
+        let (s, k) = self.offsets();
+        let a = core::array::from_fn(|i| core::array::from_fn(|j| lin.a[s + i][s + j]));
+        let b = core::array::from_fn(|i| lin.b[s + i][k]);
+        (a, b)
+    }
+
+    /// The matrices printed in the paper: Eq. 11 (horizontal) and Eq. 12 (vertical).
+    pub fn printed(self) -> ([[f64; 3]; 3], [f64; 3]) {
+        match self {
+            Self::Horizontal => (
+                [[0.0, 37.27, 0.0], [0.0, -0.22, 0.195], [0.0, 0.0, -5.68]],
+                [0.0, 0.0, 1.0],
+            ),
+            Self::Vertical => (
+                [[0.0, 33.27, 0.0], [-0.10, -0.42, 0.25], [0.0, 0.0, -1.42]],
+                [0.0, 0.0, 1.0],
+            ),
+        }
+    }
+}
+
+/// The TRAS model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tras {
+    /// Its parameters.
+    pub params: TrasParams,
+}
+
+impl Tras {
+    /// A model with the given parameters.
+    pub fn new(params: TrasParams) -> Self {
+        Self { params }
+    }
+
+    /// The paper's decoupled model (coupling off, everything else as [`TrasParams::default`]).
+    pub fn decoupled() -> Self {
+        Self::new(TrasParams {
+            coupling: TrasCoupling::NONE,
+            ..TrasParams::default()
+        })
+    }
+
+    /// Gravity torque `G(α_v)`.
+    pub fn gravity(&self, alpha_v: f64) -> f64 {
+        let [gc, gs] = self.params.gravity;
+        gc * libm::cos(alpha_v) + gs * libm::sin(alpha_v)
+    }
+
+    /// Horizontal inertia `J_h(α_v)` (constant `J_h` without geometric coupling).
+    pub fn j_h(&self, alpha_v: f64) -> f64 {
+        let p = &self.params;
+        if p.coupling.geometric {
+            let c = libm::cos(alpha_v);
+            (p.j_h - p.coupling.j_h_fixed) * c * c + p.coupling.j_h_fixed
+        } else {
+            p.j_h
+        }
+    }
+}
+
+impl Plant<6> for Tras {
+    const AXES: [&'static str; 2] = ["horizontal", "vertical"];
+
+    fn derivative(&self, x: &[f64; 6], u: &[f64; 2], d: &[f64; 2]) -> [f64; 6] {
+        let p = &self.params;
+        let cp = &p.coupling;
+        let [u_h, u_v] = self.actuator(u, d);
+        let [_a_h, s_h, m_h, a_v, s_v, m_v] = *x;
+        let (w_h, w_v) = (m_h / p.i_h, m_v / p.i_v);
+        let om_h = s_h / self.j_h(a_v);
+        let om_v = s_v / p.j_v;
+        let (sin_v, cos_v) = (libm::sin(a_v), libm::cos(a_v));
+        let cos_g = if cp.geometric { cos_v } else { 1.0 };
+        let ds_h =
+            p.l_t * poly5(&p.f_h, w_h) * cos_g - p.k_h * om_h - p.a1 * om_h * w_h.abs() * cos_g
+                + cp.k_vh * u_v * cos_g;
+        let dm_h = u_h - poly5(&p.h_h, w_h);
+        let ds_v = p.l_m * poly5(&p.f_v, w_v) - p.k_v * om_v - p.a2 * om_v * w_v.abs()
+            + self.gravity(a_v)
+            - cp.c_g * om_h * om_h * sin_v * cos_v
+            + cp.k_hv * u_h;
+        let dm_v = u_v - poly5(&p.h_v, w_v);
+        [om_h, ds_h, dm_h, om_v, ds_v, dm_v]
+    }
+
+    fn angles(&self, x: &[f64; 6]) -> [f64; 2] {
+        [x[0], x[3]]
+    }
+
+    fn rates(&self, x: &[f64; 6]) -> [f64; 2] {
+        [x[1] / self.j_h(x[3]), x[4] / self.params.j_v]
+    }
+
+    fn input_limits(&self) -> [f64; 2] {
+        [1.0, 1.0]
+    }
+
+    fn counts_per_rev(&self) -> [u32; 2] {
+        self.params.counts_per_rev
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{linearise, rk4::step_zoh};
+
+    /// `|ours − paper| ≤` half a unit in the paper's last printed digit.
+    fn at_printed_precision(ours: f64, paper: f64, decimals: i32) -> bool {
+        (ours - paper).abs() <= 0.5 * 10f64.powi(-decimals) + 1e-12
+    }
+
+    /// Decimals printed in Eq. 11 / Eq. 12 for each entry.
+    const EQ11_DECIMALS: [[i32; 3]; 3] = [[0, 2, 0], [0, 2, 3], [0, 0, 2]];
+    const EQ12_DECIMALS: [[i32; 3]; 3] = [[0, 2, 0], [2, 2, 2], [0, 0, 2]];
+
+    #[test]
+    fn horizontal_linearisation_reproduces_eq11() {
+        for tras in [Tras::default(), Tras::decoupled()] {
+            let lin = linearise(&tras, &[0.0; 6], &[0.0; 2]);
+            let (a, b) = TrasPlane::Horizontal.block(&lin);
+            let (pa, pb) = TrasPlane::Horizontal.printed();
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!(
+                        at_printed_precision(a[i][j], pa[i][j], EQ11_DECIMALS[i][j]),
+                        "A[{i}][{j}] = {} vs Eq. 11 {}",
+                        a[i][j],
+                        pa[i][j]
+                    );
+                }
+                assert!((b[i] - pb[i]).abs() < 1e-9, "B[{i}] = {}", b[i]);
+            }
+        }
+    }
+
+    #[test]
+    fn vertical_linearisation_reproduces_eq12_but_two_entries() {
+        let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+        let (a, b) = TrasPlane::Vertical.block(&lin);
+        let (pa, pb) = TrasPlane::Vertical.printed();
+        for i in 0..3 {
+            for j in 0..3 {
+                if (i, j) == (1, 0) || (i, j) == (2, 2) {
+                    continue;
+                }
+                assert!(
+                    at_printed_precision(a[i][j], pa[i][j], EQ12_DECIMALS[i][j]),
+                    "A[{i}][{j}] = {} vs Eq. 12 {}",
+                    a[i][j],
+                    pa[i][j]
+                );
+            }
+            assert!((b[i] - pb[i]).abs() < 1e-9);
+        }
+        // Eq. 12 is inconsistent with Table 1 in two entries; we pin what Table 1 gives.
+        // A21 = dG/dα at 0 = −0.093601 (the paper prints −0.10).
+        assert!((a[1][0] - -0.093601).abs() < 1e-7, "A21 = {}", a[1][0]);
+        // A33 = −H_v'(0)/I_v = −0.00021664/1.64e-4 = −1.3210 (the paper prints −1.42).
+        assert!((a[2][2] - -1.320976).abs() < 1e-5, "A33 = {}", a[2][2]);
+    }
+
+    #[test]
+    fn eq10_as_printed_is_non_monotone() {
+        // Why H_v is the linear part of Eq. 10: the printed polynomial peaks near ω ≈ 2077 at
+        // ≈ 0.322, so `x6' = u_v − H_v(ω)` has no equilibrium for u_v above that.
+        let (mut best_w, mut best) = (0.0, f64::MIN);
+        for i in 0..4000 {
+            let w = f64::from(i);
+            let h = poly5(&EQ10_AS_PRINTED, w);
+            if h > best {
+                (best_w, best) = (w, h);
+            }
+        }
+        assert!((best - 0.322).abs() < 0.001, "max {best}");
+        assert!((best_w - 2077.0).abs() < 10.0, "at {best_w}");
+        assert!(poly5(&EQ10_AS_PRINTED, 3000.0) < best);
+    }
+
+    #[test]
+    fn coupling_switches_off_cleanly() {
+        let x = [0.1, 0.002, 0.01, 0.3, 0.001, 0.05];
+        let u = [0.4, 0.6];
+        let coupled = Tras::default().derivative(&x, &u, &[0.0; 2]);
+        let decoupled = Tras::decoupled().derivative(&x, &u, &[0.0; 2]);
+        assert_ne!(coupled[1], decoupled[1]);
+        assert_ne!(coupled[4], decoupled[4]);
+        // Decoupled: the horizontal plane does not see u_v and vice versa.
+        let dec_other = Tras::decoupled().derivative(&x, &[0.4, -0.6], &[0.0; 2]);
+        assert_eq!(decoupled[1], dec_other[1]);
+        // ...and the rotors' own equations do not depend on coupling at all.
+        assert_eq!(coupled[2], decoupled[2]);
+        assert_eq!(coupled[5], decoupled[5]);
+    }
+
+    #[test]
+    fn beam_falls_to_the_gravity_rest_angle_with_rotors_off() {
+        // G(α) = 0 at tan α = −0.050058/0.093601, α ≈ −0.4915 rad: the unpowered beam hangs
+        // below the horizontal (the rotors' residual thrust moves the rest angle a little).
+        let tras = Tras::default();
+        let rest = libm::atan(-0.050058 / 0.093601);
+        assert!(tras.gravity(rest).abs() < 1e-12);
+        // Integrate 60 s with u = 0: the pitch ends near a rest angle below 0, the state stays finite.
+        let mut x = [0.0; 6];
+        for _ in 0..6000 {
+            x = step_zoh(&tras, &x, &[0.0; 2], &[0.0; 2], 0.01, 1);
+        }
+        assert!(x.iter().all(|v| v.is_finite()));
+        assert!(x[3] < -0.3, "pitch {}", x[3]);
+    }
+}

@@ -1,0 +1,236 @@
+//! TRMS / 2-DOF helicopter (Taskin 2014, Eq. 1–2, Table 1 = Quanser 2-DOF Helicopter).
+//!
+//! State `[θ, ψ, θ̇, ψ̇]` (pitch, yaw in rad; rates in rad/s), inputs `[u_p, u_y]` in volts:
+//!
+//! ```text
+//! (J_p + m l²)          θ̈ = K_pp u_p + K_py u_y − B_p θ̇ − m g l cos θ − m l² sin θ cos θ ψ̇²
+//! (J_y + m l² cos² θ)   ψ̈ = K_yp u_p + K_yy u_y − B_y ψ̇ + 2 m l² sin θ cos θ θ̇ ψ̇
+//! ```
+//!
+//! Readings (see `shared/MODELS.md` §A):
+//! - The inertias are `J + m l²` (pitch) and `J + m l² cos² θ` (yaw), as the appendix's (a.5)
+//!   divides by `J + m l²`; Eq. 1–2 print the bare `J`. [`TrmsParams::point_mass_inertia`]
+//!   switches to the literal reading for comparison.
+//! - Eq. 2's `sin ψ` is a typo for `sin θ` (the Coriolis term of a pitching arm).
+
+use crate::model::Plant;
+
+/// Physical parameters (Taskin Table 1) and rig limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrmsParams {
+    /// Pitch moment of inertia `J_p`, kg·m².
+    pub j_p: f64,
+    /// Yaw moment of inertia `J_y`, kg·m².
+    pub j_y: f64,
+    /// Pitch viscous damping `B_p`, N·m·s/rad.
+    pub b_p: f64,
+    /// Yaw viscous damping `B_y`, N·m·s/rad.
+    pub b_y: f64,
+    /// Pitch-motor torque on pitch `K_pp`, N·m/V.
+    pub k_pp: f64,
+    /// Yaw-motor torque on pitch `K_py`, N·m/V.
+    pub k_py: f64,
+    /// Yaw-motor torque on yaw `K_yy`, N·m/V.
+    pub k_yy: f64,
+    /// Pitch-motor torque on yaw `K_yp`, N·m/V.
+    pub k_yp: f64,
+    /// Centre-of-mass distance from the pitch axis `l_cm`, m.
+    pub l_cm: f64,
+    /// Moving mass `m`, kg.
+    pub m: f64,
+    /// Gravitational acceleration, m/s² (9.81 as in the papers).
+    pub g: f64,
+    /// Add the point-mass inertia `m l²` to `J_p` and `m l² cos² θ` to `J_y` (the reading that
+    /// matches (a.5) and Table 4). `false` is the literal Eq. 1–2.
+    pub point_mass_inertia: bool,
+    /// Amplifier limits, V: pitch ±24, yaw ±15 (Quanser).
+    pub voltage_limit: [f64; 2],
+    /// Encoder resolution, counts/rev: pitch 4096, yaw 8192 (Quanser 2-DOF Helicopter).
+    pub counts_per_rev: [u32; 2],
+}
+
+impl Default for TrmsParams {
+    fn default() -> Self {
+        Self {
+            j_p: 0.0384,
+            j_y: 0.0432,
+            b_p: 0.8,
+            b_y: 0.318,
+            k_pp: 0.2041,
+            k_py: 0.0068,
+            k_yy: 0.072,
+            k_yp: 0.0219,
+            l_cm: 0.1857,
+            m: 1.3872,
+            g: 9.81,
+            point_mass_inertia: true,
+            voltage_limit: [24.0, 15.0],
+            counts_per_rev: [4096, 8192],
+        }
+    }
+}
+
+impl TrmsParams {
+    /// Voltage that holds the pitch axis at angle `theta` against gravity with no yaw input:
+    /// `m g l cos θ / K_pp` (the feed-forward of (a.12), ≈ 12.38 V at θ = 0).
+    pub fn gravity_voltage(&self, theta: f64) -> f64 {
+        self.m * self.g * self.l_cm * libm::cos(theta) / self.k_pp
+    }
+}
+
+/// The TRMS / 2-DOF helicopter model.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Trms {
+    /// Its parameters.
+    pub params: TrmsParams,
+}
+
+impl Trms {
+    /// A model with the given parameters.
+    pub fn new(params: TrmsParams) -> Self {
+        Self { params }
+    }
+}
+
+impl Plant<4> for Trms {
+    const AXES: [&'static str; 2] = ["pitch", "yaw"];
+
+    fn derivative(&self, x: &[f64; 4], u: &[f64; 2], d: &[f64; 2]) -> [f64; 4] {
+        let p = &self.params;
+        let [u_p, u_y] = self.actuator(u, d);
+        let [theta, _psi, theta_dot, psi_dot] = *x;
+        let (s, c) = (libm::sin(theta), libm::cos(theta));
+        let ml2 = p.m * p.l_cm * p.l_cm;
+        let (j_pitch, j_yaw) = if p.point_mass_inertia {
+            (p.j_p + ml2, p.j_y + ml2 * c * c)
+        } else {
+            (p.j_p, p.j_y)
+        };
+        let theta_ddot = (p.k_pp * u_p + p.k_py * u_y
+            - p.b_p * theta_dot
+            - p.m * p.g * p.l_cm * c
+            - ml2 * s * c * psi_dot * psi_dot)
+            / j_pitch;
+        let psi_ddot = (p.k_yp * u_p + p.k_yy * u_y - p.b_y * psi_dot
+            + 2.0 * ml2 * s * c * theta_dot * psi_dot)
+            / j_yaw;
+        [theta_dot, psi_dot, theta_ddot, psi_ddot]
+    }
+
+    fn angles(&self, x: &[f64; 4]) -> [f64; 2] {
+        [x[0], x[1]]
+    }
+
+    fn rates(&self, x: &[f64; 4]) -> [f64; 2] {
+        [x[2], x[3]]
+    }
+
+    fn input_limits(&self) -> [f64; 2] {
+        self.params.voltage_limit
+    }
+
+    fn counts_per_rev(&self) -> [u32; 2] {
+        self.params.counts_per_rev
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::linearise;
+
+    /// (a.5) of the Taskin appendix, computed from Table 1 by hand.
+    fn a5() -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
+        let p = TrmsParams::default();
+        let ml2 = p.m * p.l_cm * p.l_cm;
+        let (jp, jy) = (p.j_p + ml2, p.j_y + ml2);
+        let a = [
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+            [0.0, 0.0, -p.b_p / jp, 0.0],
+            [0.0, 0.0, 0.0, -p.b_y / jy],
+        ];
+        let b = [
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [p.k_pp / jp, p.k_py / jp],
+            [p.k_yp / jy, p.k_yy / jy],
+        ];
+        (a, b)
+    }
+
+    fn close(x: f64, y: f64, rel: f64) -> bool {
+        (x - y).abs() <= rel * y.abs().max(1e-300) || (x == 0.0 && y.abs() < 1e-9)
+    }
+
+    #[test]
+    fn linearisation_at_zero_reproduces_a5() {
+        let lin = linearise(&Trms::default(), &[0.0; 4], &[0.0; 2]);
+        let (a, b) = a5();
+        for i in 0..4 {
+            for j in 0..4 {
+                let ok = if a[i][j] == 0.0 {
+                    lin.a[i][j].abs() < 1e-9
+                } else {
+                    close(lin.a[i][j], a[i][j], 1e-6)
+                };
+                assert!(ok, "A[{i}][{j}] = {} vs (a.5) {}", lin.a[i][j], a[i][j]);
+            }
+            for k in 0..2 {
+                let ok = if b[i][k] == 0.0 {
+                    lin.b[i][k].abs() < 1e-9
+                } else {
+                    close(lin.b[i][k], b[i][k], 1e-6)
+                };
+                assert!(ok, "B[{i}][{k}] = {} vs (a.5) {}", lin.b[i][k], b[i][k]);
+            }
+        }
+        // The gravity term linearises to 0 at θ = 0 (d cos/dθ = 0): (a.5) has no A[2][0].
+        assert!(lin.a[2][0].abs() < 1e-9);
+    }
+
+    #[test]
+    fn gravity_voltage_holds_pitch() {
+        let trms = Trms::default();
+        let u_ff = trms.params.gravity_voltage(0.0);
+        assert!((u_ff - 12.38).abs() < 0.01, "u_ff = {u_ff}");
+        let f = trms.derivative(&[0.0; 4], &[u_ff, 0.0], &[0.0; 2]);
+        assert!(f[2].abs() < 1e-12, "pitch acceleration at hover {}", f[2]);
+    }
+
+    #[test]
+    fn saturation_and_disturbance_enter_before_the_plant() {
+        let trms = Trms::default();
+        let big = trms.derivative(&[0.0; 4], &[1e3, 1e3], &[0.0; 2]);
+        let lim = trms.derivative(&[0.0; 4], &[24.0, 15.0], &[0.0; 2]);
+        assert_eq!(big, lim);
+        let dist = trms.derivative(&[0.0; 4], &[10.0, 0.0], &[2.0, 0.0]);
+        let sum = trms.derivative(&[0.0; 4], &[12.0, 0.0], &[0.0; 2]);
+        assert_eq!(dist, sum);
+        let nan = trms.derivative(&[0.0; 4], &[f64::NAN, 0.0], &[0.0; 2]);
+        assert!(nan.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn literal_inertia_reading_is_selectable() {
+        let p = TrmsParams {
+            point_mass_inertia: false,
+            ..TrmsParams::default()
+        };
+        let lin = linearise(&Trms::new(p), &[0.0; 4], &[0.0; 2]);
+        assert!(close(lin.a[2][2], -p.b_p / p.j_p, 1e-6));
+        assert!(close(lin.b[3][1], p.k_yy / p.j_y, 1e-6));
+    }
+
+    #[test]
+    fn encoder_counts_at_rig_resolution() {
+        let trms = Trms::default();
+        let x = [
+            core::f64::consts::PI / 2.0,
+            -core::f64::consts::PI,
+            0.0,
+            0.0,
+        ];
+        assert_eq!(trms.encoder_counts(&x), [1024, -4096]);
+    }
+}

@@ -1,0 +1,2 @@
+//! The host side of twinrotor: closed-loop simulation of the nonlinear plants with the
+//! `twinrotor-core` controllers, scenarios, metrics and reports.

@@ -1,0 +1,2 @@
+//! `twinrotor-sim`: the command-line simulator.
+fn main() {}
