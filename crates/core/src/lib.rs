@@ -18,7 +18,13 @@
     )
 )]
 
+pub mod antiwindup;
 pub mod controller;
+pub mod dilqr;
+pub mod fuzzy;
+pub mod hw;
+pub mod lqr;
 pub mod math;
+pub mod pid;
 
 pub use controller::{Command, Controller, Measurement, Reference};
