@@ -1,3 +1,10 @@
 //! The host side of twinrotor: closed-loop simulation of the nonlinear plants with the
 //! `twinrotor-core` controllers, scenarios, metrics and reports.
+
+pub mod controllers;
 pub mod metrics;
+pub mod report;
+pub mod run;
+pub mod scenario;
+pub mod signal;
+pub mod sim;

@@ -1,2 +1,142 @@
 //! `twinrotor-sim`: the command-line simulator.
-fn main() {}
+//!
+//! With no arguments it runs the default scenario (Taskin case 1 on the TRMS) and prints a
+//! metrics table. Every error is one line on stderr and a non-zero exit status.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use twinrotor_sim::run::{RunOptions, run};
+use twinrotor_sim::scenario::{self, PlantKind};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "twinrotor-sim",
+    version,
+    about = "Twin-rotor controller simulator"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one closed-loop scenario and print its metrics.
+    Run(RunArgs),
+    /// List the built-in scenarios.
+    Scenarios,
+}
+
+#[derive(Args, Debug, Default)]
+struct RunArgs {
+    /// Plant model: trms or tras.
+    #[arg(long, default_value = "trms")]
+    plant: String,
+    /// Controller: fuzzy, lqr (FF+LQR+PID) on the trms; dilqr, ccpid on the tras.
+    #[arg(long)]
+    controller: Option<String>,
+    /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
+    #[arg(long)]
+    scenario: Option<String>,
+    /// Write the trajectory as CSV to this file.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Control period, s (default: 0.001 trms, 0.01 tras).
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Run length, s (default: the scenario's).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// RK4 steps per control period.
+    #[arg(long, default_value_t = 1)]
+    substeps: u32,
+    /// Standard deviation of the angle measurement noise, rad.
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Seed of the measurement noise.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Quantise measured angles to the rig's encoder resolution.
+    #[arg(long)]
+    quantise: bool,
+    /// TRAS only: the paper's decoupled model (cross-coupling terms off).
+    #[arg(long)]
+    decoupled: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help / --version
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => return fail(e.to_string().lines().next().unwrap_or("bad arguments")),
+    };
+    let result = match cli.command {
+        None => run_command(&RunArgs {
+            plant: "trms".into(),
+            substeps: 1,
+            ..RunArgs::default()
+        }),
+        Some(Command::Run(args)) => run_command(&args),
+        Some(Command::Scenarios) => {
+            for s in scenario::builtin() {
+                println!("{:<18} {:<5} {}", s.name, s.plant.name(), s.description);
+            }
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => fail(&msg),
+    }
+}
+
+fn fail(msg: &str) -> ExitCode {
+    let msg = msg.strip_prefix("error: ").unwrap_or(msg);
+    eprintln!("error: {msg}");
+    ExitCode::FAILURE
+}
+
+fn run_command(args: &RunArgs) -> Result<(), String> {
+    let plant: PlantKind = args.plant.parse()?;
+    let options = RunOptions {
+        plant,
+        controller: args.controller.clone(),
+        scenario: args.scenario.clone(),
+        dt: args.dt,
+        duration: args.duration,
+        substeps: args.substeps,
+        noise_std: args.noise,
+        seed: args.seed,
+        quantise: args.quantise,
+        decoupled: args.decoupled,
+    };
+    // Open the CSV file before the run, so a bad path fails fast.
+    let csv = match &args.csv {
+        Some(path) => Some(
+            std::fs::File::create(path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?,
+        ),
+        None => None,
+    };
+    let (report, trajectory) = run(&options)?;
+    if let Some(file) = csv {
+        trajectory
+            .write_csv(plant.axes(), std::io::BufWriter::new(file))
+            .map_err(|e| format!("writing the CSV failed: {e}"))?;
+    }
+    if args.json {
+        println!("{}", report.to_json());
+    } else {
+        print!("{}", report.table());
+    }
+    Ok(())
+}

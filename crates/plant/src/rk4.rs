@@ -36,3 +36,62 @@ pub fn step_zoh<const N: usize, P: Plant<N>>(
     }
     x
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Undamped oscillator `ẍ = −ω² x + u` with known solution, as a [`Plant`].
+    struct Oscillator {
+        omega: f64,
+    }
+
+    impl Plant<2> for Oscillator {
+        const AXES: [&'static str; 2] = ["x", "unused"];
+        fn derivative(&self, x: &[f64; 2], u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
+            [x[1], -self.omega * self.omega * x[0] + u[0] + d[0]]
+        }
+        fn angles(&self, x: &[f64; 2]) -> [f64; 2] {
+            [x[0], 0.0]
+        }
+        fn rates(&self, x: &[f64; 2]) -> [f64; 2] {
+            [x[1], 0.0]
+        }
+        fn input_limits(&self) -> [f64; 2] {
+            [f64::INFINITY; 2]
+        }
+        fn counts_per_rev(&self) -> [u32; 2] {
+            [1; 2]
+        }
+    }
+
+    fn error_after(t_end: f64, dt: f64, substeps: u32) -> f64 {
+        let osc = Oscillator { omega: 2.0 };
+        // Constant input u = 4: x(t) = 1 + (x0 − 1) cos 2t with x0 = 0 → x = 1 − cos 2t.
+        let mut x = [0.0, 0.0];
+        let n = (t_end / dt).round() as usize;
+        for _ in 0..n {
+            x = step_zoh(&osc, &x, &[4.0, 0.0], &[0.0; 2], dt, substeps);
+        }
+        let exact = 1.0 - libm::cos(2.0 * t_end);
+        (x[0] - exact).abs()
+    }
+
+    #[test]
+    fn rk4_matches_the_analytic_solution_with_fourth_order_convergence() {
+        let coarse = error_after(10.0, 0.02, 1);
+        let fine = error_after(10.0, 0.01, 1);
+        assert!(coarse < 1e-6, "coarse error {coarse}");
+        let order = libm::log2(coarse / fine);
+        assert!((order - 4.0).abs() < 0.2, "observed order {order}");
+    }
+
+    #[test]
+    fn substeps_refine_within_a_held_period() {
+        // 10 substeps of 2 ms must equal 1 step of 2 ms repeated 10 times at a 20 ms period.
+        let fine = error_after(10.0, 0.02, 10);
+        let direct = error_after(10.0, 0.002, 1);
+        assert!((fine - direct).abs() < 1e-12);
+        assert!(fine < error_after(10.0, 0.02, 1) / 1000.0);
+    }
+}

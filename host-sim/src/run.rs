@@ -1,0 +1,119 @@
+//! One closed-loop run from names and options: what the `run` command and the tests call.
+
+use twinrotor_plant::{Tras, Trms};
+
+use crate::controllers::{self, ControllerKind};
+use crate::report::{RunReport, axis_metrics_of};
+use crate::scenario::{self, PlantKind};
+use crate::sim::{SimConfig, Trajectory, simulate};
+
+/// What to run. `None` fields take the plant's / scenario's defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOptions {
+    /// Plant model.
+    pub plant: PlantKind,
+    /// Controller name (see [`ControllerKind`]); default per plant.
+    pub controller: Option<String>,
+    /// Scenario name; default per plant.
+    pub scenario: Option<String>,
+    /// Control period override, s.
+    pub dt: Option<f64>,
+    /// Run length override, s.
+    pub duration: Option<f64>,
+    /// RK4 steps per control period.
+    pub substeps: u32,
+    /// Angle measurement noise, rad (standard deviation).
+    pub noise_std: f64,
+    /// Noise seed.
+    pub seed: u64,
+    /// Quantise the measured angles to encoder counts.
+    pub quantise: bool,
+    /// TRAS: decoupled model (coupling terms off).
+    pub decoupled: bool,
+}
+
+impl RunOptions {
+    /// The defaults for a plant.
+    pub fn new(plant: PlantKind) -> Self {
+        Self {
+            plant,
+            controller: None,
+            scenario: None,
+            dt: None,
+            duration: None,
+            substeps: 1,
+            noise_std: 0.0,
+            seed: 0,
+            quantise: false,
+            decoupled: false,
+        }
+    }
+
+    /// The same options with a controller and scenario named.
+    pub fn with(mut self, controller: &str, scenario: &str) -> Self {
+        self.controller = Some(controller.into());
+        self.scenario = Some(scenario.into());
+        self
+    }
+}
+
+/// Run a scenario and compute its metrics.
+pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), String> {
+    let plant = options.plant;
+    let scenario = scenario::find(
+        options
+            .scenario
+            .as_deref()
+            .unwrap_or(plant.default_scenario()),
+    )?;
+    if scenario.plant != plant {
+        return Err(format!(
+            "scenario '{}' is for the {}, not the {}",
+            scenario.name,
+            scenario.plant.name(),
+            plant.name()
+        ));
+    }
+    let kind = match options.controller.as_deref() {
+        Some(name) => name.parse::<ControllerKind>()?,
+        None => ControllerKind::default_for(plant),
+    };
+    if options.decoupled && plant != PlantKind::Tras {
+        return Err("--decoupled applies to the tras only".into());
+    }
+    let mut config = SimConfig::for_scenario(&scenario);
+    config.dt = options.dt.unwrap_or(config.dt);
+    config.duration = options.duration.unwrap_or(config.duration);
+    config.substeps = options.substeps;
+    config.noise_std = options.noise_std;
+    config.seed = options.seed;
+    config.quantise = options.quantise;
+    config.validate()?;
+    let mut controller = controllers::build(kind, plant, config.dt)?;
+    let trajectory = match plant {
+        PlantKind::Trms => simulate(
+            &Trms::default(),
+            [0.0; 4],
+            controller.as_mut(),
+            &scenario,
+            &config,
+        )?,
+        PlantKind::Tras => {
+            let tras = if options.decoupled {
+                Tras::decoupled()
+            } else {
+                Tras::default()
+            };
+            simulate(&tras, [0.0; 6], controller.as_mut(), &scenario, &config)?
+        }
+    };
+    let report = RunReport {
+        plant,
+        controller: kind.name().into(),
+        scenario: scenario.name.into(),
+        dt: config.dt,
+        duration: config.duration,
+        axes: axis_metrics_of(&trajectory, &scenario),
+    };
+    Ok((report, trajectory))
+}

@@ -1,0 +1,224 @@
+//! Built-in scenarios: the papers' reference trajectories and disturbances.
+
+use crate::signal::Signal;
+
+/// Which plant model a scenario runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlantKind {
+    /// TRMS / 2-DOF helicopter (Taskin 2014), inputs in volts, default period 1 ms.
+    Trms,
+    /// INTECO TRAS (Al-Haddad & Wahid), inputs normalised, default period 10 ms.
+    Tras,
+}
+
+impl PlantKind {
+    /// Command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Trms => "trms",
+            Self::Tras => "tras",
+        }
+    }
+
+    /// Axis names in input order (as in the JSON output).
+    pub fn axes(self) -> [&'static str; 2] {
+        match self {
+            Self::Trms => ["pitch", "yaw"],
+            Self::Tras => ["horizontal", "vertical"],
+        }
+    }
+
+    /// Default control period: 1 ms for the TRMS (Taskin), 10 ms for the TRAS (the paper's
+    /// fixed step).
+    pub fn default_dt(self) -> f64 {
+        match self {
+            Self::Trms => 1e-3,
+            Self::Tras => 1e-2,
+        }
+    }
+
+    /// The scenario run when none is named.
+    pub fn default_scenario(self) -> &'static str {
+        match self {
+            Self::Trms => "taskin-case1",
+            Self::Tras => "tras-step",
+        }
+    }
+}
+
+impl std::str::FromStr for PlantKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "trms" => Ok(Self::Trms),
+            "tras" => Ok(Self::Tras),
+            _ => Err(format!("unknown plant '{s}' (expected trms or tras)")),
+        }
+    }
+}
+
+/// The part of a run over which an axis' metrics are computed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MetricWindow {
+    /// Start, s (the step instant for step metrics).
+    pub start: f64,
+    /// End, s (exclusive).
+    pub end: f64,
+    /// Nominal amplitude for the steady-state error of an axis held without a step (Taskin
+    /// reports it relative to 1 rad); `None` makes it relative to the step only.
+    pub scale: Option<f64>,
+}
+
+/// A named closed-loop experiment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Name used on the command line.
+    pub name: &'static str,
+    /// One line on what it is and where it comes from.
+    pub description: &'static str,
+    /// The plant it is defined for.
+    pub plant: PlantKind,
+    /// Run length, s.
+    pub duration: f64,
+    /// Reference angle per axis, rad (with its rate).
+    pub reference: [Signal; 2],
+    /// Additive input disturbance per axis, in the plant's input units, entering ahead of the
+    /// actuator saturation.
+    pub input_disturbance: [Signal; 2],
+    /// Additive output disturbance per axis, rad: added to the plant's angle, so the sensors
+    /// see it and the metrics count it (the controlled variable is the disturbed output).
+    pub output_disturbance: [Signal; 2],
+    /// Metric window per axis.
+    pub windows: [MetricWindow; 2],
+}
+
+const NONE: Signal = Signal::Constant(0.0);
+
+/// Taskin Section 4: step metrics and MSE over the first 20 s, steady-state error relative to
+/// 1 rad (MODELS.md §A).
+const TASKIN_WINDOW: MetricWindow = MetricWindow {
+    start: 0.0,
+    end: 20.0,
+    scale: Some(1.0),
+};
+
+fn taskin(name: &'static str, description: &'static str, pitch: bool, yaw: bool) -> Scenario {
+    let r = |on: bool| if on { Signal::taskin() } else { NONE };
+    Scenario {
+        name,
+        description,
+        plant: PlantKind::Trms,
+        duration: 80.0,
+        reference: [r(pitch), r(yaw)],
+        input_disturbance: [NONE, NONE],
+        output_disturbance: [NONE, NONE],
+        windows: [TASKIN_WINDOW; 2],
+    }
+}
+
+/// The TRAS paper gives no run length; 50 s for step runs (MODELS.md §B).
+const TRAS_STEP_LENGTH: f64 = 50.0;
+
+fn tras_step(name: &'static str, description: &'static str, disturbance: bool) -> Scenario {
+    let window = MetricWindow {
+        start: 0.0,
+        end: TRAS_STEP_LENGTH,
+        scale: None,
+    };
+    // Section 8.2: a 0.2 rad step at 25 s in both planes, at the plant output.
+    let d = |on: bool| {
+        if on {
+            Signal::Pulse {
+                start: 25.0,
+                end: f64::INFINITY,
+                value: 0.2,
+            }
+        } else {
+            NONE
+        }
+    };
+    Scenario {
+        name,
+        description,
+        plant: PlantKind::Tras,
+        duration: TRAS_STEP_LENGTH,
+        reference: [Signal::Constant(0.8), Signal::Constant(0.3)],
+        input_disturbance: [NONE, NONE],
+        output_disturbance: [d(disturbance), d(disturbance)],
+        windows: [window; 2],
+    }
+}
+
+/// All built-in scenarios.
+pub fn builtin() -> Vec<Scenario> {
+    // Square-wave run: two periods of the horizontal wave (the paper gives no length).
+    let square_length = 80.0;
+    let square_window = MetricWindow {
+        start: 0.0,
+        end: square_length,
+        scale: None,
+    };
+    vec![
+        taskin(
+            "taskin-case1",
+            "Taskin case 1: square then sine reference on pitch and yaw",
+            true,
+            true,
+        ),
+        taskin(
+            "taskin-case2",
+            "Taskin case 2: square then sine on pitch, yaw held at 0",
+            true,
+            false,
+        ),
+        taskin(
+            "taskin-case3",
+            "Taskin case 3: pitch held at 0, square then sine on yaw",
+            false,
+            true,
+        ),
+        tras_step(
+            "tras-step",
+            "TRAS step: 0.8 rad horizontal, 0.3 rad vertical, 50 s",
+            false,
+        ),
+        Scenario {
+            name: "tras-square",
+            description: "TRAS square waves: 0.8 rad 0.025 Hz horizontal, 0.3 rad 0.03 Hz vertical, 80 s",
+            plant: PlantKind::Tras,
+            duration: square_length,
+            reference: [
+                Signal::Square {
+                    amplitude: 0.8,
+                    frequency: 0.025,
+                },
+                Signal::Square {
+                    amplitude: 0.3,
+                    frequency: 0.03,
+                },
+            ],
+            input_disturbance: [NONE, NONE],
+            output_disturbance: [NONE, NONE],
+            windows: [square_window; 2],
+        },
+        tras_step(
+            "tras-disturbance",
+            "TRAS step with a 0.2 rad output step disturbance at 25 s in both planes",
+            true,
+        ),
+    ]
+}
+
+/// Look a built-in scenario up by name.
+pub fn find(name: &str) -> Result<Scenario, String> {
+    builtin()
+        .into_iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| {
+            let names: Vec<_> = builtin().iter().map(|s| s.name).collect();
+            format!(
+                "unknown scenario '{name}' (expected one of {})",
+                names.join(", ")
+            )
+        })
+}

@@ -1,0 +1,178 @@
+//! Reference and disturbance signals: functions of time with their time derivative.
+
+use std::f64::consts::TAU;
+
+/// A scalar signal of time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Signal {
+    /// A constant value.
+    Constant(f64),
+    /// `amplitude` for the first half of each period, `−amplitude` for the second (starting
+    /// at t = 0 with `+amplitude`).
+    Square {
+        /// Peak value.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: f64,
+    },
+    /// `amplitude · sin(2π f t)`.
+    Sine {
+        /// Peak value.
+        amplitude: f64,
+        /// Frequency, Hz.
+        frequency: f64,
+    },
+    /// `value` on `[start, end)`, 0 elsewhere (a rectangular pulse; `end = ∞` is a step).
+    Pulse {
+        /// Switch-on time, s.
+        start: f64,
+        /// Switch-off time, s.
+        end: f64,
+        /// Height.
+        value: f64,
+    },
+    /// Piecewise in time: segment `i` applies on `[start_i, start_{i+1})` (the last to the end);
+    /// before the first start the signal is 0. Starts must increase.
+    Piecewise(Vec<(f64, Signal)>),
+    /// The sum of several signals (e.g. a train of pulses).
+    Sum(Vec<Signal>),
+}
+
+impl Signal {
+    /// The Taskin 2014 reference (Section 4): `+1` rad on `[0, 20)` s, `−1` on `[20, 40)`,
+    /// then `sin(2π·0.025·t)` from 40 s on.
+    pub fn taskin() -> Self {
+        Self::Piecewise(vec![
+            (0.0, Self::Constant(1.0)),
+            (20.0, Self::Constant(-1.0)),
+            (
+                40.0,
+                Self::Sine {
+                    amplitude: 1.0,
+                    frequency: 0.025,
+                },
+            ),
+        ])
+    }
+
+    /// Value at time `t`.
+    pub fn value(&self, t: f64) -> f64 {
+        self.eval(t).0
+    }
+
+    /// Value and time derivative at `t` (the derivative of the jumps themselves is ignored:
+    /// steps have rate 0, as the papers' references do).
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        match self {
+            Self::Constant(v) => (*v, 0.0),
+            Self::Square {
+                amplitude,
+                frequency,
+            } => {
+                let phase = (t * frequency).rem_euclid(1.0);
+                (if phase < 0.5 { *amplitude } else { -amplitude }, 0.0)
+            }
+            Self::Sine {
+                amplitude,
+                frequency,
+            } => {
+                let w = TAU * frequency;
+                (amplitude * (w * t).sin(), amplitude * w * (w * t).cos())
+            }
+            Self::Pulse { start, end, value } => {
+                if (*start..*end).contains(&t) {
+                    (*value, 0.0)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            Self::Piecewise(segments) => segments
+                .iter()
+                .rev()
+                .find(|(start, _)| t >= *start)
+                .map_or((0.0, 0.0), |(_, s)| s.eval(t)),
+            Self::Sum(parts) => parts.iter().fold((0.0, 0.0), |(v, r), s| {
+                let (sv, sr) = s.eval(t);
+                (v + sv, r + sr)
+            }),
+        }
+    }
+
+    /// Whether the signal is constant on `[t0, t1]` (checked on the structure, not sampled).
+    pub fn is_constant_on(&self, t0: f64, t1: f64) -> bool {
+        match self {
+            Self::Constant(_) => true,
+            Self::Square { frequency, .. } => {
+                // Constant if no half-period boundary lies strictly inside (t0, t1].
+                let half = 0.5 / frequency;
+                (t0 / half).floor() == ((t1 - 1e-12) / half).floor()
+            }
+            Self::Sine { amplitude, .. } => *amplitude == 0.0,
+            Self::Pulse { start, end, .. } => {
+                !(t0 < *start && *start <= t1) && !(t0 < *end && *end <= t1)
+            }
+            Self::Piecewise(segments) => {
+                segments.iter().all(|(s, _)| !(t0 < *s && *s <= t1))
+                    && segments
+                        .iter()
+                        .rev()
+                        .find(|(s, _)| t0 >= *s)
+                        .is_none_or(|(_, sig)| sig.is_constant_on(t0, t1))
+            }
+            Self::Sum(parts) => parts.iter().all(|s| s.is_constant_on(t0, t1)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn taskin_reference_segments() {
+        let r = Signal::taskin();
+        assert_eq!(r.eval(0.0), (1.0, 0.0));
+        assert_eq!(r.eval(19.999), (1.0, 0.0));
+        assert_eq!(r.eval(20.0), (-1.0, 0.0));
+        let (v, rate) = r.eval(50.0);
+        assert!((v - (TAU * 0.025 * 50.0).sin()).abs() < 1e-15);
+        assert!((rate - TAU * 0.025 * (TAU * 0.025 * 50.0).cos()).abs() < 1e-15);
+        assert!(r.is_constant_on(0.0, 19.99));
+        assert!(!r.is_constant_on(0.0, 20.0));
+        assert!(!r.is_constant_on(41.0, 42.0));
+    }
+
+    #[test]
+    fn square_wave_halves() {
+        let s = Signal::Square {
+            amplitude: 0.8,
+            frequency: 0.025,
+        };
+        assert_eq!(s.value(0.0), 0.8);
+        assert_eq!(s.value(19.9), 0.8);
+        assert_eq!(s.value(20.0), -0.8);
+        assert_eq!(s.value(40.0), 0.8);
+        assert!(s.is_constant_on(0.0, 19.9));
+        assert!(!s.is_constant_on(0.0, 25.0));
+    }
+
+    #[test]
+    fn pulse_train_sums() {
+        let d = Signal::Sum(vec![
+            Signal::Pulse {
+                start: 1.0,
+                end: 2.0,
+                value: 3.0,
+            },
+            Signal::Pulse {
+                start: 5.0,
+                end: f64::INFINITY,
+                value: -1.0,
+            },
+        ]);
+        assert_eq!(d.value(0.5), 0.0);
+        assert_eq!(d.value(1.5), 3.0);
+        assert_eq!(d.value(2.0), 0.0);
+        assert_eq!(d.value(100.0), -1.0);
+    }
+}
