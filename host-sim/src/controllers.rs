@@ -1,6 +1,12 @@
 //! The controllers by name, built with their default gains for a plant and control period.
 
 use twinrotor_core::Controller;
+use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
+use twinrotor_core::fuzzy::FuzzyController;
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
+use twinrotor_design::{DilqrPlaneDesign, dilqr_printed};
+use twinrotor_plant::TrasPlane;
 
 use crate::scenario::PlantKind;
 
@@ -74,6 +80,41 @@ pub fn build(
             plant.name()
         ));
     }
-    let _ = dt;
-    Err(format!("controller '{}' is not available yet", kind.name()))
+    let dt32 = dt as f32;
+    let bad = |e: twinrotor_core::antiwindup::ConfigError| format!("{}: {e:?}", kind.name());
+    Ok(match kind {
+        ControllerKind::Fuzzy => Box::new(FuzzyController::taskin(dt32)),
+        ControllerKind::Lqr => Box::new(LqrPid::new(dt32, LqrPidConfig::TASKIN).map_err(bad)?),
+        ControllerKind::Dilqr => Box::new(Dilqr::new(dt32, dilqr_paper_config(dt)?).map_err(bad)?),
+        ControllerKind::Ccpid => {
+            Box::new(CrossCoupledPid::new(dt32, CrossCoupledPidConfig::TRAS).map_err(bad)?)
+        }
+    })
+}
+
+/// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights
+/// (read as `diag(q, 0, 0, q)`), observers at 5× / 0.25× the controller poles, discretised
+/// (ZOH) at the control period `dt`.
+pub fn dilqr_paper_config(dt: f64) -> Result<DilqrConfig, String> {
+    let plane = |p: TrasPlane| {
+        dilqr_printed(p, dt)
+            .map(|d| plane_gains(&d))
+            .map_err(|e| format!("DILQRC design failed for the {p:?} plane: {e}"))
+    };
+    Ok(DilqrConfig::tras([
+        plane(TrasPlane::Horizontal)?,
+        plane(TrasPlane::Vertical)?,
+    ]))
+}
+
+/// The `f32` gain data the controller runs from a host design.
+pub fn plane_gains(d: &DilqrPlaneDesign) -> PlaneGains {
+    let v = |x: &[f64; 3]| x.map(|e| e as f32);
+    PlaneGains {
+        a_d: d.a_d.map(|row| v(&row)),
+        b_d: v(&d.b_d),
+        l: v(&d.l_d),
+        k: v(&d.k),
+        k_e: d.k_e as f32,
+    }
 }

@@ -98,21 +98,20 @@ impl Signal {
         }
     }
 
-    /// Whether the signal is constant on `[t0, t1]` (checked on the structure, not sampled).
+    /// Whether the signal is constant on the half-open window `[t0, t1)` (checked on the
+    /// structure, not sampled): no switching instant lies strictly inside it.
     pub fn is_constant_on(&self, t0: f64, t1: f64) -> bool {
+        let switches_inside = |s: f64| t0 < s && s < t1;
         match self {
             Self::Constant(_) => true,
             Self::Square { frequency, .. } => {
-                // Constant if no half-period boundary lies strictly inside (t0, t1].
                 let half = 0.5 / frequency;
                 (t0 / half).floor() == ((t1 - 1e-12) / half).floor()
             }
             Self::Sine { amplitude, .. } => *amplitude == 0.0,
-            Self::Pulse { start, end, .. } => {
-                !(t0 < *start && *start <= t1) && !(t0 < *end && *end <= t1)
-            }
+            Self::Pulse { start, end, .. } => !switches_inside(*start) && !switches_inside(*end),
             Self::Piecewise(segments) => {
-                segments.iter().all(|(s, _)| !(t0 < *s && *s <= t1))
+                segments.iter().all(|(s, _)| !switches_inside(*s))
                     && segments
                         .iter()
                         .rev()
@@ -137,8 +136,9 @@ mod tests {
         let (v, rate) = r.eval(50.0);
         assert!((v - (TAU * 0.025 * 50.0).sin()).abs() < 1e-15);
         assert!((rate - TAU * 0.025 * (TAU * 0.025 * 50.0).cos()).abs() < 1e-15);
-        assert!(r.is_constant_on(0.0, 19.99));
-        assert!(!r.is_constant_on(0.0, 20.0));
+        assert!(r.is_constant_on(0.0, 20.0));
+        assert!(r.is_constant_on(20.0, 40.0));
+        assert!(!r.is_constant_on(0.0, 20.5));
         assert!(!r.is_constant_on(41.0, 42.0));
     }
 

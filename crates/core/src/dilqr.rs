@@ -1,1 +1,697 @@
-//! Work in progress.
+//! Decoupled integral LQR controller with observer and anti-windup (DILQRC) of the TRAS
+//! (Al-Haddad & Wahid, Sections 3, 5, 6, Eq. 18–35).
+//!
+//! One independent sub-controller per plane (horizontal, vertical), each for a 3-state,
+//! single-input plant whose output is its first state, the angle (`C = [1 0 0]`, Eq. 11–12):
+//!
+//! ```text
+//! u[k]     = −K x̂[k] + K_e x_a[k]                                (Eq. 26)
+//! ū[k]     = sat(u[k], −1, 1)                                    (Eq. 34–35)
+//! x̂[k+1]   = A_d x̂[k] + B_d ū[k] + L (y[k] − C x̂[k])              (Eq. 25 in discrete time)
+//! x_a[k+1] = x_a[k] + dt·(e[k] + k_t (ū[k] − u[k])),  e = r − y   (Eq. 30–31, k_t = 1)
+//! ```
+//!
+//! Readings and choices:
+//! - Discrete time on target (DESIGN.md: no Euler steps in `core`). `A_d`, `B_d` are the ZOH
+//!   discretisation of the plane's `(A, B)` at the control period, and `L` a discrete observer
+//!   gain; all are computed on the host by `twinrotor-design` and are plain data here.
+//! - The observer is the *prediction* estimator: `x̂[k] = x̂[k|k−1]`, the estimate of the state
+//!   at tick `k` from the measurements up to `k − 1`. It is what is available at the start of
+//!   the tick, so `u[k]` costs only a dot product after the sample, and its error dynamics are
+//!   exactly `x̃[k+1] = (A_d − L C) x̃[k]` independent of the control (the separation principle
+//!   as used for Eq. 29): `L` must be designed so that `eig(A_d − L C)` are the observer poles.
+//!   (A "current" estimator `x̂[k|k]` would need `eig(A_d − L C A_d)` instead.)
+//! - The observer is fed the saturated `ū` (Section 6, after Eq. 35), so it stays consistent
+//!   with what the plant receives.
+//! - The integrator, like the observer, uses the error of tick `k` from tick `k + 1` on: the
+//!   exact integral of the error and the saturation excess held over the period. With this
+//!   and the prediction estimator the controller has no direct feed-through from `y[k]`.
+//! - The back-calculation gain `k_t` (1 as printed in Eq. 30–31) is
+//!   [`AntiWindup::BackCalculation`]'s `gain`; [`AntiWindup::None`] gives the plain integral
+//!   LQR of Eq. 18–19 (for comparison), [`AntiWindup::Clamping`] is an alternative.
+//!   While saturated, the discrete update contracts `x_a` by `1 − dt·k_t·K_e` per period, so it
+//!   needs `dt·k_t·K_e < 2` ([`Dilqr::new`] rejects the rest with
+//!   [`ConfigError::TrackingUnstable`]) and is oscillatory above 1. A vertical design from
+//!   Table 2 (`q = 6097.3, R = 0.16`) has `K_e ≈ 174` at 10 ms, i.e. `dt·K_e ≈ 1.7`: stable but
+//!   ringing; a smaller `k_t` (≤ 1/(dt·K_e)) avoids that.
+//! - [`Measurement::rate`] and [`Reference::rate`] are ignored (only angles are measured).
+
+use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
+use crate::controller::{Command, Controller, Measurement, Reference};
+
+/// The gains of one plane's sub-controller (all produced by `twinrotor-design`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneGains {
+    /// ZOH state matrix `A_d = e^{A dt}` of the plane at the control period.
+    pub a_d: [[f32; 3]; 3],
+    /// ZOH input vector `B_d = ∫₀^dt e^{A s} ds · B`.
+    pub b_d: [f32; 3],
+    /// Discrete observer gain `L` of the prediction estimator (`eig(A_d − L C)` = observer poles).
+    pub l: [f32; 3],
+    /// State-feedback gain `K` (Eq. 26).
+    pub k: [f32; 3],
+    /// Integral gain `K_e` (Eq. 19, 26).
+    pub k_e: f32,
+}
+
+impl PlaneGains {
+    fn values(&self) -> impl Iterator<Item = &f32> {
+        self.a_d
+            .iter()
+            .flatten()
+            .chain(&self.b_d)
+            .chain(&self.l)
+            .chain(&self.k)
+            .chain(core::iter::once(&self.k_e))
+    }
+}
+
+/// Configuration of [`Dilqr`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DilqrConfig {
+    /// Sub-controller gains: `[horizontal, vertical]`.
+    pub planes: [PlaneGains; 2],
+    /// Output limits per plane (normalised; the TRAS: [`Limits::UNIT`]).
+    pub limits: [Limits; 2],
+    /// Anti-windup of the integrators (the paper: back-calculation with gain 1).
+    pub anti_windup: AntiWindup,
+}
+
+impl DilqrConfig {
+    /// The paper's structure around the given gains: saturation to `[−1, 1]`, back-calculation
+    /// with `k_t = 1` (Eq. 30–31).
+    pub const fn tras(planes: [PlaneGains; 2]) -> Self {
+        Self {
+            planes,
+            limits: [Limits::UNIT; 2],
+            anti_windup: AntiWindup::BackCalculation { gain: 1.0 },
+        }
+    }
+}
+
+/// State of one plane's sub-controller.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct PlaneState {
+    /// `x̂[k|k−1]`.
+    x_hat: [f32; 3],
+    /// `x_a[k]`.
+    x_a: f32,
+}
+
+fn dot(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+/// `A_d x̂ + B_d ū + L·innovation`.
+fn predict(g: &PlaneGains, x_hat: &[f32; 3], u_sat: f32, innovation: f32) -> [f32; 3] {
+    let mut next = [0.0; 3];
+    for (((n, row), b), l) in next.iter_mut().zip(&g.a_d).zip(&g.b_d).zip(&g.l) {
+        *n = dot(row, x_hat) + b * u_sat + l * innovation;
+    }
+    next
+}
+
+/// The DILQRC (two decoupled integral LQR sub-controllers with observers and anti-windup).
+///
+/// Non-finite input: if a reference or measured angle is NaN or infinite, the step returns
+/// [`Command::ZERO`] and sets [`Dilqr::input_fault`]. The integrators are held, and the
+/// observers *predict* without correction with the input the plant now gets, `ū = 0`:
+/// `x̂[k+1] = A_d x̂[k]`, so that they still follow the plant when good samples return. A new
+/// state is committed only if it is finite.
+#[derive(Clone, Debug)]
+pub struct Dilqr {
+    config: DilqrConfig,
+    dt: f32,
+    planes: [PlaneState; 2],
+    input_fault: bool,
+}
+
+impl Dilqr {
+    /// A controller with control period `dt` (s); the gains must be for this period.
+    pub fn new(dt: f32, config: DilqrConfig) -> Result<Self, ConfigError> {
+        let dt = check_period(dt)?;
+        for g in &config.planes {
+            check_finite(g.values())?;
+            config.anti_windup.check(dt, g.k_e)?;
+        }
+        Ok(Self {
+            config,
+            dt,
+            planes: [PlaneState::default(); 2],
+            input_fault: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DilqrConfig {
+        &self.config
+    }
+
+    /// The observers' current predictions `x̂[k|k−1]`, `[horizontal, vertical]`.
+    pub fn estimates(&self) -> [[f32; 3]; 2] {
+        let [h, v] = &self.planes;
+        [h.x_hat, v.x_hat]
+    }
+
+    /// The integrator states `x_a`, `[horizontal, vertical]`.
+    pub fn integrals(&self) -> [f32; 2] {
+        let [h, v] = &self.planes;
+        [h.x_a, v.x_a]
+    }
+
+    /// Whether the last step rejected a non-finite input (and commanded zero).
+    pub fn input_fault(&self) -> bool {
+        self.input_fault
+    }
+}
+
+impl Controller for Dilqr {
+    fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
+        let inputs = reference.angle.iter().chain(&measurement.angle);
+        self.input_fault = !inputs.into_iter().all(|v| v.is_finite());
+        let fault = self.input_fault;
+        let mut command = [0.0; 2];
+        for (((((state, g), limits), r), y), u_out) in self
+            .planes
+            .iter_mut()
+            .zip(&self.config.planes)
+            .zip(&self.config.limits)
+            .zip(reference.angle)
+            .zip(measurement.angle)
+            .zip(command.iter_mut())
+        {
+            let (x_hat, x_a) = if fault {
+                // Open-loop prediction with the zero command; integrator held.
+                (predict(g, &state.x_hat, 0.0, 0.0), state.x_a)
+            } else {
+                // Eq. 26 on the prediction x̂[k|k−1].
+                let u = -dot(&g.k, &state.x_hat) + g.k_e * state.x_a;
+                let u_sat = limits.apply(u);
+                let [y_hat, ..] = state.x_hat;
+                let x_hat = predict(g, &state.x_hat, u_sat, y - y_hat);
+                // Eq. 30–31: x_a' = e + (ū − u).
+                let rate = self.config.anti_windup.rate(r - y, u - u_sat, g.k_e);
+                *u_out = u_sat;
+                (x_hat, state.x_a + self.dt * rate)
+            };
+            if x_hat.iter().all(|v| v.is_finite()) && x_a.is_finite() {
+                *state = PlaneState { x_hat, x_a };
+            }
+        }
+        Command { u: command }
+    }
+
+    fn reset(&mut self) {
+        self.planes = [PlaneState::default(); 2];
+        self.input_fault = false;
+    }
+
+    fn period(&self) -> f32 {
+        self.dt
+    }
+}
+
+#[cfg(test)]
+// Plane-indexed loops mirror the per-plane maths of the tests.
+#[allow(clippy::needless_range_loop)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use nalgebra::{Complex, DMatrix, SMatrix, SVector};
+    use proptest::prelude::*;
+    use std::{vec, vec::Vec};
+
+    type M3 = SMatrix<f64, 3, 3>;
+    type M4 = SMatrix<f64, 4, 4>;
+    type M7 = SMatrix<f64, 7, 7>;
+    type V3 = SVector<f64, 3>;
+
+    const DT: f64 = 0.01;
+
+    /// Eq. 11 (horizontal) and Eq. 12 (vertical) as printed; `B = [0 0 1]ᵀ` for both.
+    fn printed(plane: usize) -> M3 {
+        match plane {
+            0 => M3::new(0.0, 37.27, 0.0, 0.0, -0.22, 0.195, 0.0, 0.0, -5.68),
+            _ => M3::new(0.0, 33.27, 0.0, -0.10, -0.42, 0.25, 0.0, 0.0, -1.42),
+        }
+    }
+
+    /// Table 2: `(q, R)` per plane, with `Q = diag(q, 0, 0, q)` (MODELS.md §B reading).
+    const TABLE_2: [(f64, f64); 2] = [(538.93, 0.94), (6097.30, 0.16)];
+
+    /// ZOH by the series `e^{A dt} = Σ (A dt)ⁿ/n!`, `B_d = Σ Aⁿ dtⁿ⁺¹/(n+1)! B`.
+    fn zoh(a: &M3, b: &V3, dt: f64) -> (M3, V3) {
+        let (mut ad, mut gamma) = (M3::identity(), M3::identity() * dt);
+        let mut term = M3::identity();
+        for n in 1..30 {
+            term = term * a * dt / f64::from(n);
+            ad += term;
+            gamma += term * dt / f64::from(n + 1);
+        }
+        (ad, gamma * b)
+    }
+
+    /// Discrete LQR on `[x; x_a]` with `x_a[k+1] = x_a + dt (r − y)` by Riccati iteration:
+    /// returns `(K, K_e)` for `u = −K x + K_e x_a`.
+    fn dlqr_integral(ad: &M3, bd: &V3, q: f64, r: f64) -> ([f64; 3], f64) {
+        let mut a = M4::zeros();
+        a.fixed_view_mut::<3, 3>(0, 0).copy_from(ad);
+        a[(3, 0)] = -DT;
+        a[(3, 3)] = 1.0;
+        let b = SVector::<f64, 4>::new(bd[0], bd[1], bd[2], 0.0);
+        let qm = M4::from_diagonal(&SVector::<f64, 4>::new(q, 0.0, 0.0, q));
+        let mut p = qm;
+        for _ in 0..20_000 {
+            let s = r + (b.transpose() * p * b)[(0, 0)];
+            let pb = a.transpose() * p * b;
+            p = qm + a.transpose() * p * a - pb * pb.transpose() / s;
+        }
+        let s = r + (b.transpose() * p * b)[(0, 0)];
+        let k = (b.transpose() * p * a) / s;
+        ([k[0], k[1], k[2]], -k[3])
+    }
+
+    /// Ackermann: `L` with `eig(A_d − L C) = poles`, `C = [1 0 0]`.
+    fn observer_gain(ad: &M3, poles: [f64; 3]) -> V3 {
+        let c = SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0);
+        let obs = SMatrix::<f64, 3, 3>::from_rows(&[c, c * ad, c * ad * ad]);
+        let phi = poles
+            .iter()
+            .fold(M3::identity(), |acc, p| acc * (ad - M3::identity() * *p));
+        phi * obs.try_inverse().unwrap() * V3::new(0.0, 0.0, 1.0)
+    }
+
+    struct Design {
+        ad: M3,
+        bd: V3,
+        k: [f64; 3],
+        k_e: f64,
+        l: V3,
+    }
+
+    fn design(plane: usize) -> Design {
+        let (ad, bd) = zoh(&printed(plane), &V3::new(0.0, 0.0, 1.0), DT);
+        let (q, r) = TABLE_2[plane];
+        let (k, k_e) = dlqr_integral(&ad, &bd, q, r);
+        let l = observer_gain(&ad, [0.80, 0.85, 0.90]);
+        Design { ad, bd, k, k_e, l }
+    }
+
+    fn gains(d: &Design) -> PlaneGains {
+        let f = |v: f64| v as f32;
+        PlaneGains {
+            a_d: core::array::from_fn(|i| core::array::from_fn(|j| f(d.ad[(i, j)]))),
+            b_d: core::array::from_fn(|i| f(d.bd[i])),
+            l: core::array::from_fn(|i| f(d.l[i])),
+            k: d.k.map(f),
+            k_e: f(d.k_e),
+        }
+    }
+
+    fn config(anti_windup: AntiWindup) -> DilqrConfig {
+        DilqrConfig {
+            anti_windup,
+            ..DilqrConfig::tras([gains(&design(0)), gains(&design(1))])
+        }
+    }
+
+    fn controller(anti_windup: AntiWindup) -> Dilqr {
+        Dilqr::new(DT as f32, config(anti_windup)).unwrap()
+    }
+
+    fn eigen<const N: usize>(m: &SMatrix<f64, N, N>) -> Vec<Complex<f64>> {
+        DMatrix::from_column_slice(N, N, m.as_slice())
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect()
+    }
+
+    fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> bool {
+        let mut used = vec![false; b.len()];
+        a.len() == b.len()
+            && a.iter().all(|x| {
+                let best = b
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| !used[*i])
+                    .min_by(|(_, p), (_, q)| (*p - x).norm().total_cmp(&(*q - x).norm()));
+                match best {
+                    Some((i, p)) if (p - x).norm() < tol => {
+                        used[i] = true;
+                        true
+                    }
+                    _ => false,
+                }
+            })
+    }
+
+    /// Probe plane `p` of the controller as a black box linear system (no saturation, r = 0):
+    /// controller state `s = [x_a, x̂]`, input `y`; returns `(A_c, B_c, C_c, D_c)` with
+    /// `s[k+1] = A_c s + B_c y`, `u = C_c s + D_c y`.
+    fn probe(p: usize) -> (M4, SVector<f64, 4>, SMatrix<f64, 1, 4>, f64) {
+        let cfg = DilqrConfig {
+            limits: [Limits::NONE; 2],
+            ..config(AntiWindup::None)
+        };
+        let run = |s: [f32; 4], y: f32| {
+            let mut c = Dilqr::new(DT as f32, cfg).unwrap();
+            c.planes[p] = PlaneState {
+                x_a: s[0],
+                x_hat: [s[1], s[2], s[3]],
+            };
+            let mut m = Measurement::default();
+            m.angle[p] = y;
+            let u = c.step(&Reference::default(), &m).u[p];
+            let st = c.planes[p];
+            let next = [st.x_a, st.x_hat[0], st.x_hat[1], st.x_hat[2]];
+            (f64::from(u), next.map(f64::from))
+        };
+        let (mut ac, mut bc, mut cc) = (
+            M4::zeros(),
+            SVector::<f64, 4>::zeros(),
+            SMatrix::<f64, 1, 4>::zeros(),
+        );
+        for j in 0..4 {
+            let mut s = [0.0; 4];
+            s[j] = 1.0;
+            let (u, next) = run(s, 0.0);
+            cc[j] = u;
+            for i in 0..4 {
+                ac[(i, j)] = next[i];
+            }
+        }
+        let (dc, next) = run([0.0; 4], 1.0);
+        for i in 0..4 {
+            bc[i] = next[i];
+        }
+        (ac, bc, cc, dc)
+    }
+
+    #[test]
+    fn discrete_closed_loop_eigenvalues() {
+        for p in 0..2 {
+            let d = design(p);
+            let k = SMatrix::<f64, 1, 3>::new(d.k[0], d.k[1], d.k[2]);
+            let c = SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0);
+            // Independently assembled [x; x_a; x̂] loop (discrete Eq. 29).
+            let mut direct = M7::zeros();
+            direct.fixed_view_mut::<3, 3>(0, 0).copy_from(&d.ad);
+            direct
+                .fixed_view_mut::<3, 1>(0, 3)
+                .copy_from(&(d.bd * d.k_e));
+            direct.fixed_view_mut::<3, 3>(0, 4).copy_from(&(-d.bd * k));
+            direct.fixed_view_mut::<1, 3>(3, 0).copy_from(&(-c * DT));
+            direct[(3, 3)] = 1.0;
+            direct.fixed_view_mut::<3, 3>(4, 0).copy_from(&(d.l * c));
+            direct
+                .fixed_view_mut::<3, 1>(4, 3)
+                .copy_from(&(d.bd * d.k_e));
+            direct
+                .fixed_view_mut::<3, 3>(4, 4)
+                .copy_from(&(d.ad - d.bd * k - d.l * c));
+            // The same loop with the controller probed as a black box.
+            let (ac, bc, cc, dc) = probe(p);
+            let mut probed = M7::zeros();
+            probed
+                .fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(d.ad + d.bd * dc * c));
+            probed.fixed_view_mut::<3, 4>(0, 3).copy_from(&(d.bd * cc));
+            probed.fixed_view_mut::<4, 3>(3, 0).copy_from(&(bc * c));
+            probed.fixed_view_mut::<4, 4>(3, 3).copy_from(&ac);
+            // Separation: eig = eig(state feedback on [x; x_a]) ∪ eig(A_d − L C).
+            let mut aug = M4::zeros();
+            aug.fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&(d.ad - d.bd * k));
+            aug.fixed_view_mut::<3, 1>(0, 3).copy_from(&(d.bd * d.k_e));
+            aug.fixed_view_mut::<1, 3>(3, 0).copy_from(&(-c * DT));
+            aug[(3, 3)] = 1.0;
+            let mut separated = eigen(&aug);
+            separated.extend([0.80, 0.85, 0.90].map(|re| Complex::new(re, 0.0)));
+
+            let (e_direct, e_probed) = (eigen(&direct), eigen(&probed));
+            assert!(
+                same_spectrum(&e_probed, &e_direct, 1e-3),
+                "{e_probed:?}\n{e_direct:?}"
+            );
+            assert!(
+                same_spectrum(&separated, &e_direct, 1e-3),
+                "{separated:?}\n{e_direct:?}"
+            );
+            for l in &e_direct {
+                assert!(l.norm() < 1.0 - 1e-4, "plane {p}: |{l}| ≥ 1");
+            }
+        }
+    }
+
+    /// Linear discrete plane models `x[k+1] = A_d x + B_d ū` driven by the controller.
+    struct LinearPlant {
+        x: [V3; 2],
+        ad: [M3; 2],
+        bd: [V3; 2],
+    }
+
+    impl LinearPlant {
+        fn new() -> Self {
+            let (d0, d1) = (design(0), design(1));
+            Self {
+                x: [V3::zeros(); 2],
+                ad: [d0.ad, d1.ad],
+                bd: [d0.bd, d1.bd],
+            }
+        }
+        fn measure(&self) -> Measurement {
+            Measurement {
+                angle: [self.x[0][0] as f32, self.x[1][0] as f32],
+                rate: [f32::NAN; 2], // ignored by the DILQRC
+            }
+        }
+        fn apply(&mut self, u: [f32; 2]) {
+            for p in 0..2 {
+                self.x[p] = self.ad[p] * self.x[p] + self.bd[p] * f64::from(u[p]);
+            }
+        }
+    }
+
+    #[test]
+    fn observer_error_decays_as_a_d_minus_l_c() {
+        let mut c = controller(AntiWindup::BackCalculation { gain: 1.0 });
+        let mut plant = LinearPlant::new();
+        plant.x = [V3::new(0.3, -0.01, 0.05), V3::new(-0.2, 0.01, -0.1)];
+        let r = Reference {
+            angle: [0.2, -0.1],
+            rate: [0.0; 2],
+        };
+        // x̂ starts at 0, so x̃[0] = x[0]; independently x̃[k] = (A_d − L C)ᵏ x̃[0].
+        let c_row = SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0);
+        let error_map = [0, 1].map(|p| {
+            let d = design(p);
+            d.ad - d.l * c_row
+        });
+        let mut expected: [V3; 2] = plant.x;
+        for k in 0..=300 {
+            let est = c.estimates();
+            for p in 0..2 {
+                let e = plant.x[p] - V3::from_fn(|i, _| f64::from(est[p][i]));
+                assert!(
+                    (e - expected[p]).norm() < 1e-4,
+                    "plane {p}, k {k}: {e} vs {}",
+                    expected[p]
+                );
+                expected[p] = error_map[p] * expected[p];
+            }
+            let u = c.step(&r, &plant.measure()).u;
+            plant.apply(u);
+        }
+        // And it really converged (ρ(A_d − L C) = 0.9, 0.9³⁰⁰ ≈ 2e-14).
+        let est = c.estimates();
+        for p in 0..2 {
+            let e = plant.x[p] - V3::from_fn(|i, _| f64::from(est[p][i]));
+            assert!(e.norm() < 1e-4, "{e}");
+        }
+        // ...and the loop tracks the reference (integral action).
+        for _ in 0..3000 {
+            let u = c.step(&r, &plant.measure()).u;
+            plant.apply(u);
+        }
+        assert!((plant.x[0][0] - 0.2).abs() < 1e-3 && (plant.x[1][0] + 0.1).abs() < 1e-3);
+    }
+
+    /// Reference 0.5 rad in both planes, plant input blocked (it stays at 0) for `blocked`
+    /// steps, then released for `free` steps. Returns the integrators at the end of the block
+    /// and the horizontal angle history after release.
+    fn blocked_then_released(aw: AntiWindup, blocked: usize, free: usize) -> ([f32; 2], Vec<f64>) {
+        let mut c = controller(aw);
+        let mut plant = LinearPlant::new();
+        let r = Reference {
+            angle: [0.5, 0.5],
+            rate: [0.0; 2],
+        };
+        for _ in 0..blocked {
+            let u = c.step(&r, &plant.measure()).u;
+            assert!(u.iter().all(|v| v.abs() <= 1.0));
+        }
+        let wound = c.integrals();
+        let mut y = Vec::new();
+        for _ in 0..free {
+            let u = c.step(&r, &plant.measure()).u;
+            assert!(u.iter().all(|v| v.abs() <= 1.0));
+            plant.apply(u);
+            y.push(plant.x[0][0]);
+        }
+        (wound, y)
+    }
+
+    #[test]
+    fn integrator_winds_up_without_anti_windup_only() {
+        for steps in [1000, 2000] {
+            let (free, _) = blocked_then_released(AntiWindup::None, steps, 0);
+            // Plain integration of e = 0.5: x_a = 0.5·t, linear in t.
+            let t = steps as f32 * DT as f32;
+            for v in free {
+                assert!((v - 0.5 * t).abs() < 1e-3 * t, "{v} vs {}", 0.5 * t);
+            }
+        }
+        // Back-calculation (k_t = 1): bounded and settled (same at 10 s and 20 s), at the
+        // analytic equilibrium: the observer settles at x̂ = (I − A_d + L C)⁻¹ B_d ū with ū = 1,
+        // and x_a' = e + ū − u = 0 gives u = 1.5, so x_a = (1.5 + K x̂)/K_e.
+        let bc = AntiWindup::BackCalculation { gain: 1.0 };
+        let (a, _) = blocked_then_released(bc, 1000, 0);
+        let (b, _) = blocked_then_released(bc, 2000, 0);
+        let c_row = SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0);
+        for p in 0..2 {
+            let d = design(p);
+            let x_hat = (M3::identity() - d.ad + d.l * c_row).try_inverse().unwrap() * d.bd;
+            let k = SMatrix::<f64, 1, 3>::new(d.k[0], d.k[1], d.k[2]);
+            let x_a = (1.5 + (k * x_hat)[0]) / d.k_e;
+            assert!(
+                (f64::from(b[p]) - x_a).abs() < 1e-3,
+                "plane {p}: {} vs {x_a}",
+                b[p]
+            );
+            assert!((a[p] - b[p]).abs() < 1e-3, "{a:?} {b:?}");
+        }
+        // Clamping: bounded too.
+        let (c, _) = blocked_then_released(AntiWindup::Clamping, 2000, 0);
+        assert!(c.iter().all(|v| v.abs() < 1.0), "{c:?}");
+    }
+
+    fn settling_steps(y: &[f64], target: f64) -> usize {
+        y.iter()
+            .rposition(|v| (v - target).abs() > 0.05 * target.abs())
+            .map_or(0, |i| i + 1)
+    }
+
+    #[test]
+    fn recovery_after_saturation_is_faster_with_anti_windup() {
+        let (_, y_none) = blocked_then_released(AntiWindup::None, 500, 3000);
+        let (_, y_bc) = blocked_then_released(AntiWindup::BackCalculation { gain: 1.0 }, 500, 3000);
+        let (st_none, st_bc) = (settling_steps(&y_none, 0.5), settling_steps(&y_bc, 0.5));
+        let peak = |y: &[f64]| y.iter().copied().fold(f64::MIN, f64::max);
+        assert!(st_bc < st_none, "settling {st_bc} vs {st_none}");
+        assert!(st_bc < 3000, "never settled");
+        assert!(
+            peak(&y_bc) < peak(&y_none),
+            "{} vs {}",
+            peak(&y_bc),
+            peak(&y_none)
+        );
+    }
+
+    #[test]
+    fn non_finite_measurement_predicts_open_loop_and_holds_the_integrator() {
+        let mut c = controller(AntiWindup::BackCalculation { gain: 1.0 });
+        let mut plant = LinearPlant::new();
+        let r = Reference {
+            angle: [0.3, 0.1],
+            rate: [0.0; 2],
+        };
+        for _ in 0..50 {
+            let u = c.step(&r, &plant.measure()).u;
+            plant.apply(u);
+        }
+        let (est, ints) = (c.estimates(), c.integrals());
+        let mut bad = plant.measure();
+        bad.angle[1] = f32::NAN;
+        assert_eq!(c.step(&r, &bad), Command::ZERO);
+        assert!(c.input_fault());
+        assert_eq!(c.integrals(), ints);
+        for p in 0..2 {
+            let expected = design(p).ad * V3::from_fn(|i, _| f64::from(est[p][i]));
+            let got = V3::from_fn(|i, _| f64::from(c.estimates()[p][i]));
+            assert!((got - expected).norm() < 1e-5);
+        }
+        // The plant got the zero command; the loop carries on and still converges.
+        plant.apply([0.0; 2]);
+        let mut inf_ref = r;
+        inf_ref.angle[0] = f32::INFINITY;
+        assert_eq!(c.step(&inf_ref, &plant.measure()), Command::ZERO);
+        plant.apply([0.0; 2]);
+        for _ in 0..1000 {
+            let u = c.step(&r, &plant.measure()).u;
+            assert!(u.iter().all(|v| v.is_finite()));
+            plant.apply(u);
+        }
+        assert!(!c.input_fault());
+        assert!((plant.x[0][0] - 0.3).abs() < 1e-3 && (plant.x[1][0] - 0.1).abs() < 1e-3);
+    }
+
+    #[test]
+    fn reset_restores_the_initial_behaviour() {
+        let mut fresh = controller(AntiWindup::BackCalculation { gain: 1.0 });
+        let mut used = fresh.clone();
+        let r = Reference {
+            angle: [0.8, 0.3],
+            rate: [0.0; 2],
+        };
+        for _ in 0..300 {
+            used.step(&r, &Measurement::default());
+        }
+        assert_ne!(used.integrals(), [0.0; 2]);
+        used.reset();
+        let m = Measurement {
+            angle: [0.1, -0.05],
+            rate: [0.0; 2],
+        };
+        for _ in 0..50 {
+            assert_eq!(used.step(&r, &m), fresh.step(&r, &m));
+        }
+    }
+
+    #[test]
+    fn invalid_configuration_is_rejected() {
+        let good = config(AntiWindup::BackCalculation { gain: 1.0 });
+        assert_eq!(Dilqr::new(-0.01, good).err(), Some(ConfigError::Period));
+        let mut bad = good;
+        bad.planes[1].a_d[2][1] = f32::INFINITY;
+        assert_eq!(Dilqr::new(0.01, bad).err(), Some(ConfigError::NonFinite));
+        // dt·k_t·K_e ≥ 2 would make the back-calculation itself diverge.
+        let k_e = good.planes[0].k_e;
+        let fast = DilqrConfig {
+            anti_windup: AntiWindup::BackCalculation {
+                gain: 2.0 / (0.01 * k_e),
+            },
+            ..good
+        };
+        assert_eq!(
+            Dilqr::new(0.01, fast).err(),
+            Some(ConfigError::TrackingUnstable)
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn command_always_within_limits(
+            r in prop::array::uniform2(-1e4f32..1e4),
+            y in prop::collection::vec(prop::array::uniform2(-1e4f32..1e4), 1..40),
+        ) {
+            let mut c = controller(AntiWindup::BackCalculation { gain: 1.0 });
+            let reference = Reference { angle: r, rate: [0.0; 2] };
+            for a in y {
+                let u = c.step(&reference, &Measurement { angle: a, rate: [0.0; 2] }).u;
+                prop_assert!(u.iter().all(|v| v.abs() <= 1.0), "{:?}", u);
+            }
+            prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
+        }
+    }
+}

@@ -1,1 +1,525 @@
-//! Work in progress.
+//! FF+LQR+PID position controller of the TRMS / 2-DOF helicopter (Taskin 2014, appendix,
+//! Eq. (a.7)–(a.14); Quanser 2-DOF Helicopter laboratory manual).
+//!
+//! Augmented state `x_i = [θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (a.7), LQR gain `K` 2×6 (a.10), control law
+//! (a.11)–(a.12):
+//!
+//! ```text
+//! u   = K_PD (x_d − x) + V_i + [u_ff, 0]ᵀ,      K_PD = K[:, 0..4],  x_d = [θ_d, ψ_d, 0, 0]
+//! V_i = K_I ∫ (x_d − x)[0..2] dt,               K_I  = K[:, 4..6]
+//! u_ff = ff_gain · cos θ_d,                      ff_gain = K_ff m g l_cm / K_pp  (K_ff = 1)
+//! ```
+//!
+//! then saturated to the amplifier limits (pitch ±24 V, yaw ±15 V).
+//!
+//! Readings and choices:
+//! - The desired rates are 0 as in (a.6), even when [`Reference::rate`] is not (the sine part of
+//!   the paper's trajectory): [`Reference::rate`] is ignored.
+//! - The integrator state is `V_i` itself (volts, one per output) rather than `∫(x_d − x)`:
+//!   since `K_I` is constant the two are the same, and anti-windup then acts per motor in the
+//!   units of the command.
+//! - Discretisation: `u[k]` uses `V_i[k]`, then `V_i[k+1] = V_i[k] + dt·K_I e[k]` (the exact
+//!   integral of the error held over the period; the command therefore has no direct
+//!   feed-through from the integrator of the current sample).
+//! - The paper has no anti-windup: the default is [`AntiWindup::None`], which reproduces Table 4.
+//!   Back-calculation or clamping (per output, in volts) are optional.
+
+use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
+use crate::controller::{Command, Controller, Measurement, Reference};
+use crate::math::cos;
+
+/// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
+///
+/// Columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`, V per rad (or rad/s, rad·s).
+pub const TASKIN_K: [[f32; 6]; 2] = [
+    [18.9, 1.98, 7.49, 1.53, 7.03, 0.77],
+    [-2.22, 19.4, -0.45, 11.9, -0.77, 7.03],
+];
+
+/// Gravity feed-forward gain of (a.12), V: `K_ff m g l_cm / K_pp` with Taskin Table 1
+/// (`m = 1.3872 kg`, `g = 9.81 m/s²`, `l_cm = 0.1857 m`, `K_pp = 0.2041 N·m/V`, `K_ff = 1`):
+/// `1.3872·9.81·0.1857/0.2041 ≈ 12.3816 V`. Configuration data because `core` does not depend
+/// on the plant crate.
+pub const TASKIN_FF_GAIN: f32 = 1.3872 * 9.81 * 0.1857 / 0.2041;
+
+/// Quanser amplifier limits, V: pitch ±24, yaw ±15.
+pub const TRMS_LIMITS: [Limits; 2] = [Limits::symmetric(24.0), Limits::symmetric(15.0)];
+
+/// Configuration of [`LqrPid`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LqrPidConfig {
+    /// LQR gain `K` (a.10): columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`.
+    pub k: [[f32; 6]; 2],
+    /// Feed-forward gain, V: `u_ff = ff_gain·cos θ_d` on the pitch motor (a.12).
+    pub ff_gain: f32,
+    /// Output limits per motor, V.
+    pub limits: [Limits; 2],
+    /// Anti-windup of the two integrators (kept in volts, effect 1 on their own output).
+    pub anti_windup: AntiWindup,
+}
+
+impl LqrPidConfig {
+    /// The paper's controller: (a.14), the (a.12) feed-forward, ±24/±15 V, no anti-windup.
+    pub const TASKIN: Self = Self {
+        k: TASKIN_K,
+        ff_gain: TASKIN_FF_GAIN,
+        limits: TRMS_LIMITS,
+        anti_windup: AntiWindup::None,
+    };
+}
+
+impl Default for LqrPidConfig {
+    fn default() -> Self {
+        Self::TASKIN
+    }
+}
+
+/// The FF+LQR+PID controller (Taskin appendix).
+///
+/// Non-finite input: if any reference angle or measured angle or rate is NaN or infinite, the
+/// step returns [`Command::ZERO`], leaves the integrators untouched and sets
+/// [`LqrPid::input_fault`]. [`Reference::rate`] is not used and so never faults.
+#[derive(Clone, Debug)]
+pub struct LqrPid {
+    config: LqrPidConfig,
+    dt: f32,
+    /// `V_i` of (a.12), V.
+    integral: [f32; 2],
+    input_fault: bool,
+}
+
+impl LqrPid {
+    /// A controller with control period `dt` (s).
+    pub fn new(dt: f32, config: LqrPidConfig) -> Result<Self, ConfigError> {
+        let dt = check_period(dt)?;
+        check_finite(config.k.iter().flatten())?;
+        check_finite(&[config.ff_gain])?;
+        config.anti_windup.check(dt, 1.0)?;
+        Ok(Self {
+            config,
+            dt,
+            integral: [0.0; 2],
+            input_fault: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &LqrPidConfig {
+        &self.config
+    }
+
+    /// The integral control `V_i` (V) that the next step will use.
+    pub fn integral(&self) -> [f32; 2] {
+        self.integral
+    }
+
+    /// Whether the last step rejected a non-finite input (and commanded zero).
+    pub fn input_fault(&self) -> bool {
+        self.input_fault
+    }
+}
+
+impl Controller for LqrPid {
+    fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
+        let [theta_d, psi_d] = reference.angle;
+        let [theta, psi] = measurement.angle;
+        let [theta_dot, psi_dot] = measurement.rate;
+        let inputs = [theta_d, psi_d, theta, psi, theta_dot, psi_dot];
+        self.input_fault = !inputs.iter().all(|v| v.is_finite());
+        if self.input_fault {
+            return Command::ZERO;
+        }
+        let c = &self.config;
+        // x_d − x with the desired rates 0 (a.6).
+        let error = [theta_d - theta, psi_d - psi, -theta_dot, -psi_dot];
+        let feed_forward = [c.ff_gain * cos(theta_d), 0.0];
+        let mut command = [0.0; 2];
+        let mut next_integral = self.integral;
+        for ((((row, limits), v), ff), (u_out, v_next)) in
+            c.k.iter()
+                .zip(&c.limits)
+                .zip(&self.integral)
+                .zip(feed_forward)
+                .zip(command.iter_mut().zip(next_integral.iter_mut()))
+        {
+            let [k_pd @ .., k_i0, k_i1] = *row;
+            let proportional_derivative: f32 = k_pd.iter().zip(&error).map(|(k, e)| k * e).sum();
+            // (a.11): u = K_PD (x_d − x) + V_i + u_ff.
+            let u = proportional_derivative + v + ff;
+            let u_sat = limits.apply(u);
+            // (a.12): V_i' = K_I (x_d − x)[0..2].
+            let [e_theta, e_psi, ..] = error;
+            let integrand = k_i0 * e_theta + k_i1 * e_psi;
+            *v_next = v + self.dt * c.anti_windup.rate(integrand, u - u_sat, 1.0);
+            *u_out = u_sat;
+        }
+        // Commit only a finite state (e.g. overflow with absurd but finite inputs).
+        if next_integral.iter().all(|v| v.is_finite()) {
+            self.integral = next_integral;
+        }
+        Command { u: command }
+    }
+
+    fn reset(&mut self) {
+        self.integral = [0.0; 2];
+        self.input_fault = false;
+    }
+
+    fn period(&self) -> f32 {
+        self.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use nalgebra::{Complex, SMatrix};
+    use proptest::prelude::*;
+    use std::{vec, vec::Vec};
+    use twinrotor_plant::{Plant, Trms, step_zoh};
+
+    type M6 = SMatrix<f64, 6, 6>;
+
+    /// Taskin Table 1.
+    const J_P: f64 = 0.0384;
+    const J_Y: f64 = 0.0432;
+    const B_P: f64 = 0.8;
+    #[allow(clippy::approx_constant)] // Table 1's damping, not 1/π
+    const B_Y: f64 = 0.318;
+    const K_PP: f64 = 0.2041;
+    const K_PY: f64 = 0.0068;
+    const K_YY: f64 = 0.072;
+    const K_YP: f64 = 0.0219;
+    const L_CM: f64 = 0.1857;
+    const M: f64 = 1.3872;
+
+    /// (a.5) augmented with `∫θ' = θ`, `∫ψ' = ψ` (a.7): `(A_aug, B_aug)`.
+    fn augmented_model() -> (M6, SMatrix<f64, 6, 2>) {
+        let jp = J_P + M * L_CM * L_CM;
+        let jy = J_Y + M * L_CM * L_CM;
+        let mut a = M6::zeros();
+        a[(0, 2)] = 1.0;
+        a[(1, 3)] = 1.0;
+        a[(2, 2)] = -B_P / jp;
+        a[(3, 3)] = -B_Y / jy;
+        a[(4, 0)] = 1.0;
+        a[(5, 1)] = 1.0;
+        let mut b = SMatrix::<f64, 6, 2>::zeros();
+        b[(2, 0)] = K_PP / jp;
+        b[(2, 1)] = K_PY / jp;
+        b[(3, 0)] = K_YP / jy;
+        b[(3, 1)] = K_YY / jy;
+        (a, b)
+    }
+
+    fn paper_k() -> SMatrix<f64, 2, 6> {
+        SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(TASKIN_K[i][j]))
+    }
+
+    /// Each eigenvalue of `a` has a distinct partner in `b` within `tol`.
+    fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> bool {
+        let mut used = vec![false; b.len()];
+        a.len() == b.len()
+            && a.iter().all(|x| {
+                let best = b
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, _)| !used[*i])
+                    .min_by(|(_, p), (_, q)| (*p - x).norm().total_cmp(&(*q - x).norm()));
+                match best {
+                    Some((i, p)) if (p - x).norm() < tol => {
+                        used[i] = true;
+                        true
+                    }
+                    _ => false,
+                }
+            })
+    }
+
+    fn no_ff() -> LqrPidConfig {
+        LqrPidConfig {
+            ff_gain: 0.0,
+            limits: [Limits::NONE; 2],
+            ..LqrPidConfig::TASKIN
+        }
+    }
+
+    /// Extract the controller's effective gain `K_eff` in `u = −K_eff x_i` by probing it
+    /// as a black box (zero reference, no feed-forward, no saturation).
+    fn probed_gain(dt: f32) -> SMatrix<f64, 2, 6> {
+        let mut k = SMatrix::<f64, 2, 6>::zeros();
+        for j in 0..4 {
+            let mut c = LqrPid::new(dt, no_ff()).unwrap();
+            let mut m = Measurement::default();
+            if j < 2 {
+                m.angle[j] = 1.0;
+            } else {
+                m.rate[j - 2] = 1.0;
+            }
+            let u = c.step(&Reference::default(), &m).u;
+            for i in 0..2 {
+                k[(i, j)] = -f64::from(u[i]);
+            }
+        }
+        for j in 0..2 {
+            // One period at x_j = +1 makes ∫x_j = dt; the next (at x = 0) shows the integral
+            // action alone: u = −K_I[:, j]·dt.
+            let mut c = LqrPid::new(dt, no_ff()).unwrap();
+            let mut m = Measurement::default();
+            m.angle[j] = 1.0;
+            c.step(&Reference::default(), &m);
+            let u = c.step(&Reference::default(), &Measurement::default()).u;
+            for i in 0..2 {
+                k[(i, 4 + j)] = -f64::from(u[i]) / f64::from(dt);
+            }
+        }
+        k
+    }
+
+    #[test]
+    fn closed_loop_eigenvalues_match_the_paper_gain_and_are_stable() {
+        let (a, b) = augmented_model();
+        let direct: Vec<_> = (a - b * paper_k())
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        let probed: Vec<_> = (a - b * probed_gain(0.001))
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        assert!(
+            same_spectrum(&probed, &direct, 1e-3),
+            "{probed:?} vs {direct:?}"
+        );
+        for l in &direct {
+            assert!(l.re < -0.1, "paper K not stabilising on (a.5): {l}");
+        }
+    }
+
+    #[test]
+    fn feed_forward_is_the_gravity_voltage_of_table_1() {
+        let expected = M * 9.81 * L_CM / K_PP;
+        assert!((f64::from(TASKIN_FF_GAIN) - expected).abs() < 1e-4);
+        assert!((expected - 12.38).abs() < 0.005);
+        // At rest on target with θ_d = 0.5: only u_ff = ff_gain·cos(0.5) on pitch.
+        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let r = Reference {
+            angle: [0.5, 0.0],
+            rate: [3.0, -2.0], // ignored: desired rates are 0 (a.6)
+        };
+        let m = Measurement {
+            angle: [0.5, 0.0],
+            rate: [0.0; 2],
+        };
+        let u = c.step(&r, &m).u;
+        assert!(
+            (f64::from(u[0]) - expected * 0.5f64.cos()).abs() < 1e-4,
+            "{u:?}"
+        );
+        assert_eq!(u[1], 0.0);
+    }
+
+    /// Overshoot (%), 5 %-settling time (s) of `y` for a unit step at t = 0.
+    fn step_metrics(y: &[f64], dt: f64) -> (f64, f64) {
+        let peak = y.iter().copied().fold(f64::MIN, f64::max);
+        let last_out = y
+            .iter()
+            .rposition(|v| (v - 1.0).abs() > 0.05)
+            .map_or(0, |i| i + 1);
+        ((peak - 1.0) * 100.0, last_out as f64 * dt)
+    }
+
+    #[test]
+    fn nonlinear_trms_step_reproduces_table_4_case_1() {
+        // Case 1: both axes step to 1 rad, 20 s, RK4 at 1 ms, controller at 1 ms (MODELS.md §A).
+        let trms = Trms::default();
+        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let r = Reference {
+            angle: [1.0; 2],
+            rate: [0.0; 2],
+        };
+        let mut x = [0.0f64; 4];
+        let (mut pitch, mut yaw) = (Vec::new(), Vec::new());
+        for _ in 0..20_000 {
+            let a = trms.angles(&x);
+            let w = trms.rates(&x);
+            let m = Measurement {
+                angle: [a[0] as f32, a[1] as f32],
+                rate: [w[0] as f32, w[1] as f32],
+            };
+            let u = c.step(&r, &m).u;
+            assert!(u[0].abs() <= 24.0 && u[1].abs() <= 15.0);
+            x = step_zoh(
+                &trms,
+                &x,
+                &[f64::from(u[0]), f64::from(u[1])],
+                &[0.0; 2],
+                0.001,
+                1,
+            );
+            pitch.push(x[0]);
+            yaw.push(x[1]);
+        }
+        let (ov_p, st_p) = step_metrics(&pitch, 0.001);
+        let (ov_y, st_y) = step_metrics(&yaw, 0.001);
+        // Table 4, case 1, FF+LQR+PID: pitch 28.51 % / 8.410 s, yaw 20.20 % / 7.069 s
+        // (this discrete controller at 1 ms gives 28.60 % / 8.43 s and 20.25 % / 7.08 s).
+        assert!((ov_p - 28.51).abs() < 0.3, "pitch overshoot {ov_p}");
+        assert!((ov_y - 20.20).abs() < 0.3, "yaw overshoot {ov_y}");
+        assert!((st_p - 8.410).abs() < 0.1, "pitch settling {st_p}");
+        assert!((st_y - 7.069).abs() < 0.1, "yaw settling {st_y}");
+        // Steady-state error just before 20 s, % of 1 rad: Table 4 gives 0.0456 / 0.0035.
+        let sse_p = (pitch[19_999] - 1.0).abs() * 100.0;
+        let sse_y = (yaw[19_999] - 1.0).abs() * 100.0;
+        assert!(
+            (sse_p - 0.0456).abs() < 0.01,
+            "pitch steady-state error {sse_p} %"
+        );
+        assert!(
+            (sse_y - 0.0035).abs() < 0.002,
+            "yaw steady-state error {sse_y} %"
+        );
+    }
+
+    /// Run `steps` periods against a plant whose input is blocked (angles stay 0) with an
+    /// unreachable 1 rad pitch reference; return the integrator afterwards.
+    fn blocked_integral(anti_windup: AntiWindup, steps: usize) -> [f32; 2] {
+        let config = LqrPidConfig {
+            anti_windup,
+            ..LqrPidConfig::TASKIN
+        };
+        let mut c = LqrPid::new(0.001, config).unwrap();
+        let r = Reference {
+            angle: [1.0, 0.0],
+            rate: [0.0; 2],
+        };
+        for _ in 0..steps {
+            let u = c.step(&r, &Measurement::default()).u;
+            assert!(u[0] <= 24.0 && u[1].abs() <= 15.0);
+        }
+        c.integral()
+    }
+
+    #[test]
+    fn optional_anti_windup_bounds_the_integrator() {
+        // Without: V_i grows linearly at K_I e (7.03 V/s on pitch).
+        let free = blocked_integral(AntiWindup::None, 10_000);
+        assert!((free[0] - 70.3).abs() < 0.1, "{free:?}");
+        // Back-calculation: the pitch command sits at the limit, V_i → 24 − K_PD e − u_ff + 7.03·T_t
+        // with u_ff = ff_gain·cos(1 rad).
+        let t_t = 0.1;
+        let bc = blocked_integral(AntiWindup::tracking_time(t_t), 10_000);
+        let expected = 24.0 - 18.9 - TASKIN_FF_GAIN * 1.0f32.cos() + 7.03 * t_t;
+        assert!((bc[0] - expected).abs() < 1e-2, "{bc:?} vs {expected}");
+        // Clamping: u_p = 18.9 + 12.38·cos 1 = 25.6 > 24 from the first sample, so V_i never moves.
+        let cl = blocked_integral(AntiWindup::Clamping, 10_000);
+        assert_eq!(cl[0], 0.0);
+    }
+
+    #[test]
+    fn non_finite_input_commands_zero_and_keeps_state() {
+        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut twin = c.clone();
+        let r = Reference {
+            angle: [0.3, -0.2],
+            rate: [0.0; 2],
+        };
+        let m = Measurement {
+            angle: [0.1, 0.1],
+            rate: [0.2, -0.1],
+        };
+        for _ in 0..10 {
+            c.step(&r, &m);
+            twin.step(&r, &m);
+        }
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let mut bm = m;
+            bm.rate[1] = bad;
+            assert_eq!(c.step(&r, &bm), Command::ZERO);
+            assert!(c.input_fault());
+            let mut br = r;
+            br.angle[0] = bad;
+            assert_eq!(c.step(&br, &m), Command::ZERO);
+        }
+        // Reference.rate is unused, so a NaN there is harmless.
+        let nan_rate = Reference {
+            rate: [f32::NAN; 2],
+            ..r
+        };
+        assert_eq!(c.step(&nan_rate, &m), twin.step(&r, &m));
+        assert!(!c.input_fault());
+        // The faulted steps left no trace.
+        for _ in 0..10 {
+            assert_eq!(c.step(&r, &m), twin.step(&r, &m));
+        }
+    }
+
+    #[test]
+    fn reset_restores_the_initial_behaviour() {
+        let mut fresh = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut used = fresh.clone();
+        let r = Reference {
+            angle: [1.0, 1.0],
+            rate: [0.0; 2],
+        };
+        for _ in 0..500 {
+            used.step(&r, &Measurement::default());
+        }
+        assert_ne!(used.integral(), [0.0; 2]);
+        used.reset();
+        let m = Measurement {
+            angle: [0.2, 0.1],
+            rate: [0.0; 2],
+        };
+        for _ in 0..50 {
+            assert_eq!(used.step(&r, &m), fresh.step(&r, &m));
+        }
+    }
+
+    #[test]
+    fn invalid_configuration_is_rejected() {
+        let c = LqrPidConfig::TASKIN;
+        assert_eq!(LqrPid::new(0.0, c).err(), Some(ConfigError::Period));
+        assert_eq!(LqrPid::new(f32::NAN, c).err(), Some(ConfigError::Period));
+        let mut bad = c;
+        bad.k[1][3] = f32::NAN;
+        assert_eq!(LqrPid::new(0.001, bad).err(), Some(ConfigError::NonFinite));
+        let fast = LqrPidConfig {
+            anti_windup: AntiWindup::tracking_time(0.0004),
+            ..c
+        };
+        assert_eq!(
+            LqrPid::new(0.001, fast).err(),
+            Some(ConfigError::TrackingUnstable)
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn command_always_within_limits(
+            r in prop::array::uniform2(-1e6f32..1e6),
+            a in prop::array::uniform2(-1e6f32..1e6),
+            w in prop::array::uniform2(-1e6f32..1e6),
+            n in 1usize..50,
+            aw in 0u8..3,
+        ) {
+            let anti_windup = match aw {
+                0 => AntiWindup::None,
+                1 => AntiWindup::tracking_time(0.05),
+                _ => AntiWindup::Clamping,
+            };
+            let config = LqrPidConfig { anti_windup, ..LqrPidConfig::TASKIN };
+            let mut c = LqrPid::new(0.001, config).unwrap();
+            let reference = Reference { angle: r, rate: [0.0; 2] };
+            let m = Measurement { angle: a, rate: w };
+            for _ in 0..n {
+                let u = c.step(&reference, &m).u;
+                prop_assert!(u[0].abs() <= 24.0 && u[1].abs() <= 15.0, "{:?}", u);
+            }
+            prop_assert!(c.integral().iter().all(|v| v.is_finite()));
+        }
+    }
+}

@@ -1,1 +1,598 @@
-//! Work in progress.
+//! Cross-coupled PID controller: the CCPIDC baseline of the TRAS comparison.
+//!
+//! The paper compares its DILQRC with INTECO's cross-coupled PID, whose structure and gains are
+//! not published (MODELS.md §B). This is **our own** baseline of that kind, to be tuned with the
+//! project's optimiser and labelled as such. Per output `i` (with `j` the other axis):
+//!
+//! ```text
+//! u_i = PID_own_i(e_i, y_i) + PID_cross_i(e_j, y_j),      e = r − y
+//! PID(e, y) = kp·e + ki ∫ e dt − kd · s/(1 + s T_f) · y
+//! ```
+//!
+//! Choices (each deliberate):
+//! - **Derivative on measurement**, from the measured angles differentiated here (never
+//!   [`Measurement::rate`]), so a reference step does not kick the output; first-order filter
+//!   with time constant `T_f`, discretised by the **backward difference**
+//!   `s ≈ (1 − z⁻¹)/dt`:
+//!   `D[k] = T_f/(T_f + dt)·D[k−1] − kd/(T_f + dt)·(y[k] − y[k−1])`. Its pole
+//!   `T_f/(T_f + dt)` lies in `[0, 1)` for every `T_f ≥ 0` (no ringing, unlike Tustin for
+//!   small `T_f/dt`), and `T_f = 0` is the plain backward difference. After construction or
+//!   [`Controller::reset`] the first sample only initialises `y[k−1]` (no derivative kick).
+//! - **One integrator per output** holding the sum of the own and cross integral terms, in
+//!   output units: `I_i[k+1] = I_i[k] + dt·(ki_own e_i + ki_cross e_j)` (exact for the error held
+//!   over the period; `u[k]` uses `I[k]`). Both terms act on the same output, so one state is
+//!   enough and the anti-windup sees the output it protects.
+//! - **Anti-windup** per output: back-calculation with tracking time constant `T_t`
+//!   ([`AntiWindup::tracking_time`], `I' = ki e + (ū − u)/T_t`) or clamping
+//!   ([`AntiWindup::Clamping`]); [`AntiWindup::None`] for comparison.
+//! - Proportional action on the error with set-point weight 1.
+
+use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
+use crate::controller::{Command, Controller, Measurement, Reference};
+
+/// Gains of one PID path.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PidGains {
+    /// Proportional gain (output units per rad).
+    pub kp: f32,
+    /// Integral gain (output units per rad·s).
+    pub ki: f32,
+    /// Derivative gain (output units per rad/s).
+    pub kd: f32,
+    /// Derivative filter time constant `T_f`, s (≥ 0).
+    pub tf: f32,
+}
+
+impl PidGains {
+    /// A path that does nothing.
+    pub const ZERO: Self = Self {
+        kp: 0.0,
+        ki: 0.0,
+        kd: 0.0,
+        tf: 0.0,
+    };
+}
+
+/// Configuration of [`CrossCoupledPid`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CrossCoupledPidConfig {
+    /// `own[i]`: from the error and angle of axis `i` to output `i`.
+    pub own: [PidGains; 2],
+    /// `cross[i]`: from the error and angle of the other axis to output `i`.
+    pub cross: [PidGains; 2],
+    /// Output limits per motor (TRAS: [`Limits::UNIT`]).
+    pub limits: [Limits; 2],
+    /// Anti-windup of the two integrators (kept in output units, effect 1).
+    pub anti_windup: AntiWindup,
+}
+
+impl CrossCoupledPidConfig {
+    /// Starting gains for the TRAS at a 10 ms period, normalised output `[−1, 1]`,
+    /// back-calculation with `T_t = 1 s`. Axis order `[horizontal, vertical]`.
+    ///
+    /// Found by a coarse grid search (kp, ki, kd per own path, `T_f = 50 ms`) minimising the IAE
+    /// of the paper's step (0.8 rad h, 0.3 rad v, 50 s) on the nonlinear coupled TRAS of
+    /// `twinrotor-plant`, then one cross path: a vertical error feeds the tail rotor (`kp 0.3`),
+    /// which lowers both IAEs slightly (the main rotor's reaction torque `k_vh u_v` turns the
+    /// beam). About 20 % overshoot in both planes. A starting point for the project's PSO, **not**
+    /// the paper's (unpublished) manufacturer gains.
+    pub const TRAS: Self = Self {
+        own: [
+            PidGains {
+                kp: 3.0,
+                ki: 0.8,
+                kd: 1.5,
+                tf: 0.05,
+            },
+            PidGains {
+                kp: 0.6,
+                ki: 0.4,
+                kd: 0.6,
+                tf: 0.05,
+            },
+        ],
+        cross: [
+            PidGains {
+                kp: 0.3,
+                ki: 0.0,
+                kd: 0.0,
+                tf: 0.05,
+            },
+            PidGains::ZERO,
+        ],
+        limits: [Limits::UNIT; 2],
+        anti_windup: AntiWindup::tracking_time(1.0),
+    };
+}
+
+impl Default for CrossCoupledPidConfig {
+    fn default() -> Self {
+        Self::TRAS
+    }
+}
+
+/// Backward-difference filtered derivative `−kd·s/(1 + s T_f)` of a measured angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FilteredDerivative {
+    /// `T_f/(T_f + dt)`.
+    pole: f32,
+    /// `kd/(T_f + dt)`.
+    gain: f32,
+}
+
+impl FilteredDerivative {
+    fn new(g: &PidGains, dt: f32) -> Self {
+        let denominator = g.tf + dt;
+        Self {
+            pole: g.tf / denominator,
+            gain: g.kd / denominator,
+        }
+    }
+
+    /// `D[k]` from `D[k−1]` and the measurement increment `y[k] − y[k−1]`.
+    #[inline]
+    fn next(&self, previous: f32, increment: f32) -> f32 {
+        self.pole * previous - self.gain * increment
+    }
+}
+
+/// Internal state, all reset to zero / unknown.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct PidState {
+    /// Integral term per output (output units).
+    integral: [f32; 2],
+    /// Derivative terms per output: `[own, cross]` (output units).
+    derivative: [[f32; 2]; 2],
+    /// Angles of the previous sample, `None` before the first one.
+    previous_angle: Option<[f32; 2]>,
+}
+
+/// The cross-coupled PID controller.
+///
+/// Non-finite input: if a reference or measured angle is NaN or infinite the step returns
+/// [`Command::ZERO`], sets [`CrossCoupledPid::input_fault`] and leaves the integrators,
+/// derivative filters and the stored previous angles untouched (the derivative then spans the
+/// gap when good samples return). A new state is committed only if it is finite.
+#[derive(Clone, Debug)]
+pub struct CrossCoupledPid {
+    config: CrossCoupledPidConfig,
+    dt: f32,
+    /// `[output i][own, cross]`.
+    derivative_filters: [[FilteredDerivative; 2]; 2],
+    state: PidState,
+    input_fault: bool,
+}
+
+impl CrossCoupledPid {
+    /// A controller with control period `dt` (s).
+    pub fn new(dt: f32, config: CrossCoupledPidConfig) -> Result<Self, ConfigError> {
+        let dt = check_period(dt)?;
+        let paths = || config.own.iter().chain(&config.cross);
+        check_finite(paths().flat_map(|g| [&g.kp, &g.ki, &g.kd, &g.tf]))?;
+        if paths().any(|g| g.tf < 0.0) {
+            return Err(ConfigError::NonFinite);
+        }
+        config.anti_windup.check(dt, 1.0)?;
+        let filters = |g: &PidGains| FilteredDerivative::new(g, dt);
+        let [own_0, own_1] = &config.own;
+        let [cross_0, cross_1] = &config.cross;
+        Ok(Self {
+            config,
+            dt,
+            derivative_filters: [
+                [filters(own_0), filters(cross_0)],
+                [filters(own_1), filters(cross_1)],
+            ],
+            state: PidState::default(),
+            input_fault: false,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CrossCoupledPidConfig {
+        &self.config
+    }
+
+    /// The integral terms per output (output units) that the next step will use.
+    pub fn integral(&self) -> [f32; 2] {
+        self.state.integral
+    }
+
+    /// Whether the last step rejected a non-finite input (and commanded zero).
+    pub fn input_fault(&self) -> bool {
+        self.input_fault
+    }
+}
+
+impl Controller for CrossCoupledPid {
+    fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
+        let inputs = reference.angle.iter().chain(&measurement.angle);
+        self.input_fault = !inputs.into_iter().all(|v| v.is_finite());
+        if self.input_fault {
+            return Command::ZERO;
+        }
+        let c = &self.config;
+        let y = measurement.angle;
+        let [r0, r1] = reference.angle;
+        let [y0, y1] = y;
+        let previous = self.state.previous_angle.unwrap_or(y);
+        let [p0, p1] = previous;
+        // (own, other) error and measurement increment per output.
+        let own = [(r0 - y0, y0 - p0), (r1 - y1, y1 - p1)];
+        let [own_0, own_1] = own;
+        let other = [own_1, own_0];
+
+        let mut next = PidState {
+            previous_angle: Some(y),
+            ..self.state
+        };
+        let mut command = [0.0; 2];
+        for (
+            ((((((g_own, g_cross), filters), limits), (e_i, dy_i)), (e_j, dy_j)), (i_next, d_next)),
+            u_out,
+        ) in c
+            .own
+            .iter()
+            .zip(&c.cross)
+            .zip(&self.derivative_filters)
+            .zip(&c.limits)
+            .zip(own)
+            .zip(other)
+            .zip(next.integral.iter_mut().zip(next.derivative.iter_mut()))
+            .zip(command.iter_mut())
+        {
+            let [f_own, f_cross] = filters;
+            let [d_own, d_cross] = *d_next;
+            *d_next = [f_own.next(d_own, dy_i), f_cross.next(d_cross, dy_j)];
+            let [d_own, d_cross] = *d_next;
+            let u = g_own.kp * e_i + g_cross.kp * e_j + *i_next + d_own + d_cross;
+            let u_sat = limits.apply(u);
+            let integrand = g_own.ki * e_i + g_cross.ki * e_j;
+            *i_next += self.dt * c.anti_windup.rate(integrand, u - u_sat, 1.0);
+            *u_out = u_sat;
+        }
+        let finite = next
+            .integral
+            .iter()
+            .chain(next.derivative.iter().flatten())
+            .all(|v| v.is_finite());
+        if finite {
+            self.state = next;
+        }
+        Command { u: command }
+    }
+
+    fn reset(&mut self) {
+        self.state = PidState::default();
+        self.input_fault = false;
+    }
+
+    fn period(&self) -> f32 {
+        self.dt
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use proptest::prelude::*;
+    use std::vec::Vec;
+    use twinrotor_plant::{Plant, Tras, step_zoh};
+
+    const DT: f32 = 0.01;
+
+    fn single_axis(g: PidGains, aw: AntiWindup) -> CrossCoupledPid {
+        let config = CrossCoupledPidConfig {
+            own: [g, PidGains::ZERO],
+            cross: [PidGains::ZERO; 2],
+            limits: [Limits::UNIT; 2],
+            anti_windup: aw,
+        };
+        CrossCoupledPid::new(DT, config).unwrap()
+    }
+
+    fn at(angle: [f32; 2]) -> Measurement {
+        Measurement {
+            angle,
+            rate: [f32::NAN; 2], // never used
+        }
+    }
+
+    fn to(angle: [f32; 2]) -> Reference {
+        Reference {
+            angle,
+            rate: [0.0; 2],
+        }
+    }
+
+    #[test]
+    fn filtered_derivative_of_a_ramp_matches_the_analytic_response() {
+        // y = v·t through −kd s/(1 + s T_f): D(t) = −kd v (1 − e^{−t/T_f}) in continuous time.
+        // The backward difference has pole T_f/(T_f + dt): D[k] = −kd v (1 − pole^k) exactly,
+        // which approaches the continuous response as dt/T_f → 0.
+        let (kd, tf, v) = (2.0f32, 0.1f32, 0.5f32);
+        let g = PidGains {
+            kp: 0.0,
+            ki: 0.0,
+            kd,
+            tf,
+        };
+        let config = CrossCoupledPidConfig {
+            limits: [Limits::NONE; 2],
+            ..single_axis(g, AntiWindup::None).config
+        };
+        let mut c = CrossCoupledPid::new(DT, config).unwrap();
+        let pole = tf / (tf + DT);
+        assert_eq!(c.step(&to([0.0; 2]), &at([0.0; 2])).u[0], 0.0); // first sample: no kick
+        for k in 1..=100 {
+            let t = k as f32 * DT;
+            let u = c.step(&to([0.0; 2]), &at([v * t, 0.0])).u[0];
+            // Set-point weight 1 on P is 0 here; the output is −D only.
+            let discrete = -kd * v * (1.0 - pole.powi(k));
+            let continuous = -kd * v * (1.0 - (-t / tf).exp());
+            assert!((u - discrete).abs() < 1e-4, "k {k}: {u} vs {discrete}");
+            assert!(
+                (u - continuous).abs() < 0.05 * kd * v,
+                "k {k}: {u} vs {continuous}"
+            );
+        }
+        // A reference step does not kick the derivative (derivative on measurement).
+        let mut c = CrossCoupledPid::new(DT, config).unwrap();
+        c.step(&to([0.0; 2]), &at([0.0; 2]));
+        assert_eq!(c.step(&to([1.0, 0.0]), &at([0.0; 2])).u[0], 0.0);
+    }
+
+    #[test]
+    fn cross_paths_act_on_the_other_axis() {
+        let g = |kp| PidGains {
+            kp,
+            ki: 0.0,
+            kd: 0.0,
+            tf: 0.0,
+        };
+        let config = CrossCoupledPidConfig {
+            own: [g(1.0), g(2.0)],
+            cross: [g(0.5), g(-0.25)],
+            limits: [Limits::NONE; 2],
+            anti_windup: AntiWindup::None,
+        };
+        let mut c = CrossCoupledPid::new(DT, config).unwrap();
+        // e = [0.2, −0.4]: u0 = 1·0.2 + 0.5·(−0.4), u1 = 2·(−0.4) − 0.25·0.2.
+        let u = c.step(&to([0.2, -0.4]), &at([0.0; 2])).u;
+        assert!(
+            (u[0] - 0.0).abs() < 1e-6 && (u[1] + 0.85).abs() < 1e-6,
+            "{u:?}"
+        );
+    }
+
+    /// Plant input blocked (y = 0), reference 0.5 on axis 0 for `steps`.
+    fn blocked_integral(aw: AntiWindup, steps: usize) -> f32 {
+        let g = PidGains {
+            kp: 1.5,
+            ki: 0.4,
+            kd: 0.5,
+            tf: 0.05,
+        };
+        let mut c = single_axis(g, aw);
+        for _ in 0..steps {
+            let u = c.step(&to([0.5, 0.0]), &at([0.0; 2])).u;
+            assert!(u[0].abs() <= 1.0);
+        }
+        c.integral()[0]
+    }
+
+    #[test]
+    fn integrator_winds_up_without_anti_windup_only() {
+        // Without: I = ki e t, linear in time.
+        for steps in [1000, 2000] {
+            let t = steps as f32 * DT;
+            let i = blocked_integral(AntiWindup::None, steps);
+            assert!((i - 0.4 * 0.5 * t).abs() < 1e-3 * t, "{i}");
+        }
+        // Back-calculation: I → ū − kp e + ki e T_t = 1 − 0.75 + 0.2·T_t, whatever the duration.
+        let t_t = 0.5;
+        for steps in [1000, 2000] {
+            let i = blocked_integral(AntiWindup::tracking_time(t_t), steps);
+            assert!((i - (0.25 + 0.2 * t_t)).abs() < 1e-4, "{i}");
+        }
+        // Clamping: integrates only until u reaches the limit, I = 1 − kp e = 0.25 (within one
+        // step's increment ki e dt = 0.002).
+        for steps in [1000, 2000] {
+            let i = blocked_integral(AntiWindup::Clamping, steps);
+            assert!((0.25 - 1e-6..=0.252 + 1e-6).contains(&i), "{i}");
+        }
+    }
+
+    /// The printed horizontal TRAS model (Eq. 11), advanced by RK4 with the input held.
+    fn linear_horizontal(x: [f64; 3], u: f64, dt: f64) -> [f64; 3] {
+        let f = |x: [f64; 3]| [37.27 * x[1], -0.22 * x[1] + 0.195 * x[2], -5.68 * x[2] + u];
+        let add =
+            |x: [f64; 3], k: [f64; 3], s: f64| [x[0] + s * k[0], x[1] + s * k[1], x[2] + s * k[2]];
+        let k1 = f(x);
+        let k2 = f(add(x, k1, dt / 2.0));
+        let k3 = f(add(x, k2, dt / 2.0));
+        let k4 = f(add(x, k3, dt));
+        core::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+    }
+
+    /// Settling steps (5 % band) after the plant is blocked for `blocked` steps, then released.
+    fn recovery(aw: AntiWindup, blocked: usize) -> (usize, f64) {
+        let mut c = CrossCoupledPid::new(
+            DT,
+            CrossCoupledPidConfig {
+                anti_windup: aw,
+                ..CrossCoupledPidConfig::TRAS
+            },
+        )
+        .unwrap();
+        let r = to([0.5, 0.0]);
+        for _ in 0..blocked {
+            c.step(&r, &at([0.0; 2]));
+        }
+        let mut x = [0.0; 3];
+        let mut y = Vec::new();
+        for _ in 0..4000 {
+            let u = c.step(&r, &at([x[0] as f32, 0.0])).u;
+            x = linear_horizontal(x, f64::from(u[0]), f64::from(DT));
+            y.push(x[0]);
+        }
+        let settle = y
+            .iter()
+            .rposition(|v| (v - 0.5).abs() > 0.025)
+            .map_or(0, |i| i + 1);
+        (settle, y.iter().copied().fold(f64::MIN, f64::max))
+    }
+
+    #[test]
+    fn recovery_after_saturation_is_faster_with_anti_windup() {
+        let (st_none, peak_none) = recovery(AntiWindup::None, 1000);
+        for aw in [AntiWindup::tracking_time(1.0), AntiWindup::Clamping] {
+            let (st, peak) = recovery(aw, 1000);
+            assert!(
+                st < st_none && st < 4000,
+                "{aw:?}: settling {st} vs {st_none}"
+            );
+            assert!(peak < peak_none, "{aw:?}: peak {peak} vs {peak_none}");
+        }
+    }
+
+    /// Nonlinear coupled TRAS, 10 ms control period, paper step (0.8 rad h, 0.3 rad v) from
+    /// rest at 0; returns the angle histories.
+    fn tras_step(config: CrossCoupledPidConfig, seconds: usize) -> (Vec<f64>, Vec<f64>) {
+        let tras = Tras::default();
+        let mut c = CrossCoupledPid::new(DT, config).unwrap();
+        let r = to([0.8, 0.3]);
+        let mut x = [0.0f64; 6];
+        let (mut h, mut v) = (Vec::new(), Vec::new());
+        for _ in 0..seconds * 100 {
+            let a = tras.angles(&x);
+            let u = c.step(&r, &at([a[0] as f32, a[1] as f32])).u;
+            assert!(u.iter().all(|v| v.abs() <= 1.0));
+            x = step_zoh(
+                &tras,
+                &x,
+                &[f64::from(u[0]), f64::from(u[1])],
+                &[0.0; 2],
+                f64::from(DT),
+                4,
+            );
+            let a = tras.angles(&x);
+            h.push(a[0]);
+            v.push(a[1]);
+        }
+        (h, v)
+    }
+
+    #[test]
+    fn default_gains_stabilise_the_nonlinear_tras() {
+        let (h, v) = tras_step(CrossCoupledPidConfig::TRAS, 50);
+        let tail = |y: &[f64], r: f64| y[4000..].iter().map(|a| (a - r).abs()).fold(0.0, f64::max);
+        // Settled to the references in the last 10 s of a 50 s run, with integral action.
+        assert!(
+            tail(&h, 0.8) < 0.01,
+            "horizontal tail error {}",
+            tail(&h, 0.8)
+        );
+        assert!(
+            tail(&v, 0.3) < 0.01,
+            "vertical tail error {}",
+            tail(&v, 0.3)
+        );
+        let peak = |y: &[f64]| y.iter().copied().fold(f64::MIN, f64::max);
+        assert!(
+            peak(&h) < 0.8 * 1.3 && peak(&v) < 0.3 * 1.6,
+            "{} {}",
+            peak(&h),
+            peak(&v)
+        );
+    }
+
+    #[test]
+    fn non_finite_input_commands_zero_and_keeps_state() {
+        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut twin = c.clone();
+        let r = to([0.5, 0.2]);
+        let ms = [[0.1, 0.05], [0.12, 0.06], [0.15, 0.05]];
+        for m in ms {
+            assert_eq!(c.step(&r, &at(m)), twin.step(&r, &at(m)));
+        }
+        for bad in [f32::NAN, f32::INFINITY] {
+            assert_eq!(c.step(&r, &at([bad, 0.0])), Command::ZERO);
+            assert!(c.input_fault());
+            assert_eq!(c.step(&to([0.0, bad]), &at([0.1, 0.1])), Command::ZERO);
+        }
+        for m in ms {
+            let u = c.step(&r, &at(m));
+            assert!(!c.input_fault());
+            assert_eq!(u, twin.step(&r, &at(m)));
+        }
+    }
+
+    #[test]
+    fn reset_restores_the_initial_behaviour() {
+        let mut fresh = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut used = fresh.clone();
+        for k in 0..300 {
+            used.step(&to([0.8, 0.3]), &at([0.001 * k as f32, -0.1]));
+        }
+        used.reset();
+        for k in 0..50 {
+            let m = at([0.3 - 0.002 * k as f32, 0.01 * k as f32]);
+            assert_eq!(
+                used.step(&to([0.8, 0.3]), &m),
+                fresh.step(&to([0.8, 0.3]), &m)
+            );
+        }
+    }
+
+    #[test]
+    fn invalid_configuration_is_rejected() {
+        let good = CrossCoupledPidConfig::TRAS;
+        assert_eq!(
+            CrossCoupledPid::new(0.0, good).err(),
+            Some(ConfigError::Period)
+        );
+        let mut bad = good;
+        bad.cross[1].tf = -0.1;
+        assert_eq!(
+            CrossCoupledPid::new(DT, bad).err(),
+            Some(ConfigError::NonFinite)
+        );
+        bad.cross[1].tf = f32::NAN;
+        assert_eq!(
+            CrossCoupledPid::new(DT, bad).err(),
+            Some(ConfigError::NonFinite)
+        );
+        let fast = CrossCoupledPidConfig {
+            anti_windup: AntiWindup::tracking_time(0.004),
+            ..good
+        };
+        assert_eq!(
+            CrossCoupledPid::new(DT, fast).err(),
+            Some(ConfigError::TrackingUnstable)
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn command_always_within_limits(
+            r in prop::array::uniform2(-1e4f32..1e4),
+            y in prop::collection::vec(prop::array::uniform2(-1e4f32..1e4), 1..40),
+            aw in 0u8..3,
+        ) {
+            let anti_windup = match aw {
+                0 => AntiWindup::None,
+                1 => AntiWindup::tracking_time(0.05),
+                _ => AntiWindup::Clamping,
+            };
+            let config = CrossCoupledPidConfig { anti_windup, ..CrossCoupledPidConfig::TRAS };
+            let mut c = CrossCoupledPid::new(DT, config).unwrap();
+            for a in y {
+                let u = c.step(&to(r), &at(a)).u;
+                prop_assert!(u.iter().all(|v| v.abs() <= 1.0), "{:?}", u);
+            }
+            prop_assert!(c.integral().iter().all(|v| v.is_finite()));
+        }
+    }
+}

@@ -267,6 +267,7 @@ impl Plant<6> for Tras {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // matrix entries by (row, column) read clearest
 mod tests {
     use super::*;
     use crate::{linearise, rk4::step_zoh};

@@ -50,6 +50,8 @@ pub struct TrmsParams {
 }
 
 impl Default for TrmsParams {
+    // Table 1's B_y = 0.318 is a measured damping, not 1/π.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         Self {
             j_p: 0.0384,
@@ -135,6 +137,7 @@ impl Plant<4> for Trms {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)] // matrix entries by (row, column) read clearest
 mod tests {
     use super::*;
     use crate::linearise;

@@ -1,0 +1,125 @@
+//! Triangular membership functions and universes of discourse (data, no behaviour beyond
+//! evaluation).
+
+use super::select::{clamp, max, min};
+
+/// A triangular membership function `tri(a, b, c)`: 0 at and outside `a` and `c`, rising
+/// linearly to 1 at the peak `b`, falling linearly back to 0.
+///
+/// A [`Fis`](super::Fis) only accepts finite points with `a < b < c` (checked when it is
+/// built); [`Tri::new`] itself does not check, so that tables can be written as `const` data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Tri {
+    /// Left foot.
+    pub a: f32,
+    /// Peak (membership 1).
+    pub b: f32,
+    /// Right foot.
+    pub c: f32,
+}
+
+impl Tri {
+    /// `tri(a, b, c)`.
+    pub const fn new(a: f32, b: f32, c: f32) -> Self {
+        Self { a, b, c }
+    }
+
+    /// Finite and strictly ordered, `a < b < c`.
+    pub const fn is_valid(&self) -> bool {
+        self.a.is_finite()
+            && self.b.is_finite()
+            && self.c.is_finite()
+            && self.a < self.b
+            && self.b < self.c
+    }
+
+    /// Membership of `x`, in `[0, 1]` (straightforward form; the engine uses a precomputed one).
+    pub fn membership(&self, x: f32) -> f32 {
+        let rising = (x - self.a) / (self.b - self.a);
+        let falling = (self.c - x) / (self.c - self.b);
+        rising.min(falling).max(0.0)
+    }
+}
+
+/// A closed interval `[lo, hi]` of a variable (its universe of discourse).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Universe {
+    /// Lower end.
+    pub lo: f32,
+    /// Upper end.
+    pub hi: f32,
+}
+
+impl Universe {
+    /// The normalised universe `[-1, 1]` of Taskin 2014 (Section 3: "Input and output membership
+    /// functions are set on the [−1, 1] closed interval").
+    pub const NORMALISED: Self = Self::new(-1.0, 1.0);
+
+    /// `[lo, hi]`.
+    pub const fn new(lo: f32, hi: f32) -> Self {
+        Self { lo, hi }
+    }
+
+    /// Finite with `lo < hi`.
+    pub const fn is_valid(&self) -> bool {
+        self.lo.is_finite() && self.hi.is_finite() && self.lo < self.hi
+    }
+
+    /// The midpoint `(lo + hi) / 2`.
+    pub const fn midpoint(&self) -> f32 {
+        0.5 * (self.lo + self.hi)
+    }
+
+    /// `x` clamped into the universe; NaN is read as 0 (then clamped).
+    #[inline]
+    pub fn clamp(&self, x: f32) -> f32 {
+        // `x == x` is false only for NaN.
+        #[allow(clippy::eq_op, reason = "NaN test without a libm call")]
+        let x = if x == x { x } else { 0.0 };
+        clamp(x, self.lo, self.hi)
+    }
+}
+
+/// [`Tri`] prepared for cheap evaluation: `max(0, min((x − a)/(b − a), (c − x)/(c − b)))` with the
+/// divisions replaced by precomputed reciprocals (4 flops per term instead of 2 divisions).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FastTri {
+    a: f32,
+    c: f32,
+    rise: f32,
+    fall: f32,
+}
+
+impl FastTri {
+    /// A zero-width placeholder for array initialisation (membership 0 everywhere).
+    pub(super) const ZERO: Self = Self {
+        a: 0.0,
+        c: 0.0,
+        rise: 0.0,
+        fall: 0.0,
+    };
+
+    /// Precompute `tri`; `None` unless [`Tri::is_valid`].
+    pub(super) const fn new(tri: &Tri) -> Option<Self> {
+        if !tri.is_valid() {
+            return None;
+        }
+        Some(Self {
+            a: tri.a,
+            c: tri.c,
+            rise: 1.0 / (tri.b - tri.a),
+            fall: 1.0 / (tri.c - tri.b),
+        })
+    }
+
+    /// Membership of a finite `x`. (At the peak the result may differ from 1 by an ulp: harmless,
+    /// clip levels above 1 are treated as 1 by the defuzzifier.)
+    #[inline(always)]
+    pub(super) fn membership(&self, x: f32) -> f32 {
+        // Finite `x` and finite parameters: no NaN reaches the selects. The result is +0.0 or
+        // positive, never −0.0.
+        max(min((x - self.a) * self.rise, (self.c - x) * self.fall), 0.0)
+    }
+}

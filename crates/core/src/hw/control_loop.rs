@@ -1,0 +1,600 @@
+//! One control tick: sensor → checks → controller → actuators, with a latched fault path.
+
+use super::{Actuators, AngleSensor, Axis};
+use crate::{Command, Controller, Measurement, Reference};
+
+/// Why the loop stopped driving the motors. The first fault latches (see [`ControlLoop`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Fault {
+    /// The sensor returned an error.
+    Sensor,
+    /// The measurement held a NaN or infinite angle or rate.
+    NonFiniteMeasurement,
+    /// An angle changed by more than the configured limit since the previous reading
+    /// (encoder glitch, counter reset, lost counts, wrapped angle).
+    AngleJump(Axis),
+    /// The reference held a NaN or infinite value.
+    NonFiniteReference,
+    /// The controller produced a NaN or infinite command.
+    NonFiniteCommand,
+    /// The actuators returned an error while applying a command.
+    Actuator,
+}
+
+/// What one [`ControlLoop::tick`] did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct TickReport {
+    /// The sensor reading of this tick, as read (also if it was rejected); `None` if the read
+    /// failed.
+    pub measurement: Option<Measurement>,
+    /// The command sent to the actuators: the controller's output, or [`Command::ZERO`] (sent as
+    /// [`Actuators::stop`]) while a fault is latched.
+    pub command: Command,
+    /// The latched fault, if any: the first one since construction or the last
+    /// [`ControlLoop::clear_fault`].
+    pub fault: Option<Fault>,
+    /// The actuators accepted `command`. `false` while faulted means the motors could not be
+    /// confirmed off: cut their power by other means (enable pin, relay).
+    pub actuated: bool,
+}
+
+/// Sensor, controller and actuators run for one tick at a time.
+///
+/// Each [`tick`](Self::tick) (call it once per controller period):
+/// 1. reads the sensor — always, also while faulted, so that wrapping encoder counters stay
+///    tracked;
+/// 2. rejects the reading on a sensor error, a non-finite angle or rate, or an angle jump: the
+///    change of any angle since the previous finite reading larger than its `max_angle_step`
+///    (rad per tick; the previous reading counts even if ticks in between failed);
+/// 3. rejects a non-finite reference, steps the controller, and rejects a non-finite command;
+/// 4. applies the command.
+///
+/// On any rejection or actuator error the fault latches. Bad sensor data and bad references are
+/// caught before the controller is stepped, so its state stays exactly as before them (a
+/// non-finite command or an actuator error is by nature detected after the step). While
+/// latched, the controller is not stepped and every tick calls [`Actuators::stop`]: both motors
+/// to zero, the one command that is safe without a trusted measurement, re-sent each tick in
+/// case an earlier write was lost. Without power both rigs come to rest by gravity and
+/// friction (the TRMS beam falls to its rest angle: that is the accepted cost). An actuator
+/// error while applying a command is a fault like the others (stop is called in the same tick);
+/// if `stop` itself fails, the report says so (`actuated == false`).
+///
+/// [`clear_fault`](Self::clear_fault) returns the loop to its just-constructed state: fault
+/// cleared, controller reset, the jump check re-armed (the first tick after it has nothing to
+/// compare with). It does not re-zero encoders: if a jump came from a glitched counter, re-zero
+/// the sensor first via [`sensor_mut`](Self::sensor_mut).
+///
+/// Cost per tick is bounded and data-independent: one read, a fixed number of checks, at most
+/// one controller step and one apply or stop (plus a stop in the tick an actuator fails).
+#[derive(Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ControlLoop<S, C, A> {
+    sensor: S,
+    controller: C,
+    actuators: A,
+    max_angle_step: [f32; 2],
+    last_angle: Option<[f32; 2]>,
+    fault: Option<Fault>,
+}
+
+impl<S: AngleSensor, C: Controller, A: Actuators> ControlLoop<S, C, A> {
+    /// A loop with the jump limit `max_angle_step` (rad per tick, per axis): choose it above the
+    /// fastest physical motion per period (e.g. 2 × max rate × period) and below an encoder
+    /// glitch. An infinite limit disables the check for that axis; a NaN or negative one trips
+    /// it on every tick after the first.
+    pub fn new(sensor: S, controller: C, actuators: A, max_angle_step: [f32; 2]) -> Self {
+        Self {
+            sensor,
+            controller,
+            actuators,
+            max_angle_step,
+            last_angle: None,
+            fault: None,
+        }
+    }
+
+    /// One control tick; see the type's documentation.
+    pub fn tick(&mut self, reference: &Reference) -> TickReport {
+        let reading = self.sensor.read();
+        let measurement = reading.as_ref().ok().copied();
+        let checked = match reading {
+            Ok(m) => self.check(m),
+            Err(_) => Err(Fault::Sensor),
+        };
+        if self.fault.is_none() {
+            match checked.and_then(|m| self.control(reference, &m)) {
+                Ok(command) => match self.actuators.apply(&command) {
+                    Ok(()) => {
+                        return TickReport {
+                            measurement,
+                            command,
+                            fault: None,
+                            actuated: true,
+                        };
+                    }
+                    Err(_) => self.fault = Some(Fault::Actuator),
+                },
+                Err(fault) => self.fault = Some(fault),
+            }
+        }
+        let actuated = self.actuators.stop().is_ok();
+        TickReport {
+            measurement,
+            command: Command::ZERO,
+            fault: self.fault,
+            actuated,
+        }
+    }
+
+    /// The latched fault, if any.
+    pub fn fault(&self) -> Option<Fault> {
+        self.fault
+    }
+
+    /// Clear the fault, reset the controller and re-arm the jump check (also when no fault is
+    /// latched). If the cause persists, the next tick latches it again.
+    pub fn clear_fault(&mut self) {
+        self.fault = None;
+        self.last_angle = None;
+        self.controller.reset();
+    }
+
+    /// The controller (read-only: its state belongs to the loop).
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The sensor, e.g. to re-zero encoders while faulted. Reading it outside
+    /// [`tick`](Self::tick) disturbs the once-per-period cadence rate estimates rely on.
+    pub fn sensor_mut(&mut self) -> &mut S {
+        &mut self.sensor
+    }
+
+    /// Take the loop apart.
+    pub fn into_parts(self) -> (S, C, A) {
+        (self.sensor, self.controller, self.actuators)
+    }
+
+    /// Plausibility checks on a reading; remembers its angle for the next jump check.
+    fn check(&mut self, m: Measurement) -> Result<Measurement, Fault> {
+        if !m.angle.iter().chain(&m.rate).all(|x| x.is_finite()) {
+            return Err(Fault::NonFiniteMeasurement);
+        }
+        if let Some(previous) = self.last_angle.replace(m.angle) {
+            let axes = [Axis::First, Axis::Second];
+            let steps = m
+                .angle
+                .iter()
+                .zip(previous)
+                .map(|(now, before)| now - before);
+            for ((step, limit), axis) in steps.zip(self.max_angle_step).zip(axes) {
+                // `false` for a NaN limit (or step), so NaN trips the check.
+                let plausible = step.abs() <= limit;
+                if !plausible {
+                    return Err(Fault::AngleJump(axis));
+                }
+            }
+        }
+        Ok(m)
+    }
+
+    /// Step the controller on a checked measurement; the step is skipped for a bad reference.
+    fn control(&mut self, reference: &Reference, m: &Measurement) -> Result<Command, Fault> {
+        let finite = |values: &[f32; 2]| values.iter().all(|x| x.is_finite());
+        if !(finite(&reference.angle) && finite(&reference.rate)) {
+            return Err(Fault::NonFiniteReference);
+        }
+        let command = self.controller.step(reference, m);
+        if finite(&command.u) {
+            Ok(command)
+        } else {
+            Err(Fault::NonFiniteCommand)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use core::cell::{Cell, RefCell};
+    use std::vec::Vec;
+
+    use super::*;
+
+    /// Integrates the tracking error and counts its steps, so a step with bad data or a missed
+    /// reset shows in its state. Emits NaN on demand.
+    #[derive(Clone, Debug, Default, PartialEq)]
+    struct Integrator {
+        steps: u32,
+        resets: u32,
+        integral: [f32; 2],
+        emit_nan: bool,
+    }
+
+    impl Controller for Integrator {
+        fn step(&mut self, reference: &Reference, m: &Measurement) -> Command {
+            self.steps += 1;
+            for ((i, r), y) in self.integral.iter_mut().zip(reference.angle).zip(m.angle) {
+                *i += r - y;
+            }
+            let u = if self.emit_nan {
+                [f32::NAN, 0.0]
+            } else {
+                self.integral
+            };
+            Command { u }
+        }
+        fn reset(&mut self) {
+            self.resets += 1;
+            self.steps = 0;
+            self.integral = [0.0; 2];
+        }
+        fn period(&self) -> f32 {
+            0.001
+        }
+    }
+
+    /// Returns `next` on every read and counts the reads.
+    struct ScriptedSensor {
+        next: Result<Measurement, ()>,
+        reads: u32,
+    }
+
+    impl AngleSensor for ScriptedSensor {
+        type Error = ();
+        fn read(&mut self) -> Result<Measurement, ()> {
+            self.reads += 1;
+            self.next
+        }
+    }
+
+    /// Records what reached the motors.
+    #[derive(Default)]
+    struct Motors {
+        log: RefCell<Vec<Option<Command>>>, // Some(applied) or None (stop)
+        fail_apply: Cell<bool>,
+        fail_stop: Cell<bool>,
+    }
+
+    impl Actuators for &Motors {
+        type Error = ();
+        fn apply(&mut self, command: &Command) -> Result<(), ()> {
+            self.log.borrow_mut().push(Some(*command));
+            if self.fail_apply.get() {
+                Err(())
+            } else {
+                Ok(())
+            }
+        }
+        fn stop(&mut self) -> Result<(), ()> {
+            self.log.borrow_mut().push(None);
+            if self.fail_stop.get() {
+                Err(())
+            } else {
+                Ok(())
+            }
+        }
+    }
+
+    impl Motors {
+        fn take(&self) -> Vec<Option<Command>> {
+            self.log.take()
+        }
+    }
+
+    const STEP_LIMIT: [f32; 2] = [0.1, 0.2];
+
+    fn at(angle: [f32; 2]) -> Measurement {
+        Measurement {
+            angle,
+            rate: [0.0; 2],
+        }
+    }
+
+    fn reference(angle: [f32; 2]) -> Reference {
+        Reference {
+            angle,
+            rate: [0.0; 2],
+        }
+    }
+
+    fn new_loop(motors: &Motors) -> ControlLoop<ScriptedSensor, Integrator, &Motors> {
+        let sensor = ScriptedSensor {
+            next: Ok(at([0.0; 2])),
+            reads: 0,
+        };
+        ControlLoop::new(sensor, Integrator::default(), motors, STEP_LIMIT)
+    }
+
+    /// Two good ticks, so the controller has non-trivial state.
+    fn run_two_good_ticks(lp: &mut ControlLoop<ScriptedSensor, Integrator, &Motors>) {
+        let r = reference([1.0, -1.0]);
+        lp.sensor_mut().next = Ok(at([0.25, 0.5]));
+        let first = lp.tick(&r);
+        assert_eq!(first.fault, None);
+        assert!(first.actuated);
+        assert_eq!(first.command.u, [0.75, -1.5]);
+        assert_eq!(first.measurement, Some(at([0.25, 0.5])));
+        lp.sensor_mut().next = Ok(at([0.3, 0.6]));
+        assert_eq!(lp.tick(&r).command.u, [0.75 + 0.7, -1.5 - 1.6]);
+    }
+
+    /// The fault latches with motors stopped, the controller is not touched, and the sensor is
+    /// still read, until `clear_fault`; then control resumes from a reset controller.
+    fn assert_latched_then_recovers(
+        lp: &mut ControlLoop<ScriptedSensor, Integrator, &Motors>,
+        motors: &Motors,
+        expected: Fault,
+        before: &Integrator,
+    ) {
+        let r = reference([1.0, -1.0]);
+        lp.sensor_mut().next = Ok(at([0.3, 0.6])); // good data again: still latched
+        let reads = lp.sensor_mut().reads;
+        for _ in 0..3 {
+            let report = lp.tick(&r);
+            assert_eq!(report.fault, Some(expected));
+            assert_eq!(report.command, Command::ZERO);
+            assert!(report.actuated);
+        }
+        assert_eq!(
+            lp.sensor_mut().reads,
+            reads + 3,
+            "sensor read while faulted"
+        );
+        assert_eq!(
+            lp.controller(),
+            before,
+            "controller untouched while faulted"
+        );
+        assert_eq!(motors.take(), [None, None, None]);
+
+        lp.clear_fault();
+        assert_eq!(lp.fault(), None);
+        assert_eq!(lp.controller().resets, before.resets + 1);
+        let report = lp.tick(&r);
+        assert_eq!(report.fault, None);
+        assert_eq!(
+            report.command.u,
+            [0.7, -1.6],
+            "integrator restarted from zero"
+        );
+        assert_eq!(motors.take(), [Some(report.command)]);
+    }
+
+    /// Runs good ticks, injects `bad` sensor data, checks the fault path and the recovery.
+    fn check_bad_reading(bad: Result<Measurement, ()>, expected: Fault) {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        run_two_good_ticks(&mut lp);
+        motors.take();
+        let before = lp.controller().clone();
+
+        lp.sensor_mut().next = bad;
+        let report = lp.tick(&reference([1.0, -1.0]));
+        assert_eq!(report.fault, Some(expected));
+        assert_eq!(report.command, Command::ZERO);
+        assert_eq!(report.measurement.is_some(), bad.is_ok());
+        assert_eq!(
+            lp.controller(),
+            &before,
+            "controller not stepped with bad data"
+        );
+        assert_eq!(motors.take(), [None], "motors stopped, nothing applied");
+
+        assert_latched_then_recovers(&mut lp, &motors, expected, &before);
+    }
+
+    #[test]
+    fn sensor_error_faults() {
+        check_bad_reading(Err(()), Fault::Sensor);
+    }
+
+    #[test]
+    fn non_finite_measurement_faults() {
+        check_bad_reading(Ok(at([f32::NAN, 0.6])), Fault::NonFiniteMeasurement);
+        check_bad_reading(Ok(at([0.3, f32::INFINITY])), Fault::NonFiniteMeasurement);
+        let bad_rate = Measurement {
+            angle: [0.3, 0.6],
+            rate: [0.0, f32::NEG_INFINITY],
+        };
+        check_bad_reading(Ok(bad_rate), Fault::NonFiniteMeasurement);
+    }
+
+    #[test]
+    fn angle_jump_faults() {
+        // Previous reading [0.3, 0.6]; limits [0.1, 0.2] rad per tick.
+        check_bad_reading(Ok(at([0.41, 0.6])), Fault::AngleJump(Axis::First));
+        check_bad_reading(Ok(at([0.3, 0.35])), Fault::AngleJump(Axis::Second));
+    }
+
+    #[test]
+    fn steps_within_the_limit_pass() {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        run_two_good_ticks(&mut lp);
+        // 0.09 and −0.19 rad from [0.3, 0.6]: inside [0.1, 0.2].
+        lp.sensor_mut().next = Ok(at([0.39, 0.41]));
+        assert_eq!(lp.tick(&reference([0.0; 2])).fault, None);
+    }
+
+    #[test]
+    fn nan_jump_limit_fails_safe() {
+        let motors = Motors::default();
+        let sensor = ScriptedSensor {
+            next: Ok(at([0.0; 2])),
+            reads: 0,
+        };
+        let mut lp = ControlLoop::new(sensor, Integrator::default(), &motors, [0.1, f32::NAN]);
+        assert_eq!(
+            lp.tick(&reference([0.0; 2])).fault,
+            None,
+            "nothing to compare yet"
+        );
+        let second = lp.tick(&reference([0.0; 2]));
+        assert_eq!(second.fault, Some(Fault::AngleJump(Axis::Second)));
+    }
+
+    #[test]
+    fn non_finite_reference_faults_without_stepping() {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        run_two_good_ticks(&mut lp);
+        motors.take();
+        let before = lp.controller().clone();
+        let bad = Reference {
+            angle: [1.0, -1.0],
+            rate: [f32::NAN, 0.0],
+        };
+        let report = lp.tick(&bad);
+        assert_eq!(report.fault, Some(Fault::NonFiniteReference));
+        assert_eq!(lp.controller(), &before);
+        assert_eq!(motors.take(), [None]);
+        assert_latched_then_recovers(&mut lp, &motors, Fault::NonFiniteReference, &before);
+    }
+
+    #[test]
+    fn non_finite_command_faults_and_never_reaches_the_motors() {
+        let motors = Motors::default();
+        let mut lp = ControlLoop::new(
+            ScriptedSensor {
+                next: Ok(at([0.0; 2])),
+                reads: 0,
+            },
+            Integrator {
+                emit_nan: true,
+                ..Integrator::default()
+            },
+            &motors,
+            STEP_LIMIT,
+        );
+        let report = lp.tick(&reference([1.0, 1.0]));
+        assert_eq!(report.fault, Some(Fault::NonFiniteCommand));
+        assert_eq!(report.command, Command::ZERO);
+        assert_eq!(motors.take(), [None]);
+        assert_eq!(lp.controller().steps, 1);
+        lp.tick(&reference([1.0, 1.0]));
+        assert_eq!(lp.controller().steps, 1, "not stepped while latched");
+        lp.clear_fault();
+        assert_eq!(lp.controller().steps, 0, "clear_fault reset the controller");
+    }
+
+    #[test]
+    fn actuator_error_faults_and_stops() {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        run_two_good_ticks(&mut lp);
+        motors.take();
+        motors.fail_apply.set(true);
+        lp.sensor_mut().next = Ok(at([0.3, 0.6]));
+        let report = lp.tick(&reference([1.0, -1.0]));
+        assert_eq!(report.fault, Some(Fault::Actuator));
+        assert_eq!(report.command, Command::ZERO);
+        assert!(report.actuated, "stop succeeded");
+        let log = motors.take();
+        assert!(
+            matches!(log.as_slice(), [Some(_), None]),
+            "{log:?}: stop right after"
+        );
+        // The controller did step on this (good) tick: the actuator failed afterwards.
+        let before = lp.controller().clone();
+        assert_eq!(before.steps, 3);
+
+        motors.fail_stop.set(true);
+        let report = lp.tick(&reference([1.0, -1.0]));
+        assert!(!report.actuated, "motors could not be confirmed off");
+        assert_eq!(motors.take(), [None]);
+
+        motors.fail_apply.set(false);
+        motors.fail_stop.set(false);
+        assert_latched_then_recovers(&mut lp, &motors, Fault::Actuator, &before);
+    }
+
+    #[test]
+    fn first_fault_is_kept() {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        lp.sensor_mut().next = Err(());
+        lp.tick(&reference([0.0; 2]));
+        lp.sensor_mut().next = Ok(at([f32::NAN; 2]));
+        assert_eq!(lp.tick(&reference([0.0; 2])).fault, Some(Fault::Sensor));
+    }
+
+    #[test]
+    fn clear_fault_rearms_the_jump_check() {
+        let motors = Motors::default();
+        let mut lp = new_loop(&motors);
+        run_two_good_ticks(&mut lp);
+        lp.sensor_mut().next = Ok(at([3.0, 0.6])); // e.g. an encoder that was re-zeroed
+        assert_eq!(
+            lp.tick(&reference([0.0; 2])).fault,
+            Some(Fault::AngleJump(Axis::First))
+        );
+        lp.clear_fault();
+        assert_eq!(lp.tick(&reference([0.0; 2])).fault, None);
+    }
+
+    /// End to end with the real encoder and H-bridge types: a counter glitch (the timer
+    /// reset to 0 by a brown-out) trips the jump check, and the motors go to zero duty.
+    #[test]
+    fn encoder_glitch_stops_the_h_bridges() {
+        use core::num::NonZeroU32;
+        use embedded_hal::digital::PinState;
+        use embedded_hal_mock::eh1::digital::{
+            Mock as PinMock, State as Level, Transaction as PinTransaction,
+        };
+        use embedded_hal_mock::eh1::pwm::{Mock as PwmMock, Transaction as PwmTransaction};
+
+        use crate::hw::{
+            CommandLimit, EncoderAngle, EncoderConfig, EncoderPair, HBridge, HBridgePair,
+            QuadratureCounter, RateFilter,
+        };
+
+        struct Register<'a>(&'a Cell<u16>);
+        impl QuadratureCounter for Register<'_> {
+            type Error = core::convert::Infallible;
+            fn count(&mut self) -> Result<u16, Self::Error> {
+                Ok(self.0.get())
+            }
+        }
+
+        let (pitch, yaw) = (Cell::new(30_000), Cell::new(0xFFFF));
+        let cpr = NonZeroU32::new(4096).unwrap();
+        let sensor = EncoderPair::new(
+            EncoderAngle::new(Register(&pitch), EncoderConfig::new(cpr)),
+            EncoderAngle::new(Register(&yaw), EncoderConfig::new(cpr)),
+            RateFilter::new(0.001, 0.02).unwrap(),
+        );
+        // Integrator output [1 − 0, 1 − 0] = 1 V on a 24 V / 2400-step drive: duty 100.
+        let pwm = [
+            PwmTransaction::max_duty_cycle(2400),
+            PwmTransaction::set_duty_cycle(100),
+            PwmTransaction::set_duty_cycle(0),
+        ];
+        let pin = [PinTransaction::set(Level::High)];
+        let (pwm0, pwm1) = (PwmMock::new(&pwm), PwmMock::new(&pwm));
+        let (pin0, pin1) = (PinMock::new(&pin), PinMock::new(&pin));
+        let limit = CommandLimit::new(24.0).unwrap();
+        let motors = HBridgePair {
+            first: HBridge::new(pwm0.clone(), pin0.clone(), limit, PinState::High),
+            second: HBridge::new(pwm1.clone(), pin1.clone(), limit, PinState::High),
+        };
+        // 0.05 rad per tick = 50 rad/s at 1 ms.
+        let mut lp = ControlLoop::new(sensor, Integrator::default(), motors, [0.05; 2]);
+
+        assert_eq!(lp.tick(&reference([1.0, 1.0])).fault, None);
+        pitch.set(0); // 30 000 counts = 46 rad in one tick
+        yaw.set(0); // one count forward across the wrap: plausible
+        let report = lp.tick(&reference([1.0, 1.0]));
+        assert_eq!(report.fault, Some(Fault::AngleJump(Axis::First)));
+        assert!(report.actuated);
+        for mut mock in [pwm0, pwm1] {
+            mock.done();
+        }
+        for mut mock in [pin0, pin1] {
+            mock.done();
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! The `twinrotor-sim` command as a user runs it.
+
+use std::process::{Command, Output};
+
+fn sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn no_arguments_runs_taskin_case1_and_prints_a_table() {
+    let o = sim(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("taskin-case1 on trms with fuzzy"), "{out}");
+    for row in [
+        "rise time 10-90 %",
+        "overshoot (%)",
+        "settling time 5 %",
+        "MSE",
+    ] {
+        assert!(out.contains(row), "missing {row}: {out}");
+    }
+    assert!(out.contains("pitch") && out.contains("yaw"));
+}
+
+#[test]
+fn json_has_the_documented_shape() {
+    for (plant, axes) in [
+        ("trms", ["pitch", "yaw"]),
+        ("tras", ["horizontal", "vertical"]),
+    ] {
+        let o = sim(&["run", "--plant", plant, "--json", "--duration", "5"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+        assert_eq!(v["plant"], plant);
+        for key in ["controller", "scenario", "dt"] {
+            assert!(!v[key].is_null(), "{key}");
+        }
+        let obj = v["axes"].as_object().expect("axes object");
+        assert_eq!(obj.len(), 2);
+        for axis in axes {
+            let m = v["axes"][axis].as_object().expect(axis);
+            let keys = [
+                "rise_time",
+                "time_to_90",
+                "overshoot_pct",
+                "settling_time_2",
+                "settling_time_5",
+                "steady_state_error_pct",
+                "mse",
+                "iae",
+                "iac",
+                "tv",
+            ];
+            for k in keys {
+                assert!(m.contains_key(k), "{plant}/{axis}: {k}");
+            }
+            assert_eq!(
+                m.len(),
+                keys.len(),
+                "{plant}/{axis}: exactly the documented keys"
+            );
+        }
+    }
+}
+
+#[test]
+fn held_axis_has_null_step_metrics() {
+    let o = sim(&[
+        "run",
+        "--plant",
+        "trms",
+        "--scenario",
+        "taskin-case2",
+        "--json",
+        "--duration",
+        "20",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["axes"]["yaw"]["rise_time"].is_null());
+    assert!(v["axes"]["yaw"]["overshoot_pct"].is_null());
+    assert!(v["axes"]["yaw"]["mse"].is_number());
+    assert!(v["axes"]["pitch"]["rise_time"].is_number());
+}
+
+#[test]
+fn csv_is_written() {
+    let dir = std::env::temp_dir().join(format!("twinrotor-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("run.csv");
+    let o = sim(&[
+        "run",
+        "--plant",
+        "tras",
+        "--duration",
+        "1",
+        "--csv",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "t,r_horizontal,r_vertical,rdot_horizontal,rdot_vertical,y_horizontal,y_vertical,ydot_horizontal,ydot_vertical,u_horizontal,u_vertical"
+        )
+    );
+    assert_eq!(lines.count(), 101, "1 s at 10 ms, both ends included");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_is_one_line_and_a_non_zero_exit() {
+    let cases: &[&[&str]] = &[
+        &["run", "--plant", "helicopter"],
+        &["run", "--controller", "magic"],
+        &["run", "--scenario", "nope"],
+        &["run", "--plant", "trms", "--scenario", "tras-step"],
+        &["run", "--plant", "trms", "--controller", "dilqr"],
+        &["run", "--dt", "nan"],
+        &["run", "--dt", "-1"],
+        &["run", "--dt", "0"],
+        &["run", "--duration", "0"],
+        &["run", "--duration", "inf"],
+        &["run", "--substeps", "0"],
+        &["run", "--csv", "/nonexistent-dir/x.csv"],
+        &["run", "--no-such-flag"],
+        &["frobnicate"],
+    ];
+    for args in cases {
+        let o = sim(args);
+        let err = stderr(&o);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert_eq!(err.lines().count(), 1, "{args:?}: one line, got {err:?}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
