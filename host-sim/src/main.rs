@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
+use twinrotor_sim::cli;
 use twinrotor_sim::run::{RunOptions, run};
 use twinrotor_sim::scenario::{self, PlantKind};
 
@@ -27,6 +28,20 @@ enum Command {
     Run(RunArgs),
     /// List the built-in scenarios.
     Scenarios,
+    /// Evaluate the Taskin fuzzy inference system on a CSV of normalised inputs.
+    FisEval(cli::fis_eval::Args),
+    /// Offline design: LQR / integral LQR / observer gains.
+    Design(cli::design::Args),
+    /// Write designed gains as a Rust source file of `const` items.
+    Export(cli::export::Args),
+    /// Tune controller parameters with particle swarm optimisation.
+    Tune(cli::tune::Args),
+    /// Regenerate both papers' tables and figures next to the papers' numbers.
+    Reproduce(cli::reproduce::Args),
+    /// Processor in the loop: the firmware in QEMU against the host plant.
+    Pil(cli::pil::Args),
+    /// Hardware in the loop: a real board on a serial port against the host plant.
+    Hil(cli::hil::Args),
 }
 
 #[derive(Args, Debug, Default)]
@@ -92,6 +107,13 @@ fn main() -> ExitCode {
             }
             Ok(())
         }
+        Some(Command::FisEval(args)) => cli::fis_eval::execute(&args),
+        Some(Command::Design(args)) => cli::design::execute(&args),
+        Some(Command::Tune(args)) => cli::tune::execute(&args),
+        Some(Command::Reproduce(args)) => cli::reproduce::execute(&args),
+        Some(Command::Pil(args)) => cli::pil::execute(&args),
+        Some(Command::Hil(args)) => cli::hil::execute(&args),
+        Some(Command::Export(args)) => cli::export::execute(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
