@@ -1,0 +1,200 @@
+//! The messages on the wire: [`Message`] is the single definition of the protocol.
+//!
+//! postcard encodes the enum as its variant index (varint) followed by the fields in declaration
+//! order, so **variant order and field order are part of the wire format**: append new variants
+//! at the end and bump [`PROTOCOL_VERSION`] on any change.
+
+use serde::{Deserialize, Serialize};
+
+/// Version of this protocol, sent in [`Message::Hello`]. Bump it on any change of [`Message`].
+pub const PROTOCOL_VERSION: u16 = 1;
+
+/// One message between firmware and host plant.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Message {
+    /// Firmware → host, once at start: who is talking and how fast it will run.
+    Hello {
+        /// The firmware's [`PROTOCOL_VERSION`]; the host stops the run on a mismatch.
+        protocol_version: u16,
+        /// The controller running on the firmware.
+        controller: ControllerId,
+        /// Control period in microseconds.
+        period_us: u32,
+    },
+    /// Host → firmware, once per control period: the sensor readings and the reference.
+    Measurement {
+        /// Sequence number, +1 (wrapping) per measurement; see [`crate::SequenceCheck`].
+        seq: u32,
+        /// Plant time of the sample, µs since the start of the run.
+        time_us: u64,
+        /// Encoder counts of both axes at the rig's resolution, axis order
+        /// `[TRMS pitch, yaw]` / `[TRAS horizontal, vertical]`.
+        counts: [i32; 2],
+        /// Reference angles, rad.
+        reference: [f32; 2],
+        /// Reference rates, rad/s.
+        reference_rate: [f32; 2],
+    },
+    /// Firmware → host, answer to one [`Message::Measurement`].
+    Command {
+        /// The `seq` of the measurement this command answers.
+        seq: u32,
+        /// Motor commands, same axis order as the measurement's `counts`.
+        u: [f32; 2],
+        /// What went wrong while computing this command.
+        faults: Faults,
+    },
+    /// Either way: ends the run.
+    Stop {
+        /// Why the run ends.
+        reason: StopReason,
+    },
+}
+
+impl Message {
+    /// The sequence number of a [`Message::Measurement`] or [`Message::Command`].
+    pub const fn seq(&self) -> Option<u32> {
+        match self {
+            Self::Measurement { seq, .. } | Self::Command { seq, .. } => Some(*seq),
+            Self::Hello { .. } | Self::Stop { .. } => None,
+        }
+    }
+}
+
+/// Number of [`Message`] variants: variant indices `0..MESSAGE_KINDS` are known, any other
+/// index is [`crate::LinkError::UnknownMessage`]. Checked against the enum by the tests.
+pub(crate) const MESSAGE_KINDS: u32 = 4;
+
+/// The controller running on the firmware. Wire: varint variant index in declaration order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ControllerId {
+    /// Fuzzy PD controller (Taskin 2014).
+    Fuzzy,
+    /// Feed-forward + LQR + PID.
+    Lqr,
+    /// Discrete integral LQR controller (Al-Haddad & Wahid).
+    Dilqr,
+    /// Cross-coupled PID controller.
+    Ccpid,
+}
+
+/// Fault flags of a [`Message::Command`] (one byte on the wire).
+///
+/// Unknown bits are kept as received, so a host can report flags from a newer firmware.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[serde(transparent)]
+pub struct Faults(u8);
+
+impl Faults {
+    /// No fault.
+    pub const NONE: Self = Self(0);
+    /// A controller input (measurement or reference) was not finite; the command is a safe
+    /// fallback and the controller state was held.
+    pub const INPUT: Self = Self(1 << 0);
+    /// At least one motor command was clipped to the actuator limit.
+    pub const SATURATED: Self = Self(1 << 1);
+    /// The previous control step did not finish within its period.
+    pub const OVERRUN: Self = Self(1 << 2);
+    /// The measurement's `seq` did not follow the previous one (frames were lost).
+    pub const SEQUENCE: Self = Self(1 << 3);
+    /// The firmware rejected at least one frame since its previous command.
+    pub const LINK: Self = Self(1 << 4);
+
+    /// Flags from their wire byte (unknown bits kept).
+    pub const fn from_bits(bits: u8) -> Self {
+        Self(bits)
+    }
+
+    /// The wire byte.
+    pub const fn bits(self) -> u8 {
+        self.0
+    }
+
+    /// No flag set.
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+
+    /// Every flag of `other` is set in `self`.
+    pub const fn contains(self, other: Self) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// Both sets of flags.
+    pub const fn union(self, other: Self) -> Self {
+        Self(self.0 | other.0)
+    }
+
+    /// Set the flags of `other`.
+    pub fn insert(&mut self, other: Self) {
+        self.0 |= other.0;
+    }
+}
+
+impl core::ops::BitOr for Faults {
+    type Output = Self;
+    fn bitor(self, other: Self) -> Self {
+        self.union(other)
+    }
+}
+
+impl core::ops::BitOrAssign for Faults {
+    fn bitor_assign(&mut self, other: Self) {
+        self.insert(other);
+    }
+}
+
+/// Why a run ended, carried by [`Message::Stop`] (one byte on the wire; unknown codes kept).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[serde(transparent)]
+pub struct StopReason(u8);
+
+impl StopReason {
+    /// The scenario finished normally.
+    pub const DONE: Self = Self(0);
+    /// The sender hit a fault it cannot recover from.
+    pub const FAULT: Self = Self(1);
+    /// The peer did not answer in time.
+    pub const TIMEOUT: Self = Self(2);
+    /// The peer broke the protocol (wrong version, unexpected message, too many bad frames).
+    pub const PROTOCOL: Self = Self(3);
+    /// Stopped on request (user, test harness).
+    pub const REQUESTED: Self = Self(4);
+
+    /// A reason from its wire byte.
+    pub const fn from_code(code: u8) -> Self {
+        Self(code)
+    }
+
+    /// The wire byte.
+    pub const fn code(self) -> u8 {
+        self.0
+    }
+}
+
+/// Longest postcard varint for an unsigned integer of `bits` bits (7 value bits per byte;
+/// signed integers are zigzag-mapped to unsigned of the same width first).
+const fn varint_max(bits: usize) -> usize {
+    bits.div_ceil(7)
+}
+
+/// Variant index or `ControllerId`: one varint byte while there are fewer than 128 variants.
+const TAG: usize = 1;
+const F32: usize = 4;
+const U8: usize = 1;
+
+const HELLO_MAX: usize = TAG + varint_max(16) + TAG + varint_max(32);
+const MEASUREMENT_MAX: usize = TAG + varint_max(32) + varint_max(64) + 2 * varint_max(32) + 4 * F32;
+const COMMAND_MAX: usize = TAG + varint_max(32) + 2 * F32 + U8;
+const STOP_MAX: usize = TAG + U8;
+
+const fn max(a: usize, b: usize) -> usize {
+    if a > b { a } else { b }
+}
+
+/// Longest postcard encoding of any [`Message`] (a `Measurement` with maximal varints).
+pub const MAX_PAYLOAD_LEN: usize = max(max(HELLO_MAX, MEASUREMENT_MAX), max(COMMAND_MAX, STOP_MAX));

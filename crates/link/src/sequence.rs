@@ -1,0 +1,47 @@
+//! Sequence-number continuity, kept out of the decoder: which messages carry a sequence and
+//! which direction they go is the caller's business.
+
+use crate::LinkError;
+
+/// Checks that sequence numbers follow each other (+1, wrapping at `u32::MAX`).
+///
+/// The first number is accepted as it comes. After a gap the check resynchronises on the
+/// number received, so one burst of lost frames is reported once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SequenceCheck {
+    expected: Option<u32>,
+}
+
+impl SequenceCheck {
+    /// A check that accepts any first number.
+    pub const fn new() -> Self {
+        Self { expected: None }
+    }
+
+    /// Accept `seq` if it is the successor of the previous one.
+    ///
+    /// # Errors
+    /// [`LinkError::SequenceGap`] otherwise (lost, repeated or reordered frames).
+    pub fn check(&mut self, seq: u32) -> Result<(), LinkError> {
+        let expected = self.expected;
+        self.expected = Some(seq.wrapping_add(1));
+        match expected {
+            Some(expected) if expected != seq => Err(LinkError::SequenceGap {
+                expected,
+                received: seq,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The number the next [`SequenceCheck::check`] accepts, if one was seen.
+    pub const fn expected(&self) -> Option<u32> {
+        self.expected
+    }
+
+    /// Forget the previous number (new run).
+    pub fn reset(&mut self) {
+        self.expected = None;
+    }
+}
