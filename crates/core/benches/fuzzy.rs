@@ -25,10 +25,19 @@ fn points() -> Vec<[f32; 3]> {
 fn fis_evaluate(c: &mut Criterion) {
     let points = points();
     let mut i = 0;
+    // Tables as constants (what `FuzzyController::taskin` runs).
     c.bench_function("fuzzy/fis_evaluate", |b| {
         b.iter(|| {
             i = (i + 1) % points.len();
             black_box(TASKIN_FIS.evaluate(black_box(points[i])))
+        })
+    });
+    // Tables behind an opaque reference (a system built at run time).
+    let fis = TASKIN_FIS;
+    c.bench_function("fuzzy/fis_evaluate_by_ref", |b| {
+        b.iter(|| {
+            i = (i + 1) % points.len();
+            black_box(black_box(&fis).evaluate(black_box(points[i])))
         })
     });
 }

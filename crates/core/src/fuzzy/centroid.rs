@@ -27,6 +27,7 @@
 use super::FisError;
 use super::const_slice::{get, get_mut};
 use super::membership::{Tri, Universe};
+use super::select::{clamp, min};
 
 /// Capacity in pieces per output term. A single term has at most 3 pieces (one breakpoint of
 /// each level-set end plus the emptying point), an overlapping pair at most 5, and with no
@@ -313,24 +314,28 @@ impl<const O: usize> CentroidTable<O> {
         self.universe
     }
 
-    /// Centroid of `max_k min(levels[k], μ_k)` over the universe. Levels outside `[0, 1]` act
-    /// as clamped to it, NaN as 0. If the aggregated set has zero area (no rule fired), the
-    /// result is the universe midpoint (as MATLAB's `evalfis` does).
+    /// Centroid of `max_k min(levels[k], μ_k)` over the universe, for levels that are not NaN
+    /// (levels above 1 act as 1, below 0 as 0). If the aggregated set has zero area (no rule
+    /// fired), the result is the universe midpoint (as MATLAB's `evalfis` does).
+    #[inline(always)]
     pub(super) fn centroid(&self, levels: &[f32; O]) -> f32 {
         let pieces = self.pieces.as_flattened().get(..self.len).unwrap_or(&[]);
         let (mut area, mut moment) = (0.0f32, 0.0f32);
         for piece in pieces {
             let level = |i: u8| levels.get(usize::from(i)).copied().unwrap_or(0.0);
-            let clip = level(piece.j).min(level(piece.k));
-            // f32::max/min return the non-NaN operand, so a NaN level gives s = 0.
-            let s = (clip - piece.t0).max(0.0).min(piece.width);
+            let s = clamp(
+                min(level(piece.j), level(piece.k)) - piece.t0,
+                0.0,
+                piece.width,
+            );
             let [a0, a1] = piece.area;
             let [m0, m1, m2] = piece.moment;
             area += s * (a0 + s * a1);
             moment += s * (m0 + s * (m1 + s * m2));
         }
         if area > 0.0 {
-            self.universe.clamp(moment / area)
+            // Inside the universe up to rounding; the clamp also catches an overflow to ±∞.
+            clamp(moment / area, self.universe.lo, self.universe.hi)
         } else {
             self.universe.midpoint()
         }

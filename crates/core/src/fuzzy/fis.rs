@@ -5,6 +5,7 @@ use core::fmt;
 use super::centroid::CentroidTable;
 use super::const_slice::{get, get_mut};
 use super::membership::{FastTri, Tri, Universe};
+use super::select::{max, min};
 
 /// An input variable: its universe (inputs are clamped to it) and its `T` terms.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -72,7 +73,8 @@ pub enum FisError {
         /// The term indices.
         terms: [usize; 3],
     },
-    /// More than 255 output terms or input terms in total (indices are stored as `u8`).
+    /// More than 255 output terms or rules, or more than 256 input terms in total (indices are
+    /// stored as `u8`).
     TooLarge,
 }
 
@@ -91,19 +93,12 @@ impl fmt::Display for FisError {
                 f,
                 "output terms {i}, {j}, {k} overlap (at most two may overlap)"
             ),
-            Self::TooLarge => write!(f, "more than 255 terms"),
+            Self::TooLarge => write!(f, "too many terms or rules (indices are u8)"),
         }
     }
 }
 
 impl core::error::Error for FisError {}
-
-/// A rule with its antecedent as indices into the flattened membership array.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct CompiledRule<const N: usize> {
-    memberships: [u8; N],
-    consequent: u8,
-}
 
 /// A Mamdani fuzzy inference system with `N_IN` inputs of `N_TERMS` triangular terms each, an
 /// output of `N_OUT` triangular terms and `N_RULES` rules.
@@ -115,12 +110,20 @@ struct CompiledRule<const N: usize> {
 ///
 /// Cost per [`Fis::evaluate`]: `N_IN · N_TERMS` triangle evaluations, `N_RULES · N_IN` minima,
 /// and a fixed number of polynomial pieces ([`Fis::piece_count`]) for the centroid;
-/// independent of the input values.
+/// independent of the input values. The evaluation functions are `#[inline(always)]` so that
+/// a system the compiler sees as a constant (a `const`/`static` reached without an opaque
+/// pointer, as [`Taskin`](super::Taskin) does) is folded into straight-line code: on the
+/// emulated Cortex-M4F (QEMU `mps2-an386`, `-icount`, release + fat LTO) Taskin's system takes
+/// ≈ 430 instructions per evaluation that way and ≈ 1,110 through a `&Fis` the compiler cannot
+/// see into.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fis<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> {
     universes: [Universe; N_IN],
     terms: [[FastTri; N_TERMS]; N_IN],
-    rules: [CompiledRule<N_IN>; N_RULES],
+    /// Rule antecedents as indices into the flattened `[input][term]` memberships, sorted by
+    /// consequent: the first `rule_counts[0]` rules conclude output term 0, and so on.
+    antecedents: [[u8; N_IN]; N_RULES],
+    rule_counts: [u8; N_OUT],
     output: CentroidTable<N_OUT>,
 }
 
@@ -133,7 +136,7 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         output: OutputVar<N_OUT>,
         rules: [Rule<N_IN>; N_RULES],
     ) -> Result<Self, FisError> {
-        if N_IN * N_TERMS > u8::MAX as usize + 1 {
+        if N_IN * N_TERMS > u8::MAX as usize + 1 || N_RULES > u8::MAX as usize {
             return Err(FisError::TooLarge);
         }
         let output = match CentroidTable::new(output.universe, &output.terms) {
@@ -143,10 +146,8 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         let mut fis = Self {
             universes: [Universe::NORMALISED; N_IN],
             terms: [[FastTri::ZERO; N_TERMS]; N_IN],
-            rules: [CompiledRule {
-                memberships: [0; N_IN],
-                consequent: 0,
-            }; N_RULES],
+            antecedents: [[0; N_IN]; N_RULES],
+            rule_counts: [0; N_OUT],
             output,
         };
 
@@ -178,44 +179,71 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
             i += 1;
         }
 
+        // Validate every rule, then store them grouped by consequent (a counting sort).
         let mut r = 0;
         while r < N_RULES {
-            let (Some(rule), Some(compiled)) = (get(&rules, r), get_mut(&mut fis.rules, r)) else {
+            let Some(rule) = get(&rules, r) else {
                 return Err(FisError::TooLarge);
             };
-            if rule.consequent as usize >= N_OUT {
-                return Err(FisError::RuleOutOfRange { rule: r });
-            }
-            compiled.consequent = rule.consequent;
+            let mut valid = (rule.consequent as usize) < N_OUT;
             let mut i = 0;
             while i < N_IN {
-                match (
-                    get(&rule.antecedent, i),
-                    get_mut(&mut compiled.memberships, i),
-                ) {
-                    (Some(&term), Some(slot)) if (term as usize) < N_TERMS => {
-                        // < N_IN · N_TERMS ≤ 256, checked above.
-                        *slot = (i * N_TERMS + term as usize) as u8;
-                    }
-                    _ => return Err(FisError::RuleOutOfRange { rule: r }),
+                if let Some(&term) = get(&rule.antecedent, i) {
+                    valid &= (term as usize) < N_TERMS;
                 }
                 i += 1;
             }
+            if !valid {
+                return Err(FisError::RuleOutOfRange { rule: r });
+            }
             r += 1;
+        }
+        let mut stored = 0;
+        let mut k = 0;
+        while k < N_OUT {
+            let mut r = 0;
+            while r < N_RULES {
+                if let Some(rule) = get(&rules, r)
+                    && rule.consequent as usize == k
+                {
+                    let Some(slot) = get_mut(&mut fis.antecedents, stored) else {
+                        return Err(FisError::TooLarge);
+                    };
+                    let mut i = 0;
+                    while i < N_IN {
+                        if let (Some(&term), Some(index)) =
+                            (get(&rule.antecedent, i), get_mut(slot, i))
+                        {
+                            // < N_IN · N_TERMS ≤ 256, checked above.
+                            *index = (i * N_TERMS + term as usize) as u8;
+                        }
+                        i += 1;
+                    }
+                    if let Some(count) = get_mut(&mut fis.rule_counts, k) {
+                        *count += 1;
+                    }
+                    stored += 1;
+                }
+                r += 1;
+            }
+            k += 1;
         }
         Ok(fis)
     }
 
     /// The crisp output for crisp `inputs` (each clamped into its universe, NaN read as 0):
     /// [`Fis::defuzzify`] of [`Fis::clip_levels`].
+    #[inline(always)]
     pub fn evaluate(&self, inputs: [f32; N_IN]) -> f32 {
-        self.defuzzify(&self.clip_levels(inputs))
+        // Clip levels from `clip_levels` are never NaN.
+        self.output.centroid(&self.clip_levels(inputs))
     }
 
     /// Fuzzification and inference: the clip level of each output term, i.e. the largest firing
     /// strength (min over the antecedent memberships) of the rules that conclude it. Combining
     /// same-consequent rules by max before clipping is exact for min implication and max
     /// aggregation: `max(min(w₁, μ), min(w₂, μ)) = min(max(w₁, w₂), μ)`.
+    #[inline(always)]
     pub fn clip_levels(&self, inputs: [f32; N_IN]) -> [f32; N_OUT] {
         let mut memberships = [[0.0f32; N_TERMS]; N_IN];
         for (((row, terms), universe), x) in memberships
@@ -226,19 +254,22 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         {
             let x = universe.clamp(x);
             for (membership, tri) in row.iter_mut().zip(terms) {
-                *membership = tri.membership(x);
+                *membership = tri.unclamped(x);
             }
         }
         let memberships = memberships.as_flattened();
 
+        // Memberships are finite, so no NaN reaches the selects. They are negative outside their
+        // triangles; starting each level at 0 clamps that away.
         let mut levels = [0.0f32; N_OUT];
-        for rule in &self.rules {
-            let strength = rule.memberships.iter().fold(1.0f32, |strength, &index| {
-                let membership = memberships.get(usize::from(index)).copied();
-                strength.min(membership.unwrap_or(0.0))
-            });
-            if let Some(level) = levels.get_mut(usize::from(rule.consequent)) {
-                *level = level.max(strength);
+        let mut antecedents = self.antecedents.iter();
+        for (level, &count) in levels.iter_mut().zip(&self.rule_counts) {
+            for antecedent in antecedents.by_ref().take(usize::from(count)) {
+                let mut terms = antecedent
+                    .iter()
+                    .map(|&index| memberships.get(usize::from(index)).copied().unwrap_or(0.0));
+                let strength = terms.next().map_or(1.0, |first| terms.fold(first, min));
+                *level = max(*level, strength);
             }
         }
         levels
@@ -250,7 +281,9 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
     /// the universe), the result is the midpoint of the output universe, as in MATLAB's
     /// `evalfis`; for Taskin's `[−1, 1]` that is `u_N = 0`.
     pub fn defuzzify(&self, levels: &[f32; N_OUT]) -> f32 {
-        self.output.centroid(levels)
+        // `l > 0` is false for NaN.
+        self.output
+            .centroid(&levels.map(|l| if l > 0.0 { l } else { 0.0 }))
     }
 
     /// The output universe (the range of [`Fis::evaluate`]).

@@ -1,7 +1,7 @@
 //! Triangular membership functions and universes of discourse (data, no behaviour beyond
 //! evaluation).
 
-use super::select::{clamp, max, min};
+use super::select::{clamp, min};
 
 /// A triangular membership function `tri(a, b, c)`: 0 at and outside `a` and `c`, rising
 /// linearly to 1 at the peak `b`, falling linearly back to 0.
@@ -75,15 +75,13 @@ impl Universe {
     /// `x` clamped into the universe; NaN is read as 0 (then clamped).
     #[inline]
     pub fn clamp(&self, x: f32) -> f32 {
-        // `x == x` is false only for NaN.
-        #[allow(clippy::eq_op, reason = "NaN test without a libm call")]
-        let x = if x == x { x } else { 0.0 };
+        let x = if x.is_nan() { 0.0 } else { x };
         clamp(x, self.lo, self.hi)
     }
 }
 
-/// [`Tri`] prepared for cheap evaluation: `max(0, min((x − a)/(b − a), (c − x)/(c − b)))` with the
-/// divisions replaced by precomputed reciprocals (4 flops per term instead of 2 divisions).
+/// [`Tri`] prepared for cheap evaluation: `min((x − a)/(b − a), (c − x)/(c − b))` with the
+/// divisions replaced by precomputed reciprocals (4 flops and one select per term).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct FastTri {
     a: f32,
@@ -114,12 +112,13 @@ impl FastTri {
         })
     }
 
-    /// Membership of a finite `x`. (At the peak the result may differ from 1 by an ulp: harmless,
-    /// clip levels above 1 are treated as 1 by the defuzzifier.)
+    /// `min(rising edge, falling edge)` at a finite `x`: the membership where it is positive,
+    /// negative outside `(a, c)`. The caller clamps at 0 (inference does so for free: clip
+    /// levels start at 0 and only rise). At the peak the value may differ from 1 by an ulp:
+    /// harmless, clip levels above 1 act as 1 in the defuzzifier.
     #[inline(always)]
-    pub(super) fn membership(&self, x: f32) -> f32 {
-        // Finite `x` and finite parameters: no NaN reaches the selects. The result is +0.0 or
-        // positive, never −0.0.
-        max(min((x - self.a) * self.rise, (self.c - x) * self.fall), 0.0)
+    pub(super) fn unclamped(&self, x: f32) -> f32 {
+        // Finite `x` and finite parameters: no NaN reaches the select.
+        min((x - self.a) * self.rise, (self.c - x) * self.fall)
     }
 }

@@ -13,12 +13,13 @@ mod const_slice;
 mod controller;
 mod fis;
 mod membership;
+mod select;
 mod taskin;
 
 #[cfg(test)]
 mod tests;
 
-pub use controller::{AxisConfig, FuzzyConfig, FuzzyController};
+pub use controller::{AxisConfig, FuzzyConfig, FuzzyController, FuzzySystem, Taskin};
 pub use fis::{Fis, FisError, InputVar, OutputVar, Rule};
 pub use membership::{Tri, Universe};
 pub use taskin::{
