@@ -82,6 +82,9 @@ struct RunArgs {
     /// TRAS only: the paper's decoupled model (cross-coupling terms off).
     #[arg(long)]
     decoupled: bool,
+    /// Run the controller of a tuned-parameter file (written by `tune --out`).
+    #[arg(long)]
+    params: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -140,6 +143,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
         seed: args.seed,
         quantise: args.quantise,
         decoupled: args.decoupled,
+        params: args.params.clone(),
     };
     // Open the CSV file before the run, so a bad path fails fast.
     let csv = match &args.csv {

@@ -1,11 +1,14 @@
 //! One closed-loop run from names and options: what the `run` command and the tests call.
 
+use std::path::PathBuf;
+
 use twinrotor_plant::{Tras, Trms};
 
 use crate::controllers::{self, ControllerKind};
 use crate::report::{RunReport, axis_metrics_of};
 use crate::scenario::{self, PlantKind};
 use crate::sim::{SimConfig, Trajectory, simulate};
+use crate::tuning::{TunedParams, controller_from_params};
 
 /// What to run. `None` fields take the plant's / scenario's defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,6 +33,8 @@ pub struct RunOptions {
     pub quantise: bool,
     /// TRAS: decoupled model (coupling terms off).
     pub decoupled: bool,
+    /// A tuned-parameter file (`twinrotor-sim tune --out`) whose controller replaces the named one.
+    pub params: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -46,6 +51,7 @@ impl RunOptions {
             seed: 0,
             quantise: false,
             decoupled: false,
+            params: None,
         }
     }
 
@@ -89,7 +95,34 @@ pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), String> {
     config.seed = options.seed;
     config.quantise = options.quantise;
     config.validate()?;
-    let mut controller = controllers::build(kind, plant, config.dt)?;
+    let (name, mut controller) = match &options.params {
+        None => (
+            kind.name().to_string(),
+            controllers::build(kind, plant, config.dt)?,
+        ),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            let tuned = TunedParams::from_json(&text)?.controller;
+            if options
+                .controller
+                .as_deref()
+                .is_some_and(|c| c != tuned.name())
+            {
+                return Err(format!(
+                    "{} holds {} parameters, not {}",
+                    path.display(),
+                    tuned.name(),
+                    kind.name()
+                ));
+            }
+            let controller = controller_from_params(&text, plant, Some(config.dt))?;
+            (
+                format!("{} (tuned: {})", tuned.name(), path.display()),
+                controller,
+            )
+        }
+    };
     let trajectory = match plant {
         PlantKind::Trms => simulate(
             &Trms::default(),
@@ -109,7 +142,7 @@ pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), String> {
     };
     let report = RunReport {
         plant,
-        controller: kind.name().into(),
+        controller: name,
         scenario: scenario.name.into(),
         dt: config.dt,
         duration: config.duration,

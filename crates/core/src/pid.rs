@@ -67,38 +67,47 @@ pub struct CrossCoupledPidConfig {
 }
 
 impl CrossCoupledPidConfig {
-    /// Starting gains for the TRAS at a 10 ms period, normalised output `[−1, 1]`,
-    /// back-calculation with `T_t = 1 s`. Axis order `[horizontal, vertical]`.
+    /// Gains for the TRAS at a 10 ms period, normalised output `[−1, 1]`, back-calculation
+    /// with `T_t = 1 s`, `T_f = 50 ms` on every path. Axis order `[horizontal, vertical]`.
     ///
-    /// Found by a coarse grid search (kp, ki, kd per own path, `T_f = 50 ms`) minimising the IAE
-    /// of the paper's step (0.8 rad h, 0.3 rad v, 50 s) on the nonlinear coupled TRAS of
-    /// `twinrotor-plant`, then one cross path: a vertical error feeds the tail rotor (`kp 0.3`),
-    /// which lowers both IAEs slightly (the main rotor's reaction torque `k_vh u_v` turns the
-    /// beam). About 20 % overshoot in both planes. A starting point for the project's PSO, **not**
-    /// the paper's (unpublished) manufacturer gains.
+    /// Tuned with the project's PSO (30 particles × 100 iterations, seed 1) on the nonlinear
+    /// coupled TRAS of `twinrotor-plant`:
+    /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae:1,st+ov:0.1
+    /// --scenario tras-disturbance --duration 50 --particles 30 --iterations 100 --seed 1`
+    /// (best cost 16.08). The disturbance run keeps integral action in both planes (on the plain
+    /// step every cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque
+    /// as an offset). Cross paths: proportional only. This is **our** baseline, not the paper's
+    /// (unpublished) manufacturer gains.
     pub const TRAS: Self = Self {
         own: [
             PidGains {
-                kp: 3.0,
-                ki: 0.8,
-                kd: 1.5,
+                kp: 4.025443,
+                ki: 1.988486,
+                kd: 2.057543,
                 tf: 0.05,
             },
             PidGains {
-                kp: 0.6,
-                ki: 0.4,
-                kd: 0.6,
+                kp: 0.1387608,
+                ki: 2.033030,
+                kd: 0.8614213,
                 tf: 0.05,
             },
         ],
         cross: [
+            // Vertical error → tail rotor.
             PidGains {
-                kp: 0.3,
+                kp: -0.8721205,
                 ki: 0.0,
                 kd: 0.0,
                 tf: 0.05,
             },
-            PidGains::ZERO,
+            // Horizontal error → main rotor.
+            PidGains {
+                kp: 0.8645891,
+                ki: 0.0,
+                kd: 0.0,
+                tf: 0.05,
+            },
         ],
         limits: [Limits::UNIT; 2],
         anti_windup: AntiWindup::tracking_time(1.0),

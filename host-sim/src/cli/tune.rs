@@ -1,10 +1,193 @@
-//! `twinrotor-sim tune`: work in progress.
+//! `twinrotor-sim tune`: PSO tuning of a controller's parameters on the nonlinear closed loop
+//! (parameter sets, bounds and costs: [`crate::tuning`]).
+//!
+//! Standard output is deterministic for a given seed (the swarm is evaluated in parallel but
+//! updated in a fixed order); the progress bar and the wall time go to standard error.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use twinrotor_design::PsoConfig;
+
+use crate::controllers::ControllerKind;
+use crate::metrics::{AxisSeries, Window};
+use crate::report::axis_metrics_of;
+use crate::scenario::{self, PlantKind};
+use crate::tuning::{
+    self, Cost, DEFAULT_DURATION, Problem, Provenance, Scale, TunedParams, parameters,
+};
 
 /// Arguments of `tune`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Controller: dilqr or ccpid (tras), fuzzy or lqr (trms).
+    #[arg(long)]
+    pub controller: ControllerKind,
+    /// Plant (default: the controller's).
+    #[arg(long)]
+    pub plant: Option<PlantKind>,
+    /// Cost: st+ov (Eq. 24: 5 % settling time s + overshoot %, an unsettled axis costs the
+    /// window length + 100 + its final error in % of the step), iae, itae, or a weighted sum such as iae:1,st+ov:0.1; summed over
+    /// both axes.
+    #[arg(long, default_value = "st+ov")]
+    pub cost: Cost,
+    /// Swarm size.
+    #[arg(long, default_value_t = 30)]
+    pub particles: usize,
+    /// PSO iterations (the paper: 100).
+    #[arg(long, default_value_t = 100)]
+    pub iterations: usize,
+    /// Seed of the PSO (same seed, same result).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Scenario (default: taskin-case1 for the trms, tras-step for the tras).
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Run length of each evaluation, s.
+    #[arg(long, default_value_t = DEFAULT_DURATION)]
+    pub duration: f64,
+    /// Control period, s (default: 0.001 trms, 0.01 tras).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Write the best parameters as a tuned-parameter JSON file (read by `export --from`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress bar or timing on standard error.
+    #[arg(long)]
+    pub quiet: bool,
+}
 
 /// Run the subcommand.
-pub fn execute(_args: &Args) -> Result<(), String> {
-    Err("tune is not implemented yet".into())
+pub fn execute(args: &Args) -> Result<(), String> {
+    let kind = args.controller;
+    let plant = args.plant.unwrap_or(kind.plant());
+    if plant != kind.plant() {
+        return Err(format!(
+            "controller '{}' is for the {}, not the {}",
+            kind.name(),
+            kind.plant().name(),
+            plant.name()
+        ));
+    }
+    let scenario = scenario::find(args.scenario.as_deref().unwrap_or(plant.default_scenario()))?;
+    let dt = args.dt.unwrap_or(plant.default_dt());
+    let problem = Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?;
+    let pso = PsoConfig {
+        particles: args.particles,
+        iterations: args.iterations,
+        seed: args.seed,
+        ..PsoConfig::default()
+    };
+    // Fail on an unwritable --out before the search, not after it.
+    if let Some(path) = &args.out {
+        std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(args.iterations as u64)
+    };
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} iterations, best cost {msg} [{elapsed}]")
+    {
+        bar.set_style(style);
+    }
+    let started = Instant::now();
+    let result = tuning::tune(&problem, &pso, |iteration, best| {
+        bar.set_position(iteration as u64);
+        bar.set_message(format!("{best:.6}"));
+    })?;
+    bar.finish_and_clear();
+    if !args.quiet {
+        eprintln!(
+            "PSO: {} runs in {:.2} s",
+            args.particles * args.iterations,
+            started.elapsed().as_secs_f64()
+        );
+    }
+
+    print!("{}", summary(&problem, &pso, &result)?);
+    if let Some(path) = &args.out {
+        let params = TunedParams {
+            controller: kind,
+            dt,
+            values: result.values.clone(),
+            tuning: Some(Provenance {
+                cost: args.cost.to_string(),
+                best_cost: result.cost,
+                scenario: problem.scenario().name.into(),
+                duration: args.duration,
+                particles: args.particles,
+                iterations: args.iterations,
+                seed: args.seed,
+                history: result.history.clone(),
+            }),
+        };
+        let text = serde_json::to_string_pretty(&params.to_json()).map_err(|e| e.to_string())?;
+        std::fs::write(path, text + "\n")
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    if !result.cost.is_finite() {
+        return Err("no parameter set in the search box gave a finite cost".into());
+    }
+    Ok(())
+}
+
+/// The report on standard output: settings, best cost and parameters, the best run's metrics.
+fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result<String, String> {
+    let kind = problem.kind();
+    let scenario = problem.scenario();
+    let sim = problem.sim();
+    let mut s = format!(
+        "tune {} on the {}: scenario {}, {} s at dt = {} s, cost {}\n",
+        kind.name(),
+        kind.plant().name(),
+        scenario.name,
+        sim.duration,
+        sim.dt,
+        problem.cost()
+    );
+    s += &format!(
+        "PSO: {} particles x {} iterations, seed {}\nbest cost: {}\nparameters:\n",
+        pso.particles, pso.iterations, pso.seed, result.cost
+    );
+    for (p, v) in parameters(kind).iter().zip(&result.values) {
+        let scale = match p.scale {
+            Scale::Linear => "linear",
+            Scale::Log => "log",
+        };
+        s += &format!(
+            "  {:<6} = {:<22} {} (search [{}, {}], {scale})\n",
+            p.name, v, p.description, p.low, p.high
+        );
+    }
+    if !result.cost.is_finite() {
+        return Ok(s);
+    }
+    let trajectory = problem.simulate(&result.values)?;
+    let metrics = axis_metrics_of(&trajectory, scenario);
+    let cell = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+    s += "best run:\n";
+    for (i, (axis, m)) in kind.plant().axes().iter().zip(&metrics).enumerate() {
+        let w = &scenario.windows[i];
+        let series = AxisSeries {
+            t: &trajectory.t,
+            reference: &trajectory.reference[i],
+            output: &trajectory.angle[i],
+            command: &trajectory.command[i],
+        };
+        let itae = tuning::itae(&series, &Window::new(w.start, w.end));
+        s += &format!(
+            "  {axis:<10} settling 5 % {} s, overshoot {} %, IAE {:.4}, ITAE {:.4}, IAC {:.4}\n",
+            cell(m.settling_time_5),
+            cell(m.overshoot_pct),
+            m.iae,
+            itae,
+            m.iac
+        );
+    }
+    Ok(s)
 }

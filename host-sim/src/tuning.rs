@@ -1,0 +1,1055 @@
+//! Controller tuning by particle swarm optimisation: parameter sets with bounds, closed-loop
+//! costs, and the tuned-parameter file.
+//!
+//! The optimiser is `twinrotor_design::pso_minimise` (TRAS paper Section 4, Eq. 22–23); this
+//! module supplies what it minimises: a parameter vector → a controller → a run of the
+//! *nonlinear* plant ([`crate::sim::simulate`]) → the metrics ([`crate::metrics`]) → one number.
+//!
+//! # Parameter sets
+//!
+//! [`parameters`] lists, per controller, what is tuned and within which bounds. Weights and
+//! scale factors that span decades are searched on a log₁₀ scale ([`Scale::Log`]), so the
+//! swarm spends as much effort on `[1, 10]` as on `[1000, 10000]`; PID gains, which may be 0 or
+//! negative, on a linear scale. Everything not listed is fixed at the controller's defaults.
+//!
+//! - `dilqr` (TRAS): `q_h, r_h, q_v, r_v`, per plane `Q = diag(q, 0, 0, q)`, `R = r` on the
+//!   printed Eq. 11/12 — the paper's PSO over Table 2's entries, read as MODELS.md says.
+//!   The observers stay at 5× / 0.25× the controller poles, back-calculation `k_t = 1`.
+//!   `q ∈ [1, 10⁵]`, `r ∈ [10⁻², 10]` (log): Table 2 (538.93, 0.94; 6097.30, 0.16) lies well
+//!   inside. Note that an LQR gain depends on `Q/R` only, so each plane has one effective degree
+//!   of freedom (`q/r`); the PSO's cost is flat along `q/r = const`, which costs it nothing but
+//!   search effort. A failed design (or a tracking-unstable anti-windup) costs `+∞`.
+//! - `fuzzy` (TRMS): `sf1, sf2, sf3, sf4, alpha`, shared by both axes as in Table 3 (limits
+//!   ±24 / ±15 V kept). Log bounds around Table 3 (1/3, 1/40, 9/10, 4000, 2), about two decades
+//!   each way: `sf1 ∈ [0.01, 10]`, `sf2 ∈ [10⁻³, 1]`, `sf3 ∈ [0.05, 10]`, `alpha ∈ [0.1, 20]`;
+//!   `sf4 ∈ [20, 10⁴]` V (below ~12.4 V the pitch motor could not even hold the beam, which this
+//!   controller must do without feed-forward).
+//! - `ccpid` (TRAS): own `kp, ki, kd` per plane (`_h`, `_v`) and the two cross proportional
+//!   paths `kp_vh` (vertical error → tail rotor, `cross[0]`) and `kp_hv` (horizontal error →
+//!   main rotor, `cross[1]`); `T_f = 50 ms`, `T_t = 1 s` and the cross `ki`, `kd` fixed (0):
+//!   the own integrators already remove the steady-state error, a cross integral would only
+//!   move it between motors. Linear bounds: `kp ∈ [0, 10]`, `ki ∈ [0, 5]`, `kd ∈ [0, 5]` per own
+//!   path (normalised output per rad; `CrossCoupledPidConfig::TRAS` lies inside), cross
+//!   `kp ∈ [−2, 2]` (either sign can help). Observed: a cost on the plain step (`tras-step`)
+//!   drives the horizontal `ki` to 0 (the azimuth is already type 1, and integral action only
+//!   adds overshoot there), which leaves a steady offset from the main rotor's reaction torque
+//!   and rejects the 25 s output disturbance poorly; tune on `tras-disturbance` (50 s) to keep
+//!   integral action.
+//! - `lqr` (TRMS FF+LQR+PID): the diagonal `q1 … q6` of `Q` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` with
+//!   `R = I₂` ((a.13)'s structure), `q ∈ [1, 10⁴]` (log; (a.13) has 50 … 200).
+//!
+//! # Costs
+//!
+//! [`Cost`] is a weighted sum of [`CostTerm`]s, each summed over the two axes, computed on the
+//! scenario's metric windows cut to the run length: `st+ov` (Eq. 24: 5 % settling time in s
+//! plus overshoot in %, on the axes that take a step), `iae` (Eq. 36) and `itae` (`∫ t |e| dt`,
+//! `t` from the window's first sample). A run with a non-finite output costs `+∞`.
+//!
+//! # Tuned-parameter file (`tune --out`, read by `export --from`)
+//!
+//! One JSON object ([`TunedParams::to_json`], [`TunedParams::from_json`]):
+//!
+//! ```json
+//! {
+//!   "format": "twinrotor-tuned/1",
+//!   "controller": "dilqr",
+//!   "plant": "tras",
+//!   "dt": 0.01,
+//!   "parameters": { "q_h": 538.93, "r_h": 0.94, "q_v": 6097.3, "r_v": 0.16 },
+//!   "tuning": { "cost": "st+ov", "best_cost": 12.3, "scenario": "tras-step",
+//!               "duration": 20.0, "particles": 30, "iterations": 100, "seed": 1,
+//!               "history": [20.1, 15.0, 12.3] }
+//! }
+//! ```
+//!
+//! `parameters` must name exactly the controller's [`parameters`] (values finite; they need not
+//! lie inside the search bounds). `dt` is the control period the parameters were tuned at;
+//! `tuning` is provenance and optional when reading. [`controller_from_params`] turns such a
+//! file into a running controller.
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde_json::{Map, Value, json};
+use twinrotor_core::Controller;
+use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
+use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig, FuzzyController, Taskin};
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+use twinrotor_design::{DilqrTuning, PsoConfig, dilqr_plane, pso_minimise, trms_integral_lqr};
+use twinrotor_plant::{Tras, TrasPlane, Trms};
+
+use crate::controllers::{ControllerKind, plane_gains};
+use crate::metrics::{AxisSeries, Window};
+use crate::report::axis_metrics_of;
+use crate::scenario::{MetricWindow, PlantKind, Scenario};
+use crate::sim::{SimConfig, Trajectory, simulate};
+
+/// The `format` tag of a tuned-parameter file.
+pub const FORMAT: &str = "twinrotor-tuned/1";
+
+/// Default run length of a tuning run, s: the TRMS's first Taskin step (the case-1 metric
+/// window is `[0, 20)`), and 20 s of the TRAS step.
+pub const DEFAULT_DURATION: f64 = 20.0;
+
+/// How the swarm moves along a parameter's axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// The position is the value.
+    Linear,
+    /// The position is `log₁₀` of the value (bounds must be positive).
+    Log,
+}
+
+/// One tuned parameter and its search interval.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Parameter {
+    /// Name (the key in the tuned-parameter file).
+    pub name: &'static str,
+    /// What it is, with its unit.
+    pub description: &'static str,
+    /// Lower bound (value, not position).
+    pub low: f64,
+    /// Upper bound.
+    pub high: f64,
+    /// Search scale.
+    pub scale: Scale,
+}
+
+impl Parameter {
+    const fn log(name: &'static str, description: &'static str, low: f64, high: f64) -> Self {
+        Self {
+            name,
+            description,
+            low,
+            high,
+            scale: Scale::Log,
+        }
+    }
+
+    const fn linear(name: &'static str, description: &'static str, low: f64, high: f64) -> Self {
+        Self {
+            name,
+            description,
+            low,
+            high,
+            scale: Scale::Linear,
+        }
+    }
+
+    /// The PSO bounds (in position space).
+    pub fn position_bounds(&self) -> (f64, f64) {
+        match self.scale {
+            Scale::Linear => (self.low, self.high),
+            Scale::Log => (self.low.log10(), self.high.log10()),
+        }
+    }
+
+    /// The value at a PSO position.
+    pub fn value_at(&self, position: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => position,
+            Scale::Log => 10f64.powf(position),
+        }
+    }
+}
+
+const DILQR_PARAMETERS: [Parameter; 4] = [
+    Parameter::log("q_h", "horizontal Q = diag(q, 0, 0, q)", 1.0, 1e5),
+    Parameter::log("r_h", "horizontal R", 1e-2, 10.0),
+    Parameter::log("q_v", "vertical Q = diag(q, 0, 0, q)", 1.0, 1e5),
+    Parameter::log("r_v", "vertical R", 1e-2, 10.0),
+];
+
+const FUZZY_PARAMETERS: [Parameter; 5] = [
+    Parameter::log("sf1", "SF1, lambda scale, 1/(rad/s)", 0.01, 10.0),
+    Parameter::log("sf2", "SF2, error-rate scale, 1/(rad/s)", 1e-3, 1.0),
+    Parameter::log("sf3", "SF3, error scale, 1/rad", 0.05, 10.0),
+    Parameter::log("sf4", "SF4, output scale, V", 20.0, 1e4),
+    Parameter::log("alpha", "alpha in lambda = edot + alpha e, 1/s", 0.1, 20.0),
+];
+
+const CCPID_PARAMETERS: [Parameter; 8] = [
+    Parameter::linear("kp_h", "horizontal own kp, 1/rad", 0.0, 10.0),
+    Parameter::linear("ki_h", "horizontal own ki, 1/(rad s)", 0.0, 5.0),
+    Parameter::linear("kd_h", "horizontal own kd, s/rad", 0.0, 5.0),
+    Parameter::linear("kp_v", "vertical own kp, 1/rad", 0.0, 10.0),
+    Parameter::linear("ki_v", "vertical own ki, 1/(rad s)", 0.0, 5.0),
+    Parameter::linear("kd_v", "vertical own kd, s/rad", 0.0, 5.0),
+    Parameter::linear("kp_vh", "cross kp, vertical error to u_h", -2.0, 2.0),
+    Parameter::linear("kp_hv", "cross kp, horizontal error to u_v", -2.0, 2.0),
+];
+
+const LQR_PARAMETERS: [Parameter; 6] = [
+    Parameter::log("q1", "Q weight on pitch", 1.0, 1e4),
+    Parameter::log("q2", "Q weight on yaw", 1.0, 1e4),
+    Parameter::log("q3", "Q weight on pitch rate", 1.0, 1e4),
+    Parameter::log("q4", "Q weight on yaw rate", 1.0, 1e4),
+    Parameter::log("q5", "Q weight on the pitch integral", 1.0, 1e4),
+    Parameter::log("q6", "Q weight on the yaw integral", 1.0, 1e4),
+];
+
+/// The tuned parameters of `kind`, in the order of a parameter vector.
+pub fn parameters(kind: ControllerKind) -> &'static [Parameter] {
+    match kind {
+        ControllerKind::Dilqr => &DILQR_PARAMETERS,
+        ControllerKind::Fuzzy => &FUZZY_PARAMETERS,
+        ControllerKind::Ccpid => &CCPID_PARAMETERS,
+        ControllerKind::Lqr => &LQR_PARAMETERS,
+    }
+}
+
+/// A controller's complete configuration, built from a parameter vector.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TunedConfig {
+    /// Taskin fuzzy controller.
+    Fuzzy(FuzzyConfig),
+    /// FF+LQR+PID.
+    Lqr(LqrPidConfig),
+    /// DILQRC (gains for one control period).
+    Dilqr(DilqrConfig),
+    /// Cross-coupled PID.
+    Ccpid(CrossCoupledPidConfig),
+}
+
+impl TunedConfig {
+    /// The configuration of `kind` with the parameter `values` (in [`parameters`] order) at
+    /// control period `dt` (the DILQRC's discrete gains depend on it).
+    pub fn new(kind: ControllerKind, values: &[f64], dt: f64) -> Result<Self, String> {
+        let expected = parameters(kind).len();
+        if values.len() != expected {
+            return Err(format!(
+                "{} takes {expected} parameters, got {}",
+                kind.name(),
+                values.len()
+            ));
+        }
+        if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
+            return Err(format!("parameter value {bad} is not finite"));
+        }
+        let f = |v: f64| v as f32;
+        Ok(match kind {
+            ControllerKind::Dilqr => {
+                let plane = |p: TrasPlane, q: f64, r: f64| {
+                    let (a, b) = p.printed();
+                    let scale = DilqrTuning::table2(p).observer_scale;
+                    dilqr_plane(&a, &b, [q, 0.0, 0.0, q], r, scale, dt)
+                        .map(|d| plane_gains(&d))
+                        .map_err(|e| format!("DILQRC design failed for the {p:?} plane: {e}"))
+                };
+                Self::Dilqr(DilqrConfig::tras([
+                    plane(TrasPlane::Horizontal, values[0], values[1])?,
+                    plane(TrasPlane::Vertical, values[2], values[3])?,
+                ]))
+            }
+            ControllerKind::Fuzzy => {
+                let axis = |base: &AxisConfig| AxisConfig {
+                    sf_lambda: f(values[0]),
+                    sf_rate: f(values[1]),
+                    sf_error: f(values[2]),
+                    sf_output: f(values[3]),
+                    alpha: f(values[4]),
+                    limits: base.limits,
+                };
+                let [p, y] = &FuzzyConfig::TASKIN.axes;
+                Self::Fuzzy(FuzzyConfig {
+                    axes: [axis(p), axis(y)],
+                })
+            }
+            ControllerKind::Ccpid => {
+                let base = CrossCoupledPidConfig::TRAS;
+                let own = |i: usize, g: &PidGains| PidGains {
+                    kp: f(values[i]),
+                    ki: f(values[i + 1]),
+                    kd: f(values[i + 2]),
+                    tf: g.tf,
+                };
+                let cross = |v: f64, g: &PidGains| PidGains {
+                    kp: f(v),
+                    ki: 0.0,
+                    kd: 0.0,
+                    tf: g.tf,
+                };
+                Self::Ccpid(CrossCoupledPidConfig {
+                    own: [own(0, &base.own[0]), own(3, &base.own[1])],
+                    cross: [
+                        cross(values[6], &base.cross[0]),
+                        cross(values[7], &base.cross[1]),
+                    ],
+                    ..base
+                })
+            }
+            ControllerKind::Lqr => {
+                let q: [f64; 6] = core::array::from_fn(|i| values[i]);
+                let design = trms_integral_lqr(&Trms::default(), q, [1.0, 1.0])
+                    .map_err(|e| format!("LQR design failed: {e}"))?;
+                Self::Lqr(LqrPidConfig {
+                    k: design.k.map(|row| row.map(f)),
+                    ..LqrPidConfig::TASKIN
+                })
+            }
+        })
+    }
+
+    /// Which controller this configures.
+    pub fn kind(&self) -> ControllerKind {
+        match self {
+            Self::Fuzzy(_) => ControllerKind::Fuzzy,
+            Self::Lqr(_) => ControllerKind::Lqr,
+            Self::Dilqr(_) => ControllerKind::Dilqr,
+            Self::Ccpid(_) => ControllerKind::Ccpid,
+        }
+    }
+
+    /// The controller, running at period `dt` (for the DILQRC: the period the configuration
+    /// was built for).
+    pub fn build(&self, dt: f64) -> Result<Box<dyn Controller>, String> {
+        let dt = dt as f32;
+        let bad = |e: twinrotor_core::antiwindup::ConfigError| {
+            format!("{} configuration rejected: {e:?}", self.kind().name())
+        };
+        Ok(match self {
+            Self::Fuzzy(c) => Box::new(FuzzyController::new(dt, Taskin, *c)),
+            Self::Lqr(c) => Box::new(LqrPid::new(dt, *c).map_err(bad)?),
+            Self::Dilqr(c) => Box::new(Dilqr::new(dt, *c).map_err(bad)?),
+            Self::Ccpid(c) => Box::new(CrossCoupledPid::new(dt, *c).map_err(bad)?),
+        })
+    }
+}
+
+/// One term of a tuning cost, summed over the axes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CostTerm {
+    /// Eq. 24: 5 % settling time (s) + overshoot (%), on each axis with a step. An axis that
+    /// has not settled by the end of its window costs the window length (s) + 100 + its final
+    /// error (% of the step) instead: more than any settled response (settling time ≤ window,
+    /// overshoot ≤ 100 % for any sane one), finite, and graded, so that the swarm can still
+    /// rank unsettled particles and move towards settling ones (with a flat penalty a swarm
+    /// that starts with no settled particle in some axis has nothing to follow).
+    SettlingPlusOvershoot,
+    /// `∫|r − y| dt` (Eq. 36).
+    Iae,
+    /// `∫ (t − t₀) |r − y| dt`, `t₀` the window's first sample.
+    Itae,
+}
+
+impl CostTerm {
+    /// Command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::SettlingPlusOvershoot => "st+ov",
+            Self::Iae => "iae",
+            Self::Itae => "itae",
+        }
+    }
+}
+
+impl FromStr for CostTerm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Self::SettlingPlusOvershoot, Self::Iae, Self::Itae]
+            .into_iter()
+            .find(|t| t.name() == s)
+            .ok_or_else(|| format!("unknown cost '{s}' (expected st+ov, iae or itae)"))
+    }
+}
+
+/// A weighted sum of cost terms: `st+ov`, `iae:1,st+ov:0.1` (a missing weight is 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cost {
+    terms: Vec<(CostTerm, f64)>,
+}
+
+impl Cost {
+    /// The terms and their weights.
+    pub fn terms(&self) -> &[(CostTerm, f64)] {
+        &self.terms
+    }
+
+    fn uses(&self, term: CostTerm) -> bool {
+        self.terms.iter().any(|(t, _)| *t == term)
+    }
+
+    /// The cost of a recorded run of `scenario` (`+∞` if an output is not finite).
+    pub fn evaluate(&self, trajectory: &Trajectory, scenario: &Scenario) -> f64 {
+        if trajectory.angle.iter().flatten().any(|y| !y.is_finite()) {
+            return f64::INFINITY;
+        }
+        let end = trajectory.t.last().copied().unwrap_or(0.0);
+        let metrics = axis_metrics_of(trajectory, scenario);
+        let mut total = 0.0;
+        for (i, (m, w)) in metrics.iter().zip(&scenario.windows).enumerate() {
+            let series = AxisSeries {
+                t: &trajectory.t,
+                reference: &trajectory.reference[i],
+                output: &trajectory.angle[i],
+                command: &trajectory.command[i],
+            };
+            let window = Window {
+                start: w.start,
+                end: w.end,
+                scale: w.scale,
+            };
+            for &(term, weight) in &self.terms {
+                let value = match term {
+                    CostTerm::SettlingPlusOvershoot => {
+                        if has_step(scenario, i) {
+                            let length = w.end.min(end) - w.start;
+                            st_plus_ov(
+                                m.settling_time_5,
+                                m.overshoot_pct,
+                                m.steady_state_error_pct,
+                                length,
+                            )
+                        } else {
+                            0.0
+                        }
+                    }
+                    CostTerm::Iae => m.iae,
+                    CostTerm::Itae => itae(&series, &window),
+                };
+                total += weight * value;
+            }
+        }
+        if total.is_nan() { f64::INFINITY } else { total }
+    }
+}
+
+impl FromStr for Cost {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let mut terms = Vec::new();
+        for part in s.split(',') {
+            let (name, weight) = match part.split_once(':') {
+                Some((name, w)) => {
+                    let w: f64 = w
+                        .trim()
+                        .parse()
+                        .map_err(|_| format!("cost weight '{w}' of '{name}' is not a number"))?;
+                    (name, w)
+                }
+                None => (part, 1.0),
+            };
+            if !(weight.is_finite() && weight >= 0.0) {
+                return Err(format!(
+                    "cost weights must be finite and >= 0, got {weight}"
+                ));
+            }
+            let term: CostTerm = name.trim().parse()?;
+            if terms.iter().any(|(t, _)| *t == term) {
+                return Err(format!("cost term '{}' given twice", term.name()));
+            }
+            terms.push((term, weight));
+        }
+        Ok(Self { terms })
+    }
+}
+
+impl fmt::Display for Cost {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (n, (term, weight)) in self.terms.iter().enumerate() {
+            let sep = if n == 0 { "" } else { "," };
+            if *weight == 1.0 {
+                write!(f, "{sep}{}", term.name())?;
+            } else {
+                write!(f, "{sep}{}:{weight}", term.name())?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Eq. 24 for one axis: `ST + OV` (s + %), or, if the output has not settled (or the
+/// overshoot is undefined), `window_length + 100 + final_error_pct` (`final_error_pct`: `|r − y|`
+/// at the window's last sample in % of the step; 100 if unknown).
+pub fn st_plus_ov(
+    settling_time_5: Option<f64>,
+    overshoot_pct: Option<f64>,
+    final_error_pct: Option<f64>,
+    window_length: f64,
+) -> f64 {
+    match (settling_time_5, overshoot_pct) {
+        (Some(st), Some(ov)) => st + ov,
+        _ => window_length + 100.0 + final_error_pct.unwrap_or(100.0),
+    }
+}
+
+/// `∫ (t − t₀) |r − y| dt` over the samples with `start <= t < end`, `t₀` the first of them,
+/// by the trapezoid rule (as the IAE of [`crate::metrics`]); 0 for fewer than two samples.
+pub fn itae(series: &AxisSeries, window: &Window) -> f64 {
+    let samples = series
+        .t
+        .iter()
+        .zip(series.reference.iter().zip(series.output))
+        .filter(|(t, _)| (window.start..window.end).contains(*t))
+        .map(|(&t, (r, y))| (t, (r - y).abs()));
+    let mut t0 = None;
+    let mut previous: Option<(f64, f64)> = None;
+    let mut sum = 0.0;
+    for (t, e) in samples {
+        let start = *t0.get_or_insert(t);
+        let weighted = (t - start) * e;
+        if let Some((t_prev, w_prev)) = previous {
+            sum += 0.5 * (w_prev + weighted) * (t - t_prev);
+        }
+        previous = Some((t, weighted));
+    }
+    sum
+}
+
+/// Whether axis `i` of `scenario` takes a step over its metric window: a constant reference
+/// there, different from the initial angle 0.
+fn has_step(scenario: &Scenario, i: usize) -> bool {
+    let w = &scenario.windows[i];
+    let r = &scenario.reference[i];
+    r.is_constant_on(w.start, w.end) && r.value(w.start).abs() >= 1e-9
+}
+
+/// What is tuned: a controller on a plant through a scenario, with a cost.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    kind: ControllerKind,
+    scenario: Scenario,
+    sim: SimConfig,
+    cost: Cost,
+}
+
+impl Problem {
+    /// `kind` through `scenario` (run for `duration` s at period `dt`, one RK4 step per period,
+    /// no noise), scored by `cost`. Checks that everything fits together.
+    pub fn new(
+        kind: ControllerKind,
+        scenario: Scenario,
+        dt: f64,
+        duration: f64,
+        cost: Cost,
+    ) -> Result<Self, String> {
+        if scenario.plant != kind.plant() {
+            return Err(format!(
+                "scenario '{}' is for the {}, controller '{}' for the {}",
+                scenario.name,
+                scenario.plant.name(),
+                kind.name(),
+                kind.plant().name()
+            ));
+        }
+        let sim = SimConfig {
+            dt,
+            duration,
+            ..SimConfig::for_scenario(&scenario)
+        };
+        sim.validate()?;
+        if cost.uses(CostTerm::SettlingPlusOvershoot) {
+            let windows: &[MetricWindow; 2] = &scenario.windows;
+            for (i, (r, w)) in scenario.reference.iter().zip(windows).enumerate() {
+                if !r.is_constant_on(w.start, w.end.min(duration + dt)) {
+                    return Err(format!(
+                        "cost st+ov needs step references, but axis {} of '{}' is not constant \
+                         over its metric window",
+                        scenario.plant.axes()[i],
+                        scenario.name
+                    ));
+                }
+            }
+            if !(0..2).any(|i| has_step(&scenario, i)) {
+                return Err(format!("cost st+ov: '{}' has no step", scenario.name));
+            }
+        }
+        Ok(Self {
+            kind,
+            scenario,
+            sim,
+            cost,
+        })
+    }
+
+    /// The controller tuned.
+    pub fn kind(&self) -> ControllerKind {
+        self.kind
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The simulation settings.
+    pub fn sim(&self) -> &SimConfig {
+        &self.sim
+    }
+
+    /// The cost.
+    pub fn cost(&self) -> &Cost {
+        &self.cost
+    }
+
+    /// The closed-loop run with parameter `values`.
+    pub fn simulate(&self, values: &[f64]) -> Result<Trajectory, String> {
+        let mut controller =
+            TunedConfig::new(self.kind, values, self.sim.dt)?.build(self.sim.dt)?;
+        match self.kind.plant() {
+            PlantKind::Trms => simulate(
+                &Trms::default(),
+                [0.0; 4],
+                controller.as_mut(),
+                &self.scenario,
+                &self.sim,
+            ),
+            PlantKind::Tras => simulate(
+                &Tras::default(),
+                [0.0; 6],
+                controller.as_mut(),
+                &self.scenario,
+                &self.sim,
+            ),
+        }
+    }
+
+    /// The cost of parameter `values`; `+∞` if they give no controller (failed design).
+    pub fn cost_of(&self, values: &[f64]) -> f64 {
+        self.simulate(values)
+            .map_or(f64::INFINITY, |t| self.cost.evaluate(&t, &self.scenario))
+    }
+}
+
+/// The outcome of [`tune`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tuned {
+    /// Best parameter values, in [`parameters`] order.
+    pub values: Vec<f64>,
+    /// Their cost.
+    pub cost: f64,
+    /// Best cost after each iteration.
+    pub history: Vec<f64>,
+}
+
+/// Minimise `problem`'s cost over its controller's [`parameters`] with PSO; the particles of
+/// an iteration run in parallel (rayon, inside `pso_minimise`), the result depends only on
+/// `pso.seed`. `progress(iteration, best_cost)` after each iteration.
+pub fn tune(
+    problem: &Problem,
+    pso: &PsoConfig,
+    progress: impl FnMut(usize, f64),
+) -> Result<Tuned, String> {
+    let params = parameters(problem.kind);
+    let bounds: Vec<(f64, f64)> = params.iter().map(Parameter::position_bounds).collect();
+    let values =
+        |x: &[f64]| -> Vec<f64> { params.iter().zip(x).map(|(p, &x)| p.value_at(x)).collect() };
+    let result = pso_minimise(|x| problem.cost_of(&values(x)), &bounds, pso, progress)
+        .map_err(|e| format!("PSO: {e}"))?;
+    Ok(Tuned {
+        values: values(&result.best_position),
+        cost: result.best_cost,
+        history: result.history,
+    })
+}
+
+/// How a tuned-parameter file was produced (its `tuning` object).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Provenance {
+    /// The cost, as given to `--cost`.
+    pub cost: String,
+    /// Best cost.
+    pub best_cost: f64,
+    /// Scenario name.
+    pub scenario: String,
+    /// Run length, s.
+    pub duration: f64,
+    /// PSO swarm size.
+    pub particles: usize,
+    /// PSO iterations.
+    pub iterations: usize,
+    /// PSO seed.
+    pub seed: u64,
+    /// Best cost after each iteration.
+    pub history: Vec<f64>,
+}
+
+/// The contents of a tuned-parameter file (format in the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TunedParams {
+    /// The controller.
+    pub controller: ControllerKind,
+    /// Control period the values were tuned at, s.
+    pub dt: f64,
+    /// Values in [`parameters`] order.
+    pub values: Vec<f64>,
+    /// How they were found, if known.
+    pub tuning: Option<Provenance>,
+}
+
+impl TunedParams {
+    /// The JSON object of the documented format (non-finite numbers become `null`).
+    pub fn to_json(&self) -> Value {
+        let params: Map<String, Value> = parameters(self.controller)
+            .iter()
+            .zip(&self.values)
+            .map(|(p, v)| (p.name.to_string(), json!(v)))
+            .collect();
+        let mut v = json!({
+            "format": FORMAT,
+            "controller": self.controller.name(),
+            "plant": self.controller.plant().name(),
+            "dt": self.dt,
+            "parameters": params,
+        });
+        if let Some(t) = &self.tuning {
+            v["tuning"] = json!({
+                "cost": t.cost,
+                "best_cost": t.best_cost.is_finite().then_some(t.best_cost),
+                "scenario": t.scenario,
+                "duration": t.duration,
+                "particles": t.particles,
+                "iterations": t.iterations,
+                "seed": t.seed,
+                "history": t.history.iter().map(|c| c.is_finite().then_some(*c)).collect::<Vec<_>>(),
+            });
+        }
+        v
+    }
+
+    /// Parse and check a tuned-parameter file.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        let v: Value = serde_json::from_str(text).map_err(|e| format!("not a JSON object: {e}"))?;
+        let field = |key: &str| v.get(key).ok_or_else(|| format!("missing field '{key}'"));
+        let format = field("format")?.as_str().unwrap_or_default();
+        if format != FORMAT {
+            return Err(format!("unknown format '{format}' (expected '{FORMAT}')"));
+        }
+        let controller: ControllerKind = field("controller")?
+            .as_str()
+            .ok_or("'controller' must be a string")?
+            .parse()?;
+        if let Some(plant) = v.get("plant").and_then(Value::as_str)
+            && plant != controller.plant().name()
+        {
+            return Err(format!(
+                "plant '{plant}' does not match controller '{}' (a {} controller)",
+                controller.name(),
+                controller.plant().name()
+            ));
+        }
+        let dt = field("dt")?
+            .as_f64()
+            .filter(|dt| dt.is_finite() && *dt > 0.0)
+            .ok_or("'dt' must be a positive number")?;
+        let given = field("parameters")?
+            .as_object()
+            .ok_or("'parameters' must be an object")?;
+        let expected = parameters(controller);
+        if let Some(unknown) = given.keys().find(|k| expected.iter().all(|p| p.name != *k)) {
+            let names: Vec<_> = expected.iter().map(|p| p.name).collect();
+            return Err(format!(
+                "unknown parameter '{unknown}' for {} (expected {})",
+                controller.name(),
+                names.join(", ")
+            ));
+        }
+        let values = expected
+            .iter()
+            .map(|p| {
+                given
+                    .get(p.name)
+                    .and_then(Value::as_f64)
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| format!("parameter '{}' missing or not a finite number", p.name))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let tuning = v.get("tuning").and_then(|t| {
+            let num = |k: &str| t.get(k).and_then(Value::as_f64);
+            Some(Provenance {
+                cost: t.get("cost")?.as_str()?.to_string(),
+                best_cost: num("best_cost").unwrap_or(f64::INFINITY),
+                scenario: t.get("scenario")?.as_str()?.to_string(),
+                duration: num("duration")?,
+                particles: t.get("particles")?.as_u64()? as usize,
+                iterations: t.get("iterations")?.as_u64()? as usize,
+                seed: t.get("seed")?.as_u64()?,
+                history: t
+                    .get("history")?
+                    .as_array()?
+                    .iter()
+                    .map(|c| c.as_f64().unwrap_or(f64::INFINITY))
+                    .collect(),
+            })
+        });
+        Ok(Self {
+            controller,
+            dt,
+            values,
+            tuning,
+        })
+    }
+
+    /// Read and check a tuned-parameter file.
+    pub fn read(path: &std::path::Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// The configuration at control period `dt`.
+    pub fn config(&self, dt: f64) -> Result<TunedConfig, String> {
+        TunedConfig::new(self.controller, &self.values, dt)
+    }
+}
+
+/// The controller of a tuned-parameter file (its JSON text), running at period `dt` (`None`:
+/// the file's `dt`), for `plant`. This is what `run --params FILE` needs.
+pub fn controller_from_params(
+    text: &str,
+    plant: PlantKind,
+    dt: Option<f64>,
+) -> Result<Box<dyn Controller>, String> {
+    let params = TunedParams::from_json(text)?;
+    if params.controller.plant() != plant {
+        return Err(format!(
+            "the tuned controller '{}' is for the {}, not the {}",
+            params.controller.name(),
+            params.controller.plant().name(),
+            plant.name()
+        ));
+    }
+    let dt = dt.unwrap_or(params.dt);
+    params.config(dt)?.build(dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controllers::{self, dilqr_paper_config};
+    use crate::scenario::find;
+
+    /// A trajectory of `scenario` with the given angle (and reference) per axis at 10 ms.
+    fn synthetic(scenario: &Scenario, t_end: f64, y: [&dyn Fn(f64) -> f64; 2]) -> Trajectory {
+        let dt = 0.01;
+        let t: Vec<f64> = (0..=(t_end / dt).round() as usize)
+            .map(|k| k as f64 * dt)
+            .collect();
+        let per_axis = |f: &dyn Fn(f64) -> f64| t.iter().map(|&t| f(t)).collect::<Vec<_>>();
+        let r0 = |t: f64| scenario.reference[0].value(t);
+        let r1 = |t: f64| scenario.reference[1].value(t);
+        Trajectory {
+            reference: [per_axis(&r0), per_axis(&r1)],
+            reference_rate: [vec![0.0; t.len()], vec![0.0; t.len()]],
+            angle: [per_axis(y[0]), per_axis(y[1])],
+            rate: [vec![0.0; t.len()], vec![0.0; t.len()]],
+            command: [vec![0.0; t.len()], vec![0.0; t.len()]],
+            t,
+        }
+    }
+
+    fn series(traj: &Trajectory, i: usize) -> AxisSeries<'_> {
+        AxisSeries {
+            t: &traj.t,
+            reference: &traj.reference[i],
+            output: &traj.angle[i],
+            command: &traj.command[i],
+        }
+    }
+
+    #[test]
+    fn itae_of_known_error_signals() {
+        let scenario = find("tras-step").unwrap();
+        let tau = 0.5;
+        // Horizontal: constant error 0.8 (y = 0): ∫ t·0.8 dt over [0, 10] = 40, and the
+        // trapezoid rule is exact for a linear integrand.
+        // Vertical: e = 0.3 e^{−t/τ}: ∫ t e dt = 0.3 τ² (1 − e^{−T/τ}(1 + T/τ)).
+        let traj = synthetic(
+            &scenario,
+            10.0,
+            [&|_| 0.0, &|t| 0.3 * (1.0 - (-t / tau).exp())],
+        );
+        let whole = Window::new(0.0, f64::INFINITY);
+        let h = itae(&series(&traj, 0), &whole);
+        assert!((h - 40.0).abs() < 1e-9, "{h}");
+        let v = itae(&series(&traj, 1), &whole);
+        let t_end: f64 = 10.0;
+        let exact = 0.3 * tau * tau * (1.0 - (-t_end / tau).exp() * (1.0 + t_end / tau));
+        assert!((v - exact).abs() < 1e-4 * exact, "{v} vs {exact}");
+        // t is measured from the window's first sample: [2, 4) with e = 0.8 gives
+        // ∫₀^{1.99} 0.8 s ds = 0.4·1.99².
+        let late = itae(&series(&traj, 0), &Window::new(2.0, 4.0));
+        assert!((late - 0.4 * 1.99 * 1.99).abs() < 1e-9, "{late}");
+        assert_eq!(itae(&series(&traj, 0), &Window::new(5.0, 5.005)), 0.0);
+    }
+
+    #[test]
+    fn st_plus_ov_of_first_order_and_unsettled_responses() {
+        let scenario = find("tras-step").unwrap();
+        let tau = 0.5;
+        // Horizontal: first order, no overshoot, settles (5 %) at τ ln 20. Vertical: creeps to
+        // 80 % of its step and never settles: penalty = window length (20 s) + 100 + its final
+        // error, 20 % of the step.
+        let traj = synthetic(
+            &scenario,
+            20.0,
+            [&|t| 0.8 * (1.0 - (-t / tau).exp()), &|t| {
+                0.8 * 0.3 * (1.0 - (-t / tau).exp())
+            }],
+        );
+        let cost: Cost = "st+ov".parse().unwrap();
+        let expected = tau * 20f64.ln() + 0.0 + (20.0 + 100.0 + 20.0);
+        let got = cost.evaluate(&traj, &scenario);
+        assert!((got - expected).abs() < 1e-4, "{got} vs {expected}");
+        // A weighted sum adds the IAE: horizontal 0.8 τ (1 − e^{−40}), vertical 0.3·0.2·20 +
+        // 0.3·0.8·τ (both to trapezoid accuracy).
+        let weighted: Cost = "iae:2,st+ov:0.1".parse().unwrap();
+        let iae = 0.8 * tau + 0.3 * 0.2 * 20.0 + 0.3 * 0.8 * tau;
+        let got = weighted.evaluate(&traj, &scenario);
+        assert!((got - (2.0 * iae + 0.1 * expected)).abs() < 1e-3, "{got}");
+        // A diverged run costs +∞.
+        let mut nan = traj.clone();
+        nan.angle[1][100] = f64::NAN;
+        assert_eq!(cost.evaluate(&nan, &scenario), f64::INFINITY);
+    }
+
+    #[test]
+    fn st_plus_ov_ignores_a_held_axis_and_rejects_a_square_wave() {
+        // taskin-case2: yaw held at 0, only the pitch step counts.
+        let scenario = find("taskin-case2").unwrap();
+        let traj = synthetic(&scenario, 19.99, [&|t| 1.0 - (-t).exp(), &|t| 0.1 * t]);
+        let got = "st+ov".parse::<Cost>().unwrap().evaluate(&traj, &scenario);
+        assert!((got - 20f64.ln()).abs() < 1e-4, "{got}");
+        let square = find("tras-square").unwrap();
+        let problem = Problem::new(
+            ControllerKind::Dilqr,
+            square,
+            0.01,
+            20.0,
+            "st+ov".parse().unwrap(),
+        );
+        assert!(problem.unwrap_err().contains("step"));
+    }
+
+    #[test]
+    fn cost_strings_parse_and_print() {
+        let c: Cost = "iae:1,st+ov:0.1".parse().unwrap();
+        assert_eq!(
+            c.terms(),
+            &[(CostTerm::Iae, 1.0), (CostTerm::SettlingPlusOvershoot, 0.1)]
+        );
+        assert_eq!(c.to_string(), "iae,st+ov:0.1");
+        for bad in ["", "ise", "iae:x", "iae:-1", "iae,iae"] {
+            assert!(bad.parse::<Cost>().is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn log_parameters_map_bounds_to_values() {
+        for kind in ControllerKind::ALL {
+            for p in parameters(kind) {
+                let (lo, hi) = p.position_bounds();
+                assert!(lo < hi, "{}", p.name);
+                assert!((p.value_at(lo) - p.low).abs() <= 1e-12 * p.low.abs().max(1.0));
+                assert!((p.value_at(hi) - p.high).abs() <= 1e-9 * p.high.abs().max(1.0));
+            }
+        }
+    }
+
+    /// Table 2's weights through the tuning path give exactly the paper's configuration.
+    #[test]
+    fn table2_values_give_the_paper_dilqrc() {
+        let config =
+            TunedConfig::new(ControllerKind::Dilqr, &[538.93, 0.94, 6097.30, 0.16], 0.01).unwrap();
+        assert_eq!(
+            config,
+            TunedConfig::Dilqr(dilqr_paper_config(0.01).unwrap())
+        );
+        // The defaults of the other controllers are inside their search boxes.
+        let ccpid = CrossCoupledPidConfig::TRAS;
+        let defaults = [
+            ccpid.own[0].kp,
+            ccpid.own[0].ki,
+            ccpid.own[0].kd,
+            ccpid.own[1].kp,
+            ccpid.own[1].ki,
+            ccpid.own[1].kd,
+            ccpid.cross[0].kp,
+            ccpid.cross[1].kp,
+        ];
+        let from_defaults =
+            TunedConfig::new(ControllerKind::Ccpid, &defaults.map(f64::from), 0.01).unwrap();
+        assert_eq!(from_defaults, TunedConfig::Ccpid(ccpid));
+        for (p, v) in CCPID_PARAMETERS.iter().zip(defaults) {
+            assert!((p.low..=p.high).contains(&f64::from(v)), "{}", p.name);
+        }
+    }
+
+    /// The tuning cost of the paper's DILQRC equals the cost of the same run through the
+    /// simulator's ordinary path, and a design failure costs +∞.
+    #[test]
+    fn cost_of_the_paper_dilqrc_matches_the_run_path() {
+        let scenario = find("tras-step").unwrap();
+        let problem = Problem::new(
+            ControllerKind::Dilqr,
+            scenario.clone(),
+            0.01,
+            5.0,
+            "iae".parse().unwrap(),
+        )
+        .unwrap();
+        let cost = problem.cost_of(&[538.93, 0.94, 6097.30, 0.16]);
+        let mut controller =
+            controllers::build(ControllerKind::Dilqr, PlantKind::Tras, 0.01).unwrap();
+        let traj = simulate(
+            &Tras::default(),
+            [0.0; 6],
+            controller.as_mut(),
+            &scenario,
+            problem.sim(),
+        )
+        .unwrap();
+        let iae: f64 = axis_metrics_of(&traj, &scenario)
+            .iter()
+            .map(|m| m.iae)
+            .sum();
+        assert_eq!(cost, iae);
+        assert!(cost.is_finite() && cost > 0.0);
+        // R = 0 is not positive definite: no design.
+        assert_eq!(
+            problem.cost_of(&[538.93, 0.0, 6097.30, 0.16]),
+            f64::INFINITY
+        );
+    }
+
+    #[test]
+    fn tuned_params_round_trip_and_bad_files_are_rejected() {
+        let params = TunedParams {
+            controller: ControllerKind::Ccpid,
+            dt: 0.01,
+            values: vec![3.0, 0.8, 1.5, 0.6, 0.4, 0.6, 0.3, -0.1],
+            tuning: Some(Provenance {
+                cost: "iae".into(),
+                best_cost: 1.5,
+                scenario: "tras-step".into(),
+                duration: 20.0,
+                particles: 4,
+                iterations: 2,
+                seed: 3,
+                history: vec![2.0, 1.5],
+            }),
+        };
+        let text = params.to_json().to_string();
+        assert_eq!(TunedParams::from_json(&text).unwrap(), params);
+        assert!(controller_from_params(&text, PlantKind::Tras, None).is_ok());
+        assert!(controller_from_params(&text, PlantKind::Trms, None).is_err());
+        let edit = |f: &dyn Fn(&mut Value)| {
+            let mut v = params.to_json();
+            f(&mut v);
+            TunedParams::from_json(&v.to_string())
+        };
+        assert!(edit(&|v| v["format"] = json!("other/2")).is_err());
+        assert!(edit(&|v| v["controller"] = json!("pd")).is_err());
+        assert!(edit(&|v| v["plant"] = json!("trms")).is_err());
+        assert!(edit(&|v| v["parameters"]["kp_typo"] = json!(1.0)).is_err());
+        assert!(edit(&|v| v["parameters"]["ki_h"] = json!(null)).is_err());
+        assert!(edit(&|v| v["dt"] = json!(0.0)).is_err());
+        // Provenance is optional.
+        let bare = edit(&|v| {
+            v.as_object_mut().unwrap().remove("tuning");
+        })
+        .unwrap();
+        assert_eq!(bare.tuning, None);
+    }
+}
