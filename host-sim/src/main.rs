@@ -106,7 +106,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::Scenarios) => {
             for s in scenario::builtin() {
-                println!("{:<18} {:<5} {}", s.name, s.plant.name(), s.description);
+                println!("{:<26} {:<5} {}", s.name, s.plant.name(), s.description);
             }
             Ok(())
         }

@@ -116,6 +116,39 @@ fn taskin(name: &'static str, description: &'static str, pitch: bool, yaw: bool)
     }
 }
 
+/// The Taskin Fig. 9 disturbance, our reading: Taskin applies "a disturbance input as shown in
+/// Fig. 9" to the forward path of both control loops but gives no formula (the figure is not in
+/// the text). We use a documented stand-in: rectangular voltage pulses of
+/// [`TASKIN_PULSE_VOLTS`] V lasting [`TASKIN_PULSE_WIDTH`] s every [`TASKIN_PULSE_PERIOD`] s from
+/// [`TASKIN_PULSE_FIRST`] s on, alternating in sign (+, −, +, …; 8 pulses over the 80 s run, on
+/// the steps and on the sine), added to both motor voltages ahead of the amplifier saturation.
+pub fn taskin_disturbance() -> Signal {
+    let pulses = (0..TASKIN_PULSE_COUNT)
+        .map(|k| {
+            let start = TASKIN_PULSE_FIRST + TASKIN_PULSE_PERIOD * f64::from(k);
+            let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+            Signal::Pulse {
+                start,
+                end: start + TASKIN_PULSE_WIDTH,
+                value: sign * TASKIN_PULSE_VOLTS,
+            }
+        })
+        .collect();
+    Signal::Sum(pulses)
+}
+
+/// Height of the Taskin disturbance pulses, V (1/8 of the pitch and 1/5 of the yaw amplifier
+/// range).
+pub const TASKIN_PULSE_VOLTS: f64 = 3.0;
+/// Width of each Taskin disturbance pulse, s.
+pub const TASKIN_PULSE_WIDTH: f64 = 2.0;
+/// Time between the starts of consecutive Taskin disturbance pulses, s.
+pub const TASKIN_PULSE_PERIOD: f64 = 10.0;
+/// Start of the first Taskin disturbance pulse, s (the fuzzy step has settled by then).
+pub const TASKIN_PULSE_FIRST: f64 = 5.0;
+/// Number of Taskin disturbance pulses.
+pub const TASKIN_PULSE_COUNT: u32 = 8;
+
 /// The TRAS paper gives no run length; 50 s for step runs (MODELS.md §B).
 const TRAS_STEP_LENGTH: f64 = 50.0;
 
@@ -177,6 +210,15 @@ pub fn builtin() -> Vec<Scenario> {
             false,
             true,
         ),
+        Scenario {
+            input_disturbance: [taskin_disturbance(), taskin_disturbance()],
+            ..taskin(
+                "taskin-case1-disturbance",
+                "Taskin case 1 with +/-3 V, 2 s voltage pulses every 10 s on both motors (Fig. 9/10)",
+                true,
+                true,
+            )
+        },
         tras_step(
             "tras-step",
             "TRAS step: 0.8 rad horizontal, 0.3 rad vertical, 50 s",

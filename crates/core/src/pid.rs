@@ -88,7 +88,7 @@ impl CrossCoupledPidConfig {
             },
             PidGains {
                 kp: 0.1387608,
-                ki: 2.033030,
+                ki: 2.03303,
                 kd: 0.8614213,
                 tf: 0.05,
             },
