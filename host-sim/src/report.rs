@@ -2,7 +2,7 @@
 
 use serde_json::{Value, json};
 
-use crate::metrics::{AxisMetrics, AxisSeries, Window, axis_metrics};
+use crate::metrics::{AxisMetrics, axis_metrics};
 use crate::scenario::{PlantKind, Scenario};
 use crate::sim::Trajectory;
 
@@ -31,18 +31,7 @@ pub struct RunReport {
 pub fn axis_metrics_of(traj: &Trajectory, scenario: &Scenario) -> [AxisMetrics; 2] {
     core::array::from_fn(|i| {
         let w = &scenario.windows[i];
-        let series = AxisSeries {
-            t: &traj.t,
-            reference: &traj.reference[i],
-            output: &traj.angle[i],
-            command: &traj.command[i],
-        };
-        let window = Window {
-            start: w.start,
-            end: w.end,
-            scale: w.scale,
-        };
-        let mut m = axis_metrics(&series, &window);
+        let mut m = axis_metrics(&traj.axis(i), w);
         if !scenario.reference[i].is_constant_on(w.start, w.end) {
             m = AxisMetrics {
                 rise_time: None,

@@ -57,17 +57,9 @@ impl std::str::FromStr for PlantKind {
     }
 }
 
-/// The part of a run over which an axis' metrics are computed.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MetricWindow {
-    /// Start, s (the step instant for step metrics).
-    pub start: f64,
-    /// End, s (exclusive).
-    pub end: f64,
-    /// Nominal amplitude for the steady-state error of an axis held without a step (Taskin
-    /// reports it relative to 1 rad); `None` makes it relative to the step only.
-    pub scale: Option<f64>,
-}
+/// The part of a run over which an axis' metrics are computed (start = the step instant;
+/// `scale` = the nominal amplitude of the steady-state error of an axis held without a step).
+pub type MetricWindow = crate::metrics::Window;
 
 /// A named closed-loop experiment.
 #[derive(Clone, Debug, PartialEq)]

@@ -10,6 +10,7 @@ use rand_distr::{Distribution, Normal};
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_plant::{Plant, step_zoh};
 
+use crate::metrics::AxisSeries;
 use crate::scenario::Scenario;
 
 /// How to run a scenario.
@@ -108,6 +109,16 @@ impl Trajectory {
             angle: v(),
             rate: v(),
             command: v(),
+        }
+    }
+
+    /// Axis `i` (0 or 1) as the metrics see it: reference, controlled angle, command.
+    pub fn axis(&self, i: usize) -> AxisSeries<'_> {
+        AxisSeries {
+            t: &self.t,
+            reference: &self.reference[i],
+            output: &self.angle[i],
+            command: &self.command[i],
         }
     }
 

@@ -379,17 +379,8 @@ impl Cost {
         let metrics = axis_metrics_of(trajectory, scenario);
         let mut total = 0.0;
         for (i, (m, w)) in metrics.iter().zip(&scenario.windows).enumerate() {
-            let series = AxisSeries {
-                t: &trajectory.t,
-                reference: &trajectory.reference[i],
-                output: &trajectory.angle[i],
-                command: &trajectory.command[i],
-            };
-            let window = Window {
-                start: w.start,
-                end: w.end,
-                scale: w.scale,
-            };
+            let series = trajectory.axis(i);
+            let window = *w;
             for &(term, weight) in &self.terms {
                 let value = match term {
                     CostTerm::SettlingPlusOvershoot => {

@@ -217,9 +217,10 @@ impl Controller for Dilqr {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::test_support::same_spectrum;
     use nalgebra::{Complex, DMatrix, SMatrix, SVector};
     use proptest::prelude::*;
-    use std::{vec, vec::Vec};
+    use std::vec::Vec;
 
     type M3 = SMatrix<f64, 3, 3>;
     type M4 = SMatrix<f64, 4, 4>;
@@ -327,24 +328,6 @@ mod tests {
             .collect()
     }
 
-    fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> bool {
-        let mut used = vec![false; b.len()];
-        a.len() == b.len()
-            && a.iter().all(|x| {
-                let best = b
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| !used[*i])
-                    .min_by(|(_, p), (_, q)| (*p - x).norm().total_cmp(&(*q - x).norm()));
-                match best {
-                    Some((i, p)) if (p - x).norm() < tol => {
-                        used[i] = true;
-                        true
-                    }
-                    _ => false,
-                }
-            })
-    }
 
     /// Probe plane `p` of the controller as a black box linear system (no saturation, r = 0):
     /// controller state `s = [x_a, x̂]`, input `y`; returns `(A_c, B_c, C_c, D_c)` with

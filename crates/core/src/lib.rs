@@ -27,4 +27,7 @@ pub mod lqr;
 pub mod math;
 pub mod pid;
 
+#[cfg(test)]
+mod test_support;
+
 pub use controller::{Command, Controller, Measurement, Reference};

@@ -10,6 +10,9 @@
 //! u_ff = ff_gain · cos θ_d,                      ff_gain = K_ff m g l_cm / K_pp  (K_ff = 1)
 //! ```
 //!
+//! `cos θ_d` is [`cos_fast`](crate::math::cos_fast) (abs. error < 1e-7, i.e. < 1.3 µV of
+//! feed-forward), not libm's `cosf`, which costs ~40× more on the Cortex-M4F.
+//!
 //! then saturated to the amplifier limits (pitch ±24 V, yaw ±15 V).
 //!
 //! Readings and choices:
@@ -26,7 +29,7 @@
 
 use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
 use crate::controller::{Command, Controller, Measurement, Reference};
-use crate::math::cos;
+use crate::math::cos_fast;
 
 /// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
 ///
@@ -132,7 +135,8 @@ impl Controller for LqrPid {
         let c = &self.config;
         // x_d − x with the desired rates 0 (a.6).
         let error = [theta_d - theta, psi_d - psi, -theta_dot, -psi_dot];
-        let feed_forward = [c.ff_gain * cos(theta_d), 0.0];
+        // `cos_fast`: libm's `cosf` alone would cost ~1,200 instructions per step on the M4F.
+        let feed_forward = [c.ff_gain * cos_fast(theta_d), 0.0];
         let mut command = [0.0; 2];
         let mut next_integral = self.integral;
         for ((((row, limits), v), ff), (u_out, v_next)) in
@@ -174,9 +178,10 @@ impl Controller for LqrPid {
 mod tests {
     extern crate std;
     use super::*;
-    use nalgebra::{Complex, SMatrix};
+    use crate::test_support::same_spectrum;
+    use nalgebra::SMatrix;
     use proptest::prelude::*;
-    use std::{vec, vec::Vec};
+    use std::vec::Vec;
     use twinrotor_plant::{Plant, Trms, step_zoh};
 
     type M6 = SMatrix<f64, 6, 6>;
@@ -217,25 +222,6 @@ mod tests {
         SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(TASKIN_K[i][j]))
     }
 
-    /// Each eigenvalue of `a` has a distinct partner in `b` within `tol`.
-    fn same_spectrum(a: &[Complex<f64>], b: &[Complex<f64>], tol: f64) -> bool {
-        let mut used = vec![false; b.len()];
-        a.len() == b.len()
-            && a.iter().all(|x| {
-                let best = b
-                    .iter()
-                    .enumerate()
-                    .filter(|(i, _)| !used[*i])
-                    .min_by(|(_, p), (_, q)| (*p - x).norm().total_cmp(&(*q - x).norm()));
-                match best {
-                    Some((i, p)) if (p - x).norm() < tol => {
-                        used[i] = true;
-                        true
-                    }
-                    _ => false,
-                }
-            })
-    }
 
     fn no_ff() -> LqrPidConfig {
         LqrPidConfig {

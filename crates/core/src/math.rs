@@ -25,9 +25,10 @@ pub fn sqrt(x: f32) -> f32 {
 /// Cosine (rad), fast: ~30 instructions on the Cortex-M4F where `libm::cosf` takes ~1,200 (it
 /// works in soft-float `f64`). For the FF+LQR+PID feed-forward `cos θ_d`.
 ///
-/// Accuracy (test `cos_fast_accuracy`, against `f64` cosine on a dense grid): absolute error
-/// ≤ 1.2e-7 for `|x| ≤ 2π` (about 2 ulp of values near 1), ≤ 2e-7 for `|x| ≤ 100`; it grows
-/// with `|x|` beyond ~400 rad (range reduction), where no rig angle ever is. NaN gives NaN.
+/// Accuracy (test `cos_fast_accuracy`, against the `f64` cosine on 2·10⁶ points): absolute
+/// error ≤ 1e-7 for `|x| ≤ 100` rad (measured 8.4e-8, under one ulp of values near 1;
+/// `libm::cosf`: 3e-8); it grows with `|x|` beyond ~400 rad (range reduction), where no rig
+/// angle ever is. NaN gives NaN.
 ///
 /// Method: `q = round(x · 2/π)`, `r = x − q·π/2` in `[−π/4, π/4]` (Cody–Waite with a 16-bit
 /// `π/2` head, so `q·head` is exact for `|q| < 256`), then the Taylor polynomials of `cos r`
@@ -75,27 +76,30 @@ mod tests {
     extern crate std;
     use super::*;
 
-    /// Largest |cos_fast(x) − cos(x)| (f64 reference) on `n + 1` points spanning `[−a, a]`.
-    fn max_cos_error(a: f64, n: u32) -> f64 {
+    /// Largest |f(x) − cos(x)| (f64 reference) on `n + 1` points spanning `[−a, a]`.
+    fn max_cos_error(f: fn(f32) -> f32, a: f64, n: u32) -> f64 {
         (0..=n)
             .map(|i| {
                 let x = (-a + 2.0 * a * f64::from(i) / f64::from(n)) as f32;
-                (f64::from(cos_fast(x)) - f64::from(x).cos()).abs()
+                (f64::from(f(x)) - f64::from(x).cos()).abs()
             })
             .fold(0.0, f64::max)
     }
 
     #[test]
     fn cos_fast_accuracy() {
-        let near = max_cos_error(core::f64::consts::TAU, 2_000_000);
-        assert!(near <= 1.2e-7, "|x| <= 2π: {near:e}");
-        let far = max_cos_error(100.0, 2_000_000);
-        assert!(far <= 2e-7, "|x| <= 100: {far:e}");
+        let near = max_cos_error(cos_fast, core::f64::consts::TAU, 2_000_000);
+        assert!(near <= 1e-7, "|x| <= 2π: {near:e}");
+        let far = max_cos_error(cos_fast, 100.0, 2_000_000);
+        assert!(far <= 1e-7, "|x| <= 100: {far:e}");
+        let libm = max_cos_error(cos, 100.0, 2_000_000);
         // Exact at the quadrant points where cos is ±1, and NaN stays NaN.
         assert_eq!(cos_fast(0.0), 1.0);
         assert_eq!(cos_fast(core::f32::consts::PI), -1.0);
         assert!(cos_fast(f32::NAN).is_nan());
-        std::println!("cos_fast max abs error: {near:e} (|x| <= 2π), {far:e} (|x| <= 100)");
+        std::println!(
+            "max abs error: cos_fast {near:e} (|x| <= 2π), {far:e} (|x| <= 100); libm {libm:e}"
+        );
     }
 
     #[test]

@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use twinrotor_design::PsoConfig;
 
 use crate::controllers::ControllerKind;
-use crate::metrics::{AxisSeries, Window};
+use crate::metrics::Window;
 use crate::report::axis_metrics_of;
 use crate::scenario::{self, PlantKind};
 use crate::tuning::{
@@ -173,13 +173,7 @@ fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result
     s += "best run:\n";
     for (i, (axis, m)) in kind.plant().axes().iter().zip(&metrics).enumerate() {
         let w = &scenario.windows[i];
-        let series = AxisSeries {
-            t: &trajectory.t,
-            reference: &trajectory.reference[i],
-            output: &trajectory.angle[i],
-            command: &trajectory.command[i],
-        };
-        let itae = tuning::itae(&series, &Window::new(w.start, w.end));
+        let itae = tuning::itae(&trajectory.axis(i), &Window::new(w.start, w.end));
         s += &format!(
             "  {axis:<10} settling 5 % {} s, overshoot {} %, IAE {:.4}, ITAE {:.4}, IAC {:.4}\n",
             cell(m.settling_time_5),

@@ -8,7 +8,7 @@ use super::paper::{Case, controller_label};
 use super::runs::Runs;
 use super::tables::significant4;
 use crate::controllers::ControllerKind;
-use crate::metrics::{AxisSeries, Window, axis_metrics};
+use crate::metrics::{Window, axis_metrics};
 use crate::sim::Trajectory;
 
 /// Largest change of the IAE over the run that still counts as "tracking nearly unchanged", %.
@@ -232,12 +232,10 @@ fn value(
     reference_run: &Trajectory,
     axis: usize,
 ) -> Option<f64> {
-    let series = AxisSeries {
-        t: &run.t,
-        reference: run.reference.get(axis)?,
-        output: run.angle.get(axis)?,
-        command: run.command.get(axis)?,
-    };
+    if axis > 1 {
+        return None;
+    }
+    let series = run.axis(axis);
     let whole = Window::new(0.0, f64::INFINITY);
     Some(match measure {
         Measure::Iae => axis_metrics(&series, &whole).iae,
