@@ -4,8 +4,11 @@
 pub mod cli;
 pub mod controllers;
 pub mod metrics;
+pub mod pil;
 pub mod report;
+pub mod reproduce;
 pub mod run;
 pub mod scenario;
 pub mod signal;
 pub mod sim;
+pub mod tuning;

@@ -328,7 +328,6 @@ mod tests {
             .collect()
     }
 
-
     /// Probe plane `p` of the controller as a black box linear system (no saturation, r = 0):
     /// controller state `s = [x_a, x̂]`, input `y`; returns `(A_c, B_c, C_c, D_c)` with
     /// `s[k+1] = A_c s + B_c y`, `u = C_c s + D_c y`.

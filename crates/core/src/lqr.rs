@@ -222,7 +222,6 @@ mod tests {
         SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(TASKIN_K[i][j]))
     }
 
-
     fn no_ff() -> LqrPidConfig {
         LqrPidConfig {
             ff_gain: 0.0,

@@ -1,10 +1,71 @@
-//! `twinrotor-sim pil`: work in progress.
+//! `twinrotor-sim pil`: processor in the loop, the firmware in QEMU against the host plant.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use crate::controllers::ControllerKind;
+use crate::pil::{Plan, QemuConfig, summary};
 
 /// Arguments of `pil`.
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// Controller: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). The firmware is built with it.
+    #[arg(long)]
+    pub controller: String,
+    /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Run length, s (default: the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Print one JSON object (as `run --json`) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the trajectory as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Firmware ELF built for the qemu board (default: build firmware-example with cargo).
+    #[arg(long)]
+    pub firmware: Option<PathBuf>,
+    /// QEMU executable.
+    #[arg(long, default_value = "qemu-system-arm")]
+    pub qemu: PathBuf,
+    /// Bound on each command frame, ms.
+    #[arg(long, default_value_t = 2000)]
+    pub timeout_ms: u64,
+    /// Also replay the firmware's data path on the host and fail unless every command is
+    /// bit-identical.
+    #[arg(long)]
+    pub check: bool,
+}
 
 /// Run the subcommand.
-pub fn execute(_args: &Args) -> Result<(), String> {
-    Err("pil is not implemented yet".into())
+pub fn execute(args: &Args) -> Result<(), String> {
+    let kind: ControllerKind = args.controller.parse()?;
+    let plan =
+        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let mut qemu = QemuConfig {
+        program: args.qemu.clone(),
+        ..QemuConfig::default()
+    };
+    qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
+    let csv = super::hil::create_csv(args.csv.as_deref())?;
+    let (report, run) = plan
+        .run_qemu(args.firmware.clone(), &qemu)
+        .map_err(|e| e.to_string())?;
+    eprintln!("pil: {}", summary(&run));
+    if args.check {
+        let (_, reference) = plan.run_reference().map_err(|e| e.to_string())?;
+        crate::pil::lockstep::first_difference(&run.answers, &reference.answers)
+            .map_or(Ok(()), |(k, got, want)| {
+                Err(format!(
+                    "PIL differs from the host replay at period {k}: firmware {got:?}, host {want:?}"
+                ))
+            })?;
+        eprintln!(
+            "pil: all {} commands bit-identical to the host replay",
+            run.answers.len()
+        );
+    }
+    super::hil::print_report(&report, &run, args.json, csv)
 }

@@ -1,0 +1,68 @@
+//! The four controllers with the firmware's gains, and the one chosen at build time by a cargo
+//! feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`).
+//!
+//! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build`) at
+//! the rig's period, with the DILQRC gains of [`crate::gains`] instead of a design run: PIL
+//! compares the two bit for bit.
+
+use crate::config::{TRAS, TRMS};
+use crate::gains;
+use twinrotor_core::antiwindup::ConfigError;
+use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
+use twinrotor_core::fuzzy::FuzzyController;
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
+
+/// Taskin's fuzzy controller at the TRMS period.
+pub fn fuzzy() -> FuzzyController {
+    FuzzyController::taskin(TRMS.period_s)
+}
+
+/// FF+LQR+PID (Taskin appendix, Eq. (a.14) gains) at the TRMS period.
+pub fn lqr() -> Result<LqrPid, ConfigError> {
+    LqrPid::new(TRMS.period_s, LqrPidConfig::TASKIN)
+}
+
+/// DILQRC with the exported gains at the TRAS period.
+pub fn dilqr() -> Result<Dilqr, ConfigError> {
+    Dilqr::new(gains::PERIOD_S, DilqrConfig::tras(gains::PLANES))
+}
+
+/// Cross-coupled PID at the TRAS period.
+pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
+    CrossCoupledPid::new(TRAS.period_s, CrossCoupledPidConfig::TRAS)
+}
+
+macro_rules! select {
+    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr) => {
+        /// The controller this build runs.
+        #[cfg(feature = $feature)]
+        pub type Selected = $ty;
+        /// Its identifier on the link.
+        #[cfg(feature = $feature)]
+        pub const SELECTED_ID: twinrotor_link::ControllerId = twinrotor_link::ControllerId::$id;
+        /// The rig it is for.
+        #[cfg(feature = $feature)]
+        pub const SELECTED_RIG: crate::config::Rig = $rig;
+        /// Build it.
+        #[cfg(feature = $feature)]
+        pub fn selected() -> Result<Selected, ConfigError> {
+            $build
+        }
+    };
+}
+
+select!("fuzzy", FuzzyController, Fuzzy, TRMS, Ok(fuzzy()));
+select!("lqr", LqrPid, Lqr, TRMS, lqr());
+select!("dilqr", Dilqr, Dilqr, TRAS, dilqr());
+select!("ccpid", CrossCoupledPid, Ccpid, TRAS, ccpid());
+
+#[cfg(any(
+    all(
+        feature = "fuzzy",
+        any(feature = "lqr", feature = "dilqr", feature = "ccpid")
+    ),
+    all(feature = "lqr", any(feature = "dilqr", feature = "ccpid")),
+    all(feature = "dilqr", feature = "ccpid"),
+))]
+compile_error!("select exactly one controller feature: fuzzy, lqr, dilqr or ccpid");

@@ -1,0 +1,31 @@
+//! Example firmware for twin-rotor rigs on a Cortex-M4F, built on `twinrotor-core` (the
+//! controllers and the hardware boundary) and `twinrotor-link` (the wire protocol).
+//!
+//! Chosen at build time (cargo features): the board, `qemu` (QEMU `mps2-an386`, processor in
+//! the loop) or `stm32f4` (NUCLEO-F401RE), and the controller, `fuzzy`, `lqr`, `dilqr` or
+//! `ccpid`. Build for `thumbv7em-none-eabihf`; see `README.md` in this folder.
+#![no_std]
+
+pub mod config;
+pub mod controllers;
+pub mod gains;
+pub mod session;
+
+#[cfg(feature = "qemu")]
+pub mod qemu;
+
+#[cfg(all(
+    feature = "stm32f4",
+    any(
+        feature = "fuzzy",
+        feature = "lqr",
+        feature = "dilqr",
+        feature = "ccpid"
+    )
+))]
+pub mod stm32f4;
+
+#[cfg(all(feature = "qemu", feature = "stm32f4"))]
+compile_error!("select exactly one board feature: qemu or stm32f4");
+#[cfg(not(any(feature = "qemu", feature = "stm32f4")))]
+compile_error!("select a board feature: qemu or stm32f4");

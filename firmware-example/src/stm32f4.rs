@@ -1,0 +1,357 @@
+//! Board `stm32f4`: NUCLEO-F401RE (STM32F401RET6, 84 MHz from the HSI, 512 KiB flash, 96 KiB
+//! RAM), with stm32f4xx-hal 0.23.
+//!
+//! | function                    | peripheral       | pins (Arduino header)                 |
+//! |-----------------------------|------------------|---------------------------------------|
+//! | motor PWM, 20 kHz           | TIM2 CH1 / CH2   | PA0 (A0) first motor, PA1 (A1) second |
+//! | motor direction             | GPIO push-pull   | PA8 (D7) first, PB10 (D6) second      |
+//! | encoder, first axis         | TIM3 encoder     | PA6 (D12) / PA7 (D11)                 |
+//! | encoder, second axis        | TIM4 encoder     | PB6 (D10) / PB7 (morpho CN7-21)       |
+//! | control-loop / watchdog IRQ | TIM5 update      | —                                     |
+//! | link to the host, 921 600 Bd| USART2 + RX IRQ  | PA2 / PA3 (ST-LINK virtual COM port)  |
+//! | log                         | defmt over RTT   | SWD (probe-rs)                        |
+//!
+//! Two builds:
+//! - **rig** (default): TIM5 runs the control loop at the controller's period on the encoders
+//!   and the motors; the host streams `Measurement` frames whose reference the loop follows
+//!   (their counts are ignored) and gets every command back as telemetry.
+//! - **`hil`**: the host plant's counts replace the encoders; each `Measurement` runs one tick
+//!   in the USART2 interrupt (lockstep, like QEMU) and is answered with its `Command`; the
+//!   motor outputs are driven all the same. TIM5 is the link watchdog.
+//!
+//! Safe state: if no valid measurement arrives for [`LINK_TIMEOUT_TICKS`] periods, the sensor
+//! guard fails the next tick, so `ControlLoop` latches `Fault::Sensor` and stops both motors
+//! (duty 0) until the board is reset; the same happens on an implausible encoder reading. Every
+//! command after that carries the `INPUT` flag and a defmt error is logged. `Stop` from the host,
+//! or too many bad frames, stops the motors and resets the MCU (a new session with `Hello`).
+//! The H-bridge inputs need pull-downs so that they stay off during reset.
+
+use core::cell::RefCell;
+
+use cortex_m::interrupt::Mutex;
+use defmt_rtt as _;
+use panic_probe as _;
+use stm32f4xx_hal::gpio::{Output, PA8, PB10, PushPull};
+use stm32f4xx_hal::pac::{self, TIM2, TIM5, USART2, interrupt};
+#[cfg(not(feature = "hil"))]
+use stm32f4xx_hal::pac::{TIM3, TIM4};
+use stm32f4xx_hal::prelude::*;
+use stm32f4xx_hal::qei::Qei;
+use stm32f4xx_hal::rcc::Config;
+use stm32f4xx_hal::serial::{Rx, Tx};
+use stm32f4xx_hal::timer::{CounterHz, Event, PwmChannel};
+use twinrotor_core::hw::{AngleSensor, CommandLimit, HBridge, HBridgePair, QuadratureCounter};
+use twinrotor_core::{Measurement, Reference};
+use twinrotor_link::{Faults, FrameDecoder, LinkError, Message};
+
+use crate::config::Rig;
+use crate::controllers::{SELECTED_ID, SELECTED_RIG, Selected, selected};
+use crate::session::{Exit, Received, Serial, Session, send};
+
+/// Periods without a valid measurement before the motors are stopped (at 1 ms: 50 ms).
+pub const LINK_TIMEOUT_TICKS: u32 = 50;
+
+/// The link baud rate (`twinrotor-sim hil --baud`'s default).
+pub const BAUD: u32 = 921_600;
+
+/// PWM frequency of the motor drives, Hz (above hearing, within H-bridge switching limits).
+const PWM_HZ: u32 = 20_000;
+
+/// A 16-bit timer in encoder mode (auto-reload 0xFFFF, as `QuadratureCounter` requires).
+pub struct TimerEncoder<TIM: stm32f4xx_hal::qei::Instance>(Qei<TIM>);
+
+impl<TIM> QuadratureCounter for TimerEncoder<TIM>
+where
+    TIM: stm32f4xx_hal::qei::Instance<Width = u16>,
+{
+    type Error = core::convert::Infallible;
+
+    fn count(&mut self) -> Result<u16, Self::Error> {
+        Ok(self.0.count())
+    }
+}
+
+/// Why the guarded sensor failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, defmt::Format)]
+pub enum SensorError {
+    /// No valid measurement from the host for too long.
+    LinkLost,
+}
+
+/// A sensor that fails while the link is down: the control loop then latches its fault and
+/// stops the motors. The inner sensor is read on every tick all the same, so that the encoder
+/// counters stay tracked.
+pub struct LinkGuard<S> {
+    inner: S,
+    /// Set by the board before each tick.
+    pub link_ok: bool,
+}
+
+impl<S: AngleSensor<Error = core::convert::Infallible>> AngleSensor for LinkGuard<S> {
+    type Error = SensorError;
+
+    fn read(&mut self) -> Result<Measurement, SensorError> {
+        let Ok(reading) = self.inner.read();
+        if self.link_ok {
+            Ok(reading)
+        } else {
+            Err(SensorError::LinkLost)
+        }
+    }
+}
+
+type Motors = HBridgePair<
+    PwmChannel<TIM2, 0>,
+    PA8<Output<PushPull>>,
+    PwmChannel<TIM2, 1>,
+    PB10<Output<PushPull>>,
+>;
+
+#[cfg(not(feature = "hil"))]
+type Sensor = LinkGuard<twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<TIM4>>>;
+#[cfg(feature = "hil")]
+type Sensor = LinkGuard<crate::session::LinkSensor<'static>>;
+
+/// USART2 transmit half as the session's byte sink.
+struct Link {
+    tx: Tx<USART2>,
+}
+
+impl Serial for Link {
+    fn wait_byte(&mut self) -> Result<u8, Exit> {
+        // Reception is interrupt-driven on this board (see `USART2`); never called.
+        Err(Exit::Link)
+    }
+
+    fn write_all(&mut self, bytes: &[u8]) {
+        for &byte in bytes {
+            let _ = stm32f4xx_hal::block!(self.tx.write(byte));
+        }
+    }
+}
+
+/// Everything the two interrupt handlers share.
+struct Board {
+    session: Session<Sensor, Selected, Motors>,
+    link: Link,
+    rx: Rx<USART2>,
+    decoder: FrameDecoder,
+    tick_timer: CounterHz<TIM5>,
+    /// Periods since the last valid measurement.
+    ticks_since_measurement: u32,
+    /// The latest measurement's sequence number and reference.
+    latest: Option<(u32, Reference)>,
+    /// A fault was logged already (log once, not every period).
+    fault_logged: bool,
+    #[cfg(feature = "hil")]
+    counts: &'static crate::session::LinkCounts,
+}
+
+static BOARD: Mutex<RefCell<Option<Board>>> = Mutex::new(RefCell::new(None));
+
+/// HIL: the host plant's counts, read by the sensor like timer registers.
+#[cfg(feature = "hil")]
+static HIL_COUNTS: crate::session::LinkCounts = crate::session::LinkCounts::new();
+
+fn with_board(f: impl FnOnce(&mut Board)) {
+    cortex_m::interrupt::free(|cs| {
+        if let Some(board) = BOARD.borrow(cs).borrow_mut().as_mut() {
+            f(board);
+        }
+    });
+}
+
+impl Board {
+    /// One control tick on the latest reference; the command goes back to the host.
+    fn tick(&mut self) {
+        let link_ok = self.ticks_since_measurement <= LINK_TIMEOUT_TICKS;
+        self.session.sensor_mut().link_ok = link_ok;
+        if !link_ok {
+            self.session.flag(Faults::LINK);
+        }
+        let (seq, reference) = self.latest.unwrap_or((0, Reference::default()));
+        let reply = self.session.tick(seq, &reference);
+        if let Some(fault) = self.session.control().fault()
+            && !self.fault_logged
+        {
+            self.fault_logged = true;
+            defmt::error!("safe state (motors off): {}", fault);
+        }
+        send(&mut self.link, &reply);
+    }
+
+    /// End the session: motors off (the loop's safe state), `Stop` if due, then reset the MCU.
+    fn end(&mut self, exit: Exit) -> ! {
+        self.session.sensor_mut().link_ok = false;
+        let _ = self.session.tick(0, &Reference::default());
+        if let Some(reason) = exit.stop_reason() {
+            send(&mut self.link, &Message::Stop { reason });
+        }
+        defmt::info!("session ended: {}", exit);
+        cortex_m::peripheral::SCB::sys_reset()
+    }
+
+    fn on_frame(&mut self, frame: Result<Message, LinkError>) {
+        match self.session.receive(frame) {
+            Received::Measurement {
+                seq,
+                counts,
+                reference,
+            } => {
+                self.ticks_since_measurement = 0;
+                self.latest = Some((seq, reference));
+                #[cfg(feature = "hil")]
+                {
+                    self.counts.set(counts);
+                    self.tick();
+                }
+                #[cfg(not(feature = "hil"))]
+                let _ = counts; // the rig's own encoders are the sensor
+            }
+            Received::Exit(exit) => self.end(exit),
+            Received::Nothing => {}
+        }
+    }
+}
+
+/// Loop period (rig) or watchdog (HIL).
+#[interrupt]
+fn TIM5() {
+    with_board(|board| {
+        let _ = board.tick_timer.wait(); // clear the update flag
+        board.ticks_since_measurement = board.ticks_since_measurement.saturating_add(1);
+        #[cfg(not(feature = "hil"))]
+        board.tick();
+        #[cfg(feature = "hil")]
+        if board.ticks_since_measurement == LINK_TIMEOUT_TICKS + 1 && board.latest.is_some() {
+            // The host went quiet mid-run: one tick with the guard failing stops the motors.
+            board.tick();
+        }
+    });
+}
+
+/// Link receive: every byte goes to the frame decoder.
+#[interrupt]
+fn USART2() {
+    with_board(|board| {
+        loop {
+            match board.rx.read() {
+                Ok(byte) => {
+                    if let Some(frame) = board.decoder.push(byte) {
+                        board.on_frame(frame);
+                    }
+                }
+                Err(stm32f4xx_hal::nb::Error::WouldBlock) => break,
+                // Overrun, framing or noise error: bytes were lost, so was (part of) a frame.
+                Err(stm32f4xx_hal::nb::Error::Other(_)) => {
+                    board.on_frame(Err(LinkError::Truncated))
+                }
+            }
+        }
+    });
+}
+
+fn limit(value: f32) -> CommandLimit {
+    CommandLimit::new(value).unwrap_or(CommandLimit::NORMALISED)
+}
+
+/// Bring the board up and hand over to the interrupts.
+pub fn run() -> ! {
+    let rig: &Rig = &SELECTED_RIG;
+    let Some(dp) = pac::Peripherals::take() else {
+        panic!("peripherals taken twice")
+    };
+    let mut rcc = dp.RCC.freeze(Config::hsi().sysclk(84.MHz()));
+    let gpioa = dp.GPIOA.split(&mut rcc);
+    let gpiob = dp.GPIOB.split(&mut rcc);
+
+    // Motors: PWM magnitude + direction pin, sign-magnitude H-bridges.
+    let (_pwm, (ch1, ch2, ..)) = dp.TIM2.pwm_hz(PWM_HZ.Hz(), &mut rcc);
+    let mut pwm1 = ch1.with(gpioa.pa0);
+    let mut pwm2 = ch2.with(gpioa.pa1);
+    pwm1.enable();
+    pwm2.enable();
+    let [l0, l1] = rig.limits;
+    let forward = stm32f4xx_hal::hal::digital::PinState::High;
+    let motors = HBridgePair {
+        first: HBridge::new(pwm1, gpioa.pa8.into_push_pull_output(), limit(l0), forward),
+        second: HBridge::new(pwm2, gpiob.pb10.into_push_pull_output(), limit(l1), forward),
+    };
+
+    // Angles: the rig's encoders, or the host's counts (HIL).
+    #[cfg(not(feature = "hil"))]
+    let inner = {
+        let first = TimerEncoder(Qei::new(dp.TIM3, (gpioa.pa6, gpioa.pa7), &mut rcc));
+        let second = TimerEncoder(Qei::new(dp.TIM4, (gpiob.pb6, gpiob.pb7), &mut rcc));
+        rig.encoders(first, second)
+    };
+    #[cfg(feature = "hil")]
+    let counts = &HIL_COUNTS;
+    #[cfg(feature = "hil")]
+    let inner = {
+        let (first, second) = counts.counters();
+        rig.encoders(first, second)
+    };
+    let sensor = LinkGuard {
+        inner,
+        link_ok: false,
+    };
+
+    let controller = match selected() {
+        Ok(c) => c,
+        Err(e) => panic!("controller configuration rejected: {:?}", e),
+    };
+    let session = Session::new(sensor, controller, motors, rig);
+
+    // Link.
+    let serial = match dp
+        .USART2
+        .serial::<u8>((gpioa.pa2, gpioa.pa3), BAUD.bps(), &mut rcc)
+    {
+        Ok(serial) => serial,
+        Err(_) => panic!("USART2 configuration"),
+    };
+    let (tx, mut rx) = serial.split();
+    rx.listen();
+    let mut link = Link { tx };
+    send(
+        &mut link,
+        &Session::<Sensor, Selected, Motors>::hello(SELECTED_ID, rig),
+    );
+
+    // Loop / watchdog timer at the control period.
+    let mut tick_timer = dp.TIM5.counter_hz(&mut rcc);
+    let rate = (1_000_000 / rig.period_us.max(1)).Hz();
+    if tick_timer.start(rate).is_err() {
+        panic!("TIM5 period");
+    }
+    tick_timer.listen(Event::Update);
+
+    let board = Board {
+        session,
+        link,
+        rx,
+        decoder: FrameDecoder::new(),
+        tick_timer,
+        ticks_since_measurement: LINK_TIMEOUT_TICKS + 1,
+        latest: None,
+        fault_logged: false,
+        #[cfg(feature = "hil")]
+        counts,
+    };
+    cortex_m::interrupt::free(|cs| BOARD.borrow(cs).replace(Some(board)));
+    defmt::info!(
+        "twinrotor firmware: {} at {} us, link on USART2 at {} Bd",
+        SELECTED_ID,
+        rig.period_us,
+        BAUD
+    );
+    // SAFETY: the handlers only touch `BOARD`, which is initialised above.
+    unsafe {
+        cortex_m::peripheral::NVIC::unmask(pac::Interrupt::USART2);
+        cortex_m::peripheral::NVIC::unmask(pac::Interrupt::TIM5);
+    }
+    loop {
+        cortex_m::asm::wfi();
+    }
+}

@@ -1,0 +1,231 @@
+//! The plant side of the loop, one measurement/command exchange per control period:
+//!
+//! ```text
+//! tick k: plant state ─► angles (+ output disturbance) ─► encoder counts ─► Measurement{k}
+//!         ◄── Command{k} from the target (firmware in QEMU, a board, or the host replay)
+//!         plant integrates over [t_k, t_k + dt) with u_k held (ZOH, as in `sim::simulate`)
+//! ```
+//!
+//! The target only ever sees integer counts, so it must turn them into angles and rates itself,
+//! exactly as firmware reading timers in encoder mode does.
+
+use std::time::{Duration, Instant};
+
+use twinrotor_link::{ControllerId, Faults, Message, PROTOCOL_VERSION};
+use twinrotor_plant::{Plant, step_zoh};
+
+use super::error::PilError;
+use crate::scenario::Scenario;
+use crate::sim::Trajectory;
+
+/// What the firmware announces in `Hello`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Hello {
+    /// Its protocol version.
+    pub protocol_version: u16,
+    /// The controller it runs.
+    pub controller: ControllerId,
+    /// Its control period, µs.
+    pub period_us: u32,
+}
+
+/// The firmware's answer to one measurement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Answer {
+    /// Motor commands, plant input units.
+    pub u: [f32; 2],
+    /// Fault flags it reported.
+    pub faults: Faults,
+}
+
+/// Whatever computes commands from measurement frames.
+pub trait Target {
+    /// Wait for the target's `Hello`.
+    fn start(&mut self) -> Result<Hello, PilError>;
+    /// Send one `Measurement` and return the `Command` that answers it (same `seq`).
+    fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError>;
+    /// End the run (send `Stop`, wait for the target to finish).
+    fn finish(&mut self) -> Result<(), PilError>;
+}
+
+/// The timing of the exchanges of one run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timing {
+    /// Number of exchanges.
+    pub exchanges: usize,
+    /// Wall time of the whole lockstep loop (plant steps included), s.
+    pub wall_s: f64,
+    /// Mean round trip (send measurement → command decoded), s.
+    pub mean_round_trip_s: f64,
+    /// 99th percentile round trip, s.
+    pub p99_round_trip_s: f64,
+    /// Longest round trip, s.
+    pub max_round_trip_s: f64,
+}
+
+impl Timing {
+    fn of(round_trips: &mut [Duration], wall: Duration) -> Self {
+        round_trips.sort_unstable();
+        let n = round_trips.len();
+        let secs = |d: Duration| d.as_secs_f64();
+        Self {
+            exchanges: n,
+            wall_s: secs(wall),
+            mean_round_trip_s: if n == 0 {
+                0.0
+            } else {
+                round_trips.iter().map(|d| secs(*d)).sum::<f64>() / n as f64
+            },
+            p99_round_trip_s: round_trips
+                .get((n * 99 / 100).min(n.saturating_sub(1)))
+                .map_or(0.0, |d| secs(*d)),
+            max_round_trip_s: round_trips.last().map_or(0.0, |d| secs(*d)),
+        }
+    }
+}
+
+/// A finished lockstep run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LockstepRun {
+    /// The target's `Hello`.
+    pub hello: Hello,
+    /// Recorded run (one row per control period, as `sim::simulate` records it).
+    pub trajectory: Trajectory,
+    /// The target's answers, one per period, bit for bit.
+    pub answers: Vec<Answer>,
+    /// Round-trip statistics.
+    pub timing: Timing,
+}
+
+impl LockstepRun {
+    /// Periods on which the target reported any fault flag, and the union of the flags.
+    pub fn faults(&self) -> (usize, Faults) {
+        self.answers
+            .iter()
+            .filter(|a| !a.faults.is_empty())
+            .fold((0, Faults::NONE), |(n, all), a| (n + 1, all | a.faults))
+    }
+}
+
+/// Time and control period of one lockstep run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LockstepConfig {
+    /// Control period, s (must equal the target's).
+    pub dt: f64,
+    /// Run length, s.
+    pub duration: f64,
+    /// RK4 steps per period.
+    pub substeps: u32,
+}
+
+impl LockstepConfig {
+    /// Number of periods (`t = 0, dt, …, duration`).
+    pub fn ticks(&self) -> usize {
+        (self.duration / self.dt).round() as usize + 1
+    }
+}
+
+/// Encoder counts of `angle` (rad) at `counts_per_rev`, rounded to the nearest count.
+pub fn counts_of(angle: f64, counts_per_rev: u32) -> i32 {
+    (angle / std::f64::consts::TAU * f64::from(counts_per_rev)).round() as i32
+}
+
+/// Check the target's `Hello` against what this run needs.
+pub fn check_hello(hello: &Hello, expected: ControllerId, dt: f64) -> Result<(), PilError> {
+    if hello.protocol_version != PROTOCOL_VERSION {
+        return Err(PilError::Protocol(format!(
+            "the firmware speaks protocol version {}, this host {PROTOCOL_VERSION}: rebuild one of them",
+            hello.protocol_version
+        )));
+    }
+    if hello.controller != expected {
+        return Err(PilError::Protocol(format!(
+            "the firmware runs the {:?} controller, not {expected:?}: flash/build it with that controller",
+            hello.controller
+        )));
+    }
+    let period_us = (dt * 1e6).round();
+    if f64::from(hello.period_us) != period_us {
+        return Err(PilError::Protocol(format!(
+            "the firmware's control period is {} µs, the run's {period_us} µs",
+            hello.period_us
+        )));
+    }
+    Ok(())
+}
+
+/// Run `scenario` on `plant` (from `x0`) against `target`, one exchange per period.
+pub fn run_lockstep<const N: usize, P: Plant<N>>(
+    plant: &P,
+    x0: [f64; N],
+    scenario: &Scenario,
+    config: &LockstepConfig,
+    expected: ControllerId,
+    target: &mut dyn Target,
+) -> Result<LockstepRun, PilError> {
+    let hello = target.start()?;
+    check_hello(&hello, expected, config.dt)?;
+    let n = config.ticks();
+    let cpr = plant.counts_per_rev();
+    let mut x = x0;
+    let mut trajectory = Trajectory::default();
+    let mut answers = Vec::with_capacity(n);
+    let mut round_trips = Vec::with_capacity(n);
+    let started = Instant::now();
+    for k in 0..n {
+        let t = k as f64 * config.dt;
+        let true_angle = plant.angles(&x);
+        let rate = plant.rates(&x);
+        let r = [scenario.reference[0].eval(t), scenario.reference[1].eval(t)];
+        let angle: [f64; 2] =
+            std::array::from_fn(|i| true_angle[i] + scenario.output_disturbance[i].value(t));
+        let measurement = Message::Measurement {
+            seq: k as u32,
+            time_us: (t * 1e6).round() as u64,
+            counts: [counts_of(angle[0], cpr[0]), counts_of(angle[1], cpr[1])],
+            reference: r.map(|(angle, _)| angle as f32),
+            reference_rate: r.map(|(_, rate)| rate as f32),
+        };
+        let sent = Instant::now();
+        let answer = target.exchange(&measurement)?;
+        round_trips.push(sent.elapsed());
+        let u = answer.u.map(f64::from);
+        trajectory.t.push(t);
+        for i in 0..2 {
+            trajectory.reference[i].push(r[i].0);
+            trajectory.reference_rate[i].push(r[i].1);
+            trajectory.angle[i].push(angle[i]);
+            trajectory.rate[i].push(rate[i]);
+            trajectory.command[i].push(u[i]);
+        }
+        answers.push(answer);
+        let d = [
+            scenario.input_disturbance[0].value(t),
+            scenario.input_disturbance[1].value(t),
+        ];
+        x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
+    }
+    let wall = started.elapsed();
+    target.finish()?;
+    Ok(LockstepRun {
+        hello,
+        trajectory,
+        answers,
+        timing: Timing::of(&mut round_trips, wall),
+    })
+}
+
+/// The first period where two answer sequences differ in any bit (or in length), with both
+/// answers (`None` past the end of the shorter one).
+pub fn first_difference(
+    got: &[Answer],
+    want: &[Answer],
+) -> Option<(usize, Option<Answer>, Option<Answer>)> {
+    let same = |a: &Answer, b: &Answer| {
+        a.u.map(f32::to_bits) == b.u.map(f32::to_bits) && a.faults == b.faults
+    };
+    (0..got.len().max(want.len())).find_map(|k| match (got.get(k), want.get(k)) {
+        (Some(a), Some(b)) if same(a, b) => None,
+        (a, b) => Some((k, a.copied(), b.copied())),
+    })
+}

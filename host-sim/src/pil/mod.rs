@@ -1,0 +1,208 @@
+//! Processor in the loop (the firmware in QEMU) and hardware in the loop (a board on a serial
+//! port), against the host plant, in lockstep:
+//!
+//! ```text
+//! host plant ── Measurement{seq, counts, reference} ──► firmware (twinrotor-link frames)
+//!            ◄── Command{seq, u, faults} ───────────── counts → angles → controller → u
+//! plant step (ZOH over one period), next seq
+//! ```
+//!
+//! - [`lockstep`]: the plant side, generic over a [`Target`].
+//! - [`reference`]: the firmware's data path replayed on the host ([`HostFirmware`]), the
+//!   bit-exact reference for PIL.
+//! - [`qemu`]: QEMU as a child process ([`QemuTarget`]), [`target`]: a link session with any
+//!   firmware ([`LinkTarget`]), [`link`]: frames with a deadline on every read.
+//! - [`firmware`]: building the `qemu` board ELF.
+//!
+//! Every wait has a bound; every failure is a [`PilError`] that says what happened, and QEMU is
+//! killed on every path out.
+
+pub mod error;
+pub mod firmware;
+pub mod link;
+pub mod lockstep;
+pub mod qemu;
+pub mod reference;
+pub mod target;
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use twinrotor_plant::{Tras, Trms};
+
+pub use error::PilError;
+pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
+pub use qemu::{QemuConfig, QemuTarget};
+pub use reference::{FirmwareRig, HostFirmware, controller_id};
+pub use target::{LinkTarget, Timeouts};
+
+use crate::controllers::ControllerKind;
+use crate::report::{RunReport, axis_metrics_of};
+use crate::scenario::{self, PlantKind, Scenario};
+
+/// A scenario resolved for a controller: the scenario and the lockstep timing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Period (the firmware's), run length, substeps.
+    pub config: LockstepConfig,
+}
+
+impl Plan {
+    /// `controller` on scenario `name` (default: the plant's), `duration` s (default: the
+    /// scenario's), at the firmware's control period.
+    pub fn new(
+        controller: ControllerKind,
+        name: Option<&str>,
+        duration: Option<f64>,
+    ) -> Result<Self, PilError> {
+        let plant = controller.plant();
+        let scenario =
+            scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
+        if scenario.plant != plant {
+            return Err(PilError::Config(format!(
+                "scenario '{}' is for the {}, but controller '{}' for the {}",
+                scenario.name,
+                scenario.plant.name(),
+                controller.name(),
+                plant.name()
+            )));
+        }
+        let dt = plant.default_dt();
+        if dt as f32 != FirmwareRig::of(plant).period_s {
+            return Err(PilError::Config(format!(
+                "the firmware's period differs from the {}'s {dt} s",
+                plant.name()
+            )));
+        }
+        let duration = duration.unwrap_or(scenario.duration);
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(PilError::Config(format!(
+                "duration must be finite and >= 0, got {duration}"
+            )));
+        }
+        Ok(Self {
+            controller,
+            scenario,
+            config: LockstepConfig {
+                dt,
+                duration,
+                substeps: 1,
+            },
+        })
+    }
+
+    /// Run the plan against `target`; the report has the same metrics as `run`.
+    pub fn run(&self, target: &mut dyn Target) -> Result<(RunReport, LockstepRun), PilError> {
+        let id = controller_id(self.controller);
+        let plant = self.controller.plant();
+        let run = match plant {
+            PlantKind::Trms => lockstep::run_lockstep(
+                &Trms::default(),
+                [0.0; 4],
+                &self.scenario,
+                &self.config,
+                id,
+                target,
+            )?,
+            PlantKind::Tras => lockstep::run_lockstep(
+                &Tras::default(),
+                [0.0; 6],
+                &self.scenario,
+                &self.config,
+                id,
+                target,
+            )?,
+        };
+        let report = RunReport {
+            plant,
+            controller: self.controller.name().into(),
+            scenario: self.scenario.name.into(),
+            dt: self.config.dt,
+            duration: self.config.duration,
+            axes: axis_metrics_of(&run.trajectory, &self.scenario),
+        };
+        Ok((report, run))
+    }
+
+    /// The same run with the firmware's data path replayed on the host.
+    pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run(&mut HostFirmware::new(self.controller)?)
+    }
+
+    /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`
+    /// board and this controller if `None`).
+    pub fn run_qemu(
+        &self,
+        firmware: Option<PathBuf>,
+        qemu: &QemuConfig,
+    ) -> Result<(RunReport, LockstepRun), PilError> {
+        let elf = match firmware {
+            Some(elf) => elf,
+            None => {
+                // Fail on a missing QEMU before a minute of firmware build.
+                qemu::probe(&qemu.program)?;
+                firmware::build_qemu_firmware(self.controller)?
+            }
+        };
+        let mut target = QemuTarget::start(qemu, &elf)?;
+        self.run(&mut target)
+    }
+
+    /// The same run with a board on serial port `port` at `baud`.
+    pub fn run_serial(
+        &self,
+        port: &str,
+        baud: u32,
+        timeouts: Timeouts,
+    ) -> Result<(RunReport, LockstepRun), PilError> {
+        let serial = serialport::new(port, baud)
+            .timeout(Duration::from_millis(100))
+            .open()
+            .map_err(|e| {
+                PilError::io(
+                    format!("opening serial port {port} at {baud} Bd"),
+                    std::io::Error::from(e),
+                )
+            })?;
+        let mut target = LinkTarget::new(serial, timeouts, false);
+        self.run(&mut target).map_err(|e| match e {
+            PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
+                what: format!(
+                    "{what} on {port}: the board did not answer (it announces itself once at \
+                     reset: press reset after starting hil; check the port, the baud rate and \
+                     that the firmware was built with --features stm32f4,hil)"
+                ),
+                after,
+            },
+            other => other,
+        })
+    }
+}
+
+/// One line on the timing and the faults of a lockstep run, for stderr.
+pub fn summary(run: &LockstepRun) -> String {
+    let t = &run.timing;
+    let (faulty, flags) = run.faults();
+    let mut s = format!(
+        "{} periods in {:.2} s wall; round trip mean {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+        t.exchanges,
+        t.wall_s,
+        t.mean_round_trip_s * 1e3,
+        t.p99_round_trip_s * 1e3,
+        t.max_round_trip_s * 1e3
+    );
+    if faulty > 0 {
+        s += &format!(
+            "; firmware fault flags on {faulty} periods (bits {:#04x})",
+            flags.bits()
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,279 @@
+//! Processor in the loop: the firmware (`firmware-example`, board `qemu`) on QEMU's emulated
+//! Cortex-M4F against the host plant.
+//!
+//! - Determinism: Taskin case 1 with the fuzzy and the FF+LQR+PID controllers and the TRAS step
+//!   with the DILQRC give the same command sequence, bit for bit, in QEMU and in the host
+//!   replay of the firmware's data path (same `twinrotor-core` code, IEEE `f32` on both).
+//! - Bad links: missing QEMU, a firmware that exits early, the wrong controller, corrupt frames
+//!   sent to the firmware: a clear error, never a hang.
+//! - Cost: the `bench` binary's instructions per step against the issue's budgets.
+//!
+//! These tests need `qemu-system-arm` (CI installs it) and build the firmware with cargo. Set
+//! `TWINROTOR_SKIP_PIL=1` to skip them on a machine without QEMU.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, StopReason, encode};
+use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
+use twinrotor_sim::pil::lockstep::first_difference;
+use twinrotor_sim::pil::{PilError, Plan, QemuConfig, QemuTarget, Target, summary};
+
+/// `false` (and a note on stderr) when the PIL tests are switched off; a panic with the fix
+/// when QEMU is missing.
+fn pil_enabled() -> bool {
+    if std::env::var_os("TWINROTOR_SKIP_PIL").is_some_and(|v| v == "1") {
+        eprintln!("TWINROTOR_SKIP_PIL=1: PIL test skipped");
+        return false;
+    }
+    let found = Command::new("qemu-system-arm")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(
+        found,
+        "qemu-system-arm is not installed: the PIL tests need it (Debian/Ubuntu: apt-get \
+         install qemu-system-arm); set TWINROTOR_SKIP_PIL=1 to skip them"
+    );
+    true
+}
+
+fn elf(kind: ControllerKind) -> PathBuf {
+    build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Run `kind` on `scenario` in QEMU and on the host; assert equal command sequences.
+fn assert_bit_exact(kind: ControllerKind, scenario: &str) {
+    if !pil_enabled() {
+        return;
+    }
+    let firmware = elf(kind);
+    let plan = Plan::new(kind, Some(scenario), None).unwrap();
+    let started = Instant::now();
+    let (pil_report, pil) = plan
+        .run_qemu(Some(firmware), &QemuConfig::default())
+        .unwrap_or_else(|e| panic!("PIL run of {} on {scenario}: {e}", kind.name()));
+    eprintln!(
+        "{} on {scenario}: PIL {} ({:.1} s including QEMU start)",
+        kind.name(),
+        summary(&pil),
+        started.elapsed().as_secs_f64()
+    );
+    let (host_report, host) = plan.run_reference().unwrap();
+    assert_eq!(pil.answers.len(), plan.config.ticks());
+    if let Some((k, firmware, host)) = first_difference(&pil.answers, &host.answers) {
+        panic!(
+            "{} on {scenario}: the firmware's command differs from the host's at period {k}: \
+             firmware {firmware:?}, host {host:?}",
+            kind.name()
+        );
+    }
+    assert_eq!(pil_report, host_report);
+    // The run really controlled the plant: commands vary, and the loop never latched a fault.
+    let first = pil.answers[0].u;
+    assert!(
+        pil.answers.iter().any(|a| a.u != first),
+        "constant commands"
+    );
+    assert!(
+        pil.answers
+            .iter()
+            .all(|a| !a.faults.contains(Faults::INPUT)),
+        "the firmware's control loop latched a fault"
+    );
+}
+
+#[test]
+fn pil_fuzzy_taskin_case1_is_bit_exact() {
+    assert_bit_exact(ControllerKind::Fuzzy, "taskin-case1");
+}
+
+#[test]
+fn pil_lqr_taskin_case1_is_bit_exact() {
+    assert_bit_exact(ControllerKind::Lqr, "taskin-case1");
+}
+
+#[test]
+fn pil_dilqr_tras_step_is_bit_exact() {
+    assert_bit_exact(ControllerKind::Dilqr, "tras-step");
+}
+
+#[test]
+fn missing_qemu_is_a_clear_error() {
+    if std::env::var_os("TWINROTOR_SKIP_PIL").is_some_and(|v| v == "1") {
+        return;
+    }
+    let plan = Plan::new(ControllerKind::Dilqr, None, Some(0.1)).unwrap();
+    let qemu = QemuConfig {
+        program: "/nonexistent/qemu-system-arm".into(),
+        ..QemuConfig::default()
+    };
+    // Any existing file stands in for the ELF: QEMU is looked for first.
+    let exe = std::env::current_exe().unwrap();
+    let error = plan.run_qemu(Some(exe), &qemu).unwrap_err();
+    assert!(matches!(error, PilError::QemuMissing { .. }), "{error:?}");
+    assert!(
+        error
+            .to_string()
+            .contains("apt-get install qemu-system-arm")
+    );
+}
+
+#[test]
+fn firmware_that_exits_early_is_a_clear_error() {
+    if !pil_enabled() {
+        return;
+    }
+    // The bench binary never says Hello: it prints its table and exits with code 0.
+    let bench = build_qemu_bench().unwrap_or_else(|e| panic!("{e}"));
+    let plan = Plan::new(ControllerKind::Dilqr, None, Some(0.1)).unwrap();
+    let started = Instant::now();
+    let error = plan
+        .run_qemu(Some(bench), &QemuConfig::default())
+        .unwrap_err();
+    assert!(started.elapsed() < Duration::from_secs(30));
+    match &error {
+        PilError::FirmwareExited { code, output, .. } => {
+            assert_eq!(*code, Some(0));
+            assert!(output.contains("instructions per step"), "{output}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        error.to_string().contains("before sending Hello"),
+        "{error}"
+    );
+}
+
+#[test]
+fn wrong_controller_is_a_clear_error() {
+    if !pil_enabled() {
+        return;
+    }
+    let plan = Plan::new(ControllerKind::Ccpid, None, Some(0.1)).unwrap();
+    let error = plan
+        .run_qemu(Some(elf(ControllerKind::Dilqr)), &QemuConfig::default())
+        .unwrap_err();
+    assert!(matches!(error, PilError::Protocol(_)), "{error:?}");
+    assert!(error.to_string().contains("Dilqr"), "{error}");
+}
+
+fn measurement(seq: u32) -> Message {
+    Message::Measurement {
+        seq,
+        time_us: u64::from(seq) * 10_000,
+        counts: [0, 0],
+        reference: [0.8, 0.3],
+        reference_rate: [0.0; 2],
+    }
+}
+
+/// A frame of `msg` with one payload bit flipped (COBS structure intact).
+fn corrupted(msg: &Message) -> Vec<u8> {
+    let mut buf = [0u8; MAX_FRAME_LEN];
+    let mut frame = encode(msg, &mut buf).unwrap().to_vec();
+    let i = frame.len() / 2;
+    frame[i] ^= if frame[i] == 0x01 { 0x02 } else { 0x01 };
+    assert_ne!(frame[i], 0, "still no delimiter inside");
+    frame
+}
+
+#[test]
+fn firmware_flags_corrupt_frames_then_gives_up() {
+    if !pil_enabled() {
+        return;
+    }
+    let mut qemu = QemuTarget::start(&QemuConfig::default(), &elf(ControllerKind::Dilqr)).unwrap();
+    qemu.start().unwrap();
+    let timeout = Duration::from_secs(5);
+    // One corrupt frame, then a good one: the answer carries the LINK flag, the next not.
+    qemu.link_mut()
+        .send_raw(&corrupted(&measurement(0)), "in the test")
+        .unwrap();
+    let answer = qemu.exchange(&measurement(0)).unwrap();
+    assert!(answer.faults.contains(Faults::LINK), "{answer:?}");
+    let answer = qemu.exchange(&measurement(1)).unwrap();
+    assert!(!answer.faults.contains(Faults::LINK), "{answer:?}");
+    // A gap in the sequence is flagged too.
+    let answer = qemu.exchange(&measurement(5)).unwrap();
+    assert!(answer.faults.contains(Faults::SEQUENCE), "{answer:?}");
+    // Eight bad frames in a row: the firmware sends Stop{PROTOCOL} and exits with code 4.
+    for _ in 0..8 {
+        qemu.link_mut()
+            .send_raw(&corrupted(&measurement(6)), "in the test")
+            .unwrap();
+    }
+    let reply = qemu
+        .link_mut()
+        .recv(timeout, "for the firmware's Stop")
+        .unwrap();
+    assert_eq!(
+        reply,
+        Message::Stop {
+            reason: StopReason::PROTOCOL
+        }
+    );
+    assert_eq!(qemu.wait_exit(timeout), Some(Some(4)));
+}
+
+/// Run an ELF under QEMU with `-icount shift=0`; its stdout (bounded wait, killed on timeout).
+fn run_icount(elf: &Path) -> String {
+    let mut child = Command::new("qemu-system-arm")
+        .args(["-cpu", "cortex-m4", "-machine", "mps2-an386", "-nographic"])
+        .args(["-icount", "shift=0"])
+        .args(["-semihosting-config", "enable=on,target=native", "-kernel"])
+        .arg(elf)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("bench did not finish within 60 s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut out = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut out).unwrap();
+    assert!(status.success(), "bench failed ({status}): {out}");
+    out
+}
+
+/// The mean instruction count the bench printed for `name`.
+fn instructions(out: &str, name: &str) -> u32 {
+    out.lines()
+        .find_map(|l| {
+            let rest = l.strip_prefix("bench ")?;
+            let (label, numbers) = rest.split_at(8.min(rest.len()));
+            (label.trim() == name).then(|| numbers.split_whitespace().next()?.parse().ok())?
+        })
+        .unwrap_or_else(|| panic!("no '{name}' line in:\n{out}"))
+}
+
+#[test]
+fn controller_steps_fit_the_instruction_budgets() {
+    if !pil_enabled() {
+        return;
+    }
+    let out = run_icount(&build_qemu_bench().unwrap_or_else(|e| panic!("{e}")));
+    eprintln!("{out}");
+    // The issue's budgets, both axes per step.
+    assert!(instructions(&out, "fuzzy") <= 1_500, "{out}");
+    assert!(instructions(&out, "dilqr") <= 400, "{out}");
+    // Calibration of the method against an independent figure: libm's cosf works in soft
+    // f64 and takes ~1,200 instructions on the M4F (shared/EMBEDDED.md).
+    let libm = instructions(&out, "libm cos");
+    assert!((900..=1_500).contains(&libm), "{out}");
+    // The feed-forward's cosine is at least 10× cheaper than libm's.
+    assert!(instructions(&out, "cos_fast") * 10 <= libm, "{out}");
+}
