@@ -84,6 +84,29 @@ pub struct Scenario {
     pub windows: [MetricWindow; 2],
 }
 
+impl Scenario {
+    /// Reference angle and rate of both axes at time `t`.
+    pub fn reference_at(&self, t: f64) -> [(f64, f64); 2] {
+        [self.reference[0].eval(t), self.reference[1].eval(t)]
+    }
+
+    /// Input disturbance of both axes at time `t` (plant input units).
+    pub fn input_disturbance_at(&self, t: f64) -> [f64; 2] {
+        [
+            self.input_disturbance[0].value(t),
+            self.input_disturbance[1].value(t),
+        ]
+    }
+
+    /// Output disturbance of both axes at time `t`, rad.
+    pub fn output_disturbance_at(&self, t: f64) -> [f64; 2] {
+        [
+            self.output_disturbance[0].value(t),
+            self.output_disturbance[1].value(t),
+        ]
+    }
+}
+
 const NONE: Signal = Signal::Constant(0.0);
 
 /// Taskin Section 4: step metrics and MSE over the first 20 s, steady-state error relative to

@@ -112,6 +112,25 @@ impl Trajectory {
         }
     }
 
+    /// Record one tick: time, reference (angle, rate), controlled angle, rate and command per axis.
+    pub fn push(
+        &mut self,
+        t: f64,
+        reference: [(f64, f64); 2],
+        angle: [f64; 2],
+        rate: [f64; 2],
+        command: [f64; 2],
+    ) {
+        self.t.push(t);
+        for i in 0..2 {
+            self.reference[i].push(reference[i].0);
+            self.reference_rate[i].push(reference[i].1);
+            self.angle[i].push(angle[i]);
+            self.rate[i].push(rate[i]);
+            self.command[i].push(command[i]);
+        }
+    }
+
     /// Axis `i` (0 or 1) as the metrics see it: reference, controlled angle, command.
     pub fn axis(&self, i: usize) -> AxisSeries<'_> {
         AxisSeries {
@@ -173,13 +192,12 @@ pub fn simulate<const N: usize, P: Plant<N>>(
         let t = k as f64 * config.dt;
         let true_angle = plant.angles(&x);
         let rate = plant.rates(&x);
+        let r = scenario.reference_at(t);
+        let d_out = scenario.output_disturbance_at(t);
+        let angle = [true_angle[0] + d_out[0], true_angle[1] + d_out[1]];
         let mut reference = Reference::default();
         let mut measurement = Measurement::default();
-        let mut angle = [0.0; 2];
-        let mut r = [(0.0, 0.0); 2];
         for i in 0..2 {
-            r[i] = scenario.reference[i].eval(t);
-            angle[i] = true_angle[i] + scenario.output_disturbance[i].value(t);
             let mut seen = angle[i];
             if config.noise_std > 0.0 {
                 seen += noise.sample(&mut rng);
@@ -192,20 +210,9 @@ pub fn simulate<const N: usize, P: Plant<N>>(
             measurement.angle[i] = seen as f32;
             measurement.rate[i] = rate[i] as f32;
         }
-        let command = controller.step(&reference, &measurement);
-        let u = command.u.map(f64::from);
-        out.t.push(t);
-        for i in 0..2 {
-            out.reference[i].push(r[i].0);
-            out.reference_rate[i].push(r[i].1);
-            out.angle[i].push(angle[i]);
-            out.rate[i].push(rate[i]);
-            out.command[i].push(u[i]);
-        }
-        let d = [
-            scenario.input_disturbance[0].value(t),
-            scenario.input_disturbance[1].value(t),
-        ];
+        let u = controller.step(&reference, &measurement).u.map(f64::from);
+        out.push(t, r, angle, rate, u);
+        let d = scenario.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
     }
     Ok(out)

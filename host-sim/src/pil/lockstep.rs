@@ -176,9 +176,9 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
         let t = k as f64 * config.dt;
         let true_angle = plant.angles(&x);
         let rate = plant.rates(&x);
-        let r = [scenario.reference[0].eval(t), scenario.reference[1].eval(t)];
-        let angle: [f64; 2] =
-            std::array::from_fn(|i| true_angle[i] + scenario.output_disturbance[i].value(t));
+        let r = scenario.reference_at(t);
+        let d_out = scenario.output_disturbance_at(t);
+        let angle = [true_angle[0] + d_out[0], true_angle[1] + d_out[1]];
         let measurement = Message::Measurement {
             seq: k as u32,
             time_us: (t * 1e6).round() as u64,
@@ -190,19 +190,9 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
         let answer = target.exchange(&measurement)?;
         round_trips.push(sent.elapsed());
         let u = answer.u.map(f64::from);
-        trajectory.t.push(t);
-        for i in 0..2 {
-            trajectory.reference[i].push(r[i].0);
-            trajectory.reference_rate[i].push(r[i].1);
-            trajectory.angle[i].push(angle[i]);
-            trajectory.rate[i].push(rate[i]);
-            trajectory.command[i].push(u[i]);
-        }
+        trajectory.push(t, r, angle, rate, u);
         answers.push(answer);
-        let d = [
-            scenario.input_disturbance[0].value(t),
-            scenario.input_disturbance[1].value(t),
-        ];
+        let d = scenario.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
     }
     let wall = started.elapsed();
