@@ -35,6 +35,16 @@ impl Command {
     pub const ZERO: Self = Self { u: [0.0; 2] };
 }
 
+/// Whether the reference and measured angles are all finite: the input check of every
+/// controller that steps on angles only (a `false` gives the controller's defined safe output).
+pub(crate) fn angles_finite(reference: &Reference, measurement: &Measurement) -> bool {
+    reference
+        .angle
+        .iter()
+        .chain(&measurement.angle)
+        .all(|v| v.is_finite())
+}
+
 /// A fixed-step, two-input two-output controller.
 ///
 /// Implementations are constructed with their control period and must make `step()`

@@ -37,7 +37,7 @@
 //! - [`Measurement::rate`] and [`Reference::rate`] are ignored (only angles are measured).
 
 use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
-use crate::controller::{Command, Controller, Measurement, Reference};
+use crate::controller::{Command, Controller, Measurement, Reference, angles_finite};
 
 /// The gains of one plane's sub-controller (all produced by `twinrotor-design`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -167,8 +167,7 @@ impl Dilqr {
 
 impl Controller for Dilqr {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        let inputs = reference.angle.iter().chain(&measurement.angle);
-        self.input_fault = !inputs.into_iter().all(|v| v.is_finite());
+        self.input_fault = !angles_finite(reference, measurement);
         let fault = self.input_fault;
         let mut command = [0.0; 2];
         for (((((state, g), limits), r), y), u_out) in self

@@ -28,7 +28,7 @@
 //! - Proportional action on the error with set-point weight 1.
 
 use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period};
-use crate::controller::{Command, Controller, Measurement, Reference};
+use crate::controller::{Command, Controller, Measurement, Reference, angles_finite};
 
 /// Gains of one PID path.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -215,8 +215,7 @@ impl CrossCoupledPid {
 
 impl Controller for CrossCoupledPid {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        let inputs = reference.angle.iter().chain(&measurement.angle);
-        self.input_fault = !inputs.into_iter().all(|v| v.is_finite());
+        self.input_fault = !angles_finite(reference, measurement);
         if self.input_fault {
             return Command::ZERO;
         }
