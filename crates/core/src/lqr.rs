@@ -48,9 +48,11 @@ pub const TASKIN_K: [[f32; 6]; 2] = [
 
 /// Gravity feed-forward gain of (a.12), V: `K_ff m g l_cm / K_pp` with Taskin Table 1
 /// (`m = 1.3872 kg`, `g = 9.81 m/s²`, `l_cm = 0.1857 m`, `K_pp = 0.2041 N·m/V`, `K_ff = 1`):
-/// `1.3872·9.81·0.1857/0.2041 ≈ 12.3816 V`. Configuration data because `core` does not depend
-/// on the plant crate.
-pub const TASKIN_FF_GAIN: f32 = 1.3872 * 9.81 * 0.1857 / 0.2041;
+/// `1.3872·9.81·0.1857/0.2041 ≈ 12.3816 V`, computed in `f64` as the plant model does
+/// (`TrmsParams::gravity_voltage(0)`), then rounded once to `f32`. Configuration data because
+/// `core` does not depend on the plant crate; the rig crate's tests prove it equals the
+/// Taskin rig file's.
+pub const TASKIN_FF_GAIN: f32 = (1.3872f64 * 9.81 * 0.1857 / 0.2041) as f32;
 
 /// Quanser amplifier limits, V: pitch ±24, yaw ±15.
 pub const TRMS_LIMITS: [Limits; 2] = [Limits::symmetric(24.0), Limits::symmetric(15.0)];

@@ -1,0 +1,250 @@
+//! What a rig becomes: the plant models' parameters (`f64`), the controllers' configurations
+//! and the firmware's rig constants (`f32`, as the controllers run).
+
+use twinrotor_core::Plausibility;
+use twinrotor_core::antiwindup::{AntiWindup, Limits};
+use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
+use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig};
+use twinrotor_core::lqr::LqrPidConfig;
+use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
+use twinrotor_plant::{Tras, TrasCoupling, TrasParams, TrasPlane, TrmsParams, linearise};
+
+use crate::error::RigError;
+use crate::schema::{AntiWindupKind, DilqrModel, DilqrPlane, PlantKind};
+use crate::{Plant, Rig};
+
+/// The rig constants the firmware compiles (`firmware-example`'s `config::Rig`) and the host's
+/// replay of the firmware data path uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FirmwareConstants {
+    /// Control period, s.
+    pub period_s: f32,
+    /// The same period in µs (announced in the link's `Hello`).
+    pub period_us: u32,
+    /// Encoder counts per revolution per axis (> 0).
+    pub counts_per_rev: [u32; 2],
+    /// Rate filter time constant, s.
+    pub rate_time_constant_s: f32,
+    /// Plausibility ranges of the control loop.
+    pub plausibility: Plausibility,
+    /// Largest plausible angle change per period, rad.
+    pub max_angle_step: [f32; 2],
+    /// Actuator limits, command units.
+    pub limits: [f32; 2],
+}
+
+fn f32s<const N: usize>(v: &[f64; N]) -> [f32; N] {
+    v.map(|x| x as f32)
+}
+
+fn range(r: &[[f64; 2]; 2]) -> [[f32; 2]; 2] {
+    r.map(|lohi| f32s(&lohi))
+}
+
+fn anti_windup(kind: AntiWindupKind, gain: Option<f64>) -> AntiWindup {
+    match kind {
+        AntiWindupKind::None => AntiWindup::None,
+        AntiWindupKind::Clamping => AntiWindup::Clamping,
+        // Validation requires the gain with back-calculation.
+        AntiWindupKind::BackCalculation => AntiWindup::BackCalculation {
+            gain: gain.unwrap_or(1.0) as f32,
+        },
+    }
+}
+
+fn symmetric(v: &[f64; 2]) -> [Limits; 2] {
+    v.map(|x| Limits::symmetric(x as f32))
+}
+
+impl Rig {
+    fn missing(&self, table: &str) -> RigError {
+        RigError::new(format!("rig \"{}\" has no [{table}] table", self.name))
+    }
+
+    /// The TRMS model parameters (`None` for a TRAS rig). Thrust gains are nominal (1).
+    pub fn trms_params(&self) -> Option<TrmsParams> {
+        let Plant::Trms(p) = &self.plant else {
+            return None;
+        };
+        Some(TrmsParams {
+            j_p: p.j_p,
+            j_y: p.j_y,
+            b_p: p.b_p,
+            b_y: p.b_y,
+            k_pp: p.k_pp,
+            k_py: p.k_py,
+            k_yy: p.k_yy,
+            k_yp: p.k_yp,
+            l_cm: p.l_cm,
+            m: p.m,
+            g: p.g,
+            point_mass_inertia: p.point_mass_inertia,
+            voltage_limit: self.actuator.limits,
+            counts_per_rev: self.encoder.counts_per_rev,
+            thrust_gain: [1.0, 1.0],
+        })
+    }
+
+    /// The TRAS model parameters (`None` for a TRMS rig). Thrust gains are nominal (1).
+    pub fn tras_params(&self) -> Option<TrasParams> {
+        let Plant::Tras(p) = &self.plant else {
+            return None;
+        };
+        Some(TrasParams {
+            l_t: p.l_t,
+            l_m: p.l_m,
+            k_h: p.k_h,
+            k_v: p.k_v,
+            j_h: p.j_h,
+            j_v: p.j_v,
+            i_h: p.i_h,
+            i_v: p.i_v,
+            a1: p.a1,
+            a2: p.a2,
+            f_h: p.f_h,
+            h_h: p.h_h,
+            f_v: p.f_v,
+            h_v: p.h_v,
+            gravity: [p.g_cos, p.g_sin],
+            coupling: TrasCoupling {
+                geometric: p.geometric,
+                j_h_fixed: p.j_h_fixed,
+                k_vh: p.k_vh,
+                k_hv: p.k_hv,
+                c_g: p.c_g,
+            },
+            counts_per_rev: self.encoder.counts_per_rev,
+            thrust_gain: [1.0, 1.0],
+        })
+    }
+
+    /// `[plausibility]` as the controllers and the control loop check it.
+    pub fn plausibility(&self) -> Plausibility {
+        let p = &self.plausibility;
+        Plausibility {
+            angle: range(&p.angle),
+            rate: f32s(&p.rate),
+            reference_angle: range(&p.reference_angle),
+            reference_rate: f32s(&p.reference_rate),
+        }
+    }
+
+    /// `[actuator] limits` as symmetric output limits.
+    pub fn limits(&self) -> [Limits; 2] {
+        symmetric(&self.actuator.limits)
+    }
+
+    /// The firmware's rig constants.
+    pub fn firmware_constants(&self) -> FirmwareConstants {
+        FirmwareConstants {
+            period_s: self.control.period_s as f32,
+            // Validation: a whole number of µs, at most 1 s.
+            period_us: (self.control.period_s * 1e6).round() as u32,
+            counts_per_rev: self.encoder.counts_per_rev,
+            rate_time_constant_s: self.encoder.rate_time_constant_s as f32,
+            plausibility: self.plausibility(),
+            max_angle_step: f32s(&self.plausibility.max_angle_step),
+            limits: f32s(&self.actuator.limits),
+        }
+    }
+
+    /// `[fuzzy]` as the fuzzy controller's configuration (limits: `[actuator]`).
+    pub fn fuzzy_config(&self) -> Result<FuzzyConfig, RigError> {
+        let f = self.fuzzy.as_ref().ok_or_else(|| self.missing("fuzzy"))?;
+        let axis = |i: usize| {
+            let limit = self.actuator.limits[i] as f32;
+            AxisConfig {
+                sf_lambda: f.sf_lambda[i] as f32,
+                sf_rate: f.sf_rate[i] as f32,
+                sf_error: f.sf_error[i] as f32,
+                sf_output: f.sf_output[i] as f32,
+                alpha: f.alpha[i] as f32,
+                limits: [-limit, limit],
+            }
+        };
+        Ok(FuzzyConfig {
+            axes: [axis(0), axis(1)],
+            plausibility: self.plausibility(),
+        })
+    }
+
+    /// `[lqr]` as the FF+LQR+PID configuration. The feed-forward gain is `k_ff m g l_cm / K_pp`
+    /// from `[plant]`, computed in `f64` (as `TrmsParams::gravity_voltage(0)`).
+    pub fn lqr_config(&self) -> Result<LqrPidConfig, RigError> {
+        let l = self.lqr.as_ref().ok_or_else(|| self.missing("lqr"))?;
+        let plant = self.trms_params().ok_or_else(|| self.missing("lqr"))?;
+        Ok(LqrPidConfig {
+            k: l.k.map(|row| f32s(&row)),
+            ff_gain: (l.k_ff * plant.gravity_voltage(0.0)) as f32,
+            limits: self.limits(),
+            anti_windup: anti_windup(l.anti_windup, l.tracking_gain),
+            integral_limits: symmetric(&l.integral_limits),
+            plausibility: self.plausibility(),
+        })
+    }
+
+    /// `[ccpid]` as the cross-coupled PID configuration.
+    pub fn ccpid_config(&self) -> Result<CrossCoupledPidConfig, RigError> {
+        let c = self.ccpid.as_ref().ok_or_else(|| self.missing("ccpid"))?;
+        let gains =
+            |kp: &[f64; 2], ki: &[f64; 2], kd: &[f64; 2], tf: &[f64; 2], i: usize| PidGains {
+                kp: kp[i] as f32,
+                ki: ki[i] as f32,
+                kd: kd[i] as f32,
+                tf: tf[i] as f32,
+            };
+        let own = |i| gains(&c.own_kp, &c.own_ki, &c.own_kd, &c.own_tf, i);
+        let cross = |i| gains(&c.cross_kp, &c.cross_ki, &c.cross_kd, &c.cross_tf, i);
+        Ok(CrossCoupledPidConfig {
+            own: [own(0), own(1)],
+            cross: [cross(0), cross(1)],
+            limits: self.limits(),
+            anti_windup: anti_windup(c.anti_windup, c.tracking_gain),
+            integral_limits: symmetric(&c.integral_limits),
+            plausibility: self.plausibility(),
+        })
+    }
+
+    /// `[dilqr]` around designed plane gains `[horizontal, vertical]` (the design runs on the
+    /// host: `twinrotor-design`, from [`Self::dilqr_plane_model`] and [`Self::dilqr_weights`]).
+    pub fn dilqr_config(&self, planes: [PlaneGains; 2]) -> Result<DilqrConfig, RigError> {
+        let d = self.dilqr.as_ref().ok_or_else(|| self.missing("dilqr"))?;
+        Ok(DilqrConfig {
+            planes,
+            limits: self.limits(),
+            anti_windup: anti_windup(d.anti_windup, d.tracking_gain),
+            integral_limits: symmetric(&d.integral_limits),
+            plausibility: self.plausibility(),
+        })
+    }
+
+    /// The LQR weights of `plane` from `[dilqr.horizontal]` / `[dilqr.vertical]`.
+    pub fn dilqr_weights(&self, plane: TrasPlane) -> Result<&DilqrPlane, RigError> {
+        let d = self.dilqr.as_ref().ok_or_else(|| self.missing("dilqr"))?;
+        Ok(match plane {
+            TrasPlane::Horizontal => &d.horizontal,
+            TrasPlane::Vertical => &d.vertical,
+        })
+    }
+
+    /// The `(A, B)` a DILQRC plane is designed on (`[dilqr] model`): the printed Eq. 11/12,
+    /// or the plane's block of `[plant]` linearised at rest.
+    pub fn dilqr_plane_model(
+        &self,
+        plane: TrasPlane,
+    ) -> Result<([[f64; 3]; 3], [f64; 3]), RigError> {
+        let d = self.dilqr.as_ref().ok_or_else(|| self.missing("dilqr"))?;
+        let params = self.tras_params().ok_or_else(|| self.missing("dilqr"))?;
+        Ok(match d.model {
+            DilqrModel::Printed => plane.printed(),
+            DilqrModel::Linearised => {
+                plane.block(&linearise(&Tras::new(params), &[0.0; 6], &[0.0; 2]))
+            }
+        })
+    }
+
+    /// The controllers a rig of `kind` configures, as their table names.
+    pub fn controller_tables(kind: PlantKind) -> [&'static str; 2] {
+        crate::load::controller_tables(kind)
+    }
+}

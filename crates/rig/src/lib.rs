@@ -1,0 +1,170 @@
+//! The rig file: one TOML description of a twin-rotor rig, from which the simulator, the
+//! design tools and the firmware's build script take every number of that rig.
+//!
+//! A rig file names its plant model (`kind = "trms"` or `"tras"`) and holds, in tables, every
+//! physical parameter of that model (`[plant]`), the actuator limits (`[actuator]`), the
+//! encoders (`[encoder]`), the control period (`[control]`), what the rig can physically
+//! produce (`[plausibility]`) and the settings of the controllers of its kind (`[fuzzy]`,
+//! `[lqr]` for the TRMS; `[dilqr]`, `[ccpid]` for the TRAS). The schema with every key and
+//! unit is [`schema`]; `docs/rig-file.md` in the repository documents it for users.
+//!
+//! [`Rig::from_toml`] parses and validates: an unknown or missing key, a value of the wrong
+//! type, a non-finite number, a physically impossible value (a negative mass, zero encoder
+//! counts, ...) or a controller table of the other plant kind is a [`RigError`] whose one-line
+//! message names the key. A [`Rig`] that exists is valid.
+//!
+//! The papers' rigs are embedded ([`Rig::paper`], texts in [`paper_text`]): they are the
+//! defaults of every tool, and the repository's `rigs/` files are their only copy.
+//!
+//! ```
+//! use twinrotor_rig::{PlantKind, Rig};
+//!
+//! let rig = Rig::paper(PlantKind::Trms);
+//! assert_eq!(rig.plant_get("m")?, 1.3872);
+//! let heavier = rig.with_plant("m", 1.5)?;
+//! assert_eq!(heavier.trms_params().map(|p| p.m), Some(1.5));
+//! // A mass cannot be negative: the error names the key.
+//! let err = rig.with_plant("m", -1.0).unwrap_err();
+//! assert!(err.to_string().contains("[plant] m"), "{err}");
+//! # Ok::<(), twinrotor_rig::RigError>(())
+//! ```
+
+mod convert;
+mod edit;
+mod error;
+mod load;
+pub mod schema;
+mod validate;
+
+pub use convert::FirmwareConstants;
+pub use error::RigError;
+pub use schema::PlantKind;
+
+use schema::{
+    Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlausibilitySection, TrasPlant, TrmsPlant,
+};
+
+/// The `[plant]` table of either kind.
+// One per rig, never in a collection: boxing the larger variant would buy nothing.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Plant {
+    /// A TRMS.
+    Trms(TrmsPlant),
+    /// A TRAS.
+    Tras(TrasPlant),
+}
+
+/// A validated rig (see the crate docs). Fields are public for reading; change a rig through
+/// [`Rig::with_plant`] or build a new one with [`Rig::from_toml`], which validate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rig {
+    /// Free-text name (`name`).
+    pub name: String,
+    /// `[plant]`, whose variant is `kind`.
+    pub plant: Plant,
+    /// `[actuator]`.
+    pub actuator: Actuator,
+    /// `[encoder]`.
+    pub encoder: Encoder,
+    /// `[control]`.
+    pub control: Control,
+    /// `[plausibility]`.
+    pub plausibility: PlausibilitySection,
+    /// `[fuzzy]` (TRMS only), if present.
+    pub fuzzy: Option<Fuzzy>,
+    /// `[lqr]` (TRMS only), if present.
+    pub lqr: Option<Lqr>,
+    /// `[dilqr]` (TRAS only), if present.
+    pub dilqr: Option<Dilqr>,
+    /// `[ccpid]` (TRAS only), if present.
+    pub ccpid: Option<Ccpid>,
+}
+
+/// The text of the paper's rig of `kind`: `rigs/taskin-quanser-2dof.toml` (TRMS) or
+/// `rigs/inteco-tras.toml` (TRAS), embedded at compile time.
+pub fn paper_text(kind: PlantKind) -> &'static str {
+    match kind {
+        PlantKind::Trms => include_str!("../../../rigs/taskin-quanser-2dof.toml"),
+        PlantKind::Tras => include_str!("../../../rigs/inteco-tras.toml"),
+    }
+}
+
+/// The repository path of the paper's rig of `kind` (relative to the repository root).
+pub fn paper_path(kind: PlantKind) -> &'static str {
+    match kind {
+        PlantKind::Trms => "rigs/taskin-quanser-2dof.toml",
+        PlantKind::Tras => "rigs/inteco-tras.toml",
+    }
+}
+
+impl Rig {
+    /// The paper's rig of `kind` ([`paper_text`]).
+    ///
+    /// # Panics
+    /// Never for the shipped files: the crate's tests load both (an invalid embedded file is a
+    /// build of this crate that fails its tests).
+    pub fn paper(kind: PlantKind) -> Self {
+        Self::from_toml_named(paper_text(kind), paper_path(kind))
+            .unwrap_or_else(|e| panic!("embedded paper rig: {e}"))
+    }
+
+    /// Parse and validate a rig file's text.
+    pub fn from_toml(text: &str) -> Result<Self, RigError> {
+        load::parse(text, None)
+    }
+
+    /// [`Self::from_toml`], with `origin` (e.g. the file name) at the start of error messages.
+    pub fn from_toml_named(text: &str, origin: &str) -> Result<Self, RigError> {
+        load::parse(text, Some(origin))
+    }
+
+    /// Read, parse and validate the rig file at `path`.
+    pub fn read(path: &std::path::Path) -> Result<Self, RigError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| RigError::new(format!("cannot read {}: {e}", path.display())))?;
+        Self::from_toml_named(&text, &path.display().to_string())
+    }
+
+    /// The plant kind (`kind`).
+    pub fn kind(&self) -> PlantKind {
+        match self.plant {
+            Plant::Trms(_) => PlantKind::Trms,
+            Plant::Tras(_) => PlantKind::Tras,
+        }
+    }
+
+    /// The numeric `[plant]` keys of `kind`, in file order: the scalars first, then (TRAS) the
+    /// rotor curves `f_h, h_h, f_v, h_v` (6-element arrays).
+    pub fn plant_keys(kind: PlantKind) -> &'static [&'static str] {
+        edit::plant_keys(kind)
+    }
+
+    /// The value of the scalar `[plant]` key `key` (e.g. `"m"`, `"j_p"`, `"k_vh"`).
+    pub fn plant_get(&self, key: &str) -> Result<f64, RigError> {
+        edit::plant_get(self, key)
+    }
+
+    /// This rig with the scalar `[plant]` key `key` set to `value`, validated.
+    pub fn with_plant(&self, key: &str, value: f64) -> Result<Self, RigError> {
+        edit::plant_set(self, key, edit::Change::Set(value))
+    }
+
+    /// This rig with `[plant]` key `key` (a scalar, or a rotor curve as a whole) multiplied
+    /// by `factor`, validated.
+    pub fn with_plant_scaled(&self, key: &str, factor: f64) -> Result<Self, RigError> {
+        edit::plant_set(self, key, edit::Change::Scale(factor))
+    }
+
+    /// The rig as a complete TOML file (no comments).
+    pub fn to_toml(&self) -> String {
+        edit::to_toml(self)
+    }
+
+    /// The rig written over `original` (the text of the file it came from): every value of
+    /// `original` that this rig changed is replaced in place, with its comments and layout;
+    /// tables and keys this rig lacks are removed and those it adds are appended.
+    pub fn update_toml(&self, original: &str) -> Result<String, RigError> {
+        edit::update_toml(self, original)
+    }
+}

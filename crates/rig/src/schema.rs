@@ -1,0 +1,275 @@
+//! The sections of a rig file as serde structs: one struct per TOML table, every key
+//! documented with its unit. Unknown keys are errors (`deny_unknown_fields`); every key is
+//! required unless its doc says otherwise.
+//!
+//! Per-axis values are two-element arrays in the controller's axis order: TRMS `[pitch, yaw]`,
+//! TRAS `[horizontal, vertical]`.
+
+use serde::{Deserialize, Serialize};
+
+/// The plant model a rig file describes (`kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantKind {
+    /// TRMS / 2-DOF helicopter (Taskin 2014), commands in volts.
+    Trms,
+    /// INTECO TRAS (Al-Haddad & Wahid), commands normalised to `[-1, 1]`.
+    Tras,
+}
+
+impl PlantKind {
+    /// Both kinds.
+    pub const ALL: [Self; 2] = [Self::Trms, Self::Tras];
+
+    /// The name in a rig file: `"trms"` or `"tras"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Trms => "trms",
+            Self::Tras => "tras",
+        }
+    }
+}
+
+/// `[plant]` of a `trms` rig: the fields of `twinrotor_plant::TrmsParams`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrmsPlant {
+    /// Pitch moment of inertia `J_p`, kg·m² (> 0).
+    pub j_p: f64,
+    /// Yaw moment of inertia `J_y`, kg·m² (> 0).
+    pub j_y: f64,
+    /// Pitch viscous damping `B_p`, N·m·s/rad (≥ 0).
+    pub b_p: f64,
+    /// Yaw viscous damping `B_y`, N·m·s/rad (≥ 0).
+    pub b_y: f64,
+    /// Pitch-motor torque on pitch `K_pp`, N·m/V (> 0).
+    pub k_pp: f64,
+    /// Yaw-motor torque on pitch `K_py`, N·m/V (any sign).
+    pub k_py: f64,
+    /// Yaw-motor torque on yaw `K_yy`, N·m/V (> 0).
+    pub k_yy: f64,
+    /// Pitch-motor torque on yaw `K_yp`, N·m/V (any sign).
+    pub k_yp: f64,
+    /// Centre-of-mass distance from the pitch axis `l_cm`, m (≥ 0).
+    pub l_cm: f64,
+    /// Moving mass `m`, kg (> 0).
+    pub m: f64,
+    /// Gravitational acceleration, m/s² (> 0).
+    pub g: f64,
+    /// Add the point-mass inertia `m l²` to the pitch and `m l² cos² θ` to the yaw inertia.
+    pub point_mass_inertia: bool,
+}
+
+/// `[plant]` of a `tras` rig: the fields of `twinrotor_plant::TrasParams`, with the gravity
+/// and coupling terms flattened.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrasPlant {
+    /// Tail-rotor arm `l_t`, m (> 0).
+    pub l_t: f64,
+    /// Main-rotor arm `l_m`, m (> 0).
+    pub l_m: f64,
+    /// Horizontal friction `k_h`, N·m·s/rad (≥ 0).
+    pub k_h: f64,
+    /// Vertical friction `k_v`, N·m·s/rad (≥ 0).
+    pub k_v: f64,
+    /// Moment of inertia about the vertical axis `J_h`, kg·m² (> 0).
+    pub j_h: f64,
+    /// Moment of inertia about the horizontal axis `J_v`, kg·m² (> 0).
+    pub j_v: f64,
+    /// Tail-rotor inertia `I_h`, kg·m² (> 0).
+    pub i_h: f64,
+    /// Main-rotor inertia `I_v`, kg·m² (> 0).
+    pub i_v: f64,
+    /// Tail-rotor friction constant `a1`, N·m·s²/rad² (≥ 0).
+    pub a1: f64,
+    /// Main-rotor friction constant `a2`, N·m·s²/rad² (≥ 0).
+    pub a2: f64,
+    /// Tail thrust `F_h(ω)`, N: coefficients of `ω⁵ … ω⁰` (ω in rad/s).
+    pub f_h: [f64; 6],
+    /// Tail-rotor drive curve `H_h(ω)`, normalised command: coefficients of `ω⁵ … ω⁰`.
+    pub h_h: [f64; 6],
+    /// Main thrust `F_v(ω)`, N: coefficients of `ω⁵ … ω⁰`.
+    pub f_v: [f64; 6],
+    /// Main-rotor drive curve `H_v(ω)`, normalised command: coefficients of `ω⁵ … ω⁰`.
+    pub h_v: [f64; 6],
+    /// Gravity torque `G(α) = g_cos cos α + g_sin sin α`: `g_cos`, N·m.
+    pub g_cos: f64,
+    /// Gravity torque: `g_sin`, N·m.
+    pub g_sin: f64,
+    /// `J_h` varies with the pitch angle and the horizontal forces carry `cos α_v`.
+    pub geometric: bool,
+    /// Part of `J_h` that does not scale with `cos² α_v`, kg·m² (0 ≤ it < `j_h`).
+    pub j_h_fixed: f64,
+    /// Main-rotor input reaction on the azimuth `k_vh`, N·m per unit command.
+    pub k_vh: f64,
+    /// Tail-rotor input reaction on the pitch `k_hv`, N·m per unit command.
+    pub k_hv: f64,
+    /// Centrifugal (gyroscopic) coefficient `c_g`, kg·m².
+    pub c_g: f64,
+}
+
+/// `[actuator]`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuator {
+    /// Symmetric command limit `±limits[i]` per motor, command units: V (TRMS), normalised
+    /// (TRAS, at most 1: the model's input range). > 0.
+    pub limits: [f64; 2],
+}
+
+/// `[encoder]`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Encoder {
+    /// Counts per revolution after ×4 quadrature decoding, per axis (> 0).
+    pub counts_per_rev: [u32; 2],
+    /// Time constant of the firmware's rate filter (first-order low pass of the angle
+    /// difference), s (≥ 0; 0 = raw differences).
+    pub rate_time_constant_s: f64,
+}
+
+/// `[control]`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Control {
+    /// Control period, s (> 0, at most 1).
+    pub period_s: f64,
+}
+
+/// `[plausibility]`: what the rig can physically produce; other inputs are rejected by the
+/// controllers and latch a fault in the firmware's control loop.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlausibilitySection {
+    /// Measured angle range `[lo, hi]` per axis, rad (lo < hi).
+    pub angle: [[f64; 2]; 2],
+    /// Largest measured `|rate|` per axis, rad/s (> 0).
+    pub rate: [f64; 2],
+    /// Reference angle range `[lo, hi]` per axis, rad (lo < hi).
+    pub reference_angle: [[f64; 2]; 2],
+    /// Largest reference `|rate|` per axis, rad/s (> 0).
+    pub reference_rate: [f64; 2],
+    /// Largest plausible angle change per control period, rad (> 0).
+    pub max_angle_step: [f64; 2],
+}
+
+/// Anti-windup of a controller's integrators (`anti_windup` key).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AntiWindupKind {
+    /// None: the integrators run free (within their `integral_limits`).
+    None,
+    /// Conditional integration: no integration further into saturation.
+    Clamping,
+    /// Back-calculation with gain `tracking_gain`.
+    BackCalculation,
+}
+
+/// `[fuzzy]` (TRMS): Taskin's fuzzy controller, per axis `[pitch, yaw]`; its command limits
+/// are `[actuator] limits`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fuzzy {
+    /// `SF₁`: `λ_N = SF₁ λ`, s/rad (> 0).
+    pub sf_lambda: [f64; 2],
+    /// `SF₂`: `ė_N = SF₂ ė`, s/rad (> 0).
+    pub sf_rate: [f64; 2],
+    /// `SF₃`: `e_N = SF₃ e`, 1/rad (> 0).
+    pub sf_error: [f64; 2],
+    /// `SF₄`: `u = SF₄ u_N`, V (> 0).
+    pub sf_output: [f64; 2],
+    /// `α` in `λ = ė + α e`, 1/s (≥ 0).
+    pub alpha: [f64; 2],
+}
+
+/// `[lqr]` (TRMS): FF+LQR+PID; command limits are `[actuator] limits`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lqr {
+    /// LQR gain `K`: columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`; V/rad, V/(rad/s),
+    /// V/(rad·s).
+    pub k: [[f64; 6]; 2],
+    /// Gravity feed-forward factor `K_ff` (dimensionless): `u_ff = K_ff m g l_cm / K_pp ·
+    /// cos θ_d` V, from `[plant]`.
+    pub k_ff: f64,
+    /// Anti-windup: `"none"`, `"clamping"` or `"back_calculation"`.
+    pub anti_windup: AntiWindupKind,
+    /// Back-calculation gain, 1/s (> 0); only (and then required) with `"back_calculation"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_gain: Option<f64>,
+    /// Symmetric bound of each integral action `V_i`, V (> 0).
+    pub integral_limits: [f64; 2],
+}
+
+/// The LQR weights of one DILQRC plane (`[dilqr.horizontal]`, `[dilqr.vertical]`).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DilqrPlane {
+    /// Diagonal of `Q` on `[x1, x2, x3, x_a]` (angle, momentum, rotor, integral) (each ≥ 0).
+    pub q_diag: [f64; 4],
+    /// Input weight `R` (> 0).
+    pub r: f64,
+    /// Observer poles = this × the controller poles (> 0).
+    pub observer_scale: f64,
+}
+
+/// Which `(A, B)` the DILQRC is designed on (`[dilqr] model`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DilqrModel {
+    /// The matrices printed in the paper (Eq. 11/12), whatever `[plant]` says.
+    Printed,
+    /// `[plant]` linearised at rest (each plane's own block).
+    Linearised,
+}
+
+/// `[dilqr]` (TRAS): decoupled integral LQR with observers, designed on the host at the
+/// control period; command limits are `[actuator] limits`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Dilqr {
+    /// Design model: `"printed"` or `"linearised"`.
+    pub model: DilqrModel,
+    /// Anti-windup: `"none"`, `"clamping"` or `"back_calculation"`.
+    pub anti_windup: AntiWindupKind,
+    /// Back-calculation gain `k_t` (Eq. 30–31), 1/s (> 0); only with `"back_calculation"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_gain: Option<f64>,
+    /// Symmetric bound of each plane's integral action `K_e x_a`, normalised command (> 0).
+    pub integral_limits: [f64; 2],
+    /// Horizontal plane weights.
+    pub horizontal: DilqrPlane,
+    /// Vertical plane weights.
+    pub vertical: DilqrPlane,
+}
+
+/// `[ccpid]` (TRAS): cross-coupled PID, per output `[horizontal, vertical]`; command limits
+/// are `[actuator] limits`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ccpid {
+    /// Own path proportional gain, per rad.
+    pub own_kp: [f64; 2],
+    /// Own path integral gain, per rad·s.
+    pub own_ki: [f64; 2],
+    /// Own path derivative gain (on the measurement), per rad/s.
+    pub own_kd: [f64; 2],
+    /// Own path derivative filter time constant, s (≥ 0).
+    pub own_tf: [f64; 2],
+    /// Cross path (the other axis to this output) proportional gain, per rad.
+    pub cross_kp: [f64; 2],
+    /// Cross path integral gain, per rad·s.
+    pub cross_ki: [f64; 2],
+    /// Cross path derivative gain, per rad/s.
+    pub cross_kd: [f64; 2],
+    /// Cross path derivative filter time constant, s (≥ 0).
+    pub cross_tf: [f64; 2],
+    /// Anti-windup: `"none"`, `"clamping"` or `"back_calculation"`.
+    pub anti_windup: AntiWindupKind,
+    /// Back-calculation gain `1/T_t`, 1/s (> 0); only with `"back_calculation"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_gain: Option<f64>,
+    /// Symmetric bound of each integral term, normalised command (> 0).
+    pub integral_limits: [f64; 2],
+}
