@@ -1,13 +1,16 @@
-//! The controllers by name, built with their default gains for a plant and control period.
+//! The controllers by name, built with the settings of a rig (default: the paper's) for a
+//! control period.
 
 use twinrotor_core::Controller;
 use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
-use twinrotor_core::fuzzy::FuzzyController;
-use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
-use twinrotor_design::{DilqrPlaneDesign, dilqr_printed};
+use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+use twinrotor_core::lqr::LqrPid;
+use twinrotor_core::pid::CrossCoupledPid;
+use twinrotor_design::{DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
+use twinrotor_rig::Rig;
 
+use crate::rig;
 use crate::scenario::PlantKind;
 
 /// The controllers the simulator knows.
@@ -66,12 +69,19 @@ impl std::str::FromStr for ControllerKind {
     }
 }
 
-/// Build `kind` for `plant` at control period `dt` (s), with its default gains.
+/// Build `kind` for the paper's rig of `plant` at control period `dt` (s).
 pub fn build(
     kind: ControllerKind,
     plant: PlantKind,
     dt: f64,
 ) -> Result<Box<dyn Controller>, String> {
+    build_on(kind, &rig::paper(plant), dt)
+}
+
+/// Build `kind` with the settings of `rig` (its controller table, limits and plausibility) at
+/// control period `dt` (s).
+pub fn build_on(kind: ControllerKind, rig: &Rig, dt: f64) -> Result<Box<dyn Controller>, String> {
+    let plant: PlantKind = rig.kind().into();
     if kind.plant() != plant {
         return Err(format!(
             "controller '{}' is designed for the {}, not the {}",
@@ -83,38 +93,50 @@ pub fn build(
     let dt32 = dt as f32;
     let bad = |e: twinrotor_core::antiwindup::ConfigError| format!("{}: {e:?}", kind.name());
     Ok(match kind {
-        ControllerKind::Fuzzy => Box::new(FuzzyController::taskin(dt32)),
-        ControllerKind::Lqr => Box::new(LqrPid::new(dt32, LqrPidConfig::TASKIN).map_err(bad)?),
-        ControllerKind::Dilqr => Box::new(Dilqr::new(dt32, dilqr_paper_config(dt)?).map_err(bad)?),
+        ControllerKind::Fuzzy => Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?)),
+        ControllerKind::Lqr => Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?),
+        ControllerKind::Dilqr => Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?),
         ControllerKind::Ccpid => {
-            Box::new(CrossCoupledPid::new(dt32, CrossCoupledPidConfig::TRAS).map_err(bad)?)
+            Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
     })
 }
 
 /// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights
 /// (read as `diag(q, 0, 0, q)`), observers at 5× / 0.25× the controller poles, discretised
-/// (ZOH) at the control period `dt`.
+/// (ZOH) at the control period `dt` (all from the paper's rig file).
 pub fn dilqr_paper_config(dt: f64) -> Result<DilqrConfig, String> {
-    let plane = |p: TrasPlane| {
-        dilqr_printed(p, dt)
-            .map(|d| plane_gains(&d))
+    dilqr_config(&rig::paper(PlantKind::Tras), dt)
+}
+
+/// The DILQRC of `rig`: per plane, LQR with the `[dilqr.horizontal]` / `[dilqr.vertical]`
+/// weights on the `[dilqr] model` matrices, observers at `observer_scale` × the controller
+/// poles, discretised (ZOH) at `dt`.
+pub fn dilqr_config(rig: &Rig, dt: f64) -> Result<DilqrConfig, String> {
+    dilqr_config_with(rig, dt, |plane| {
+        let w = rig.dilqr_weights(plane)?;
+        Ok((w.q_diag, w.r))
+    })
+}
+
+/// [`dilqr_config`] with each plane's `(Q diagonal, R)` from `weights` instead of the rig's.
+pub fn dilqr_config_with(
+    rig: &Rig,
+    dt: f64,
+    weights: impl Fn(TrasPlane) -> Result<([f64; 4], f64), String>,
+) -> Result<DilqrConfig, String> {
+    let plane = |p: TrasPlane| -> Result<PlaneGains, String> {
+        let (a, b) = rig.dilqr_plane_model(p)?;
+        let scale = rig.dilqr_weights(p)?.observer_scale;
+        let (q, r) = weights(p)?;
+        dilqr_plane(&a, &b, q, r, scale, dt)
+            .map(|d| d.plane_gains())
             .map_err(|e| format!("DILQRC design failed for the {p:?} plane: {e}"))
     };
-    Ok(DilqrConfig::tras([
-        plane(TrasPlane::Horizontal)?,
-        plane(TrasPlane::Vertical)?,
-    ]))
+    Ok(rig.dilqr_config([plane(TrasPlane::Horizontal)?, plane(TrasPlane::Vertical)?])?)
 }
 
 /// The `f32` gain data the controller runs from a host design.
 pub fn plane_gains(d: &DilqrPlaneDesign) -> PlaneGains {
-    let v = |x: &[f64; 3]| x.map(|e| e as f32);
-    PlaneGains {
-        a_d: d.a_d.map(|row| v(&row)),
-        b_d: v(&d.b_d),
-        l: v(&d.l_d),
-        k: v(&d.k),
-        k_e: d.k_e as f32,
-    }
+    d.plane_gains()
 }

@@ -8,6 +8,7 @@ pub mod metrics;
 pub mod pil;
 pub mod report;
 pub mod reproduce;
+pub mod rig;
 pub mod robust;
 pub mod run;
 pub mod scenario;

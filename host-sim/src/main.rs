@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli;
 use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::rig::RigArg;
 use twinrotor_sim::run::{RunOptions, run_with_faults};
 use twinrotor_sim::scenario::{self, PlantKind};
 use twinrotor_sim::sim::CsvWriter;
@@ -112,6 +113,8 @@ struct RunArgs {
     /// if never. At most 100 faults.
     #[arg(long = "inject", value_name = "SPEC")]
     inject: Vec<String>,
+    #[command(flatten)]
+    rig: RigArg,
 }
 
 fn main() -> ExitCode {
@@ -161,12 +164,15 @@ fn fail(msg: &str) -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// The plant of a `run`: `--plant` if given, else the one that the scenario or the controller
-/// (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
+/// The plant of a `run`: `--plant` if given, else the rig file's, else the one that the
+/// scenario or the controller (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
 /// left for [`run`] to reject with its one-line reason.
 fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     if let Some(name) = &args.plant {
         return name.parse();
+    }
+    if let Some(kind) = args.rig.kind()? {
+        return Ok(kind);
     }
     if let Some(name) = &args.scenario {
         return Ok(scenario::find(name)?.plant);
@@ -201,6 +207,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
             .iter()
             .map(|spec| spec.parse())
             .collect::<Result<_, _>>()?,
+        rig: Some(args.rig.load(plant)?),
     };
     // Open the CSV file before the run, so a bad path fails fast; rows stream to it.
     let mut csv = match &args.csv {

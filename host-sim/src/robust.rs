@@ -8,7 +8,7 @@
 //!   the sweep's seed, so a sweep is reproducible and sample `i` is the same plant whatever the
 //!   number of threads), run from rest through the scenario with a fresh controller.
 //! - **Diverged**: an angle became non-finite or left the rig's plausible range (the
-//!   controllers' own input check, `Plausibility::TRMS` / `TRAS`: e.g. the TRMS pitch beyond
+//!   controllers' own input check, the rig file's `[plausibility]` (default `Plausibility::TRMS` / `TRAS`): e.g. the TRMS pitch beyond
 //!   ±(π/2 + 0.5) rad, the TRAS azimuth beyond ±2π): the loop has lost the axis. The run stops
 //!   there.
 //! - **Settled**: not diverged, and every axis that takes a step over its metric window is
@@ -31,7 +31,6 @@ use crate::metrics::AxisMetrics;
 use twinrotor_core::Plausibility;
 
 use crate::run::{PlantModel, Setup};
-use crate::scenario::PlantKind;
 use crate::sim::{Tick, TickSink};
 use crate::tuning::st_plus_ov;
 
@@ -154,11 +153,7 @@ struct DivergenceWatch {
 }
 
 impl DivergenceWatch {
-    fn new(plant: PlantKind) -> Self {
-        let plausible = match plant {
-            PlantKind::Trms => Plausibility::TRMS,
-            PlantKind::Tras => Plausibility::TRAS,
-        };
+    fn new(plausible: Plausibility) -> Self {
         Self {
             range: plausible.angle.map(|r| r.map(f64::from)),
             diverged: false,
@@ -249,7 +244,7 @@ pub fn run_sample(
     sample: &SampledPlant,
     envelope: Option<&mut Envelope>,
 ) -> Result<SampleResult, String> {
-    let mut sinks = (DivergenceWatch::new(setup.plant.kind()), envelope);
+    let mut sinks = (DivergenceWatch::new(setup.rig.plausibility()), envelope);
     let metrics = match setup.metrics(&sample.plant, &mut sinks) {
         Ok(m) => Some(m),
         Err(_) if sinks.0.diverged => None,

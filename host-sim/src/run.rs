@@ -4,7 +4,8 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 
 use twinrotor_core::Controller;
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_plant::{Tras, TrasCoupling, Trms};
+use twinrotor_rig::Rig;
 
 use crate::controllers::{self, ControllerKind};
 use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
@@ -12,7 +13,7 @@ use crate::metrics::AxisMetrics;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
 use crate::sim::{SimConfig, TickSink, Trajectory, simulate_with_faults};
-use crate::tuning::{TunedParams, controller_from_params};
+use crate::tuning::{TunedParams, controller_from_params_on};
 
 /// What to run. `None` fields take the plant's / scenario's defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,6 +42,8 @@ pub struct RunOptions {
     pub params: Option<PathBuf>,
     /// Injected faults ([`crate::faults`]).
     pub faults: Vec<Fault>,
+    /// The rig (`--rig`; its kind must be `plant`); `None`: the paper's rig of `plant`.
+    pub rig: Option<Rig>,
 }
 
 impl RunOptions {
@@ -59,6 +62,7 @@ impl RunOptions {
             decoupled: false,
             params: None,
             faults: Vec::new(),
+            rig: None,
         }
     }
 
@@ -154,11 +158,28 @@ pub enum PlantModel {
 impl PlantModel {
     /// The paper's model of `kind` (`decoupled`: the TRAS without its coupling terms).
     pub fn nominal(kind: PlantKind, decoupled: bool) -> Self {
+        let rig = crate::rig::paper(kind);
         match kind {
-            PlantKind::Trms => Self::Trms(Trms::default()),
-            PlantKind::Tras if decoupled => Self::Tras(Tras::decoupled()),
-            PlantKind::Tras => Self::Tras(Tras::default()),
+            PlantKind::Trms => Self::Trms(Trms::new(rig.trms_params().unwrap_or_default())),
+            PlantKind::Tras => {
+                let mut params = rig.tras_params().unwrap_or_default();
+                if decoupled {
+                    params.coupling = TrasCoupling::NONE;
+                }
+                Self::Tras(Tras::new(params))
+            }
         }
+    }
+
+    /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
+    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
+        Ok(match rig.kind().into() {
+            PlantKind::Trms if decoupled => {
+                return Err("--decoupled applies to the tras only".into());
+            }
+            PlantKind::Trms => Self::Trms(crate::rig::trms(rig)?),
+            PlantKind::Tras => Self::Tras(crate::rig::tras(rig, decoupled)?),
+        })
     }
 
     /// Which plant.
@@ -232,6 +253,8 @@ pub struct Setup {
     pub controller_name: String,
     /// TRAS: the decoupled model was asked for (reported with the settings).
     pub decoupled: bool,
+    /// The rig whose plant and controller settings run.
+    pub rig: Rig,
     controller: ControllerSource,
 }
 
@@ -269,8 +292,15 @@ impl Setup {
         if options.decoupled && plant != PlantKind::Tras {
             return Err("--decoupled applies to the tras only".into());
         }
+        let rig = match &options.rig {
+            Some(rig) => {
+                crate::rig::check_kind(rig, plant, &format!("rig \"{}\"", rig.name))?;
+                rig.clone()
+            }
+            None => crate::rig::paper(plant),
+        };
         let mut config = SimConfig::for_scenario(&scenario);
-        config.dt = options.dt.unwrap_or(config.dt);
+        config.dt = options.dt.unwrap_or(rig.control.period_s);
         config.duration = options.duration.unwrap_or(config.duration);
         config.substeps = options.substeps;
         config.noise_std = options.noise_std;
@@ -304,8 +334,9 @@ impl Setup {
         let setup = Self {
             scenario,
             config,
-            plant: PlantModel::nominal(plant, options.decoupled),
+            plant: PlantModel::of_rig(&rig, options.decoupled)?,
             decoupled: options.decoupled,
+            rig,
             controller_name,
             controller,
         };
@@ -315,11 +346,12 @@ impl Setup {
 
     /// A fresh controller.
     pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
-        let plant = self.plant.kind();
         match &self.controller {
-            ControllerSource::Builtin(kind) => controllers::build(*kind, plant, self.config.dt),
+            ControllerSource::Builtin(kind) => {
+                controllers::build_on(*kind, &self.rig, self.config.dt)
+            }
             ControllerSource::Tuned(text) => {
-                controller_from_params(text, plant, Some(self.config.dt))
+                controller_from_params_on(text, &self.rig, Some(self.config.dt))
             }
         }
     }

@@ -37,13 +37,10 @@ impl PlantKind {
         }
     }
 
-    /// Default control period: 1 ms for the TRMS (Taskin), 10 ms for the TRAS (the paper's
-    /// fixed step).
+    /// Default control period: the paper's rig's `[control] period_s` (1 ms for the TRMS,
+    /// Taskin; 10 ms for the TRAS, the paper's fixed step).
     pub fn default_dt(self) -> f64 {
-        match self {
-            Self::Trms => 1e-3,
-            Self::Tras => 1e-2,
-        }
+        crate::rig::paper(self).control.period_s
     }
 
     /// Longest meaningful control period, s: half the plant's fastest open-loop time

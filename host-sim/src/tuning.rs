@@ -77,10 +77,11 @@ use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
 use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig, FuzzyController, Taskin};
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
-use twinrotor_design::{DilqrTuning, PsoConfig, dilqr_plane, pso_minimise, trms_integral_lqr};
-use twinrotor_plant::{TrasPlane, Trms};
+use twinrotor_design::{PsoConfig, pso_minimise, trms_integral_lqr};
+use twinrotor_plant::TrasPlane;
+use twinrotor_rig::Rig;
 
-use crate::controllers::{ControllerKind, plane_gains};
+use crate::controllers::{ControllerKind, dilqr_config_with};
 use crate::metrics::{AxisSeries, Window};
 use crate::report::axis_metrics_of;
 use crate::run::PlantModel;
@@ -216,8 +217,20 @@ pub enum TunedConfig {
 
 impl TunedConfig {
     /// The configuration of `kind` with the parameter `values` (in [`parameters`] order) at
-    /// control period `dt` (the DILQRC's discrete gains depend on it).
+    /// control period `dt` (the DILQRC's discrete gains depend on it), on the paper's rig.
     pub fn new(kind: ControllerKind, values: &[f64], dt: f64) -> Result<Self, String> {
+        Self::on_rig(kind, values, dt, &crate::rig::paper(kind.plant()))
+    }
+
+    /// [`Self::new`] on `rig`: what is not tuned (limits, plausibility, anti-windup, filter
+    /// constants, DILQRC model and observer speed) comes from the rig's controller table, and
+    /// the LQR is designed on the rig's plant.
+    pub fn on_rig(
+        kind: ControllerKind,
+        values: &[f64],
+        dt: f64,
+        rig: &Rig,
+    ) -> Result<Self, String> {
         let expected = parameters(kind).len();
         if values.len() != expected {
             return Err(format!(
@@ -226,6 +239,7 @@ impl TunedConfig {
                 values.len()
             ));
         }
+        crate::rig::check_kind(rig, kind.plant(), &format!("rig \"{}\"", rig.name))?;
         // The controllers run in f32: a value beyond its range would become ±∞ there.
         for (p, v) in parameters(kind).iter().zip(values) {
             if !(v.is_finite() && v.abs() <= f64::from(f32::MAX)) {
@@ -239,20 +253,15 @@ impl TunedConfig {
         }
         let f = |v: f64| v as f32;
         let config = match kind {
-            ControllerKind::Dilqr => {
-                let plane = |p: TrasPlane, q: f64, r: f64| {
-                    let (a, b) = p.printed();
-                    let scale = DilqrTuning::table2(p).observer_scale;
-                    dilqr_plane(&a, &b, [q, 0.0, 0.0, q], r, scale, dt)
-                        .map(|d| plane_gains(&d))
-                        .map_err(|e| format!("DILQRC design failed for the {p:?} plane: {e}"))
+            ControllerKind::Dilqr => Self::Dilqr(dilqr_config_with(rig, dt, |p| {
+                let (q, r) = match p {
+                    TrasPlane::Horizontal => (values[0], values[1]),
+                    TrasPlane::Vertical => (values[2], values[3]),
                 };
-                Self::Dilqr(DilqrConfig::tras([
-                    plane(TrasPlane::Horizontal, values[0], values[1])?,
-                    plane(TrasPlane::Vertical, values[2], values[3])?,
-                ]))
-            }
+                Ok(([q, 0.0, 0.0, q], r))
+            })?),
             ControllerKind::Fuzzy => {
+                let base = rig.fuzzy_config()?;
                 let axis = |base: &AxisConfig| AxisConfig {
                     sf_lambda: f(values[0]),
                     sf_rate: f(values[1]),
@@ -261,14 +270,14 @@ impl TunedConfig {
                     alpha: f(values[4]),
                     limits: base.limits,
                 };
-                let [p, y] = &FuzzyConfig::TASKIN.axes;
+                let [p, y] = &base.axes;
                 Self::Fuzzy(FuzzyConfig {
                     axes: [axis(p), axis(y)],
-                    ..FuzzyConfig::TASKIN
+                    ..base
                 })
             }
             ControllerKind::Ccpid => {
-                let base = CrossCoupledPidConfig::TRAS;
+                let base = rig.ccpid_config()?;
                 let own = |i: usize, g: &PidGains| PidGains {
                     kp: f(values[i]),
                     ki: f(values[i + 1]),
@@ -292,11 +301,11 @@ impl TunedConfig {
             }
             ControllerKind::Lqr => {
                 let q: [f64; 6] = core::array::from_fn(|i| values[i]);
-                let design = trms_integral_lqr(&Trms::default(), q, [1.0, 1.0])
+                let design = trms_integral_lqr(&crate::rig::trms(rig)?, q, [1.0, 1.0])
                     .map_err(|e| format!("LQR design failed: {e}"))?;
                 Self::Lqr(LqrPidConfig {
                     k: design.k.map(|row| row.map(f)),
-                    ..LqrPidConfig::TASKIN
+                    ..rig.lqr_config()?
                 })
             }
         };
@@ -567,6 +576,8 @@ pub struct Problem {
     /// The plants every parameter set runs on (the nominal one unless [`Problem::robust`]).
     plants: Vec<PlantModel>,
     aggregate: Aggregate,
+    /// The rig whose untuned settings and nominal plant the problem uses.
+    rig: Rig,
 }
 
 impl Problem {
@@ -617,7 +628,22 @@ impl Problem {
             cost,
             plants: vec![PlantModel::nominal(kind.plant(), false)],
             aggregate: Aggregate::Mean,
+            rig: crate::rig::paper(kind.plant()),
         })
+    }
+
+    /// The same problem on `rig` (its nominal plant and untuned settings); call before
+    /// [`Self::robust`].
+    pub fn on_rig(mut self, rig: Rig) -> Result<Self, String> {
+        crate::rig::check_kind(&rig, self.kind.plant(), &format!("rig \"{}\"", rig.name))?;
+        self.plants = vec![PlantModel::of_rig(&rig, false)?];
+        self.rig = rig;
+        Ok(self)
+    }
+
+    /// The rig.
+    pub fn rig(&self) -> &Rig {
+        &self.rig
     }
 
     /// The same problem with its cost taken over `plants` (the same set for every parameter
@@ -670,13 +696,14 @@ impl Problem {
 
     /// The closed-loop run with parameter `values` on the nominal plant.
     pub fn simulate(&self, values: &[f64]) -> Result<Trajectory, String> {
-        self.simulate_on(values, &PlantModel::nominal(self.kind.plant(), false))
+        let nominal = PlantModel::of_rig(&self.rig, false)?;
+        self.simulate_on(values, &nominal)
     }
 
     /// The closed-loop run with parameter `values` on `plant`.
     pub fn simulate_on(&self, values: &[f64], plant: &PlantModel) -> Result<Trajectory, String> {
         let mut controller =
-            TunedConfig::new(self.kind, values, self.sim.dt)?.build(self.sim.dt)?;
+            TunedConfig::on_rig(self.kind, values, self.sim.dt, &self.rig)?.build(self.sim.dt)?;
         let mut trajectory = Trajectory::with_capacity(self.sim.ticks());
         plant.simulate_into(
             controller.as_mut(),
@@ -914,9 +941,14 @@ impl TunedParams {
         Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// The configuration at control period `dt`.
+    /// The configuration at control period `dt`, on the paper's rig.
     pub fn config(&self, dt: f64) -> Result<TunedConfig, String> {
         TunedConfig::new(self.controller, &self.values, dt)
+    }
+
+    /// The configuration at control period `dt` on `rig`.
+    pub fn config_on(&self, dt: f64, rig: &Rig) -> Result<TunedConfig, String> {
+        TunedConfig::on_rig(self.controller, &self.values, dt, rig)
     }
 }
 
@@ -938,6 +970,26 @@ pub fn controller_from_params(
     }
     let dt = dt.unwrap_or(params.dt);
     params.config(dt)?.build(dt)
+}
+
+/// [`controller_from_params`] on `rig` (whose kind is the plant).
+pub fn controller_from_params_on(
+    text: &str,
+    rig: &Rig,
+    dt: Option<f64>,
+) -> Result<Box<dyn Controller>, String> {
+    let params = TunedParams::from_json(text)?;
+    let plant: PlantKind = rig.kind().into();
+    if params.controller.plant() != plant {
+        return Err(format!(
+            "the tuned controller '{}' is for the {}, not the {}",
+            params.controller.name(),
+            params.controller.plant().name(),
+            plant.name()
+        ));
+    }
+    let dt = dt.unwrap_or(params.dt);
+    params.config_on(dt, rig)?.build(dt)
 }
 
 #[cfg(test)]

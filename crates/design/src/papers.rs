@@ -11,6 +11,21 @@ use crate::linalg::{Domain, Mat, check_stable, column, eigenvalues, matrix, to_a
 use crate::lqr::lqr;
 use crate::observer::{discrete_observer_gain, observer_gain, sampled_poles};
 
+impl DilqrPlaneDesign {
+    /// The `f32` data the controller runs (`twinrotor_core::dilqr::PlaneGains`): `A_d`,
+    /// `b_d`, `l_d`, `K`, `K_e`, each rounded once to `f32`.
+    pub fn plane_gains(&self) -> twinrotor_core::dilqr::PlaneGains {
+        let v = |x: &[f64; 3]| x.map(|e| e as f32);
+        twinrotor_core::dilqr::PlaneGains {
+            a_d: self.a_d.map(|row| v(&row)),
+            b_d: v(&self.b_d),
+            l: v(&self.l_d),
+            k: v(&self.k),
+            k_e: self.k_e as f32,
+        }
+    }
+}
+
 /// Taskin (a.13): `Q = diag(200, 150, 100, 200, 50, 50)` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`.
 pub const TASKIN_Q_DIAG: [f64; 6] = [200.0, 150.0, 100.0, 200.0, 50.0, 50.0];
 /// Taskin (a.13): `R = I₂`.

@@ -105,8 +105,18 @@ impl Rig {
     /// Never for the shipped files: the crate's tests load both (an invalid embedded file is a
     /// build of this crate that fails its tests).
     pub fn paper(kind: PlantKind) -> Self {
-        Self::from_toml_named(paper_text(kind), paper_path(kind))
-            .unwrap_or_else(|e| panic!("embedded paper rig: {e}"))
+        // Parsed once per process: the simulator asks for it in every run of a sweep.
+        static PAPERS: [std::sync::OnceLock<Rig>; 2] =
+            [std::sync::OnceLock::new(), std::sync::OnceLock::new()];
+        let slot = match kind {
+            PlantKind::Trms => &PAPERS[0],
+            PlantKind::Tras => &PAPERS[1],
+        };
+        slot.get_or_init(|| {
+            Self::from_toml_named(paper_text(kind), paper_path(kind))
+                .unwrap_or_else(|e| panic!("embedded paper rig: {e}"))
+        })
+        .clone()
     }
 
     /// Parse and validate a rig file's text.

@@ -12,6 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 
 use crate::reproduce::figures::{BUCKETS, Figure, Panel, Series, write_all};
+use crate::rig::RigArg;
 use crate::robust::{Envelope, Sweep, SweepConfig, sweep};
 use crate::run::{RunOptions, Setup};
 use crate::scenario::PlantKind;
@@ -20,9 +21,9 @@ use crate::scenario::PlantKind;
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Plant model: trms or tras.
-    #[arg(long, default_value = "trms")]
-    pub plant: PlantKind,
+    /// Plant model: trms or tras (default: the rig file's, else trms).
+    #[arg(long)]
+    pub plant: Option<PlantKind>,
     /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).
     #[arg(long)]
     pub controller: Option<String>,
@@ -53,16 +54,24 @@ pub struct Args {
     /// No progress bar or timing on standard error.
     #[arg(long)]
     pub quiet: bool,
+    /// The rig (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
+    let plant = match args.plant {
+        Some(plant) => plant,
+        None => args.rig.kind()?.unwrap_or(PlantKind::Trms),
+    };
     let options = RunOptions {
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
         duration: args.duration,
         params: args.params.clone(),
-        ..RunOptions::new(args.plant)
+        rig: Some(args.rig.load(plant)?),
+        ..RunOptions::new(plant)
     };
     let setup = Setup::new(&options)?;
     let config = SweepConfig {
@@ -94,10 +103,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
             started.elapsed().as_secs_f64()
         );
     }
-    let axes = args.plant.axes();
+    let axes = plant.axes();
     if args.json {
         let mut v = result.to_json(axes);
-        v["plant"] = args.plant.name().into();
+        v["plant"] = plant.name().into();
         v["controller"] = setup.controller_name.clone().into();
         v["scenario"] = setup.scenario.name.into();
         crate::outln!("{v}");
@@ -105,7 +114,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         crate::outln!(
             "{} on {} with {} ({} s at dt = {} s)",
             setup.scenario.name,
-            args.plant.name(),
+            plant.name(),
             setup.controller_name,
             setup.config.duration,
             setup.config.dt

@@ -14,6 +14,7 @@ use twinrotor_design::PsoConfig;
 use crate::controllers::ControllerKind;
 use crate::metrics::Window;
 use crate::report::axis_metrics_of;
+use crate::rig::RigArg;
 use crate::robust::{SweepConfig, sample_plants};
 use crate::run::PlantModel;
 use crate::scenario::{self, PlantKind};
@@ -51,7 +52,7 @@ pub struct Args {
     /// Run length of each evaluation, s.
     #[arg(long, default_value_t = DEFAULT_DURATION)]
     pub duration: f64,
-    /// Control period, s (default: 0.001 trms, 0.01 tras).
+    /// Control period, s (default: the rig's `[control] period_s`).
     #[arg(long)]
     pub dt: Option<f64>,
     /// Write the best parameters as a tuned-parameter JSON file (read by `export --from`).
@@ -71,6 +72,9 @@ pub struct Args {
     /// No progress bar or timing on standard error.
     #[arg(long)]
     pub quiet: bool,
+    /// The rig (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: RigArg,
 }
 
 /// The robust part of a tuning: how many plants, their spread, how costs combine.
@@ -94,8 +98,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
         ));
     }
     let scenario = scenario::find(args.scenario.as_deref().unwrap_or(plant.default_scenario()))?;
-    let dt = args.dt.unwrap_or(plant.default_dt());
-    let mut problem = Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?;
+    let rig = args.rig.load(plant)?;
+    let dt = args.dt.unwrap_or(rig.control.period_s);
+    let mut problem =
+        Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?.on_rig(rig)?;
     if args.robust.is_none() && (args.spread.is_some() || args.worst_case) {
         return Err("--spread and --worst-case apply to robust tuning: add --robust N".into());
     }
@@ -128,7 +134,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             seed: args.seed,
         };
         sweep.validate(problem.sim().ticks())?;
-        let nominal = PlantModel::nominal(kind.plant(), false);
+        let nominal = PlantModel::of_rig(problem.rig(), false)?;
         let sampled = sample_plants(&nominal, r.spread, args.seed, r.plants);
         problem = problem.robust(sampled.into_iter().map(|s| s.plant).collect(), r.aggregate)?;
     }
