@@ -4,12 +4,14 @@
 //! Chosen at build time (cargo features): the board, `qemu` (QEMU `mps2-an386`, processor in
 //! the loop) or `stm32f4` (NUCLEO-F401RE), and the controller, `fuzzy`, `lqr`, `dilqr` or
 //! `ccpid`. Build for `thumbv7em-none-eabihf`; see `README.md` in this folder.
+//!
+//! The link session, the sensor path and the rig constants are `twinrotor-runtime`'s: the
+//! host runs the same code to predict these boards bit for bit.
 #![no_std]
 
 pub mod config;
 pub mod controllers;
 pub mod gains;
-pub mod session;
 
 #[cfg(feature = "qemu")]
 pub mod qemu;

@@ -46,7 +46,9 @@ use twinrotor_link::{Faults, FrameDecoder, LinkError, Message};
 
 use crate::config::Rig;
 use crate::controllers::{SELECTED_ID, SELECTED_RIG, Selected, selected};
-use crate::session::{Exit, Received, Serial, Session, send};
+#[cfg(feature = "hil")]
+use twinrotor_runtime::LinkSensor;
+use twinrotor_runtime::{Exit, LatchCounts, Received, Serial, Session, send};
 
 /// Periods without a valid measurement before the motors are stopped (at 1 ms: 50 ms).
 pub const LINK_TIMEOUT_TICKS: u32 = 50;
@@ -87,6 +89,12 @@ pub struct LinkGuard<S> {
     pub link_ok: bool,
 }
 
+impl<S: LatchCounts> LatchCounts for LinkGuard<S> {
+    fn latch(&mut self, counts: [i32; 2]) {
+        self.inner.latch(counts);
+    }
+}
+
 impl<S: AngleSensor<Error = core::convert::Infallible>> AngleSensor for LinkGuard<S> {
     type Error = SensorError;
 
@@ -110,7 +118,7 @@ type Motors = HBridgePair<
 #[cfg(not(feature = "hil"))]
 type Sensor = LinkGuard<twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<TIM4>>>;
 #[cfg(feature = "hil")]
-type Sensor = LinkGuard<crate::session::LinkSensor<'static>>;
+type Sensor = LinkGuard<LinkSensor>;
 
 /// USART2 transmit half as the session's byte sink.
 struct Link {
@@ -118,7 +126,7 @@ struct Link {
 }
 
 impl Serial for Link {
-    fn wait_byte(&mut self) -> Result<u8, Exit> {
+    fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
         // Reception is interrupt-driven on this board (see `USART2`); never called.
         Err(Exit::Link)
     }
@@ -143,15 +151,9 @@ struct Board {
     latest: Option<(u32, Reference)>,
     /// A fault was logged already (log once, not every period).
     fault_logged: bool,
-    #[cfg(feature = "hil")]
-    counts: &'static crate::session::LinkCounts,
 }
 
 static BOARD: Mutex<RefCell<Option<Board>>> = Mutex::new(RefCell::new(None));
-
-/// HIL: the host plant's counts, read by the sensor like timer registers.
-#[cfg(feature = "hil")]
-static HIL_COUNTS: crate::session::LinkCounts = crate::session::LinkCounts::new();
 
 fn with_board(f: impl FnOnce(&mut Board)) {
     cortex_m::interrupt::free(|cs| {
@@ -202,7 +204,7 @@ impl Board {
                 self.latest = Some((seq, reference));
                 #[cfg(feature = "hil")]
                 {
-                    self.counts.set(counts);
+                    self.session.sensor_mut().latch(counts);
                     self.tick();
                 }
                 #[cfg(not(feature = "hil"))]
@@ -286,11 +288,9 @@ pub fn run() -> ! {
         rig.encoders(first, second)
     };
     #[cfg(feature = "hil")]
-    let counts = &HIL_COUNTS;
-    #[cfg(feature = "hil")]
-    let inner = {
-        let (first, second) = counts.counters();
-        rig.encoders(first, second)
+    let inner = LinkSensor::new(rig);
+    let Some(inner) = inner else {
+        panic!("invalid rate filter constants")
     };
     let sensor = LinkGuard {
         inner,
@@ -301,7 +301,7 @@ pub fn run() -> ! {
         Ok(c) => c,
         Err(e) => panic!("controller configuration rejected: {:?}", e),
     };
-    let session = Session::new(sensor, controller, motors, rig);
+    let session = Session::new(sensor, controller, motors, SELECTED_ID, rig);
 
     // Link.
     let serial = match dp
@@ -314,10 +314,7 @@ pub fn run() -> ! {
     let (tx, mut rx) = serial.split();
     rx.listen();
     let mut link = Link { tx };
-    send(
-        &mut link,
-        &Session::<Sensor, Selected, Motors>::hello(SELECTED_ID, rig),
-    );
+    send(&mut link, &session.hello());
 
     // Loop / watchdog timer at the control period.
     let mut tick_timer = dp.TIM5.counter_hz(&mut rcc);
@@ -336,8 +333,6 @@ pub fn run() -> ! {
         ticks_since_measurement: LINK_TIMEOUT_TICKS + 1,
         latest: None,
         fault_logged: false,
-        #[cfg(feature = "hil")]
-        counts,
     };
     cortex_m::interrupt::free(|cs| BOARD.borrow(cs).replace(Some(board)));
     defmt::info!(

@@ -24,7 +24,7 @@ use cortex_m_semihosting::hprintln;
 use twinrotor_core::{Controller, Measurement, Reference, math};
 use twinrotor_firmware::controllers;
 use twinrotor_firmware::qemu::exit;
-use twinrotor_firmware::session::Exit;
+use twinrotor_runtime::Exit;
 
 /// Steps per batch.
 const STEPS: usize = 1000;
@@ -198,11 +198,8 @@ fn main() -> ! {
     report("ccpid", measure(&tras, step_of(&mut ccpid)), None);
 
     // RAM of the control state (all of it lives on the stack of `main` in the firmware).
-    type Session<C> = twinrotor_firmware::session::Session<
-        twinrotor_firmware::session::LinkSensor<'static>,
-        C,
-        twinrotor_firmware::session::NoMotors,
-    >;
+    type Session<C> =
+        twinrotor_runtime::Session<twinrotor_runtime::LinkSensor, C, twinrotor_runtime::NoMotors>;
     hprintln!(
         "state bytes (controller / link session with it): fuzzy {} / {}, lqr {} / {}, dilqr {} / {}, ccpid {} / {}",
         size_of_val(&fuzzy),

@@ -8,8 +8,8 @@
 //! ```
 //!
 //! - [`lockstep`]: the plant side, generic over a [`Target`].
-//! - [`reference`]: the firmware's data path replayed on the host ([`HostFirmware`]), the
-//!   bit-exact reference for PIL.
+//! - [`runtime`]: the firmware runtime itself on the host ([`HostRuntime`]), the bit-exact
+//!   prediction of PIL and HIL.
 //! - [`qemu`]: QEMU as a child process ([`QemuTarget`]), [`target`]: a link session with any
 //!   firmware ([`LinkTarget`]), [`link`]: frames with a deadline on every read.
 //! - [`firmware`]: building the `qemu` board ELF.
@@ -22,7 +22,7 @@ pub mod firmware;
 pub mod link;
 pub mod lockstep;
 pub mod qemu;
-pub mod reference;
+pub mod runtime;
 pub mod target;
 
 use std::path::PathBuf;
@@ -33,7 +33,7 @@ use twinrotor_plant::{Tras, Trms};
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
 pub use qemu::{QemuConfig, QemuTarget};
-pub use reference::{FirmwareRig, HostFirmware, controller_id};
+pub use runtime::{HostRuntime, controller_id, firmware_rig};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -72,7 +72,7 @@ impl Plan {
             )));
         }
         let dt = plant.default_dt();
-        if dt as f32 != FirmwareRig::of(plant).period_s {
+        if dt as f32 != firmware_rig(plant).period_s {
             return Err(PilError::Config(format!(
                 "the firmware's period differs from the {}'s {dt} s",
                 plant.name()
@@ -138,9 +138,9 @@ impl Plan {
         Ok((report, run))
     }
 
-    /// The same run with the firmware's data path replayed on the host.
+    /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
     pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run(&mut HostFirmware::new(self.controller)?)
+        self.run(&mut HostRuntime::new(self.controller)?)
     }
 
     /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`

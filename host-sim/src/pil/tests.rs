@@ -43,7 +43,7 @@ fn fake_board(mut port: impl Read + Write, fault: Fault) {
     if fault == Fault::HangUpAfterHello {
         return;
     }
-    let mut firmware = HostFirmware::new(ControllerKind::Dilqr).unwrap();
+    let mut firmware = HostRuntime::new(ControllerKind::Dilqr).unwrap();
     let mut decoder = FrameDecoder::new();
     let mut buf = [0u8; 64];
     let deadline = Instant::now() + Duration::from_secs(20);

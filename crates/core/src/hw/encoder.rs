@@ -138,6 +138,11 @@ impl<Q: QuadratureCounter> EncoderAngle<Q> {
         self.counts = 0;
     }
 
+    /// The counter (e.g. to latch a count that arrived over a link before the next read).
+    pub fn counter_mut(&mut self) -> &mut Q {
+        &mut self.counter
+    }
+
     /// Give the counter back.
     pub fn release(self) -> Q {
         self.counter
@@ -285,6 +290,11 @@ where
     /// The two encoders.
     pub fn encoders(&self) -> (&EncoderAngle<A>, &EncoderAngle<B>) {
         (&self.first, &self.second)
+    }
+
+    /// Both counters (e.g. to latch counts that arrived over a link before the next read).
+    pub fn counters_mut(&mut self) -> (&mut A, &mut B) {
+        (self.first.counter_mut(), self.second.counter_mut())
     }
 
     /// Give the encoders back.

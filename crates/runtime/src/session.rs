@@ -1,33 +1,31 @@
 //! The firmware's side of the link protocol, independent of the board.
 //!
 //! ```text
-//! firmware ── Hello ──────────────────────────────► host
-//!          ◄─ Measurement{seq, counts, reference} ──     once per control period
-//!             counts → LinkCounts → EncoderPair (core) → ControlLoop::tick → controller.step
-//!          ── Command{seq, u, faults} ─────────────►
-//!          ◄─ Stop ─────────────────────────────────     end of run: exit
+//! firmware ── Hello (repeated until the host's first byte) ──► host
+//!          ◄─ Measurement{seq, counts, reference} ────────────     once per control period
+//!             counts → LinkSensor → ControlLoop::tick → controller.step
+//!          ── Command{seq, u, faults} ────────────────────────►
+//!          ◄─ Stop ────────────────────────────────────────────     end of run: exit
 //! ```
 //!
-//! Angles are made from the counts exactly as from a timer in encoder mode: the low 16 bits of
-//! each count go through `twinrotor_core::hw::EncoderPair` (wrap-around, scaling, rate filter),
-//! and the tick through `twinrotor_core::hw::ControlLoop` (plausibility checks, latched fault,
-//! safe command). The host replays the same path to check PIL runs bit for bit.
+//! The tick goes through `twinrotor_core::hw::ControlLoop` (plausibility checks, latched fault,
+//! safe command). The host runs this same code to predict a PIL or HIL run bit for bit.
 
 use core::convert::Infallible;
-use core::sync::atomic::{AtomicU16, Ordering};
 
-use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop, EncoderPair, QuadratureCounter};
+use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop};
 use twinrotor_core::{Controller, Reference};
 use twinrotor_link::{
-    ControllerId, Faults, LinkError, MAX_FRAME_LEN, Message, PROTOCOL_VERSION, SequenceCheck,
-    StopReason, encode,
+    ControllerId, Faults, FrameDecoder, LinkError, MAX_FRAME_LEN, Message, PROTOCOL_VERSION,
+    SequenceCheck, StopReason, encode,
 };
 
-use crate::config::Rig;
+use crate::rig::Rig;
+use crate::sensor::LatchCounts;
 
 /// Why the firmware ends a run; on QEMU it becomes the process exit code (semihosting).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "stm32f4", derive(defmt::Format))]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Exit {
     /// The host sent `Stop{DONE}`: exit code 0.
     Done,
@@ -37,7 +35,7 @@ pub enum Exit {
     Protocol,
     /// Too many bad frames in a row: exit code 4.
     Link,
-    /// No byte from the host for too long: exit code 5.
+    /// No byte from the host for too long (or the host closed the link): exit code 5.
     Idle,
     /// The controller's configuration was rejected at start-up: exit code 6.
     Config,
@@ -75,9 +73,11 @@ pub const MAX_CONSECUTIVE_BAD_FRAMES: u8 = 8;
 
 /// A byte stream to the host.
 pub trait Serial {
-    /// The next byte from the host: blocks until one arrives, or returns the [`Exit`] that ends
-    /// the wait (e.g. [`Exit::Idle`] from the board's watchdog).
-    fn wait_byte(&mut self) -> Result<u8, Exit>;
+    /// The next byte from the host; `Ok(None)` if none came within the board's quiet interval
+    /// (a fraction of a second: the session repeats its `Hello` meanwhile), or the [`Exit`]
+    /// that ends the wait (e.g. [`Exit::Idle`] from the board's watchdog, or the host closed
+    /// the link).
+    fn read_byte(&mut self) -> Result<Option<u8>, Exit>;
     /// Send all of `bytes` (blocks until they are queued).
     fn write_all(&mut self, bytes: &[u8]);
 }
@@ -91,48 +91,7 @@ pub fn send(serial: &mut impl Serial, msg: &Message) {
     }
 }
 
-/// The encoder counts of the latest measurement frame, read by [`LinkCount`] like a timer
-/// register (atomics, so that it can be a `static` shared with an interrupt handler).
-#[derive(Debug, Default)]
-pub struct LinkCounts([AtomicU16; 2]);
-
-impl LinkCounts {
-    /// Both counters at 0.
-    pub const fn new() -> Self {
-        Self([AtomicU16::new(0), AtomicU16::new(0)])
-    }
-
-    /// Latch the counts of a measurement. Only the low 16 bits are kept: a 16-bit timer in
-    /// encoder mode shows the same, and `EncoderAngle` unwraps them.
-    pub fn set(&self, counts: [i32; 2]) {
-        for (cell, count) in self.0.iter().zip(counts) {
-            cell.store(count as u16, Ordering::Relaxed);
-        }
-    }
-
-    /// The two counters, axis order of the measurement.
-    pub fn counters(&self) -> (LinkCount<'_>, LinkCount<'_>) {
-        let [a, b] = &self.0;
-        (LinkCount(a), LinkCount(b))
-    }
-}
-
-/// One axis of [`LinkCounts`] as a [`QuadratureCounter`].
-#[derive(Clone, Copy, Debug)]
-pub struct LinkCount<'a>(&'a AtomicU16);
-
-impl QuadratureCounter for LinkCount<'_> {
-    type Error = Infallible;
-
-    fn count(&mut self) -> Result<u16, Infallible> {
-        Ok(self.0.load(Ordering::Relaxed))
-    }
-}
-
-/// The angle sensor of the link boards.
-pub type LinkSensor<'a> = EncoderPair<LinkCount<'a>, LinkCount<'a>>;
-
-/// Motors that are not there (QEMU): every write succeeds.
+/// Motors that are not there (QEMU, the host's prediction): every write succeeds.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoMotors;
 
@@ -170,6 +129,7 @@ pub enum Received {
 #[derive(Debug)]
 pub struct Session<S, C, A> {
     control: ControlLoop<S, C, A>,
+    hello: Message,
     limits: [f32; 2],
     sequence: SequenceCheck,
     /// Flags for the next command: link or sequence trouble since the previous one.
@@ -178,8 +138,8 @@ pub struct Session<S, C, A> {
 }
 
 impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
-    /// A session running `controller` on `rig`.
-    pub fn new(sensor: S, controller: C, actuators: A, rig: &Rig) -> Self {
+    /// A session running `controller` (announced as `id`) on `rig`.
+    pub fn new(sensor: S, controller: C, actuators: A, id: ControllerId, rig: &Rig) -> Self {
         Self {
             control: ControlLoop::new(
                 sensor,
@@ -188,6 +148,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 rig.plausibility,
                 rig.max_angle_step,
             ),
+            hello: hello(id, rig),
             limits: rig.limits,
             sequence: SequenceCheck::new(),
             pending: Faults::NONE,
@@ -195,13 +156,9 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
         }
     }
 
-    /// The first message of a run.
-    pub fn hello(controller: ControllerId, rig: &Rig) -> Message {
-        Message::Hello {
-            protocol_version: PROTOCOL_VERSION,
-            controller,
-            period_us: rig.period_us,
-        }
+    /// The first message of a run (repeated until the host answers).
+    pub fn hello(&self) -> Message {
+        self.hello
     }
 
     /// Classify one decoded frame (or decoding error) from the host.
@@ -284,42 +241,67 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
     }
 }
 
-/// Run a link session to its end: send `Hello`, then answer every measurement; returns why the
-/// run ended (after sending `Stop` where [`Exit::stop_reason`] says so).
+impl<S: AngleSensor + LatchCounts, C: Controller, A: Actuators> Session<S, C, A> {
+    /// Handle one frame from the host on a board whose sensor is the link: a measurement is
+    /// latched and ticked and its `Command` returned as `Ok(Some(_))`; `Err` ends the run.
+    pub fn on_frame(&mut self, frame: Result<Message, LinkError>) -> Result<Option<Message>, Exit> {
+        match self.receive(frame) {
+            Received::Measurement {
+                seq,
+                counts,
+                reference,
+            } => {
+                self.sensor_mut().latch(counts);
+                Ok(Some(self.tick(seq, &reference)))
+            }
+            Received::Exit(exit) => Err(exit),
+            Received::Nothing => Ok(None),
+        }
+    }
+}
+
+/// The first message of a run of `id` on `rig`.
+pub fn hello(id: ControllerId, rig: &Rig) -> Message {
+    Message::Hello {
+        protocol_version: PROTOCOL_VERSION,
+        controller: id,
+        period_us: rig.period_us,
+    }
+}
+
+/// Run a link session to its end: send `Hello` until the host's first byte, then answer every
+/// measurement; returns why the run ended (after sending `Stop` where [`Exit::stop_reason`] says
+/// so).
 ///
 /// The actuators get every command too (the motors of a HIL board; [`NoMotors`] on QEMU).
-pub fn run_link<C: Controller, A: Actuators>(
-    serial: &mut impl Serial,
-    controller: C,
-    actuators: A,
-    id: ControllerId,
-    rig: &Rig,
-) -> Exit {
-    let counts = LinkCounts::new();
-    let (first, second) = counts.counters();
-    let mut session = Session::new(rig.encoders(first, second), controller, actuators, rig);
-    send(serial, &Session::<LinkSensor<'_>, C, A>::hello(id, rig));
-    let mut decoder = twinrotor_link::FrameDecoder::new();
+pub fn run_link<S, C, A>(serial: &mut impl Serial, session: &mut Session<S, C, A>) -> Exit
+where
+    S: AngleSensor + LatchCounts,
+    C: Controller,
+    A: Actuators,
+{
+    let mut decoder = FrameDecoder::new();
+    let mut answered = false;
+    send(serial, &session.hello());
     let exit = loop {
-        let byte = match serial.wait_byte() {
-            Ok(byte) => byte,
+        let byte = match serial.read_byte() {
+            Ok(Some(byte)) => byte,
+            // A Hello sent before the host listened is lost: say it again until it answers.
+            Ok(None) if !answered => {
+                send(serial, &session.hello());
+                continue;
+            }
+            Ok(None) => continue,
             Err(exit) => break exit,
         };
+        answered = true;
         let Some(frame) = decoder.push(byte) else {
             continue;
         };
-        match session.receive(frame) {
-            Received::Measurement {
-                seq,
-                counts: c,
-                reference,
-            } => {
-                counts.set(c);
-                let reply = session.tick(seq, &reference);
-                send(serial, &reply);
-            }
-            Received::Exit(exit) => break exit,
-            Received::Nothing => {}
+        match session.on_frame(frame) {
+            Ok(Some(reply)) => send(serial, &reply),
+            Ok(None) => {}
+            Err(exit) => break exit,
         }
     };
     if let Some(reason) = exit.stop_reason() {

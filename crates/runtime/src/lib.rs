@@ -1,0 +1,34 @@
+//! The firmware runtime of twinrotor: what runs between the wire and the controller, the same
+//! code on every board and on the host.
+//!
+//! `no_std`, no allocation; uses `twinrotor-core` (controllers, `ControlLoop`, encoders) and
+//! `twinrotor-link` (the wire protocol).
+//!
+//! - [`rig`]: the constants of each rig ([`Rig`]: period, encoders, limits, plausibility).
+//! - [`sensor`]: counts from the link read like timer registers ([`LinkSensor`]): 16-bit
+//!   wrap, unwrap, scaling, the rate filter.
+//! - [`session`]: the link session ([`Session`], [`run_link`]): handshake, configuration
+//!   announcement, bad-frame and sequence checks, one `ControlLoop` tick per measurement, the
+//!   command and its fault flags.
+//!
+//! The QEMU board and the NUCLEO-F401RE run it; the host simulator runs it too
+//! (`twinrotor-sim run --sensor encoder`, and the prediction that PIL and HIL runs must equal
+//! bit for bit).
+#![no_std]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing
+    )
+)]
+
+pub mod rig;
+pub mod sensor;
+pub mod session;
+
+pub use rig::{Rig, TRAS, TRMS};
+pub use sensor::{Latch, LatchCounts, LinkSensor};
+pub use session::{Exit, NoMotors, Received, Serial, Session, run_link, send};

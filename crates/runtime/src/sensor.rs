@@ -1,0 +1,94 @@
+//! The sensor path of the link boards: encoder counts that arrive in `Measurement` frames are
+//! read exactly as from a timer in encoder mode.
+//!
+//! ```text
+//! counts (i32, rig resolution) → low 16 bits (Latch) → EncoderAngle (unwrap, scale)
+//!                              → EncoderPair (rate filter) → Measurement
+//! ```
+
+use core::convert::Infallible;
+
+use twinrotor_core::Measurement;
+use twinrotor_core::hw::{AngleSensor, EncoderPair, QuadratureCounter};
+
+use crate::rig::Rig;
+
+/// A 16-bit counter register that holds the last count latched into it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Latch(u16);
+
+impl Latch {
+    /// Keep the low 16 bits of `count`: a 16-bit timer in encoder mode shows the same, and
+    /// `EncoderAngle` unwraps them.
+    pub fn set(&mut self, count: i32) {
+        self.0 = count as u16;
+    }
+}
+
+impl QuadratureCounter for Latch {
+    type Error = Infallible;
+
+    fn count(&mut self) -> Result<u16, Infallible> {
+        Ok(self.0)
+    }
+}
+
+/// A sensor whose counts come from the link: the session latches each measurement's counts
+/// into it before the tick reads it.
+pub trait LatchCounts {
+    /// Hold `counts` (axis order of the measurement) for the next read.
+    fn latch(&mut self, counts: [i32; 2]);
+}
+
+/// The angle sensor of the link boards (QEMU, HIL, the host's prediction of both).
+#[derive(Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct LinkSensor(EncoderPair<Latch, Latch>);
+
+impl LinkSensor {
+    /// Both encoders of `rig` on latched counts; `None` if the rig's rate filter constants
+    /// are invalid.
+    pub fn new(rig: &Rig) -> Option<Self> {
+        rig.encoders(Latch::default(), Latch::default()).map(Self)
+    }
+}
+
+impl LatchCounts for LinkSensor {
+    fn latch(&mut self, [c0, c1]: [i32; 2]) {
+        let (first, second) = self.0.counters_mut();
+        first.set(c0);
+        second.set(c1);
+    }
+}
+
+impl AngleSensor for LinkSensor {
+    type Error = Infallible;
+
+    fn read(&mut self) -> Result<Measurement, Infallible> {
+        self.0.read()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rig::TRMS;
+
+    #[test]
+    fn counts_wrap_like_a_16_bit_timer() {
+        let mut sensor = LinkSensor::new(&TRMS).unwrap();
+        // Zeroing read at a count just below the 16-bit wrap, then 200 counts further on the
+        // far side of it: +200 counts, not −65 336.
+        sensor.latch([65_500, 0]);
+        assert_eq!(sensor.read().unwrap().angle, [0.0, 0.0]);
+        sensor.latch([65_700, -8192]);
+        let m = sensor.read().unwrap();
+        let pitch = 200.0 * core::f32::consts::TAU / 4096.0;
+        assert!((m.angle[0] - pitch).abs() < 1e-6, "{m:?}");
+        // A full reverse turn of the 8192 count yaw encoder.
+        assert!((m.angle[1] + core::f32::consts::TAU).abs() < 1e-5, "{m:?}");
+        // The rate filter sees the step (positive pitch rate, negative yaw rate).
+        assert!(m.rate[0] > 0.0 && m.rate[1] < 0.0, "{m:?}");
+    }
+}

@@ -1,0 +1,117 @@
+//! The firmware runtime (`twinrotor-runtime`) on the host: the prediction that a PIL or HIL run
+//! must equal bit for bit, and what `run --sensor encoder` runs.
+//!
+//! It is the boards' own session code: the counts of each measurement go through
+//! `LinkSensor` (16-bit wrap, unwrap, scaling, rate filter), `ControlLoop` checks the reading
+//! and steps the controller (built as the firmware builds it), and the session derives the
+//! fault flags. Only the transport is missing: messages are handed over in memory.
+
+use twinrotor_core::{Command, Controller, Measurement, Reference};
+use twinrotor_link::{ControllerId, Message};
+use twinrotor_runtime::{LinkSensor, NoMotors, Rig, Session};
+
+use super::error::PilError;
+use super::lockstep::{Answer, Hello, Target};
+use crate::controllers::{self, ControllerKind};
+use crate::scenario::PlantKind;
+
+/// The firmware's constants of a plant's rig.
+pub fn firmware_rig(plant: PlantKind) -> Rig {
+    match plant {
+        PlantKind::Trms => twinrotor_runtime::TRMS,
+        PlantKind::Tras => twinrotor_runtime::TRAS,
+    }
+}
+
+/// The link's name of a controller.
+pub fn controller_id(kind: ControllerKind) -> ControllerId {
+    match kind {
+        ControllerKind::Fuzzy => ControllerId::Fuzzy,
+        ControllerKind::Lqr => ControllerId::Lqr,
+        ControllerKind::Dilqr => ControllerId::Dilqr,
+        ControllerKind::Ccpid => ControllerId::Ccpid,
+    }
+}
+
+/// A boxed controller as a `Controller` value.
+struct Boxed(Box<dyn Controller>);
+
+impl Controller for Boxed {
+    fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
+        self.0.step(reference, measurement)
+    }
+    fn reset(&mut self) {
+        self.0.reset();
+    }
+    fn period(&self) -> f32 {
+        self.0.period()
+    }
+    fn rejection(&self) -> Option<twinrotor_core::Rejection> {
+        self.0.rejection()
+    }
+}
+
+/// The firmware runtime on the host, as a lockstep [`Target`].
+pub struct HostRuntime {
+    session: Session<LinkSensor, Boxed, NoMotors>,
+}
+
+impl HostRuntime {
+    /// The runtime as the firmware built for `kind` runs it.
+    pub fn new(kind: ControllerKind) -> Result<Self, PilError> {
+        Self::with_rig(kind, &firmware_rig(kind.plant()))
+    }
+
+    /// The same runtime with other rig constants (to study e.g. the rate filter; PIL only
+    /// matches with the firmware's own, [`firmware_rig`]).
+    pub fn with_rig(kind: ControllerKind, rig: &Rig) -> Result<Self, PilError> {
+        let plant = kind.plant();
+        // The host's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends on it.
+        let controller =
+            controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
+        let sensor = LinkSensor::new(rig)
+            .ok_or_else(|| PilError::Config("invalid rate filter constants".into()))?;
+        Ok(Self {
+            session: Session::new(
+                sensor,
+                Boxed(controller),
+                NoMotors,
+                controller_id(kind),
+                rig,
+            ),
+        })
+    }
+}
+
+impl Target for HostRuntime {
+    fn start(&mut self) -> Result<Hello, PilError> {
+        match self.session.hello() {
+            Message::Hello {
+                protocol_version,
+                controller,
+                period_us,
+            } => Ok(Hello {
+                protocol_version,
+                controller,
+                period_us,
+            }),
+            other => Err(PilError::Protocol(format!("not a Hello: {other:?}"))),
+        }
+    }
+
+    fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError> {
+        match self.session.on_frame(Ok(*measurement)) {
+            Ok(Some(Message::Command { u, faults, .. })) => Ok(Answer { u, faults }),
+            Ok(other) => Err(PilError::Protocol(format!(
+                "the runtime answered {measurement:?} with {other:?}"
+            ))),
+            Err(exit) => Err(PilError::Protocol(format!(
+                "the runtime ended the run ({exit:?}) on {measurement:?}"
+            ))),
+        }
+    }
+
+    fn finish(&mut self) -> Result<(), PilError> {
+        Ok(())
+    }
+}
