@@ -21,6 +21,8 @@ pub mod error;
 pub mod firmware;
 pub mod link;
 pub mod lockstep;
+pub mod pin;
+pub mod pipes;
 pub mod qemu;
 pub mod runtime;
 pub mod target;
@@ -32,7 +34,7 @@ use twinrotor_plant::{Tras, Trms};
 
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
-pub use qemu::{QemuConfig, QemuTarget};
+pub use qemu::{QemuConfig, QemuTarget, QemuTransport};
 pub use runtime::{HostRuntime, controller_id, firmware_rig};
 pub use target::{LinkTarget, Timeouts};
 

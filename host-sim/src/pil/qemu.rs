@@ -1,7 +1,8 @@
-//! QEMU as a child process: started with the firmware, its first serial port on a loopback TCP
-//! socket, and killed on every path out (the guard's `Drop`).
+//! QEMU as a child process: started with the firmware, the link on the semihosting pipes
+//! ([`super::pipes`], the default) or on its first serial port (UART0) over a loopback TCP
+//! socket or a pseudo-terminal, and killed on every path out (the guard's `Drop`).
 
-use std::io::Read;
+use std::io::{Read, Write};
 use std::net::{Ipv4Addr, SocketAddr, TcpListener, TcpStream};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
@@ -12,9 +13,21 @@ use std::time::{Duration, Instant};
 use twinrotor_link::Message;
 
 use super::error::{PilError, exit_meaning};
-use super::link::FrameLink;
+use super::link::{FrameLink, Port};
 use super::lockstep::{Answer, Hello, Target};
+use super::pin::CpuPin;
+use super::pipes::{PipePaths, PipePort};
 use super::target::{LinkTarget, Timeouts};
+
+/// Which of the QEMU board's transports a run uses (the session above it is the same).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum QemuTransport {
+    /// Whole frames over two named pipes with semihosting calls: ~20–50× faster round trips.
+    #[default]
+    Pipes,
+    /// The emulated UART0 on a loopback TCP socket (the byte stream a board's UART gives).
+    Uart,
+}
 
 /// How to start QEMU.
 #[derive(Clone, Debug, PartialEq)]
@@ -27,6 +40,11 @@ pub struct QemuConfig {
     pub connect_timeout: Duration,
     /// Bounds of the link session.
     pub timeouts: Timeouts,
+    /// The link's transport.
+    pub transport: QemuTransport,
+    /// Run QEMU and the host's lockstep thread on one CPU (see [`super::pin`]): ~5× faster
+    /// round trips on the pipes.
+    pub pin_cpu: bool,
 }
 
 impl Default for QemuConfig {
@@ -36,6 +54,8 @@ impl Default for QemuConfig {
             machine: "mps2-an386".into(),
             connect_timeout: Duration::from_secs(10),
             timeouts: Timeouts::PIL,
+            transport: QemuTransport::default(),
+            pin_cpu: true,
         }
     }
 }
@@ -51,13 +71,23 @@ struct QemuProcess {
 }
 
 impl QemuProcess {
-    fn spawn(config: &QemuConfig, elf: &Path, port: u16) -> Result<Self, PilError> {
-        let serial = format!("tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on");
+    /// QEMU with `elf`, UART0 on `serial` (a QEMU character device), `semihosting_args`
+    /// appended to `-semihosting-config`.
+    fn spawn(
+        config: &QemuConfig,
+        elf: &Path,
+        serial: &str,
+        semihosting_args: Option<&str>,
+    ) -> Result<Self, PilError> {
+        let mut semihosting = String::from("enable=on,target=native");
+        if let Some(args) = semihosting_args {
+            semihosting = format!("{semihosting},{args}");
+        }
         let mut child = Command::new(&config.program)
             .args(["-cpu", "cortex-m4", "-machine", &config.machine])
             .args(["-display", "none", "-monitor", "none"])
-            .args(["-semihosting-config", "enable=on,target=native"])
-            .args(["-serial", &serial])
+            .args(["-semihosting-config", &semihosting])
+            .args(["-serial", serial])
             .arg("-kernel")
             .arg(elf)
             .stdin(Stdio::null())
@@ -190,16 +220,60 @@ fn free_port() -> Result<u16, PilError> {
         .map_err(|e| PilError::io("finding a free TCP port", e))
 }
 
+/// The host's end of the QEMU board's link.
+pub enum QemuPort {
+    /// UART0 over loopback TCP.
+    Tcp(TcpStream),
+    /// The semihosting pipes.
+    Pipes(PipePort),
+}
+
+impl Read for QemuPort {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        match self {
+            Self::Tcp(s) => s.read(buf),
+            Self::Pipes(p) => p.read(buf),
+        }
+    }
+}
+
+impl Write for QemuPort {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self {
+            Self::Tcp(s) => s.write(buf),
+            Self::Pipes(p) => p.write(buf),
+        }
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self {
+            Self::Tcp(s) => s.flush(),
+            Self::Pipes(p) => p.flush(),
+        }
+    }
+}
+
+impl Port for QemuPort {
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        match self {
+            Self::Tcp(s) => Port::set_read_timeout(s, timeout),
+            Self::Pipes(p) => p.set_read_timeout(timeout),
+        }
+    }
+}
+
 /// The firmware running in QEMU, as a lockstep [`Target`].
 pub struct QemuTarget {
-    // Field order: the link closes before QEMU is killed.
-    link: LinkTarget<TcpStream>,
+    // Field order: the link closes before QEMU is killed, the pipes' directory goes last.
+    link: LinkTarget<QemuPort>,
     qemu: QemuProcess,
     close_timeout: Duration,
+    _pipes: Option<PipePaths>,
+    _pin: Option<CpuPin>,
 }
 
 impl QemuTarget {
-    /// Start QEMU with `elf` and connect to its serial port (retrying until
+    /// Start QEMU with `elf` and open its link on `config.transport` (retrying until
     /// `config.connect_timeout`).
     pub fn start(config: &QemuConfig, elf: &Path) -> Result<Self, PilError> {
         if !elf.is_file() {
@@ -208,18 +282,55 @@ impl QemuTarget {
                 elf.display()
             )));
         }
+        match config.transport {
+            QemuTransport::Pipes => Self::start_pipes(config, elf),
+            QemuTransport::Uart => Self::start_tcp(config, elf),
+        }
+    }
+
+    fn start_pipes(config: &QemuConfig, elf: &Path) -> Result<Self, PilError> {
+        let pipes = PipePaths::create()?;
+        let mut qemu = QemuProcess::spawn(config, elf, "null", Some(&pipes.semihosting_args()))?;
+        let port = PipePort::open(&pipes, config.connect_timeout, || {
+            match qemu.wait_exit(Duration::ZERO) {
+                Some(status) => Err(qemu.exited_error(status, "before it opened its pipes")),
+                None => Ok(()),
+            }
+        })?;
+        // QEMU has set itself up (the firmware runs): all its threads exist now.
+        let pin = config
+            .pin_cpu
+            .then(|| CpuPin::new(qemu.child.id()))
+            .flatten();
+        Ok(Self {
+            link: LinkTarget::new(QemuPort::Pipes(port), config.timeouts, true),
+            qemu,
+            close_timeout: config.timeouts.close,
+            _pipes: Some(pipes),
+            _pin: pin,
+        })
+    }
+
+    fn start_tcp(config: &QemuConfig, elf: &Path) -> Result<Self, PilError> {
         // A port taken between `free_port` and QEMU's bind makes QEMU exit: try another.
         let mut last_error = None;
         for _ in 0..3 {
             let port = free_port()?;
-            let mut qemu = QemuProcess::spawn(config, elf, port)?;
+            let serial = format!("tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on");
+            let mut qemu = QemuProcess::spawn(config, elf, &serial, None)?;
             match Self::connect(&mut qemu, port, config.connect_timeout) {
                 Ok(stream) => {
-                    let link = LinkTarget::new(stream, config.timeouts, true);
+                    let pin = config
+                        .pin_cpu
+                        .then(|| CpuPin::new(qemu.child.id()))
+                        .flatten();
+                    let link = LinkTarget::new(QemuPort::Tcp(stream), config.timeouts, true);
                     return Ok(Self {
                         link,
                         qemu,
                         close_timeout: config.timeouts.close,
+                        _pipes: None,
+                        _pin: pin,
                     });
                 }
                 Err(e @ PilError::FirmwareExited { .. })
@@ -265,7 +376,7 @@ impl QemuTarget {
     }
 
     /// The frame link, for tests that talk to the firmware directly.
-    pub fn link_mut(&mut self) -> &mut FrameLink<TcpStream> {
+    pub fn link_mut(&mut self) -> &mut FrameLink<QemuPort> {
         self.link.link_mut()
     }
 
