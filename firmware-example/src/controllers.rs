@@ -1,36 +1,35 @@
-//! The four controllers with the firmware's gains, and the one chosen at build time by a cargo
-//! feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`).
+//! The four controllers with the rig file's settings, and the one chosen at build time by a
+//! cargo feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`).
 //!
-//! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build`) at
-//! the rig's period, with the DILQRC gains of [`crate::gains`] instead of a design run: PIL
-//! compares the two bit for bit.
+//! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build_on`)
+//! at the rig's period, with the settings `build.rs` generated from the same rig file
+//! ([`crate::config`]): PIL compares the two bit for bit.
 
-use crate::config::{TRAS, TRMS};
-use crate::gains;
+use crate::config::{CCPID, DILQR, FUZZY, LQR, TRAS, TRMS};
 use twinrotor_core::antiwindup::ConfigError;
-use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
-use twinrotor_core::fuzzy::FuzzyController;
-use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
+use twinrotor_core::dilqr::Dilqr;
+use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+use twinrotor_core::lqr::LqrPid;
+use twinrotor_core::pid::CrossCoupledPid;
 
 /// Taskin's fuzzy controller at the TRMS period.
 pub fn fuzzy() -> FuzzyController {
-    FuzzyController::taskin(TRMS.period_s)
+    FuzzyController::new(TRMS.period_s, Taskin, FUZZY)
 }
 
-/// FF+LQR+PID (Taskin appendix, Eq. (a.14) gains) at the TRMS period.
+/// FF+LQR+PID at the TRMS period.
 pub fn lqr() -> Result<LqrPid, ConfigError> {
-    LqrPid::new(TRMS.period_s, LqrPidConfig::TASKIN)
+    LqrPid::new(TRMS.period_s, LQR)
 }
 
-/// DILQRC with the exported gains at the TRAS period.
+/// DILQRC with the gains designed at the TRAS period.
 pub fn dilqr() -> Result<Dilqr, ConfigError> {
-    Dilqr::new(gains::PERIOD_S, DilqrConfig::tras(gains::PLANES))
+    Dilqr::new(TRAS.period_s, DILQR)
 }
 
 /// Cross-coupled PID at the TRAS period.
 pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
-    CrossCoupledPid::new(TRAS.period_s, CrossCoupledPidConfig::TRAS)
+    CrossCoupledPid::new(TRAS.period_s, CCPID)
 }
 
 macro_rules! select {

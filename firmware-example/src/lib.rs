@@ -11,7 +11,6 @@
 
 pub mod config;
 pub mod controllers;
-pub mod gains;
 
 #[cfg(feature = "qemu")]
 pub mod qemu;

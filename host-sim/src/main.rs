@@ -38,7 +38,7 @@ enum Command {
     FisEval(cli::fis_eval::Args),
     /// Offline design: LQR / integral LQR / observer gains.
     Design(cli::design::Args),
-    /// Write designed gains as a Rust source file of `const` items.
+    /// Write tuned parameters into a rig file (what the firmware build reads).
     Export(cli::export::Args),
     /// Tune controller parameters with particle swarm optimisation.
     Tune(cli::tune::Args),

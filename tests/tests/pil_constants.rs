@@ -1,65 +1,34 @@
-//! The firmware's constants equal the host's, bit for bit: the DILQRC gains
-//! (`firmware-example/src/gains.rs`) are the host design, and the rig constants (one copy in
-//! `twinrotor-runtime`, shared by the firmware and the host) fit the plant models. The firmware
-//! must run exactly what the simulator validated; the PIL test alone would miss a constant
-//! that a scenario does not exercise.
+//! The firmware's constants come from the rig files, and so do the host's: the host's
+//! prediction of the firmware (`twinrotor_sim::pil::firmware_rig`) is the rig file's
+//! constants, the runtime crate's remaining code constants equal them, and the source the
+//! firmware's build script generates from a rig holds exactly its values. The PIL tests
+//! (`tests/tests/pil.rs`) then run the built firmware against the host bit for bit.
 
-#[path = "../../firmware-example/src/gains.rs"]
-#[allow(dead_code)]
-mod gains;
-
+use twinrotor_plant::Plant;
+use twinrotor_rig::{PlantKind as RigKind, Rig, codegen};
+use twinrotor_sim::pil::{firmware_rig, runtime_rig};
 use twinrotor_sim::scenario::PlantKind;
 
-use twinrotor_core::dilqr::PlaneGains;
-use twinrotor_sim::controllers::dilqr_paper_config;
-
-fn bits(g: &PlaneGains) -> Vec<u32> {
-    g.a_d
-        .iter()
-        .flatten()
-        .chain(&g.b_d)
-        .chain(&g.l)
-        .chain(&g.k)
-        .chain(std::iter::once(&g.k_e))
-        .map(|x| x.to_bits())
-        .collect()
-}
-
 #[test]
-fn firmware_dilqr_gains_equal_the_host_design_bit_for_bit() {
-    // The host designs at dt = 0.01 (f64); `f64::from(0.01f32)` would be another design.
-    let dt = 0.01;
-    assert_eq!(gains::PERIOD_S, dt as f32);
-    let design = dilqr_paper_config(dt).expect("paper design");
-    for (plane, (firmware, host)) in ["horizontal", "vertical"]
-        .iter()
-        .zip(gains::PLANES.iter().zip(&design.planes))
-    {
-        assert_eq!(
-            bits(firmware),
-            bits(host),
-            "{plane} plane: firmware {firmware:?}\nhost {host:?}\n(regenerate firmware-example/src/gains.rs)"
-        );
-    }
+fn the_runtime_constants_equal_the_paper_rig_files() {
+    // `twinrotor_runtime::{TRMS, TRAS}` are kept for the runtime's own tests; prove them equal.
+    assert_eq!(firmware_rig(PlantKind::Trms), twinrotor_runtime::TRMS);
+    assert_eq!(firmware_rig(PlantKind::Tras), twinrotor_runtime::TRAS);
 }
 
 #[test]
 fn firmware_rig_constants_fit_the_host_plants() {
-    // The firmware and the host share one `Rig` (twinrotor-runtime); what must still agree is
-    // that rig with the plant models the host simulates.
-    use twinrotor_plant::Plant;
-    for (plant, rig, counts_per_rev) in [
+    for (plant, counts_per_rev) in [
         (
             PlantKind::Trms,
-            twinrotor_sim::pil::firmware_rig(PlantKind::Trms),
             twinrotor_plant::Trms::default().counts_per_rev(),
         ),
         (
             PlantKind::Tras,
-            twinrotor_sim::pil::firmware_rig(PlantKind::Tras),
             twinrotor_plant::Tras::default().counts_per_rev(),
         ),
     ] {
+        let rig = firmware_rig(plant);
         let name = plant.name();
         assert_eq!(rig.period_s, plant.default_dt() as f32, "{name}");
         assert_eq!(
@@ -73,4 +42,48 @@ fn firmware_rig_constants_fit_the_host_plants() {
             "{name}"
         );
     }
+}
+
+#[test]
+fn generated_rig_constants_hold_the_rig_files_values() {
+    // A rig unlike the papers': every constant changed, so a value taken from anywhere but the
+    // file would show.
+    let text = twinrotor_rig::paper_text(RigKind::Trms)
+        .replace("period_s = 0.001", "period_s = 0.002")
+        .replace(
+            "counts_per_rev = [4096, 8192]",
+            "counts_per_rev = [2000, 1024]",
+        )
+        .replace(
+            "rate_time_constant_s = 0.02",
+            "rate_time_constant_s = 0.015",
+        )
+        .replace("max_angle_step = [0.1, 0.1]", "max_angle_step = [0.2, 0.3]")
+        .replace("limits = [24.0, 15.0]", "limits = [12.0, 10.0]")
+        .replace("\nrate = [50.0, 50.0]", "\nrate = [40.0, 30.0]");
+    let rig = Rig::from_toml(&text).unwrap();
+    let source = codegen::firmware_rig(&rig.firmware_constants());
+    for expected in [
+        "period_s: 0.002,",
+        "period_us: 2000,",
+        "NonZeroU32::new(2000)",
+        "NonZeroU32::new(1024)",
+        "rate_time_constant_s: 0.015,",
+        "angle: [[-2.0707965, 2.0707965], [-25.132742, 25.132742]], rate: [40.0, 30.0],",
+        "reference_rate: [50.0, 50.0] },",
+        "max_angle_step: [0.2, 0.3],",
+        "limits: [12.0, 10.0],",
+    ] {
+        assert!(source.contains(expected), "`{expected}` not in\n{source}");
+    }
+    // The host's prediction of that firmware uses the same constants.
+    let host = runtime_rig(&rig);
+    assert_eq!((host.period_s, host.period_us), (0.002, 2000));
+    assert_eq!(host.counts_per_rev.map(|n| n.get()), [2000, 1024]);
+    assert_eq!(host.rate_time_constant_s, 0.015);
+    assert_eq!(host.plausibility.rate, [40.0, 30.0]);
+    assert_eq!(
+        (host.max_angle_step, host.limits),
+        ([0.2, 0.3], [12.0, 10.0])
+    );
 }

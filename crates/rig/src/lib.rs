@@ -29,6 +29,7 @@
 //! # Ok::<(), twinrotor_rig::RigError>(())
 //! ```
 
+pub mod codegen;
 mod convert;
 mod edit;
 mod error;

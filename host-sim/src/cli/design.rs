@@ -1,35 +1,45 @@
 //! `twinrotor-sim design lqr`: offline LQR / integral LQR / observer design for both rigs.
 //!
-//! - **TRMS** (Taskin appendix): the model `Trms::default()` linearised at `θ = ψ = 0` (the
+//! - **TRMS** (Taskin appendix): the rig's model linearised at `θ = ψ = 0` (the
 //!   hover input `m g l / K_pp` on the pitch motor), which is (a.5). Plain 4-state LQR on
 //!   `[θ, ψ, θ̇, ψ̇]`, or with `--integral` the 6-state design on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`
 //!   ((a.7)–(a.10)); `--q`, `--r` are the diagonals of `Q`, `R` in that state order (default
 //!   (a.13)).
 //! - **TRAS** (Al-Haddad & Wahid): per plane, the 4-state integral design on `[x; x_a]`,
 //!   `x_a' = r − y` (Eq. 18–20), `u = −K x + K_e x_a`, on the printed Eq. 11/12 (default) or on
-//!   the plant crate's linearisation of the Table 1 model at 0 (`--model linearised`). Default
+//!   the plant crate's linearisation of the rig's model at 0 (`--model linearised`). Default
 //!   weights: Table 2 read as `Q = diag(q, 0, 0, q)` (docs/tras.md §Deviations, 5).
 //!   `--observer-scale S` adds
 //!   the Luenberger gain `L` with `eig(A − L C) = S · eig(A − B K)` (Section 5); `--dt` adds
 //!   the ZOH data `a_d`, `b_d` and (with an observer) the discrete prediction-observer gain
 //!   `l_d` with poles `exp(sᵢ dt)`.
 //!
-//! Output: a readable text, `--json` (documented on [`LqrArgs::json`]), or `--rust` (`const`
-//! items for the firmware, see [`super::export`]).
+//! The model and the default weights are the rig's (`--rig FILE`, default the paper's rig):
+//! the TRMS model of its `[plant]`, the TRAS weights, observer speeds, model choice and period
+//! of its `[dilqr]` table.
+//!
+//! Output: a readable text, `--json` (documented on [`LqrArgs::json`]), and with `--out-rig
+//! FILE` the rig with the design written into its controller table (TRMS `--integral`: `[lqr]
+//! k`; TRAS: the `[dilqr]` weights and model, from which the firmware's build script designs
+//! the gains at the rig's period), the file the firmware build reads.
+
+use std::path::PathBuf;
 
 use clap::ValueEnum;
 use serde_json::{Value, json};
-use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
-use twinrotor_core::lqr::{LqrPidConfig, TRMS_LIMITS};
 use twinrotor_design::observer::sampled_poles;
 use twinrotor_design::papers::{TASKIN_Q_DIAG, TASKIN_R_DIAG};
 use twinrotor_design::{
-    Complex, DilqrTuning, IntegralGains, Mat, augment_error_integral, column,
-    discrete_observer_gain, eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
+    Complex, IntegralGains, Mat, augment_error_integral, column, discrete_observer_gain,
+    eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
 };
-use twinrotor_plant::{Tras, TrasPlane, Trms, linearise};
+use twinrotor_plant::{TrasPlane, linearise};
+use twinrotor_rig::Rig;
+use twinrotor_rig::codegen::f32_in_file;
+use twinrotor_rig::schema::DilqrModel;
 
-use super::export::{self, RustFile};
+use super::export::write_output;
+use crate::rig::{RigArg, original_text};
 use crate::scenario::PlantKind;
 
 /// Arguments of `design`.
@@ -63,7 +73,7 @@ pub enum PlaneArg {
 pub enum ModelArg {
     /// The matrices printed in the paper (Eq. 11 / Eq. 12), as the paper designs.
     Printed,
-    /// `twinrotor_plant`'s linearisation of the Table 1 model (`Tras::default()`) at 0.
+    /// `twinrotor_plant`'s linearisation of the rig's model at 0.
     #[value(alias = "linearized")]
     Linearised,
 }
@@ -121,14 +131,17 @@ pub struct LqrArgs {
     /// "observer_scale", "L", "observer_poles" with --observer-scale and "dt", "a_d", "b_d"
     /// (+ "l_d", "observer_poles_discrete" with an observer) with --dt. --plane both:
     /// {"plant", "plane": "both", "horizontal": {…}, "vertical": {…}}.
-    #[arg(long, conflicts_with = "rust")]
-    pub json: bool,
-    /// Print a Rust source file of `const` items instead (TRMS: LQR_K, and LQR with
-    /// --integral; TRAS: DILQR_HORIZONTAL / DILQR_VERTICAL PlaneGains, or DILQR for --plane
-    /// both). A single plane then needs an observer and a period: --observer-scale defaults to
-    /// the paper's, --dt to 0.01 s; the header records the values used.
     #[arg(long)]
-    pub rust: bool,
+    pub json: bool,
+    /// Also write the rig (--rig, default the paper's) with this design in its controller
+    /// table to FILE, comments kept: TRMS (needs --integral) `[lqr] k`; TRAS the weights
+    /// (q_diag, r), observer scale and model of the designed planes in `[dilqr]`. The firmware
+    /// build reads it (TWINROTOR_RIG=FILE) and designs the DILQRC gains at the rig's period.
+    #[arg(long, value_name = "FILE")]
+    pub out_rig: Option<PathBuf>,
+    /// The rig (`--rig FILE`): its model, default weights and period.
+    #[command(flatten)]
+    pub rig: RigArg,
 }
 
 impl LqrArgs {
@@ -147,13 +160,36 @@ impl LqrArgs {
     }
 }
 
+/// The plant of a design: `--plant`, else the rig file's, else [`LqrArgs::plant`]'s guess.
+fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, String> {
+    match (a.plant, a.rig.kind()?) {
+        (Some(p), _) | (None, Some(p)) => Ok(p),
+        (None, None) => Ok(a.plant()),
+    }
+}
+
+/// Write `rig` over the start rig's text to `--out-rig`.
+fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Result<(), String> {
+    let original = original_text(plant, args.rig.rig.as_deref())?;
+    let text = format!(
+        "# Designed by `{}`.\n{}",
+        super::export::invocation(),
+        rig.update_toml(&original)?
+    );
+    write_output(&text, Some(out))
+}
+
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     match &args.command {
-        DesignCommand::Lqr(a) => match a.plant() {
-            PlantKind::Trms => trms(a),
-            PlantKind::Tras => tras(a),
-        },
+        DesignCommand::Lqr(a) => {
+            let plant = resolve_plant(a)?;
+            let rig = a.rig.load(plant)?;
+            match plant {
+                PlantKind::Trms => trms(a, &rig),
+                PlantKind::Tras => tras(a, &rig),
+            }
+        }
     }
 }
 
@@ -240,7 +276,7 @@ fn list(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
 }
 
-fn trms(args: &LqrArgs) -> Result<(), String> {
+fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
     if args.plane.is_some()
         || args.model.is_some()
         || args.observer_scale.is_some()
@@ -248,7 +284,10 @@ fn trms(args: &LqrArgs) -> Result<(), String> {
     {
         return Err("--plane, --model, --observer-scale and --dt apply to the tras only".into());
     }
-    let plant = Trms::default();
+    let plant = crate::rig::trms(rig)?;
+    if args.out_rig.is_some() && !args.integral {
+        return Err("--out-rig writes the FF+LQR+PID gain: add --integral".into());
+    }
     let (states, q_default): (&str, &[f64]) = if args.integral {
         ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &TASKIN_Q_DIAG)
     } else {
@@ -283,54 +322,11 @@ fn trms(args: &LqrArgs) -> Result<(), String> {
             "poles": pole_json(&poles),
         });
         crate::outln!("{v}");
-    } else if args.rust {
-        let mut file = RustFile::new();
-        file.note(&format!(
-            "TRMS LQR on (a.5) (Trms::default() linearised at 0), states [{states}], Q = diag({}), R = diag({}).",
-            list(&q),
-            list(&r)
-        ));
-        let f = |row: usize| -> Vec<f32> { k.row(row).iter().map(|&x| x as f32).collect() };
-        if args.integral {
-            let k6: [[f32; 6]; 2] = [0, 1].map(|i| {
-                let row = f(i);
-                core::array::from_fn(|j| row[j])
-            });
-            file.item(
-                "Integral LQR gain (a.10), columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`.",
-                "LQR_K",
-                "[[f32; 6]; 2]",
-                export::matrix(&k6),
-            );
-            let config = LqrPidConfig {
-                k: k6,
-                ff_gain: plant.params.gravity_voltage(0.0) as f32,
-                limits: TRMS_LIMITS,
-                ..LqrPidConfig::TASKIN
-            };
-            file.item(
-                "FF+LQR+PID configuration around [`LQR_K`]: gravity feed-forward `m g l / K_pp` of the same model, ±24 / ±15 V.",
-                "LQR",
-                "twinrotor_core::lqr::LqrPidConfig",
-                export::lqr_config(&config, "LQR_K"),
-            );
-        } else {
-            let k4: [[f32; 4]; 2] = [0, 1].map(|i| {
-                let row = f(i);
-                core::array::from_fn(|j| row[j])
-            });
-            file.item(
-                "State-feedback gain `u = −K x`, columns `[θ, ψ, θ̇, ψ̇]`, rows `[u_p, u_y]`.",
-                "LQR_K",
-                "[[f32; 4]; 2]",
-                export::matrix(&k4),
-            );
-        }
-        crate::out!("{}", file.render());
     } else {
         let mut s = format!(
-            "TRMS {}LQR on (a.5) (Trms::default() linearised at 0)\nQ = diag({}), R = diag({})\n",
+            "TRMS {}LQR on rig \"{}\" linearised at 0\nQ = diag({}), R = diag({})\n",
             if args.integral { "integral " } else { "" },
+            rig.name,
             list(&q),
             list(&r)
         );
@@ -341,6 +337,15 @@ fn trms(args: &LqrArgs) -> Result<(), String> {
         s += "closed-loop poles:\n";
         s += &poles_text(&poles);
         crate::out!("{s}");
+    }
+    if let Some(out) = &args.out_rig {
+        let mut designed = rig.clone();
+        let lqr = designed
+            .lqr
+            .as_mut()
+            .ok_or_else(|| format!("rig \"{}\" has no [lqr] table", rig.name))?;
+        lqr.k = [0, 1].map(|i| core::array::from_fn(|j| f32_in_file(k[(i, j)] as f32)));
+        write_rig(args, PlantKind::Trms, &designed, out)?;
     }
     Ok(())
 }
@@ -396,6 +401,7 @@ fn matrix3(m: &Mat) -> [[f64; 3]; 3] {
 /// The DILQRC design of one plane (the same steps as `twinrotor_design::dilqr_plane`, each
 /// only when asked for).
 fn design_plane(
+    rig: &Rig,
     plane: TrasPlane,
     model: ModelArg,
     q: [f64; 4],
@@ -405,7 +411,11 @@ fn design_plane(
 ) -> Result<PlaneDesign, String> {
     let (a, b) = match model {
         ModelArg::Printed => plane.printed(),
-        ModelArg::Linearised => plane.block(&linearise(&Tras::default(), &[0.0; 6], &[0.0; 2])),
+        ModelArg::Linearised => plane.block(&linearise(
+            &crate::rig::tras(rig, false)?,
+            &[0.0; 6],
+            &[0.0; 2],
+        )),
     };
     let failed = |e: twinrotor_design::DesignError| {
         format!("design failed for the {} plane: {e}", plane_name(plane))
@@ -547,59 +557,34 @@ impl PlaneDesign {
         }
         s
     }
-
-    /// The firmware's gains (needs the observer and the discrete data).
-    fn plane_gains(&self) -> Option<PlaneGains> {
-        let d = self.discrete.as_ref()?;
-        let (l_d, _) = d.observer.as_ref()?;
-        let v = |x: &[f64; 3]| x.map(|e| e as f32);
-        Some(PlaneGains {
-            a_d: d.a_d.map(|row| v(&row)),
-            b_d: v(&d.b_d),
-            l: v(l_d),
-            k: v(&self.k),
-            k_e: self.k_e as f32,
-        })
-    }
-
-    fn note(&self) -> String {
-        let (scale, dt) = (
-            self.observer.as_ref().map_or(f64::NAN, |o| o.scale),
-            self.discrete.as_ref().map_or(f64::NAN, |d| d.dt),
-        );
-        format!(
-            "{} plane on the {} model: Q = diag({}), R = {}, observer {} x eig(A - B K), dt = {} s.",
-            plane_name(self.plane),
-            self.model.name(),
-            list(&self.q),
-            self.r,
-            scale,
-            dt
-        )
-    }
 }
 
-const PAPER_DT: f64 = 0.01;
-
-fn tras(args: &LqrArgs) -> Result<(), String> {
+fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
     let plane = args
         .plane
         .ok_or("the tras design needs --plane horizontal, vertical or both")?;
-    let model = args.model.unwrap_or(ModelArg::Printed);
+    let dilqr = rig
+        .dilqr
+        .as_ref()
+        .ok_or_else(|| format!("rig \"{}\" has no [dilqr] table", rig.name))?;
+    let model = args.model.unwrap_or(match dilqr.model {
+        DilqrModel::Printed => ModelArg::Printed,
+        DilqrModel::Linearised => ModelArg::Linearised,
+    });
     let planes = match plane {
         PlaneArg::Horizontal => vec![TrasPlane::Horizontal],
         PlaneArg::Vertical => vec![TrasPlane::Vertical],
         PlaneArg::Both => {
             if args.q.is_some() || args.r.is_some() || args.observer_scale.is_some() {
-                return Err("--plane both uses the paper's weights and observers: give --q, --r, --observer-scale with one plane".into());
+                return Err("--plane both uses the rig's weights and observers: give --q, --r, --observer-scale with one plane".into());
             }
             vec![TrasPlane::Horizontal, TrasPlane::Vertical]
         }
     };
-    let full = plane == PlaneArg::Both || args.rust;
+    let full = plane == PlaneArg::Both;
     let mut designs = Vec::new();
     for p in planes {
-        let t = DilqrTuning::table2(p);
+        let t = rig.dilqr_weights(p)?;
         let q = weights(
             args.q.as_ref(),
             &t.q_diag,
@@ -609,9 +594,9 @@ fn tras(args: &LqrArgs) -> Result<(), String> {
         )?;
         let r = weights(args.r.as_ref(), &[t.r], "--r", "u", true)?;
         let observer = args.observer_scale.or(full.then_some(t.observer_scale));
-        let dt = args.dt.or(full.then_some(PAPER_DT));
+        let dt = args.dt.or(full.then_some(rig.control.period_s));
         let q4 = [q[0], q[1], q[2], q[3]];
-        designs.push(design_plane(p, model, q4, r[0], observer, dt)?);
+        designs.push(design_plane(rig, p, model, q4, r[0], observer, dt)?);
     }
     if args.json {
         let v = match designs.as_slice() {
@@ -629,37 +614,31 @@ fn tras(args: &LqrArgs) -> Result<(), String> {
             _ => unreachable!("one or two planes"),
         };
         crate::outln!("{v}");
-    } else if args.rust {
-        let mut file = RustFile::new();
-        for d in &designs {
-            file.note(&d.note());
-        }
-        let gains = |d: &PlaneDesign| {
-            d.plane_gains()
-                .ok_or_else(|| "internal: no observer or period for the Rust output".to_string())
-        };
-        match designs.as_slice() {
-            [h, v] => file.item(
-                "DILQRC gains `[horizontal, vertical]`: the paper's structure (saturation ±1, back-calculation k_t = 1).",
-                "DILQR",
-                "twinrotor_core::dilqr::DilqrConfig",
-                export::dilqr_config(&DilqrConfig::tras([gains(h)?, gains(v)?])),
-            ),
-            [one] => file.item(
-                &format!("DILQRC gains of the {} plane.", plane_name(one.plane)),
-                match one.plane {
-                    TrasPlane::Horizontal => "DILQR_HORIZONTAL",
-                    TrasPlane::Vertical => "DILQR_VERTICAL",
-                },
-                "twinrotor_core::dilqr::PlaneGains",
-                export::plane_gains(&gains(one)?),
-            ),
-            _ => unreachable!("one or two planes"),
-        }
-        crate::out!("{}", file.render());
     } else {
         let texts: Vec<String> = designs.iter().map(PlaneDesign::text).collect();
         crate::out!("{}", texts.join("\n"));
+    }
+    if let Some(out) = &args.out_rig {
+        let mut designed = rig.clone();
+        if let Some(d) = designed.dilqr.as_mut() {
+            d.model = match model {
+                ModelArg::Printed => DilqrModel::Printed,
+                ModelArg::Linearised => DilqrModel::Linearised,
+            };
+            for design in &designs {
+                let w = match design.plane {
+                    TrasPlane::Horizontal => &mut d.horizontal,
+                    TrasPlane::Vertical => &mut d.vertical,
+                };
+                w.q_diag = design.q;
+                w.r = design.r;
+                if let Some(o) = &design.observer {
+                    w.observer_scale = o.scale;
+                }
+            }
+        }
+        let checked = Rig::from_toml(&designed.to_toml()).map_err(String::from)?;
+        write_rig(args, PlantKind::Tras, &checked, out)?;
     }
     Ok(())
 }

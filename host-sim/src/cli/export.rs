@@ -1,23 +1,15 @@
-//! `twinrotor-sim export`: write designed or tuned gains as a Rust source file of `const`
-//! items, for the firmware to `include!` (design on the host, no solver on the target).
+//! `twinrotor-sim export`: write tuned parameters into a rig file, the one file the firmware's
+//! build script reads (`TWINROTOR_RIG=FILE`, see `docs/rig-file.md`).
 //!
-//! The file holds only items (no inner attributes or `//!` docs, so `include!` accepts it) and
-//! names every type by its full path (`twinrotor_core::dilqr::DilqrConfig`, …), so it compiles
-//! wherever `twinrotor-core` is a dependency. Each float is printed as the shortest decimal that
-//! parses back to the same `f32` (Rust's `{:?}`), so the target runs bit-for-bit the gains the
-//! host computed. A header comment gives the command that generated the file.
+//! The output is the start rig (`--rig FILE`, default the paper's rig of the controller's
+//! plant) with the tuned values written into its controller table; every other line, comments
+//! included, stays as it was. A header comment records the command and the tuning's
+//! provenance.
 
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use twinrotor_core::Plausibility;
-use twinrotor_core::antiwindup::{AntiWindup, Limits};
-use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
-use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig};
-use twinrotor_core::lqr::LqrPidConfig;
-use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
-
-use crate::tuning::{TunedConfig, TunedParams};
+use crate::rig::{RigArg, original_text, with_tuned};
+use crate::tuning::TunedParams;
 
 /// Arguments of `export`.
 #[derive(clap::Args, Debug)]
@@ -25,36 +17,48 @@ pub struct Args {
     /// Tuned-parameter JSON file written by `tune --out` (format in the `tuning` module docs).
     #[arg(long)]
     pub from: PathBuf,
-    /// Write the Rust source here instead of standard output.
+    /// The start rig (`--rig FILE`) whose controller table receives the tuned values.
+    #[command(flatten)]
+    pub rig: RigArg,
+    /// Write the rig file here instead of standard output.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Control period, s, the gains are for (default: the file's `dt`). Matters for the
-    /// DILQRC, whose discrete observer data depend on it.
-    #[arg(long)]
-    pub dt: Option<f64>,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let params = TunedParams::read(&args.from)?;
-    let dt = args.dt.unwrap_or(params.dt);
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(format!("--dt must be a positive number, got {dt}"));
-    }
-    let config = params.config(dt)?;
-    let mut file = RustFile::new();
+    let plant = params.controller.plant();
+    let rig = args.rig.load(plant)?;
+    let original = original_text(plant, args.rig.rig.as_deref())?;
+    let tuned = with_tuned(&rig, &params)?;
+    let mut header = format!(
+        "# Exported by `{}`: {} settings from {}.\n",
+        invocation(),
+        params.controller.name(),
+        args.from.display()
+    );
     if let Some(t) = &params.tuning {
-        file.note(&format!(
-            "Tuned by PSO: cost {} = {} on {} ({} s), {} particles x {} iterations, seed {}.",
-            t.cost, t.best_cost, t.scenario, t.duration, t.particles, t.iterations, t.seed
-        ));
+        header += &format!(
+            "# Tuned by PSO: cost {} = {} on {} ({} s), {} particles x {} iterations, seed {}, at dt = {} s.\n",
+            t.cost,
+            t.best_cost,
+            t.scenario,
+            t.duration,
+            t.particles,
+            t.iterations,
+            t.seed,
+            params.dt
+        );
     }
-    file.note(&format!(
-        "{} gains for a {dt} s control period.",
-        config.kind().name()
-    ));
-    push_config(&mut file, &config);
-    write_output(&file.render(), args.out.as_ref())
+    if params.dt != rig.control.period_s {
+        eprintln!(
+            "note: the parameters were tuned at dt = {} s; the rig's control period is {} s",
+            params.dt, rig.control.period_s
+        );
+    }
+    let text = header + &tuned.update_toml(&original)?;
+    write_output(&text, args.out.as_ref())
 }
 
 /// Print to stdout or write to `out`.
@@ -67,86 +71,6 @@ pub fn write_output(text: &str, out: Option<&PathBuf>) -> Result<(), String> {
             crate::out!("{text}");
             Ok(())
         }
-    }
-}
-
-/// The `const` item(s) of a controller configuration, under the controller's usual name
-/// (`FUZZY`, `LQR`, `DILQR`, `CCPID`).
-pub fn push_config(file: &mut RustFile, config: &TunedConfig) {
-    match config {
-        TunedConfig::Fuzzy(c) => file.item(
-            "Fuzzy controller scaling (Taskin 2014, Eq. 4–7), `[pitch, yaw]`.",
-            "FUZZY",
-            "twinrotor_core::fuzzy::FuzzyConfig",
-            fuzzy_config(c),
-        ),
-        TunedConfig::Lqr(c) => {
-            file.item(
-                "LQR gain, columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`.",
-                "LQR_K",
-                "[[f32; 6]; 2]",
-                matrix(&c.k),
-            );
-            file.item(
-                "FF+LQR+PID configuration around [`LQR_K`].",
-                "LQR",
-                "twinrotor_core::lqr::LqrPidConfig",
-                lqr_config(c, "LQR_K"),
-            );
-        }
-        TunedConfig::Dilqr(c) => file.item(
-            "DILQRC gains, `[horizontal, vertical]`.",
-            "DILQR",
-            "twinrotor_core::dilqr::DilqrConfig",
-            dilqr_config(c),
-        ),
-        TunedConfig::Ccpid(c) => file.item(
-            "Cross-coupled PID (our own baseline, tuned by the project's PSO).",
-            "CCPID",
-            "twinrotor_core::pid::CrossCoupledPidConfig",
-            ccpid_config(c),
-        ),
-    }
-}
-
-/// A generated Rust file: header comment lines and `pub const` items.
-#[derive(Clone, Debug, Default)]
-pub struct RustFile {
-    notes: Vec<String>,
-    items: Vec<String>,
-}
-
-impl RustFile {
-    /// An empty file whose header names the command line of this process.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Add a header comment line.
-    pub fn note(&mut self, line: &str) {
-        self.notes.push(line.to_string());
-    }
-
-    /// Add `/// doc` + `pub const NAME: TYPE = EXPR;`.
-    pub fn item(&mut self, doc: &str, name: &str, ty: &str, expr: String) {
-        self.items
-            .push(format!("/// {doc}\npub const {name}: {ty} = {expr};\n"));
-    }
-
-    /// The source text.
-    pub fn render(&self) -> String {
-        let mut s = format!(
-            "// Generated by `{}`.\n// Do not edit: regenerate it.\n",
-            invocation()
-        );
-        for n in &self.notes {
-            let _ = writeln!(s, "// {n}");
-        }
-        for item in &self.items {
-            s.push('\n');
-            s.push_str(item);
-        }
-        s
     }
 }
 
@@ -170,219 +94,4 @@ pub fn invocation() -> String {
         .chain(args.map(quote))
         .collect::<Vec<_>>()
         .join(" ")
-}
-
-/// An `f32` literal that parses back to exactly `v` (non-finite values as `f32::` consts).
-pub fn f32_literal(v: f32) -> String {
-    if v.is_nan() {
-        "f32::NAN".into()
-    } else if v == f32::INFINITY {
-        "f32::INFINITY".into()
-    } else if v == f32::NEG_INFINITY {
-        "f32::NEG_INFINITY".into()
-    } else {
-        // `{:?}` is the shortest round-trip decimal and always has a `.` or an exponent.
-        format!("{v:?}")
-    }
-}
-
-/// `[a, b, c]`.
-pub fn vector(v: &[f32]) -> String {
-    let items: Vec<String> = v.iter().map(|x| f32_literal(*x)).collect();
-    format!("[{}]", items.join(", "))
-}
-
-/// `[[..], [..]]`, one row per line.
-pub fn matrix<const C: usize>(rows: &[[f32; C]]) -> String {
-    let rows: Vec<String> = rows.iter().map(|r| format!("    {},", vector(r))).collect();
-    format!("[\n{}\n]", rows.join("\n"))
-}
-
-/// `twinrotor_core::antiwindup::Limits` expression.
-pub fn limits(l: &Limits) -> String {
-    const PATH: &str = "twinrotor_core::antiwindup::Limits";
-    if l.lo() == f32::NEG_INFINITY && l.hi() == f32::INFINITY {
-        format!("{PATH}::NONE")
-    } else if l.lo() == -l.hi() {
-        format!("{PATH}::symmetric({})", f32_literal(l.hi()))
-    } else {
-        // `Limits::new` is a `const fn` returning `Option`; the values are valid by
-        // construction, so the `unwrap` is evaluated (and cannot fail) at compile time.
-        format!(
-            "{PATH}::new({}, {}).unwrap()",
-            f32_literal(l.lo()),
-            f32_literal(l.hi())
-        )
-    }
-}
-
-/// `twinrotor_core::antiwindup::AntiWindup` expression.
-pub fn anti_windup(a: &AntiWindup) -> String {
-    const PATH: &str = "twinrotor_core::antiwindup::AntiWindup";
-    match a {
-        AntiWindup::None => format!("{PATH}::None"),
-        AntiWindup::BackCalculation { gain } => {
-            format!("{PATH}::BackCalculation {{ gain: {} }}", f32_literal(*gain))
-        }
-        AntiWindup::Clamping => format!("{PATH}::Clamping"),
-    }
-}
-
-/// `twinrotor_core::Plausibility` expression: the rig constant when it is one, else a literal.
-pub fn plausibility(p: &Plausibility) -> String {
-    const PATH: &str = "twinrotor_core::Plausibility";
-    let range = |r: &[[f32; 2]; 2]| format!("[{}, {}]", vector(&r[0]), vector(&r[1]));
-    if *p == Plausibility::TRMS {
-        format!("{PATH}::TRMS")
-    } else if *p == Plausibility::TRAS {
-        format!("{PATH}::TRAS")
-    } else {
-        format!(
-            "{PATH} {{ angle: {}, rate: {}, reference_angle: {}, reference_rate: {} }}",
-            range(&p.angle),
-            vector(&p.rate),
-            range(&p.reference_angle),
-            vector(&p.reference_rate)
-        )
-    }
-}
-
-fn limits_pair(l: &[Limits; 2]) -> String {
-    format!("[{}, {}]", limits(&l[0]), limits(&l[1]))
-}
-
-/// Indent every line after the first by four spaces (for nesting multi-line expressions).
-fn indent(s: &str) -> String {
-    s.replace('\n', "\n    ")
-}
-
-/// `twinrotor_core::dilqr::PlaneGains` literal.
-pub fn plane_gains(g: &PlaneGains) -> String {
-    format!(
-        "twinrotor_core::dilqr::PlaneGains {{\n    a_d: {},\n    b_d: {},\n    l: {},\n    k: {},\n    k_e: {},\n}}",
-        indent(&matrix(&g.a_d)),
-        vector(&g.b_d),
-        vector(&g.l),
-        vector(&g.k),
-        f32_literal(g.k_e)
-    )
-}
-
-/// `twinrotor_core::dilqr::DilqrConfig` literal.
-pub fn dilqr_config(c: &DilqrConfig) -> String {
-    format!(
-        "twinrotor_core::dilqr::DilqrConfig {{\n    planes: [\n        {},\n        {},\n    ],\n    limits: {},\n    anti_windup: {},\n    integral_limits: {},\n    plausibility: {},\n}}",
-        indent(&indent(&plane_gains(&c.planes[0]))),
-        indent(&indent(&plane_gains(&c.planes[1]))),
-        limits_pair(&c.limits),
-        anti_windup(&c.anti_windup),
-        limits_pair(&c.integral_limits),
-        plausibility(&c.plausibility)
-    )
-}
-
-fn pid_gains(g: &PidGains) -> String {
-    format!(
-        "twinrotor_core::pid::PidGains {{ kp: {}, ki: {}, kd: {}, tf: {} }}",
-        f32_literal(g.kp),
-        f32_literal(g.ki),
-        f32_literal(g.kd),
-        f32_literal(g.tf)
-    )
-}
-
-/// `twinrotor_core::pid::CrossCoupledPidConfig` literal.
-pub fn ccpid_config(c: &CrossCoupledPidConfig) -> String {
-    format!(
-        "twinrotor_core::pid::CrossCoupledPidConfig {{\n    own: [\n        {},\n        {},\n    ],\n    cross: [\n        {},\n        {},\n    ],\n    limits: {},\n    anti_windup: {},\n    integral_limits: {},\n    plausibility: {},\n}}",
-        pid_gains(&c.own[0]),
-        pid_gains(&c.own[1]),
-        pid_gains(&c.cross[0]),
-        pid_gains(&c.cross[1]),
-        limits_pair(&c.limits),
-        anti_windup(&c.anti_windup),
-        limits_pair(&c.integral_limits),
-        plausibility(&c.plausibility)
-    )
-}
-
-fn axis_config(a: &AxisConfig) -> String {
-    format!(
-        "twinrotor_core::fuzzy::AxisConfig {{\n            sf_lambda: {},\n            sf_rate: {},\n            sf_error: {},\n            sf_output: {},\n            alpha: {},\n            limits: {},\n        }}",
-        f32_literal(a.sf_lambda),
-        f32_literal(a.sf_rate),
-        f32_literal(a.sf_error),
-        f32_literal(a.sf_output),
-        f32_literal(a.alpha),
-        vector(&a.limits)
-    )
-}
-
-/// `twinrotor_core::fuzzy::FuzzyConfig` literal.
-pub fn fuzzy_config(c: &FuzzyConfig) -> String {
-    format!(
-        "twinrotor_core::fuzzy::FuzzyConfig {{\n    axes: [\n        {},\n        {},\n    ],\n    plausibility: {},\n}}",
-        axis_config(&c.axes[0]),
-        axis_config(&c.axes[1]),
-        plausibility(&c.plausibility)
-    )
-}
-
-/// `twinrotor_core::lqr::LqrPidConfig` literal whose `k` is the const `k_name`.
-pub fn lqr_config(c: &LqrPidConfig, k_name: &str) -> String {
-    format!(
-        "twinrotor_core::lqr::LqrPidConfig {{\n    k: {k_name},\n    ff_gain: {},\n    limits: {},\n    anti_windup: {},\n    integral_limits: {},\n    plausibility: {},\n}}",
-        f32_literal(c.ff_gain),
-        limits_pair(&c.limits),
-        anti_windup(&c.anti_windup),
-        limits_pair(&c.integral_limits),
-        plausibility(&c.plausibility)
-    )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn f32_literals_round_trip() {
-        for v in [
-            0.0f32,
-            -0.0,
-            1.0,
-            -2.22,
-            1.0 / 3.0,
-            1e-7,
-            3.4028235e38,
-            f32::MIN_POSITIVE,
-            1.0e-45,
-            12.381_6,
-        ] {
-            let text = f32_literal(v);
-            assert!(text.contains('.') || text.contains('e'), "{text}");
-            let back: f32 = text.parse().unwrap();
-            assert_eq!(back.to_bits(), v.to_bits(), "{text}");
-        }
-        assert_eq!(f32_literal(f32::NEG_INFINITY), "f32::NEG_INFINITY");
-    }
-
-    #[test]
-    fn limits_and_anti_windup_expressions() {
-        assert_eq!(
-            limits(&Limits::UNIT),
-            "twinrotor_core::antiwindup::Limits::symmetric(1.0)"
-        );
-        assert_eq!(
-            limits(&Limits::NONE),
-            "twinrotor_core::antiwindup::Limits::NONE"
-        );
-        assert_eq!(
-            limits(&Limits::new(-0.5, 1.0).unwrap()),
-            "twinrotor_core::antiwindup::Limits::new(-0.5, 1.0).unwrap()"
-        );
-        assert_eq!(
-            anti_windup(&AntiWindup::tracking_time(1.0)),
-            "twinrotor_core::antiwindup::AntiWindup::BackCalculation { gain: 1.0 }"
-        );
-    }
 }

@@ -38,13 +38,18 @@ pub struct Args {
     /// Bound on the board's Hello after the port opened, ms (reset the board in that time).
     #[arg(long, default_value_t = 10_000)]
     pub hello_timeout_ms: u64,
+    /// The rig the board's firmware was built from (`TWINROTOR_RIG`) and the host plant
+    /// simulates (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
-    let plan =
-        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let rig = args.rig.load(kind.plant())?;
+    let plan = Plan::on_rig(kind, args.scenario.as_deref(), args.duration, rig)
+        .map_err(|e| e.to_string())?;
     let timeouts = Timeouts {
         hello: Duration::from_millis(args.hello_timeout_ms.max(1)),
         frame: Duration::from_millis(args.timeout_ms.max(1)),

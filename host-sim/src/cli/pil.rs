@@ -37,13 +37,18 @@ pub struct Args {
     /// bit-identical.
     #[arg(long)]
     pub check: bool,
+    /// The rig (`--rig FILE`): the firmware is built from it (`TWINROTOR_RIG`) and the host
+    /// plant simulates it.
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
-    let plan =
-        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let rig = args.rig.load(kind.plant())?;
+    let plan = Plan::on_rig(kind, args.scenario.as_deref(), args.duration, rig)
+        .map_err(|e| e.to_string())?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
         ..QemuConfig::default()

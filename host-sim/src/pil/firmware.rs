@@ -1,14 +1,20 @@
 //! Building the firmware ELF that a PIL run loads into QEMU.
 
+use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 
 use super::error::PilError;
+use twinrotor_rig::Rig;
+
 use crate::controllers::ControllerKind;
 
 /// The firmware's target triple.
 pub const TARGET: &str = "thumbv7em-none-eabihf";
+
+/// The environment variable that names the rig file the firmware's build script reads.
+pub const RIG_VARIABLE: &str = "TWINROTOR_RIG";
 
 /// `firmware-example/` of this checkout (found from this crate's source location).
 pub fn firmware_dir() -> PathBuf {
@@ -40,6 +46,32 @@ pub fn build_qemu_firmware(kind: ControllerKind) -> Result<PathBuf, PilError> {
         "twinrotor-firmware",
         &format!("qemu,{}", kind.name()),
         &qemu_elf_path(kind),
+        None,
+    )
+}
+
+/// [`build_qemu_firmware`] from rig `rig`: the paper's rig builds as there; any other is
+/// written to `firmware-example/target/pil/rig-<hash>.toml` and handed to the build script in
+/// `TWINROTOR_RIG`, and the ELF is `qemu-<controller>-<hash>.elf`.
+pub fn build_qemu_firmware_for(kind: ControllerKind, rig: &Rig) -> Result<PathBuf, PilError> {
+    if *rig == crate::rig::paper(kind.plant()) {
+        return build_qemu_firmware(kind);
+    }
+    let text = rig.to_toml();
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    text.hash(&mut hasher);
+    let tag = format!("{:016x}", hasher.finish());
+    let pil = firmware_dir().join("target").join("pil");
+    std::fs::create_dir_all(&pil)
+        .map_err(|e| PilError::Build(format!("cannot create {}: {e}", pil.display())))?;
+    let file = pil.join(format!("rig-{tag}.toml"));
+    std::fs::write(&file, text)
+        .map_err(|e| PilError::Build(format!("cannot write {}: {e}", file.display())))?;
+    build(
+        "twinrotor-firmware",
+        &format!("qemu,{}", kind.name()),
+        &pil.join(format!("qemu-{}-{tag}.elf", kind.name())),
+        Some(&file),
     )
 }
 
@@ -50,10 +82,16 @@ pub fn build_qemu_bench() -> Result<PathBuf, PilError> {
         .join("target")
         .join("pil")
         .join("qemu-bench.elf");
-    build("bench", "qemu", &copy)
+    build("bench", "qemu", &copy, None)
 }
 
-fn build(bin: &str, features: &str, copy: &Path) -> Result<PathBuf, PilError> {
+/// `cargo build` one firmware binary; `rig_file` is its `TWINROTOR_RIG` (none: the papers').
+fn build(
+    bin: &str,
+    features: &str,
+    copy: &Path,
+    rig_file: Option<&Path>,
+) -> Result<PathBuf, PilError> {
     let dir = firmware_dir();
     let manifest = dir.join("Cargo.toml");
     if !manifest.is_file() {
@@ -67,7 +105,13 @@ fn build(bin: &str, features: &str, copy: &Path) -> Result<PathBuf, PilError> {
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let output = Command::new(cargo)
+    let mut command = Command::new(cargo);
+    match rig_file {
+        Some(file) => command.env(RIG_VARIABLE, file),
+        // Not a value inherited from the caller's environment: the papers' rigs.
+        None => command.env_remove(RIG_VARIABLE),
+    };
+    let output = command
         .current_dir(&dir)
         .args(["build", "--release", "--quiet", "--bin", bin])
         .arg("--manifest-path")

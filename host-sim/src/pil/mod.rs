@@ -30,12 +30,12 @@ pub mod target;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_rig::Rig;
 
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
 pub use qemu::{QemuConfig, QemuTarget, QemuTransport};
-pub use runtime::{HostRuntime, controller_id, firmware_rig};
+pub use runtime::{HostRuntime, controller_id, firmware_rig, runtime_rig};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -51,6 +51,8 @@ pub struct Plan {
     pub scenario: Scenario,
     /// Period (the firmware's), run length, substeps.
     pub config: LockstepConfig,
+    /// The rig the firmware was built from and the host plant simulates.
+    pub rig: Rig,
 }
 
 impl Plan {
@@ -61,7 +63,25 @@ impl Plan {
         name: Option<&str>,
         duration: Option<f64>,
     ) -> Result<Self, PilError> {
+        Self::on_rig(
+            controller,
+            name,
+            duration,
+            crate::rig::paper(controller.plant()),
+        )
+    }
+
+    /// [`Self::new`] for firmware built from rig file `rig` (`TWINROTOR_RIG`), against the
+    /// plant of the same rig.
+    pub fn on_rig(
+        controller: ControllerKind,
+        name: Option<&str>,
+        duration: Option<f64>,
+        rig: Rig,
+    ) -> Result<Self, PilError> {
         let plant = controller.plant();
+        crate::rig::check_kind(&rig, plant, &format!("rig \"{}\"", rig.name))
+            .map_err(PilError::Config)?;
         let scenario =
             scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
         if scenario.plant != plant {
@@ -73,13 +93,7 @@ impl Plan {
                 plant.name()
             )));
         }
-        let dt = plant.default_dt();
-        if dt as f32 != firmware_rig(plant).period_s {
-            return Err(PilError::Config(format!(
-                "the firmware's period differs from the {}'s {dt} s",
-                plant.name()
-            )));
-        }
+        let dt = rig.control.period_s;
         let duration = duration.unwrap_or(scenario.duration);
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(PilError::Config(format!(
@@ -94,6 +108,7 @@ impl Plan {
                 duration,
                 substeps: 1,
             },
+            rig,
         })
     }
 
@@ -103,7 +118,7 @@ impl Plan {
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(
-                &Trms::default(),
+                &crate::rig::trms(&self.rig).map_err(PilError::Config)?,
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
@@ -111,7 +126,7 @@ impl Plan {
                 target,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
-                &Tras::default(),
+                &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
@@ -142,7 +157,7 @@ impl Plan {
 
     /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
     pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run(&mut HostRuntime::new(self.controller)?)
+        self.run(&mut HostRuntime::for_rig(self.controller, &self.rig)?)
     }
 
     /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`
@@ -157,7 +172,7 @@ impl Plan {
             None => {
                 // Fail on a missing QEMU before a minute of firmware build.
                 qemu::probe(&qemu.program)?;
-                firmware::build_qemu_firmware(self.controller)?
+                firmware::build_qemu_firmware_for(self.controller, &self.rig)?
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;
