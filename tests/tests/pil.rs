@@ -4,6 +4,8 @@
 //! - Determinism: Taskin case 1 with the fuzzy and the FF+LQR+PID controllers and the TRAS step
 //!   with the DILQRC give the same command sequence, bit for bit, in QEMU and in the host
 //!   replay of the firmware's data path (same `twinrotor-core` code, IEEE `f32` on both).
+//! - Rig files: firmware built from a modified rig (`TWINROTOR_RIG`, one of them written by
+//!   `export`) equals the host replay of the same rig, and differs from the paper rig's.
 //! - Bad links: missing QEMU, a firmware that exits early, the wrong controller, corrupt frames
 //!   sent to the firmware: a clear error, never a hang.
 //! - Cost: the `bench` binary's instructions per step against the issue's budgets.
@@ -18,6 +20,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, StopReason, encode};
+use twinrotor_rig::{PlantKind as RigKind, Rig, paper_text};
 use twinrotor_sim::controllers::ControllerKind;
 use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
 use twinrotor_sim::pil::lockstep::first_difference;
@@ -266,4 +269,107 @@ fn controller_steps_fit_the_instruction_budgets() {
     assert!((900..=1_500).contains(&libm), "{out}");
     // The feed-forward's cosine is at least 10× cheaper than libm's.
     assert!(instructions(&out, "cos_fast") * 10 <= libm, "{out}");
+}
+
+/// A directory of its own for this process's files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("twinrotor-pil-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Build the firmware from `rig`, run `kind` on `scenario` in QEMU and on the host replay of
+/// the same rig; assert equal command sequences, and that the rig changed them (against the
+/// host replay of the paper's rig): the numbers of the file reached the board.
+fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, rig: Rig) {
+    require_qemu();
+    let plan = Plan::on_rig(kind, Some(scenario), Some(10.0), rig).unwrap();
+    let started = Instant::now();
+    let (pil_report, pil) = plan
+        .run_qemu(None, &QemuConfig::default())
+        .unwrap_or_else(|e| panic!("PIL run of {} on its rig: {e}", kind.name()));
+    eprintln!(
+        "{} on a modified rig: PIL {} ({:.1} s including the firmware build)",
+        kind.name(),
+        summary(&pil),
+        started.elapsed().as_secs_f64()
+    );
+    let (host_report, host) = plan.run_reference().unwrap();
+    assert_eq!(pil.answers.len(), plan.config.ticks());
+    if let Some((k, firmware, host)) = first_difference(&pil.answers, &host.answers) {
+        panic!(
+            "{} on a modified rig: the firmware's command differs from the host's at period \
+             {k}: firmware {firmware:?}, host {host:?}",
+            kind.name()
+        );
+    }
+    assert_eq!(pil_report, host_report);
+    assert!(
+        pil.answers
+            .iter()
+            .all(|a| !a.faults.contains(Faults::INPUT)),
+        "the firmware's control loop latched a fault"
+    );
+    let paper = Plan::new(kind, Some(scenario), Some(10.0)).unwrap();
+    let (_, paper_run) = paper.run_reference().unwrap();
+    assert!(
+        first_difference(&pil.answers, &paper_run.answers).is_some(),
+        "the modified rig gave the paper rig's commands"
+    );
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
+    // A user's TRMS: 8 % heavier, coarser pitch encoder, tighter amplifier limit and a slower
+    // rate filter, written over the paper's file as `identify`/`export` write rigs.
+    let mut rig = Rig::paper(RigKind::Trms).with_plant("m", 1.5).unwrap();
+    rig.encoder.counts_per_rev = [2048, 4096];
+    rig.encoder.rate_time_constant_s = 0.03;
+    rig.actuator.limits = [20.0, 15.0];
+    let file = scratch("heavier-trms.toml");
+    std::fs::write(&file, rig.update_toml(paper_text(RigKind::Trms)).unwrap()).unwrap();
+    let rig = Rig::read(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rig.plant_get("m"), Ok(1.5));
+    assert_rig_reaches_the_firmware(ControllerKind::Lqr, "taskin-case1", rig);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
+    // A user's TRAS (stronger coupling, heavier beam, DILQRC designed on its linearised model)
+    // and tuned weights, through `export` into the rig file the firmware build reads.
+    let start = Rig::paper(RigKind::Tras)
+        .with_plant_scaled("k_vh", 1.2)
+        .and_then(|r| r.with_plant_scaled("j_v", 1.1))
+        .unwrap();
+    let mut start = start;
+    if let Some(d) = start.dilqr.as_mut() {
+        d.model = twinrotor_rig::schema::DilqrModel::Linearised;
+    }
+    let start_file = scratch("start-tras.toml");
+    std::fs::write(
+        &start_file,
+        start.update_toml(paper_text(RigKind::Tras)).unwrap(),
+    )
+    .unwrap();
+    let tuned = scratch("tuned-dilqr.json");
+    std::fs::write(
+        &tuned,
+        r#"{"format": "twinrotor-tuned/1", "controller": "dilqr", "plant": "tras", "dt": 0.01,
+            "parameters": {"q_h": 300.0, "r_h": 0.5, "q_v": 4000.0, "r_v": 0.2}}"#,
+    )
+    .unwrap();
+    let exported = scratch("exported-tras.toml");
+    twinrotor_sim::cli::export::execute(&twinrotor_sim::cli::export::Args {
+        from: tuned,
+        rig: twinrotor_sim::rig::RigArg {
+            rig: Some(start_file),
+        },
+        out: Some(exported.clone()),
+    })
+    .unwrap();
+    let rig = Rig::read(&exported).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rig.dilqr.as_ref().map(|d| d.vertical.r), Some(0.2));
+    assert_rig_reaches_the_firmware(ControllerKind::Dilqr, "tras-step", rig);
 }
