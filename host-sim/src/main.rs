@@ -95,6 +95,12 @@ struct RunArgs {
     /// Quantise measured angles to the rig's encoder resolution.
     #[arg(long)]
     quantise: bool,
+    /// What the controller measures: `ideal`, the plant's true angles and rates (the papers'
+    /// set-up, for reproducing them and comparing designs); `encoder`, encoder counts through
+    /// the firmware runtime (16-bit counters, its rate filter, its control loop), the same
+    /// code and numbers as `pil` and `hil`: use it to predict the firmware on the rig.
+    #[arg(long, value_enum, default_value_t)]
+    sensor: cli::encoder::SensorModel,
     /// TRAS only: the paper's decoupled model (cross-coupling terms off).
     #[arg(long)]
     decoupled: bool,
@@ -182,8 +188,34 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     Ok(PlantKind::Trms)
 }
 
+/// The `run` options of an encoder run; those it cannot honour are listed for its error.
+fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
+    let given = [
+        ("dt", args.dt.is_some()),
+        ("substeps", args.substeps != 1),
+        ("noise", args.noise != 0.0),
+        ("seed", args.seed != 0),
+        ("quantise", args.quantise),
+        ("decoupled", args.decoupled),
+        ("params", args.params.is_some()),
+        ("inject", !args.inject.is_empty()),
+    ];
+    cli::encoder::EncoderRun {
+        plant,
+        controller: args.controller.clone(),
+        scenario: args.scenario.clone(),
+        duration: args.duration,
+        json: args.json,
+        csv: args.csv.clone(),
+        fixed_by_runtime: given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect(),
+    }
+}
+
 fn run_command(args: &RunArgs) -> Result<(), String> {
     let plant = resolve_plant(args)?;
+    if args.sensor == cli::encoder::SensorModel::Encoder {
+        return cli::encoder::execute(&encoder_run(args, plant));
+    }
     let options = RunOptions {
         plant,
         controller: args.controller.clone(),

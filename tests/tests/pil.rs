@@ -1,9 +1,11 @@
 //! Processor in the loop: the firmware (`firmware-example`, board `qemu`) on QEMU's emulated
 //! Cortex-M4F against the host plant.
 //!
-//! - Determinism: Taskin case 1 with the fuzzy and the FF+LQR+PID controllers and the TRAS step
-//!   with the DILQRC give the same command sequence, bit for bit, in QEMU and in the host
-//!   replay of the firmware's data path (same `twinrotor-core` code, IEEE `f32` on both).
+//! - Determinism: every controller on every scenario of its plant gives the same commands,
+//!   trajectory and report, bit for bit, in QEMU (`pil`, semihosting pipes) and through the
+//!   firmware runtime on the host (`run --sensor encoder`): the same `twinrotor-runtime` and
+//!   `twinrotor-core` code, IEEE `f32` on both. `hil` over QEMU's UART on a pseudo-terminal
+//!   gives the same as `pil` (the UART transport against the pipes).
 //! - Bad links: missing QEMU, a firmware that exits early, the wrong controller, corrupt frames
 //!   sent to the firmware: a clear error, never a hang.
 //! - Cost: the `bench` binary's instructions per step against the issue's budgets.
@@ -21,7 +23,10 @@ use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, StopReason, encode};
 use twinrotor_sim::controllers::ControllerKind;
 use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
 use twinrotor_sim::pil::lockstep::first_difference;
-use twinrotor_sim::pil::{PilError, Plan, QemuConfig, QemuTarget, Target, summary};
+use twinrotor_sim::pil::{
+    PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Target, Timeouts, summary,
+};
+use twinrotor_sim::scenario;
 
 /// Panics with the fix when QEMU is missing.
 fn require_qemu() {
@@ -42,61 +47,137 @@ fn elf(kind: ControllerKind) -> PathBuf {
     build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Run `kind` on `scenario` in QEMU and on the host; assert equal command sequences.
-fn assert_bit_exact(kind: ControllerKind, scenario: &str) {
+/// Run `kind` on every built-in scenario of its plant in QEMU (`pil`) and through the firmware
+/// runtime on the host (what `run --sensor encoder` runs); assert the same commands bit for bit,
+/// the same trajectory and the same report (the JSON both commands print).
+fn assert_pil_equals_encoder_run(kind: ControllerKind) {
     require_qemu();
     let firmware = elf(kind);
-    let plan = Plan::new(kind, Some(scenario), None).unwrap();
-    let started = Instant::now();
-    let (pil_report, pil) = plan
-        .run_qemu(Some(firmware), &QemuConfig::default())
-        .unwrap_or_else(|e| panic!("PIL run of {} on {scenario}: {e}", kind.name()));
-    eprintln!(
-        "{} on {scenario}: PIL {} ({:.1} s including QEMU start)",
-        kind.name(),
-        summary(&pil),
-        started.elapsed().as_secs_f64()
+    let scenarios: Vec<_> = scenario::builtin()
+        .into_iter()
+        .filter(|s| s.plant == kind.plant())
+        .collect();
+    assert!(
+        scenarios.len() >= 3,
+        "every plant has at least three scenarios"
     );
-    let (host_report, host) = plan.run_reference().unwrap();
-    assert_eq!(pil.answers.len(), plan.config.ticks());
-    if let Some((k, firmware, host)) = first_difference(&pil.answers, &host.answers) {
-        panic!(
-            "{} on {scenario}: the firmware's command differs from the host's at period {k}: \
-             firmware {firmware:?}, host {host:?}",
-            kind.name()
+    for scenario in scenarios {
+        let name = scenario.name;
+        let plan = Plan::new(kind, Some(name), None).unwrap();
+        let started = Instant::now();
+        let (pil_report, pil) = plan
+            .run_qemu(Some(firmware.clone()), &QemuConfig::default())
+            .unwrap_or_else(|e| panic!("PIL run of {} on {name}: {e}", kind.name()));
+        eprintln!(
+            "{} on {name}: PIL {} ({:.1} s including QEMU start)",
+            kind.name(),
+            summary(&pil),
+            started.elapsed().as_secs_f64()
+        );
+        let (encoder_report, encoder) = plan.run_reference().unwrap();
+        assert_eq!(pil.answers.len(), plan.config.ticks());
+        if let Some((k, firmware, host)) = first_difference(&pil.answers, &encoder.answers) {
+            panic!(
+                "{} on {name}: the firmware's command differs from the runtime on the host at \
+                 period {k}: firmware {firmware:?}, host {host:?}",
+                kind.name()
+            );
+        }
+        assert_eq!(pil.trajectory, encoder.trajectory, "{name}");
+        assert_eq!(
+            pil_report.to_json().to_string(),
+            encoder_report.to_json().to_string(),
+            "{name}"
+        );
+        // The run really controlled the plant: commands vary, and the loop never latched a
+        // fault.
+        let first = pil.answers[0].u;
+        assert!(
+            pil.answers.iter().any(|a| a.u != first),
+            "{name}: constant commands"
+        );
+        assert!(
+            pil.answers
+                .iter()
+                .all(|a| !a.faults.contains(Faults::INPUT)),
+            "{name}: the firmware's control loop latched a fault"
         );
     }
-    assert_eq!(pil_report, host_report);
-    // The run really controlled the plant: commands vary, and the loop never latched a fault.
-    let first = pil.answers[0].u;
-    assert!(
-        pil.answers.iter().any(|a| a.u != first),
-        "constant commands"
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_fuzzy_equals_run_encoder_on_every_trms_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Fuzzy);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_lqr_equals_run_encoder_on_every_trms_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Lqr);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_dilqr_equals_run_encoder_on_every_tras_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Dilqr);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Ccpid);
+}
+
+/// `hil` against the firmware's UART on QEMU's pseudo-terminal, the byte stream a board gives:
+/// the same run as `pil` (semihosting pipes), bit for bit. QEMU is not paused at start: the
+/// firmware repeats its Hello until the host answers.
+fn assert_hil_over_pty_equals_pil(kind: ControllerKind, scenario: &str, duration: f64) {
+    require_qemu();
+    let firmware = elf(kind);
+    let plan = Plan::new(kind, Some(scenario), Some(duration)).unwrap();
+    let (pil_report, pil) = plan
+        .run_qemu(Some(firmware.clone()), &QemuConfig::default())
+        .unwrap_or_else(|e| panic!("PIL run: {e}"));
+    let mut qemu = QemuPty::start(&QemuConfig::default(), &firmware).unwrap();
+    // Let QEMU run (and lose Hellos into the unopened terminal) before the host opens it.
+    std::thread::sleep(Duration::from_millis(300));
+    let timeouts = Timeouts {
+        hello: Duration::from_secs(5),
+        frame: Duration::from_secs(2),
+        close: Duration::ZERO,
+    };
+    let started = Instant::now();
+    let (hil_report, hil) = plan
+        .run_serial(qemu.path(), 921_600, timeouts)
+        .unwrap_or_else(|e| panic!("HIL run over {}: {e}", qemu.path()));
+    eprintln!(
+        "{} on {scenario}: HIL over a pty {} ({:.1} s)",
+        kind.name(),
+        summary(&hil),
+        started.elapsed().as_secs_f64()
     );
-    assert!(
-        pil.answers
-            .iter()
-            .all(|a| !a.faults.contains(Faults::INPUT)),
-        "the firmware's control loop latched a fault"
+    assert_eq!(first_difference(&hil.answers, &pil.answers), None);
+    assert_eq!(hil.trajectory, pil.trajectory);
+    assert_eq!(
+        hil_report.to_json().to_string(),
+        pil_report.to_json().to_string()
     );
+    // `Stop{DONE}` ended the firmware normally.
+    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_fuzzy_taskin_case1_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Fuzzy, "taskin-case1");
+fn hil_over_a_pty_equals_pil_dilqr() {
+    assert_hil_over_pty_equals_pil(ControllerKind::Dilqr, "tras-step", 50.0);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_lqr_taskin_case1_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Lqr, "taskin-case1");
-}
-
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_dilqr_tras_step_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Dilqr, "tras-step");
+fn hil_over_a_pty_equals_pil_fuzzy() {
+    // 5 s of Taskin case 1 (5,001 periods): the UART moves one byte per QEMU main-loop pass.
+    assert_hil_over_pty_equals_pil(ControllerKind::Fuzzy, "taskin-case1", 5.0);
 }
 
 #[test]
@@ -137,7 +218,7 @@ fn firmware_that_exits_early_is_a_clear_error() {
         other => panic!("{other:?}"),
     }
     assert!(
-        error.to_string().contains("before sending Hello"),
+        error.to_string().contains("before it opened its pipes"),
         "{error}"
     );
 }
@@ -178,7 +259,12 @@ fn corrupted(msg: &Message) -> Vec<u8> {
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn firmware_flags_corrupt_frames_then_gives_up() {
     require_qemu();
-    let mut qemu = QemuTarget::start(&QemuConfig::default(), &elf(ControllerKind::Dilqr)).unwrap();
+    // Over the UART (loopback TCP): the byte stream in which frames can be corrupted.
+    let uart = QemuConfig {
+        transport: QemuTransport::Uart,
+        ..QemuConfig::default()
+    };
+    let mut qemu = QemuTarget::start(&uart, &elf(ControllerKind::Dilqr)).unwrap();
     qemu.start().unwrap();
     let timeout = Duration::from_secs(5);
     // One corrupt frame, then a good one: the answer carries the LINK flag, the next not.

@@ -5,6 +5,7 @@
 use std::io::Write;
 
 pub mod design;
+pub mod encoder;
 pub mod export;
 pub mod fis_eval;
 pub mod hil;

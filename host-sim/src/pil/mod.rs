@@ -34,7 +34,7 @@ use twinrotor_plant::{Tras, Trms};
 
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
-pub use qemu::{QemuConfig, QemuTarget, QemuTransport};
+pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
 pub use runtime::{HostRuntime, controller_id, firmware_rig};
 pub use target::{LinkTarget, Timeouts};
 
@@ -184,9 +184,8 @@ impl Plan {
         self.run(&mut target).map_err(|e| match e {
             PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
                 what: format!(
-                    "{what} on {port}: the board did not answer (it announces itself once at \
-                     reset: press reset after starting hil; check the port, the baud rate and \
-                     that the firmware was built with --features stm32f4,hil)"
+                    "{what} on {port}: the board did not answer (check the port, the baud rate \
+                     and that the firmware was built with --features stm32f4,hil)"
                 ),
                 after,
             },

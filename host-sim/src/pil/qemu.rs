@@ -220,6 +220,70 @@ fn free_port() -> Result<u16, PilError> {
         .map_err(|e| PilError::io("finding a free TCP port", e))
 }
 
+/// QEMU with the firmware's UART0 on a pseudo-terminal: a serial device that `hil --port`
+/// (or [`super::Plan::run_serial`]) talks to as to a board. QEMU is killed when dropped.
+pub struct QemuPty {
+    qemu: QemuProcess,
+    path: String,
+    _pin: Option<CpuPin>,
+}
+
+impl QemuPty {
+    /// Start QEMU with `elf` and wait (at most `config.connect_timeout`) for the name of its
+    /// pseudo-terminal.
+    pub fn start(config: &QemuConfig, elf: &Path) -> Result<Self, PilError> {
+        if !elf.is_file() {
+            return Err(PilError::Config(format!(
+                "firmware ELF {} does not exist",
+                elf.display()
+            )));
+        }
+        let mut qemu = QemuProcess::spawn(config, elf, "pty", None)?;
+        let deadline = Instant::now() + config.connect_timeout;
+        let path = loop {
+            // QEMU: "char device redirected to /dev/pts/N (label serial0)".
+            let output = qemu.output();
+            if let Some(path) = output
+                .split("redirected to ")
+                .nth(1)
+                .and_then(|rest| rest.split_whitespace().next())
+            {
+                break path.to_string();
+            }
+            if let Some(status) = qemu.wait_exit(Duration::ZERO) {
+                return Err(qemu.exited_error(status, "before it opened its pseudo-terminal"));
+            }
+            if Instant::now() >= deadline {
+                return Err(PilError::Timeout {
+                    what: "QEMU to name its pseudo-terminal".into(),
+                    after: config.connect_timeout,
+                });
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        };
+        let pin = config
+            .pin_cpu
+            .then(|| CpuPin::new(qemu.child.id()))
+            .flatten();
+        Ok(Self {
+            qemu,
+            path,
+            _pin: pin,
+        })
+    }
+
+    /// The pseudo-terminal's device path (`/dev/pts/N`).
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// Wait at most `timeout` for QEMU to exit; its exit code (`None`: still running, or
+    /// killed by a signal).
+    pub fn wait_exit(&mut self, timeout: Duration) -> Option<Option<i32>> {
+        self.qemu.wait_exit(timeout).map(|status| status.code())
+    }
+}
+
 /// The host's end of the QEMU board's link.
 pub enum QemuPort {
     /// UART0 over loopback TCP.

@@ -36,6 +36,10 @@ pub struct LinkTarget<P> {
     /// Whether the peer is expected to close the stream after `Stop` (QEMU exits; a board
     /// keeps its serial port open).
     closes_after_stop: bool,
+    /// The firmware's Hello, once received.
+    hello: Option<Message>,
+    /// A command was received (no more Hello repeats can be queued).
+    commanded: bool,
 }
 
 impl<P: Port> LinkTarget<P> {
@@ -45,6 +49,8 @@ impl<P: Port> LinkTarget<P> {
             link: FrameLink::new(port),
             timeouts,
             closes_after_stop,
+            hello: None,
+            commanded: false,
         }
     }
 
@@ -67,22 +73,39 @@ impl<P: Port> LinkTarget<P> {
 impl<P: Port> Target for LinkTarget<P> {
     fn start(&mut self) -> Result<Hello, PilError> {
         let during = "while waiting for the firmware's Hello";
-        match self.link.recv(self.timeouts.hello, during)? {
-            Message::Hello {
-                protocol_version,
-                controller,
-                period_us,
-            } => {
-                // A lone delimiter ends any partial frame the firmware may hold.
-                self.link
-                    .send_raw(&[twinrotor_link::DELIMITER], "after the firmware's Hello")?;
-                Ok(Hello {
+        let deadline = std::time::Instant::now() + self.timeouts.hello;
+        loop {
+            // The firmware repeats its Hello until answered: the first one seen may be cut
+            // (the port opened in the middle of it), so bad frames before a Hello are skipped.
+            let remaining = deadline.saturating_duration_since(std::time::Instant::now());
+            let frame = match self.link.recv(remaining, during) {
+                Err(PilError::Frame { .. }) => continue,
+                Err(PilError::Timeout { what, .. }) => {
+                    return Err(PilError::Timeout {
+                        what,
+                        after: self.timeouts.hello,
+                    });
+                }
+                other => other?,
+            };
+            return match frame {
+                Message::Hello {
                     protocol_version,
                     controller,
                     period_us,
-                })
-            }
-            other => Err(Self::unexpected(&other, during)),
+                } => {
+                    // A lone delimiter ends any partial frame the firmware may hold.
+                    self.link
+                        .send_raw(&[twinrotor_link::DELIMITER], "after the firmware's Hello")?;
+                    self.hello = Some(frame);
+                    Ok(Hello {
+                        protocol_version,
+                        controller,
+                        period_us,
+                    })
+                }
+                other => Err(Self::unexpected(&other, during)),
+            };
         }
     }
 
@@ -93,7 +116,14 @@ impl<P: Port> Target for LinkTarget<P> {
             &format!("while sending the measurement of period {seq}"),
         )?;
         let during = format!("while waiting for the command of period {seq}");
-        match self.link.recv(self.timeouts.frame, &during)? {
+        let mut reply = self.link.recv(self.timeouts.frame, &during)?;
+        // Repeats of the Hello sent before the firmware heard the host may still be queued
+        // (a pseudo-terminal keeps them): skip them until the first command.
+        while !self.commanded && Some(reply) == self.hello {
+            reply = self.link.recv(self.timeouts.frame, &during)?;
+        }
+        self.commanded = true;
+        match reply {
             Message::Command {
                 seq: answered,
                 u,

@@ -1,0 +1,75 @@
+//! `twinrotor-sim run --sensor encoder`: the scenario through the firmware runtime on the host,
+//! exactly as `pil` (QEMU) and `hil` (a board) run it, so its output equals theirs bit for bit.
+//!
+//! `--sensor ideal` (the default) feeds the controller the plant's true angles and rates (the
+//! papers' set-up, what `reproduce` uses). `--sensor encoder` sends integer encoder counts at
+//! the rig's resolution to `twinrotor-runtime`, which derives angles and rates as the firmware
+//! does (16-bit counters, the rate filter) and steps the controller through its `ControlLoop`:
+//! the prediction of what the firmware will do on the rig.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+
+use crate::controllers::ControllerKind;
+use crate::pil::{Plan, summary};
+use crate::scenario::PlantKind;
+
+/// What the controller of a `run` measures.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
+pub enum SensorModel {
+    /// The plant's true angles and rates (the papers' reproduction).
+    #[default]
+    Ideal,
+    /// Encoder counts through the firmware runtime (equals `pil` and `hil`).
+    Encoder,
+}
+
+/// What an encoder run takes from the `run` options.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EncoderRun {
+    /// The plant the `run` resolved.
+    pub plant: PlantKind,
+    /// Controller name (default: the plant's).
+    pub controller: Option<String>,
+    /// Scenario name (default: the plant's).
+    pub scenario: Option<String>,
+    /// Run length, s (default: the scenario's).
+    pub duration: Option<f64>,
+    /// Print JSON instead of the table.
+    pub json: bool,
+    /// Write the trajectory as CSV.
+    pub csv: Option<PathBuf>,
+    /// `run` options the runtime fixes itself, by flag name, that were given anyway.
+    pub fixed_by_runtime: Vec<&'static str>,
+}
+
+/// Run it and print the report like `pil`.
+pub fn execute(run: &EncoderRun) -> Result<(), String> {
+    if let Some(flag) = run.fixed_by_runtime.first() {
+        return Err(format!(
+            "--{flag} cannot be combined with --sensor encoder (the firmware runtime fixes the \
+             period, the encoder resolution and the controller; noise, faults and model \
+             variants are --sensor ideal options)"
+        ));
+    }
+    let kind = match &run.controller {
+        Some(name) => name.parse()?,
+        None => ControllerKind::default_for(run.plant),
+    };
+    if kind.plant() != run.plant {
+        return Err(format!(
+            "controller '{}' is for the {}, not the {}",
+            kind.name(),
+            kind.plant().name(),
+            run.plant.name()
+        ));
+    }
+    let plan = Plan::new(kind, run.scenario.as_deref(), run.duration).map_err(|e| e.to_string())?;
+    let csv = super::hil::create_csv(run.csv.as_deref())?;
+    let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
+    if !run.json {
+        eprintln!("run --sensor encoder: {}", summary(&lockstep));
+    }
+    super::hil::print_report(&report, &lockstep, run.json, csv)
+}
