@@ -167,12 +167,7 @@ fn assert_hil_over_pty_equals_pil(kind: ControllerKind, scenario: &str, duration
     assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
 }
 
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn hil_over_a_pty_equals_pil_dilqr() {
-    assert_hil_over_pty_equals_pil(ControllerKind::Dilqr, "tras-step", 50.0);
-}
-
+// The DILQRC on the TRAS step runs through `hil --port` itself in `host-sim/tests/pil_cli.rs`.
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn hil_over_a_pty_equals_pil_fuzzy() {
