@@ -103,6 +103,15 @@ impl Faults {
     /// The firmware rejected at least one frame since its previous command.
     pub const LINK: Self = Self(1 << 4);
 
+    /// Every defined flag with its name, in bit order (for reports: "SATURATED on 10 periods").
+    pub const NAMED: [(Self, &'static str); 5] = [
+        (Self::INPUT, "INPUT"),
+        (Self::SATURATED, "SATURATED"),
+        (Self::OVERRUN, "OVERRUN"),
+        (Self::SEQUENCE, "SEQUENCE"),
+        (Self::LINK, "LINK"),
+    ];
+
     /// Flags from their wire byte (unknown bits kept).
     pub const fn from_bits(bits: u8) -> Self {
         Self(bits)

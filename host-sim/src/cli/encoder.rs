@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{Plan, summary};
+use crate::pil::{Plan, flag_summary, thousands};
 use crate::scenario::PlantKind;
 
 /// What the controller of a `run` measures.
@@ -69,7 +69,11 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
     let csv = super::hil::create_csv(run.csv.as_deref())?;
     let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
     if !run.json {
-        eprintln!("run --sensor encoder: {}", summary(&lockstep));
+        eprintln!(
+            "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",
+            thousands(lockstep.answers.len()),
+            flag_summary(&lockstep.answers).unwrap_or_else(|| "none".into())
+        );
     }
     super::hil::print_report(&report, &lockstep, run.json, csv)
 }

@@ -66,7 +66,7 @@ pub enum PilError {
     Config(String),
 }
 
-/// Text for the firmware's exit codes (`firmware-example/src/session.rs`, `Exit::code`).
+/// Text for the firmware's exit codes (`twinrotor_runtime::Exit::code`).
 pub fn exit_meaning(code: Option<i32>) -> &'static str {
     match code {
         Some(0) => "normal end",
@@ -74,7 +74,9 @@ pub fn exit_meaning(code: Option<i32>) -> &'static str {
         Some(2) => "the firmware was stopped by the host",
         Some(3) => "the firmware received a message it does not expect",
         Some(4) => "the firmware received too many bad frames in a row",
-        Some(5) => "the firmware's idle watchdog fired (no byte from the host for ~10 s)",
+        Some(5) => {
+            "the firmware's idle watchdog fired (no byte from the host for ~10 s, or the host closed its pipe)"
+        }
         Some(6) => "the firmware rejected its controller configuration",
         Some(101) => "the firmware panicked",
         Some(_) => "unknown exit code",

@@ -30,6 +30,7 @@ pub mod target;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use twinrotor_link::Faults;
 use twinrotor_plant::{Tras, Trms};
 
 pub use error::PilError;
@@ -197,22 +198,61 @@ impl Plan {
 /// One line on the timing and the faults of a lockstep run, for stderr.
 pub fn summary(run: &LockstepRun) -> String {
     let t = &run.timing;
-    let (faulty, flags) = run.faults();
     let mut s = format!(
         "{} periods in {:.2} s wall; round trip mean {:.3} ms, p99 {:.3} ms, max {:.3} ms",
-        t.exchanges,
+        thousands(t.exchanges),
         t.wall_s,
         t.mean_round_trip_s * 1e3,
         t.p99_round_trip_s * 1e3,
         t.max_round_trip_s * 1e3
     );
-    if faulty > 0 {
-        s += &format!(
-            "; firmware fault flags on {faulty} periods (bits {:#04x})",
-            flags.bits()
-        );
+    if let Some(flags) = flag_summary(&run.answers) {
+        s += "; firmware flags: ";
+        s += &flags;
     }
     s
+}
+
+/// The fault flags of a run by name with their counts ("SATURATED on 10,883 periods, LINK on
+/// 1 periods"); `None` if no answer carried a flag.
+pub fn flag_summary(answers: &[Answer]) -> Option<String> {
+    let flags = fault_counts(answers);
+    (!flags.is_empty()).then(|| {
+        flags
+            .iter()
+            .map(|(name, n)| format!("{name} on {} periods", thousands(*n)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    })
+}
+
+/// How many answers carry each fault flag, by name, in bit order (flags that never occur left
+/// out; bits the host does not know are named by their value, e.g. `0x80`).
+pub fn fault_counts(answers: &[Answer]) -> Vec<(String, usize)> {
+    (0..8)
+        .map(|bit| Faults::from_bits(1 << bit))
+        .filter_map(|flag| {
+            let n = answers.iter().filter(|a| a.faults.contains(flag)).count();
+            let name = Faults::NAMED.iter().find(|(f, _)| *f == flag).map_or_else(
+                || format!("{:#04x}", flag.bits()),
+                |(_, name)| (*name).into(),
+            );
+            (n > 0).then_some((name, n))
+        })
+        .collect()
+}
+
+/// `n` with a comma between groups of three digits (10,883).
+pub fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -210,3 +210,29 @@ fn the_replay_flags_saturation_like_the_firmware() {
         assert!(!a.faults.contains(Faults::INPUT), "{a:?}");
     }
 }
+
+#[test]
+fn fault_flags_are_reported_by_name_with_counts() {
+    let answer = |bits| Answer {
+        u: [0.0; 2],
+        faults: Faults::from_bits(bits),
+    };
+    let answers = [answer(0x02), answer(0x12), answer(0), answer(0x80)];
+    assert_eq!(
+        fault_counts(&answers),
+        vec![
+            ("SATURATED".to_string(), 2),
+            ("LINK".to_string(), 1),
+            ("0x80".to_string(), 1)
+        ]
+    );
+    assert_eq!(
+        flag_summary(&answers).unwrap(),
+        "SATURATED on 2 periods, LINK on 1 periods, 0x80 on 1 periods"
+    );
+    assert_eq!(flag_summary(&answers[2..3]), None);
+    assert_eq!(thousands(10_883), "10,883");
+    assert_eq!(thousands(999), "999");
+    assert_eq!(thousands(1_000_000), "1,000,000");
+    assert_eq!(thousands(0), "0");
+}
