@@ -69,7 +69,10 @@ fn generate() -> Result<(), String> {
     };
     let rig_of = |kind: PlantKind| match &custom {
         Some((path, rig)) if rig.kind() == kind => (rig.clone(), path.display().to_string()),
-        _ => (Rig::paper(kind), twinrotor_rig::paper_path(kind).to_string()),
+        _ => (
+            Rig::paper(kind),
+            twinrotor_rig::paper_path(kind).to_string(),
+        ),
     };
     let (trms, trms_origin) = rig_of(PlantKind::Trms);
     let (tras, tras_origin) = rig_of(PlantKind::Tras);
@@ -86,14 +89,23 @@ fn generate() -> Result<(), String> {
         if present {
             Ok(rig.clone())
         } else if selected == Some(name) {
-            Err(format!("{origin}: rig \"{}\" has no [{name}] table", rig.name))
+            Err(format!(
+                "{origin}: rig \"{}\" has no [{name}] table",
+                rig.name
+            ))
         } else {
             Ok(Rig::paper(rig.kind()))
         }
     };
-    let fuzzy = table("fuzzy", &trms, &trms_origin)?.fuzzy_config().map_err(String::from)?;
-    let lqr = table("lqr", &trms, &trms_origin)?.lqr_config().map_err(String::from)?;
-    let ccpid = table("ccpid", &tras, &tras_origin)?.ccpid_config().map_err(String::from)?;
+    let fuzzy = table("fuzzy", &trms, &trms_origin)?
+        .fuzzy_config()
+        .map_err(String::from)?;
+    let lqr = table("lqr", &trms, &trms_origin)?
+        .lqr_config()
+        .map_err(String::from)?;
+    let ccpid = table("ccpid", &tras, &tras_origin)?
+        .ccpid_config()
+        .map_err(String::from)?;
     let dilqr_rig = table("dilqr", &tras, &tras_origin)?;
     // At the rig's f64 period, as the simulator designs (`twinrotor_sim::controllers`).
     let dt = dilqr_rig.control.period_s;

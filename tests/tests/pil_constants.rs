@@ -1,20 +1,13 @@
 //! The firmware's constants come from the rig files, and so do the host's: the host's
 //! prediction of the firmware (`twinrotor_sim::pil::firmware_rig`) is the rig file's
-//! constants, the runtime crate's remaining code constants equal them, and the source the
-//! firmware's build script generates from a rig holds exactly its values. The PIL tests
+//! constants (the runtime crate's own copies: `tests/tests/rig_defaults.rs`), and the source
+//! the firmware's build script generates from a rig holds exactly its values. The PIL tests
 //! (`tests/tests/pil.rs`) then run the built firmware against the host bit for bit.
 
 use twinrotor_plant::Plant;
 use twinrotor_rig::{PlantKind as RigKind, Rig, codegen};
 use twinrotor_sim::pil::{firmware_rig, runtime_rig};
 use twinrotor_sim::scenario::PlantKind;
-
-#[test]
-fn the_runtime_constants_equal_the_paper_rig_files() {
-    // `twinrotor_runtime::{TRMS, TRAS}` are kept for the runtime's own tests; prove them equal.
-    assert_eq!(firmware_rig(PlantKind::Trms), twinrotor_runtime::TRMS);
-    assert_eq!(firmware_rig(PlantKind::Tras), twinrotor_runtime::TRAS);
-}
 
 #[test]
 fn firmware_rig_constants_fit_the_host_plants() {
