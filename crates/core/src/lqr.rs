@@ -54,7 +54,8 @@ pub const TASKIN_K: [[f32; 6]; 2] = [
 /// Taskin rig file's.
 pub const TASKIN_FF_GAIN: f32 = (1.3872f64 * 9.81 * 0.1857 / 0.2041) as f32;
 
-/// Quanser amplifier limits, V: pitch ±24, yaw ±15.
+/// Quanser amplifier limits, V: pitch ±24, yaw ±15 (`[actuator] limits` of the TRMS rig file;
+/// the rig crate's tests prove the two equal).
 pub const TRMS_LIMITS: [Limits; 2] = [Limits::symmetric(24.0), Limits::symmetric(15.0)];
 
 /// Default bound of the integral control `V_i`, V: ±48 (pitch), ±30 (yaw), twice each

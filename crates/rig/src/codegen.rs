@@ -244,6 +244,25 @@ mod tests {
     }
 
     #[test]
+    fn f32_settings_are_stored_as_their_shortest_decimal() {
+        for v in [
+            4.025443f32,
+            1.0 / 3.0,
+            -0.8721205,
+            1e-7,
+            12.381606,
+            3.4028235e38,
+        ] {
+            let stored = f32_in_file(v);
+            assert_eq!((stored as f32).to_bits(), v.to_bits(), "{v}");
+            assert_eq!(format!("{stored:?}"), format!("{v:?}"), "{v}: {stored}");
+        }
+        // Not the f64 widening, whose decimal is long.
+        assert_eq!(f32_in_file(4.025443), 4.025443);
+        assert_ne!(f64::from(4.025443f32), 4.025443);
+    }
+
+    #[test]
     fn limits_and_anti_windup_expressions() {
         assert_eq!(
             limits(&Limits::UNIT),

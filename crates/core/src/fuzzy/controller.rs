@@ -5,6 +5,7 @@ use super::fis::Fis;
 use super::select::clamp;
 use super::taskin::TASKIN_FIS;
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
+use crate::lqr::TRMS_LIMITS;
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 
 /// Scaling of one axis (Taskin 2014, Eq. 4–7, Table 3) and its actuator limits.
@@ -51,10 +52,14 @@ pub struct FuzzyConfig {
 }
 
 impl FuzzyConfig {
-    /// Table 3 on the Quanser rig's amplifier limits: pitch ±24 V, yaw ±15 V; inputs checked
+    /// Table 3 on the Quanser rig's amplifier limits ([`TRMS_LIMITS`]: pitch ±24 V, yaw ±15 V,
+    /// the one copy in this crate of the TRMS rig file's `[actuator] limits`); inputs checked
     /// against [`Plausibility::TRMS`].
     pub const TASKIN: Self = Self {
-        axes: [AxisConfig::taskin(24.0), AxisConfig::taskin(15.0)],
+        axes: [
+            AxisConfig::taskin(TRMS_LIMITS[0].hi()),
+            AxisConfig::taskin(TRMS_LIMITS[1].hi()),
+        ],
         plausibility: Plausibility::TRMS,
     };
 }
