@@ -64,7 +64,7 @@ pub enum PlaneArg {
     Horizontal,
     /// Pitch (Eq. 12).
     Vertical,
-    /// Both planes with the paper's settings: the full DILQRC.
+    /// Both planes with the rig's settings: the full DILQRC.
     Both,
 }
 
@@ -101,19 +101,20 @@ pub struct LqrArgs {
     /// Diagonal of Q, comma-separated, in state order with the integral states last.
     /// TRMS: 4 entries [θ, ψ, θ̇, ψ̇] (+2 [∫θ, ∫ψ] with --integral), default Taskin (a.13)
     /// 200,150,100,200(,50,50). TRAS: 4 entries [angle, momentum, rotor, integral], default
-    /// Table 2 read as diag(q, 0, 0, q): 538.93,0,0,538.93 (horizontal), 6097.3,0,0,6097.3
-    /// (vertical).
+    /// the rig's [dilqr.horizontal] / [dilqr.vertical] q_diag (the paper's rig: Table 2 read as
+    /// diag(q, 0, 0, q)).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub q: Option<Vec<f64>>,
     /// Diagonal of R, comma-separated (each > 0). TRMS: 2 entries [u_p, u_y], default 1,1.
-    /// TRAS: 1 entry, default Table 2: 0.94 (horizontal), 0.16 (vertical).
+    /// TRAS: 1 entry, default the rig's r (the paper's rig: Table 2, 0.94 and 0.16).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub r: Option<Vec<f64>>,
-    /// TRAS plane. `both` designs the full DILQRC with the paper's settings (Table 2 weights,
-    /// observers at 5× / 0.25×, --dt default 0.01 s) and takes no --q, --r, --observer-scale.
+    /// TRAS plane. `both` designs the full DILQRC with the rig's [dilqr] settings (weights,
+    /// observer scales; --dt default the rig's period) and takes no --q, --r, --observer-scale.
     #[arg(long)]
     pub plane: Option<PlaneArg>,
-    /// TRAS: the linear model designed on (default: printed).
+    /// TRAS: the linear model designed on (default: the rig's [dilqr] model; the paper's rig:
+    /// printed).
     #[arg(long)]
     pub model: Option<ModelArg>,
     /// TRAS: observer poles at this multiple of eig(A − B K) (the paper: 5 horizontal, 0.25
