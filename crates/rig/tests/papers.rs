@@ -65,16 +65,13 @@ fn the_tras_rig_file_equals_the_code_defaults() {
 }
 
 #[test]
-fn the_template_is_a_valid_rig() {
+fn the_template_is_the_taskin_rig_with_another_name() {
+    // The template starts from the Taskin rig's values (a copy for users to overwrite): it must
+    // stay valid and equal to that file but for its name, so that it cannot drift.
     let text = include_str!("../../../rigs/template.toml");
-    let rig = Rig::from_toml(text).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(rig.kind(), PlantKind::Trms);
-    // It documents every key: the same keys as the Taskin rig.
-    assert_eq!(
-        Rig::plant_keys(PlantKind::Trms)
-            .iter()
-            .map(|k| rig.plant_get(k).is_ok())
-            .collect::<Vec<_>>(),
-        vec![true; Rig::plant_keys(PlantKind::Trms).len()]
-    );
+    let mut rig = Rig::from_toml(text).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rig.name, "My 2-DOF helicopter");
+    let paper = Rig::paper(PlantKind::Trms);
+    rig.name = paper.name.clone();
+    assert_eq!(rig, paper);
 }
