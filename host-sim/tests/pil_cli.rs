@@ -111,3 +111,25 @@ fn hil_port_on_qemus_pty_equals_run_sensor_encoder() {
     assert_eq!(hil, encoder);
     assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
 }
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_rig_equals_run_sensor_encoder_on_the_same_rig_file() {
+    // A lighter TRMS with another yaw encoder, as a user's rig file.
+    let rig = twinrotor_rig::Rig::paper(twinrotor_rig::PlantKind::Trms)
+        .with_plant("m", 1.2)
+        .unwrap();
+    let mut rig = rig;
+    rig.encoder.counts_per_rev = [4096, 2048];
+    let file = std::env::temp_dir().join(format!("twinrotor-pil-cli-{}.toml", std::process::id()));
+    std::fs::write(&file, rig.to_toml()).unwrap();
+    let path = file.to_str().unwrap();
+    let common = ["--controller", "fuzzy", "--duration", "5", "--json"];
+    let pil = ok(&[&["pil", "--check", "--rig", path][..], &common].concat());
+    let encoder = ok(&[&["run", "--sensor", "encoder", "--rig", path][..], &common].concat());
+    assert_eq!(pil, encoder);
+    // The file made a difference: the paper's rig gives another run.
+    let paper = ok(&[&["run", "--sensor", "encoder"][..], &common].concat());
+    assert_ne!(encoder, paper);
+    let _ = std::fs::remove_file(file);
+}
