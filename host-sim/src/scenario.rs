@@ -128,60 +128,90 @@ impl Scenario {
     }
 }
 
-/// A scenario's signals set up for evaluation at every tick: a constant disturbance (most
-/// scenarios have none) is read once, and a reference both axes share is evaluated once. The
-/// values are those of [`Scenario::reference_at`] and the disturbance methods, bit for bit.
-#[derive(Clone, Copy, Debug)]
+/// A scenario's signals set up for evaluation at every tick: a signal that holds still (a
+/// constant, a segment of steps, no disturbance) is evaluated once per segment
+/// ([`Signal::held_from`]), and a reference both axes share once per tick. The values are
+/// those of [`Scenario::reference_at`] and the disturbance methods, bit for bit; the times
+/// asked for must not decrease.
+#[derive(Clone, Debug)]
 pub struct TickSignals<'a> {
-    scenario: &'a Scenario,
     shared_reference: bool,
-    input_constant: [Option<f64>; 2],
-    output_constant: [Option<f64>; 2],
+    reference: [Held<'a>; 2],
+    input: [Held<'a>; 2],
+    output: [Held<'a>; 2],
+}
+
+/// One signal and its value while it holds still.
+#[derive(Clone, Copy, Debug)]
+struct Held<'a> {
+    signal: &'a Signal,
+    /// The value (and rate) on `[.., until)`.
+    value: (f64, f64),
+    until: f64,
+}
+
+impl<'a> Held<'a> {
+    fn new(signal: &'a Signal) -> Self {
+        Self {
+            signal,
+            value: (0.0, 0.0),
+            // Nothing held yet.
+            until: f64::NEG_INFINITY,
+        }
+    }
+
+    #[inline]
+    fn eval(&mut self, t: f64) -> (f64, f64) {
+        if t < self.until {
+            return self.value;
+        }
+        match self.signal.held_from(t) {
+            Some((value, until)) => {
+                (self.value, self.until) = (value, until);
+                value
+            }
+            None => self.signal.eval(t),
+        }
+    }
 }
 
 impl<'a> TickSignals<'a> {
     /// Look at `scenario`'s signals once.
     pub fn new(scenario: &'a Scenario) -> Self {
         let [r0, r1] = &scenario.reference;
+        let held = |signals: &'a [Signal; 2]| signals.each_ref().map(Held::new);
         Self {
-            scenario,
             shared_reference: r0 == r1,
-            input_constant: scenario.input_disturbance.each_ref().map(Signal::constant),
-            output_constant: scenario.output_disturbance.each_ref().map(Signal::constant),
+            reference: held(&scenario.reference),
+            input: held(&scenario.input_disturbance),
+            output: held(&scenario.output_disturbance),
         }
     }
 
     /// [`Scenario::reference_at`].
     #[inline]
-    pub fn reference_at(&self, t: f64) -> [(f64, f64); 2] {
+    pub fn reference_at(&mut self, t: f64) -> [(f64, f64); 2] {
+        let [r0, r1] = &mut self.reference;
+        let first = r0.eval(t);
         if self.shared_reference {
-            let r = self.scenario.reference[0].eval(t);
-            [r, r]
+            [first, first]
         } else {
-            self.scenario.reference_at(t)
+            [first, r1.eval(t)]
         }
     }
 
     /// [`Scenario::input_disturbance_at`].
     #[inline]
-    pub fn input_disturbance_at(&self, t: f64) -> [f64; 2] {
-        let [c0, c1] = self.input_constant;
-        let [s0, s1] = &self.scenario.input_disturbance;
-        [
-            c0.unwrap_or_else(|| s0.value(t)),
-            c1.unwrap_or_else(|| s1.value(t)),
-        ]
+    pub fn input_disturbance_at(&mut self, t: f64) -> [f64; 2] {
+        let [d0, d1] = &mut self.input;
+        [d0.eval(t).0, d1.eval(t).0]
     }
 
     /// [`Scenario::output_disturbance_at`].
     #[inline]
-    pub fn output_disturbance_at(&self, t: f64) -> [f64; 2] {
-        let [c0, c1] = self.output_constant;
-        let [s0, s1] = &self.scenario.output_disturbance;
-        [
-            c0.unwrap_or_else(|| s0.value(t)),
-            c1.unwrap_or_else(|| s1.value(t)),
-        ]
+    pub fn output_disturbance_at(&mut self, t: f64) -> [f64; 2] {
+        let [d0, d1] = &mut self.output;
+        [d0.eval(t).0, d1.eval(t).0]
     }
 }
 
@@ -368,7 +398,7 @@ mod tests {
     fn tick_signals_equal_the_scenario_signals() {
         let bits = |pairs: [(f64, f64); 2]| pairs.map(|(v, r)| [v.to_bits(), r.to_bits()]);
         for scenario in builtin() {
-            let signals = TickSignals::new(&scenario);
+            let mut signals = TickSignals::new(&scenario);
             for k in 0..=8_000 {
                 let t = f64::from(k) * 0.01;
                 assert_eq!(
@@ -394,11 +424,16 @@ mod tests {
         }
         // The shortcuts are taken where they apply.
         let case1 = find("taskin-case1").unwrap();
-        let signals = TickSignals::new(&case1);
+        let mut signals = TickSignals::new(&case1);
         assert!(signals.shared_reference);
-        assert_eq!(signals.input_constant, [Some(0.0); 2]);
+        signals.input_disturbance_at(0.0);
+        assert_eq!(signals.input.map(|d| d.until), [f64::INFINITY; 2]);
+        signals.reference_at(0.0);
+        assert_eq!(signals.reference[0].until, 20.0);
         let disturbed = find("taskin-case1-disturbance").unwrap();
-        assert_eq!(TickSignals::new(&disturbed).input_constant, [None; 2]);
+        let mut signals = TickSignals::new(&disturbed);
+        signals.input_disturbance_at(0.0);
+        assert_eq!(signals.input.map(|d| d.until), [TASKIN_PULSE_FIRST; 2]);
         assert!(!TickSignals::new(&find("taskin-case2").unwrap()).shared_reference);
     }
 }

@@ -106,6 +106,51 @@ impl Signal {
         }
     }
 
+    /// If the signal holds still from `t` on: its [`eval`](Self::eval) at `t` and the time until
+    /// which every `eval` on `[t, until)` gives those same bits (read off the structure: the
+    /// next switching instant of a [`Signal::Piecewise`] or [`Signal::Pulse`]). `None` for a
+    /// signal that moves at `t` (a sine) or whose switching instants are computed (a square
+    /// wave): those are evaluated at every tick.
+    pub fn held_from(&self, t: f64) -> Option<((f64, f64), f64)> {
+        match self {
+            Self::Constant(v) => Some(((*v, 0.0), f64::INFINITY)),
+            Self::Square { .. } | Self::Sine { .. } => None,
+            Self::Pulse { start, end, value } => Some(if t < *start {
+                ((0.0, 0.0), *start)
+            } else if t < *end {
+                ((*value, 0.0), *end)
+            } else {
+                ((0.0, 0.0), f64::INFINITY)
+            }),
+            Self::Piecewise(segments) => {
+                // The segment `eval` picks (the last that started), and the next start.
+                let next = segments.iter().position(|(start, _)| t < *start);
+                let active = match next {
+                    Some(0) => None,
+                    Some(i) => segments.get(i - 1),
+                    None => segments.last(),
+                };
+                let next_start = next
+                    .and_then(|i| segments.get(i))
+                    .map_or(f64::INFINITY, |(start, _)| *start);
+                match active {
+                    None => Some(((0.0, 0.0), next_start)),
+                    Some((_, signal)) => signal
+                        .held_from(t)
+                        .map(|(value, until)| (value, until.min(next_start))),
+                }
+            }
+            Self::Sum(parts) => {
+                parts
+                    .iter()
+                    .try_fold(((0.0, 0.0), f64::INFINITY), |((v, r), until), part| {
+                        let ((pv, pr), part_until) = part.held_from(t)?;
+                        Some(((v + pv, r + pr), until.min(part_until)))
+                    })
+            }
+        }
+    }
+
     /// Whether the signal is constant on the half-open window `[t0, t1)` (checked on the
     /// structure, not sampled): no switching instant lies strictly inside it.
     pub fn is_constant_on(&self, t0: f64, t1: f64) -> bool {
@@ -148,6 +193,49 @@ mod tests {
         assert!(r.is_constant_on(20.0, 40.0));
         assert!(!r.is_constant_on(0.0, 20.5));
         assert!(!r.is_constant_on(41.0, 42.0));
+    }
+
+    /// What `held_from` promises, checked against `eval` tick by tick over a whole run.
+    #[test]
+    fn held_values_are_evals_bit_for_bit_until_the_next_switch() {
+        let pulses = Signal::Sum(vec![
+            Signal::Pulse {
+                start: 1.0,
+                end: 2.0,
+                value: 3.0,
+            },
+            Signal::Pulse {
+                start: 1.5,
+                end: f64::INFINITY,
+                value: -1.0,
+            },
+        ]);
+        for signal in [Signal::taskin(), pulses, Signal::Constant(0.8)] {
+            let mut held: Option<((f64, f64), f64)> = None;
+            let mut evaluated = 0;
+            for k in 0..=80_000 {
+                let t = f64::from(k) * 1e-3;
+                let got = match held {
+                    Some((value, until)) if t < until => value,
+                    _ => {
+                        held = signal.held_from(t);
+                        evaluated += 1;
+                        signal.eval(t)
+                    }
+                };
+                let want = signal.eval(t);
+                assert_eq!(
+                    (got.0.to_bits(), got.1.to_bits()),
+                    (want.0.to_bits(), want.1.to_bits()),
+                    "t = {t}"
+                );
+            }
+            // Evaluated only at switches: Taskin's at 0 and 20 s and at each of the 40,001 ticks
+            // of the sine part from 40 s.
+            assert!(evaluated <= 40_003, "{evaluated}");
+        }
+        assert_eq!(Signal::taskin().held_from(39.0), Some(((-1.0, 0.0), 40.0)));
+        assert_eq!(Signal::taskin().held_from(40.0), None);
     }
 
     #[test]

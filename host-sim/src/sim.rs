@@ -383,7 +383,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
         let step = std::f64::consts::TAU / f64::from(cpr);
         (angle / step).round() * step
     };
-    let signals = TickSignals::new(scenario);
+    let mut signals = TickSignals::new(scenario);
     let mut x = x0;
     // The plant once a thrust fault has changed it.
     let mut changed: Option<P> = None;

@@ -37,15 +37,15 @@ impl Command {
     pub const ZERO: Self = Self { u: [0.0; 2] };
 }
 
-/// Rejected steps in a row for which a controller holds its last command; after that it
-/// commands zero (see [`Controller::rejection`]). 1,000 periods are 1 s on the
-/// TRMS and 10 s on the TRAS: the longest burst of bad samples the controllers are specified to
-/// ride through.
+/// Rejected measurements in a row for which a controller holds its last command; after that
+/// it commands zero (see [`Controller::rejection`]). 1,000 periods are 1 s on the TRMS and 10 s
+/// on the TRAS: the longest burst of bad samples the controllers are specified to ride through.
 pub const HOLD_LIMIT_PERIODS: u32 = 1000;
 
 /// What every controller of this crate wraps its step in: the input check of its
 /// [`Plausibility`] with the jump check ([`AngleSlew`]), the last rejection (for
-/// [`Controller::rejection`]), and the command a rejected step returns.
+/// [`Controller::rejection`]), the command a step on a rejected measurement returns, and the
+/// reference a step on a rejected reference runs on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct InputGuard {
     slew: AngleSlew,
@@ -54,7 +54,26 @@ pub(crate) struct InputGuard {
     last: Command,
     /// The controller's zero command: 0 saturated into its output limits per axis.
     zero: Command,
+    /// The last plausible value of each checked reference value (NaN before the first).
+    reference: Reference,
+    /// The reference of the current step with its rejected values replaced.
+    held: Reference,
 }
+
+/// A step the guard lets through: the periods since the previously accepted step (see
+/// [`AngleSlew::admit`]) and the reference to run it on (the given one, or the guard's held
+/// one that replaces it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Admitted<'a> {
+    pub(crate) periods: u32,
+    pub(crate) reference: &'a Reference,
+}
+
+/// No reference value seen yet.
+const NO_REFERENCE: Reference = Reference {
+    angle: [f32::NAN; 2],
+    rate: [f32::NAN; 2],
+};
 
 impl InputGuard {
     /// A guard at control period `dt` (s), with the rate bounds of `plausibility` and `zero`
@@ -65,30 +84,87 @@ impl InputGuard {
             rejection: None,
             last: zero,
             zero,
+            reference: NO_REFERENCE,
+            held: NO_REFERENCE,
         }
     }
 
     /// Check the `inputs` the controller uses (a constant at each call site, so the checks of
-    /// unused inputs fold away). `Ok(n)`: accepted, `n` periods after the previously accepted
-    /// step (see [`AngleSlew::admit`]); the step goes on and ends with [`accept`](Self::accept).
-    /// `Err(command)`: rejected (recorded for [`rejection`](Self::rejection)); `command` is
-    /// what the step returns: the last accepted command, or zero after [`HOLD_LIMIT_PERIODS`]
-    /// rejected steps in a row.
-    #[inline]
-    pub(crate) fn admit(
-        &mut self,
+    /// unused inputs fold away). The step goes on (`Ok`) when the measurement is accepted, and
+    /// ends with [`accept`](Self::accept); it runs on the returned reference: the given one, or,
+    /// when one of its checked values is rejected, that value replaced by its last plausible
+    /// one (the rejection is still recorded for [`rejection`](Self::rejection): a corrupt
+    /// set-point does not make the plant unobservable, so the loop stays closed on the last
+    /// good one). `Err(command)`: the measurement is rejected (or the reference is, before any
+    /// of its values was plausible); `command` is what the step returns: the last accepted
+    /// command, or zero after [`HOLD_LIMIT_PERIODS`] rejected steps in a row.
+    #[inline(always)]
+    pub(crate) fn admit<'a>(
+        &'a mut self,
         plausibility: &Plausibility,
         inputs: Inputs,
-        reference: &Reference,
+        reference: &'a Reference,
         measurement: &Measurement,
-    ) -> Result<u32, Command> {
+    ) -> Result<Admitted<'a>, Command> {
+        // Every step on good inputs: all of them checked at once.
+        if self
+            .slew
+            .admit_fast(plausibility, inputs, reference, measurement)
+        {
+            self.rejection = None;
+            self.remember(inputs, reference);
+            return Ok(Admitted {
+                periods: 1,
+                reference,
+            });
+        }
+        self.admit_detailed(plausibility, inputs, reference, measurement)
+    }
+
+    /// Keep the checked values of a plausible `reference`.
+    #[inline(always)]
+    fn remember(&mut self, inputs: Inputs, reference: &Reference) {
+        if inputs.reference_angle {
+            self.reference.angle = reference.angle;
+        }
+        if inputs.reference_rate {
+            self.reference.rate = reference.rate;
+        }
+    }
+
+    /// [`admit`](Self::admit) after its fast path failed: the measurement first, then the
+    /// reference.
+    #[cold]
+    #[inline(never)]
+    fn admit_detailed<'a>(
+        &'a mut self,
+        plausibility: &Plausibility,
+        inputs: Inputs,
+        reference: &'a Reference,
+        measurement: &Measurement,
+    ) -> Result<Admitted<'a>, Command> {
+        let measured = Inputs {
+            reference_angle: false,
+            reference_rate: false,
+            ..inputs
+        };
+        let referenced = Inputs {
+            angle: false,
+            rate: false,
+            ..inputs
+        };
         match self
             .slew
-            .admit(plausibility, inputs, reference, measurement)
+            .admit(plausibility, measured, reference, measurement)
         {
             Ok(periods) => {
-                self.rejection = None;
-                Ok(periods)
+                if plausibility.all_plausible(reference, measurement, referenced) {
+                    self.rejection = None;
+                    self.remember(inputs, reference);
+                    Ok(Admitted { periods, reference })
+                } else {
+                    self.hold_reference(plausibility, referenced, reference, periods)
+                }
             }
             Err(rejection) => {
                 self.rejection = Some(rejection);
@@ -99,6 +175,59 @@ impl InputGuard {
                     self.last
                 })
             }
+        }
+    }
+
+    /// [`admit`](Self::admit) for an accepted measurement and a reference with an implausible
+    /// value among `referenced`: that value replaced by its last plausible one.
+    fn hold_reference(
+        &mut self,
+        plausibility: &Plausibility,
+        referenced: Inputs,
+        reference: &Reference,
+        periods: u32,
+    ) -> Result<Admitted<'_>, Command> {
+        let mut held = *reference;
+        let checked = [
+            (
+                referenced.reference_angle,
+                &mut held.angle,
+                &mut self.reference.angle,
+                plausibility.reference_angle,
+            ),
+            (
+                referenced.reference_rate,
+                &mut held.rate,
+                &mut self.reference.rate,
+                plausibility.reference_rate.map(|max| [-max, max]),
+            ),
+        ];
+        for (_, values, last, ranges) in checked.into_iter().filter(|(checked, ..)| *checked) {
+            for ((value, last), [lo, hi]) in values.iter_mut().zip(last.iter_mut()).zip(ranges) {
+                // `false` for NaN, and for any value under a NaN bound.
+                if value.is_finite() && lo <= *value && *value <= hi {
+                    *last = *value;
+                } else {
+                    *value = *last;
+                }
+            }
+        }
+        // Finite here means plausible (the last plausible values, or NaN before any).
+        self.rejection = plausibility
+            .check_inputs(reference, &Measurement::default(), referenced)
+            .err();
+        let known =
+            |checked: bool, values: [f32; 2]| !checked || values.iter().all(|v| !v.is_nan());
+        let known = known(referenced.reference_angle, held.angle)
+            && known(referenced.reference_rate, held.rate);
+        if known {
+            self.held = held;
+            Ok(Admitted {
+                periods,
+                reference: &self.held,
+            })
+        } else {
+            Err(self.last)
         }
     }
 
@@ -119,6 +248,8 @@ impl InputGuard {
         self.slew.reset();
         self.rejection = None;
         self.last = self.zero;
+        self.reference = NO_REFERENCE;
+        self.held = NO_REFERENCE;
     }
 }
 

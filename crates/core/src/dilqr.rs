@@ -229,7 +229,9 @@ impl Controller for Dilqr {
             measurement,
         );
         let rejected = admitted.is_err();
-        let mut command = admitted.map_or_else(|held| held.u, |_| [0.0; 2]);
+        let mut command = admitted.as_ref().map_or_else(|held| held.u, |_| [0.0; 2]);
+        // On a rejected measurement the reference is not used.
+        let reference = admitted.map_or(reference, |admitted| admitted.reference);
         for ((((((state, g), limits), x_a_bound), r), y), u_out) in self
             .planes
             .iter_mut()
@@ -688,11 +690,20 @@ mod tests {
             // The plant got the held command.
             plant.apply(last);
         }
+        // A rejected reference with a good measurement: the loop stays closed on the last
+        // plausible reference (the step of a twin given that reference), reported.
         let mut inf_ref = r;
         inf_ref.angle[0] = f32::INFINITY;
-        assert_eq!(c.step(&inf_ref, &plant.measure()).u, last);
+        let mut twin = c.clone();
+        let m = plant.measure();
+        let u = c.step(&inf_ref, &m).u;
+        assert_eq!(u, twin.step(&r, &m).u);
         assert_eq!(c.rejection().unwrap().quantity, Quantity::ReferenceAngle);
-        plant.apply(last);
+        assert_eq!(
+            (c.estimates(), c.integrals()),
+            (twin.estimates(), twin.integrals())
+        );
+        plant.apply(u);
         // The loop carries on and still converges.
         for _ in 0..1000 {
             let u = c.step(&r, &plant.measure()).u;
@@ -824,7 +835,9 @@ mod tests {
         ) {
             let mut c = Dilqr::new(DT as f32, config).unwrap();
             let mut last = Command::ZERO;
+            let mut held = crate::test_support::NO_REFERENCE;
             for (r, m) in &inputs {
+                let mut twin = c.clone();
                 let u = c.step(r, m);
                 prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
                 prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
@@ -835,9 +848,17 @@ mod tests {
                     // Within the bound up to the rounding of x_a = bound/K_e.
                     prop_assert!(action.abs() <= bound.hi() * (1.0 + 1e-5) || action.is_nan());
                 }
-                if c.rejection().is_some() {
-                    prop_assert_eq!(u, last);
-                }
+                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+                prop_assert!(crate::test_support::follows_the_rule(
+                    &mut twin,
+                    u,
+                    last,
+                    c.rejection(),
+                    (&config.plausibility, Inputs::ANGLES),
+                    (r, m),
+                    &mut held,
+                ));
                 last = u;
             }
         }

@@ -161,14 +161,15 @@ impl LqrPid {
 impl Controller for LqrPid {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
         let c = &self.config;
-        if let Err(held) = self.guard.admit(
+        let reference = match self.guard.admit(
             &c.plausibility,
             Inputs::NO_REFERENCE_RATE,
             reference,
             measurement,
         ) {
-            return held;
-        }
+            Ok(admitted) => *admitted.reference,
+            Err(held) => return held,
+        };
         let [theta_d, psi_d] = reference.angle;
         let [theta, psi] = measurement.angle;
         let [theta_dot, psi_dot] = measurement.rate;
@@ -478,10 +479,16 @@ mod tests {
             bm.angle[0] = bad;
             assert_eq!(c.step(&r, &bm), last);
             assert_eq!(c.rejection().unwrap().quantity, Quantity::Angle);
+        }
+        // A rejected reference angle with a good measurement: the step runs on the last
+        // plausible one (a twin given it agrees), and the rejection is reported.
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e3] {
             let mut br = r;
             br.angle[1] = bad;
-            assert_eq!(c.step(&br, &m), last);
+            let mut shadow = c.clone();
+            assert_eq!(c.step(&br, &m), shadow.step(&r, &m));
             assert_eq!(c.rejection().unwrap().quantity, Quantity::ReferenceAngle);
+            twin.step(&r, &m);
         }
         // Reference.rate is unused, so a NaN there is harmless.
         let nan_rate = Reference {
@@ -625,7 +632,9 @@ mod tests {
         ) {
             let mut c = LqrPid::new(0.001, config).unwrap();
             let mut last = Command::ZERO;
+            let mut held = crate::test_support::NO_REFERENCE;
             for (r, m) in &inputs {
+                let mut twin = c.clone();
                 let u = c.step(r, m);
                 prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
                 let integral = c.integral();
@@ -634,9 +643,15 @@ mod tests {
                 }
                 let used = config.plausibility.check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
                 prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-                if c.rejection().is_some() {
-                    prop_assert_eq!(u, last);
-                }
+                prop_assert!(crate::test_support::follows_the_rule(
+                    &mut twin,
+                    u,
+                    last,
+                    c.rejection(),
+                    (&config.plausibility, Inputs::NO_REFERENCE_RATE),
+                    (r, m),
+                    &mut held,
+                ));
                 last = u;
             }
         }

@@ -257,12 +257,12 @@ impl CrossCoupledPid {
 impl Controller for CrossCoupledPid {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
         let c = &self.config;
-        let periods =
+        let (periods, reference) =
             match self
                 .guard
                 .admit(&c.plausibility, Inputs::ANGLES, reference, measurement)
             {
-                Ok(periods) => periods,
+                Ok(admitted) => (admitted.periods, *admitted.reference),
                 Err(held) => return held,
             };
         // The increment per period, also across a gap of rejected samples.
@@ -591,18 +591,24 @@ mod tests {
         for bad in [f32::NAN, f32::INFINITY, -1e30, 1e3] {
             assert_eq!(c.step(&r, &at([bad, 0.0])), last);
             assert_eq!(c.rejection().unwrap().quantity, Quantity::Angle);
-            assert_eq!(c.step(&to([0.0, bad]), &at([0.1, 0.1])), last);
+        }
+        // The rejected measurements left no trace (the first sample repeats the last accepted
+        // angle, so the gap's scaling of the derivative increment does not enter).
+        for m in [[0.15, 0.05]].into_iter().chain(ms) {
+            assert_eq!(c.step(&r, &at(m)), twin.step(&r, &at(m)));
+            assert_eq!(c.rejection(), None);
+        }
+        // A rejected reference angle with a good measurement: the step runs on the last
+        // plausible value of that angle (here 0.2), the other one is taken as given.
+        for bad in [f32::NAN, f32::INFINITY, -1e30, 1e3] {
+            let m = at([0.15, 0.05]);
+            let u = c.step(&to([0.4, bad]), &m);
+            assert_eq!(u, twin.step(&to([0.4, 0.2]), &m));
             let rejection = c.rejection().unwrap();
             assert_eq!(
                 (rejection.quantity, rejection.axis),
                 (Quantity::ReferenceAngle, 1)
             );
-        }
-        // The rejected steps left no trace (the first sample repeats the last accepted angle,
-        // so the gap's scaling of the derivative increment does not enter).
-        for m in [[0.15, 0.05]].into_iter().chain(ms) {
-            assert_eq!(c.step(&r, &at(m)), twin.step(&r, &at(m)));
-            assert_eq!(c.rejection(), None);
         }
     }
 
@@ -761,19 +767,26 @@ mod tests {
         ) {
             let mut c = CrossCoupledPid::new(DT, config).unwrap();
             let mut last = Command::ZERO;
+            let mut held = crate::test_support::NO_REFERENCE;
             for (r, m) in &inputs {
+                let mut twin = c.clone();
                 let u = c.step(r, m);
                 prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
                 for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
                     prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
                 }
                 prop_assert!(c.state.derivative.iter().flatten().all(|v| v.is_finite()));
-                if c.rejection().is_some() {
-                    prop_assert_eq!(u, last);
-                } else {
-                    // Accepted: the angles used were plausible.
-                    prop_assert!(config.plausibility.check_inputs(r, m, Inputs::ANGLES).is_ok());
-                }
+                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+                prop_assert!(crate::test_support::follows_the_rule(
+                    &mut twin,
+                    u,
+                    last,
+                    c.rejection(),
+                    (&config.plausibility, Inputs::ANGLES),
+                    (r, m),
+                    &mut held,
+                ));
                 last = u;
             }
         }

@@ -253,7 +253,7 @@ impl Plausibility {
     /// value) gets `false` here and is decided by [`first_rejection`](Self::first_rejection).
     /// All comparisons are evaluated and combined with `&`, not one branch per value.
     #[inline(always)]
-    fn all_plausible(
+    pub(crate) fn all_plausible(
         &self,
         reference: &Reference,
         measurement: &Measurement,
@@ -414,8 +414,24 @@ impl AngleSlew {
         reference: &Reference,
         measurement: &Measurement,
     ) -> Result<u32, Rejection> {
-        // The fast path: the previous step was accepted (so the reach is one period on both
-        // axes), and every value passes. Anything else takes the detailed path, which decides.
+        if self.admit_fast(plausibility, inputs, reference, measurement) {
+            return Ok(1);
+        }
+        self.admit_detailed(plausibility, inputs, reference, measurement)
+    }
+
+    /// The fast path of [`admit`](Self::admit): `true` (and the angles accepted, one period
+    /// after the last) if the previous step was accepted, so the reach is one period on both
+    /// axes, and every value passes; otherwise `false` with nothing changed, and the detailed
+    /// path decides.
+    #[inline(always)]
+    pub(crate) fn admit_fast(
+        &mut self,
+        plausibility: &Plausibility,
+        inputs: Inputs,
+        reference: &Reference,
+        measurement: &Measurement,
+    ) -> bool {
         if let (Some([last0, last1]), 0) = (self.last, self.rejected_in_a_row) {
             let [y0, y1] = measurement.angle;
             let [reach0, reach1] = self.reach_one;
@@ -424,10 +440,10 @@ impl AngleSlew {
                 !inputs.angle | (((y0 - last0).abs() <= reach0) & ((y1 - last1).abs() <= reach1));
             if in_reach & plausibility.all_plausible(reference, measurement, inputs) {
                 self.last = Some(measurement.angle);
-                return Ok(1);
+                return true;
             }
         }
-        self.admit_detailed(plausibility, inputs, reference, measurement)
+        false
     }
 
     /// [`admit`](Self::admit) in full: finds the first rejected value and updates the reach.

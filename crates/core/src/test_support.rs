@@ -152,15 +152,94 @@ pub fn same_rejection(a: Option<crate::Rejection>, b: Option<crate::Rejection>) 
 }
 
 /// Whether a controller's rejection `got` is what the static check `checked` of the inputs it
-/// uses reported, or a [`Jump`](crate::Implausible::Jump) of a measured angle that passed it.
+/// uses reported, or a [`Jump`](crate::Implausible::Jump) of a measured angle whose
+/// measurement passed it (the measurement is judged before the reference).
 pub fn explains_rejection(
     got: Option<crate::Rejection>,
     checked: Result<(), crate::Rejection>,
 ) -> bool {
     match got {
         Some(r) if r.kind == crate::Implausible::Jump => {
-            checked.is_ok() && r.quantity == crate::Quantity::Angle
+            r.quantity == crate::Quantity::Angle && checked.is_none_or_reference()
         }
         got => same_rejection(got, checked.err()),
     }
 }
+
+/// Whether a check found nothing, or only a reference value.
+trait NoneOrReference {
+    fn is_none_or_reference(&self) -> bool;
+}
+
+impl NoneOrReference for Result<(), crate::Rejection> {
+    fn is_none_or_reference(&self) -> bool {
+        self.as_ref().err().is_none_or(|r| is_reference(r.quantity))
+    }
+}
+
+/// Whether `quantity` is one of the reference's.
+pub fn is_reference(quantity: crate::Quantity) -> bool {
+    matches!(
+        quantity,
+        crate::Quantity::ReferenceAngle | crate::Quantity::ReferenceRate
+    )
+}
+
+/// What a step must return by the controllers' shared rule, given a clone `twin` of the
+/// controller taken before the step, the step's `command` and its inputs, and `held` (the last
+/// plausible value of each checked reference value, NaN before the first; kept here):
+///
+/// - a rejected measurement: the last command `last`;
+/// - otherwise the step of `twin` on the reference with each implausible checked value
+///   replaced by its last plausible one (the given reference when all are plausible), or
+///   `last` if one of those was never plausible.
+pub fn follows_the_rule(
+    twin: &mut dyn crate::Controller,
+    command: crate::Command,
+    last: crate::Command,
+    rejection: Option<crate::Rejection>,
+    (plausibility, inputs): (&crate::Plausibility, crate::Inputs),
+    (r, m): (&crate::Reference, &crate::Measurement),
+    held: &mut crate::Reference,
+) -> bool {
+    if rejection.is_some_and(|r| !is_reference(r.quantity)) {
+        return command == last;
+    }
+    let mut substitute = *r;
+    let checked = [
+        (
+            inputs.reference_angle,
+            &mut substitute.angle,
+            &mut held.angle,
+            plausibility.reference_angle,
+        ),
+        (
+            inputs.reference_rate,
+            &mut substitute.rate,
+            &mut held.rate,
+            plausibility.reference_rate.map(|max| [-max, max]),
+        ),
+    ];
+    let mut known = true;
+    for (_, values, last, ranges) in checked.into_iter().filter(|(checked, ..)| *checked) {
+        for ((value, last), [lo, hi]) in values.iter_mut().zip(last.iter_mut()).zip(ranges) {
+            if value.is_finite() && lo <= *value && *value <= hi {
+                *last = *value;
+            } else {
+                *value = *last;
+                known &= !value.is_nan();
+            }
+        }
+    }
+    if known {
+        command == twin.step(&substitute, m)
+    } else {
+        command == last
+    }
+}
+
+/// No reference value seen yet, for [`follows_the_rule`].
+pub const NO_REFERENCE: crate::Reference = crate::Reference {
+    angle: [f32::NAN; 2],
+    rate: [f32::NAN; 2],
+};

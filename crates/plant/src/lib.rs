@@ -8,6 +8,7 @@
 
 pub mod linearise;
 pub mod model;
+pub mod near;
 pub mod rk4;
 pub mod tras;
 pub mod trms;

@@ -15,6 +15,17 @@ pub trait Plant<const N: usize> {
     /// saturation, as a voltage added in the forward path ahead of the amplifier would.
     fn derivative(&self, x: &[f64; N], u: &[f64; 2], d: &[f64; 2]) -> [f64; N];
 
+    /// One classical RK4 step of length `h` from `x` with `u` and `d` held
+    /// ([`rk4`](crate::rk4::rk4) of [`derivative`](Self::derivative)). A plant may override it
+    /// to share work between the four stages, within rounding of the default.
+    #[inline]
+    fn rk4_step(&self, x: &[f64; N], u: &[f64; 2], d: &[f64; 2], h: f64) -> [f64; N]
+    where
+        Self: Sized,
+    {
+        crate::rk4::rk4(x, h, &crate::rk4::HeldInput { plant: self, u, d })
+    }
+
     /// The two measured angles (rad) of state `x`.
     fn angles(&self, x: &[f64; N]) -> [f64; 2];
 

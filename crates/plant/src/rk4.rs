@@ -2,7 +2,8 @@
 
 use crate::model::Plant;
 
-/// One classical RK4 step of length `h` with the input held constant over the step.
+/// One classical RK4 step of length `h` with the input held constant over the step
+/// ([`Plant::rk4_step`]: the plant's own, which may share work between the four stages).
 pub fn rk4_step<const N: usize, P: Plant<N>>(
     plant: &P,
     x: &[f64; N],
@@ -10,12 +11,44 @@ pub fn rk4_step<const N: usize, P: Plant<N>>(
     d: &[f64; 2],
     h: f64,
 ) -> [f64; N] {
+    plant.rk4_step(x, u, d, h)
+}
+
+/// The right-hand side `ẋ = f(x)` of one RK4 step, with whatever the step holds fixed (the
+/// input, values shared by its stages) inside.
+pub trait Stages<const N: usize> {
+    /// `f(x)` at one stage.
+    fn derivative(&self, x: &[f64; N]) -> [f64; N];
+}
+
+/// One classical RK4 step of length `h` of `ẋ = f(x)` from `x`: `f` is evaluated at the four
+/// stages in order (at `x` itself first).
+#[inline(always)]
+pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: &impl Stages<N>) -> [f64; N] {
     let shifted = |k: &[f64; N], s: f64| -> [f64; N] { core::array::from_fn(|i| x[i] + s * k[i]) };
-    let k1 = plant.derivative(x, u, d);
-    let k2 = plant.derivative(&shifted(&k1, h / 2.0), u, d);
-    let k3 = plant.derivative(&shifted(&k2, h / 2.0), u, d);
-    let k4 = plant.derivative(&shifted(&k3, h), u, d);
+    let k1 = f.derivative(x);
+    let k2 = f.derivative(&shifted(&k1, h / 2.0));
+    let k3 = f.derivative(&shifted(&k2, h / 2.0));
+    let k4 = f.derivative(&shifted(&k3, h));
     core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+/// A [`Plant`]'s [`derivative`](Plant::derivative) with the input `u` and disturbance `d` of
+/// one step: the stages of the default [`Plant::rk4_step`].
+pub struct HeldInput<'a, P> {
+    /// The plant.
+    pub plant: &'a P,
+    /// Its input over the step.
+    pub u: &'a [f64; 2],
+    /// Its input disturbance over the step.
+    pub d: &'a [f64; 2],
+}
+
+impl<const N: usize, P: Plant<N>> Stages<N> for HeldInput<'_, P> {
+    #[inline(always)]
+    fn derivative(&self, x: &[f64; N]) -> [f64; N] {
+        self.plant.derivative(x, self.u, self.d)
+    }
 }
 
 /// Advance the plant over one control period `dt` with the input held (zero-order hold),
@@ -32,7 +65,7 @@ pub fn step_zoh<const N: usize, P: Plant<N>>(
     let h = dt / f64::from(n);
     let mut x = *x;
     for _ in 0..n {
-        x = rk4_step(plant, &x, u, d, h);
+        x = plant.rk4_step(&x, u, d, h);
     }
     x
 }

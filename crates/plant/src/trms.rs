@@ -14,6 +14,8 @@
 //! - Eq. 2's `sin ψ` is a typo for `sin θ` (the Coriolis term of a pitching arm).
 
 use crate::model::Plant;
+use crate::near::SinCosNear;
+use crate::rk4::{Stages, rk4};
 
 /// Physical parameters (Taskin Table 1) and rig limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,16 +139,22 @@ impl Trms {
     }
 }
 
-impl Plant<4> for Trms {
-    const AXES: [&'static str; 2] = ["pitch", "yaw"];
-
+impl Trms {
+    /// The motor voltages the model's torques act on: `sat(u + d)` scaled by each rotor's
+    /// thrust gain.
     #[inline]
-    fn derivative(&self, x: &[f64; 4], u: &[f64; 2], d: &[f64; 2]) -> [f64; 4] {
+    fn motor_inputs(&self, u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
         let p = &self.params;
         let [u_p, u_y] = self.actuator(u, d);
-        let (u_p, u_y) = (p.thrust_gain[0] * u_p, p.thrust_gain[1] * u_y);
-        let [theta, _psi, theta_dot, psi_dot] = *x;
-        let (s, c) = libm::sincos(theta);
+        [p.thrust_gain[0] * u_p, p.thrust_gain[1] * u_y]
+    }
+
+    /// [`Plant::derivative`] for the [`motor_inputs`](Self::motor_inputs) `[u_p, u_y]`, with
+    /// `(sin θ, cos θ)` of the state's pitch given.
+    #[inline(always)]
+    fn derivative_at(&self, x: &[f64; 4], [u_p, u_y]: [f64; 2], (s, c): (f64, f64)) -> [f64; 4] {
+        let p = &self.params;
+        let [_theta, _psi, theta_dot, psi_dot] = *x;
         let ml2 = p.m * p.l_cm * p.l_cm;
         let [j_pitch, j_yaw] = p.inertias_at_cos(c);
         let theta_ddot = (p.k_pp * u_p + p.k_py * u_y
@@ -158,6 +166,42 @@ impl Plant<4> for Trms {
             + 2.0 * ml2 * s * c * theta_dot * psi_dot)
             / j_yaw;
         [theta_dot, psi_dot, theta_ddot, psi_ddot]
+    }
+}
+
+/// The stages of one TRMS RK4 step: the motor inputs and the pitch's sine and cosine near the
+/// step's start.
+struct TrmsStages<'a> {
+    plant: &'a Trms,
+    inputs: [f64; 2],
+    near: SinCosNear,
+}
+
+impl Stages<4> for TrmsStages<'_> {
+    #[inline(always)]
+    fn derivative(&self, x: &[f64; 4]) -> [f64; 4] {
+        self.plant.derivative_at(x, self.inputs, self.near.at(x[0]))
+    }
+}
+
+impl Plant<4> for Trms {
+    const AXES: [&'static str; 2] = ["pitch", "yaw"];
+
+    #[inline]
+    fn derivative(&self, x: &[f64; 4], u: &[f64; 2], d: &[f64; 2]) -> [f64; 4] {
+        self.derivative_at(x, self.motor_inputs(u, d), libm::sincos(x[0]))
+    }
+
+    /// RK4 with `sin θ`, `cos θ` of the stages from the step's start ([`SinCosNear`]): one
+    /// `libm::sincos` per step instead of four; within an ulp or two of the default.
+    #[inline]
+    fn rk4_step(&self, x: &[f64; 4], u: &[f64; 2], d: &[f64; 2], h: f64) -> [f64; 4] {
+        let stages = TrmsStages {
+            plant: self,
+            inputs: self.motor_inputs(u, d),
+            near: SinCosNear::new(x[0]),
+        };
+        rk4(x, h, &stages)
     }
 
     fn angles(&self, x: &[f64; 4]) -> [f64; 2] {

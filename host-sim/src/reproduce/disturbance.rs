@@ -7,6 +7,7 @@
 
 use std::fmt::Write as _;
 
+use twinrotor_plant::rk4::{HeldInput, rk4};
 use twinrotor_plant::{Plant, Trms};
 
 use super::paper::{Case, controller_label};
@@ -84,6 +85,16 @@ impl Plant<4> for LoadedTrms {
         dx[2] += d[0] / j_pitch;
         dx[3] += d[1] / j_yaw;
         dx
+    }
+
+    fn rk4_step(&self, x: &[f64; 4], u: &[f64; 2], d: &[f64; 2], h: f64) -> [f64; 4] {
+        // Without a load this is the plain TRMS, stages included (they share one sin/cos),
+        // so that the loaded run equals the plain one bit for bit until the load starts.
+        if *d == [0.0; 2] {
+            self.0.rk4_step(x, u, d, h)
+        } else {
+            rk4(x, h, &HeldInput { plant: self, u, d })
+        }
     }
 
     fn angles(&self, x: &[f64; 4]) -> [f64; 2] {

@@ -315,7 +315,7 @@ impl<const O: usize> CentroidTable<O> {
     }
 
     /// Centroid of `max_k min(levels[k], μ_k)` over the universe, for levels that are not NaN
-    /// (levels above 1 act as 1, below 0 as 0). If the aggregated set has zero area (no rule
+    /// and not negative (levels above 1 act as 1). If the aggregated set has zero area (no rule
     /// fired), the result is the universe midpoint (as MATLAB's `evalfis` does).
     #[inline(always)]
     pub(super) fn centroid(&self, levels: &[f32; O]) -> f32 {
@@ -323,11 +323,14 @@ impl<const O: usize> CentroidTable<O> {
         let (mut area, mut moment) = (0.0f32, 0.0f32);
         for piece in pieces {
             let level = |i: u8| levels.get(usize::from(i)).copied().unwrap_or(0.0);
-            let s = clamp(
-                min(level(piece.j), level(piece.k)) - piece.t0,
-                0.0,
-                piece.width,
-            );
+            let height = min(level(piece.j), level(piece.k));
+            // Levels are not negative, so a piece that starts at level 0 (every piece of
+            // Taskin's output) needs no lower clamp: one select less per piece.
+            let s = if piece.t0 == 0.0 {
+                min(height, piece.width)
+            } else {
+                clamp(height - piece.t0, 0.0, piece.width)
+            };
             let [a0, a1] = piece.area;
             let [m0, m1, m2] = piece.moment;
             area += s * (a0 + s * a1);

@@ -239,14 +239,15 @@ impl<S: FuzzySystem> FuzzyController<S> {
 
 impl<S: FuzzySystem> Controller for FuzzyController<S> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        if let Err(held) = self.guard.admit(
+        let reference = match self.guard.admit(
             &self.config.plausibility,
             Inputs::ALL,
             reference,
             measurement,
         ) {
-            return held;
-        }
+            Ok(admitted) => *admitted.reference,
+            Err(held) => return held,
+        };
         let mut u = [0.0; 2];
         for ((((u, axis), y), y_dot), (r, r_dot)) in u
             .iter_mut()

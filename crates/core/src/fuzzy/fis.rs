@@ -188,7 +188,7 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
             let mut t = 0;
             while t < N_TERMS {
                 let fast = match get(&input.terms, t) {
-                    Some(tri) => FastTri::new(tri),
+                    Some(tri) => FastTri::new(tri, &input.universe),
                     None => None,
                 };
                 match (fast, get_mut(fast_terms, t)) {

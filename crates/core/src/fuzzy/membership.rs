@@ -80,14 +80,27 @@ impl Universe {
     }
 }
 
-/// [`Tri`] prepared for cheap evaluation: `min((x − a)/(b − a), (c − x)/(c − b))` with the
-/// divisions replaced by precomputed reciprocals (4 flops and one select per term).
+/// [`Tri`] prepared for cheap evaluation on its input's universe: `min((x − a)/(b − a),
+/// (c − x)/(c − b))` with the divisions replaced by precomputed reciprocals (4 flops and one
+/// select per term), or only the edge that can bind when the peak lies at or beyond an end of
+/// the universe (every input is clamped into it first): 2 flops, no select.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct FastTri {
     a: f32,
     c: f32,
     rise: f32,
     fall: f32,
+    edges: Edges,
+}
+
+/// Which edges of a [`FastTri`] can be the smaller one inside the universe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Edges {
+    Both,
+    /// The peak is at or beyond the upper end: every `x` of the universe is on the rising edge.
+    Rising,
+    /// The peak is at or below the lower end: every `x` is on the falling edge.
+    Falling,
 }
 
 impl FastTri {
@@ -97,28 +110,43 @@ impl FastTri {
         c: 0.0,
         rise: 0.0,
         fall: 0.0,
+        edges: Edges::Both,
     };
 
-    /// Precompute `tri`; `None` unless [`Tri::is_valid`].
-    pub(super) const fn new(tri: &Tri) -> Option<Self> {
+    /// Precompute `tri` for inputs clamped into `universe`; `None` unless [`Tri::is_valid`].
+    pub(super) const fn new(tri: &Tri, universe: &Universe) -> Option<Self> {
         if !tri.is_valid() {
             return None;
         }
+        let edges = if tri.b >= universe.hi {
+            Edges::Rising
+        } else if tri.b <= universe.lo {
+            Edges::Falling
+        } else {
+            Edges::Both
+        };
         Some(Self {
             a: tri.a,
             c: tri.c,
             rise: 1.0 / (tri.b - tri.a),
             fall: 1.0 / (tri.c - tri.b),
+            edges,
         })
     }
 
-    /// `min(rising edge, falling edge)` at a finite `x`: the membership where it is positive,
-    /// negative outside `(a, c)`. The caller clamps at 0 (inference does so for free: clip
-    /// levels start at 0 and only rise). At the peak the value may differ from 1 by an ulp:
-    /// harmless, clip levels above 1 act as 1 in the defuzzifier.
+    /// `min(rising edge, falling edge)` at a finite `x` inside the universe: the membership
+    /// where it is positive, negative outside `(a, c)`. The caller clamps at 0 (inference does
+    /// so for free: clip levels start at 0 and only rise). At the peak the value may differ
+    /// from 1 by an ulp: harmless, clip levels above 1 act as 1 in the defuzzifier.
     #[inline(always)]
     pub(super) fn unclamped(&self, x: f32) -> f32 {
+        let rising = || (x - self.a) * self.rise;
+        let falling = || (self.c - x) * self.fall;
         // Finite `x` and finite parameters: no NaN reaches the select.
-        min((x - self.a) * self.rise, (self.c - x) * self.fall)
+        match self.edges {
+            Edges::Both => min(rising(), falling()),
+            Edges::Rising => rising(),
+            Edges::Falling => falling(),
+        }
     }
 }

@@ -289,7 +289,9 @@ proptest::proptest! {
         let mut last = crate::Command {
             u: axes.map(|a| 0.0f32.clamp(a.limits[0], a.limits[1])),
         };
+        let mut held = crate::test_support::NO_REFERENCE;
         for (r, m) in &inputs {
+            let mut twin = c;
             let u = c.step(r, m);
             for (v, axis) in u.u.iter().zip(&axes) {
                 let [lo, hi] = axis.limits;
@@ -297,9 +299,15 @@ proptest::proptest! {
             }
             let checked = plausibility.check(r, m);
             proptest::prop_assert!(crate::test_support::explains_rejection(c.rejection(), checked));
-            if c.rejection().is_some() {
-                proptest::prop_assert_eq!(u, last);
-            }
+            proptest::prop_assert!(crate::test_support::follows_the_rule(
+                &mut twin,
+                u,
+                last,
+                c.rejection(),
+                (&plausibility, crate::Inputs::ALL),
+                (r, m),
+                &mut held,
+            ));
             last = u;
         }
     }
