@@ -130,7 +130,9 @@ impl Scenario {
 
 /// A scenario's signals set up for evaluation at every tick: a signal that holds still (a
 /// constant, a segment of steps, no disturbance) is evaluated once per segment
-/// ([`Signal::held_from`]), and a reference both axes share once per tick. The values are
+/// ([`Signal::held_from`]), one that moves through its active part only
+/// ([`Signal::part_from`]: the sine of Taskin's reference, without looking for its segment at
+/// every tick), and a reference both axes share once per tick. The values are
 /// those of [`Scenario::reference_at`] and the disturbance methods, bit for bit; the times
 /// asked for must not decrease.
 #[derive(Clone, Debug)]
@@ -141,12 +143,14 @@ pub struct TickSignals<'a> {
     output: [Held<'a>; 2],
 }
 
-/// One signal and its value while it holds still.
+/// One signal, its part that is active now and, while it holds still, its value.
 #[derive(Clone, Copy, Debug)]
 struct Held<'a> {
     signal: &'a Signal,
-    /// The value (and rate) on `[.., until)`.
-    value: (f64, f64),
+    /// The part of `signal` evaluated on `[.., until)` ([`Signal::part_from`]).
+    part: &'a Signal,
+    /// Its value (and rate) on `[.., until)`, if it holds still.
+    value: Option<(f64, f64)>,
     until: f64,
 }
 
@@ -154,24 +158,24 @@ impl<'a> Held<'a> {
     fn new(signal: &'a Signal) -> Self {
         Self {
             signal,
-            value: (0.0, 0.0),
-            // Nothing held yet.
+            part: signal,
+            value: None,
+            // Nothing looked at yet.
             until: f64::NEG_INFINITY,
         }
     }
 
     #[inline]
     fn eval(&mut self, t: f64) -> (f64, f64) {
-        if t < self.until {
-            return self.value;
+        if t >= self.until {
+            let (part, until) = self.signal.part_from(t);
+            self.part = part;
+            (self.value, self.until) = match part.held_from(t) {
+                Some((value, held_until)) => (Some(value), until.min(held_until)),
+                None => (None, until),
+            };
         }
-        match self.signal.held_from(t) {
-            Some((value, until)) => {
-                (self.value, self.until) = (value, until);
-                value
-            }
-            None => self.signal.eval(t),
-        }
+        self.value.unwrap_or_else(|| self.part.eval(t))
     }
 }
 

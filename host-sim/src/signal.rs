@@ -151,6 +151,33 @@ impl Signal {
         }
     }
 
+    /// The part of the signal that [`eval`](Self::eval) evaluates from `t` on, and until when:
+    /// the active segment of a [`Signal::Piecewise`] (recursively) until the next one starts;
+    /// the signal itself, for ever, otherwise. On `[t, until)` the part's `eval` is the
+    /// signal's, bit for bit (the segment's value, before the first segment 0).
+    pub fn part_from(&self, t: f64) -> (&Self, f64) {
+        const ZERO: Signal = Signal::Constant(0.0);
+        let Self::Piecewise(segments) = self else {
+            return (self, f64::INFINITY);
+        };
+        let next = segments.iter().position(|(start, _)| t < *start);
+        let next_start = next
+            .and_then(|i| segments.get(i))
+            .map_or(f64::INFINITY, |(start, _)| *start);
+        let active = match next {
+            Some(0) => None,
+            Some(i) => segments.get(i - 1),
+            None => segments.last(),
+        };
+        match active {
+            None => (&ZERO, next_start),
+            Some((_, signal)) => {
+                let (part, until) = signal.part_from(t);
+                (part, until.min(next_start))
+            }
+        }
+    }
+
     /// Whether the signal is constant on the half-open window `[t0, t1)` (checked on the
     /// structure, not sampled): no switching instant lies strictly inside it.
     pub fn is_constant_on(&self, t0: f64, t1: f64) -> bool {

@@ -167,7 +167,7 @@ impl Controller for LqrPid {
             reference,
             measurement,
         ) {
-            Ok(admitted) => *admitted.reference,
+            Ok(admitted) => admitted.reference,
             Err(held) => return held,
         };
         let [theta_d, psi_d] = reference.angle;

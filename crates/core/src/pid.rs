@@ -262,7 +262,7 @@ impl Controller for CrossCoupledPid {
                 .guard
                 .admit(&c.plausibility, Inputs::ANGLES, reference, measurement)
             {
-                Ok(admitted) => (admitted.periods, *admitted.reference),
+                Ok(admitted) => (admitted.periods, admitted.reference),
                 Err(held) => return held,
             };
         // The increment per period, also across a gap of rejected samples.

@@ -26,6 +26,13 @@ impl SinCosNear {
         Self { theta, sin, cos }
     }
 
+    /// `(sin θ₀, cos θ₀)` of the anchor itself (what [`at`](Self::at) gives at `θ₀`, without
+    /// the series).
+    #[inline(always)]
+    pub fn anchor(&self) -> (f64, f64) {
+        (self.sin, self.cos)
+    }
+
     /// `(sin θ, cos θ)`: exactly the anchor's values at `θ₀`, within an ulp or two of
     /// `libm::sincos` within [`SERIES_REACH`] of it (`sin(θ₀ + δ) = sin θ₀ + (sin θ₀ (cos δ − 1)
     /// + cos θ₀ sin δ)`, and likewise for the cosine), `libm::sincos` itself further away.
@@ -80,6 +87,7 @@ mod tests {
         for theta in [-1.3, 0.0, 0.7, 1.0, 2.2] {
             let anchor = SinCosNear::new(theta);
             assert_eq!(anchor.at(theta), libm::sincos(theta));
+            assert_eq!(anchor.anchor(), libm::sincos(theta));
             let far = theta + 2.0 * SERIES_REACH;
             assert_eq!(anchor.at(far), libm::sincos(far));
         }

@@ -19,6 +19,13 @@ pub fn rk4_step<const N: usize, P: Plant<N>>(
 pub trait Stages<const N: usize> {
     /// `f(x)` at one stage.
     fn derivative(&self, x: &[f64; N]) -> [f64; N];
+
+    /// `f(x)` at the first stage, the step's start (where values shared by the stages may be
+    /// exact already); [`derivative`](Self::derivative) unless overridden, and equal to it.
+    #[inline(always)]
+    fn derivative_at_start(&self, x: &[f64; N]) -> [f64; N] {
+        self.derivative(x)
+    }
 }
 
 /// One classical RK4 step of length `h` of `ẋ = f(x)` from `x`: `f` is evaluated at the four
@@ -26,7 +33,7 @@ pub trait Stages<const N: usize> {
 #[inline(always)]
 pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: &impl Stages<N>) -> [f64; N] {
     let shifted = |k: &[f64; N], s: f64| -> [f64; N] { core::array::from_fn(|i| x[i] + s * k[i]) };
-    let k1 = f.derivative(x);
+    let k1 = f.derivative_at_start(x);
     let k2 = f.derivative(&shifted(&k1, h / 2.0));
     let k3 = f.derivative(&shifted(&k2, h / 2.0));
     let k4 = f.derivative(&shifted(&k3, h));

@@ -182,6 +182,11 @@ impl Stages<4> for TrmsStages<'_> {
     fn derivative(&self, x: &[f64; 4]) -> [f64; 4] {
         self.plant.derivative_at(x, self.inputs, self.near.at(x[0]))
     }
+
+    #[inline(always)]
+    fn derivative_at_start(&self, x: &[f64; 4]) -> [f64; 4] {
+        self.plant.derivative_at(x, self.inputs, self.near.anchor())
+    }
 }
 
 impl Plant<4> for Trms {

@@ -245,7 +245,7 @@ impl<S: FuzzySystem> Controller for FuzzyController<S> {
             reference,
             measurement,
         ) {
-            Ok(admitted) => *admitted.reference,
+            Ok(admitted) => admitted.reference,
             Err(held) => return held,
         };
         let mut u = [0.0; 2];
