@@ -18,6 +18,10 @@
 //! angle, which is a legitimate 10 s reference move, so its recovery is the CCPIDC's own step
 //! response and does not meet the 10 s.
 //!
+//! A rejected reference value (every bad value but the subnormal) with a good measurement
+//! leaves the loop closed on the last plausible reference, so the response never leaves the
+//! band: those cells are asserted to be 0 s ([`reference_held`]).
+//!
 //! The table (worst time back in band over the two axes, per class × input × controller) is
 //! printed (`--nocapture`) and written to `target/recovery-table.md`.
 
@@ -44,8 +48,11 @@ const SETTLE_S: f64 = 20.0;
 
 /// The CCPIDC's time back in band after a reference move of one axis to ~0 for 10 s and back
 /// (a burst of the subnormal in a reference angle), s. Nothing was rejected: the move is a
-/// plausible reference, and what follows is the step response of our CCPIDC tuning from a loop
-/// settled at the other reference. Its cross coupling is weak: a horizontal step of 0.8 rad
+/// plausible reference (no check can tell it from a real one, and rejecting subnormals would
+/// only move the problem to a burst of exact zeros), so holding the last good reference does
+/// not apply, and what follows is the step response of our CCPIDC tuning from a loop settled at
+/// the other reference. Meeting 10 s here means retuning the CCPIDC, which moves its
+/// reproduction cells. Its cross coupling is weak: a horizontal step of 0.8 rad
 /// from a loop settled at [0, 0.3] rad swings the vertical by ≈ 0.4 rad, which is back in its
 /// ±0.015 rad band only after 14.5 s (horizontal 8.7 s), against 4.8 / 4.5 s for the paper's
 /// step of both axes from rest. A snapshot guard of that measurement, not a requirement met.
@@ -60,6 +67,13 @@ fn burst_limit(controller: &str, class: &str, quantity: Quantity) -> f64 {
     } else {
         BURST_LIMIT_S
     }
+}
+
+/// Whether `class` in `quantity` is a rejected reference value: the controller keeps the loop
+/// closed on the last plausible reference, so the response must not leave the band at all.
+fn reference_held(class: &str, quantity: Quantity) -> bool {
+    let reference = matches!(quantity, Quantity::ReferenceAngle | Quantity::ReferenceRate);
+    reference && !class.starts_with("subnormal")
 }
 
 /// The bad values, with their names in the table.
@@ -308,6 +322,11 @@ fn every_controller_recovers_from_every_class_of_bad_sample() {
                     ("one sample", c.single[k][q], SINGLE_LIMIT_S),
                     ("burst", c.burst[k][q], burst_limit(c.name, class, quantity)),
                 ] {
+                    let limit = if reference_held(class, quantity) {
+                        0.0
+                    } else {
+                        limit
+                    };
                     if !got.is_some_and(|t| t <= limit) {
                         failures.push(format!(
                             "{}: {what} of {class} in the {}: {got:?}",

@@ -272,17 +272,29 @@ pub trait Controller {
     /// accepted inputs, after [`reset`](Self::reset), and before the first step).
     ///
     /// Every controller of this crate checks the inputs it uses against the
-    /// [`Plausibility`] of its configuration before they reach its state.
-    /// On a rejection its state is left exactly as it was and the step returns the last command
-    /// it computed from accepted inputs (zero before the first one; "zero" is
-    /// [`Command::ZERO`] saturated into the output limits, should they exclude 0): one bad
-    /// sample is a glitch to ride over, not a reason to drop the rig, and the held command is
-    /// the best estimate of the right one. After more than [`HOLD_LIMIT_PERIODS`] rejected
-    /// steps in a row the command is zero until an input is accepted again: a
-    /// sensor that stays bad is a dead sensor, and without power both rigs come to rest (the
-    /// TRMS beam falls back into its range by gravity, where its readings are accepted again).
-    /// [`ControlLoop`](crate::hw::ControlLoop) applies the same check, latches a fault on the
-    /// first bad tick and stops the motors.
+    /// [`Plausibility`] of its configuration before they reach its state, the measurement
+    /// first.
+    ///
+    /// - **A rejected measurement** (angle or rate; also a measured angle that jumped, see
+    ///   [`AngleSlew`](crate::AngleSlew)): the state is left exactly as it was and the step
+    ///   returns the last command it computed from accepted inputs (zero before the first one;
+    ///   "zero" is [`Command::ZERO`] saturated into the output limits, should they exclude 0):
+    ///   one bad sample is a glitch to ride over, not a reason to drop the rig, and the held
+    ///   command is the best estimate of the right one. After more than [`HOLD_LIMIT_PERIODS`]
+    ///   rejected steps in a row the command is zero until a measurement is accepted again: a
+    ///   sensor that stays bad is a dead sensor, and without power both rigs come to rest (the
+    ///   TRMS beam falls back into its range by gravity, where its readings are accepted again).
+    /// - **A rejected reference with an accepted measurement** (a reference angle or rate that
+    ///   is not plausible): the step runs as usual, with each rejected reference value replaced
+    ///   by the last plausible value of that input. A corrupt set-point does not make the plant
+    ///   unobservable, so the loop stays closed on the last good one, for as long as it lasts
+    ///   (no hold limit); before any value of that input was plausible the step is rejected like
+    ///   a measurement. The rejection is reported all the same.
+    ///
+    /// A reference that is plausible but wrong (a burst of 0 rad set-points) cannot be told
+    /// from a real move and is followed. [`ControlLoop`](crate::hw::ControlLoop) applies the
+    /// same check, latches a fault on the first bad tick (reference included) and stops the
+    /// motors.
     fn rejection(&self) -> Option<Rejection> {
         None
     }

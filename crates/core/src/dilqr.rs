@@ -136,9 +136,11 @@ fn predict(g: &PlaneGains, x_hat: &[f32; 3], u_sat: f32, innovation: f32) -> [f3
 /// The DILQRC (two decoupled integral LQR sub-controllers with observers and anti-windup).
 ///
 /// Implausible input (a reference or measured angle outside [`DilqrConfig::plausibility`], or
-/// NaN/infinite; or a measured angle that jumped, see [`AngleSlew`](crate::AngleSlew)): the step holds the last command and reports it in [`Controller::rejection`].
-/// The integrators are held, and the observers *predict* without correction with the input
-/// the plant now gets, the held `ū`: `x̂[k+1] = A_d x̂[k] + B_d ū`, so that they still follow
+/// NaN/infinite; or a measured angle that jumped, see [`AngleSlew`](crate::AngleSlew)), reported
+/// in [`Controller::rejection`]. A rejected reference angle (with a good measurement) is
+/// replaced by its last plausible value and the step runs as usual. A rejected measurement
+/// holds the last command: the integrators are held, and the observers *predict* without
+/// correction with the input the plant now gets, the held `ū`: `x̂[k+1] = A_d x̂[k] + B_d ū`, so that they still follow
 /// the plant when good samples return (the one state change on a rejected step: the
 /// observers track time, they do not store the bad value). A new state is committed only if
 /// it is finite.

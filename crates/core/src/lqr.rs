@@ -30,8 +30,9 @@
 //!   (default [`TASKIN_INTEGRAL_LIMITS`], wide enough never to bind in the paper's runs), so no
 //!   input sequence can wind it up without bound.
 //! - Inputs are checked against [`LqrPidConfig::plausibility`] (default
-//!   [`Plausibility::TRMS`]); a rejected step leaves the state untouched and holds the last
-//!   command (see [`Controller::rejection`]).
+//!   [`Plausibility::TRMS`]); a rejected measurement leaves the state untouched and holds
+//!   the last command, a rejected reference angle is replaced by its last plausible value
+//!   (see [`Controller::rejection`]).
 
 use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period, zero_within};
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
@@ -103,9 +104,10 @@ impl Default for LqrPidConfig {
 ///
 /// Implausible input (a reference angle, measured angle or rate outside
 /// [`LqrPidConfig::plausibility`], or NaN/infinite; or a measured angle that jumped out of reach
-/// of the last accepted one, see [`AngleSlew`](crate::AngleSlew)): the step holds the last command, leaves
-/// the integrators untouched and reports it in [`Controller::rejection`]. [`Reference::rate`]
-/// is not used and so never rejected.
+/// of the last accepted one, see [`AngleSlew`](crate::AngleSlew)): a rejected measurement holds
+/// the last command and leaves the integrators untouched; a rejected reference angle (with a
+/// good measurement) is replaced by its last plausible value. Either is reported in
+/// [`Controller::rejection`]. [`Reference::rate`] is not used and so never rejected.
 ///
 /// ```
 /// use twinrotor_core::lqr::{LqrPid, LqrPidConfig, TASKIN_FF_GAIN};

@@ -33,8 +33,9 @@
 //!   glitching encoder) drives it the other way; the clamp bounds what such a spike can leave
 //!   in it, whatever the anti-windup.
 //! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`] (default
-//!   [`Plausibility::TRAS`]). A rejected step leaves the state untouched and holds the last
-//!   command (see [`Controller::rejection`]). Like every controller it also rejects an angle
+//!   [`Plausibility::TRAS`]). A rejected measurement leaves the state untouched and holds the
+//!   last command; a rejected reference angle is replaced by its last plausible value (see
+//!   [`Controller::rejection`]). Like every controller it also rejects an angle
 //!   that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)): a glitch inside the
 //!   angle range would otherwise kick the derivative (and, through the back-calculation, the
 //!   integrator). The next accepted sample's derivative divides its increment by the periods
@@ -189,9 +190,10 @@ struct PidState {
 ///
 /// Implausible input (a reference or measured angle outside
 /// [`CrossCoupledPidConfig::plausibility`], or NaN/infinite; or a measured angle that jumped,
-/// see [`AngleSlew`](crate::AngleSlew)): the step holds the last command,
-/// reports it in [`Controller::rejection`] and leaves the integrators, derivative filters and
-/// the stored previous angles untouched. A new state is committed only if it is finite.
+/// see [`AngleSlew`](crate::AngleSlew)), reported in [`Controller::rejection`]: a rejected
+/// measurement holds the last command and leaves the integrators, derivative filters and the
+/// stored previous angles untouched; a rejected reference angle (with a good measurement) is
+/// replaced by its last plausible value. A new state is committed only if it is finite.
 ///
 /// ```
 /// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};

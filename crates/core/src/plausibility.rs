@@ -11,10 +11,11 @@
 //! 1 rad. Every controller also runs its measured angles through an [`AngleSlew`], which
 //! rejects an angle that moved further since the last accepted one than the rate bound allows.
 //!
-//! What a controller does with a rejected step is the same for all of them (see
-//! [`Controller::rejection`](crate::Controller::rejection)): its state is left exactly as it
-//! was, and the step returns the last command it computed from accepted inputs (zero before
-//! the first one).
+//! What a controller does with a rejected value is the same for all of them (see
+//! [`Controller::rejection`](crate::Controller::rejection)): on a rejected measurement its state
+//! is left exactly as it was, and the step returns the last command it computed from accepted
+//! inputs (zero before the first one); on a rejected reference with a good measurement the
+//! step runs on the last plausible reference value instead.
 //!
 //! ```
 //! use twinrotor_core::{Implausible, Measurement, Plausibility, Quantity, Reference};

@@ -137,10 +137,12 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 ///   faster with ~30 % yaw overshoot, which is not Table 4.
 ///
 /// Implausible input (any angle, rate, reference angle or reference rate outside
-/// [`FuzzyConfig::plausibility`], or NaN/infinite): the step holds the last command and reports
-/// it in [`Controller::rejection`], like every controller of the crate; so does a measured angle
-/// that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)). The law itself is
-/// static; the held command and the last accepted angles are its only memory. Below the check, [`axis_command`]
+/// [`FuzzyConfig::plausibility`], or NaN/infinite) is reported in [`Controller::rejection`], like
+/// every controller of the crate: a rejected measurement (also a measured angle that jumped out
+/// of reach of the last accepted one, [`AngleSlew`](crate::AngleSlew)) holds the last command; a
+/// rejected reference value (with a good measurement) is replaced by its last plausible value.
+/// The law itself is static; the held command, the last plausible reference and the last
+/// accepted angles are its only memory. Below the check, [`axis_command`]
 /// (`FuzzyController::axis_command`) still reads a NaN error or rate as 0 and saturates ±∞, so
 /// it is total on its own. The command is always finite and within the limits, and every step
 /// costs the same.
