@@ -276,7 +276,7 @@ pub trait Controller {
     /// first.
     ///
     /// - **A rejected measurement** (angle or rate; also a measured angle that jumped, see
-    ///   [`AngleSlew`](crate::AngleSlew)): the state is left exactly as it was and the step
+    ///   [`AngleSlew`]): the state is left exactly as it was and the step
     ///   returns the last command it computed from accepted inputs (zero before the first one;
     ///   "zero" is [`Command::ZERO`] saturated into the output limits, should they exclude 0):
     ///   one bad sample is a glitch to ride over, not a reason to drop the rig, and the held
