@@ -433,14 +433,16 @@ impl AngleSlew {
         reference: &Reference,
         measurement: &Measurement,
     ) -> bool {
-        if let (Some([last0, last1]), 0) = (self.last, self.rejected_in_a_row) {
+        if let (Some(last), 0) = (&mut self.last, self.rejected_in_a_row) {
             let [y0, y1] = measurement.angle;
+            let [last0, last1] = *last;
             let [reach0, reach1] = self.reach_one;
             // A NaN is out of reach (the comparison is false).
             let in_reach =
                 !inputs.angle | (((y0 - last0).abs() <= reach0) & ((y1 - last1).abs() <= reach1));
             if in_reach & plausibility.all_plausible(reference, measurement, inputs) {
-                self.last = Some(measurement.angle);
+                // Already `Some`: only the angles change.
+                *last = measurement.angle;
                 return true;
             }
         }
