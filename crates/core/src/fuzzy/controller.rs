@@ -87,8 +87,9 @@ pub trait FuzzySystem {
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
 /// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one [`FuzzyController::taskin`] step (both axes) was ≈ 1,020 instructions on the emulated
-/// Cortex-M4F before the input checks (≈ 1,120 with them), against ≈ 2,460 for the same system
+/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,020
+/// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
+/// ≈ 2,460 (measured before the input checks) for the same system
 /// behind a `&'static Fis`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Taskin;
