@@ -83,6 +83,29 @@ const fn zero_within(axes: &[AxisConfig; 2]) -> Command {
 pub trait FuzzySystem {
     /// `u_N` for the normalised inputs `[λ_N, ė_N, e_N]`; finite and never NaN.
     fn evaluate(&self, inputs: [f32; 3]) -> f32;
+
+    /// [`evaluate`](Self::evaluate) of two input vectors (the two axes of a step), each result
+    /// `evaluate`'s. The default evaluates one after the other.
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        inputs.map(|x| self.evaluate(x))
+    }
+}
+
+/// Both axes' evaluations of `fis`: phase by phase ([`Fis::evaluate_two`]) on out-of-order
+/// cores with many registers (x86-64, AArch64), one after the other elsewhere (on the in-order
+/// Cortex-M4F the interleaving buys nothing and keeps both axes' levels live). The same results
+/// either way.
+#[inline(always)]
+fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
+    fis: &Fis<3, N_TERMS, N_OUT, N_RULES>,
+    inputs: [[f32; 3]; 2],
+) -> [f32; 2] {
+    if cfg!(any(target_arch = "x86_64", target_arch = "aarch64")) {
+        fis.evaluate_two(inputs)
+    } else {
+        inputs.map(|x| fis.evaluate(x))
+    }
 }
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
@@ -101,6 +124,11 @@ impl FuzzySystem for Taskin {
         // this sees the tables, so they fold even without LTO.
         TASKIN_FIS.evaluate(inputs)
     }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        pair(&TASKIN_FIS, inputs)
+    }
 }
 
 impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
@@ -110,12 +138,22 @@ impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         Fis::evaluate(self, inputs)
     }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        pair(self, inputs)
+    }
 }
 
 impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         (**self).evaluate(inputs)
+    }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        (**self).evaluate_pair(inputs)
     }
 }
 
@@ -232,7 +270,12 @@ impl<S: FuzzySystem> FuzzyController<S> {
     /// The saturated command (V) for the normalised inputs `[λ_N, ė_N, e_N]`.
     #[inline(always)]
     fn command_of(&self, axis: &AxisConfig, normalised: [f32; 3]) -> f32 {
-        let u_n = self.system.evaluate(normalised);
+        Self::saturated(axis, self.system.evaluate(normalised))
+    }
+
+    /// `u = SF₄ u_N`, saturated to the axis limits (V).
+    #[inline(always)]
+    fn saturated(axis: &AxisConfig, u_n: f32) -> f32 {
         let [lo, hi] = axis.limits;
         let u = axis.sf_output * u_n;
         // NaN only from a NaN scaling factor; read as 0 like every other NaN.
@@ -251,17 +294,21 @@ impl<S: FuzzySystem> Controller for FuzzyController<S> {
             Ok(admitted) => admitted.reference,
             Err(held) => return held,
         };
-        let mut u = [0.0; 2];
-        for ((((u, axis), y), y_dot), (r, r_dot)) in u
+        let mut normalised = [[0.0; 3]; 2];
+        for ((((n, axis), y), y_dot), (r, r_dot)) in normalised
             .iter_mut()
             .zip(&self.config.axes)
             .zip(measurement.angle)
             .zip(measurement.rate)
             .zip(reference.angle.into_iter().zip(reference.rate))
         {
-            // Accepted inputs are finite, so neither difference is NaN: `axis_command` without
-            // its NaN reads (the same result, fewer instructions).
-            *u = self.command_of(axis, Self::normalised_non_nan(axis, y - r, y_dot - r_dot));
+            // Accepted inputs are finite, so neither difference is NaN: `normalised_inputs`
+            // without its NaN reads (the same result, fewer instructions).
+            *n = Self::normalised_non_nan(axis, y - r, y_dot - r_dot);
+        }
+        let mut u = self.system.evaluate_pair(normalised);
+        for (u, axis) in u.iter_mut().zip(&self.config.axes) {
+            *u = Self::saturated(axis, *u);
         }
         self.guard.accept(Command { u })
     }

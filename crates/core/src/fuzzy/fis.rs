@@ -273,6 +273,17 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         self.output.centroid(&self.clip_levels(inputs))
     }
 
+    /// [`Fis::evaluate`] of two input vectors, phase by phase: both inferences, then both
+    /// centroids. The same operations as two `evaluate`s (the same results, bit for bit), in
+    /// an order that lets an out-of-order core work on the second while the first one's long
+    /// chain (the centroid's sums and division) completes.
+    #[inline(always)]
+    pub fn evaluate_two(&self, inputs: [[f32; N_IN]; 2]) -> [f32; 2] {
+        let [a, b] = inputs;
+        let (a, b) = (self.clip_levels(a), self.clip_levels(b));
+        [self.output.centroid(&a), self.output.centroid(&b)]
+    }
+
     /// Fuzzification and inference: the clip level of each output term, i.e. the largest firing
     /// strength (min over the antecedent memberships) of the rules that conclude it. Combining
     /// same-consequent rules by max before clipping is exact for min implication and max

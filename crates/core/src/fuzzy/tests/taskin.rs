@@ -202,3 +202,13 @@ fn not_monotone_where_rate_and_error_oppose() {
     let mirrored = TASKIN_FIS.evaluate([0.5, 0.8, -0.8]);
     assert!((mirrored + after).abs() < 1e-6);
 }
+
+#[test]
+fn two_evaluations_side_by_side_equal_two_single_ones_bit_for_bit() {
+    let points = test_points(2000, 17);
+    for (x, y) in points.iter().zip(points.iter().rev()) {
+        let two = TASKIN_FIS.evaluate_two([*x, *y]);
+        let single = [TASKIN_FIS.evaluate(*x), TASKIN_FIS.evaluate(*y)];
+        assert_eq!(two.map(f32::to_bits), single.map(f32::to_bits), "{x:?} {y:?}");
+    }
+}
