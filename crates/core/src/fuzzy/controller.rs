@@ -110,7 +110,7 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
 /// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,020
+/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,000
 /// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
 /// ≈ 2,460 (measured before the input checks) for the same system
 /// behind a `&'static Fis`.

@@ -209,6 +209,10 @@ fn two_evaluations_side_by_side_equal_two_single_ones_bit_for_bit() {
     for (x, y) in points.iter().zip(points.iter().rev()) {
         let two = TASKIN_FIS.evaluate_two([*x, *y]);
         let single = [TASKIN_FIS.evaluate(*x), TASKIN_FIS.evaluate(*y)];
-        assert_eq!(two.map(f32::to_bits), single.map(f32::to_bits), "{x:?} {y:?}");
+        assert_eq!(
+            two.map(f32::to_bits),
+            single.map(f32::to_bits),
+            "{x:?} {y:?}"
+        );
     }
 }
