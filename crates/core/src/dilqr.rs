@@ -136,9 +136,11 @@ fn predict(g: &PlaneGains, x_hat: &[f32; 3], u_sat: f32, innovation: f32) -> [f3
 /// The DILQRC (two decoupled integral LQR sub-controllers with observers and anti-windup).
 ///
 /// Implausible input (a reference or measured angle outside [`DilqrConfig::plausibility`], or
-/// NaN/infinite; or a measured angle that jumped, see [`AngleSlew`](crate::AngleSlew)): the step holds the last command and reports it in [`Controller::rejection`].
-/// The integrators are held, and the observers *predict* without correction with the input
-/// the plant now gets, the held `ū`: `x̂[k+1] = A_d x̂[k] + B_d ū`, so that they still follow
+/// NaN/infinite; or a measured angle that jumped, see [`AngleSlew`](crate::AngleSlew)), reported
+/// in [`Controller::rejection`]. A rejected reference angle (with a good measurement) is
+/// replaced by its last plausible value and the step runs as usual. A rejected measurement
+/// holds the last command: the integrators are held, and the observers *predict* without
+/// correction with the input the plant now gets, the held `ū`: `x̂[k+1] = A_d x̂[k] + B_d ū`, so that they still follow
 /// the plant when good samples return (the one state change on a rejected step: the
 /// observers track time, they do not store the bad value). A new state is committed only if
 /// it is finite.
@@ -229,7 +231,9 @@ impl Controller for Dilqr {
             measurement,
         );
         let rejected = admitted.is_err();
-        let mut command = admitted.map_or_else(|held| held.u, |_| [0.0; 2]);
+        let mut command = admitted.as_ref().map_or_else(|held| held.u, |_| [0.0; 2]);
+        // On a rejected measurement the reference is not used.
+        let reference = admitted.map_or(reference, |admitted| admitted.reference);
         for ((((((state, g), limits), x_a_bound), r), y), u_out) in self
             .planes
             .iter_mut()
@@ -688,11 +692,20 @@ mod tests {
             // The plant got the held command.
             plant.apply(last);
         }
+        // A rejected reference with a good measurement: the loop stays closed on the last
+        // plausible reference (the step of a twin given that reference), reported.
         let mut inf_ref = r;
         inf_ref.angle[0] = f32::INFINITY;
-        assert_eq!(c.step(&inf_ref, &plant.measure()).u, last);
+        let mut twin = c.clone();
+        let m = plant.measure();
+        let u = c.step(&inf_ref, &m).u;
+        assert_eq!(u, twin.step(&r, &m).u);
         assert_eq!(c.rejection().unwrap().quantity, Quantity::ReferenceAngle);
-        plant.apply(last);
+        assert_eq!(
+            (c.estimates(), c.integrals()),
+            (twin.estimates(), twin.integrals())
+        );
+        plant.apply(u);
         // The loop carries on and still converges.
         for _ in 0..1000 {
             let u = c.step(&r, &plant.measure()).u;
@@ -824,7 +837,9 @@ mod tests {
         ) {
             let mut c = Dilqr::new(DT as f32, config).unwrap();
             let mut last = Command::ZERO;
+            let mut held = crate::test_support::NO_REFERENCE;
             for (r, m) in &inputs {
+                let mut twin = c.clone();
                 let u = c.step(r, m);
                 prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
                 prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
@@ -835,9 +850,17 @@ mod tests {
                     // Within the bound up to the rounding of x_a = bound/K_e.
                     prop_assert!(action.abs() <= bound.hi() * (1.0 + 1e-5) || action.is_nan());
                 }
-                if c.rejection().is_some() {
-                    prop_assert_eq!(u, last);
-                }
+                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+                prop_assert!(crate::test_support::follows_the_rule(
+                    &mut twin,
+                    u,
+                    last,
+                    c.rejection(),
+                    (&config.plausibility, Inputs::ANGLES),
+                    (r, m),
+                    &mut held,
+                ));
                 last = u;
             }
         }

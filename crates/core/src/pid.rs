@@ -33,8 +33,9 @@
 //!   glitching encoder) drives it the other way; the clamp bounds what such a spike can leave
 //!   in it, whatever the anti-windup.
 //! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`] (default
-//!   [`Plausibility::TRAS`]). A rejected step leaves the state untouched and holds the last
-//!   command (see [`Controller::rejection`]). Like every controller it also rejects an angle
+//!   [`Plausibility::TRAS`]). A rejected measurement leaves the state untouched and holds the
+//!   last command; a rejected reference angle is replaced by its last plausible value (see
+//!   [`Controller::rejection`]). Like every controller it also rejects an angle
 //!   that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)): a glitch inside the
 //!   angle range would otherwise kick the derivative (and, through the back-calculation, the
 //!   integrator). The next accepted sample's derivative divides its increment by the periods
@@ -189,9 +190,10 @@ struct PidState {
 ///
 /// Implausible input (a reference or measured angle outside
 /// [`CrossCoupledPidConfig::plausibility`], or NaN/infinite; or a measured angle that jumped,
-/// see [`AngleSlew`](crate::AngleSlew)): the step holds the last command,
-/// reports it in [`Controller::rejection`] and leaves the integrators, derivative filters and
-/// the stored previous angles untouched. A new state is committed only if it is finite.
+/// see [`AngleSlew`](crate::AngleSlew)), reported in [`Controller::rejection`]: a rejected
+/// measurement holds the last command and leaves the integrators, derivative filters and the
+/// stored previous angles untouched; a rejected reference angle (with a good measurement) is
+/// replaced by its last plausible value. A new state is committed only if it is finite.
 ///
 /// ```
 /// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
@@ -257,12 +259,12 @@ impl CrossCoupledPid {
 impl Controller for CrossCoupledPid {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
         let c = &self.config;
-        let periods =
+        let (periods, reference) =
             match self
                 .guard
                 .admit(&c.plausibility, Inputs::ANGLES, reference, measurement)
             {
-                Ok(periods) => periods,
+                Ok(admitted) => (admitted.periods, admitted.reference),
                 Err(held) => return held,
             };
         // The increment per period, also across a gap of rejected samples.
@@ -591,18 +593,24 @@ mod tests {
         for bad in [f32::NAN, f32::INFINITY, -1e30, 1e3] {
             assert_eq!(c.step(&r, &at([bad, 0.0])), last);
             assert_eq!(c.rejection().unwrap().quantity, Quantity::Angle);
-            assert_eq!(c.step(&to([0.0, bad]), &at([0.1, 0.1])), last);
+        }
+        // The rejected measurements left no trace (the first sample repeats the last accepted
+        // angle, so the gap's scaling of the derivative increment does not enter).
+        for m in [[0.15, 0.05]].into_iter().chain(ms) {
+            assert_eq!(c.step(&r, &at(m)), twin.step(&r, &at(m)));
+            assert_eq!(c.rejection(), None);
+        }
+        // A rejected reference angle with a good measurement: the step runs on the last
+        // plausible value of that angle (here 0.2), the other one is taken as given.
+        for bad in [f32::NAN, f32::INFINITY, -1e30, 1e3] {
+            let m = at([0.15, 0.05]);
+            let u = c.step(&to([0.4, bad]), &m);
+            assert_eq!(u, twin.step(&to([0.4, 0.2]), &m));
             let rejection = c.rejection().unwrap();
             assert_eq!(
                 (rejection.quantity, rejection.axis),
                 (Quantity::ReferenceAngle, 1)
             );
-        }
-        // The rejected steps left no trace (the first sample repeats the last accepted angle,
-        // so the gap's scaling of the derivative increment does not enter).
-        for m in [[0.15, 0.05]].into_iter().chain(ms) {
-            assert_eq!(c.step(&r, &at(m)), twin.step(&r, &at(m)));
-            assert_eq!(c.rejection(), None);
         }
     }
 
@@ -761,19 +769,26 @@ mod tests {
         ) {
             let mut c = CrossCoupledPid::new(DT, config).unwrap();
             let mut last = Command::ZERO;
+            let mut held = crate::test_support::NO_REFERENCE;
             for (r, m) in &inputs {
+                let mut twin = c.clone();
                 let u = c.step(r, m);
                 prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
                 for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
                     prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
                 }
                 prop_assert!(c.state.derivative.iter().flatten().all(|v| v.is_finite()));
-                if c.rejection().is_some() {
-                    prop_assert_eq!(u, last);
-                } else {
-                    // Accepted: the angles used were plausible.
-                    prop_assert!(config.plausibility.check_inputs(r, m, Inputs::ANGLES).is_ok());
-                }
+                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+                prop_assert!(crate::test_support::follows_the_rule(
+                    &mut twin,
+                    u,
+                    last,
+                    c.rejection(),
+                    (&config.plausibility, Inputs::ANGLES),
+                    (r, m),
+                    &mut held,
+                ));
                 last = u;
             }
         }

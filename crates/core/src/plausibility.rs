@@ -11,10 +11,11 @@
 //! 1 rad. Every controller also runs its measured angles through an [`AngleSlew`], which
 //! rejects an angle that moved further since the last accepted one than the rate bound allows.
 //!
-//! What a controller does with a rejected step is the same for all of them (see
-//! [`Controller::rejection`](crate::Controller::rejection)): its state is left exactly as it
-//! was, and the step returns the last command it computed from accepted inputs (zero before
-//! the first one).
+//! What a controller does with a rejected value is the same for all of them (see
+//! [`Controller::rejection`](crate::Controller::rejection)): on a rejected measurement its state
+//! is left exactly as it was, and the step returns the last command it computed from accepted
+//! inputs (zero before the first one); on a rejected reference with a good measurement the
+//! step runs on the last plausible reference value instead.
 //!
 //! ```
 //! use twinrotor_core::{Implausible, Measurement, Plausibility, Quantity, Reference};
@@ -253,7 +254,7 @@ impl Plausibility {
     /// value) gets `false` here and is decided by [`first_rejection`](Self::first_rejection).
     /// All comparisons are evaluated and combined with `&`, not one branch per value.
     #[inline(always)]
-    fn all_plausible(
+    pub(crate) fn all_plausible(
         &self,
         reference: &Reference,
         measurement: &Measurement,
@@ -414,20 +415,38 @@ impl AngleSlew {
         reference: &Reference,
         measurement: &Measurement,
     ) -> Result<u32, Rejection> {
-        // The fast path: the previous step was accepted (so the reach is one period on both
-        // axes), and every value passes. Anything else takes the detailed path, which decides.
-        if let (Some([last0, last1]), 0) = (self.last, self.rejected_in_a_row) {
+        if self.admit_fast(plausibility, inputs, reference, measurement) {
+            return Ok(1);
+        }
+        self.admit_detailed(plausibility, inputs, reference, measurement)
+    }
+
+    /// The fast path of [`admit`](Self::admit): `true` (and the angles accepted, one period
+    /// after the last) if the previous step was accepted, so the reach is one period on both
+    /// axes, and every value passes; otherwise `false` with nothing changed, and the detailed
+    /// path decides.
+    #[inline(always)]
+    pub(crate) fn admit_fast(
+        &mut self,
+        plausibility: &Plausibility,
+        inputs: Inputs,
+        reference: &Reference,
+        measurement: &Measurement,
+    ) -> bool {
+        if let (Some(last), 0) = (&mut self.last, self.rejected_in_a_row) {
             let [y0, y1] = measurement.angle;
+            let [last0, last1] = *last;
             let [reach0, reach1] = self.reach_one;
             // A NaN is out of reach (the comparison is false).
             let in_reach =
                 !inputs.angle | (((y0 - last0).abs() <= reach0) & ((y1 - last1).abs() <= reach1));
             if in_reach & plausibility.all_plausible(reference, measurement, inputs) {
-                self.last = Some(measurement.angle);
-                return Ok(1);
+                // Already `Some`: only the angles change.
+                *last = measurement.angle;
+                return true;
             }
         }
-        self.admit_detailed(plausibility, inputs, reference, measurement)
+        false
     }
 
     /// [`admit`](Self::admit) in full: finds the first rejected value and updates the reach.

@@ -88,12 +88,36 @@ const fn zero_within(axes: &[AxisConfig; 2]) -> Command {
 pub trait FuzzySystem {
     /// `u_N` for the normalised inputs `[λ_N, ė_N, e_N]`; finite and never NaN.
     fn evaluate(&self, inputs: [f32; 3]) -> f32;
+
+    /// [`evaluate`](Self::evaluate) of two input vectors (the two axes of a step), each result
+    /// `evaluate`'s. The default evaluates one after the other.
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        inputs.map(|x| self.evaluate(x))
+    }
+}
+
+/// Both axes' evaluations of `fis`: phase by phase ([`Fis::evaluate_two`]) on out-of-order
+/// cores with many registers (x86-64, AArch64), one after the other elsewhere (on the in-order
+/// Cortex-M4F the interleaving buys nothing and keeps both axes' levels live). The same results
+/// either way.
+#[inline(always)]
+fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
+    fis: &Fis<3, N_TERMS, N_OUT, N_RULES>,
+    inputs: [[f32; 3]; 2],
+) -> [f32; 2] {
+    if cfg!(any(target_arch = "x86_64", target_arch = "aarch64")) {
+        fis.evaluate_two(inputs)
+    } else {
+        inputs.map(|x| fis.evaluate(x))
+    }
 }
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
 /// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one [`FuzzyController::taskin`] step (both axes) was ≈ 1,020 instructions on the emulated
-/// Cortex-M4F before the input checks (≈ 1,120 with them), against ≈ 2,460 for the same system
+/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,000
+/// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
+/// ≈ 2,460 (measured before the input checks) for the same system
 /// behind a `&'static Fis`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Taskin;
@@ -105,6 +129,11 @@ impl FuzzySystem for Taskin {
         // this sees the tables, so they fold even without LTO.
         TASKIN_FIS.evaluate(inputs)
     }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        pair(&TASKIN_FIS, inputs)
+    }
 }
 
 impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
@@ -114,12 +143,22 @@ impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         Fis::evaluate(self, inputs)
     }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        pair(self, inputs)
+    }
 }
 
 impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         (**self).evaluate(inputs)
+    }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+        (**self).evaluate_pair(inputs)
     }
 }
 
@@ -142,10 +181,12 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 ///   faster with ~30 % yaw overshoot, which is not Table 4.
 ///
 /// Implausible input (any angle, rate, reference angle or reference rate outside
-/// [`FuzzyConfig::plausibility`], or NaN/infinite): the step holds the last command and reports
-/// it in [`Controller::rejection`], like every controller of the crate; so does a measured angle
-/// that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)). The law itself is
-/// static; the held command and the last accepted angles are its only memory. Below the check, [`axis_command`]
+/// [`FuzzyConfig::plausibility`], or NaN/infinite) is reported in [`Controller::rejection`], like
+/// every controller of the crate: a rejected measurement (also a measured angle that jumped out
+/// of reach of the last accepted one, [`AngleSlew`](crate::AngleSlew)) holds the last command; a
+/// rejected reference value (with a good measurement) is replaced by its last plausible value.
+/// The law itself is static; the held command, the last plausible reference and the last
+/// accepted angles are its only memory. Below the check, [`axis_command`]
 /// (`FuzzyController::axis_command`) still reads a NaN error or rate as 0 and saturates ±∞, so
 /// it is total on its own. The command is always finite and within the limits, and every step
 /// costs the same.
@@ -234,7 +275,12 @@ impl<S: FuzzySystem> FuzzyController<S> {
     /// The saturated command (V) for the normalised inputs `[λ_N, ė_N, e_N]`.
     #[inline(always)]
     fn command_of(&self, axis: &AxisConfig, normalised: [f32; 3]) -> f32 {
-        let u_n = self.system.evaluate(normalised);
+        Self::saturated(axis, self.system.evaluate(normalised))
+    }
+
+    /// `u = SF₄ u_N`, saturated to the axis limits (V).
+    #[inline(always)]
+    fn saturated(axis: &AxisConfig, u_n: f32) -> f32 {
         let [lo, hi] = axis.limits;
         let u = axis.sf_output * u_n;
         // NaN only from a NaN scaling factor; read as 0 like every other NaN.
@@ -244,25 +290,30 @@ impl<S: FuzzySystem> FuzzyController<S> {
 
 impl<S: FuzzySystem> Controller for FuzzyController<S> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        if let Err(held) = self.guard.admit(
+        let reference = match self.guard.admit(
             &self.config.plausibility,
             Inputs::ALL,
             reference,
             measurement,
         ) {
-            return held;
-        }
-        let mut u = [0.0; 2];
-        for ((((u, axis), y), y_dot), (r, r_dot)) in u
+            Ok(admitted) => admitted.reference,
+            Err(held) => return held,
+        };
+        let mut normalised = [[0.0; 3]; 2];
+        for ((((n, axis), y), y_dot), (r, r_dot)) in normalised
             .iter_mut()
             .zip(&self.config.axes)
             .zip(measurement.angle)
             .zip(measurement.rate)
             .zip(reference.angle.into_iter().zip(reference.rate))
         {
-            // Accepted inputs are finite, so neither difference is NaN: `axis_command` without
-            // its NaN reads (the same result, fewer instructions).
-            *u = self.command_of(axis, Self::normalised_non_nan(axis, y - r, y_dot - r_dot));
+            // Accepted inputs are finite, so neither difference is NaN: `normalised_inputs`
+            // without its NaN reads (the same result, fewer instructions).
+            *n = Self::normalised_non_nan(axis, y - r, y_dot - r_dot);
+        }
+        let mut u = self.system.evaluate_pair(normalised);
+        for (u, axis) in u.iter_mut().zip(&self.config.axes) {
+            *u = Self::saturated(axis, *u);
         }
         self.guard.accept(Command { u })
     }
