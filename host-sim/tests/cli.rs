@@ -634,8 +634,12 @@ fn run_infers_the_plant_from_a_tuned_parameter_file() {
 #[test]
 fn a_closed_stdout_pipe_ends_the_program_quietly() {
     use std::process::{Command, Stdio};
+    // Its own output directory: the default (`reproduction/` under the working directory) would
+    // write into the source tree.
+    let dir = std::env::temp_dir().join(format!("twinrotor-closed-pipe-{}", std::process::id()));
     let mut child = Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(["reproduce", "taskin", "--json"])
+        .args(["reproduce", "taskin", "--json", "--out"])
+        .arg(&dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -645,4 +649,5 @@ fn a_closed_stdout_pipe_ends_the_program_quietly() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!err.contains("panicked"), "{err}");
     assert!(o.status.success(), "status {:?}: {err}", o.status);
+    std::fs::remove_dir_all(&dir).ok();
 }
