@@ -3,7 +3,9 @@
 
 pub mod cli;
 pub mod controllers;
+pub mod excitation;
 pub mod faults;
+pub mod identify;
 pub mod metrics;
 pub mod pil;
 pub mod report;
@@ -11,6 +13,7 @@ pub mod reproduce;
 pub mod robust;
 pub mod run;
 pub mod scenario;
+pub mod scenario_file;
 pub mod signal;
 pub mod sim;
 pub mod tuning;

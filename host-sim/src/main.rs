@@ -71,7 +71,13 @@ struct RunArgs {
     /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
     #[arg(long)]
     scenario: Option<String>,
-    /// Write the trajectory as CSV to this file.
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    scenario_file: Option<PathBuf>,
+    /// Write the trajectory as CSV to this file, one row per control period: t_s (s); per
+    /// axis r_ (reference, rad), rdot_ (rad/s), y_ (controlled angle, rad), ydot_ (rad/s),
+    /// u_ (command, V on the trms, normalised on the tras), meas_ (measured angle with noise
+    /// and quantisation, rad). t_s, u_ and meas_ are the experiment log `identify` reads.
     #[arg(long)]
     csv: Option<PathBuf>,
     /// Print one JSON object instead of the table.
@@ -171,6 +177,9 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     if let Some(name) = &args.scenario {
         return Ok(scenario::find(name)?.plant);
     }
+    if let Some(path) = &args.scenario_file {
+        return Ok(twinrotor_sim::scenario_file::load(path)?.plant);
+    }
     if let Some(name) = &args.controller {
         return Ok(name.parse::<ControllerKind>()?.plant());
     }
@@ -188,6 +197,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
         plant,
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
         dt: args.dt,
         duration: args.duration,
         substeps: args.substeps,

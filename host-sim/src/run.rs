@@ -7,10 +7,11 @@ use twinrotor_core::Controller;
 use twinrotor_plant::{Tras, Trms};
 
 use crate::controllers::{self, ControllerKind};
+use crate::excitation::OpenLoop;
 use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
 use crate::metrics::AxisMetrics;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
-use crate::scenario::{self, PlantKind, Scenario};
+use crate::scenario::{PlantKind, Scenario};
 use crate::sim::{SimConfig, TickSink, Trajectory, simulate_with_faults};
 use crate::tuning::{TunedParams, controller_from_params};
 
@@ -23,6 +24,8 @@ pub struct RunOptions {
     pub controller: Option<String>,
     /// Scenario name; default per plant.
     pub scenario: Option<String>,
+    /// A scenario file ([`crate::scenario_file`]), instead of a named scenario.
+    pub scenario_file: Option<PathBuf>,
     /// Control period override, s.
     pub dt: Option<f64>,
     /// Run length override, s.
@@ -50,6 +53,7 @@ impl RunOptions {
             plant,
             controller: None,
             scenario: None,
+            scenario_file: None,
             dt: None,
             duration: None,
             substeps: 1,
@@ -242,17 +246,18 @@ enum ControllerSource {
     Builtin(ControllerKind),
     /// A tuned-parameter file's text.
     Tuned(String),
+    /// None: the scenario's open-loop commands.
+    OpenLoop,
 }
 
 impl Setup {
     /// Check `options` and resolve every default.
     pub fn new(options: &RunOptions) -> Result<Self, String> {
         let plant = options.plant;
-        let scenario = scenario::find(
-            options
-                .scenario
-                .as_deref()
-                .unwrap_or(plant.default_scenario()),
+        let scenario = crate::scenario_file::resolve(
+            options.scenario.as_deref(),
+            options.scenario_file.as_deref(),
+            plant,
         )?;
         if scenario.plant != plant {
             return Err(format!(
@@ -277,7 +282,16 @@ impl Setup {
         config.seed = options.seed;
         config.quantise = options.quantise;
         config.validate()?;
+        let open_loop = scenario.command.is_some();
+        if open_loop && (options.controller.is_some() || options.params.is_some()) {
+            return Err(format!(
+                "scenario '{}' is open loop (it gives the motor commands): no controller or \
+                 tuned parameters apply",
+                scenario.name
+            ));
+        }
         let (controller_name, controller) = match &options.params {
+            None if open_loop => ("open loop".to_string(), ControllerSource::OpenLoop),
             None => (kind.name().to_string(), ControllerSource::Builtin(kind)),
             Some(path) => {
                 let text = std::fs::read_to_string(path)
@@ -321,6 +335,10 @@ impl Setup {
             ControllerSource::Tuned(text) => {
                 controller_from_params(text, plant, Some(self.config.dt))
             }
+            ControllerSource::OpenLoop => match &self.scenario.command {
+                Some(command) => Ok(Box::new(OpenLoop::new(command.clone(), self.config.dt))),
+                None => Err(format!("scenario '{}' has no commands", self.scenario.name)),
+            },
         }
     }
 

@@ -103,6 +103,10 @@ pub struct Scenario {
     pub output_disturbance: [Signal; 2],
     /// Metric window per axis.
     pub windows: [MetricWindow; 2],
+    /// Open loop: the motor command per axis (plant input units), given directly instead of
+    /// through a controller (the reference is then only what the metrics compare against).
+    /// `None`: closed loop.
+    pub command: Option<[Signal; 2]>,
 }
 
 impl Scenario {
@@ -206,6 +210,7 @@ fn taskin(name: &'static str, description: &'static str, pitch: bool, yaw: bool)
         input_disturbance: [NONE, NONE],
         output_disturbance: [NONE, NONE],
         windows: [TASKIN_WINDOW; 2],
+        command: None,
     }
 }
 
@@ -272,6 +277,7 @@ fn tras_step(name: &'static str, description: &'static str, disturbance: bool) -
         input_disturbance: [NONE, NONE],
         output_disturbance: [d(disturbance), d(disturbance)],
         windows: [window; 2],
+        command: None,
     }
 }
 
@@ -335,6 +341,7 @@ pub fn builtin() -> Vec<Scenario> {
             input_disturbance: [NONE, NONE],
             output_disturbance: [NONE, NONE],
             windows: [square_window; 2],
+            command: None,
         },
         tras_step(
             "tras-disturbance",
@@ -342,6 +349,9 @@ pub fn builtin() -> Vec<Scenario> {
             true,
         ),
     ]
+    .into_iter()
+    .chain(crate::excitation::scenarios())
+    .collect()
 }
 
 /// Look a built-in scenario up by name.

@@ -36,6 +36,75 @@ pub enum Signal {
     Piecewise(Vec<(f64, Signal)>),
     /// The sum of several signals (e.g. a train of pulses).
     Sum(Vec<Signal>),
+    /// `from + slope · (t − start)`: a ramp through `from` at `start` (also before it; use it
+    /// as a [`Signal::Piecewise`] segment to start it there).
+    Ramp {
+        /// Time at which the ramp passes through `from`, s.
+        start: f64,
+        /// Value at `start`.
+        from: f64,
+        /// Rate, units per s.
+        slope: f64,
+    },
+    /// A pseudo-random binary sequence: `±amplitude`, switching sign at random at the end of
+    /// each `bit_time` (bit `k` covers `[k·bit_time, (k+1)·bit_time)`; its sign is a hash of
+    /// `seed` and `k`, so any bit is computed directly and the same seed gives the same sequence).
+    /// The standard excitation for identification: flat spectrum up to about `1/(2·bit_time)` Hz.
+    Prbs {
+        /// Level, ±.
+        amplitude: f64,
+        /// Length of one bit, s.
+        bit_time: f64,
+        /// Selects the sequence.
+        seed: u64,
+    },
+    /// A linear chirp `amplitude · sin(2π (f0 t + (f1 − f0) t² / (2 T)))`: the instantaneous
+    /// frequency sweeps from `f0` at t = 0 to `f1` at t = `sweep` and stays at `f1` after.
+    Chirp {
+        /// Peak value.
+        amplitude: f64,
+        /// Start frequency, Hz.
+        f0: f64,
+        /// End frequency, Hz.
+        f1: f64,
+        /// Sweep time `T`, s.
+        sweep: f64,
+    },
+    /// A profile: linear interpolation between `(time, value)` points of increasing time,
+    /// held at the first value before the first point and at the last after the last.
+    Table(Vec<(f64, f64)>),
+}
+
+/// The sign of PRBS bit `k` of sequence `seed`: the low bit of a SplitMix64 hash.
+fn prbs_bit(seed: u64, k: u64) -> bool {
+    let mut z = seed
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(k)
+        .wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    (z ^ (z >> 31)) & 1 == 1
+}
+
+/// The index of the PRBS bit that covers `t` (0 before the start).
+fn prbs_index(t: f64, bit_time: f64) -> u64 {
+    (t / bit_time).floor().max(0.0) as u64
+}
+
+/// Value and slope of a [`Signal::Table`] profile at `t`.
+fn table_eval(points: &[(f64, f64)], t: f64) -> (f64, f64) {
+    let after = points.partition_point(|&(pt, _)| pt <= t);
+    match (
+        after.checked_sub(1).and_then(|i| points.get(i)),
+        points.get(after),
+    ) {
+        (Some(&(t0, v0)), Some(&(t1, v1))) => {
+            let slope = (v1 - v0) / (t1 - t0);
+            (v0 + slope * (t - t0), slope)
+        }
+        (Some(&(_, v)), None) | (None, Some(&(_, v))) => (v, 0.0),
+        (None, None) => (0.0, 0.0),
+    }
 }
 
 impl Signal {
@@ -103,6 +172,35 @@ impl Signal {
                 let (sv, sr) = s.eval(t);
                 (v + sv, r + sr)
             }),
+            Self::Ramp { start, from, slope } => (from + slope * (t - start), *slope),
+            Self::Prbs {
+                amplitude,
+                bit_time,
+                seed,
+            } => {
+                let high = prbs_bit(*seed, prbs_index(t, *bit_time));
+                (if high { *amplitude } else { -amplitude }, 0.0)
+            }
+            Self::Chirp {
+                amplitude,
+                f0,
+                f1,
+                sweep,
+            } => {
+                // Phase / 2π and instantaneous frequency, continued at f1 after the sweep.
+                let (cycles, frequency) = if t <= *sweep {
+                    let k = (f1 - f0) / sweep;
+                    (f0 * t + 0.5 * k * t * t, f0 + k * t)
+                } else {
+                    (0.5 * (f0 + f1) * sweep + f1 * (t - sweep), *f1)
+                };
+                let phase = TAU * cycles;
+                (
+                    amplitude * phase.sin(),
+                    amplitude * TAU * frequency * phase.cos(),
+                )
+            }
+            Self::Table(points) => table_eval(points, t),
         }
     }
 
@@ -127,6 +225,27 @@ impl Signal {
                         .is_none_or(|(_, sig)| sig.is_constant_on(t0, t1))
             }
             Self::Sum(parts) => parts.iter().all(|s| s.is_constant_on(t0, t1)),
+            Self::Ramp { slope, .. } => *slope == 0.0,
+            Self::Prbs {
+                amplitude,
+                bit_time,
+                seed,
+            } => {
+                let (first, last) = (prbs_index(t0, *bit_time), prbs_index(t1 - 1e-12, *bit_time));
+                *amplitude == 0.0
+                    || (first..=last).all(|k| prbs_bit(*seed, k) == prbs_bit(*seed, first))
+            }
+            Self::Chirp { amplitude, .. } => *amplitude == 0.0,
+            Self::Table(points) => {
+                // Constant iff the value at t0, at every point inside and at t1 is the same.
+                let v0 = table_eval(points, t0).0;
+                points
+                    .iter()
+                    .filter(|(t, _)| t0 < *t && *t < t1)
+                    .map(|&(_, v)| v)
+                    .chain([table_eval(points, t1).0])
+                    .all(|v| v == v0)
+            }
         }
     }
 }
@@ -162,6 +281,77 @@ mod tests {
         assert_eq!(s.value(40.0), 0.8);
         assert!(s.is_constant_on(0.0, 19.9));
         assert!(!s.is_constant_on(0.0, 25.0));
+    }
+
+    #[test]
+    fn prbs_is_binary_reproducible_and_switches_on_bit_boundaries() {
+        let s = Signal::Prbs {
+            amplitude: 0.5,
+            bit_time: 0.2,
+            seed: 3,
+        };
+        let bits: Vec<f64> = (0..1000)
+            .map(|k| s.value(0.2 * f64::from(k) + 0.1))
+            .collect();
+        assert!(bits.iter().all(|&v| v == 0.5 || v == -0.5));
+        // Balanced and switching often: a fair coin gives 500 ± 50 highs and ≈ 500 changes.
+        let highs = bits.iter().filter(|&&v| v > 0.0).count();
+        let changes = bits.windows(2).filter(|w| w[0] != w[1]).count();
+        assert!((420..=580).contains(&highs), "{highs}");
+        assert!((420..=580).contains(&changes), "{changes}");
+        // Constant within a bit; another seed is another sequence.
+        assert_eq!(s.value(0.2 * 7.0), s.value(0.2 * 7.0 + 0.199));
+        assert!(s.is_constant_on(1.4, 1.6));
+        let other = Signal::Prbs {
+            amplitude: 0.5,
+            bit_time: 0.2,
+            seed: 4,
+        };
+        assert!((0..1000).any(|k| other.value(0.2 * f64::from(k) + 0.1) != bits[k as usize]));
+    }
+
+    #[test]
+    fn chirp_rate_is_the_derivative_and_frequency_sweeps() {
+        let c = Signal::Chirp {
+            amplitude: 0.3,
+            f0: 0.05,
+            f1: 1.0,
+            sweep: 40.0,
+        };
+        for t in [0.0, 3.3, 20.0, 39.9, 40.0, 41.7, 55.0] {
+            let h = 1e-6;
+            let numeric = (c.value(t + h) - c.value(t - h)) / (2.0 * h);
+            assert!((numeric - c.eval(t).1).abs() < 1e-6, "t = {t}");
+        }
+        // Zero crossings: about f0 per second at the start, f1 after the sweep.
+        let crossings = |a: f64, b: f64| {
+            let n = ((b - a) / 1e-3) as usize;
+            (0..n)
+                .filter(|&k| {
+                    let t = a + 1e-3 * k as f64;
+                    c.value(t) * c.value(t + 1e-3) < 0.0
+                })
+                .count()
+        };
+        assert_eq!(crossings(45.0, 55.0), 20);
+        assert!(crossings(0.5, 10.5) <= 3);
+    }
+
+    #[test]
+    fn ramp_and_table_interpolate() {
+        let r = Signal::Ramp {
+            start: 2.0,
+            from: 1.0,
+            slope: -0.5,
+        };
+        assert_eq!(r.eval(4.0), (0.0, -0.5));
+        let t = Signal::Table(vec![(1.0, 0.0), (2.0, 1.0), (4.0, 1.0)]);
+        assert_eq!(t.eval(0.0), (0.0, 0.0));
+        assert_eq!(t.eval(1.5), (0.5, 1.0));
+        assert_eq!(t.eval(3.0), (1.0, 0.0));
+        assert_eq!(t.eval(9.0), (1.0, 0.0));
+        assert!(t.is_constant_on(2.0, 4.0));
+        assert!(!t.is_constant_on(1.5, 3.0));
     }
 
     #[test]

@@ -151,6 +151,9 @@ pub struct Tick {
     pub rate: [f64; 2],
     /// Command the controller issued per axis (plant input units).
     pub command: [f64; 2],
+    /// Angle per axis as the sensors reported it (with the configured noise and encoder
+    /// quantisation, before any injected fault), rad.
+    pub measured: [f64; 2],
 }
 
 /// Whatever consumes a run tick by tick.
@@ -193,6 +196,8 @@ pub struct Trajectory {
     pub rate: [Vec<f64>; 2],
     /// Command the controller issued per axis (plant input units).
     pub command: [Vec<f64>; 2],
+    /// Angle per axis as the sensors reported it, rad ([`Tick::measured`]).
+    pub measured: [Vec<f64>; 2],
 }
 
 impl Trajectory {
@@ -206,10 +211,12 @@ impl Trajectory {
             angle: v(),
             rate: v(),
             command: v(),
+            measured: v(),
         }
     }
 
-    /// Record one tick: time, reference (angle, rate), controlled angle, rate and command per axis.
+    /// Record one tick: time, reference (angle, rate), controlled angle, rate and command per
+    /// axis; the measured angle is the controlled one (no sensor model).
     pub fn push(
         &mut self,
         t: f64,
@@ -225,6 +232,7 @@ impl Trajectory {
             self.angle[i].push(angle[i]);
             self.rate[i].push(rate[i]);
             self.command[i].push(command[i]);
+            self.measured[i].push(angle[i]);
         }
     }
 
@@ -248,6 +256,7 @@ impl Trajectory {
             angle: at(&self.angle)?,
             rate: at(&self.rate)?,
             command: at(&self.command)?,
+            measured: at(&self.measured)?,
         })
     }
 
@@ -284,13 +293,21 @@ impl Trajectory {
 impl TickSink for Trajectory {
     fn record(&mut self, tick: &Tick) -> Result<(), String> {
         self.push(tick.t, tick.reference, tick.angle, tick.rate, tick.command);
+        for (recorded, &m) in self.measured.iter_mut().zip(&tick.measured) {
+            if let Some(last) = recorded.last_mut() {
+                *last = m;
+            }
+        }
         Ok(())
     }
 }
 
 /// Writes a run as CSV while it runs, one row per tick; each column name ends in its unit:
 /// `t_s, r_<axis>_rad…, rdot_<axis>_rad_s…, y_<axis>_rad…, ydot_<axis>_rad_s…,
-/// u_<axis>_<V|normalised>…` (shortest round-trip decimal representation of each value).
+/// u_<axis>_<V|normalised>…, meas_<axis>_rad…` (shortest round-trip decimal representation of
+/// each value): time, reference angle and rate, controlled angle and rate, the command, and the
+/// angle as measured (noise, quantisation). `t_s`, `u_…` and `meas_…` are the experiment log
+/// that `identify` reads (docs/identification.md).
 #[derive(Debug)]
 pub struct CsvWriter<W: Write> {
     out: W,
@@ -303,7 +320,7 @@ impl<W: Write> CsvWriter<W> {
         writeln!(
             out,
             "t_s,r_{a}_rad,r_{b}_rad,rdot_{a}_rad_s,rdot_{b}_rad_s,y_{a}_rad,y_{b}_rad,\
-             ydot_{a}_rad_s,ydot_{b}_rad_s,u_{a}_{u},u_{b}_{u}"
+             ydot_{a}_rad_s,ydot_{b}_rad_s,u_{a}_{u},u_{b}_{u},meas_{a}_rad,meas_{b}_rad"
         )?;
         Ok(Self { out })
     }
@@ -312,7 +329,7 @@ impl<W: Write> CsvWriter<W> {
     pub fn write(&mut self, tick: &Tick) -> std::io::Result<()> {
         let [(r0, rd0), (r1, rd1)] = tick.reference;
         write!(self.out, "{},{r0},{r1},{rd0},{rd1}", tick.t)?;
-        for pair in [tick.angle, tick.rate, tick.command] {
+        for pair in [tick.angle, tick.rate, tick.command, tick.measured] {
             write!(self.out, ",{},{}", pair[0], pair[1])?;
         }
         writeln!(self.out)
@@ -321,6 +338,11 @@ impl<W: Write> CsvWriter<W> {
     /// Flush what is buffered.
     pub fn finish(mut self) -> std::io::Result<()> {
         self.out.flush()
+    }
+
+    /// The writer, with everything written.
+    pub fn into_inner(self) -> W {
+        self.out
     }
 }
 
@@ -400,6 +422,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
         let angle = [true_angle[0] + d_out[0], true_angle[1] + d_out[1]];
         let mut reference = Reference::default();
         let mut measurement = Measurement::default();
+        let mut measured = angle;
         for i in 0..2 {
             let mut seen = angle[i];
             if config.noise_std > 0.0 {
@@ -410,6 +433,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
             }
             reference.angle[i] = r[i].0 as f32;
             reference.rate[i] = r[i].1 as f32;
+            measured[i] = seen;
             measurement.angle[i] = seen as f32;
             measurement.rate[i] = rate[i] as f32;
         }
@@ -428,6 +452,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
             angle,
             rate,
             command: u,
+            measured,
         })?;
         let d = signals.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
@@ -635,6 +660,7 @@ mod tests {
         let lines: Vec<_> = text.lines().collect();
         assert_eq!(lines.len(), 1 + 11);
         assert!(lines[0].starts_with("t_s,r_pitch_rad,r_yaw_rad,"));
-        assert_eq!(lines[1].split(',').count(), 11);
+        assert!(lines[0].ends_with(",u_pitch_V,u_yaw_V,meas_pitch_rad,meas_yaw_rad"));
+        assert_eq!(lines[1].split(',').count(), 13);
     }
 }

@@ -964,6 +964,7 @@ mod tests {
             angle: [per_axis(y[0]), per_axis(y[1])],
             rate: [vec![0.0; t.len()], vec![0.0; t.len()]],
             command: [vec![0.0; t.len()], vec![0.0; t.len()]],
+            measured: [per_axis(y[0]), per_axis(y[1])],
             t,
         }
     }

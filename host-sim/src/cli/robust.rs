@@ -29,6 +29,9 @@ pub struct Args {
     /// Scenario; it must hold a step (default: taskin-case1 / tras-step).
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run the controller of a tuned-parameter file (written by `tune --out`).
     #[arg(long)]
     pub params: Option<PathBuf>,
@@ -60,6 +63,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
     let options = RunOptions {
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
         duration: args.duration,
         params: args.params.clone(),
         ..RunOptions::new(args.plant)

@@ -16,7 +16,7 @@ use crate::metrics::Window;
 use crate::report::axis_metrics_of;
 use crate::robust::{SweepConfig, sample_plants};
 use crate::run::PlantModel;
-use crate::scenario::{self, PlantKind};
+use crate::scenario::PlantKind;
 use crate::tuning::{
     self, Aggregate, Cost, DEFAULT_DURATION, Problem, Provenance, Scale, TunedParams, parameters,
 };
@@ -48,6 +48,9 @@ pub struct Args {
     /// Scenario (default: taskin-case1 for the trms, tras-step for the tras).
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run length of each evaluation, s.
     #[arg(long, default_value_t = DEFAULT_DURATION)]
     pub duration: f64,
@@ -93,7 +96,17 @@ pub fn execute(args: &Args) -> Result<(), String> {
             plant.name()
         ));
     }
-    let scenario = scenario::find(args.scenario.as_deref().unwrap_or(plant.default_scenario()))?;
+    let scenario = crate::scenario_file::resolve(
+        args.scenario.as_deref(),
+        args.scenario_file.as_deref(),
+        plant,
+    )?;
+    if scenario.command.is_some() {
+        return Err(format!(
+            "scenario '{}' is open loop: there is no controller to tune",
+            scenario.name
+        ));
+    }
     let dt = args.dt.unwrap_or(plant.default_dt());
     let mut problem = Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?;
     if args.robust.is_none() && (args.spread.is_some() || args.worst_case) {

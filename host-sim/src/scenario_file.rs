@@ -1,0 +1,430 @@
+//! Scenarios from a TOML file (`--scenario-file FILE.toml`): per-axis segments of reference,
+//! open-loop command and disturbances. Every built-in scenario is expressible in it: the files
+//! in `scenarios/` are them, and a test checks that each gives the built-in's signals at every
+//! tick. The format, with units, is in `docs/scenario-files.md`:
+//!
+//! ```toml
+//! plant = "trms"                # or "tras"
+//! duration = 80.0               # s
+//! description = "..."           # optional
+//! [metrics]                     # optional: the window of the metrics, both axes
+//! start = 0.0                   # s
+//! end = 20.0                    # s (default: the duration)
+//! scale = 1.0                   # rad: steady-state error relative to this (default: the step)
+//! [reference]                   # rad; one list of segments per axis, by axis name
+//! pitch = [{ at = 0.0, step = 1.0 }, { at = 40.0, sine = { amplitude = 1.0, frequency = 0.025 } }]
+//! [command]                     # open loop instead: motor commands, plant input units
+//! [input_disturbance]           # plant input units, added ahead of the actuator limits
+//! [output_disturbance]          # rad, added to the measured angle
+//! ```
+//!
+//! A segment applies from `at` (s) to the next segment's `at`; before the first an axis is 0.
+//! Kinds: `step = V`, `square = { amplitude, frequency }`, `sine = { amplitude, frequency }`,
+//! `ramp = { from, slope }` (through `from` at `at`), `prbs = { amplitude, bit_time, seed }`,
+//! `chirp = { amplitude, f0, f1, sweep }`, `profile = "FILE.csv"` (time s, value; linear
+//! between rows; relative to the scenario file), each with an optional `offset` added. Sine,
+//! square, PRBS, chirp and profile run on the scenario's clock (t from the start of the run), so
+//! a segment starting later continues them rather than restarting them.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::metrics::Window;
+use crate::scenario::{self, PlantKind, Scenario};
+use crate::signal::Signal;
+
+/// Largest scenario file, bytes.
+const MAX_FILE_BYTES: u64 = 1 << 20;
+/// Most segments per axis and signal.
+const MAX_SEGMENTS: usize = 10_000;
+/// Most rows of a profile CSV.
+const MAX_PROFILE_ROWS: usize = 1_000_000;
+/// Longest scenario, s (a day: runs are bounded by their number of periods anyway).
+const MAX_DURATION: f64 = 86_400.0;
+
+/// The scenario of a run: the named built-in, the file, or the plant's default; one line
+/// when both or neither make sense.
+pub fn resolve(
+    name: Option<&str>,
+    file: Option<&Path>,
+    plant: PlantKind,
+) -> Result<Scenario, String> {
+    match (name, file) {
+        (Some(_), Some(_)) => Err("give --scenario or --scenario-file, not both".into()),
+        (None, Some(path)) => load(path),
+        (name, None) => scenario::find(name.unwrap_or(plant.default_scenario())),
+    }
+}
+
+/// Read and check a scenario file. Its name is the file's stem; the scenario's name and
+/// description live as long as the program (a run loads one file).
+pub fn load(path: &Path) -> Result<Scenario, String> {
+    let shown = path.display();
+    let size = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {shown}: {e}"))?
+        .len();
+    if size > MAX_FILE_BYTES {
+        return Err(format!(
+            "{shown}: {size} bytes; a scenario file has at most {MAX_FILE_BYTES}"
+        ));
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
+    let name = path.file_stem().map_or_else(
+        || "scenario-file".into(),
+        |s| s.to_string_lossy().into_owned(),
+    );
+    parse(&text, &name, path.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| format!("{shown}: {e}"))
+}
+
+/// Parse scenario-file text: `name` is the scenario's name, `dir` where profile CSVs are.
+pub fn parse(text: &str, name: &str, dir: &Path) -> Result<Scenario, String> {
+    let file: File = toml::from_str(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        let message = e.message().replace('\n', " ");
+        match line {
+            Some(l) => format!("line {l}: {message}"),
+            None => message,
+        }
+    })?;
+    file.into_scenario(name, dir)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct File {
+    plant: String,
+    duration: f64,
+    description: Option<String>,
+    metrics: Option<Metrics>,
+    #[serde(default)]
+    reference: BTreeMap<String, Vec<Segment>>,
+    command: Option<BTreeMap<String, Vec<Segment>>>,
+    #[serde(default)]
+    input_disturbance: BTreeMap<String, Vec<Segment>>,
+    #[serde(default)]
+    output_disturbance: BTreeMap<String, Vec<Segment>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Metrics {
+    start: Option<f64>,
+    end: Option<f64>,
+    scale: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Segment {
+    at: f64,
+    offset: Option<f64>,
+    step: Option<f64>,
+    square: Option<Periodic>,
+    sine: Option<Periodic>,
+    ramp: Option<Ramp>,
+    prbs: Option<Prbs>,
+    chirp: Option<Chirp>,
+    profile: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Periodic {
+    amplitude: f64,
+    frequency: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Ramp {
+    from: f64,
+    slope: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Prbs {
+    amplitude: f64,
+    bit_time: f64,
+    seed: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Chirp {
+    amplitude: f64,
+    f0: f64,
+    f1: f64,
+    sweep: f64,
+}
+
+/// `key` must be finite.
+fn finite(key: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{key} must be a finite number, got {v}"))
+    }
+}
+
+/// `key` must be finite and positive.
+fn positive(key: &str, v: f64) -> Result<f64, String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{key} must be a positive finite number, got {v}"))
+    }
+}
+
+impl File {
+    fn into_scenario(self, name: &str, dir: &Path) -> Result<Scenario, String> {
+        let plant: PlantKind = self
+            .plant
+            .parse()
+            .map_err(|e: String| format!("plant: {e}"))?;
+        let duration = positive("duration", self.duration)?;
+        if duration > MAX_DURATION {
+            return Err(format!(
+                "duration: {duration} s is longer than the longest scenario ({MAX_DURATION} s)"
+            ));
+        }
+        let window = match &self.metrics {
+            None => Window {
+                start: 0.0,
+                end: duration,
+                scale: None,
+            },
+            Some(m) => {
+                let start = finite("metrics.start", m.start.unwrap_or(0.0))?;
+                let end = finite("metrics.end", m.end.unwrap_or(duration))?;
+                if end <= start {
+                    return Err(format!(
+                        "metrics.end ({end} s) must be after metrics.start ({start} s)"
+                    ));
+                }
+                let scale = m.scale.map(|s| positive("metrics.scale", s)).transpose()?;
+                Window { start, end, scale }
+            }
+        };
+        let axes = |section: &str, map: &BTreeMap<String, Vec<Segment>>| {
+            axis_signals(section, map, plant, dir)
+        };
+        let command = self
+            .command
+            .as_ref()
+            .map(|c| axes("command", c))
+            .transpose()?;
+        if command.is_some() && !self.reference.is_empty() {
+            return Err(
+                "reference: an open-loop scenario ([command]) has no reference; give one of the two"
+                    .into(),
+            );
+        }
+        let description = self
+            .description
+            .unwrap_or_else(|| format!("scenario file {name}"));
+        Ok(Scenario {
+            // One scenario file per run: its strings live as long as the program.
+            name: Box::leak(name.to_string().into_boxed_str()),
+            description: Box::leak(description.into_boxed_str()),
+            plant,
+            duration,
+            reference: axes("reference", &self.reference)?,
+            input_disturbance: axes("input_disturbance", &self.input_disturbance)?,
+            output_disturbance: axes("output_disturbance", &self.output_disturbance)?,
+            windows: [window; 2],
+            command,
+        })
+    }
+}
+
+/// The two axes' signals of a section (an axis not named is 0).
+fn axis_signals(
+    section: &str,
+    map: &BTreeMap<String, Vec<Segment>>,
+    plant: PlantKind,
+    dir: &Path,
+) -> Result<[Signal; 2], String> {
+    let axes = plant.axes();
+    if let Some(unknown) = map.keys().find(|k| !axes.contains(&k.as_str())) {
+        return Err(format!(
+            "{section}.{unknown}: unknown axis for the {} (expected {} or {})",
+            plant.name(),
+            axes[0],
+            axes[1]
+        ));
+    }
+    let signal = |axis: &str| match map.get(axis) {
+        None => Ok(Signal::Constant(0.0)),
+        Some(segments) => segments_signal(&format!("{section}.{axis}"), segments, dir),
+    };
+    Ok([signal(axes[0])?, signal(axes[1])?])
+}
+
+/// One axis' segments as a signal: the segment's own signal when it is one from t = 0, else a
+/// [`Signal::Piecewise`].
+fn segments_signal(key: &str, segments: &[Segment], dir: &Path) -> Result<Signal, String> {
+    if segments.is_empty() {
+        return Err(format!("{key}: no segments (leave the axis out for 0)"));
+    }
+    if segments.len() > MAX_SEGMENTS {
+        return Err(format!(
+            "{key}: {} segments, at most {MAX_SEGMENTS}",
+            segments.len()
+        ));
+    }
+    let mut pieces = Vec::with_capacity(segments.len());
+    let mut last_at = f64::NEG_INFINITY;
+    for (i, segment) in segments.iter().enumerate() {
+        let key = format!("{key}[{i}]");
+        let at = finite(&format!("{key}.at"), segment.at)?;
+        if at < 0.0 || at <= last_at {
+            return Err(format!(
+                "{key}.at: {at} s must be >= 0 and after the previous segment's"
+            ));
+        }
+        last_at = at;
+        pieces.push((at, segment.signal(&key, dir)?));
+    }
+    match pieces.as_slice() {
+        [(at, only)] if *at == 0.0 => Ok(only.clone()),
+        _ => Ok(Signal::Piecewise(pieces)),
+    }
+}
+
+impl Segment {
+    fn signal(&self, key: &str, dir: &Path) -> Result<Signal, String> {
+        let kinds = [
+            self.step.is_some(),
+            self.square.is_some(),
+            self.sine.is_some(),
+            self.ramp.is_some(),
+            self.prbs.is_some(),
+            self.chirp.is_some(),
+            self.profile.is_some(),
+        ];
+        if kinds.iter().filter(|&&k| k).count() != 1 {
+            return Err(format!(
+                "{key}: give exactly one of step, square, sine, ramp, prbs, chirp, profile"
+            ));
+        }
+        let k = |field: &str| format!("{key}.{field}");
+        let periodic = |kind: &str, p: &Periodic| -> Result<(f64, f64), String> {
+            Ok((
+                finite(&k(&format!("{kind}.amplitude")), p.amplitude)?,
+                positive(&k(&format!("{kind}.frequency")), p.frequency)?,
+            ))
+        };
+        let signal = if let Some(v) = self.step {
+            Signal::Constant(finite(&k("step"), v)?)
+        } else if let Some(p) = &self.square {
+            let (amplitude, frequency) = periodic("square", p)?;
+            Signal::Square {
+                amplitude,
+                frequency,
+            }
+        } else if let Some(p) = &self.sine {
+            let (amplitude, frequency) = periodic("sine", p)?;
+            Signal::Sine {
+                amplitude,
+                frequency,
+            }
+        } else if let Some(r) = &self.ramp {
+            Signal::Ramp {
+                start: self.at,
+                from: finite(&k("ramp.from"), r.from)?,
+                slope: finite(&k("ramp.slope"), r.slope)?,
+            }
+        } else if let Some(p) = &self.prbs {
+            Signal::Prbs {
+                amplitude: finite(&k("prbs.amplitude"), p.amplitude)?,
+                bit_time: positive(&k("prbs.bit_time"), p.bit_time)?,
+                seed: p.seed,
+            }
+        } else if let Some(c) = &self.chirp {
+            let frequency = |field: &str, v: f64| {
+                let v = finite(&k(&format!("chirp.{field}")), v)?;
+                if v < 0.0 {
+                    return Err(format!(
+                        "{}: must be >= 0 Hz, got {v}",
+                        k(&format!("chirp.{field}"))
+                    ));
+                }
+                Ok(v)
+            };
+            Signal::Chirp {
+                amplitude: finite(&k("chirp.amplitude"), c.amplitude)?,
+                f0: frequency("f0", c.f0)?,
+                f1: frequency("f1", c.f1)?,
+                sweep: positive(&k("chirp.sweep"), c.sweep)?,
+            }
+        } else {
+            let file = self.profile.as_deref().unwrap_or_default();
+            Signal::Table(read_profile(&k("profile"), &dir.join(file))?)
+        };
+        Ok(match self.offset {
+            None => signal,
+            Some(offset) => Signal::Sum(vec![
+                Signal::Constant(finite(&k("offset"), offset)?),
+                signal,
+            ]),
+        })
+    }
+}
+
+/// A profile CSV: rows `time, value` (s and the signal's unit) of increasing time; a first
+/// row that does not parse as numbers is a header.
+fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, String> {
+    let shown = path.display();
+    let size = std::fs::metadata(path)
+        .map_err(|e| format!("{key}: cannot read {shown}: {e}"))?
+        .len();
+    if size > 64 * MAX_PROFILE_ROWS as u64 {
+        return Err(format!("{key}: {shown} is too large ({size} bytes)"));
+    }
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{key}: cannot read {shown}: {e}"))?;
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let numbers: Option<Vec<f64>> = fields.iter().map(|f| f.parse().ok()).collect();
+        let (t, v) = match (numbers.as_deref(), points.is_empty() && i == 0) {
+            (Some(&[t, v]), _) => (t, v),
+            (None, true) => continue,
+            _ => {
+                return Err(format!(
+                    "{key}: {shown} line {}: expected two numbers `time, value`",
+                    i + 1
+                ));
+            }
+        };
+        if !(t.is_finite() && v.is_finite()) {
+            return Err(format!("{key}: {shown} line {}: non-finite value", i + 1));
+        }
+        if points.last().is_some_and(|&(last, _)| t <= last) {
+            return Err(format!(
+                "{key}: {shown} line {}: time {t} s does not increase",
+                i + 1
+            ));
+        }
+        if points.len() == MAX_PROFILE_ROWS {
+            return Err(format!(
+                "{key}: {shown} has more than {MAX_PROFILE_ROWS} rows"
+            ));
+        }
+        points.push((t, v));
+    }
+    if points.is_empty() {
+        return Err(format!("{key}: {shown} has no rows"));
+    }
+    Ok(points)
+}

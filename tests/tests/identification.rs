@@ -1,0 +1,160 @@
+//! Identification recovers known parameters from simulated experiments.
+//!
+//! Each log is recorded as a user would record it: the excitation scenario through the CSV
+//! writer of `run --csv` on a plant whose parameters differ from the paper rig's by up to
+//! ±15 %, then read back and fitted starting from the paper rig. Noise-free, the fit must
+//! recover every factor to 1e-4 relative; with the rig's encoder quantisation and 1 mrad of
+//! angle noise, to 2 %. The fitted sets are what the angles can tell apart (module docs of
+//! `twinrotor_sim::identify`): on the TRMS the inertias, dampings and the four motor torque
+//! constants, with the mass and the arm known; on the TRAS the inertias, frictions, rotor
+//! inertias and the gravity terms, with the arms and the rotor curves known.
+//!
+//! `cargo test -p twinrotor-tests --test identification -- --nocapture` prints the table of
+//! recovered factors.
+
+use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, identify};
+use twinrotor_sim::run::{PlantModel, RunOptions, Setup};
+use twinrotor_sim::scenario::PlantKind;
+use twinrotor_sim::sim::CsvWriter;
+
+/// The true plant's parameters relative to the paper rig: `(key, factor)`.
+const TRMS_TRUTH: [(&str, f64); 8] = [
+    ("j_p", 1.12),
+    ("j_y", 0.90),
+    ("b_p", 1.08),
+    ("b_y", 0.87),
+    ("k_pp", 0.94),
+    ("k_py", 1.15),
+    ("k_yy", 1.10),
+    ("k_yp", 0.88),
+];
+
+const TRAS_TRUTH: [(&str, f64); 8] = [
+    ("j_h", 1.10),
+    ("j_v", 0.92),
+    ("k_h", 1.15),
+    ("k_v", 0.87),
+    ("i_h", 1.08),
+    ("i_v", 0.90),
+    ("g_cos", 1.12),
+    ("g_sin", 0.89),
+];
+
+/// Record `scenario` with `controller` on the paper rig changed by `truth`, as CSV text.
+fn record(
+    plant: PlantKind,
+    controller: &str,
+    scenario: &str,
+    truth: &[(&str, f64)],
+    noisy: bool,
+) -> String {
+    let mut options = RunOptions::new(plant).with(controller, scenario);
+    if noisy {
+        options.noise_std = 1e-3;
+        options.quantise = true;
+        options.seed = 11;
+    }
+    let setup = Setup::new(&options).unwrap();
+    let mut true_plant = setup.plant;
+    true_plant.scale_physical(|name| {
+        truth
+            .iter()
+            .find(|(k, _)| *k == name)
+            .map_or(1.0, |&(_, f)| f)
+    });
+    let mut csv = CsvWriter::new(Vec::new(), plant).unwrap();
+    setup.metrics(&true_plant, &mut csv).unwrap();
+    String::from_utf8(csv.into_inner()).unwrap()
+}
+
+fn fit(plant: PlantKind, log: &str, truth: &[(&str, f64)]) -> Fit {
+    let log = ExperimentLog::parse(log, plant).unwrap();
+    let options = FitOptions {
+        keys: truth.iter().map(|(k, _)| k.to_string()).collect(),
+        max_iterations: 100,
+        substeps: 1,
+    };
+    let started = std::time::Instant::now();
+    let fit = identify(&PlantModel::nominal(plant, false), &log, &options).unwrap();
+    println!(
+        "{} ({} rows): {:.1} s, {} simulations, {}; NRMSE {:.2e} / {:.2e} (start {:.3} / {:.3})",
+        plant.name(),
+        log.len(),
+        started.elapsed().as_secs_f64(),
+        fit.simulations,
+        fit.termination,
+        fit.nrmse[0],
+        fit.nrmse[1],
+        fit.nrmse_start[0],
+        fit.nrmse_start[1],
+    );
+    fit
+}
+
+/// The largest relative error of the fitted factors, after printing them.
+fn worst_error(fit: &Fit, truth: &[(&str, f64)]) -> f64 {
+    println!("| key | true factor | fitted | rel. error | std. error (rel.) |");
+    let mut worst: f64 = 0.0;
+    for (p, &(key, factor)) in fit.parameters.iter().zip(truth) {
+        assert_eq!(p.key, key);
+        let error = (p.factor / factor - 1.0).abs();
+        println!(
+            "| {key} | {factor} | {:.7} | {error:.2e} | {:.2e} |",
+            p.factor,
+            p.std_error / p.factor
+        );
+        worst = worst.max(error);
+    }
+    worst
+}
+
+#[test]
+fn trms_parameters_recovered_noise_free_and_noisy() {
+    let clean = fit(
+        PlantKind::Trms,
+        &record(PlantKind::Trms, "lqr", "trms-prbs", &TRMS_TRUTH, false),
+        &TRMS_TRUTH,
+    );
+    assert!(clean.converged, "{}", clean.termination);
+    let worst = worst_error(&clean, &TRMS_TRUTH);
+    assert!(worst < 1e-4, "noise-free: worst relative error {worst:e}");
+    assert!(clean.nrmse.iter().all(|&e| e < 1e-4), "{:?}", clean.nrmse);
+
+    let noisy = fit(
+        PlantKind::Trms,
+        &record(PlantKind::Trms, "lqr", "trms-prbs", &TRMS_TRUTH, true),
+        &TRMS_TRUTH,
+    );
+    let worst = worst_error(&noisy, &TRMS_TRUTH);
+    assert!(worst < 0.02, "noisy: worst relative error {worst}");
+    // The standard errors describe the actual errors: each within 4 sigma.
+    for (p, &(_, factor)) in noisy.parameters.iter().zip(&TRMS_TRUTH) {
+        assert!(
+            (p.factor - factor).abs() < 4.0 * p.std_error,
+            "{}: {} vs {factor} with std error {}",
+            p.key,
+            p.factor,
+            p.std_error
+        );
+    }
+}
+
+#[test]
+fn tras_parameters_recovered_noise_free_and_noisy() {
+    let clean = fit(
+        PlantKind::Tras,
+        &record(PlantKind::Tras, "dilqr", "tras-prbs", &TRAS_TRUTH, false),
+        &TRAS_TRUTH,
+    );
+    assert!(clean.converged, "{}", clean.termination);
+    let worst = worst_error(&clean, &TRAS_TRUTH);
+    assert!(worst < 1e-4, "noise-free: worst relative error {worst:e}");
+
+    let noisy = fit(
+        PlantKind::Tras,
+        &record(PlantKind::Tras, "dilqr", "tras-prbs", &TRAS_TRUTH, true),
+        &TRAS_TRUTH,
+    );
+    let worst = worst_error(&noisy, &TRAS_TRUTH);
+    assert!(worst < 0.02, "noisy: worst relative error {worst}");
+}
