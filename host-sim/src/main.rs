@@ -57,6 +57,16 @@ enum Command {
     Pil(cli::pil::Args),
     /// Hardware in the loop: a real board on a serial port against the host plant.
     Hil(cli::hil::Args),
+    /// Fit a rig file's [plant] parameters to a logged experiment (nonlinear least squares).
+    ///
+    /// The logged commands are played through the plant model from rest at the logged initial
+    /// angles; Levenberg-Marquardt fits the chosen parameters (as factors of their start
+    /// values, so parameters of any magnitude are alike) and the two initial angles so that
+    /// the model's angles match the measured ones. Prints each fitted value with its standard
+    /// error (from the Jacobian at the optimum), the normalised RMS error per axis before and
+    /// after, and writes the start rig with the fitted values. Record a log with an excitation
+    /// scenario: `run --scenario trms-prbs --controller lqr --csv LOG.csv` (docs/identification.md).
+    Identify(cli::identify::Args),
 }
 
 #[derive(Args, Debug, Default)]
@@ -154,6 +164,7 @@ fn main() -> ExitCode {
         Some(Command::Pil(args)) => cli::pil::execute(&args),
         Some(Command::Hil(args)) => cli::hil::execute(&args),
         Some(Command::Export(args)) => cli::export::execute(&args),
+        Some(Command::Identify(args)) => cli::identify::execute(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ pub mod design;
 pub mod export;
 pub mod fis_eval;
 pub mod hil;
+pub mod identify;
 pub mod pil;
 pub mod reproduce;
 pub mod robust;

@@ -184,6 +184,12 @@ pub fn identify(
         TerminationReason::User("jacobian") => {
             format!("iteration limit ({}) reached", options.max_iterations)
         }
+        TerminationReason::Converged { ftol: true, .. } => {
+            "the cost changed by less than 1e-12 relative".into()
+        }
+        TerminationReason::Converged { .. } => "the step was below 1e-12 relative".into(),
+        TerminationReason::ResidualsZero => "the residuals are zero".into(),
+        TerminationReason::Orthogonal => "the gradient vanished".into(),
         other => format!("{other:?}"),
     };
     Ok(Fit {

@@ -139,6 +139,11 @@ pub fn write_all(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, String>
         .collect()
 }
 
+/// Draw one figure to `path` (any directory; the figure's `file` is not used).
+pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), String> {
+    draw(figure, path).map_err(|e| format!("drawing {}: {e}", path.display()))
+}
+
 /// Taskin Fig. 6–8 and 10: pitch (a) and yaw (b) of both controllers against the reference.
 fn taskin_response<'a>(number: u32, case: Case, what: &str, runs: &'a Runs) -> Option<Figure<'a>> {
     let fuzzy = &runs.get(ControllerKind::Fuzzy, case)?.trajectory;
