@@ -428,3 +428,136 @@ fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, String> {
     }
     Ok(points)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped_dir() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios")
+    }
+
+    /// Every built-in scenario has its file in `scenarios/`, and the file gives the same
+    /// scenario: plant, length, metric windows, and at every control tick the same reference
+    /// (angle and rate), disturbances and open-loop commands, bit for bit. No other file is there.
+    #[test]
+    fn each_builtin_scenario_equals_its_file_at_every_tick() {
+        let bits = |pairs: [(f64, f64); 2]| pairs.map(|(v, r)| [v.to_bits(), r.to_bits()]);
+        let values = |signals: &[Signal; 2], t: f64| signals.each_ref().map(|s| s.eval(t));
+        let builtin = scenario::builtin();
+        for s in &builtin {
+            let file = load(&shipped_dir().join(format!("{}.toml", s.name))).unwrap();
+            assert_eq!(file.name, s.name);
+            assert_eq!(file.description, s.description, "{}", s.name);
+            assert_eq!(
+                (file.plant, file.duration, file.windows),
+                (s.plant, s.duration, s.windows),
+                "{}",
+                s.name
+            );
+            assert_eq!(file.command.is_some(), s.command.is_some(), "{}", s.name);
+            let dt = s.plant.default_dt();
+            let ticks = (s.duration / dt).round() as u32;
+            for k in 0..=ticks {
+                let t = f64::from(k) * dt;
+                let at = |x: &Scenario| {
+                    [
+                        bits(values(&x.reference, t)),
+                        bits(values(&x.input_disturbance, t)),
+                        bits(values(&x.output_disturbance, t)),
+                        x.command
+                            .as_ref()
+                            .map_or([[0; 2]; 2], |c| bits(values(c, t))),
+                    ]
+                };
+                assert_eq!(at(&file), at(s), "{} at t = {t}", s.name);
+            }
+        }
+        let mut files: Vec<String> = std::fs::read_dir(shipped_dir())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        let mut expected: Vec<String> =
+            builtin.iter().map(|s| format!("{}.toml", s.name)).collect();
+        expected.sort();
+        assert_eq!(files, expected);
+    }
+
+    #[test]
+    fn segments_profiles_and_offsets_build_the_signal() {
+        let dir = std::env::temp_dir().join(format!("scenario-file-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join("p.csv"), "t_s,value\n0,0\n10,1\n").unwrap();
+        let s = parse(
+            r#"
+            plant = "tras"
+            duration = 30.0
+            [reference]
+            horizontal = [
+                { at = 0.0, ramp = { from = 0.0, slope = 0.1 } },
+                { at = 5.0, profile = "p.csv", offset = 1.0 },
+                { at = 20.0, step = -0.5 },
+            ]
+            [input_disturbance]
+            vertical = [{ at = 2.0, sine = { amplitude = 0.1, frequency = 1.0 } }]
+            "#,
+            "mine",
+            &dir,
+        )
+        .unwrap();
+        let r = &s.reference[0];
+        assert_eq!(r.eval(2.0), (0.2, 0.1));
+        assert_eq!(r.eval(7.5), (1.75, 0.1));
+        assert_eq!(r.eval(25.0), (-0.5, 0.0));
+        assert_eq!(s.reference[1], Signal::Constant(0.0));
+        assert_eq!(s.input_disturbance[1].value(1.0), 0.0);
+        assert!((s.input_disturbance[1].value(2.25) - 0.1).abs() < 1e-12);
+        assert_eq!(
+            (s.name, s.plant, s.command.is_none()),
+            ("mine", PlantKind::Tras, true)
+        );
+        assert_eq!(s.windows[0].end, 30.0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Each mistake is one line that names the key.
+    #[test]
+    fn mistakes_are_one_line_naming_the_key() {
+        let base = "plant = \"trms\"\nduration = 10.0\n";
+        let err = |extra: &str| {
+            let e = parse(&format!("{base}{extra}"), "x", Path::new(".")).unwrap_err();
+            assert!(!e.contains('\n'), "{e}");
+            e
+        };
+        assert!(err("speed = 3\n").contains("unknown field `speed`"));
+        assert!(err("[reference]\nroll = [{ at = 0.0, step = 1.0 }]\n").contains("reference.roll"));
+        assert!(
+            err("[reference]\npitch = [{ at = 1.0, step = 1.0 }, { at = 1.0, step = 0.0 }]\n")
+                .contains("reference.pitch[1].at")
+        );
+        assert!(
+            err("[reference]\npitch = [{ at = 0.0, step = 1.0, sine = { amplitude = 1.0, frequency = 1.0 } }]\n")
+                .contains("reference.pitch[0]: give exactly one")
+        );
+        assert!(
+            err("[reference]\npitch = [{ at = 0.0, sine = { amplitude = 1.0, frequency = -1.0 } }]\n")
+                .contains("reference.pitch[0].sine.frequency")
+        );
+        assert!(
+            err("[command]\npitch = [{ at = 0.0, step = 1.0 }]\n[reference]\npitch = [{ at = 0.0, step = 1.0 }]\n")
+                .contains("open-loop")
+        );
+        assert!(err("[metrics]\nstart = 5.0\nend = 1.0\n").contains("metrics.end"));
+        assert!(
+            err("[reference]\npitch = [{ at = 0.0, profile = \"missing.csv\" }]\n")
+                .contains("reference.pitch[0].profile")
+        );
+        let e = parse("plant = \"trms\"\n", "x", Path::new(".")).unwrap_err();
+        assert!(e.contains("duration"), "{e}");
+        let e = parse("plant = \"heli\"\nduration = 1.0\n", "x", Path::new(".")).unwrap_err();
+        assert!(e.contains("plant: unknown plant 'heli'"), "{e}");
+        let e = parse(&base.replace("10.0", "nan"), "x", Path::new(".")).unwrap_err();
+        assert!(e.contains("duration"), "{e}");
+    }
+}
