@@ -8,6 +8,7 @@ pub mod faults;
 pub mod identify;
 pub mod metrics;
 pub mod pil;
+pub mod plot;
 pub mod report;
 pub mod reproduce;
 pub mod robust;

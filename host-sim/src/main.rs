@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli;
 use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::plot::{PlotRecorder, plot_run};
 use twinrotor_sim::run::{RunOptions, run_with_faults};
 use twinrotor_sim::scenario::{self, PlantKind};
 use twinrotor_sim::sim::CsvWriter;
@@ -90,6 +91,10 @@ struct RunArgs {
     /// and quantisation, rad). t_s, u_ and meas_ are the experiment log `identify` reads.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference (rad) and the motor
+    /// command (V on the trms, normalised on the tras).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
@@ -235,10 +240,30 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
         }
         None => None,
     };
-    let (report, faults) = run_with_faults(&options, &mut csv)?;
+    let mut plot = match &args.plot {
+        Some(path) => {
+            std::fs::File::create(path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            Some(PlotRecorder::new())
+        }
+        None => None,
+    };
+    let (report, faults) = run_with_faults(&options, &mut (&mut csv, &mut plot))?;
     if let Some(csv) = csv {
         csv.finish()
             .map_err(|e| format!("writing the CSV failed: {e}"))?;
+    }
+    if let (Some(path), Some(recorder)) = (&args.plot, &plot) {
+        let mut title = format!(
+            "{} on the {} with {}",
+            report.scenario,
+            plant.name(),
+            report.controller
+        );
+        if recorder.every() > 1 {
+            title += &format!(" (every {}th period drawn)", recorder.every());
+        }
+        plot_run(path, plant, &recorder.trajectory, &title)?;
     }
     if args.json {
         let mut json = report.to_json();
