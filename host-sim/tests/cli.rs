@@ -115,7 +115,7 @@ fn csv_is_written() {
     assert_eq!(
         lines.next(),
         Some(
-            "t_s,r_horizontal_rad,r_vertical_rad,rdot_horizontal_rad_s,rdot_vertical_rad_s,y_horizontal_rad,y_vertical_rad,ydot_horizontal_rad_s,ydot_vertical_rad_s,u_horizontal_normalised,u_vertical_normalised"
+            "t_s,r_horizontal_rad,r_vertical_rad,rdot_horizontal_rad_s,rdot_vertical_rad_s,y_horizontal_rad,y_vertical_rad,ydot_horizontal_rad_s,ydot_vertical_rad_s,u_horizontal_normalised,u_vertical_normalised,meas_horizontal_rad,meas_vertical_rad"
         )
     );
     assert_eq!(lines.count(), 101, "1 s at 10 ms, both ends included");
@@ -542,7 +542,10 @@ fn trms_csv_header_carries_volts() {
     let text = std::fs::read_to_string(&path).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap_or_default().split(',').collect();
     assert_eq!(header[0], "t_s");
-    assert_eq!(&header[9..], ["u_pitch_V", "u_yaw_V"]);
+    assert_eq!(
+        &header[9..],
+        ["u_pitch_V", "u_yaw_V", "meas_pitch_rad", "meas_yaw_rad"]
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

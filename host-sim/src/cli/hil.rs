@@ -23,6 +23,9 @@ pub struct Args {
     /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -32,6 +35,9 @@ pub struct Args {
     /// Write the trajectory as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -43,8 +49,13 @@ pub struct Args {
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
-    let plan =
-        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let plan = super::hil::plan(
+        kind,
+        args.scenario.as_deref(),
+        args.scenario_file.as_deref(),
+        args.duration,
+    )?;
+    super::hil::create_plot(args.plot.as_deref())?;
     let timeouts = Timeouts {
         hello: Duration::from_millis(args.hello_timeout_ms.max(1)),
         frame: Duration::from_millis(args.timeout_ms.max(1)),
@@ -59,7 +70,70 @@ pub fn execute(args: &Args) -> Result<(), String> {
         .run_serial(&args.port, args.baud, timeouts)
         .map_err(|e| e.to_string())?;
     eprintln!("hil: {}", summary(&run));
-    print_report(&report, &run, args.json, csv)
+    print_report(&report, &run, args.json, csv)?;
+    plot_lockstep(&report, &run, args.plot.as_deref())
+}
+
+/// The plan of a `pil` or `hil` run: the named scenario, or the scenario file (closed loop,
+/// for the controller's plant; run length: `duration`, else the file's).
+pub(crate) fn plan(
+    kind: ControllerKind,
+    name: Option<&str>,
+    file: Option<&Path>,
+    duration: Option<f64>,
+) -> Result<Plan, String> {
+    let Some(path) = file else {
+        return Plan::new(kind, name, duration).map_err(|e| e.to_string());
+    };
+    if name.is_some() {
+        return Err("give --scenario or --scenario-file, not both".into());
+    }
+    let scenario = crate::scenario_file::load(path)?;
+    if scenario.plant != kind.plant() {
+        return Err(format!(
+            "{}: the scenario is for the {}, but controller '{}' for the {}",
+            path.display(),
+            scenario.plant.name(),
+            kind.name(),
+            kind.plant().name()
+        ));
+    }
+    if scenario.command.is_some() {
+        return Err(format!(
+            "{}: an open-loop scenario runs no controller: use `run`",
+            path.display()
+        ));
+    }
+    let mut plan =
+        Plan::new(kind, None, duration.or(Some(scenario.duration))).map_err(|e| e.to_string())?;
+    plan.scenario = scenario;
+    Ok(plan)
+}
+
+/// Check before a run that the plot file can be written.
+pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), String> {
+    path.map_or(Ok(()), |p| {
+        File::create(p)
+            .map(|_| ())
+            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+    })
+}
+
+/// Draw a lockstep run to `path` (if given), as `run --plot` does.
+pub(crate) fn plot_lockstep(
+    report: &RunReport,
+    run: &LockstepRun,
+    path: Option<&Path>,
+) -> Result<(), String> {
+    path.map_or(Ok(()), |p| {
+        let title = format!(
+            "{} on the {} with {} (firmware in the loop)",
+            report.scenario,
+            report.plant.name(),
+            report.controller
+        );
+        crate::plot::plot_run(p, report.plant, &run.trajectory, &title)
+    })
 }
 
 /// Open the CSV file before a run, so that a bad path fails fast.

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{Plan, QemuConfig, summary};
+use crate::pil::{QemuConfig, summary};
 
 /// Arguments of `pil`.
 #[derive(clap::Args, Debug)]
@@ -15,6 +15,9 @@ pub struct Args {
     /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -24,6 +27,9 @@ pub struct Args {
     /// Write the trajectory as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// Firmware ELF built for the qemu board (default: build firmware-example with cargo).
     #[arg(long)]
     pub firmware: Option<PathBuf>,
@@ -42,8 +48,13 @@ pub struct Args {
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
-    let plan =
-        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let plan = super::hil::plan(
+        kind,
+        args.scenario.as_deref(),
+        args.scenario_file.as_deref(),
+        args.duration,
+    )?;
+    super::hil::create_plot(args.plot.as_deref())?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
         ..QemuConfig::default()
@@ -67,5 +78,6 @@ pub fn execute(args: &Args) -> Result<(), String> {
             run.answers.len()
         );
     }
-    super::hil::print_report(&report, &run, args.json, csv)
+    super::hil::print_report(&report, &run, args.json, csv)?;
+    super::hil::plot_lockstep(&report, &run, args.plot.as_deref())
 }

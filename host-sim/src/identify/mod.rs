@@ -160,8 +160,9 @@ pub fn identify(
     let m = problem.residuals.len();
     let dof = m.saturating_sub(n + 2).max(1) as f64;
     let sigma2 = problem.residuals.norm_squared() / dof;
+    check_identifiable(&jacobian, &options.keys)?;
     let jtj = jacobian.transpose() * &jacobian;
-    let inverse = jtj.clone().cholesky().map(|c| c.inverse()).ok_or_else(|| {
+    let inverse = jtj.cholesky().map(|c| c.inverse()).ok_or_else(|| {
         format!(
             "JᵀJ is singular: {} cannot all be told apart from this log (see `identify --help`)",
             options.keys.join(", ")
@@ -279,6 +280,63 @@ fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Smallest ratio of the least to the largest singular value of the column-normalised
+/// Jacobian for which the parameters count as told apart: below it, one combination of them
+/// moves the angles a million times less than another, and noise decides its value.
+const MIN_SINGULAR_RATIO: f64 = 1e-6;
+
+/// One line naming the parameters that only a combination of is seen, if there are such.
+fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), String> {
+    let mut normalised = jacobian.clone();
+    let mut norms = Vec::with_capacity(jacobian.ncols());
+    for mut column in normalised.column_iter_mut() {
+        let norm = column.norm();
+        if norm > 0.0 {
+            column /= norm;
+        }
+        norms.push(if norm > 0.0 { norm } else { 1.0 });
+    }
+    let svd = normalised.svd(false, true);
+    let (Some(v_t), Some(max)) = (
+        svd.v_t,
+        svd.singular_values.iter().copied().reduce(f64::max),
+    ) else {
+        return Err("the singular value decomposition of the Jacobian failed".into());
+    };
+    let Some((weakest, &min)) = svd
+        .singular_values
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+    else {
+        return Ok(());
+    };
+    if min > MIN_SINGULAR_RATIO * max {
+        return Ok(());
+    }
+    // The unseen direction in the fitted log factors (undo the column scaling), and the
+    // parameters with a visible share in it.
+    let direction: Vec<f64> = (0..keys.len())
+        .map(|j| v_t[(weakest, j)] / norms[j])
+        .collect();
+    let largest = direction.iter().fold(0.0, |m: f64, d| m.max(d.abs()));
+    let involved: Vec<&str> = keys
+        .iter()
+        .zip(&direction)
+        .filter(|(_, d)| d.abs() > 0.1 * largest)
+        .map(|(k, _)| k.as_str())
+        .collect();
+    let involved = if involved.is_empty() {
+        "the initial angles".to_string()
+    } else {
+        involved.join(", ")
+    };
+    Err(format!(
+        "not identifiable from this log: {involved} change the angles only together (singular \
+         values {min:.1e} vs {max:.1e}); fix one of them at a measured value or excite the rig more"
+    ))
 }
 
 fn std_dev(v: &[f64]) -> f64 {
