@@ -13,6 +13,10 @@
 //! −0.5 rad, and open loop the pitch motor runs below its hover voltage (≈ 12.4 V) while the
 //! yaw motor cancels the pitch motor's mean reaction torque on yaw (`K_yp / K_yy ≈ 0.30`) so
 //! that yaw wanders instead of spinning.
+//!
+//! Open loop on the TRAS the main rotor stays below what lifts the beam over the top (the
+//! beam swings between about −0.7 and 0.3 rad), and the tail rotor's mean cancels the main
+//! rotor's reaction on the azimuth (`k_vh`), so that the azimuth wanders within about ±2 rad.
 
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 
@@ -96,11 +100,14 @@ pub fn scenarios() -> Vec<Scenario> {
         ),
         scenario(
             "tras-prbs-open",
-            "Identification, open loop: tail rotor +/-0.2 (2 s bits), main rotor 0.3 +/- 0.15 (2 s bits), normalised, 60 s",
+            "Identification, open loop: tail rotor -0.075 +/- 0.15 (2 s bits), main rotor 0.15 +/- 0.1 (2 s bits), normalised, 60 s",
             PlantKind::Tras,
             60.0,
             zero(),
-            Some([prbs(0.2, 2.0, 7), around(0.3, prbs(0.15, 2.0, 8))]),
+            Some([
+                around(-0.075, prbs(0.15, 2.0, 7)),
+                around(0.15, prbs(0.1, 2.0, 8)),
+            ]),
         ),
     ]
 }

@@ -40,15 +40,18 @@ const TRAS_TRUTH: [(&str, f64); 8] = [
     ("g_sin", 0.89),
 ];
 
-/// Record `scenario` with `controller` on the paper rig changed by `truth`, as CSV text.
+/// Record `scenario` with `controller` (none: open loop) on the paper rig changed by `truth`,
+/// as CSV text.
 fn record(
     plant: PlantKind,
-    controller: &str,
+    controller: Option<&str>,
     scenario: &str,
     truth: &[(&str, f64)],
     noisy: bool,
 ) -> String {
-    let mut options = RunOptions::new(plant).with(controller, scenario);
+    let mut options = RunOptions::new(plant);
+    options.controller = controller.map(String::from);
+    options.scenario = Some(scenario.into());
     if noisy {
         options.noise_std = 1e-3;
         options.quantise = true;
@@ -112,7 +115,13 @@ fn worst_error(fit: &Fit, truth: &[(&str, f64)]) -> f64 {
 fn trms_parameters_recovered_noise_free_and_noisy() {
     let clean = fit(
         PlantKind::Trms,
-        &record(PlantKind::Trms, "lqr", "trms-prbs", &TRMS_TRUTH, false),
+        &record(
+            PlantKind::Trms,
+            Some("lqr"),
+            "trms-prbs",
+            &TRMS_TRUTH,
+            false,
+        ),
         &TRMS_TRUTH,
     );
     assert!(clean.converged, "{}", clean.termination);
@@ -122,7 +131,7 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
 
     let noisy = fit(
         PlantKind::Trms,
-        &record(PlantKind::Trms, "lqr", "trms-prbs", &TRMS_TRUTH, true),
+        &record(PlantKind::Trms, Some("lqr"), "trms-prbs", &TRMS_TRUTH, true),
         &TRMS_TRUTH,
     );
     let worst = worst_error(&noisy, &TRMS_TRUTH);
@@ -143,7 +152,13 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
 fn tras_parameters_recovered_noise_free_and_noisy() {
     let clean = fit(
         PlantKind::Tras,
-        &record(PlantKind::Tras, "dilqr", "tras-prbs", &TRAS_TRUTH, false),
+        &record(
+            PlantKind::Tras,
+            Some("dilqr"),
+            "tras-prbs",
+            &TRAS_TRUTH,
+            false,
+        ),
         &TRAS_TRUTH,
     );
     assert!(clean.converged, "{}", clean.termination);
@@ -152,9 +167,38 @@ fn tras_parameters_recovered_noise_free_and_noisy() {
 
     let noisy = fit(
         PlantKind::Tras,
-        &record(PlantKind::Tras, "dilqr", "tras-prbs", &TRAS_TRUTH, true),
+        &record(
+            PlantKind::Tras,
+            Some("dilqr"),
+            "tras-prbs",
+            &TRAS_TRUTH,
+            true,
+        ),
         &TRAS_TRUTH,
     );
     let worst = worst_error(&noisy, &TRAS_TRUTH);
     assert!(worst < 0.02, "noisy: worst relative error {worst}");
+}
+
+/// Open loop (the motor commands given directly) identifies as well: both rigs, noise-free
+/// to 1e-4 and noisy to 2 %.
+#[test]
+fn open_loop_experiments_identify_both_rigs() {
+    for (plant, scenario, truth) in [
+        (PlantKind::Trms, "trms-prbs-open", &TRMS_TRUTH),
+        (PlantKind::Tras, "tras-prbs-open", &TRAS_TRUTH),
+    ] {
+        let clean = fit(plant, &record(plant, None, scenario, truth, false), truth);
+        let worst = worst_error(&clean, truth);
+        assert!(
+            worst < 1e-4,
+            "{scenario} noise-free: worst relative error {worst:e}"
+        );
+        let noisy = fit(plant, &record(plant, None, scenario, truth, true), truth);
+        let worst = worst_error(&noisy, truth);
+        assert!(
+            worst < 0.02,
+            "{scenario} noisy: worst relative error {worst}"
+        );
+    }
 }

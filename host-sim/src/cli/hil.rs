@@ -165,3 +165,31 @@ pub(crate) fn print_report(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scenario file plans like the built-in it describes, runs through the firmware's data
+    /// path on the host, and its lockstep run plots.
+    #[test]
+    fn a_scenario_file_plan_runs_and_plots() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/tras-square.toml");
+        let from_file = plan(ControllerKind::Ccpid, None, Some(&file), Some(2.0)).unwrap();
+        let builtin = plan(ControllerKind::Ccpid, Some("tras-square"), None, Some(2.0)).unwrap();
+        assert_eq!(from_file.config, builtin.config);
+        assert_eq!(
+            from_file.scenario.reference, builtin.scenario.reference,
+            "the file's signals are the built-in's"
+        );
+        let whole = plan(ControllerKind::Ccpid, None, Some(&file), None).unwrap();
+        assert_eq!(whole.config.duration, 80.0, "the file's run length");
+        let (report, run) = from_file.run_reference().unwrap();
+        let svg = std::env::temp_dir().join(format!("hil-plot-{}.svg", std::process::id()));
+        plot_lockstep(&report, &run, Some(&svg)).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        std::fs::remove_file(&svg).unwrap();
+        assert!(text.contains("tras-square on the tras with ccpid (firmware in the loop)"));
+        assert!(text.contains("d) vertical motor command"));
+    }
+}
