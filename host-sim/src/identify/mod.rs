@@ -379,7 +379,10 @@ impl Problem<'_> {
         let rows = self.log.len();
         let n = self.keys.len();
         let penalty = || DVector::from_element(2 * rows, PENALTY);
-        if x[..n].iter().any(|z| z.is_nan() || z.abs() > MAX_LOG_FACTOR) {
+        if x[..n]
+            .iter()
+            .any(|z| z.is_nan() || z.abs() > MAX_LOG_FACTOR)
+        {
             return penalty();
         }
         self.simulations.fetch_add(1, Ordering::Relaxed);
