@@ -11,6 +11,7 @@ pub mod pil;
 pub mod plot;
 pub mod report;
 pub mod reproduce;
+pub mod rig;
 pub mod robust;
 pub mod run;
 pub mod scenario;

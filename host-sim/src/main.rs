@@ -12,6 +12,7 @@ use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli;
 use twinrotor_sim::controllers::ControllerKind;
 use twinrotor_sim::plot::{PlotRecorder, plot_run};
+use twinrotor_sim::rig::RigArg;
 use twinrotor_sim::run::{RunOptions, run_with_faults};
 use twinrotor_sim::scenario::{self, PlantKind};
 use twinrotor_sim::sim::CsvWriter;
@@ -38,7 +39,7 @@ enum Command {
     FisEval(cli::fis_eval::Args),
     /// Offline design: LQR / integral LQR / observer gains.
     Design(cli::design::Args),
-    /// Write designed gains as a Rust source file of `const` items.
+    /// Write tuned parameters into a rig file (what the firmware build reads).
     Export(cli::export::Args),
     /// Tune controller parameters with particle swarm optimisation.
     Tune(cli::tune::Args),
@@ -116,6 +117,12 @@ struct RunArgs {
     /// Quantise measured angles to the rig's encoder resolution.
     #[arg(long)]
     quantise: bool,
+    /// What the controller measures: `ideal`, the plant's true angles and rates (the papers'
+    /// set-up, for reproducing them and comparing designs); `encoder`, encoder counts through
+    /// the firmware runtime (16-bit counters, its rate filter, its control loop), the same
+    /// code and numbers as `pil` and `hil`: use it to predict the firmware on the rig.
+    #[arg(long, value_enum, default_value_t)]
+    sensor: cli::encoder::SensorModel,
     /// TRAS only: the paper's decoupled model (cross-coupling terms off).
     #[arg(long)]
     decoupled: bool,
@@ -133,6 +140,8 @@ struct RunArgs {
     /// if never. At most 100 faults.
     #[arg(long = "inject", value_name = "SPEC")]
     inject: Vec<String>,
+    #[command(flatten)]
+    rig: RigArg,
 }
 
 fn main() -> ExitCode {
@@ -183,12 +192,15 @@ fn fail(msg: &str) -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// The plant of a `run`: `--plant` if given, else the one that the scenario or the controller
-/// (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
+/// The plant of a `run`: `--plant` if given, else the rig file's, else the one that the
+/// scenario or the controller (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
 /// left for [`run`] to reject with its one-line reason.
 fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     if let Some(name) = &args.plant {
         return name.parse();
+    }
+    if let Some(kind) = args.rig.kind()? {
+        return Ok(kind);
     }
     if let Some(name) = &args.scenario {
         return Ok(scenario::find(name)?.plant);
@@ -207,8 +219,37 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     Ok(PlantKind::Trms)
 }
 
+/// The `run` options of an encoder run; those it cannot honour are listed for its error.
+fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
+    let given = [
+        ("dt", args.dt.is_some()),
+        ("substeps", args.substeps != 1),
+        ("noise", args.noise != 0.0),
+        ("seed", args.seed != 0),
+        ("quantise", args.quantise),
+        ("decoupled", args.decoupled),
+        ("params", args.params.is_some()),
+        ("inject", !args.inject.is_empty()),
+    ];
+    cli::encoder::EncoderRun {
+        plant,
+        controller: args.controller.clone(),
+        scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
+        plot: args.plot.clone(),
+        duration: args.duration,
+        json: args.json,
+        csv: args.csv.clone(),
+        fixed_by_runtime: given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect(),
+        rig: args.rig.rig.clone(),
+    }
+}
+
 fn run_command(args: &RunArgs) -> Result<(), String> {
     let plant = resolve_plant(args)?;
+    if args.sensor == cli::encoder::SensorModel::Encoder {
+        return cli::encoder::execute(&encoder_run(args, plant));
+    }
     let options = RunOptions {
         plant,
         controller: args.controller.clone(),
@@ -227,6 +268,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
             .iter()
             .map(|spec| spec.parse())
             .collect::<Result<_, _>>()?,
+        rig: Some(args.rig.load(plant)?),
     };
     // Open the CSV file before the run, so a bad path fails fast; rows stream to it.
     let mut csv = match &args.csv {

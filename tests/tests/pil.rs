@@ -1,9 +1,13 @@
 //! Processor in the loop: the firmware (`firmware-example`, board `qemu`) on QEMU's emulated
 //! Cortex-M4F against the host plant.
 //!
-//! - Determinism: Taskin case 1 with the fuzzy and the FF+LQR+PID controllers and the TRAS step
-//!   with the DILQRC give the same command sequence, bit for bit, in QEMU and in the host
-//!   replay of the firmware's data path (same `twinrotor-core` code, IEEE `f32` on both).
+//! - Determinism: every controller on every scenario of its plant gives the same commands,
+//!   trajectory and report, bit for bit, in QEMU (`pil`, semihosting pipes) and through the
+//!   firmware runtime on the host (`run --sensor encoder`): the same `twinrotor-runtime` and
+//!   `twinrotor-core` code, IEEE `f32` on both. `hil` over QEMU's UART on a pseudo-terminal
+//!   gives the same as `pil` (the UART transport against the pipes).
+//! - Rig files: firmware built from a modified rig (`TWINROTOR_RIG`, one of them written by
+//!   `export`) equals the host replay of the same rig, and differs from the paper rig's.
 //! - Bad links: missing QEMU, a firmware that exits early, the wrong controller, corrupt frames
 //!   sent to the firmware: a clear error, never a hang.
 //! - Cost: the `bench` binary's instructions per step against the issue's budgets.
@@ -18,10 +22,14 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, StopReason, encode};
+use twinrotor_rig::{PlantKind as RigKind, Rig, paper_text};
 use twinrotor_sim::controllers::ControllerKind;
 use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
 use twinrotor_sim::pil::lockstep::first_difference;
-use twinrotor_sim::pil::{PilError, Plan, QemuConfig, QemuTarget, Target, summary};
+use twinrotor_sim::pil::{
+    PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Target, Timeouts, summary,
+};
+use twinrotor_sim::scenario;
 
 /// Panics with the fix when QEMU is missing.
 fn require_qemu() {
@@ -42,61 +50,132 @@ fn elf(kind: ControllerKind) -> PathBuf {
     build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Run `kind` on `scenario` in QEMU and on the host; assert equal command sequences.
-fn assert_bit_exact(kind: ControllerKind, scenario: &str) {
+/// Run `kind` on every built-in scenario of its plant in QEMU (`pil`) and through the firmware
+/// runtime on the host (what `run --sensor encoder` runs); assert the same commands bit for bit,
+/// the same trajectory and the same report (the JSON both commands print).
+fn assert_pil_equals_encoder_run(kind: ControllerKind) {
     require_qemu();
     let firmware = elf(kind);
-    let plan = Plan::new(kind, Some(scenario), None).unwrap();
-    let started = Instant::now();
-    let (pil_report, pil) = plan
-        .run_qemu(Some(firmware), &QemuConfig::default())
-        .unwrap_or_else(|e| panic!("PIL run of {} on {scenario}: {e}", kind.name()));
-    eprintln!(
-        "{} on {scenario}: PIL {} ({:.1} s including QEMU start)",
-        kind.name(),
-        summary(&pil),
-        started.elapsed().as_secs_f64()
+    let scenarios: Vec<_> = scenario::builtin()
+        .into_iter()
+        .filter(|s| s.plant == kind.plant())
+        .collect();
+    assert!(
+        scenarios.len() >= 3,
+        "every plant has at least three scenarios"
     );
-    let (host_report, host) = plan.run_reference().unwrap();
-    assert_eq!(pil.answers.len(), plan.config.ticks());
-    if let Some((k, firmware, host)) = first_difference(&pil.answers, &host.answers) {
-        panic!(
-            "{} on {scenario}: the firmware's command differs from the host's at period {k}: \
-             firmware {firmware:?}, host {host:?}",
-            kind.name()
+    for scenario in scenarios {
+        let name = scenario.name;
+        let plan = Plan::new(kind, Some(name), None).unwrap();
+        let started = Instant::now();
+        let (pil_report, pil) = plan
+            .run_qemu(Some(firmware.clone()), &QemuConfig::default())
+            .unwrap_or_else(|e| panic!("PIL run of {} on {name}: {e}", kind.name()));
+        eprintln!(
+            "{} on {name}: PIL {} ({:.1} s including QEMU start)",
+            kind.name(),
+            summary(&pil),
+            started.elapsed().as_secs_f64()
+        );
+        let (encoder_report, encoder) = plan.run_reference().unwrap();
+        assert_eq!(pil.answers.len(), plan.config.ticks());
+        if let Some((k, firmware, host)) = first_difference(&pil.answers, &encoder.answers) {
+            panic!(
+                "{} on {name}: the firmware's command differs from the runtime on the host at \
+                 period {k}: firmware {firmware:?}, host {host:?}",
+                kind.name()
+            );
+        }
+        assert_eq!(pil.trajectory, encoder.trajectory, "{name}");
+        assert_eq!(
+            pil_report.to_json().to_string(),
+            encoder_report.to_json().to_string(),
+            "{name}"
+        );
+        // The run really controlled the plant: commands vary, and the loop never latched a
+        // fault.
+        let first = pil.answers[0].u;
+        assert!(
+            pil.answers.iter().any(|a| a.u != first),
+            "{name}: constant commands"
+        );
+        assert!(
+            pil.answers
+                .iter()
+                .all(|a| !a.faults.contains(Faults::INPUT)),
+            "{name}: the firmware's control loop latched a fault"
         );
     }
-    assert_eq!(pil_report, host_report);
-    // The run really controlled the plant: commands vary, and the loop never latched a fault.
-    let first = pil.answers[0].u;
-    assert!(
-        pil.answers.iter().any(|a| a.u != first),
-        "constant commands"
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_fuzzy_equals_run_encoder_on_every_trms_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Fuzzy);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_lqr_equals_run_encoder_on_every_trms_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Lqr);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_dilqr_equals_run_encoder_on_every_tras_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Dilqr);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
+    assert_pil_equals_encoder_run(ControllerKind::Ccpid);
+}
+
+/// `hil` against the firmware's UART on QEMU's pseudo-terminal, the byte stream a board gives:
+/// the same run as `pil` (semihosting pipes), bit for bit. QEMU is not paused at start: the
+/// firmware repeats its Hello until the host answers.
+fn assert_hil_over_pty_equals_pil(kind: ControllerKind, scenario: &str, duration: f64) {
+    require_qemu();
+    let firmware = elf(kind);
+    let plan = Plan::new(kind, Some(scenario), Some(duration)).unwrap();
+    let (pil_report, pil) = plan
+        .run_qemu(Some(firmware.clone()), &QemuConfig::default())
+        .unwrap_or_else(|e| panic!("PIL run: {e}"));
+    let mut qemu = QemuPty::start(&QemuConfig::default(), &firmware).unwrap();
+    // Let QEMU run (and lose Hellos into the unopened terminal) before the host opens it.
+    std::thread::sleep(Duration::from_millis(300));
+    let timeouts = Timeouts {
+        hello: Duration::from_secs(5),
+        frame: Duration::from_secs(2),
+        close: Duration::ZERO,
+    };
+    let started = Instant::now();
+    let (hil_report, hil) = plan
+        .run_serial(qemu.path(), 921_600, timeouts)
+        .unwrap_or_else(|e| panic!("HIL run over {}: {e}", qemu.path()));
+    eprintln!(
+        "{} on {scenario}: HIL over a pty {} ({:.1} s)",
+        kind.name(),
+        summary(&hil),
+        started.elapsed().as_secs_f64()
     );
-    assert!(
-        pil.answers
-            .iter()
-            .all(|a| !a.faults.contains(Faults::INPUT)),
-        "the firmware's control loop latched a fault"
+    assert_eq!(first_difference(&hil.answers, &pil.answers), None);
+    assert_eq!(hil.trajectory, pil.trajectory);
+    assert_eq!(
+        hil_report.to_json().to_string(),
+        pil_report.to_json().to_string()
     );
+    // `Stop{DONE}` ended the firmware normally.
+    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
 }
 
+// The DILQRC on the TRAS step runs through `hil --port` itself in `host-sim/tests/pil_cli.rs`.
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_fuzzy_taskin_case1_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Fuzzy, "taskin-case1");
-}
-
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_lqr_taskin_case1_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Lqr, "taskin-case1");
-}
-
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_dilqr_tras_step_is_bit_exact() {
-    assert_bit_exact(ControllerKind::Dilqr, "tras-step");
+fn hil_over_a_pty_equals_pil_fuzzy() {
+    // 5 s of Taskin case 1 (5,001 periods): the UART moves one byte per QEMU main-loop pass.
+    assert_hil_over_pty_equals_pil(ControllerKind::Fuzzy, "taskin-case1", 5.0);
 }
 
 #[test]
@@ -137,7 +216,7 @@ fn firmware_that_exits_early_is_a_clear_error() {
         other => panic!("{other:?}"),
     }
     assert!(
-        error.to_string().contains("before sending Hello"),
+        error.to_string().contains("before it opened its pipes"),
         "{error}"
     );
 }
@@ -178,7 +257,12 @@ fn corrupted(msg: &Message) -> Vec<u8> {
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn firmware_flags_corrupt_frames_then_gives_up() {
     require_qemu();
-    let mut qemu = QemuTarget::start(&QemuConfig::default(), &elf(ControllerKind::Dilqr)).unwrap();
+    // Over the UART (loopback TCP): the byte stream in which frames can be corrupted.
+    let uart = QemuConfig {
+        transport: QemuTransport::Uart,
+        ..QemuConfig::default()
+    };
+    let mut qemu = QemuTarget::start(&uart, &elf(ControllerKind::Dilqr)).unwrap();
     qemu.start().unwrap();
     let timeout = Duration::from_secs(5);
     // One corrupt frame, then a good one: the answer carries the LINK flag, the next not.
@@ -266,4 +350,107 @@ fn controller_steps_fit_the_instruction_budgets() {
     assert!((900..=1_500).contains(&libm), "{out}");
     // The feed-forward's cosine is at least 10× cheaper than libm's.
     assert!(instructions(&out, "cos_fast") * 10 <= libm, "{out}");
+}
+
+/// A directory of its own for this process's files.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("twinrotor-pil-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Build the firmware from `rig`, run `kind` on `scenario` in QEMU and on the host replay of
+/// the same rig; assert equal command sequences, and that the rig changed them (against the
+/// host replay of the paper's rig): the numbers of the file reached the board.
+fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, rig: Rig) {
+    require_qemu();
+    let plan = Plan::on_rig(kind, Some(scenario), Some(10.0), rig).unwrap();
+    let started = Instant::now();
+    let (pil_report, pil) = plan
+        .run_qemu(None, &QemuConfig::default())
+        .unwrap_or_else(|e| panic!("PIL run of {} on its rig: {e}", kind.name()));
+    eprintln!(
+        "{} on a modified rig: PIL {} ({:.1} s including the firmware build)",
+        kind.name(),
+        summary(&pil),
+        started.elapsed().as_secs_f64()
+    );
+    let (host_report, host) = plan.run_reference().unwrap();
+    assert_eq!(pil.answers.len(), plan.config.ticks());
+    if let Some((k, firmware, host)) = first_difference(&pil.answers, &host.answers) {
+        panic!(
+            "{} on a modified rig: the firmware's command differs from the host's at period \
+             {k}: firmware {firmware:?}, host {host:?}",
+            kind.name()
+        );
+    }
+    assert_eq!(pil_report, host_report);
+    assert!(
+        pil.answers
+            .iter()
+            .all(|a| !a.faults.contains(Faults::INPUT)),
+        "the firmware's control loop latched a fault"
+    );
+    let paper = Plan::new(kind, Some(scenario), Some(10.0)).unwrap();
+    let (_, paper_run) = paper.run_reference().unwrap();
+    assert!(
+        first_difference(&pil.answers, &paper_run.answers).is_some(),
+        "the modified rig gave the paper rig's commands"
+    );
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
+    // A user's TRMS: 8 % heavier, coarser pitch encoder, tighter amplifier limit and a slower
+    // rate filter, written over the paper's file as `identify`/`export` write rigs.
+    let mut rig = Rig::paper(RigKind::Trms).with_plant("m", 1.5).unwrap();
+    rig.encoder.counts_per_rev = [2048, 4096];
+    rig.encoder.rate_time_constant_s = 0.03;
+    rig.actuator.limits = [20.0, 15.0];
+    let file = scratch("heavier-trms.toml");
+    std::fs::write(&file, rig.update_toml(paper_text(RigKind::Trms)).unwrap()).unwrap();
+    let rig = Rig::read(&file).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rig.plant_get("m"), Ok(1.5));
+    assert_rig_reaches_the_firmware(ControllerKind::Lqr, "taskin-case1", rig);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
+    // A user's TRAS (stronger coupling, heavier beam, DILQRC designed on its linearised model)
+    // and tuned weights, through `export` into the rig file the firmware build reads.
+    let start = Rig::paper(RigKind::Tras)
+        .with_plant_scaled("k_vh", 1.2)
+        .and_then(|r| r.with_plant_scaled("j_v", 1.1))
+        .unwrap();
+    let mut start = start;
+    if let Some(d) = start.dilqr.as_mut() {
+        d.model = twinrotor_rig::schema::DilqrModel::Linearised;
+    }
+    let start_file = scratch("start-tras.toml");
+    std::fs::write(
+        &start_file,
+        start.update_toml(paper_text(RigKind::Tras)).unwrap(),
+    )
+    .unwrap();
+    let tuned = scratch("tuned-dilqr.json");
+    std::fs::write(
+        &tuned,
+        r#"{"format": "twinrotor-tuned/1", "controller": "dilqr", "plant": "tras", "dt": 0.01,
+            "parameters": {"q_h": 300.0, "r_h": 0.5, "q_v": 4000.0, "r_v": 0.2}}"#,
+    )
+    .unwrap();
+    let exported = scratch("exported-tras.toml");
+    twinrotor_sim::cli::export::execute(&twinrotor_sim::cli::export::Args {
+        from: tuned,
+        rig: twinrotor_sim::rig::RigArg {
+            rig: Some(start_file),
+        },
+        out: Some(exported.clone()),
+    })
+    .unwrap();
+    let rig = Rig::read(&exported).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rig.dilqr.as_ref().map(|d| d.vertical.r), Some(0.2));
+    assert_rig_reaches_the_firmware(ControllerKind::Dilqr, "tras-step", rig);
 }

@@ -1,94 +1,82 @@
-//! The firmware's constants equal the host's, bit for bit: the DILQRC gains
-//! (`firmware-example/src/gains.rs`) are the host design, and the rig constants
-//! (`firmware-example/src/config.rs`) are the ones the host replay of the firmware data path
-//! uses (`twinrotor_sim::pil::FirmwareRig`). The firmware must run exactly what the simulator
-//! validated; the PIL test alone would miss a constant that a scenario does not exercise.
+//! The firmware's constants come from the rig files, and so do the host's: the host's
+//! prediction of the firmware (`twinrotor_sim::pil::firmware_rig`) is the rig file's
+//! constants (the runtime crate's own copies: `tests/tests/rig_defaults.rs`), and the source
+//! the firmware's build script generates from a rig holds exactly its values. The PIL tests
+//! (`tests/tests/pil.rs`) then run the built firmware against the host bit for bit.
 
-#[path = "../../firmware-example/src/gains.rs"]
-#[allow(dead_code)]
-mod gains;
-
-#[path = "../../firmware-example/src/config.rs"]
-#[allow(dead_code)]
-mod config;
-
-use twinrotor_sim::pil::FirmwareRig;
+use twinrotor_plant::Plant;
+use twinrotor_rig::{PlantKind as RigKind, Rig, codegen};
+use twinrotor_sim::pil::{firmware_rig, runtime_rig};
 use twinrotor_sim::scenario::PlantKind;
 
-use twinrotor_core::dilqr::PlaneGains;
-use twinrotor_sim::controllers::dilqr_paper_config;
-
-fn bits(g: &PlaneGains) -> Vec<u32> {
-    g.a_d
-        .iter()
-        .flatten()
-        .chain(&g.b_d)
-        .chain(&g.l)
-        .chain(&g.k)
-        .chain(std::iter::once(&g.k_e))
-        .map(|x| x.to_bits())
-        .collect()
-}
-
 #[test]
-fn firmware_dilqr_gains_equal_the_host_design_bit_for_bit() {
-    // The host designs at dt = 0.01 (f64); `f64::from(0.01f32)` would be another design.
-    let dt = 0.01;
-    assert_eq!(gains::PERIOD_S, dt as f32);
-    let design = dilqr_paper_config(dt).expect("paper design");
-    for (plane, (firmware, host)) in ["horizontal", "vertical"]
-        .iter()
-        .zip(gains::PLANES.iter().zip(&design.planes))
-    {
-        assert_eq!(
-            bits(firmware),
-            bits(host),
-            "{plane} plane: firmware {firmware:?}\nhost {host:?}\n(regenerate firmware-example/src/gains.rs)"
-        );
-    }
-}
-
-#[test]
-fn firmware_rig_constants_equal_the_host_replay() {
-    for (plant, firmware) in [
-        (PlantKind::Trms, config::TRMS),
-        (PlantKind::Tras, config::TRAS),
+fn firmware_rig_constants_fit_the_host_plants() {
+    for (plant, counts_per_rev) in [
+        (
+            PlantKind::Trms,
+            twinrotor_plant::Trms::default().counts_per_rev(),
+        ),
+        (
+            PlantKind::Tras,
+            twinrotor_plant::Tras::default().counts_per_rev(),
+        ),
     ] {
-        let host = FirmwareRig::of(plant);
+        let rig = firmware_rig(plant);
         let name = plant.name();
+        assert_eq!(rig.period_s, plant.default_dt() as f32, "{name}");
         assert_eq!(
-            firmware.period_s.to_bits(),
-            host.period_s.to_bits(),
-            "{name}"
-        );
-        assert_eq!(firmware.period_s, plant.default_dt() as f32, "{name}");
-        assert_eq!(
-            f64::from(firmware.period_us),
+            f64::from(rig.period_us),
             (plant.default_dt() * 1e6).round(),
             "{name}"
         );
         assert_eq!(
-            firmware.counts_per_rev.map(|c| c.get()),
-            host.counts_per_rev,
+            rig.counts_per_rev.map(|c| c.get()),
+            counts_per_rev,
             "{name}"
         );
-        assert_eq!(
-            firmware.rate_time_constant_s.to_bits(),
-            host.rate_time_constant_s.to_bits(),
-            "{name}"
-        );
-        assert_eq!(firmware.max_angle_step, host.max_angle_step, "{name}");
-        assert_eq!(firmware.plausibility, host.plausibility, "{name}");
-        assert_eq!(firmware.limits, host.limits, "{name}");
     }
-    // The encoder resolutions are the plant models' (the counts the host sends).
-    use twinrotor_plant::Plant;
+}
+
+#[test]
+fn generated_rig_constants_hold_the_rig_files_values() {
+    // A rig unlike the papers': every constant changed, so a value taken from anywhere but the
+    // file would show.
+    let text = twinrotor_rig::paper_text(RigKind::Trms)
+        .replace("period_s = 0.001", "period_s = 0.002")
+        .replace(
+            "counts_per_rev = [4096, 8192]",
+            "counts_per_rev = [2000, 1024]",
+        )
+        .replace(
+            "rate_time_constant_s = 0.02",
+            "rate_time_constant_s = 0.015",
+        )
+        .replace("max_angle_step = [0.1, 0.1]", "max_angle_step = [0.2, 0.3]")
+        .replace("limits = [24.0, 15.0]", "limits = [12.0, 10.0]")
+        .replace("\nrate = [50.0, 50.0]", "\nrate = [40.0, 30.0]");
+    let rig = Rig::from_toml(&text).unwrap();
+    let source = codegen::firmware_rig(&rig.firmware_constants());
+    for expected in [
+        "period_s: 0.002,",
+        "period_us: 2000,",
+        "NonZeroU32::new(2000)",
+        "NonZeroU32::new(1024)",
+        "rate_time_constant_s: 0.015,",
+        "angle: [[-2.0707965, 2.0707965], [-25.132742, 25.132742]], rate: [40.0, 30.0],",
+        "reference_rate: [50.0, 50.0] },",
+        "max_angle_step: [0.2, 0.3],",
+        "limits: [12.0, 10.0],",
+    ] {
+        assert!(source.contains(expected), "`{expected}` not in\n{source}");
+    }
+    // The host's prediction of that firmware uses the same constants.
+    let host = runtime_rig(&rig);
+    assert_eq!((host.period_s, host.period_us), (0.002, 2000));
+    assert_eq!(host.counts_per_rev.map(|n| n.get()), [2000, 1024]);
+    assert_eq!(host.rate_time_constant_s, 0.015);
+    assert_eq!(host.plausibility.rate, [40.0, 30.0]);
     assert_eq!(
-        config::TRMS.counts_per_rev.map(|c| c.get()),
-        twinrotor_plant::Trms::default().counts_per_rev()
-    );
-    assert_eq!(
-        config::TRAS.counts_per_rev.map(|c| c.get()),
-        twinrotor_plant::Tras::default().counts_per_rev()
+        (host.max_angle_step, host.limits),
+        ([0.2, 0.3], [12.0, 10.0])
     );
 }

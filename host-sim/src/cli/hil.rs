@@ -7,6 +7,7 @@ use std::time::Duration;
 use crate::controllers::ControllerKind;
 use crate::pil::{LockstepRun, Plan, Timeouts, summary};
 use crate::report::RunReport;
+use twinrotor_rig::Rig;
 
 /// Arguments of `hil`.
 #[derive(clap::Args, Debug)]
@@ -44,16 +45,22 @@ pub struct Args {
     /// Bound on the board's Hello after the port opened, ms (reset the board in that time).
     #[arg(long, default_value_t = 10_000)]
     pub hello_timeout_ms: u64,
+    /// The rig the board's firmware was built from (`TWINROTOR_RIG`) and the host plant
+    /// simulates (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
+    let rig = args.rig.load(kind.plant())?;
     let plan = super::hil::plan(
         kind,
         args.scenario.as_deref(),
         args.scenario_file.as_deref(),
         args.duration,
+        rig,
     )?;
     super::hil::create_plot(args.plot.as_deref())?;
     let timeouts = Timeouts {
@@ -74,16 +81,17 @@ pub fn execute(args: &Args) -> Result<(), String> {
     plot_lockstep(&report, &run, args.plot.as_deref())
 }
 
-/// The plan of a `pil` or `hil` run: the named scenario, or the scenario file (closed loop,
-/// for the controller's plant; run length: `duration`, else the file's).
+/// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file
+/// (closed loop, for the controller's plant; run length: `duration`, else the file's).
 pub(crate) fn plan(
     kind: ControllerKind,
     name: Option<&str>,
     file: Option<&Path>,
     duration: Option<f64>,
+    rig: Rig,
 ) -> Result<Plan, String> {
     let Some(path) = file else {
-        return Plan::new(kind, name, duration).map_err(|e| e.to_string());
+        return Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string());
     };
     if name.is_some() {
         return Err("give --scenario or --scenario-file, not both".into());
@@ -104,8 +112,8 @@ pub(crate) fn plan(
             path.display()
         ));
     }
-    let mut plan =
-        Plan::new(kind, None, duration.or(Some(scenario.duration))).map_err(|e| e.to_string())?;
+    let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)
+        .map_err(|e| e.to_string())?;
     plan.scenario = scenario;
     Ok(plan)
 }
@@ -175,14 +183,22 @@ mod tests {
     #[test]
     fn a_scenario_file_plan_runs_and_plots() {
         let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/tras-square.toml");
-        let from_file = plan(ControllerKind::Ccpid, None, Some(&file), Some(2.0)).unwrap();
-        let builtin = plan(ControllerKind::Ccpid, Some("tras-square"), None, Some(2.0)).unwrap();
+        let rig = || crate::rig::paper(crate::scenario::PlantKind::Tras);
+        let from_file = plan(ControllerKind::Ccpid, None, Some(&file), Some(2.0), rig()).unwrap();
+        let builtin = plan(
+            ControllerKind::Ccpid,
+            Some("tras-square"),
+            None,
+            Some(2.0),
+            rig(),
+        )
+        .unwrap();
         assert_eq!(from_file.config, builtin.config);
         assert_eq!(
             from_file.scenario.reference, builtin.scenario.reference,
             "the file's signals are the built-in's"
         );
-        let whole = plan(ControllerKind::Ccpid, None, Some(&file), None).unwrap();
+        let whole = plan(ControllerKind::Ccpid, None, Some(&file), None, rig()).unwrap();
         assert_eq!(whole.config.duration, 80.0, "the file's run length");
         let (report, run) = from_file.run_reference().unwrap();
         let svg = std::env::temp_dir().join(format!("hil-plot-{}.svg", std::process::id()));

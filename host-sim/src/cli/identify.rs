@@ -7,7 +7,6 @@ use std::time::Instant;
 
 use plotters::style::RGBColor;
 use serde_json::json;
-use twinrotor_plant::{Tras, Trms};
 use twinrotor_rig::Rig;
 
 use crate::identify::{self, ExperimentLog, Fit, FitOptions, MAX_ITERATIONS};
@@ -121,12 +120,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
 
 /// The plant kind and model of a rig.
 fn model_of(rig: &Rig) -> Result<(PlantKind, PlantModel), String> {
-    if let Some(p) = rig.trms_params() {
-        return Ok((PlantKind::Trms, PlantModel::Trms(Trms::new(p))));
-    }
-    rig.tras_params()
-        .map(|p| (PlantKind::Tras, PlantModel::Tras(Tras::new(p))))
-        .ok_or_else(|| "the rig has neither a trms nor a tras [plant]".into())
+    Ok((rig.kind().into(), PlantModel::of_rig(rig, false)?))
 }
 
 /// The start value of a key as printed: the number of a scalar, `curve` for a rotor curve.

@@ -43,16 +43,22 @@ pub struct Args {
     /// bit-identical.
     #[arg(long)]
     pub check: bool,
+    /// The rig (`--rig FILE`): the firmware is built from it (`TWINROTOR_RIG`) and the host
+    /// plant simulates it.
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
+    let rig = args.rig.load(kind.plant())?;
     let plan = super::hil::plan(
         kind,
         args.scenario.as_deref(),
         args.scenario_file.as_deref(),
         args.duration,
+        rig,
     )?;
     super::hil::create_plot(args.plot.as_deref())?;
     let mut qemu = QemuConfig {

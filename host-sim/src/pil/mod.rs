@@ -8,8 +8,8 @@
 //! ```
 //!
 //! - [`lockstep`]: the plant side, generic over a [`Target`].
-//! - [`reference`]: the firmware's data path replayed on the host ([`HostFirmware`]), the
-//!   bit-exact reference for PIL.
+//! - [`runtime`]: the firmware runtime itself on the host ([`HostRuntime`]), the bit-exact
+//!   prediction of PIL and HIL.
 //! - [`qemu`]: QEMU as a child process ([`QemuTarget`]), [`target`]: a link session with any
 //!   firmware ([`LinkTarget`]), [`link`]: frames with a deadline on every read.
 //! - [`firmware`]: building the `qemu` board ELF.
@@ -21,19 +21,22 @@ pub mod error;
 pub mod firmware;
 pub mod link;
 pub mod lockstep;
+pub mod pin;
+pub mod pipes;
 pub mod qemu;
-pub mod reference;
+pub mod runtime;
 pub mod target;
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_link::Faults;
+use twinrotor_rig::Rig;
 
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
-pub use qemu::{QemuConfig, QemuTarget};
-pub use reference::{FirmwareRig, HostFirmware, controller_id};
+pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
+pub use runtime::{HostRuntime, controller_id, firmware_rig, runtime_rig};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -49,6 +52,8 @@ pub struct Plan {
     pub scenario: Scenario,
     /// Period (the firmware's), run length, substeps.
     pub config: LockstepConfig,
+    /// The rig the firmware was built from and the host plant simulates.
+    pub rig: Rig,
 }
 
 impl Plan {
@@ -59,7 +64,25 @@ impl Plan {
         name: Option<&str>,
         duration: Option<f64>,
     ) -> Result<Self, PilError> {
+        Self::on_rig(
+            controller,
+            name,
+            duration,
+            crate::rig::paper(controller.plant()),
+        )
+    }
+
+    /// [`Self::new`] for firmware built from rig file `rig` (`TWINROTOR_RIG`), against the
+    /// plant of the same rig.
+    pub fn on_rig(
+        controller: ControllerKind,
+        name: Option<&str>,
+        duration: Option<f64>,
+        rig: Rig,
+    ) -> Result<Self, PilError> {
         let plant = controller.plant();
+        crate::rig::check_kind(&rig, plant, &format!("rig \"{}\"", rig.name))
+            .map_err(PilError::Config)?;
         let scenario =
             scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
         if scenario.plant != plant {
@@ -71,13 +94,7 @@ impl Plan {
                 plant.name()
             )));
         }
-        let dt = plant.default_dt();
-        if dt as f32 != FirmwareRig::of(plant).period_s {
-            return Err(PilError::Config(format!(
-                "the firmware's period differs from the {}'s {dt} s",
-                plant.name()
-            )));
-        }
+        let dt = rig.control.period_s;
         let duration = duration.unwrap_or(scenario.duration);
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(PilError::Config(format!(
@@ -92,6 +109,7 @@ impl Plan {
                 duration,
                 substeps: 1,
             },
+            rig,
         })
     }
 
@@ -101,7 +119,7 @@ impl Plan {
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(
-                &Trms::default(),
+                &crate::rig::trms(&self.rig).map_err(PilError::Config)?,
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
@@ -109,7 +127,7 @@ impl Plan {
                 target,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
-                &Tras::default(),
+                &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
@@ -138,9 +156,9 @@ impl Plan {
         Ok((report, run))
     }
 
-    /// The same run with the firmware's data path replayed on the host.
+    /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
     pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run(&mut HostFirmware::new(self.controller)?)
+        self.run(&mut HostRuntime::for_rig(self.controller, &self.rig)?)
     }
 
     /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`
@@ -155,7 +173,7 @@ impl Plan {
             None => {
                 // Fail on a missing QEMU before a minute of firmware build.
                 qemu::probe(&qemu.program)?;
-                firmware::build_qemu_firmware(self.controller)?
+                firmware::build_qemu_firmware_for(self.controller, &self.rig)?
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;
@@ -182,9 +200,8 @@ impl Plan {
         self.run(&mut target).map_err(|e| match e {
             PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
                 what: format!(
-                    "{what} on {port}: the board did not answer (it announces itself once at \
-                     reset: press reset after starting hil; check the port, the baud rate and \
-                     that the firmware was built with --features stm32f4,hil)"
+                    "{what} on {port}: the board did not answer (check the port, the baud rate \
+                     and that the firmware was built with --features stm32f4,hil)"
                 ),
                 after,
             },
@@ -196,22 +213,61 @@ impl Plan {
 /// One line on the timing and the faults of a lockstep run, for stderr.
 pub fn summary(run: &LockstepRun) -> String {
     let t = &run.timing;
-    let (faulty, flags) = run.faults();
     let mut s = format!(
         "{} periods in {:.2} s wall; round trip mean {:.3} ms, p99 {:.3} ms, max {:.3} ms",
-        t.exchanges,
+        thousands(t.exchanges),
         t.wall_s,
         t.mean_round_trip_s * 1e3,
         t.p99_round_trip_s * 1e3,
         t.max_round_trip_s * 1e3
     );
-    if faulty > 0 {
-        s += &format!(
-            "; firmware fault flags on {faulty} periods (bits {:#04x})",
-            flags.bits()
-        );
+    if let Some(flags) = flag_summary(&run.answers) {
+        s += "; firmware flags: ";
+        s += &flags;
     }
     s
+}
+
+/// The fault flags of a run by name with their counts ("SATURATED on 10,883 periods, LINK on
+/// 1 periods"); `None` if no answer carried a flag.
+pub fn flag_summary(answers: &[Answer]) -> Option<String> {
+    let flags = fault_counts(answers);
+    (!flags.is_empty()).then(|| {
+        flags
+            .iter()
+            .map(|(name, n)| format!("{name} on {} periods", thousands(*n)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    })
+}
+
+/// How many answers carry each fault flag, by name, in bit order (flags that never occur left
+/// out; bits the host does not know are named by their value, e.g. `0x80`).
+pub fn fault_counts(answers: &[Answer]) -> Vec<(String, usize)> {
+    (0..8)
+        .map(|bit| Faults::from_bits(1 << bit))
+        .filter_map(|flag| {
+            let n = answers.iter().filter(|a| a.faults.contains(flag)).count();
+            let name = Faults::NAMED.iter().find(|(f, _)| *f == flag).map_or_else(
+                || format!("{:#04x}", flag.bits()),
+                |(_, name)| (*name).into(),
+            );
+            (n > 0).then_some((name, n))
+        })
+        .collect()
+}
+
+/// `n` with a comma between groups of three digits (10,883).
+pub fn thousands(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::with_capacity(digits.len() + digits.len() / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
 }
 
 #[cfg(test)]
