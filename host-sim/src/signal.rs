@@ -299,9 +299,9 @@ mod tests {
         let changes = bits.windows(2).filter(|w| w[0] != w[1]).count();
         assert!((420..=580).contains(&highs), "{highs}");
         assert!((420..=580).contains(&changes), "{changes}");
-        // Constant within a bit; another seed is another sequence.
-        assert_eq!(s.value(0.2 * 7.0), s.value(0.2 * 7.0 + 0.199));
-        assert!(s.is_constant_on(1.4, 1.6));
+        // Constant within a bit (bit 7 covers [1.4, 1.6) s); another seed is another sequence.
+        assert_eq!(s.value(1.41), s.value(1.59));
+        assert!(s.is_constant_on(1.41, 1.59));
         let other = Signal::Prbs {
             amplitude: 0.5,
             bit_time: 0.2,
@@ -333,7 +333,8 @@ mod tests {
                 })
                 .count()
         };
-        assert_eq!(crossings(45.0, 55.0), 20);
+        // After the sweep the phase is 21 + (t − 40) cycles: zero at whole and half seconds.
+        assert_eq!(crossings(45.25, 55.25), 20);
         assert!(crossings(0.5, 10.5) <= 3);
     }
 
