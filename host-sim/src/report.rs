@@ -128,8 +128,8 @@ impl MissingStepMetrics {
     pub fn explanation(self) -> &'static str {
         match self {
             Self::ReferenceVaries => {
-                "the reference changes inside the metric window (square wave): step metrics \
-                 need a single step; MSE, IAE, IAC and TV cover the whole window"
+                "the reference changes inside the metric window (a square wave, PRBS, chirp): \
+                 step metrics need a single step; MSE, IAE, IAC and TV cover the whole window"
             }
             Self::NoStep => "no step on this axis (its reference stays at the initial output)",
             Self::NotReached => {

@@ -237,4 +237,21 @@ fn run_plot_writes_the_figure() {
         assert!(svg.contains(text), "missing {text}");
     }
     assert!(error(&["run", "--plot", "/nonexistent-dir/x.svg"]).contains("cannot write"));
+    // Through the firmware runtime (`--sensor encoder`), from a scenario file.
+    let file = repo("scenarios/tras-square.toml");
+    ok(&[
+        "run",
+        "--sensor",
+        "encoder",
+        "--controller",
+        "ccpid",
+        "--scenario-file",
+        &file,
+        "--duration",
+        "2",
+        "--plot",
+        &s,
+    ]);
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("tras-square on the tras with ccpid (firmware in the loop)"));
 }
