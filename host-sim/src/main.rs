@@ -165,7 +165,7 @@ fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::Scenarios) => {
-            for s in scenario::builtin() {
+            for s in scenario::all() {
                 twinrotor_sim::outln!("{:<26} {:<5} {}", s.name, s.plant.name(), s.description);
             }
             Ok(())

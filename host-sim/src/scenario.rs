@@ -278,7 +278,7 @@ fn tras_step(name: &'static str, description: &'static str, disturbance: bool) -
     }
 }
 
-/// All built-in scenarios.
+/// The papers' scenarios (what the reproduction and the papers' tests run).
 pub fn builtin() -> Vec<Scenario> {
     // Square-wave run: two periods of the horizontal wave (the paper gives no length).
     let square_length = 80.0;
@@ -346,23 +346,25 @@ pub fn builtin() -> Vec<Scenario> {
             true,
         ),
     ]
-    .into_iter()
-    .chain(crate::excitation::scenarios())
-    .collect()
 }
 
-/// Look a built-in scenario up by name.
+/// Every built-in scenario: the papers' ([`builtin`]) and the identification experiments
+/// ([`crate::excitation::scenarios`]); what `--scenario` names and `scenarios` lists.
+pub fn all() -> Vec<Scenario> {
+    let mut all = builtin();
+    all.extend(crate::excitation::scenarios());
+    all
+}
+
+/// Look a built-in scenario ([`all`]) up by name.
 pub fn find(name: &str) -> Result<Scenario, String> {
-    builtin()
-        .into_iter()
-        .find(|s| s.name == name)
-        .ok_or_else(|| {
-            let names: Vec<_> = builtin().iter().map(|s| s.name).collect();
-            format!(
-                "unknown scenario '{name}' (expected one of {})",
-                names.join(", ")
-            )
-        })
+    all().into_iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<_> = all().iter().map(|s| s.name).collect();
+        format!(
+            "unknown scenario '{name}' (expected one of {})",
+            names.join(", ")
+        )
+    })
 }
 
 #[cfg(test)]

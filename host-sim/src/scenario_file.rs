@@ -444,7 +444,7 @@ mod tests {
     fn each_builtin_scenario_equals_its_file_at_every_tick() {
         let bits = |pairs: [(f64, f64); 2]| pairs.map(|(v, r)| [v.to_bits(), r.to_bits()]);
         let values = |signals: &[Signal; 2], t: f64| signals.each_ref().map(|s| s.eval(t));
-        let builtin = scenario::builtin();
+        let builtin = scenario::all();
         for s in &builtin {
             let file = load(&shipped_dir().join(format!("{}.toml", s.name))).unwrap();
             assert_eq!(file.name, s.name);

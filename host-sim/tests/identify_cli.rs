@@ -152,6 +152,25 @@ fn identify_rejects_nonsense_with_one_line() {
     assert!(run(&["--iterations", "0"]).contains("--iterations"));
     assert!(run(&["--iterations", "5000"]).contains("between 1 and 1000"));
     assert!(
+        error(&[
+            "identify",
+            "--rig",
+            &rig,
+            "--log",
+            &s,
+            "--out",
+            "/nonexistent/fitted.toml"
+        ])
+        .contains("/nonexistent is not a directory")
+    );
+    // A failed fit writes nothing.
+    let untouched = temp("untouched.toml");
+    let u = untouched.to_string_lossy().into_owned();
+    error(&[
+        "identify", "--rig", &rig, "--log", &s, "--out", &u, "--fit", "mass",
+    ]);
+    assert!(!untouched.exists());
+    assert!(
         error(&["identify", "--rig", &tras, "--log", &s, "--out", &out])
             .contains("no column u_horizontal_normalised")
     );
@@ -205,6 +224,14 @@ fn a_scenario_file_runs_as_its_builtin() {
         error(&["tune", "--controller", "lqr", "--scenario-file", &file]).contains("open loop")
     );
     assert!(error(&["pil", "--controller", "lqr", "--scenario-file", &file]).contains("open-loop"));
+    assert!(
+        error(&["pil", "--controller", "lqr", "--scenario", "trms-prbs-open"])
+            .contains("open loop")
+    );
+    assert!(
+        error(&["run", "--sensor", "encoder", "--scenario", "trms-prbs-open"])
+            .contains("open loop")
+    );
     let tras = repo("scenarios/tras-step.toml");
     assert!(
         error(&["pil", "--controller", "lqr", "--scenario-file", &tras]).contains("for the tras")

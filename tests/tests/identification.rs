@@ -1,8 +1,8 @@
 //! Identification recovers known parameters from simulated experiments.
 //!
 //! Each log is recorded as a user would record it: the excitation scenario through the CSV
-//! writer of `run --csv` on a plant whose parameters differ from the paper rig's by up to
-//! ±15 %, then read back and fitted starting from the paper rig. Noise-free, the fit must
+//! writer of `run --csv` on a plant whose parameters differ from the shipped rig file's
+//! (`rigs/`) by up to ±15 %, then read back and fitted starting from that rig file. Noise-free, the fit must
 //! recover every factor to 1e-4 relative; with the rig's encoder quantisation and 1 mrad of
 //! angle noise, to 2 %. The fitted sets are what the angles can tell apart (module docs of
 //! `twinrotor_sim::identify`): on the TRMS the inertias, dampings and the four motor torque
@@ -12,6 +12,9 @@
 //! `cargo test -p twinrotor-tests --test identification -- --nocapture` prints the table of
 //! recovered factors.
 
+use std::path::Path;
+
+use twinrotor_rig::Rig;
 use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, identify};
 use twinrotor_sim::run::{PlantModel, RunOptions, Setup};
 use twinrotor_sim::scenario::PlantKind;
@@ -40,8 +43,22 @@ const TRAS_TRUTH: [(&str, f64); 8] = [
     ("g_sin", 0.89),
 ];
 
-/// Record `scenario` with `controller` (none: open loop) on the paper rig changed by `truth`,
-/// as CSV text.
+/// The shipped rig file of `plant`, read from `rigs/`.
+fn shipped_rig(plant: PlantKind) -> Rig {
+    let file = match plant {
+        PlantKind::Trms => "taskin-quanser-2dof.toml",
+        PlantKind::Tras => "inteco-tras.toml",
+    };
+    Rig::read(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../rigs")
+            .join(file),
+    )
+    .unwrap()
+}
+
+/// Record `scenario` with `controller` (none: open loop) on the shipped rig changed by
+/// `truth`, as CSV text.
 fn record(
     plant: PlantKind,
     controller: Option<&str>,
@@ -52,6 +69,7 @@ fn record(
     let mut options = RunOptions::new(plant);
     options.controller = controller.map(String::from);
     options.scenario = Some(scenario.into());
+    options.rig = Some(shipped_rig(plant));
     if noisy {
         options.noise_std = 1e-3;
         options.quantise = true;
@@ -78,7 +96,8 @@ fn fit(plant: PlantKind, log: &str, truth: &[(&str, f64)]) -> Fit {
         substeps: 1,
     };
     let started = std::time::Instant::now();
-    let fit = identify(&PlantModel::nominal(plant, false), &log, &options).unwrap();
+    let start = PlantModel::of_rig(&shipped_rig(plant), false).unwrap();
+    let fit = identify(&start, &log, &options).unwrap();
     println!(
         "{} ({} rows): {:.1} s, {} simulations, {}; NRMSE {:.2e} / {:.2e} (start {:.3} / {:.3})",
         plant.name(),

@@ -79,9 +79,20 @@ pub fn execute(args: &Args) -> Result<(), String> {
         .map(String::from)
         .collect(),
     };
-    // Fail on an unwritable output before the fit, not after it.
+    // Fail on an output in a missing directory before the fit, not after it (the files are
+    // written only once the fit succeeded, so a failed fit leaves no empty rig file).
     for path in [Some(&args.out), args.plot.as_ref()].into_iter().flatten() {
-        std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !dir.is_dir() {
+            return Err(format!(
+                "cannot write {}: {} is not a directory",
+                path.display(),
+                dir.display()
+            ));
+        }
     }
     let options = FitOptions {
         keys,

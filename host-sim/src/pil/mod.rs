@@ -85,6 +85,12 @@ impl Plan {
             .map_err(PilError::Config)?;
         let scenario =
             scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
+        if scenario.command.is_some() {
+            return Err(PilError::Config(format!(
+                "scenario '{}' is open loop (it gives the motor commands): use `run`",
+                scenario.name
+            )));
+        }
         if scenario.plant != plant {
             return Err(PilError::Config(format!(
                 "scenario '{}' is for the {}, but controller '{}' for the {}",
