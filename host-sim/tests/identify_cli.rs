@@ -125,6 +125,68 @@ fn identify_recovers_a_wrong_start_rig_from_a_recorded_log() {
     );
 }
 
+/// A rotor curve is fitted as one factor on the whole curve and written back as the curve.
+#[test]
+fn a_rotor_curve_fits_as_one_factor() {
+    let log = temp("tras-curve-log.csv");
+    let fitted = temp("tras-curve.toml");
+    let s = |p: &PathBuf| p.to_string_lossy().into_owned();
+    ok(&[
+        "run",
+        "--scenario",
+        "tras-prbs",
+        "--controller",
+        "dilqr",
+        "--csv",
+        &s(&log),
+    ]);
+    let rig = repo("rigs/inteco-tras.toml");
+    let out = ok(&[
+        "identify",
+        "--rig",
+        &rig,
+        "--log",
+        &s(&log),
+        "--fit",
+        "f_v,k_v",
+        "--out",
+        &s(&fitted),
+        "--json",
+    ]);
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let curve = &json["parameters"][0];
+    assert_eq!(
+        (curve["key"].as_str(), curve["start"].is_null()),
+        (Some("f_v"), true)
+    );
+    // The log is the start rig's own: the factor stays 1.
+    assert!(
+        (curve["factor"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "{json}"
+    );
+    let curve_line = |path: &str| {
+        let text = std::fs::read_to_string(path).unwrap();
+        text.lines()
+            .find(|l| l.starts_with("f_v ="))
+            .unwrap()
+            .to_string()
+    };
+    let (before, after) = (curve_line(&rig), curve_line(&s(&fitted)));
+    let numbers = |line: &str| -> Vec<f64> {
+        let inside = &line[line.find('[').unwrap() + 1..line.find(']').unwrap()];
+        inside
+            .split(',')
+            .map(|v| v.trim().parse().unwrap())
+            .collect()
+    };
+    let (b, a) = (numbers(&before), numbers(&after));
+    assert_eq!(b.len(), 6);
+    for (x, y) in b.iter().zip(&a) {
+        assert!((x - y).abs() <= 1e-9 * x.abs(), "{before} vs {after}");
+    }
+    twinrotor_rig::Rig::read(&fitted).unwrap();
+}
+
 #[test]
 fn identify_rejects_nonsense_with_one_line() {
     let log = temp("trms-log.csv");
