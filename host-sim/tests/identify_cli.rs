@@ -214,6 +214,9 @@ fn identify_rejects_nonsense_with_one_line() {
     assert!(run(&["--iterations", "0"]).contains("--iterations"));
     assert!(run(&["--iterations", "5000"]).contains("between 1 and 1000"));
     assert!(
+        run(&["--iterations", "1000", "--substeps", "1000"]).contains("exceed the maximum 1e9")
+    );
+    assert!(
         error(&[
             "identify",
             "--rig",

@@ -36,6 +36,7 @@ use twinrotor_plant::{Plant, step_zoh};
 use crate::run::PlantModel;
 
 /// Most Levenberg–Marquardt iterations (each is one Jacobian: parameters + 2 simulations).
+/// The work of a fit is also bounded by [`crate::sim::MAX_RK4_STEPS`] RK4 steps in all.
 pub const MAX_ITERATIONS: usize = 1000;
 /// A factor may move at most this far from its start (×/÷ 20): a fit that wants more is not
 /// a refinement of the start rig and stops there, as does a model that diverges.
@@ -115,8 +116,20 @@ pub fn identify(
             options.substeps
         ));
     }
-    let weights = log.measured.each_ref().map(|m| 1.0 / std_dev(m).max(1e-3));
     let n = options.keys.len();
+    // Each iteration simulates the log once per unknown (the Jacobian) and about once more.
+    let steps = log.len() as f64
+        * f64::from(options.substeps)
+        * options.max_iterations as f64
+        * (n + 3) as f64;
+    if steps > crate::sim::MAX_RK4_STEPS {
+        return Err(format!(
+            "{steps:.3e} RK4 steps (rows x substeps x iterations x (parameters + 3)) exceed the \
+             maximum {:e}: use fewer iterations, substeps or parameters, or a shorter log",
+            crate::sim::MAX_RK4_STEPS
+        ));
+    }
+    let weights = log.measured.each_ref().map(|m| 1.0 / std_dev(m).max(1e-3));
     let mut x0 = vec![0.0; n + 2];
     x0[n] = log.measured[0][0];
     x0[n + 1] = log.measured[1][0];
@@ -142,7 +155,8 @@ pub fn identify(
         .with_ftol(1e-12)
         .with_xtol(1e-12)
         .with_gtol(1e-12)
-        .with_patience(100 * MAX_ITERATIONS)
+        // Rejected steps cost a simulation each: at most 10 per iteration on average.
+        .with_patience(10 * options.max_iterations)
         .minimize(problem);
     // The problem holds the last evaluated point, which may be a rejected step.
     let best = problem.best.1.clone();
