@@ -10,7 +10,7 @@
 //! above it turns over: the identification replays the logged commands open loop through the
 //! model, and a model a few per cent off would drift away from a log recorded at the horizontal,
 //! whereas below it the model's error stays bounded. So the closed-loop references move around
-//! −0.5 rad, and open loop the pitch motor runs below its hover voltage (≈ 12.4 V) while the
+//! −0.5 rad (the chirp, which dwells at its extremes, around −0.6 rad), and open loop the pitch motor runs below its hover voltage (≈ 12.4 V) while the
 //! yaw motor cancels the pitch motor's mean reaction torque on yaw (`K_yp / K_yy ≈ 0.30`) so
 //! that yaw wanders instead of spinning.
 //!
@@ -65,10 +65,10 @@ pub fn scenarios() -> Vec<Scenario> {
         ),
         scenario(
             "trms-chirp",
-            "Identification: chirp references 0.02 Hz to 0.5 Hz (pitch -0.5 +/- 0.3 rad) and 0.3 Hz (yaw 0.8 rad), 60 s",
+            "Identification: chirp references 0.02 Hz to 0.5 Hz (pitch -0.6 +/- 0.25 rad) and 0.3 Hz (yaw 0.8 rad), 60 s",
             PlantKind::Trms,
             60.0,
-            [around(-0.5, chirp(0.3, 0.5, 60.0)), chirp(0.8, 0.3, 60.0)],
+            [around(-0.6, chirp(0.25, 0.5, 60.0)), chirp(0.8, 0.3, 60.0)],
             None,
         ),
         scenario(

@@ -199,21 +199,31 @@ fn tras_parameters_recovered_noise_free_and_noisy() {
     assert!(worst < 0.02, "noisy: worst relative error {worst}");
 }
 
-/// Open loop (the motor commands given directly) identifies as well: both rigs, noise-free
-/// to 1e-4 and noisy to 2 %.
+/// The other excitations identify as well: open loop (the motor commands given directly)
+/// and the closed-loop chirps, on both rigs, noise-free to 1e-4 and noisy to 2 %.
 #[test]
-fn open_loop_experiments_identify_both_rigs() {
-    for (plant, scenario, truth) in [
-        (PlantKind::Trms, "trms-prbs-open", &TRMS_TRUTH),
-        (PlantKind::Tras, "tras-prbs-open", &TRAS_TRUTH),
+fn open_loop_and_chirp_experiments_identify_both_rigs() {
+    for (plant, controller, scenario, truth) in [
+        (PlantKind::Trms, None, "trms-prbs-open", &TRMS_TRUTH),
+        (PlantKind::Tras, None, "tras-prbs-open", &TRAS_TRUTH),
+        (PlantKind::Trms, Some("lqr"), "trms-chirp", &TRMS_TRUTH),
+        (PlantKind::Tras, Some("dilqr"), "tras-chirp", &TRAS_TRUTH),
     ] {
-        let clean = fit(plant, &record(plant, None, scenario, truth, false), truth);
+        let clean = fit(
+            plant,
+            &record(plant, controller, scenario, truth, false),
+            truth,
+        );
         let worst = worst_error(&clean, truth);
         assert!(
             worst < 1e-4,
             "{scenario} noise-free: worst relative error {worst:e}"
         );
-        let noisy = fit(plant, &record(plant, None, scenario, truth, true), truth);
+        let noisy = fit(
+            plant,
+            &record(plant, controller, scenario, truth, true),
+            truth,
+        );
         let worst = worst_error(&noisy, truth);
         assert!(
             worst < 0.02,

@@ -18,6 +18,8 @@ use crate::scenario::PlantKind;
 /// known (see the module docs of the identification).
 const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp";
 const DEFAULT_TRAS: &str = "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin";
+/// A fitted NRMSE above this (the model's error a fifth of the signal's spread) is warned about.
+const POOR_NRMSE: f64 = 0.2;
 
 /// Options of `identify`.
 #[derive(clap::Args, Debug)]
@@ -124,6 +126,16 @@ pub fn execute(args: &Args) -> Result<(), String> {
             "warning: the fit did not converge ({}); {} holds its best point",
             fit.termination,
             args.out.display()
+        );
+    }
+    if let Some(axis) = (0..2).find(|&i| fit.nrmse[i] > POOR_NRMSE) {
+        eprintln!(
+            "warning: the fitted model does not follow the log (NRMSE {:.3} on {}): a local \
+             minimum or a model that cannot describe the rig; start from a closer rig, fit \
+             fewer parameters or keep the experiment where the model stays near the rig \
+             (docs/identification.md)",
+            fit.nrmse[axis],
+            log.plant.axes()[axis]
         );
     }
     Ok(())
