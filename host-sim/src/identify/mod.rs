@@ -103,6 +103,20 @@ pub fn identify(
         ));
     }
     check_keys(start, &options.keys)?;
+    let rows = log.len();
+    if rows < MIN_ROWS
+        || log
+            .command
+            .iter()
+            .chain(&log.measured[1..])
+            .any(|v| v.len() != rows)
+        || !(log.dt.is_finite() && log.dt > 0.0)
+    {
+        return Err(format!(
+            "the log needs at least {MIN_ROWS} rows, as many commands as angles and a positive \
+             period"
+        ));
+    }
     if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
         return Err(format!(
             "iterations must be between 1 and {MAX_ITERATIONS}, got {}",
