@@ -11,6 +11,7 @@ use std::process::ExitCode;
 use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli;
 use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::plot::{PlotRecorder, plot_run};
 use twinrotor_sim::rig::RigArg;
 use twinrotor_sim::run::{RunOptions, run_with_faults};
 use twinrotor_sim::scenario::{self, PlantKind};
@@ -58,6 +59,16 @@ enum Command {
     Pil(cli::pil::Args),
     /// Hardware in the loop: a real board on a serial port against the host plant.
     Hil(cli::hil::Args),
+    /// Fit a rig file's [plant] parameters to a logged experiment (nonlinear least squares).
+    ///
+    /// The logged commands are played through the plant model from rest at the logged initial
+    /// angles; Levenberg-Marquardt fits the chosen parameters (as factors of their start
+    /// values, so parameters of any magnitude are alike) and the two initial angles so that
+    /// the model's angles match the measured ones. Prints each fitted value with its standard
+    /// error (from the Jacobian at the optimum), the normalised RMS error per axis before and
+    /// after, and writes the start rig with the fitted values. Record a log with an excitation
+    /// scenario: `run --scenario trms-prbs --controller lqr --csv LOG.csv` (docs/identification.md).
+    Identify(cli::identify::Args),
 }
 
 #[derive(Args, Debug, Default)]
@@ -72,9 +83,19 @@ struct RunArgs {
     /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
     #[arg(long)]
     scenario: Option<String>,
-    /// Write the trajectory as CSV to this file.
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    scenario_file: Option<PathBuf>,
+    /// Write the trajectory as CSV to this file, one row per control period: t_s (s); per
+    /// axis r_ (reference, rad), rdot_ (rad/s), y_ (controlled angle, rad), ydot_ (rad/s),
+    /// u_ (command, V on the trms, normalised on the tras), meas_ (measured angle with noise
+    /// and quantisation, rad). t_s, u_ and meas_ are the experiment log `identify` reads.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference (rad) and the motor
+    /// command (V on the trms, normalised on the tras).
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
@@ -144,7 +165,7 @@ fn main() -> ExitCode {
         }),
         Some(Command::Run(args)) => run_command(&args),
         Some(Command::Scenarios) => {
-            for s in scenario::builtin() {
+            for s in scenario::all() {
                 twinrotor_sim::outln!("{:<26} {:<5} {}", s.name, s.plant.name(), s.description);
             }
             Ok(())
@@ -157,6 +178,7 @@ fn main() -> ExitCode {
         Some(Command::Pil(args)) => cli::pil::execute(&args),
         Some(Command::Hil(args)) => cli::hil::execute(&args),
         Some(Command::Export(args)) => cli::export::execute(&args),
+        Some(Command::Identify(args)) => cli::identify::execute(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -182,6 +204,9 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     }
     if let Some(name) = &args.scenario {
         return Ok(scenario::find(name)?.plant);
+    }
+    if let Some(path) = &args.scenario_file {
+        return Ok(twinrotor_sim::scenario_file::load(path)?.plant);
     }
     if let Some(name) = &args.controller {
         return Ok(name.parse::<ControllerKind>()?.plant());
@@ -210,6 +235,8 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
         plant,
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
+        plot: args.plot.clone(),
         duration: args.duration,
         json: args.json,
         csv: args.csv.clone(),
@@ -227,6 +254,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
         plant,
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
         dt: args.dt,
         duration: args.duration,
         substeps: args.substeps,
@@ -254,10 +282,30 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
         }
         None => None,
     };
-    let (report, faults) = run_with_faults(&options, &mut csv)?;
+    let mut plot = match &args.plot {
+        Some(path) => {
+            std::fs::File::create(path)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            Some(PlotRecorder::new())
+        }
+        None => None,
+    };
+    let (report, faults) = run_with_faults(&options, &mut (&mut csv, &mut plot))?;
     if let Some(csv) = csv {
         csv.finish()
             .map_err(|e| format!("writing the CSV failed: {e}"))?;
+    }
+    if let (Some(path), Some(recorder)) = (&args.plot, &plot) {
+        let mut title = format!(
+            "{} on the {} with {}",
+            report.scenario,
+            plant.name(),
+            report.controller
+        );
+        if recorder.every() > 1 {
+            title += &format!(" (every {}th period drawn)", recorder.every());
+        }
+        plot_run(path, plant, &recorder.trajectory, &title)?;
     }
     if args.json {
         let mut json = report.to_json();

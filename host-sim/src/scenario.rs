@@ -100,6 +100,10 @@ pub struct Scenario {
     pub output_disturbance: [Signal; 2],
     /// Metric window per axis.
     pub windows: [MetricWindow; 2],
+    /// Open loop: the motor command per axis (plant input units), given directly instead of
+    /// through a controller (the reference is then only what the metrics compare against).
+    /// `None`: closed loop.
+    pub command: Option<[Signal; 2]>,
 }
 
 impl Scenario {
@@ -237,6 +241,7 @@ fn taskin(name: &'static str, description: &'static str, pitch: bool, yaw: bool)
         input_disturbance: [NONE, NONE],
         output_disturbance: [NONE, NONE],
         windows: [TASKIN_WINDOW; 2],
+        command: None,
     }
 }
 
@@ -303,10 +308,11 @@ fn tras_step(name: &'static str, description: &'static str, disturbance: bool) -
         input_disturbance: [NONE, NONE],
         output_disturbance: [d(disturbance), d(disturbance)],
         windows: [window; 2],
+        command: None,
     }
 }
 
-/// All built-in scenarios.
+/// The papers' scenarios (what the reproduction and the papers' tests run).
 pub fn builtin() -> Vec<Scenario> {
     // Square-wave run: two periods of the horizontal wave (the paper gives no length).
     let square_length = 80.0;
@@ -366,6 +372,7 @@ pub fn builtin() -> Vec<Scenario> {
             input_disturbance: [NONE, NONE],
             output_disturbance: [NONE, NONE],
             windows: [square_window; 2],
+            command: None,
         },
         tras_step(
             "tras-disturbance",
@@ -375,18 +382,23 @@ pub fn builtin() -> Vec<Scenario> {
     ]
 }
 
-/// Look a built-in scenario up by name.
+/// Every built-in scenario: the papers' ([`builtin`]) and the identification experiments
+/// ([`crate::excitation::scenarios`]); what `--scenario` names and `scenarios` lists.
+pub fn all() -> Vec<Scenario> {
+    let mut all = builtin();
+    all.extend(crate::excitation::scenarios());
+    all
+}
+
+/// Look a built-in scenario ([`all`]) up by name.
 pub fn find(name: &str) -> Result<Scenario, String> {
-    builtin()
-        .into_iter()
-        .find(|s| s.name == name)
-        .ok_or_else(|| {
-            let names: Vec<_> = builtin().iter().map(|s| s.name).collect();
-            format!(
-                "unknown scenario '{name}' (expected one of {})",
-                names.join(", ")
-            )
-        })
+    all().into_iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<_> = all().iter().map(|s| s.name).collect();
+        format!(
+            "unknown scenario '{name}' (expected one of {})",
+            names.join(", ")
+        )
+    })
 }
 
 #[cfg(test)]

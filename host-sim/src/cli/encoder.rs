@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{Plan, flag_summary, thousands};
+use crate::pil::{flag_summary, thousands};
 use crate::scenario::PlantKind;
 
 /// What the controller of a `run` measures.
@@ -34,6 +34,10 @@ pub struct EncoderRun {
     pub controller: Option<String>,
     /// Scenario name (default: the plant's).
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario.
+    pub scenario_file: Option<PathBuf>,
+    /// Draw the run as SVG.
+    pub plot: Option<PathBuf>,
     /// Run length, s (default: the scenario's).
     pub duration: Option<f64>,
     /// Print JSON instead of the table.
@@ -68,9 +72,15 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
         ));
     }
     let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
-    let plan = Plan::on_rig(kind, run.scenario.as_deref(), run.duration, rig)
-        .map_err(|e| e.to_string())?;
+    let plan = super::hil::plan(
+        kind,
+        run.scenario.as_deref(),
+        run.scenario_file.as_deref(),
+        run.duration,
+        rig,
+    )?;
     let csv = super::hil::create_csv(run.csv.as_deref())?;
+    super::hil::create_plot(run.plot.as_deref())?;
     let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
     if !run.json {
         eprintln!(
@@ -79,5 +89,6 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
             flag_summary(&lockstep.answers).unwrap_or_else(|| "none".into())
         );
     }
-    super::hil::print_report(&report, &lockstep, run.json, csv)
+    super::hil::print_report(&report, &lockstep, run.json, csv)?;
+    super::hil::plot_lockstep(&report, &lockstep, run.plot.as_deref())
 }

@@ -9,6 +9,7 @@ pub mod encoder;
 pub mod export;
 pub mod fis_eval;
 pub mod hil;
+pub mod identify;
 pub mod pil;
 pub mod reproduce;
 pub mod robust;
