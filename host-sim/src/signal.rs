@@ -212,7 +212,12 @@ impl Signal {
     pub fn held_from(&self, t: f64) -> Option<((f64, f64), f64)> {
         match self {
             Self::Constant(v) => Some(((*v, 0.0), f64::INFINITY)),
-            Self::Square { .. } | Self::Sine { .. } => None,
+            Self::Square { .. }
+            | Self::Sine { .. }
+            | Self::Ramp { .. }
+            | Self::Prbs { .. }
+            | Self::Chirp { .. }
+            | Self::Table(_) => None,
             Self::Pulse { start, end, value } => Some(if t < *start {
                 ((0.0, 0.0), *start)
             } else if t < *end {
