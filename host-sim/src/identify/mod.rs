@@ -29,7 +29,7 @@ pub use log::{ExperimentLog, MAX_ROWS, MIN_ROWS};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
-use nalgebra_lm::{DMatrix, DVector, Dyn, Owned};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use rayon::prelude::*;
 use twinrotor_plant::{Plant, step_zoh};
 
