@@ -38,14 +38,14 @@ const PIECES_PER_TERM: usize = 8;
 /// `∫G += s (area[0] + s area[1])`, `∫u G += s (moment[0] + s (moment[1] + s moment[2]))`.
 /// Pair pieces carry the inclusion–exclusion sign in their coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Piece {
+pub(super) struct Piece {
     /// The layer is clipped at `min(h[j], h[k])`.
-    j: u8,
-    k: u8,
-    t0: f32,
-    width: f32,
-    area: [f32; 2],
-    moment: [f32; 3],
+    pub(super) j: u8,
+    pub(super) k: u8,
+    pub(super) t0: f32,
+    pub(super) width: f32,
+    pub(super) area: [f32; 2],
+    pub(super) moment: [f32; 3],
 }
 
 impl Piece {
@@ -307,6 +307,11 @@ impl<const O: usize> CentroidTable<O> {
     /// The number of stored pieces (the per-call cost is proportional to it).
     pub(super) const fn piece_count(&self) -> usize {
         self.len
+    }
+
+    /// The stored pieces (the first [`piece_count`](Self::piece_count) entries are in use).
+    pub(super) const fn pieces(&self) -> &[Piece] {
+        self.pieces.as_flattened()
     }
 
     /// The output universe.

@@ -2,6 +2,7 @@
 //! axis, fed `λ = ė + α e`, `ė` and `e`.
 
 use super::fis::Fis;
+use super::fixed::TaskinFixed;
 use super::select::clamp;
 use super::taskin::TASKIN_FIS;
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
@@ -177,6 +178,15 @@ impl FuzzyController {
     /// Taskin's controller: [`TASKIN_FIS`] with [`FuzzyConfig::TASKIN`], control period `dt` s.
     pub const fn taskin(dt: f32) -> Self {
         Self::new(dt, Taskin, FuzzyConfig::TASKIN)
+    }
+}
+
+impl FuzzyController<TaskinFixed> {
+    /// [`taskin`](FuzzyController::taskin) with the fuzzy system evaluated in fixed point
+    /// ([`TASKIN_FIS_FIXED`](super::TASKIN_FIS_FIXED)): the same scaling, input checks and
+    /// limits, for cores without a floating-point unit.
+    pub const fn taskin_fixed(dt: f32) -> Self {
+        Self::new(dt, TaskinFixed, FuzzyConfig::TASKIN)
     }
 }
 

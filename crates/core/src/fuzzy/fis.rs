@@ -139,13 +139,13 @@ impl core::error::Error for FisError {}
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Fis<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> {
-    universes: [Universe; N_IN],
-    terms: [[FastTri; N_TERMS]; N_IN],
+    pub(super) universes: [Universe; N_IN],
+    pub(super) terms: [[FastTri; N_TERMS]; N_IN],
     /// Rule antecedents as indices into the flattened `[input][term]` memberships, sorted by
     /// consequent: the first `rule_counts[0]` rules conclude output term 0, and so on.
-    antecedents: [[u8; N_IN]; N_RULES],
-    rule_counts: [u8; N_OUT],
-    output: CentroidTable<N_OUT>,
+    pub(super) antecedents: [[u8; N_IN]; N_RULES],
+    pub(super) rule_counts: [u8; N_OUT],
+    pub(super) output: CentroidTable<N_OUT>,
 }
 
 impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>

@@ -86,16 +86,16 @@ impl Universe {
 /// the universe (every input is clamped into it first): 2 flops, no select.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct FastTri {
-    a: f32,
-    c: f32,
-    rise: f32,
-    fall: f32,
-    edges: Edges,
+    pub(super) a: f32,
+    pub(super) c: f32,
+    pub(super) rise: f32,
+    pub(super) fall: f32,
+    pub(super) edges: Edges,
 }
 
 /// Which edges of a [`FastTri`] can be the smaller one inside the universe.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Edges {
+pub(super) enum Edges {
     Both,
     /// The peak is at or beyond the upper end: every `x` of the universe is on the rising edge.
     Rising,

@@ -7,11 +7,14 @@
 //!   ė_N, e_N])`.
 //! - [`FuzzyController`]: the two independent per-axis controllers with Table 3's scaling,
 //!   implementing [`Controller`](crate::Controller).
+//! - [`FixedFis`]: the same system in fixed point (`fixed` crate) for cores without an FPU;
+//!   [`FuzzyController::taskin_fixed`] runs Taskin's controller on it.
 
 mod centroid;
 mod const_slice;
 mod controller;
 mod fis;
+mod fixed;
 mod membership;
 mod select;
 mod taskin;
@@ -21,6 +24,7 @@ mod tests;
 
 pub use controller::{AxisConfig, FuzzyConfig, FuzzyController, FuzzySystem, Taskin};
 pub use fis::{Fis, FisError, InputVar, OutputVar, Rule};
+pub use fixed::{FixedFis, FixedRangeError, TASKIN_FIS_FIXED, TaskinFixed};
 pub use membership::{Tri, Universe};
 pub use taskin::{
     TASKIN_FIS, TASKIN_INPUT, TASKIN_OUTPUT, TASKIN_RULES, TaskinFis, input_term, output_term,

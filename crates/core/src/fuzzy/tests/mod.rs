@@ -6,5 +6,6 @@
 
 mod centroid;
 mod controller;
+mod fixed;
 mod reference;
 mod taskin;
