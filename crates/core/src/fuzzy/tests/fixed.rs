@@ -158,3 +158,58 @@ fn fixed_controller_follows_the_f32_one() {
         }
     }
 }
+
+/// Taskin case 1 (both references step to 1 rad, nonlinear TRMS model, 1 ms, 20 s): time to
+/// 90 %, 5 % settling time, peak and final error, of `c`.
+fn case_1(mut c: impl Controller) -> [[f64; 4]; 2] {
+    use twinrotor_plant::{Plant, Trms, TrmsParams, step_zoh};
+    let plant = Trms::new(TrmsParams::default());
+    let dt = 1e-3;
+    let mut x = [0.0f64; 4];
+    let (mut rise, mut settle, mut peak) = ([f64::NAN; 2], [0.0f64; 2], [0.0f64; 2]);
+    for n in 0..20_000 {
+        let t = n as f64 * dt;
+        let y = plant.angles(&x);
+        let rate = plant.rates(&x);
+        for axis in 0..2 {
+            if rise[axis].is_nan() && y[axis] >= 0.9 {
+                rise[axis] = t;
+            }
+            if (y[axis] - 1.0).abs() > 0.05 {
+                settle[axis] = t + dt;
+            }
+            peak[axis] = peak[axis].max(y[axis]);
+        }
+        let u = c.step(
+            &crate::Reference {
+                angle: [1.0; 2],
+                rate: [0.0; 2],
+            },
+            &crate::Measurement {
+                angle: y.map(|v| v as f32),
+                rate: rate.map(|v| v as f32),
+            },
+        );
+        x = step_zoh(&plant, &x, &u.u.map(f64::from), &[0.0; 2], dt, 1);
+    }
+    let error = plant.angles(&x).map(|y| (1.0 - y).abs());
+    [0, 1].map(|a| [rise[a], settle[a], peak[a], error[a]])
+}
+
+/// Closed loop, fixed vs `f32`: time to 90 %, settling time, peak and final error each within
+/// 1 % of the `f32` controller's (measured: the times equal, peak and final error within 0.2 %).
+#[test]
+fn closed_loop_case_1_fixed_matches_f32() {
+    let float = case_1(FuzzyController::taskin(1e-3));
+    let fixed = case_1(FuzzyController::taskin_fixed(1e-3));
+    std::println!("f32   [rise, settle, peak, final error] {float:?}");
+    std::println!("fixed [rise, settle, peak, final error] {fixed:?}");
+    for (f, q) in float.iter().zip(&fixed) {
+        for (metric, (a, b)) in f.iter().zip(q).enumerate() {
+            assert!(
+                (a - b).abs() <= 0.01 * a.abs(),
+                "metric {metric}: f32 {a}, fixed {b}"
+            );
+        }
+    }
+}

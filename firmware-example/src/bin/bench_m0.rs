@@ -1,0 +1,127 @@
+//! Instructions per controller step of ARMv6-M (Cortex-M0/M0+) code: fixed point vs soft-float.
+//!
+//! Built for `thumbv6m-none-eabi` (no FPU: every `f32` operation is a library call) and run on
+//! QEMU's `mps2-an385` (a Cortex-M3, which executes ARMv6-M code unchanged: the same instruction
+//! stream, so the same instruction count as on a Cortex-M0) with `-icount shift=0`: SysTick,
+//! clocked from the 25 MHz core clock, counts one tick per 40 instructions, as in `bench`.
+//! These are instruction counts, not cycles.
+//!
+//! ```text
+//! cargo build --release --target thumbv6m-none-eabi --features qemu --bin bench_m0
+//! qemu-system-arm -cpu cortex-m3 -machine mps2-an385 -nographic -icount shift=0 \
+//!     -semihosting-config enable=on,target=native -kernel target/thumbv6m-none-eabi/release/bench_m0
+//! ```
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use twinrotor_core::fuzzy::{FuzzyController, FuzzySystem};
+use twinrotor_core::{Controller, Measurement, Reference};
+// The panic handler (exit through semihosting).
+use twinrotor_firmware as _;
+
+/// Steps per batch.
+const STEPS: usize = 500;
+/// Guest instructions per SysTick tick with `-icount shift=0` (25 MHz core clock).
+const INSTRUCTIONS_PER_TICK: u32 = 40;
+
+type Inputs = [(Reference, Measurement); STEPS];
+
+/// The inputs of `bench` (the same generator and walk).
+struct Lcg(u32);
+
+impl Lcg {
+    fn next(&mut self, a: f32) -> f32 {
+        self.0 = self.0.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let unit = (self.0 >> 8) as f32 / (1u32 << 24) as f32;
+        a * (2.0 * unit - 1.0)
+    }
+}
+
+fn inputs(angle: f32, rate: f32, seed: u32) -> Inputs {
+    let mut rng = Lcg(seed);
+    let mut measured = [0.0f32; 2];
+    core::array::from_fn(|_| {
+        let reference = Reference {
+            angle: [rng.next(angle), rng.next(angle)],
+            rate: [rng.next(rate * 0.2), rng.next(rate * 0.2)],
+        };
+        for y in &mut measured {
+            let next = *y + rng.next(0.04);
+            *y = if next.abs() > 1.5 * angle { *y } else { next };
+        }
+        let measurement = Measurement {
+            angle: measured,
+            rate: [rng.next(rate), rng.next(rate)],
+        };
+        (reference, measurement)
+    })
+}
+
+fn now() -> u32 {
+    SYST::get_current()
+}
+
+fn ticks(start: u32, end: u32) -> u32 {
+    start.wrapping_sub(end) & 0x00FF_FFFF
+}
+
+/// Mean instructions per step over the batch, the same loop without the step subtracted.
+fn measure(inputs: &Inputs, mut step: impl FnMut(&Reference, &Measurement) -> [f32; 2]) -> u32 {
+    let t0 = now();
+    for (r, m) in inputs {
+        black_box((black_box(r), black_box(m)));
+    }
+    let t1 = now();
+    for (r, m) in inputs {
+        black_box(step(black_box(r), black_box(m)));
+    }
+    let t2 = now();
+    ticks(t1, t2).saturating_sub(ticks(t0, t1)) * INSTRUCTIONS_PER_TICK / STEPS as u32
+}
+
+fn step_of<C: Controller>(c: &mut C) -> impl FnMut(&Reference, &Measurement) -> [f32; 2] + '_ {
+    move |r, m| c.step(r, m).u
+}
+
+#[entry]
+fn main() -> ! {
+    let Some(mut peripherals) = cortex_m::Peripherals::take() else {
+        debug::exit(debug::EXIT_FAILURE);
+        loop {}
+    };
+    let syst = &mut peripherals.SYST;
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(0x00FF_FFFF);
+    syst.clear_current();
+    syst.enable_counter();
+
+    let trms = inputs(1.2, 3.0, 1);
+    let mut float = FuzzyController::taskin(1e-3);
+    let mut fixed = FuzzyController::taskin_fixed(1e-3);
+    let soft = measure(&trms, step_of(&mut float));
+    let fixed = measure(&trms, step_of(&mut fixed));
+    hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
+    hprintln!("bench_m0 fuzzy fixed      {} instructions/step", fixed);
+    // The fuzzy system alone (one axis' normalised inputs).
+    let fis = |fixed: bool| {
+        move |r: &Reference, m: &Measurement| {
+            let x = [r.angle[0], m.rate[0] * 0.3, m.angle[0]];
+            let u = if fixed {
+                twinrotor_core::fuzzy::TaskinFixed.evaluate(x)
+            } else {
+                twinrotor_core::fuzzy::Taskin.evaluate(x)
+            };
+            [u, 0.0]
+        }
+    };
+    hprintln!("bench_m0 FIS soft-float {} instructions/evaluation", measure(&trms, fis(false)));
+    hprintln!("bench_m0 FIS fixed      {} instructions/evaluation", measure(&trms, fis(true)));
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}
