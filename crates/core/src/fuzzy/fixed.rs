@@ -176,21 +176,18 @@ impl Map {
     }
 
     /// A crisp input normalised, clamped to `[−1, 1]` (NaN read as the midpoint, as the
-    /// `f32` engine reads it as 0 for a universe centred on 0) and rounded to I2F14.
+    /// `f32` engine reads it as 0 for a universe centred on 0) and rounded to I2F14. The
+    /// conversion is integer bit manipulation (no floating-point comparison on the usual path).
     #[inline(always)]
     fn normalise(&self, x: f32) -> I2F14 {
         let x = (x - self.mid) * self.inv_half;
-        // NaN fails both comparisons and reads as 0.
-        let x = if x >= 1.0 {
-            1.0
-        } else if x <= -1.0 {
-            -1.0
-        } else if x.is_nan() {
-            0.0
-        } else {
-            x
-        };
-        I2F14::checked_from_num(x).unwrap_or(I2F14::ZERO)
+        match I2F14::checked_from_num(x) {
+            Some(v) => clamp(v, I2F14::NEG_ONE, I2F14::ONE),
+            // Out of the I2F14 range (|x| ≥ 2, ±∞) or NaN.
+            None if x.is_nan() => I2F14::ZERO,
+            None if x.is_sign_negative() => I2F14::NEG_ONE,
+            None => I2F14::ONE,
+        }
     }
 }
 
@@ -407,8 +404,9 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
     /// so `q̂ − q = (δM − q δA) / Â` with `|q| ≤ 1`. `|δA| ≤ E_A = D_A δs + R_A` with `δs` the
     /// error of a piece parameter `s = clamp(h − t₀, 0, w)` (clip level error, which `min`/`max`
     /// do not grow, plus the rounding of `t₀` and `w`), `D_A = Σ_p max |dA_p/ds|` and `R_A` the
-    /// coefficient and `s²` rounding; the same for the moment. The bound is `half · (E_M +
-    /// E_A) / (Â − E_A)`, or the universe width when `Â ≤ E_A`. It grows as the aggregated set
+    /// coefficient and `s²` rounding; the same for the moment. The bound is `half · ((E_M +
+    /// E_A) / (Â − E_A) + 3 · 2⁻¹⁶)` (the last term the division's, 3 · 2⁻¹⁶), or the universe width when
+    /// `Â ≤ E_A`. It grows as the aggregated set
     /// shrinks: near the edge of the region where any rule fires, the exact centroid itself
     /// jumps (it is the midpoint when nothing fires).
     pub fn evaluate_with_bound(&self, inputs: [f32; N_IN]) -> (f32, f32) {
@@ -420,7 +418,7 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         let area = area.to_num::<f64>();
         let width = (self.output_universe.hi - self.output_universe.lo) as f64;
         let bound = if area > e_area {
-            self.output.half as f64 * (e_moment + e_area) / (area - e_area)
+            self.output.half as f64 * ((e_moment + e_area) / (area - e_area) + DIVISION_ERROR)
         } else {
             width
         };
@@ -491,17 +489,41 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         (area, moment)
     }
 
+    /// `moment / area` clamped to `[−1, 1]`, mapped back to the output universe; its midpoint
+    /// when the area is not positive (nothing fired).
+    ///
+    /// One 32-bit unsigned division (no 64-bit one, which costs hundreds of instructions on a
+    /// Cortex-M0): the area and the moment's magnitude are shifted right, rounded, until the
+    /// area has at most 16 bits (at least 15 when shifted), and `|moment| · 2¹⁵ / area`, rounded,
+    /// gives the centroid's magnitude in Q15. The shifts cost at most 2⁻¹⁵ and the rounding
+    /// 2⁻¹⁶: [`DIVISION_ERROR`]. Magnitudes keep the result odd-symmetric.
     #[inline(always)]
     fn centroid(&self, area: I3F29, moment: I3F29) -> f32 {
-        if area > I3F29::ZERO {
-            let q = moment.saturating_div(area);
-            let q = clamp(q, I3F29::NEG_ONE, I3F29::ONE);
-            self.output.mid + self.output.half * q.to_num::<f32>()
-        } else {
-            self.output.mid
+        let area = area.to_bits();
+        if area <= 0 {
+            return self.output.mid;
         }
+        let area = area.unsigned_abs();
+        let shift = (u32::BITS - area.leading_zeros()).saturating_sub(16);
+        let round = (1u32 << shift) >> 1;
+        // Both below 2³¹, so adding `round` does not overflow; the divisor is at most 2¹⁶.
+        let divisor = (area + round) >> shift;
+        let negative = moment.is_negative();
+        // The clamp into the universe before the division, `|q| ≤ 1`: the dividend stays
+        // below 2³¹ + 2¹⁵.
+        let magnitude = min((moment.to_bits().unsigned_abs() + round) >> shift, divisor);
+        let q = ((magnitude << 15) + (divisor >> 1)) / divisor;
+        let q = I1F15Wide::from_bits(q as i32);
+        let q = if negative { -q } else { q };
+        self.output.mid + self.output.half * q.to_num::<f32>()
     }
 }
+
+/// The centroid in Q15 with headroom for ±1 (I17F15).
+type I1F15Wide = fixed::types::I17F15;
+
+/// Bound of the error of the division in [`FixedFis::centroid`] (normalised output units).
+const DIVISION_ERROR: f64 = 3.0 / (1u64 << 16) as f64;
 
 /// A product of two I2F14 values (I4F28) rounded to I2F14; both factors in `[0, 1]`.
 #[inline(always)]
