@@ -19,11 +19,11 @@ use core::hint::black_box;
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hprintln};
+use cortex_m_semihosting::hprintln;
 use twinrotor_core::fuzzy::{FuzzyController, FuzzySystem};
 use twinrotor_core::{Controller, Measurement, Reference};
-// The panic handler (exit through semihosting).
-use twinrotor_firmware as _;
+use twinrotor_firmware::qemu::exit;
+use twinrotor_firmware::session::Exit;
 
 /// Steps per batch.
 const STEPS: usize = 500;
@@ -92,8 +92,7 @@ fn step_of<C: Controller>(c: &mut C) -> impl FnMut(&Reference, &Measurement) -> 
 #[entry]
 fn main() -> ! {
     let Some(mut peripherals) = cortex_m::Peripherals::take() else {
-        debug::exit(debug::EXIT_FAILURE);
-        loop {}
+        exit(Exit::Panic)
     };
     let syst = &mut peripherals.SYST;
     syst.set_clock_source(SystClkSource::Core);
@@ -108,6 +107,16 @@ fn main() -> ! {
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
     hprintln!("bench_m0 fuzzy fixed      {} instructions/step", fixed);
+    // The controller around a system that costs nothing: input checks, scaling, saturation.
+    #[derive(Clone, Copy)]
+    struct Zero;
+    impl FuzzySystem for Zero {
+        fn evaluate(&self, inputs: [f32; 3]) -> f32 {
+            black_box(inputs)[0]
+        }
+    }
+    let mut shell = FuzzyController::new(1e-3, Zero, twinrotor_core::fuzzy::FuzzyConfig::TASKIN);
+    hprintln!("bench_m0 fuzzy shell {} instructions/step", measure(&trms, step_of(&mut shell)));
     // The fuzzy system alone (one axis' normalised inputs).
     let fis = |fixed: bool| {
         move |r: &Reference, m: &Measurement| {
@@ -122,6 +131,10 @@ fn main() -> ! {
     };
     hprintln!("bench_m0 FIS soft-float {} instructions/evaluation", measure(&trms, fis(false)));
     hprintln!("bench_m0 FIS fixed      {} instructions/evaluation", measure(&trms, fis(true)));
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {}
+    hprintln!(
+        "bench_m0 state bytes: fuzzy f32 {}, fuzzy fixed {}",
+        size_of::<FuzzyController>(),
+        size_of::<FuzzyController<twinrotor_core::fuzzy::TaskinFixed>>()
+    );
+    exit(Exit::Done)
 }

@@ -7,7 +7,7 @@
 //! [`FuzzySystem`], so [`FuzzyController`](super::FuzzyController) runs it unchanged
 //! ([`FuzzyController::taskin_fixed`](super::FuzzyController::taskin_fixed)).
 //!
-//! Q formats (signal, range, format; `docs/fixed-point.md` has the derivation):
+//! Q formats (signal, range, format; `docs/fixed-point.md §Q formats and ranges`):
 //! - every variable is first mapped onto `[−1, 1]` (`x' = (x − mid) / half` of its universe);
 //! - normalised input, membership, clip level, piece parameter `s`, `s²`, `s³`: `[−1, 1]` in
 //!   [`I2F14`] (resolution 2⁻¹⁴);
