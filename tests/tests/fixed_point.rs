@@ -50,8 +50,8 @@ fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
 /// - Peak time 2 %: the peak is flat (0.1–0.3 % overshoot), so its time moves by tens of ms for
 ///   a change of the peak in the sixth digit.
 /// - TV (total variation of the command) 5 % (measured up to 4.1 %): the loop chatters at the
-///   command limits, and the
-///   chattering pattern follows the output's rounding, not its accuracy.
+///   command limits, and the chattering pattern follows the output's rounding, not its
+///   accuracy.
 /// - MSE and IAE of a held axis 3 %: errors of 10⁻³ rad, some tens of input steps.
 fn tolerance(name: &str, held: bool) -> f64 {
     match name {
