@@ -107,6 +107,17 @@ fn main() -> ! {
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
     hprintln!("bench_m0 fuzzy fixed      {} instructions/step", fixed);
+    // The other controllers, soft-float only (no fixed-point form yet).
+    let tras = inputs(1.0, 2.0, 2);
+    if let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
+        twinrotor_firmware::controllers::lqr(),
+        twinrotor_firmware::controllers::dilqr(),
+        twinrotor_firmware::controllers::ccpid(),
+    ) {
+        hprintln!("bench_m0 lqr soft-float {} instructions/step", measure(&trms, step_of(&mut lqr)));
+        hprintln!("bench_m0 dilqr soft-float {} instructions/step", measure(&tras, step_of(&mut dilqr)));
+        hprintln!("bench_m0 ccpid soft-float {} instructions/step", measure(&tras, step_of(&mut ccpid)));
+    }
     // The controller around a system that costs nothing: input checks, scaling, saturation.
     #[derive(Clone, Copy)]
     struct Zero;
