@@ -220,6 +220,18 @@ const PIECES_PER_TERM: usize = 8;
 /// module docs. Built from an `f32` system by the `const fn` [`FixedFis::new`]; evaluated with
 /// integer arithmetic only between the normalisation of the inputs and the scaling of the
 /// output.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{TASKIN_FIS, TASKIN_FIS_FIXED};
+///
+/// // Taskin's system at an ordinary point: within 10⁻⁴ of the `f32` engine, and within the
+/// // bound the fixed-point system derives for this evaluation.
+/// let x = [0.3, -0.2, 0.45];
+/// let (u, bound) = TASKIN_FIS_FIXED.evaluate_with_bound(x);
+/// assert!((u - TASKIN_FIS.evaluate(x)).abs() <= bound.min(1e-4));
+/// // Inputs beyond the universe are clamped, NaN reads as the midpoint (0 here).
+/// assert_eq!(TASKIN_FIS_FIXED.evaluate([7.0, f32::NAN, -1e30]), TASKIN_FIS_FIXED.evaluate([1.0, 0.0, -1.0]));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FixedFis<
     const N_IN: usize,

@@ -223,3 +223,73 @@ fn closed_loop_case_1_fixed_matches_f32() {
         );
     }
 }
+
+/// A system of one's own on universes that are not `[−1, 1]` (input `[0, 10]`, output
+/// `[−5, 15]`, uneven terms, a peak beyond the universe): random points within the bound of
+/// the `f32` engine's output.
+#[test]
+fn other_universes_within_the_derived_bound() {
+    let input = InputVar {
+        universe: Universe::new(0.0, 10.0),
+        terms: [
+            Tri::new(-4.0, 0.0, 6.0),
+            Tri::new(1.0, 5.0, 8.0),
+            Tri::new(4.0, 11.0, 12.0),
+        ],
+    };
+    let output = OutputVar {
+        universe: Universe::new(-5.0, 15.0),
+        terms: [
+            Tri::new(-9.0, -5.0, 3.0),
+            Tri::new(0.0, 5.0, 9.0),
+            Tri::new(6.0, 12.0, 18.0),
+        ],
+    };
+    let rules = [
+        Rule::new([0, 0], 0),
+        Rule::new([1, 1], 1),
+        Rule::new([2, 2], 2),
+        Rule::new([0, 2], 1),
+        Rule::new([2, 0], 1),
+        Rule::new([1, 2], 2),
+    ];
+    let fis = Fis::new([input; 2], output, rules).unwrap();
+    let fixed = FixedFis::new(&fis).unwrap();
+    let mut rng = Rng(11);
+    let mut max = 0.0f64;
+    for _ in 0..10_000 {
+        let x = [
+            rng.uniform(-1.0, 11.0) as f32,
+            rng.uniform(-1.0, 11.0) as f32,
+        ];
+        let (u, bound) = fixed.evaluate_with_bound(x);
+        let exact = fis.evaluate(x);
+        let error = f64::from((u - exact).abs());
+        assert!(
+            error <= f64::from(bound),
+            "{x:?}: {u} vs {exact}, bound {bound}"
+        );
+        assert!((-5.0..=15.0).contains(&u));
+        max = max.max(error);
+    }
+    std::println!("other universes: max error {max:e}");
+    // Output units (the universe is 20 wide): measured 1.7e-3, i.e. 8.5e-5 of the width, as
+    // for Taskin's system on the grid.
+    assert!(max < 4e-3, "max {max}");
+}
+
+/// A term too steep for the I4F12 slope (narrower than a sixteenth of its universe) has no
+/// fixed-point form: an error, not a wrapped table.
+#[test]
+fn too_steep_a_term_is_rejected() {
+    let input = InputVar {
+        universe: Universe::NORMALISED,
+        terms: [Tri::new(-1.0, 0.0, 0.1), Tri::new(0.0, 0.5, 1.0)],
+    };
+    let output = OutputVar {
+        universe: Universe::NORMALISED,
+        terms: [Tri::new(-2.0, -1.0, 0.0), Tri::new(0.0, 1.0, 2.0)],
+    };
+    let fis = Fis::new([input], output, [Rule::new([0], 0), Rule::new([1], 1)]).unwrap();
+    assert_eq!(FixedFis::new(&fis), Err(FixedRangeError::SlopeOutOfRange));
+}
