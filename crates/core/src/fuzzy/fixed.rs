@@ -527,7 +527,14 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         let q = ((magnitude << 15) + (divisor >> 1)) / divisor;
         let q = I1F15Wide::from_bits(q as i32);
         let q = if negative { -q } else { q };
-        self.output.mid + self.output.half * q.to_num::<f32>()
+        let u = self.output.half * q.to_num::<f32>();
+        // `0 + u` is not folded away (it would turn −0 into +0): skip it for a universe centred
+        // on 0, one soft-float addition less on a core without an FPU.
+        if self.output.mid == 0.0 {
+            u
+        } else {
+            self.output.mid + u
+        }
     }
 }
 
