@@ -142,6 +142,15 @@ fn main() -> ! {
     };
     hprintln!("bench_m0 FIS soft-float {} instructions/evaluation", measure(&trms, fis(false)));
     hprintln!("bench_m0 FIS fixed      {} instructions/evaluation", measure(&trms, fis(true)));
+    // The feed-forward's cosine in soft-float, fast and libm.
+    hprintln!(
+        "bench_m0 cos_fast soft-float {} instructions",
+        measure(&trms, |r, _| [twinrotor_core::math::cos_fast(r.angle[0]), 0.0])
+    );
+    hprintln!(
+        "bench_m0 libm cos soft-float {} instructions",
+        measure(&trms, |r, _| [twinrotor_core::math::cos(r.angle[0]), 0.0])
+    );
     hprintln!(
         "bench_m0 state bytes: fuzzy f32 {}, fuzzy fixed {}",
         size_of::<FuzzyController>(),
