@@ -410,7 +410,8 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
 
     /// [`evaluate`](Self::evaluate) and a bound of the output's distance to the exact centroid
     /// of the same system (and to the `f32` engine, whose own rounding is included as a level
-    /// error of 2⁻²¹).
+    /// error of 2⁻²¹). For tests and analysis: the bound is computed in `f64`, which a core
+    /// without an FPU does in software; the control path is [`evaluate`](Self::evaluate).
     ///
     /// The computed moments are `Â = A + δA`, `M̂ = M + δM` (normalised output units, scaled),
     /// so `q̂ − q = (δM − q δA) / Â` with `|q| ≤ 1`. `|δA| ≤ E_A = D_A δs + R_A` with `δs` the
