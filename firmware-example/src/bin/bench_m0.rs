@@ -23,7 +23,7 @@ use cortex_m_semihosting::hprintln;
 use twinrotor_core::fuzzy::{FuzzyController, FuzzySystem};
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_firmware::qemu::exit;
-use twinrotor_firmware::session::Exit;
+use twinrotor_runtime::Exit;
 
 /// Steps per batch.
 const STEPS: usize = 500;
