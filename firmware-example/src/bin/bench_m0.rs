@@ -114,9 +114,18 @@ fn main() -> ! {
         twinrotor_firmware::controllers::dilqr(),
         twinrotor_firmware::controllers::ccpid(),
     ) {
-        hprintln!("bench_m0 lqr soft-float {} instructions/step", measure(&trms, step_of(&mut lqr)));
-        hprintln!("bench_m0 dilqr soft-float {} instructions/step", measure(&tras, step_of(&mut dilqr)));
-        hprintln!("bench_m0 ccpid soft-float {} instructions/step", measure(&tras, step_of(&mut ccpid)));
+        hprintln!(
+            "bench_m0 lqr soft-float {} instructions/step",
+            measure(&trms, step_of(&mut lqr))
+        );
+        hprintln!(
+            "bench_m0 dilqr soft-float {} instructions/step",
+            measure(&tras, step_of(&mut dilqr))
+        );
+        hprintln!(
+            "bench_m0 ccpid soft-float {} instructions/step",
+            measure(&tras, step_of(&mut ccpid))
+        );
     }
     // The controller around a system that costs nothing: input checks, scaling, saturation.
     #[derive(Clone, Copy)]
@@ -127,7 +136,10 @@ fn main() -> ! {
         }
     }
     let mut shell = FuzzyController::new(1e-3, Zero, twinrotor_core::fuzzy::FuzzyConfig::TASKIN);
-    hprintln!("bench_m0 fuzzy shell {} instructions/step", measure(&trms, step_of(&mut shell)));
+    hprintln!(
+        "bench_m0 fuzzy shell {} instructions/step",
+        measure(&trms, step_of(&mut shell))
+    );
     // The fuzzy system alone (one axis' normalised inputs).
     let fis = |fixed: bool| {
         move |r: &Reference, m: &Measurement| {
@@ -140,12 +152,21 @@ fn main() -> ! {
             [u, 0.0]
         }
     };
-    hprintln!("bench_m0 FIS soft-float {} instructions/evaluation", measure(&trms, fis(false)));
-    hprintln!("bench_m0 FIS fixed      {} instructions/evaluation", measure(&trms, fis(true)));
+    hprintln!(
+        "bench_m0 FIS soft-float {} instructions/evaluation",
+        measure(&trms, fis(false))
+    );
+    hprintln!(
+        "bench_m0 FIS fixed      {} instructions/evaluation",
+        measure(&trms, fis(true))
+    );
     // The feed-forward's cosine in soft-float, fast and libm.
     hprintln!(
         "bench_m0 cos_fast soft-float {} instructions",
-        measure(&trms, |r, _| [twinrotor_core::math::cos_fast(r.angle[0]), 0.0])
+        measure(&trms, |r, _| [
+            twinrotor_core::math::cos_fast(r.angle[0]),
+            0.0
+        ])
     );
     hprintln!(
         "bench_m0 libm cos soft-float {} instructions",
