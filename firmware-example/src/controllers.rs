@@ -33,8 +33,19 @@ pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
     CrossCoupledPid::new(TRAS.period_s, CrossCoupledPidConfig::TRAS)
 }
 
+/// The arming checksum of the rig constants (controllers whose gains are `twinrotor-core`
+/// constants: the host builds them from the same code).
+pub fn rig_checksum(rig: &crate::config::Rig) -> u32 {
+    twinrotor_runtime::config_checksum(rig)
+}
+
+/// The arming checksum of the TRAS constants and the exported DILQRC gains.
+pub fn dilqr_checksum() -> u32 {
+    twinrotor_runtime::dilqr_config_checksum(&TRAS, &gains::PLANES)
+}
+
 macro_rules! select {
-    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr) => {
+    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr) => {
         /// The controller this build runs.
         #[cfg(feature = $feature)]
         pub type Selected = $ty;
@@ -49,13 +60,32 @@ macro_rules! select {
         pub fn selected() -> Result<Selected, ConfigError> {
             $build
         }
+        /// The configuration checksum the host must send in `Arm`.
+        #[cfg(feature = $feature)]
+        pub fn selected_checksum() -> u32 {
+            $checksum
+        }
     };
 }
 
-select!("fuzzy", FuzzyController, Fuzzy, TRMS, Ok(fuzzy()));
-select!("lqr", LqrPid, Lqr, TRMS, lqr());
-select!("dilqr", Dilqr, Dilqr, TRAS, dilqr());
-select!("ccpid", CrossCoupledPid, Ccpid, TRAS, ccpid());
+select!(
+    "fuzzy",
+    FuzzyController,
+    Fuzzy,
+    TRMS,
+    Ok(fuzzy()),
+    rig_checksum(&TRMS)
+);
+select!("lqr", LqrPid, Lqr, TRMS, lqr(), rig_checksum(&TRMS));
+select!("dilqr", Dilqr, Dilqr, TRAS, dilqr(), dilqr_checksum());
+select!(
+    "ccpid",
+    CrossCoupledPid,
+    Ccpid,
+    TRAS,
+    ccpid(),
+    rig_checksum(&TRAS)
+);
 
 #[cfg(any(
     all(

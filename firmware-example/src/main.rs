@@ -16,8 +16,10 @@ use cortex_m_rt::entry;
 fn main() -> ! {
     #[cfg(feature = "qemu")]
     {
-        use twinrotor_firmware::controllers::{SELECTED_ID, SELECTED_RIG, selected};
-        twinrotor_firmware::qemu::run(selected(), SELECTED_ID, &SELECTED_RIG)
+        use twinrotor_firmware::controllers::{
+            SELECTED_ID, SELECTED_RIG, selected, selected_checksum,
+        };
+        twinrotor_firmware::qemu::run(selected(), SELECTED_ID, &SELECTED_RIG, selected_checksum())
     }
     #[cfg(feature = "stm32f4")]
     twinrotor_firmware::stm32f4::run()

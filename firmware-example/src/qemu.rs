@@ -21,7 +21,9 @@ use cortex_m::peripheral::syst::SystClkSource;
 use twinrotor_core::Controller;
 use twinrotor_core::antiwindup::ConfigError;
 use twinrotor_link::{ControllerId, Message};
-use twinrotor_runtime::{Exit, LinkSensor, NoMotors, Serial, Session, run_link, send};
+use twinrotor_runtime::{
+    ArmingConfig, Exit, LinkSensor, NoMotors, Serial, Session, run_link, send,
+};
 
 use crate::config::Rig;
 
@@ -274,6 +276,7 @@ fn session<C: Controller>(
     controller: Result<C, ConfigError>,
     id: ControllerId,
     rig: &Rig,
+    checksum: u32,
 ) -> Exit {
     let stop_fault = Message::Stop {
         reason: twinrotor_link::StopReason::FAULT,
@@ -283,19 +286,39 @@ fn session<C: Controller>(
         send(serial, &stop_fault);
         return Exit::Config;
     };
-    let mut session = Session::new(sensor, controller, NoMotors, id, rig);
+    let mut session = Session::new(
+        sensor,
+        controller,
+        NoMotors,
+        id,
+        rig,
+        checksum,
+        ArmingConfig::DEFAULT,
+    );
     run_link(serial, &mut session)
 }
 
 /// The PIL firmware: the link session on the semihosting pipes if the command line names them,
 /// else on UART0, until the host stops it.
-pub fn run<C: Controller>(controller: Result<C, ConfigError>, id: ControllerId, rig: &Rig) -> ! {
+/// `checksum` is what the host's `Arm` must carry (the rig constants and gains).
+pub fn run<C: Controller>(
+    controller: Result<C, ConfigError>,
+    id: ControllerId,
+    rig: &Rig,
+    checksum: u32,
+) -> ! {
     let Some(peripherals) = cortex_m::Peripherals::take() else {
         exit(Exit::Panic)
     };
     let end = match Pipes::from_cmdline() {
-        Some(mut pipes) => session(&mut pipes, controller, id, rig),
-        None => session(&mut Uart0::new(peripherals.SYST), controller, id, rig),
+        Some(mut pipes) => session(&mut pipes, controller, id, rig, checksum),
+        None => session(
+            &mut Uart0::new(peripherals.SYST),
+            controller,
+            id,
+            rig,
+            checksum,
+        ),
     };
     exit(end)
 }

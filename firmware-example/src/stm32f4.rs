@@ -19,12 +19,15 @@
 //!   in the USART2 interrupt (lockstep, like QEMU) and is answered with its `Command`; the
 //!   motor outputs are driven all the same. TIM5 is the link watchdog.
 //!
-//! Safe state: if no valid measurement arrives for [`LINK_TIMEOUT_TICKS`] periods, the sensor
-//! guard fails the next tick, so `ControlLoop` latches `Fault::Sensor` and stops both motors
-//! (duty 0) until the board is reset; the same happens on an implausible encoder reading. Every
-//! command after that carries the `INPUT` flag and a defmt error is logged. `Stop` from the host,
-//! or too many bad frames, stops the motors and resets the MCU (a new session with `Hello`).
-//! The H-bridge inputs need pull-downs so that they stay off during reset.
+//! Safe state: the board starts **disarmed** (motors off, commands zero, no latched fault) and
+//! drives the motors only after the host's `Arm` (matching handshake, enough valid readings;
+//! `twinrotor_runtime::arming`). While armed, more than `link_loss_periods` periods without a
+//! measurement (counted by TIM5), or a latched control-loop fault (an implausible encoder
+//! reading, ...), is a failsafe: motors off at once, every command flagged `FAILSAFE`, a defmt
+//! error logged, until the host sends `Disarm` and `Arm` again. Until the host's first frame the
+//! board repeats its `Hello` every [`HELLO_REPEAT_TICKS`] periods. `Stop` from the host, or too
+//! many bad frames, stops the motors and resets the MCU (a new session with `Hello`). The
+//! H-bridge inputs need pull-downs so that they stay off during reset.
 
 use core::cell::RefCell;
 
@@ -40,18 +43,20 @@ use stm32f4xx_hal::qei::Qei;
 use stm32f4xx_hal::rcc::Config;
 use stm32f4xx_hal::serial::{Rx, Tx};
 use stm32f4xx_hal::timer::{CounterHz, Event, PwmChannel};
-use twinrotor_core::hw::{AngleSensor, CommandLimit, HBridge, HBridgePair, QuadratureCounter};
-use twinrotor_core::{Measurement, Reference};
-use twinrotor_link::{Faults, FrameDecoder, LinkError, Message};
+use twinrotor_core::Reference;
+use twinrotor_core::hw::{CommandLimit, HBridge, HBridgePair, QuadratureCounter};
+use twinrotor_link::{ArmState, FrameDecoder, LinkError, Message};
 
 use crate::config::Rig;
-use crate::controllers::{SELECTED_ID, SELECTED_RIG, Selected, selected};
+use crate::controllers::{SELECTED_ID, SELECTED_RIG, Selected, selected, selected_checksum};
+#[cfg(feature = "hil")]
+use twinrotor_runtime::LatchCounts;
 #[cfg(feature = "hil")]
 use twinrotor_runtime::LinkSensor;
-use twinrotor_runtime::{Exit, LatchCounts, Received, Serial, Session, send};
+use twinrotor_runtime::{ArmingConfig, Exit, Received, Serial, Session, send};
 
-/// Periods without a valid measurement before the motors are stopped (at 1 ms: 50 ms).
-pub const LINK_TIMEOUT_TICKS: u32 = 50;
+/// Periods between two `Hello`s until the host's first frame (at 1 ms: 0.1 s).
+pub const HELLO_REPEAT_TICKS: u32 = 100;
 
 /// The link baud rate (`twinrotor-sim hil --baud`'s default).
 pub const BAUD: u32 = 921_600;
@@ -73,41 +78,6 @@ where
     }
 }
 
-/// Why the guarded sensor failed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, defmt::Format)]
-pub enum SensorError {
-    /// No valid measurement from the host for too long.
-    LinkLost,
-}
-
-/// A sensor that fails while the link is down: the control loop then latches its fault and
-/// stops the motors. The inner sensor is read on every tick all the same, so that the encoder
-/// counters stay tracked.
-pub struct LinkGuard<S> {
-    inner: S,
-    /// Set by the board before each tick.
-    pub link_ok: bool,
-}
-
-impl<S: LatchCounts> LatchCounts for LinkGuard<S> {
-    fn latch(&mut self, counts: [i32; 2]) {
-        self.inner.latch(counts);
-    }
-}
-
-impl<S: AngleSensor<Error = core::convert::Infallible>> AngleSensor for LinkGuard<S> {
-    type Error = SensorError;
-
-    fn read(&mut self) -> Result<Measurement, SensorError> {
-        let Ok(reading) = self.inner.read();
-        if self.link_ok {
-            Ok(reading)
-        } else {
-            Err(SensorError::LinkLost)
-        }
-    }
-}
-
 type Motors = HBridgePair<
     PwmChannel<TIM2, 0>,
     PA8<Output<PushPull>>,
@@ -116,9 +86,9 @@ type Motors = HBridgePair<
 >;
 
 #[cfg(not(feature = "hil"))]
-type Sensor = LinkGuard<twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<TIM4>>>;
+type Sensor = twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<TIM4>>;
 #[cfg(feature = "hil")]
-type Sensor = LinkGuard<LinkSensor>;
+type Sensor = LinkSensor;
 
 /// USART2 transmit half as the session's byte sink.
 struct Link {
@@ -149,8 +119,10 @@ struct Board {
     ticks_since_measurement: u32,
     /// The latest measurement's sequence number and reference.
     latest: Option<(u32, Reference)>,
-    /// A fault was logged already (log once, not every period).
-    fault_logged: bool,
+    /// The host has sent a frame (no more `Hello` repeats).
+    answered: bool,
+    /// The arming state last logged.
+    logged_state: ArmState,
 }
 
 static BOARD: Mutex<RefCell<Option<Board>>> = Mutex::new(RefCell::new(None));
@@ -166,26 +138,32 @@ fn with_board(f: impl FnOnce(&mut Board)) {
 impl Board {
     /// One control tick on the latest reference; the command goes back to the host.
     fn tick(&mut self) {
-        let link_ok = self.ticks_since_measurement <= LINK_TIMEOUT_TICKS;
-        self.session.sensor_mut().link_ok = link_ok;
-        if !link_ok {
-            self.session.flag(Faults::LINK);
-        }
         let (seq, reference) = self.latest.unwrap_or((0, Reference::default()));
         let reply = self.session.tick(seq, &reference);
-        if let Some(fault) = self.session.control().fault()
-            && !self.fault_logged
-        {
-            self.fault_logged = true;
-            defmt::error!("safe state (motors off): {}", fault);
-        }
+        self.log_state();
         send(&mut self.link, &reply);
     }
 
-    /// End the session: motors off (the loop's safe state), `Stop` if due, then reset the MCU.
+    /// Log each change of the arming state once (with the failsafe's cause).
+    fn log_state(&mut self) {
+        let arming = self.session.arming();
+        if arming.state() == self.logged_state {
+            return;
+        }
+        self.logged_state = arming.state();
+        match arming.state() {
+            ArmState::Failsafe => defmt::error!(
+                "failsafe (motors off): {}; loop fault {}",
+                arming.reason().as_str(),
+                self.session.control().fault()
+            ),
+            state => defmt::info!("arming state {}", state),
+        }
+    }
+
+    /// End the session: motors off, `Stop` if due, then reset the MCU.
     fn end(&mut self, exit: Exit) -> ! {
-        self.session.sensor_mut().link_ok = false;
-        let _ = self.session.tick(0, &Reference::default());
+        let _ = self.session.stop_motors();
         if let Some(reason) = exit.stop_reason() {
             send(&mut self.link, &Message::Stop { reason });
         }
@@ -200,6 +178,7 @@ impl Board {
                 counts,
                 reference,
             } => {
+                self.answered = true;
                 self.ticks_since_measurement = 0;
                 self.latest = Some((seq, reference));
                 #[cfg(feature = "hil")]
@@ -209,6 +188,11 @@ impl Board {
                 }
                 #[cfg(not(feature = "hil"))]
                 let _ = counts; // the rig's own encoders are the sensor
+            }
+            Received::Reply(reply) => {
+                self.answered = true;
+                self.log_state();
+                send(&mut self.link, &reply);
             }
             Received::Exit(exit) => self.end(exit),
             Received::Nothing => {}
@@ -222,13 +206,17 @@ fn TIM5() {
     with_board(|board| {
         let _ = board.tick_timer.wait(); // clear the update flag
         board.ticks_since_measurement = board.ticks_since_measurement.saturating_add(1);
+        if board.ticks_since_measurement > 1 {
+            // A whole period without a measurement (link loss past the limit: failsafe).
+            board.session.periods_lost(1);
+            board.log_state();
+        }
+        if !board.answered && board.ticks_since_measurement % HELLO_REPEAT_TICKS == 0 {
+            let hello = board.session.hello();
+            send(&mut board.link, &hello);
+        }
         #[cfg(not(feature = "hil"))]
         board.tick();
-        #[cfg(feature = "hil")]
-        if board.ticks_since_measurement == LINK_TIMEOUT_TICKS + 1 && board.latest.is_some() {
-            // The host went quiet mid-run: one tick with the guard failing stops the motors.
-            board.tick();
-        }
     });
 }
 
@@ -292,16 +280,21 @@ pub fn run() -> ! {
     let Some(inner) = inner else {
         panic!("invalid rate filter constants")
     };
-    let sensor = LinkGuard {
-        inner,
-        link_ok: false,
-    };
+    let sensor = inner;
 
     let controller = match selected() {
         Ok(c) => c,
         Err(e) => panic!("controller configuration rejected: {:?}", e),
     };
-    let session = Session::new(sensor, controller, motors, SELECTED_ID, rig);
+    let session = Session::new(
+        sensor,
+        controller,
+        motors,
+        SELECTED_ID,
+        rig,
+        selected_checksum(),
+        ArmingConfig::DEFAULT,
+    );
 
     // Link.
     let serial = match dp
@@ -330,9 +323,10 @@ pub fn run() -> ! {
         rx,
         decoder: FrameDecoder::new(),
         tick_timer,
-        ticks_since_measurement: LINK_TIMEOUT_TICKS + 1,
+        ticks_since_measurement: 0,
         latest: None,
-        fault_logged: false,
+        answered: false,
+        logged_state: ArmState::Disarmed,
     };
     cortex_m::interrupt::free(|cs| BOARD.borrow(cs).replace(Some(board)));
     defmt::info!(

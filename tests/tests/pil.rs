@@ -19,12 +19,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, StopReason, encode};
+use twinrotor_link::{ArmState, Faults, MAX_FRAME_LEN, Message, StatusReason, StopReason, encode};
 use twinrotor_sim::controllers::ControllerKind;
 use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
 use twinrotor_sim::pil::lockstep::first_difference;
 use twinrotor_sim::pil::{
-    PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Target, Timeouts, summary,
+    Answer, HostRuntime, PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Status,
+    Target, Timeouts, handshake, summary,
 };
 use twinrotor_sim::scenario;
 
@@ -290,6 +291,127 @@ fn firmware_flags_corrupt_frames_then_gives_up() {
         }
     );
     assert_eq!(qemu.wait_exit(timeout), Some(Some(4)));
+}
+
+/// What a target answered to one scripted message.
+#[derive(Debug, PartialEq)]
+enum Reply {
+    Command(Answer),
+    Status(Status),
+}
+
+/// Link loss mid-run and re-arming, scripted: readings and `Arm` until armed, armed periods,
+/// a gap of 60 periods (more than the 50 the firmware tolerates), an `Arm` refused in failsafe,
+/// `Disarm`, fresh readings and `Arm` again.
+fn link_loss_script(target: &mut dyn Target, kind: ControllerKind) -> Vec<Reply> {
+    let handshake = handshake(kind).unwrap();
+    let mut replies = Vec::new();
+    let mut seq = 0;
+    let send = |target: &mut dyn Target, msg: Message, replies: &mut Vec<Reply>| {
+        let reply = match msg {
+            Message::Measurement { .. } => Reply::Command(target.exchange(&msg).unwrap()),
+            _ => Reply::Status(target.request(&msg).unwrap()),
+        };
+        replies.push(reply);
+    };
+    let arm_until_armed = |target: &mut dyn Target, seq: &mut u32, replies: &mut Vec<Reply>| {
+        for _ in 0..100 {
+            send(target, measurement(*seq), replies);
+            *seq += 1;
+            send(target, handshake.arm_request(), replies);
+            if matches!(replies.last(), Some(Reply::Status(s)) if s.state == ArmState::Armed) {
+                return;
+            }
+        }
+        panic!("never armed: {replies:?}");
+    };
+    target.start().unwrap();
+    arm_until_armed(target, &mut seq, &mut replies);
+    for _ in 0..20 {
+        send(target, measurement(seq), &mut replies);
+        seq += 1;
+    }
+    seq += 60; // the link is lost for 60 periods
+    send(target, measurement(seq), &mut replies);
+    seq += 1;
+    send(target, handshake.arm_request(), &mut replies);
+    send(target, Message::Disarm, &mut replies);
+    arm_until_armed(target, &mut seq, &mut replies);
+    for _ in 0..20 {
+        send(target, measurement(seq), &mut replies);
+        seq += 1;
+    }
+    target.finish().unwrap();
+    replies
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_link_loss_is_a_failsafe_and_rearming_needs_disarm() {
+    require_qemu();
+    let kind = ControllerKind::Dilqr;
+    let mut qemu = QemuTarget::start(&QemuConfig::default(), &elf(kind)).unwrap();
+    let firmware = link_loss_script(&mut qemu, kind);
+    let host = link_loss_script(&mut HostRuntime::new(kind).unwrap(), kind);
+    assert_eq!(
+        firmware, host,
+        "the firmware's arming path differs from the runtime on the host"
+    );
+
+    // What happened, in order: disarmed readings (zero, DISARMED) until Arm succeeded.
+    let armed_at = firmware
+        .iter()
+        .position(|r| matches!(r, Reply::Status(s) if s.state == ArmState::Armed))
+        .unwrap();
+    // `ArmingConfig::DEFAULT` needs 10 readings: 10 refused-or-accepted Arm requests.
+    assert_eq!(armed_at, 2 * 10 - 1, "{firmware:?}");
+    for r in &firmware[..armed_at] {
+        match r {
+            Reply::Command(a) => {
+                assert_eq!(a.u, [0.0; 2]);
+                assert!(a.faults.contains(Faults::DISARMED));
+            }
+            Reply::Status(s) => assert_eq!(s.reason, StatusReason::NOT_ENOUGH_READINGS),
+        }
+    }
+    // Armed: real commands, no arming flags.
+    let armed = &firmware[armed_at + 1..armed_at + 21];
+    assert!(armed.iter().all(|r| matches!(r,
+        Reply::Command(a) if !a.faults.contains(Faults::DISARMED) && !a.faults.contains(Faults::FAILSAFE))));
+    assert!(
+        armed
+            .iter()
+            .any(|r| matches!(r, Reply::Command(a) if a.u != [0.0; 2]))
+    );
+    // The gap: failsafe, motors off, reported on the command and by the refused Arm.
+    match &firmware[armed_at + 21..armed_at + 24] {
+        [
+            Reply::Command(lost),
+            Reply::Status(refused),
+            Reply::Status(disarmed),
+        ] => {
+            assert_eq!(lost.u, [0.0; 2]);
+            assert!(lost.faults.contains(Faults::FAILSAFE | Faults::SEQUENCE));
+            assert_eq!(
+                (refused.state, refused.reason),
+                (ArmState::Failsafe, StatusReason::LINK_LOST)
+            );
+            assert_eq!(
+                (disarmed.state, disarmed.valid_readings),
+                (ArmState::Disarmed, 0)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // Re-armed after 10 fresh readings, and driving again.
+    match firmware.last() {
+        Some(Reply::Command(a)) => {
+            assert!(!a.faults.contains(Faults::DISARMED) && !a.faults.contains(Faults::FAILSAFE));
+            assert_ne!(a.u, [0.0; 2], "{a:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
 }
 
 /// Run an ELF under QEMU with `-icount shift=0`; its stdout (bounded wait, killed on timeout).

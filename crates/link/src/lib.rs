@@ -26,9 +26,14 @@
 //! | `Measurement` | 25–46  | 32      |
 //! | `Command`     | 15–19  | 17      |
 //! | `Stop`        | 6      | 6       |
+//! | `Arm`         | 9–19   | 14      |
+//! | `Disarm`      | 5      | 5       |
+//! | `Status`      | 8–10   | 8       |
 //!
-//! Session: the firmware sends `Hello`, then answers each `Measurement` with a `Command`
-//! carrying the same `seq`; either side ends with `Stop`.
+//! Session: the firmware sends `Hello` (repeated until the host's first byte); the host sends
+//! `Measurement`s, each answered with a `Command` carrying the same `seq` (zero while the
+//! firmware is not armed); `Arm` and `Disarm` are answered with `Status`; either side ends
+//! with `Stop`.
 //!
 //! # What the CRC guarantees
 //!
@@ -70,5 +75,8 @@ mod tests;
 pub use decoder::{Decoder, FrameDecoder, Frames};
 pub use error::LinkError;
 pub use frame::{CRC_LEN, DELIMITER, MAX_DECODED_LEN, MAX_FRAME_LEN, encode};
-pub use message::{ControllerId, Faults, MAX_PAYLOAD_LEN, Message, PROTOCOL_VERSION, StopReason};
+pub use message::{
+    ArmState, ControllerId, Faults, MAX_PAYLOAD_LEN, Message, PROTOCOL_VERSION, StatusReason,
+    StopReason,
+};
 pub use sequence::SequenceCheck;

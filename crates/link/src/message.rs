@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Version of this protocol, sent in [`Message::Hello`]. Bump it on any change of [`Message`].
-pub const PROTOCOL_VERSION: u16 = 1;
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// One message between firmware and host plant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -50,6 +50,33 @@ pub enum Message {
         /// Why the run ends.
         reason: StopReason,
     },
+    /// Host → firmware: drive the motors from now on. The firmware arms only if every field
+    /// equals its own and it has seen enough valid readings; it answers with [`Message::Status`].
+    Arm {
+        /// The host's [`PROTOCOL_VERSION`].
+        protocol_version: u16,
+        /// The controller the host expects.
+        controller: ControllerId,
+        /// The control period the host runs, µs.
+        period_us: u32,
+        /// The checksum of the rig constants and gains the host expects (see the runtime's
+        /// `config_checksum`).
+        config_checksum: u32,
+    },
+    /// Host → firmware: motors off, back to [`ArmState::Disarmed`] (also the only way out of
+    /// [`ArmState::Failsafe`]); answered with [`Message::Status`].
+    Disarm,
+    /// Firmware → host: the arming state, the answer to [`Message::Arm`] and
+    /// [`Message::Disarm`].
+    Status {
+        /// The state after the request.
+        state: ArmState,
+        /// Why the state is what it is (a refused arming, the cause of a failsafe), or
+        /// [`StatusReason::NONE`].
+        reason: StatusReason,
+        /// Valid readings in a row since the firmware last disarmed (saturates).
+        valid_readings: u16,
+    },
 }
 
 impl Message {
@@ -57,14 +84,18 @@ impl Message {
     pub const fn seq(&self) -> Option<u32> {
         match self {
             Self::Measurement { seq, .. } | Self::Command { seq, .. } => Some(*seq),
-            Self::Hello { .. } | Self::Stop { .. } => None,
+            Self::Hello { .. }
+            | Self::Stop { .. }
+            | Self::Arm { .. }
+            | Self::Disarm
+            | Self::Status { .. } => None,
         }
     }
 }
 
 /// Number of [`Message`] variants: variant indices `0..MESSAGE_KINDS` are known, any other
 /// index is [`crate::LinkError::UnknownMessage`]. Checked against the enum by the tests.
-pub(crate) const MESSAGE_KINDS: u32 = 4;
+pub(crate) const MESSAGE_KINDS: u32 = 7;
 
 /// The controller running on the firmware. Wire: varint variant index in declaration order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -102,14 +133,21 @@ impl Faults {
     pub const SEQUENCE: Self = Self(1 << 3);
     /// The firmware rejected at least one frame since its previous command.
     pub const LINK: Self = Self(1 << 4);
+    /// The firmware is not armed: the motors are off and the command is zero.
+    pub const DISARMED: Self = Self(1 << 5);
+    /// The firmware is in failsafe (link loss, watchdog, a latched control-loop fault): the
+    /// motors are off until the host disarms and arms again.
+    pub const FAILSAFE: Self = Self(1 << 6);
 
     /// Every defined flag with its name, in bit order (for reports: "SATURATED on 10 periods").
-    pub const NAMED: [(Self, &'static str); 5] = [
+    pub const NAMED: [(Self, &'static str); 7] = [
         (Self::INPUT, "INPUT"),
         (Self::SATURATED, "SATURATED"),
         (Self::OVERRUN, "OVERRUN"),
         (Self::SEQUENCE, "SEQUENCE"),
         (Self::LINK, "LINK"),
+        (Self::DISARMED, "DISARMED"),
+        (Self::FAILSAFE, "FAILSAFE"),
     ];
 
     /// Flags from their wire byte (unknown bits kept).
@@ -185,6 +223,71 @@ impl StopReason {
     }
 }
 
+/// The firmware's arming state (see the runtime's arming state machine).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ArmState {
+    /// Motors off; waiting for a valid `Arm`.
+    Disarmed,
+    /// Motors driven by the controller.
+    Armed,
+    /// Motors off after a failure; only `Disarm` leaves it.
+    Failsafe,
+}
+
+/// Why the firmware is in its [`ArmState`] (one byte on the wire; unknown codes kept).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[serde(transparent)]
+pub struct StatusReason(u8);
+
+impl StatusReason {
+    /// Nothing to report.
+    pub const NONE: Self = Self(0);
+    /// Arming refused: the host's protocol version differs.
+    pub const VERSION_MISMATCH: Self = Self(1);
+    /// Arming refused: the host expects another controller.
+    pub const CONTROLLER_MISMATCH: Self = Self(2);
+    /// Arming refused: the host runs another control period.
+    pub const PERIOD_MISMATCH: Self = Self(3);
+    /// Arming refused: the host expects other rig constants or gains.
+    pub const CHECKSUM_MISMATCH: Self = Self(4);
+    /// Arming refused: not enough valid readings in a row yet.
+    pub const NOT_ENOUGH_READINGS: Self = Self(5);
+    /// Failsafe: no valid measurement for more than the configured number of periods.
+    pub const LINK_LOST: Self = Self(6);
+    /// Failsafe: the watchdog expired (a control tick came too late).
+    pub const WATCHDOG: Self = Self(7);
+    /// Failsafe (or arming refused): the control loop latched a fault.
+    pub const LOOP_FAULT: Self = Self(8);
+
+    /// A reason from its wire byte.
+    pub const fn from_code(code: u8) -> Self {
+        Self(code)
+    }
+
+    /// The wire byte.
+    pub const fn code(self) -> u8 {
+        self.0
+    }
+
+    /// A short name for reports (`"unknown"` for a code this version does not define).
+    pub const fn as_str(self) -> &'static str {
+        match self.0 {
+            0 => "none",
+            1 => "protocol version mismatch",
+            2 => "controller mismatch",
+            3 => "control period mismatch",
+            4 => "rig/gains checksum mismatch",
+            5 => "not enough valid readings",
+            6 => "link lost",
+            7 => "watchdog expired",
+            8 => "control-loop fault",
+            _ => "unknown",
+        }
+    }
+}
+
 /// Longest postcard varint for an unsigned integer of `bits` bits (7 value bits per byte;
 /// signed integers are zigzag-mapped to unsigned of the same width first).
 const fn varint_max(bits: usize) -> usize {
@@ -200,10 +303,15 @@ const HELLO_MAX: usize = TAG + varint_max(16) + TAG + varint_max(32);
 const MEASUREMENT_MAX: usize = TAG + varint_max(32) + varint_max(64) + 2 * varint_max(32) + 4 * F32;
 const COMMAND_MAX: usize = TAG + varint_max(32) + 2 * F32 + U8;
 const STOP_MAX: usize = TAG + U8;
+const ARM_MAX: usize = TAG + varint_max(16) + TAG + 2 * varint_max(32);
+const STATUS_MAX: usize = TAG + TAG + U8 + varint_max(16);
 
 const fn max(a: usize, b: usize) -> usize {
     if a > b { a } else { b }
 }
 
 /// Longest postcard encoding of any [`Message`] (a `Measurement` with maximal varints).
-pub const MAX_PAYLOAD_LEN: usize = max(max(HELLO_MAX, MEASUREMENT_MAX), max(COMMAND_MAX, STOP_MAX));
+pub const MAX_PAYLOAD_LEN: usize = max(
+    max(max(HELLO_MAX, MEASUREMENT_MAX), max(COMMAND_MAX, STOP_MAX)),
+    max(max(ARM_MAX, TAG), STATUS_MAX),
+);

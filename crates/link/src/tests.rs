@@ -102,6 +102,24 @@ fn fields(msg: &Message) -> Vec<u64> {
             v
         }
         Message::Stop { reason } => vec![3, reason.code().into()],
+        Message::Arm {
+            protocol_version,
+            controller,
+            period_us,
+            config_checksum,
+        } => vec![
+            4,
+            protocol_version.into(),
+            controller as u64,
+            period_us.into(),
+            config_checksum.into(),
+        ],
+        Message::Disarm => vec![5],
+        Message::Status {
+            state,
+            reason,
+            valid_readings,
+        } => vec![6, state as u64, reason.code().into(), valid_readings.into()],
     }
 }
 
@@ -177,13 +195,28 @@ fn samples() -> Vec<Message> {
         Message::Stop {
             reason: StopReason::from_code(u8::MAX),
         },
+        Message::Arm {
+            protocol_version: u16::MAX,
+            controller: ControllerId::Fuzzy,
+            period_us: 0,
+            config_checksum: u32::MAX,
+        },
+        Message::Disarm,
+        Message::Status {
+            state: ArmState::Failsafe,
+            reason: StatusReason::from_code(u8::MAX),
+            valid_readings: u16::MAX,
+        },
     ];
     for m in &all {
         match m {
             Message::Hello { .. }
             | Message::Measurement { .. }
             | Message::Command { .. }
-            | Message::Stop { .. } => {}
+            | Message::Stop { .. }
+            | Message::Arm { .. }
+            | Message::Disarm
+            | Message::Status { .. } => {}
         }
     }
     all
@@ -211,6 +244,18 @@ fn worst_cases() -> Vec<Message> {
         },
         Message::Stop {
             reason: StopReason::from_code(0xFF),
+        },
+        Message::Arm {
+            protocol_version: u16::MAX,
+            controller: ControllerId::Ccpid,
+            period_us: u32::MAX,
+            config_checksum: u32::MAX,
+        },
+        Message::Disarm,
+        Message::Status {
+            state: ArmState::Failsafe,
+            reason: StatusReason::from_code(0xFF),
+            valid_readings: u16::MAX,
         },
     ]
 }
@@ -241,7 +286,7 @@ fn cobs_matches_textbook_vectors() {
 
 #[test]
 fn frames_match_hand_written_postcard_bytes() {
-    let cases: [(Message, &[u8]); 4] = [
+    let cases: [(Message, &[u8]); 7] = [
         (
             Message::Hello {
                 protocol_version: 1,
@@ -280,6 +325,26 @@ fn frames_match_hand_written_postcard_bytes() {
                 reason: StopReason::PROTOCOL,
             },
             &[0x03, 0x03],
+        ),
+        (
+            Message::Arm {
+                protocol_version: 2,
+                controller: ControllerId::Dilqr,
+                period_us: 1_000,
+                config_checksum: 0x0102_0304,
+            },
+            // tag 4, varint 2, variant 2, 1000 -> E8 07, 0x01020304 -> 84 86 88 08
+            &[0x04, 0x02, 0x02, 0xE8, 0x07, 0x84, 0x86, 0x88, 0x08],
+        ),
+        (Message::Disarm, &[0x05]),
+        (
+            Message::Status {
+                state: ArmState::Armed,
+                reason: StatusReason::NONE,
+                valid_readings: 200,
+            },
+            // tag 6, variant 1, code 0, 200 -> C8 01
+            &[0x06, 0x01, 0x00, 0xC8, 0x01],
         ),
     ];
     for (msg, payload) in cases {
@@ -378,9 +443,10 @@ fn bad_crc_is_rejected() {
 
 #[test]
 fn unknown_message_type_is_named() {
+    // The first index past the last variant (`Status`, 6).
     assert_eq!(
-        decode(&raw_frame(&with_crc(&[0x04, 0x00]))),
-        [Err(LinkError::UnknownMessage { tag: 4 })]
+        decode(&raw_frame(&with_crc(&[0x07, 0x00]))),
+        [Err(LinkError::UnknownMessage { tag: 7 })]
     );
     // Two-byte varint index 200.
     assert_eq!(
@@ -603,6 +669,31 @@ fn any_message() -> impl Strategy<Value = Message> {
         any::<u8>().prop_map(|r| Message::Stop {
             reason: StopReason::from_code(r)
         }),
+        (
+            any::<u16>(),
+            prop::sample::select(&CONTROLLERS[..]),
+            any_u32(),
+            any_u32()
+        )
+            .prop_map(
+                |(protocol_version, controller, period_us, config_checksum)| Message::Arm {
+                    protocol_version,
+                    controller,
+                    period_us,
+                    config_checksum
+                }
+            ),
+        Just(Message::Disarm),
+        (
+            prop::sample::select(&[ArmState::Disarmed, ArmState::Armed, ArmState::Failsafe][..]),
+            any::<u8>(),
+            any::<u16>()
+        )
+            .prop_map(|(state, reason, valid_readings)| Message::Status {
+                state,
+                reason: StatusReason::from_code(reason),
+                valid_readings
+            }),
     ]
 }
 

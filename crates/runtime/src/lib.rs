@@ -10,6 +10,9 @@
 //! - [`session`]: the link session ([`Session`], [`run_link`]): handshake, configuration
 //!   announcement, bad-frame and sequence checks, one `ControlLoop` tick per measurement, the
 //!   command and its fault flags.
+//! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
+//!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
+//!   loss, watchdog expiry or a latched control-loop fault.
 //!
 //! The QEMU board and the NUCLEO-F401RE run it; the host simulator runs it too
 //! (`twinrotor-sim run --sensor encoder`, and the prediction that PIL and HIL runs must equal
@@ -25,10 +28,17 @@
     )
 )]
 
+pub mod arming;
+pub mod checksum;
 pub mod rig;
 pub mod sensor;
 pub mod session;
 
+#[cfg(test)]
+mod tests;
+
+pub use arming::{Arming, ArmingConfig, Handshake};
+pub use checksum::{config_checksum, dilqr_config_checksum};
 pub use rig::{Rig, TRAS, TRMS};
 pub use sensor::{Latch, LatchCounts, LinkSensor};
-pub use session::{Exit, NoMotors, Received, Serial, Session, run_link, send};
+pub use session::{Exit, Gate, NoMotors, Received, Serial, Session, run_link, send};

@@ -4,22 +4,29 @@
 //! firmware ── Hello (repeated until the host's first byte) ──► host
 //!          ◄─ Measurement{seq, counts, reference} ────────────     once per control period
 //!             counts → LinkSensor → ControlLoop::tick → controller.step
-//!          ── Command{seq, u, faults} ────────────────────────►
+//!          ── Command{seq, u, faults} ────────────────────────►    u = 0 unless armed
+//!          ◄─ Arm{version, controller, period, checksum} ─────     after N valid readings
+//!          ── Status{state, reason, valid_readings} ──────────►
+//!          ◄─ Disarm ──────────────────────────────────────────    (the way out of failsafe)
+//!          ── Status ─────────────────────────────────────────►
 //!          ◄─ Stop ────────────────────────────────────────────     end of run: exit
 //! ```
 //!
 //! The tick goes through `twinrotor_core::hw::ControlLoop` (plausibility checks, latched fault,
-//! safe command). The host runs this same code to predict a PIL or HIL run bit for bit.
+//! safe command) and the arming state machine ([`crate::arming`]): the actuators sit behind a
+//! [`Gate`] that is open only while armed. The host runs this same code to predict a PIL or
+//! HIL run bit for bit.
 
 use core::convert::Infallible;
 
 use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop};
 use twinrotor_core::{Controller, Reference};
 use twinrotor_link::{
-    ControllerId, Faults, FrameDecoder, LinkError, MAX_FRAME_LEN, Message, PROTOCOL_VERSION,
-    SequenceCheck, StopReason, encode,
+    ArmState, ControllerId, Faults, FrameDecoder, LinkError, MAX_FRAME_LEN, Message,
+    PROTOCOL_VERSION, SequenceCheck, StopReason, encode,
 };
 
+use crate::arming::{Arming, ArmingConfig, Handshake};
 use crate::rig::Rig;
 use crate::sensor::LatchCounts;
 
@@ -31,7 +38,8 @@ pub enum Exit {
     Done,
     /// The host sent `Stop` with another reason: exit code 2.
     StoppedByHost,
-    /// The host sent a message the firmware never expects (`Hello`, `Command`): exit code 3.
+    /// The host sent a message the firmware never expects (`Hello`, `Command`, `Status`):
+    /// exit code 3.
     Protocol,
     /// Too many bad frames in a row: exit code 4.
     Link,
@@ -107,6 +115,48 @@ impl Actuators for NoMotors {
     }
 }
 
+/// The actuators behind the arming state: commands pass only while open; closed, every write
+/// is a stop.
+#[derive(Debug)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Gate<A> {
+    inner: A,
+    open: bool,
+}
+
+impl<A: Actuators> Gate<A> {
+    /// Closed.
+    pub const fn new(inner: A) -> Self {
+        Self { inner, open: false }
+    }
+
+    /// Commands pass.
+    pub const fn is_open(&self) -> bool {
+        self.open
+    }
+
+    /// The actuators (e.g. for a board's own use of the pins).
+    pub fn inner_mut(&mut self) -> &mut A {
+        &mut self.inner
+    }
+}
+
+impl<A: Actuators> Actuators for Gate<A> {
+    type Error = A::Error;
+
+    fn apply(&mut self, command: &twinrotor_core::Command) -> Result<(), A::Error> {
+        if self.open {
+            self.inner.apply(command)
+        } else {
+            self.inner.stop()
+        }
+    }
+
+    fn stop(&mut self) -> Result<(), A::Error> {
+        self.inner.stop()
+    }
+}
+
 /// What a received frame asks the firmware to do.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Received {
@@ -119,6 +169,8 @@ pub enum Received {
         /// Reference of this tick.
         reference: Reference,
     },
+    /// Send this answer (the `Status` after an `Arm` or a `Disarm`).
+    Reply(Message),
     /// End the run.
     Exit(Exit),
     /// Nothing to do (a bad frame that is not yet fatal).
@@ -128,7 +180,8 @@ pub enum Received {
 /// The protocol state and the control loop of one run.
 #[derive(Debug)]
 pub struct Session<S, C, A> {
-    control: ControlLoop<S, C, A>,
+    control: ControlLoop<S, C, Gate<A>>,
+    arming: Arming,
     hello: Message,
     limits: [f32; 2],
     sequence: SequenceCheck,
@@ -138,16 +191,26 @@ pub struct Session<S, C, A> {
 }
 
 impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
-    /// A session running `controller` (announced as `id`) on `rig`.
-    pub fn new(sensor: S, controller: C, actuators: A, id: ControllerId, rig: &Rig) -> Self {
+    /// A session running `controller` (announced as `id`) on `rig`, disarmed; it arms for a
+    /// host whose handshake carries `config_checksum` ([`crate::checksum`]).
+    pub fn new(
+        sensor: S,
+        controller: C,
+        actuators: A,
+        id: ControllerId,
+        rig: &Rig,
+        config_checksum: u32,
+        arming: ArmingConfig,
+    ) -> Self {
         Self {
             control: ControlLoop::new(
                 sensor,
                 controller,
-                actuators,
+                Gate::new(actuators),
                 rig.plausibility,
                 rig.max_angle_step,
             ),
+            arming: Arming::new(Handshake::new(id, rig.period_us, config_checksum), arming),
             hello: hello(id, rig),
             limits: rig.limits,
             sequence: SequenceCheck::new(),
@@ -172,9 +235,16 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 ..
             }) => {
                 self.bad_frames = 0;
-                if self.sequence.check(seq).is_err() {
+                if let Err(LinkError::SequenceGap { expected, received }) = self.sequence.check(seq)
+                {
                     self.pending |= Faults::SEQUENCE;
+                    // A forward jump: that many periods had no measurement.
+                    let lost = received.wrapping_sub(expected);
+                    if lost < 1 << 31 {
+                        self.periods_lost(lost);
+                    }
                 }
+                self.arming.measurement_received();
                 Received::Measurement {
                     seq,
                     counts,
@@ -188,7 +258,37 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 Received::Exit(Exit::Done)
             }
             Ok(Message::Stop { .. }) => Received::Exit(Exit::StoppedByHost),
-            Ok(Message::Hello { .. } | Message::Command { .. }) => Received::Exit(Exit::Protocol),
+            Ok(Message::Arm {
+                protocol_version,
+                controller,
+                period_us,
+                config_checksum,
+            }) => {
+                self.bad_frames = 0;
+                let handshake = Handshake {
+                    protocol_version,
+                    controller,
+                    period_us,
+                    config_checksum,
+                };
+                if self.arming.arm(&handshake, self.control.fault().is_some()) {
+                    // Armed: the controller starts from its initial state, the jump check
+                    // from no previous reading.
+                    self.control.clear_fault();
+                }
+                self.sync_gate();
+                Received::Reply(self.arming.status())
+            }
+            Ok(Message::Disarm) => {
+                self.bad_frames = 0;
+                self.arming.disarm();
+                self.control.clear_fault();
+                self.sync_gate();
+                Received::Reply(self.arming.status())
+            }
+            Ok(Message::Hello { .. } | Message::Command { .. } | Message::Status { .. }) => {
+                Received::Exit(Exit::Protocol)
+            }
             Err(_) => {
                 self.pending |= Faults::LINK;
                 self.bad_frames = self.bad_frames.saturating_add(1);
@@ -201,33 +301,76 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
         }
     }
 
-    /// One control tick (the sensor must already hold this tick's reading) and its answer.
+    /// One control tick (the sensor must already hold this tick's reading) and its answer:
+    /// the controller's command while armed, zero otherwise.
     pub fn tick(&mut self, seq: u32, reference: &Reference) -> Message {
         let report = self.control.tick(reference);
+        self.arming.reading(report.fault.is_none());
+        self.sync_gate();
         let mut faults = core::mem::replace(&mut self.pending, Faults::NONE);
         if report.fault.is_some() {
             // The loop latched a fault and commands zero (the link has no finer flag).
             faults |= Faults::INPUT;
         }
-        let at_limit = report
-            .command
-            .u
-            .iter()
-            .zip(self.limits)
-            .any(|(u, limit)| u.abs() >= limit);
+        let u = match self.arming.state() {
+            ArmState::Armed => report.command.u,
+            ArmState::Disarmed => {
+                faults |= Faults::DISARMED;
+                [0.0; 2]
+            }
+            ArmState::Failsafe => {
+                faults |= Faults::FAILSAFE;
+                [0.0; 2]
+            }
+        };
+        let at_limit = u.iter().zip(self.limits).any(|(u, limit)| u.abs() >= limit);
         if at_limit {
             faults |= Faults::SATURATED;
         }
-        Message::Command {
-            seq,
-            u: report.command.u,
-            faults,
-        }
+        Message::Command { seq, u, faults }
+    }
+
+    /// `periods` control periods passed without a valid measurement (the board's timer): more
+    /// than the configured number while armed is a link loss (failsafe, motors off at once).
+    pub fn periods_lost(&mut self, periods: u32) {
+        self.arming.periods_lost(periods);
+        self.sync_gate();
+    }
+
+    /// The watchdog expired: failsafe if armed, motors off at once.
+    pub fn watchdog_expired(&mut self) {
+        self.arming.watchdog_expired();
+        self.sync_gate();
+    }
+
+    /// End of session: disarm and stop the motors now; `false` if the stop failed.
+    pub fn stop_motors(&mut self) -> bool {
+        self.arming.disarm();
+        let gate = self.control.actuators_mut();
+        gate.open = false;
+        gate.inner.stop().is_ok()
+    }
+
+    /// The arming state machine.
+    pub fn arming(&self) -> &Arming {
+        &self.arming
     }
 
     /// The control loop (e.g. for its latched fault).
-    pub fn control(&self) -> &ControlLoop<S, C, A> {
+    pub fn control(&self) -> &ControlLoop<S, C, Gate<A>> {
         &self.control
+    }
+
+    /// Open the gate while armed; on closing it, stop the motors now rather than at the next
+    /// tick.
+    fn sync_gate(&mut self) {
+        let enabled = self.arming.motors_enabled();
+        let gate = self.control.actuators_mut();
+        if gate.open && !enabled {
+            // A failed stop is reported by the next tick's `actuated` (it stops again).
+            let _ = gate.inner.stop();
+        }
+        gate.open = enabled;
     }
 
     /// The sensor (e.g. to tell a guard that the link is lost before the next tick).
@@ -243,7 +386,8 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
 
 impl<S: AngleSensor + LatchCounts, C: Controller, A: Actuators> Session<S, C, A> {
     /// Handle one frame from the host on a board whose sensor is the link: a measurement is
-    /// latched and ticked and its `Command` returned as `Ok(Some(_))`; `Err` ends the run.
+    /// latched and ticked and its `Command` returned as `Ok(Some(_))`, an `Arm` or `Disarm`
+    /// answered with its `Status`; `Err` ends the run.
     pub fn on_frame(&mut self, frame: Result<Message, LinkError>) -> Result<Option<Message>, Exit> {
         match self.receive(frame) {
             Received::Measurement {
@@ -254,6 +398,7 @@ impl<S: AngleSensor + LatchCounts, C: Controller, A: Actuators> Session<S, C, A>
                 self.sensor_mut().latch(counts);
                 Ok(Some(self.tick(seq, &reference)))
             }
+            Received::Reply(reply) => Ok(Some(reply)),
             Received::Exit(exit) => Err(exit),
             Received::Nothing => Ok(None),
         }

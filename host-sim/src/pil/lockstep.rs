@@ -8,11 +8,17 @@
 //!
 //! The target only ever sees integer counts, so it must turn them into angles and rates itself,
 //! exactly as firmware reading timers in encoder mode does.
+//!
+//! Before tick 0 the target is armed: the host sends the measurement of tick 0 (the plant at
+//! rest, not stepped) and an `Arm` after each, until the firmware has seen enough valid
+//! readings and arms; those answers (zero, flagged `DISARMED`) are not part of the run. Arming
+//! resets the controller, so the run's first command is its first step, as in `run`.
 
 use std::time::{Duration, Instant};
 
-use twinrotor_link::{ControllerId, Faults, Message, PROTOCOL_VERSION};
+use twinrotor_link::{ArmState, ControllerId, Faults, Message, PROTOCOL_VERSION, StatusReason};
 use twinrotor_plant::{Plant, step_zoh};
+use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
 use crate::scenario::Scenario;
@@ -44,8 +50,51 @@ pub trait Target {
     fn start(&mut self) -> Result<Hello, PilError>;
     /// Send one `Measurement` and return the `Command` that answers it (same `seq`).
     fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError>;
+    /// Send an `Arm` or `Disarm` and return the `Status` that answers it.
+    fn request(&mut self, request: &Message) -> Result<Status, PilError>;
     /// End the run (send `Stop`, wait for the target to finish).
     fn finish(&mut self) -> Result<(), PilError>;
+}
+
+/// The firmware's arming state, as its `Status` reports it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Status {
+    /// The state.
+    pub state: ArmState,
+    /// Why.
+    pub reason: StatusReason,
+    /// Valid readings in a row.
+    pub valid_readings: u16,
+}
+
+/// Measurements offered before giving up on arming (the firmware needs far fewer).
+pub const MAX_ARMING_READINGS: u32 = 1_000;
+
+/// Arm `target` with `handshake`: send `measurement` (with sequence numbers from 0) and an
+/// `Arm` after each until the firmware arms; the sequence number of the first tick after.
+pub fn arm(
+    target: &mut dyn Target,
+    handshake: &Handshake,
+    measurement: impl Fn(u32) -> Message,
+) -> Result<u32, PilError> {
+    for seq in 0..MAX_ARMING_READINGS {
+        target.exchange(&measurement(seq))?;
+        let status = target.request(&handshake.arm_request())?;
+        match (status.state, status.reason) {
+            (ArmState::Armed, _) => return Ok(seq + 1),
+            (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS) => {}
+            (state, reason) => {
+                return Err(PilError::Protocol(format!(
+                    "the firmware refused to arm: {} (state {state:?}); rebuild or reflash it for \
+                     this controller and rig",
+                    reason.as_str()
+                )));
+            }
+        }
+    }
+    Err(PilError::Protocol(format!(
+        "the firmware did not arm after {MAX_ARMING_READINGS} valid readings"
+    )))
 }
 
 /// The timing of the exchanges of one run.
@@ -154,19 +203,35 @@ pub fn check_hello(hello: &Hello, expected: ControllerId, dt: f64) -> Result<(),
     Ok(())
 }
 
-/// Run `scenario` on `plant` (from `x0`) against `target`, one exchange per period.
+/// Run `scenario` on `plant` (from `x0`) against `target`, one exchange per period, after
+/// arming it with `handshake`.
 pub fn run_lockstep<const N: usize, P: Plant<N>>(
     plant: &P,
     x0: [f64; N],
     scenario: &Scenario,
     config: &LockstepConfig,
-    expected: ControllerId,
+    handshake: &Handshake,
     target: &mut dyn Target,
 ) -> Result<LockstepRun, PilError> {
     let hello = target.start()?;
-    check_hello(&hello, expected, config.dt)?;
+    check_hello(&hello, handshake.controller, config.dt)?;
     let n = config.ticks();
     let cpr = plant.counts_per_rev();
+    let measurement_at = |seq: u32, t: f64, x: &[f64; N]| {
+        let true_angle = plant.angles(x);
+        let r = scenario.reference_at(t);
+        let d_out = scenario.output_disturbance_at(t);
+        let angle = [true_angle[0] + d_out[0], true_angle[1] + d_out[1]];
+        let message = Message::Measurement {
+            seq,
+            time_us: (t * 1e6).round() as u64,
+            counts: [counts_of(angle[0], cpr[0]), counts_of(angle[1], cpr[1])],
+            reference: r.map(|(angle, _)| angle as f32),
+            reference_rate: r.map(|(_, rate)| rate as f32),
+        };
+        (message, r, angle)
+    };
+    let first_seq = arm(target, handshake, |seq| measurement_at(seq, 0.0, &x0).0)?;
     let mut x = x0;
     let mut trajectory = Trajectory::default();
     let mut answers = Vec::with_capacity(n);
@@ -174,18 +239,8 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
     let started = Instant::now();
     for k in 0..n {
         let t = k as f64 * config.dt;
-        let true_angle = plant.angles(&x);
         let rate = plant.rates(&x);
-        let r = scenario.reference_at(t);
-        let d_out = scenario.output_disturbance_at(t);
-        let angle = [true_angle[0] + d_out[0], true_angle[1] + d_out[1]];
-        let measurement = Message::Measurement {
-            seq: k as u32,
-            time_us: (t * 1e6).round() as u64,
-            counts: [counts_of(angle[0], cpr[0]), counts_of(angle[1], cpr[1])],
-            reference: r.map(|(angle, _)| angle as f32),
-            reference_rate: r.map(|(_, rate)| rate as f32),
-        };
+        let (measurement, r, angle) = measurement_at(first_seq.wrapping_add(k as u32), t, &x);
         let sent = Instant::now();
         let answer = target.exchange(&measurement)?;
         round_trips.push(sent.elapsed());

@@ -34,9 +34,9 @@ use twinrotor_link::Faults;
 use twinrotor_plant::{Tras, Trms};
 
 pub use error::PilError;
-pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
+pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
-pub use runtime::{HostRuntime, controller_id, firmware_rig};
+pub use runtime::{HostRuntime, config_checksum, controller_id, firmware_rig, handshake};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -100,7 +100,7 @@ impl Plan {
 
     /// Run the plan against `target`; the report has the same metrics as `run`.
     pub fn run(&self, target: &mut dyn Target) -> Result<(RunReport, LockstepRun), PilError> {
-        let id = controller_id(self.controller);
+        let handshake = handshake(self.controller)?;
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(
@@ -108,7 +108,7 @@ impl Plan {
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
-                id,
+                &handshake,
                 target,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
@@ -116,7 +116,7 @@ impl Plan {
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
-                id,
+                &handshake,
                 target,
             )?,
         };

@@ -14,7 +14,7 @@ use twinrotor_link::Message;
 
 use super::error::{PilError, exit_meaning};
 use super::link::{FrameLink, Port};
-use super::lockstep::{Answer, Hello, Target};
+use super::lockstep::{Answer, Hello, Status, Target};
 use super::pin::CpuPin;
 use super::pipes::{PipePaths, PipePort};
 use super::target::{LinkTarget, Timeouts};
@@ -480,6 +480,12 @@ impl Target for QemuTarget {
             let during = format!("in period {}", measurement.seq().unwrap_or_default());
             self.explain(e, &during)
         })
+    }
+
+    fn request(&mut self, request: &Message) -> Result<Status, PilError> {
+        self.link
+            .request(request)
+            .map_err(|e| self.explain(e, "while arming"))
     }
 
     fn finish(&mut self) -> Result<(), PilError> {

@@ -8,10 +8,10 @@
 
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
-use twinrotor_runtime::{LinkSensor, NoMotors, Rig, Session};
+use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Rig, Session};
 
 use super::error::PilError;
-use super::lockstep::{Answer, Hello, Target};
+use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::{self, ControllerKind};
 use crate::scenario::PlantKind;
 
@@ -31,6 +31,32 @@ pub fn controller_id(kind: ControllerKind) -> ControllerId {
         ControllerKind::Dilqr => ControllerId::Dilqr,
         ControllerKind::Ccpid => ControllerId::Ccpid,
     }
+}
+
+/// The arming checksum of the firmware built for `kind` with the rig constants `rig`: the rig,
+/// and for the DILQRC the exported gains (the host's design at the plant's period, which
+/// `firmware-example/src/gains.rs` holds bit for bit).
+pub fn config_checksum(kind: ControllerKind, rig: &Rig) -> Result<u32, PilError> {
+    Ok(match kind {
+        ControllerKind::Dilqr => {
+            let design = controllers::dilqr_paper_config(kind.plant().default_dt())
+                .map_err(PilError::Config)?;
+            twinrotor_runtime::dilqr_config_checksum(rig, &design.planes)
+        }
+        ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
+            twinrotor_runtime::config_checksum(rig)
+        }
+    })
+}
+
+/// What the host sends in `Arm` for the firmware built for `kind`.
+pub fn handshake(kind: ControllerKind) -> Result<Handshake, PilError> {
+    let rig = firmware_rig(kind.plant());
+    Ok(Handshake::new(
+        controller_id(kind),
+        rig.period_us,
+        config_checksum(kind, &rig)?,
+    ))
 }
 
 /// A boxed controller as a `Controller` value.
@@ -78,8 +104,16 @@ impl HostRuntime {
                 NoMotors,
                 controller_id(kind),
                 rig,
+                config_checksum(kind, rig)?,
+                ArmingConfig::DEFAULT,
             ),
         })
+    }
+
+    /// The runtime's answer to one message from the host, as a board would send it (`Ok(None)`:
+    /// no answer; `Err`: the run ends).
+    pub fn respond(&mut self, msg: &Message) -> Result<Option<Message>, Exit> {
+        self.session.on_frame(Ok(*msg))
     }
 }
 
@@ -96,6 +130,23 @@ impl Target for HostRuntime {
                 period_us,
             }),
             other => Err(PilError::Protocol(format!("not a Hello: {other:?}"))),
+        }
+    }
+
+    fn request(&mut self, request: &Message) -> Result<Status, PilError> {
+        match self.session.on_frame(Ok(*request)) {
+            Ok(Some(Message::Status {
+                state,
+                reason,
+                valid_readings,
+            })) => Ok(Status {
+                state,
+                reason,
+                valid_readings,
+            }),
+            other => Err(PilError::Protocol(format!(
+                "the runtime answered {request:?} with {other:?}"
+            ))),
         }
     }
 

@@ -7,7 +7,7 @@ use twinrotor_link::{Message, StopReason};
 
 use super::error::PilError;
 use super::link::{FrameLink, Port};
-use super::lockstep::{Answer, Hello, Target};
+use super::lockstep::{Answer, Hello, Status, Target};
 
 /// Bounds on every wait of a link session.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,8 +38,8 @@ pub struct LinkTarget<P> {
     closes_after_stop: bool,
     /// The firmware's Hello, once received.
     hello: Option<Message>,
-    /// A command was received (no more Hello repeats can be queued).
-    commanded: bool,
+    /// An answer other than Hello was received (no more Hello repeats can be queued).
+    answered: bool,
 }
 
 impl<P: Port> LinkTarget<P> {
@@ -50,13 +50,25 @@ impl<P: Port> LinkTarget<P> {
             timeouts,
             closes_after_stop,
             hello: None,
-            commanded: false,
+            answered: false,
         }
     }
 
     /// The frame link.
     pub fn link_mut(&mut self) -> &mut FrameLink<P> {
         &mut self.link
+    }
+
+    /// The next message, within the frame timeout; `during` names the wait in errors.
+    fn reply(&mut self, during: &str) -> Result<Message, PilError> {
+        let mut reply = self.link.recv(self.timeouts.frame, during)?;
+        // Repeats of the Hello sent before the firmware heard the host may still be queued
+        // (a pseudo-terminal keeps them): skip them until the first other answer.
+        while !self.answered && Some(reply) == self.hello {
+            reply = self.link.recv(self.timeouts.frame, during)?;
+        }
+        self.answered = true;
+        Ok(reply)
     }
 
     fn unexpected(msg: &Message, during: &str) -> PilError {
@@ -109,6 +121,27 @@ impl<P: Port> Target for LinkTarget<P> {
         }
     }
 
+    fn request(&mut self, request: &Message) -> Result<Status, PilError> {
+        let name = match request {
+            Message::Arm { .. } => "Arm",
+            _ => "Disarm",
+        };
+        self.link.send(request, &format!("while sending {name}"))?;
+        let during = format!("while waiting for the firmware's Status after {name}");
+        match self.reply(&during)? {
+            Message::Status {
+                state,
+                reason,
+                valid_readings,
+            } => Ok(Status {
+                state,
+                reason,
+                valid_readings,
+            }),
+            other => Err(Self::unexpected(&other, &during)),
+        }
+    }
+
     fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError> {
         let seq = measurement.seq().unwrap_or_default();
         self.link.send(
@@ -116,14 +149,7 @@ impl<P: Port> Target for LinkTarget<P> {
             &format!("while sending the measurement of period {seq}"),
         )?;
         let during = format!("while waiting for the command of period {seq}");
-        let mut reply = self.link.recv(self.timeouts.frame, &during)?;
-        // Repeats of the Hello sent before the firmware heard the host may still be queued
-        // (a pseudo-terminal keeps them): skip them until the first command.
-        while !self.commanded && Some(reply) == self.hello {
-            reply = self.link.recv(self.timeouts.frame, &during)?;
-        }
-        self.commanded = true;
-        match reply {
+        match self.reply(&during)? {
             Message::Command {
                 seq: answered,
                 u,

@@ -33,7 +33,7 @@ enum Fault {
     HangUpAfterHello,
 }
 
-/// A board: `Hello`, then the host replay's answer to every measurement, until `Stop`.
+/// A board: `Hello`, then the firmware runtime's answer to every message, until `Stop`.
 fn fake_board(mut port: impl Read + Write, fault: Fault) {
     if fault == Fault::Silent {
         thread::sleep(Duration::from_secs(2));
@@ -55,21 +55,20 @@ fn fake_board(mut port: impl Read + Write, fault: Fault) {
         };
         for &byte in &buf[..n] {
             match decoder.push(byte) {
-                Some(Ok(m @ Message::Measurement { seq, .. })) => {
-                    let answer = firmware.exchange(&m).unwrap();
-                    let mut bytes = frame(&Message::Command {
-                        seq,
-                        u: answer.u,
-                        faults: answer.faults,
-                    });
-                    if fault == Fault::CorruptCommand {
+                Some(Ok(m)) => {
+                    let reply = match firmware.respond(&m) {
+                        Ok(Some(reply)) => reply,
+                        Ok(None) => continue,
+                        Err(_) => return, // Stop
+                    };
+                    let mut bytes = frame(&reply);
+                    if fault == Fault::CorruptCommand && matches!(reply, Message::Command { .. }) {
                         let i = bytes.len() / 2;
                         bytes[i] ^= if bytes[i] == 1 { 2 } else { 1 };
                     }
                     port.write_all(&bytes).unwrap();
                 }
-                Some(Ok(Message::Stop { .. })) => return,
-                Some(other) => panic!("fake board got {other:?}"),
+                Some(Err(error)) => panic!("fake board got a bad frame: {error}"),
                 None => {}
             }
         }

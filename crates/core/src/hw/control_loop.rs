@@ -255,6 +255,12 @@ impl<S: AngleSensor, C: Controller, A: Actuators> ControlLoop<S, C, A> {
         &mut self.sensor
     }
 
+    /// The actuators, e.g. to cut them at once from outside a tick (a failsafe); the next tick
+    /// applies or stops as usual.
+    pub fn actuators_mut(&mut self) -> &mut A {
+        &mut self.actuators
+    }
+
     /// Take the loop apart.
     pub fn into_parts(self) -> (S, C, A) {
         (self.sensor, self.controller, self.actuators)

@@ -1,0 +1,237 @@
+//! The arming state machine: the motors run only while the host has armed the firmware, and
+//! any failure drops them into a failsafe that only an explicit disarm leaves.
+//!
+//! ```text
+//!            Arm (handshake matches, N valid readings, no latched loop fault)
+//! Disarmed ───────────────────────────────────────────────────────────────► Armed
+//!    ▲  ▲                                                                     │
+//!    │  └──────────────────────── Disarm ─────────────────────────────────────┤
+//!    │                                                                        │ link lost > L periods,
+//!    └──────── Disarm ──────── Failsafe ◄─────────────────────────────────────┘ watchdog expired,
+//!                  (Arm refused: the Status keeps the cause)                   latched loop fault
+//! ```
+//!
+//! The full table, with every refused request, is in `docs/arming.md`. The session
+//! (`crate::session::Session`) feeds the events in and gates the actuators on
+//! [`Arming::motors_enabled`]; this module has no I/O, so the host tests drive every transition.
+
+use twinrotor_link::{ArmState, ControllerId, Message, PROTOCOL_VERSION, StatusReason};
+
+/// How strict arming and the link watchdog are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ArmingConfig {
+    /// Valid readings in a row (no latched control-loop fault) needed before an `Arm` is
+    /// accepted.
+    pub readings_to_arm: u16,
+    /// Consecutive periods without a valid measurement that an armed firmware tolerates; one
+    /// more is a link loss (failsafe).
+    pub link_loss_periods: u32,
+}
+
+impl ArmingConfig {
+    /// 10 readings to arm; failsafe after 50 periods without a measurement (50 ms on the TRMS,
+    /// 0.5 s on the TRAS).
+    pub const DEFAULT: Self = Self {
+        readings_to_arm: 10,
+        link_loss_periods: 50,
+    };
+}
+
+impl Default for ArmingConfig {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// What both ends must agree on before the motors may run: the fields of `Message::Arm`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Handshake {
+    /// Protocol version.
+    pub protocol_version: u16,
+    /// Controller.
+    pub controller: ControllerId,
+    /// Control period, µs.
+    pub period_us: u32,
+    /// Checksum of the rig constants and gains ([`crate::checksum::config_checksum`]).
+    pub config_checksum: u32,
+}
+
+impl Handshake {
+    /// This build's handshake (this crate's protocol version).
+    pub const fn new(controller: ControllerId, period_us: u32, config_checksum: u32) -> Self {
+        Self {
+            protocol_version: PROTOCOL_VERSION,
+            controller,
+            period_us,
+            config_checksum,
+        }
+    }
+
+    /// The `Arm` request for this handshake (what the host sends).
+    pub const fn arm_request(&self) -> Message {
+        Message::Arm {
+            protocol_version: self.protocol_version,
+            controller: self.controller,
+            period_us: self.period_us,
+            config_checksum: self.config_checksum,
+        }
+    }
+
+    /// The first field of `other` that differs from `self`, as the reason to refuse arming.
+    pub fn mismatch(&self, other: &Self) -> Option<StatusReason> {
+        if other.protocol_version != self.protocol_version {
+            Some(StatusReason::VERSION_MISMATCH)
+        } else if other.controller != self.controller {
+            Some(StatusReason::CONTROLLER_MISMATCH)
+        } else if other.period_us != self.period_us {
+            Some(StatusReason::PERIOD_MISMATCH)
+        } else if other.config_checksum != self.config_checksum {
+            Some(StatusReason::CHECKSUM_MISMATCH)
+        } else {
+            None
+        }
+    }
+}
+
+/// The arming state, its reason and the counters behind it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Arming {
+    own: Handshake,
+    config: ArmingConfig,
+    state: ArmState,
+    reason: StatusReason,
+    valid_readings: u16,
+    lost_periods: u32,
+}
+
+impl Arming {
+    /// Disarmed, no readings yet; arms only for a host whose handshake equals `own`.
+    pub const fn new(own: Handshake, config: ArmingConfig) -> Self {
+        Self {
+            own,
+            config,
+            state: ArmState::Disarmed,
+            reason: StatusReason::NONE,
+            valid_readings: 0,
+            lost_periods: 0,
+        }
+    }
+
+    /// The state.
+    pub const fn state(&self) -> ArmState {
+        self.state
+    }
+
+    /// Why the state is what it is (a refused arming, the cause of a failsafe).
+    pub const fn reason(&self) -> StatusReason {
+        self.reason
+    }
+
+    /// Valid readings in a row since the last disarm, loss or invalid reading (saturates).
+    pub const fn valid_readings(&self) -> u16 {
+        self.valid_readings
+    }
+
+    /// The motors may be driven (only while armed).
+    pub fn motors_enabled(&self) -> bool {
+        self.state == ArmState::Armed
+    }
+
+    /// The `Status` message of the current state.
+    pub const fn status(&self) -> Message {
+        Message::Status {
+            state: self.state,
+            reason: self.reason,
+            valid_readings: self.valid_readings,
+        }
+    }
+
+    /// An `Arm` request with the host's `handshake`; `loop_faulted` says whether the control
+    /// loop has a latched fault. Returns `true` if this request armed the firmware (the caller
+    /// then resets the control loop before the first armed tick).
+    pub fn arm(&mut self, handshake: &Handshake, loop_faulted: bool) -> bool {
+        match self.state {
+            ArmState::Armed => {
+                self.reason = StatusReason::NONE;
+                false
+            }
+            ArmState::Failsafe => false,
+            ArmState::Disarmed => {
+                let refusal = self.own.mismatch(handshake).or(if loop_faulted {
+                    Some(StatusReason::LOOP_FAULT)
+                } else if self.valid_readings < self.config.readings_to_arm {
+                    Some(StatusReason::NOT_ENOUGH_READINGS)
+                } else {
+                    None
+                });
+                match refusal {
+                    Some(reason) => {
+                        self.reason = reason;
+                        false
+                    }
+                    None => {
+                        self.state = ArmState::Armed;
+                        self.reason = StatusReason::NONE;
+                        self.lost_periods = 0;
+                        true
+                    }
+                }
+            }
+        }
+    }
+
+    /// A `Disarm` request: motors off, from any state; readings count again from 0 (the
+    /// caller clears the control loop's latched fault).
+    pub fn disarm(&mut self) {
+        self.state = ArmState::Disarmed;
+        self.reason = StatusReason::NONE;
+        self.valid_readings = 0;
+        self.lost_periods = 0;
+    }
+
+    /// A valid measurement frame arrived: the link is alive again.
+    pub fn measurement_received(&mut self) {
+        self.lost_periods = 0;
+    }
+
+    /// One control tick ran; `valid` is false if the control loop has a latched fault after
+    /// it.
+    pub fn reading(&mut self, valid: bool) {
+        if valid {
+            self.valid_readings = self.valid_readings.saturating_add(1);
+        } else {
+            self.valid_readings = 0;
+            self.fail(StatusReason::LOOP_FAULT);
+        }
+    }
+
+    /// `periods` control periods passed without a valid measurement (counted by the board's
+    /// timer, or a gap in the measurements' sequence numbers).
+    pub fn periods_lost(&mut self, periods: u32) {
+        if periods == 0 {
+            return;
+        }
+        self.valid_readings = 0;
+        self.lost_periods = self.lost_periods.saturating_add(periods);
+        if self.lost_periods > self.config.link_loss_periods {
+            self.fail(StatusReason::LINK_LOST);
+        }
+    }
+
+    /// The watchdog expired (a control tick came too late).
+    pub fn watchdog_expired(&mut self) {
+        self.valid_readings = 0;
+        self.fail(StatusReason::WATCHDOG);
+    }
+
+    /// Armed → failsafe for `reason`; other states keep theirs.
+    fn fail(&mut self, reason: StatusReason) {
+        if self.state == ArmState::Armed {
+            self.state = ArmState::Failsafe;
+            self.reason = reason;
+        }
+    }
+}

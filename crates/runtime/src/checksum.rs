@@ -1,0 +1,127 @@
+//! The configuration checksum of the arming handshake: FNV-1a (32 bit) over the rig constants
+//! and the controller's exported gains, so that a host armed for another rig file or another
+//! gain set is refused.
+
+use twinrotor_core::Plausibility;
+use twinrotor_core::dilqr::PlaneGains;
+
+use crate::rig::Rig;
+
+/// FNV-1a over 32-bit words, little-endian bytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Checksum(u32);
+
+impl Default for Checksum {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Checksum {
+    /// The FNV-1a offset basis.
+    pub const fn new() -> Self {
+        Self(0x811C_9DC5)
+    }
+
+    /// Add one word.
+    pub fn word(mut self, word: u32) -> Self {
+        for byte in word.to_le_bytes() {
+            self.0 = (self.0 ^ u32::from(byte)).wrapping_mul(0x0100_0193);
+        }
+        self
+    }
+
+    /// Add the bit patterns of `values`.
+    pub fn floats(self, values: &[f32]) -> Self {
+        values.iter().fold(self, |c, v| c.word(v.to_bits()))
+    }
+
+    /// Add every constant of `rig`.
+    pub fn rig(self, rig: &Rig) -> Self {
+        let [c0, c1] = rig.counts_per_rev;
+        self.floats(&[rig.period_s])
+            .word(rig.period_us)
+            .word(c0.get())
+            .word(c1.get())
+            .floats(&[rig.rate_time_constant_s])
+            .plausibility(&rig.plausibility)
+            .floats(&rig.max_angle_step)
+            .floats(&rig.limits)
+    }
+
+    fn plausibility(self, p: &Plausibility) -> Self {
+        p.angle
+            .iter()
+            .chain(&p.reference_angle)
+            .fold(self, |c, range| c.floats(range))
+            .floats(&p.rate)
+            .floats(&p.reference_rate)
+    }
+
+    /// Add exported DILQRC gains (both planes).
+    pub fn plane_gains(self, planes: &[PlaneGains; 2]) -> Self {
+        planes.iter().fold(self, |c, g| {
+            g.a_d
+                .iter()
+                .fold(c, |c, row| c.floats(row))
+                .floats(&g.b_d)
+                .floats(&g.l)
+                .floats(&g.k)
+                .floats(&[g.k_e])
+        })
+    }
+
+    /// The checksum.
+    pub const fn finish(self) -> u32 {
+        self.0
+    }
+}
+
+/// The checksum of `rig` alone (controllers whose gains are `twinrotor-core` constants, the
+/// same code on both ends).
+pub fn config_checksum(rig: &Rig) -> u32 {
+    Checksum::new().rig(rig).finish()
+}
+
+/// The checksum of `rig` and exported DILQRC gains.
+pub fn dilqr_config_checksum(rig: &Rig, planes: &[PlaneGains; 2]) -> u32 {
+    Checksum::new().rig(rig).plane_gains(planes).finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rig::{TRAS, TRMS};
+
+    #[test]
+    fn fnv1a_matches_the_reference_vector() {
+        // FNV-1a 32 of the bytes "a\0\0\0" (the word 0x61, little-endian): computed by the
+        // published algorithm, byte by byte.
+        let mut h: u32 = 0x811C_9DC5;
+        for b in [0x61u8, 0, 0, 0] {
+            h = (h ^ u32::from(b)).wrapping_mul(0x0100_0193);
+        }
+        assert_eq!(Checksum::new().word(0x61).finish(), h);
+        // And the catalogue value of FNV-1a 32 for the single byte "a".
+        let one = (0x811C_9DC5u32 ^ 0x61).wrapping_mul(0x0100_0193);
+        assert_eq!(one, 0xE40C_292C);
+    }
+
+    #[test]
+    fn every_rig_constant_changes_the_checksum() {
+        let base = config_checksum(&TRMS);
+        assert_ne!(base, config_checksum(&TRAS));
+        let mut rig = TRMS;
+        rig.limits[1] = 15.000_001;
+        assert_ne!(config_checksum(&rig), base);
+        let mut rig = TRMS;
+        rig.rate_time_constant_s = 0.021;
+        assert_ne!(config_checksum(&rig), base);
+        let mut rig = TRMS;
+        rig.plausibility.rate[0] *= 2.0;
+        assert_ne!(config_checksum(&rig), base);
+        let mut rig = TRMS;
+        rig.max_angle_step[0] = 0.2;
+        assert_ne!(config_checksum(&rig), base);
+    }
+}

@@ -1,0 +1,398 @@
+//! The session's arming state machine driven through every transition of `docs/arming.md`,
+//! with the real sensor path, control loop and session code (only the controller and the
+//! motors are test doubles that record what they get).
+
+extern crate std;
+
+use std::cell::Cell;
+use std::rc::Rc;
+
+use twinrotor_core::hw::Actuators;
+use twinrotor_core::{Command, Controller, Measurement, Reference};
+use twinrotor_link::{
+    ArmState, ControllerId, Faults, Message, PROTOCOL_VERSION, StatusReason, StopReason,
+};
+
+use crate::arming::{ArmingConfig, Handshake};
+use crate::rig::{Rig, TRAS};
+use crate::sensor::LinkSensor;
+use crate::session::{Exit, Session};
+
+/// Commands `[reference angle 0, steps since reset]`: shows whether the controller ran and
+/// whether arming reset it.
+struct Counting {
+    steps: u32,
+}
+
+impl Controller for Counting {
+    fn step(&mut self, reference: &Reference, _: &Measurement) -> Command {
+        self.steps += 1;
+        Command {
+            u: [reference.angle[0], self.steps as f32 * 1e-3],
+        }
+    }
+    fn reset(&mut self) {
+        self.steps = 0;
+    }
+    fn period(&self) -> f32 {
+        TRAS.period_s
+    }
+}
+
+/// What the motors were last told.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Motor {
+    Stopped,
+    Driven([f32; 2]),
+}
+
+#[derive(Clone)]
+struct Motors(Rc<Cell<Motor>>);
+
+impl Actuators for Motors {
+    type Error = core::convert::Infallible;
+    fn apply(&mut self, command: &Command) -> Result<(), Self::Error> {
+        self.0.set(Motor::Driven(command.u));
+        Ok(())
+    }
+    fn stop(&mut self) -> Result<(), Self::Error> {
+        self.0.set(Motor::Stopped);
+        Ok(())
+    }
+}
+
+const CHECKSUM: u32 = 0xC0FF_EE00;
+const CONFIG: ArmingConfig = ArmingConfig {
+    readings_to_arm: 3,
+    link_loss_periods: 5,
+};
+
+struct Rig1 {
+    session: Session<LinkSensor, Counting, Motors>,
+    motor: Rc<Cell<Motor>>,
+    seq: u32,
+    counts: [i32; 2],
+}
+
+const RIG: Rig = TRAS;
+
+impl Rig1 {
+    fn new() -> Self {
+        let motor = Rc::new(Cell::new(Motor::Stopped));
+        let session = Session::new(
+            LinkSensor::new(&RIG).unwrap(),
+            Counting { steps: 0 },
+            Motors(Rc::clone(&motor)),
+            ControllerId::Ccpid,
+            &RIG,
+            CHECKSUM,
+            CONFIG,
+        );
+        Self {
+            session,
+            motor,
+            seq: 0,
+            counts: [0, 0],
+        }
+    }
+
+    fn handshake() -> Handshake {
+        Handshake::new(ControllerId::Ccpid, RIG.period_us, CHECKSUM)
+    }
+
+    fn send(&mut self, msg: Message) -> Option<Message> {
+        self.session.on_frame(Ok(msg)).unwrap()
+    }
+
+    /// One measurement at the next sequence number; its command's `u` and flags.
+    fn measure(&mut self) -> ([f32; 2], Faults) {
+        let msg = Message::Measurement {
+            seq: self.seq,
+            time_us: 0,
+            counts: self.counts,
+            reference: [0.5, 0.0],
+            reference_rate: [0.0; 2],
+        };
+        self.seq += 1;
+        match self.send(msg) {
+            Some(Message::Command { u, faults, .. }) => (u, faults),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn arm_with(&mut self, handshake: Handshake) -> (ArmState, StatusReason) {
+        match self.send(handshake.arm_request()) {
+            Some(Message::Status { state, reason, .. }) => (state, reason),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn arm(&mut self) -> (ArmState, StatusReason) {
+        self.arm_with(Self::handshake())
+    }
+
+    fn disarm(&mut self) -> (ArmState, StatusReason, u16) {
+        match self.send(Message::Disarm) {
+            Some(Message::Status {
+                state,
+                reason,
+                valid_readings,
+            }) => (state, reason, valid_readings),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// Disarmed, `readings_to_arm` readings, armed.
+    fn armed() -> Self {
+        let mut rig = Self::new();
+        for _ in 0..CONFIG.readings_to_arm {
+            rig.measure();
+        }
+        assert_eq!(rig.arm(), (ArmState::Armed, StatusReason::NONE));
+        rig
+    }
+
+    fn state(&self) -> (ArmState, StatusReason) {
+        let a = self.session.arming();
+        (a.state(), a.reason())
+    }
+}
+
+#[test]
+fn starts_disarmed_with_motors_off_and_zero_commands() {
+    let mut rig = Rig1::new();
+    assert_eq!(rig.state(), (ArmState::Disarmed, StatusReason::NONE));
+    for _ in 0..5 {
+        let (u, faults) = rig.measure();
+        assert_eq!(u, [0.0, 0.0]);
+        assert!(faults.contains(Faults::DISARMED), "{faults:?}");
+        assert!(!faults.contains(Faults::FAILSAFE));
+        assert_eq!(rig.motor.get(), Motor::Stopped);
+    }
+    assert_eq!(rig.session.arming().valid_readings(), 5);
+}
+
+#[test]
+fn arming_needs_enough_valid_readings() {
+    let mut rig = Rig1::new();
+    for n in 0..CONFIG.readings_to_arm {
+        assert_eq!(
+            rig.arm(),
+            (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS),
+            "after {n} readings"
+        );
+        rig.measure();
+    }
+    assert_eq!(rig.arm(), (ArmState::Armed, StatusReason::NONE));
+}
+
+#[test]
+fn arming_needs_the_whole_handshake_to_match() {
+    let good = Rig1::handshake();
+    let cases = [
+        (
+            Handshake {
+                protocol_version: PROTOCOL_VERSION + 1,
+                ..good
+            },
+            StatusReason::VERSION_MISMATCH,
+        ),
+        (
+            Handshake {
+                controller: ControllerId::Dilqr,
+                ..good
+            },
+            StatusReason::CONTROLLER_MISMATCH,
+        ),
+        (
+            Handshake {
+                period_us: 1_000,
+                ..good
+            },
+            StatusReason::PERIOD_MISMATCH,
+        ),
+        (
+            Handshake {
+                config_checksum: CHECKSUM ^ 1,
+                ..good
+            },
+            StatusReason::CHECKSUM_MISMATCH,
+        ),
+    ];
+    for (handshake, reason) in cases {
+        let mut rig = Rig1::new();
+        for _ in 0..10 {
+            rig.measure();
+        }
+        assert_eq!(rig.arm_with(handshake), (ArmState::Disarmed, reason));
+        let (u, faults) = rig.measure();
+        assert_eq!((u, faults.contains(Faults::DISARMED)), ([0.0; 2], true));
+        assert_eq!(rig.motor.get(), Motor::Stopped);
+    }
+}
+
+#[test]
+fn armed_runs_a_freshly_reset_controller_on_the_motors() {
+    let mut rig = Rig1::armed();
+    // The controller stepped during the disarmed readings, but arming reset it: the first
+    // armed command is its first step.
+    let (u, faults) = rig.measure();
+    assert_eq!(u, [0.5, 1e-3]);
+    assert_eq!(faults, Faults::NONE);
+    assert_eq!(rig.motor.get(), Motor::Driven([0.5, 1e-3]));
+    // Arm again while armed: nothing changes, no reset.
+    assert_eq!(rig.arm(), (ArmState::Armed, StatusReason::NONE));
+    assert_eq!(rig.measure().0, [0.5, 2e-3]);
+}
+
+#[test]
+fn disarm_stops_the_motors_at_once() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    assert!(matches!(rig.motor.get(), Motor::Driven(_)));
+    assert_eq!(rig.disarm(), (ArmState::Disarmed, StatusReason::NONE, 0));
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+    let (u, faults) = rig.measure();
+    assert_eq!(u, [0.0; 2]);
+    assert!(faults.contains(Faults::DISARMED));
+}
+
+#[test]
+fn a_sequence_gap_beyond_the_limit_is_a_link_loss() {
+    // A gap of exactly `link_loss_periods` is tolerated (flagged SEQUENCE only).
+    let mut rig = Rig1::armed();
+    rig.measure();
+    rig.seq += CONFIG.link_loss_periods;
+    let (u, faults) = rig.measure();
+    assert_eq!(faults, Faults::SEQUENCE);
+    assert_ne!(u, [0.0; 2]);
+    assert_eq!(rig.state(), (ArmState::Armed, StatusReason::NONE));
+    // One period more: failsafe, motors off, zero commands flagged FAILSAFE.
+    rig.seq += CONFIG.link_loss_periods + 1;
+    let (u, faults) = rig.measure();
+    assert_eq!(u, [0.0; 2]);
+    assert_eq!(faults, Faults::SEQUENCE | Faults::FAILSAFE);
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LINK_LOST));
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+}
+
+#[test]
+fn periods_without_measurement_beyond_the_limit_are_a_link_loss() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    rig.session.periods_lost(CONFIG.link_loss_periods);
+    assert_eq!(rig.state(), (ArmState::Armed, StatusReason::NONE));
+    // A measurement resets the count.
+    rig.measure();
+    rig.session.periods_lost(CONFIG.link_loss_periods);
+    assert_eq!(rig.state().0, ArmState::Armed);
+    rig.session.periods_lost(1);
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LINK_LOST));
+    // The motors stop at once, not at the next tick.
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+}
+
+#[test]
+fn watchdog_expiry_is_a_failsafe() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    rig.session.watchdog_expired();
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::WATCHDOG));
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+    let (u, faults) = rig.measure();
+    assert_eq!((u, faults), ([0.0; 2], Faults::FAILSAFE));
+}
+
+#[test]
+fn a_latched_control_loop_fault_is_a_failsafe() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    // An angle jump far beyond the rig's max step per period (a glitched encoder).
+    rig.counts = [1000, 0];
+    let (u, faults) = rig.measure();
+    assert_eq!(u, [0.0; 2]);
+    assert_eq!(faults, Faults::INPUT | Faults::FAILSAFE);
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LOOP_FAULT));
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+}
+
+#[test]
+fn leaving_failsafe_needs_disarm_then_arm() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    rig.session.watchdog_expired();
+    // Arm is refused in failsafe; the status keeps the cause.
+    for _ in 0..5 {
+        rig.measure();
+    }
+    assert_eq!(rig.arm(), (ArmState::Failsafe, StatusReason::WATCHDOG));
+    assert_eq!(rig.measure(), ([0.0; 2], Faults::FAILSAFE));
+    // Disarm: readings count from 0 again, so an immediate Arm is refused.
+    assert_eq!(rig.disarm(), (ArmState::Disarmed, StatusReason::NONE, 0));
+    assert_eq!(
+        rig.arm(),
+        (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS)
+    );
+    for _ in 0..CONFIG.readings_to_arm {
+        rig.measure();
+    }
+    assert_eq!(rig.arm(), (ArmState::Armed, StatusReason::NONE));
+    let (u, faults) = rig.measure();
+    assert_eq!((u, faults), ([0.5, 1e-3], Faults::NONE));
+}
+
+#[test]
+fn a_loop_fault_while_disarmed_blocks_arming_until_disarm() {
+    let mut rig = Rig1::new();
+    for _ in 0..CONFIG.readings_to_arm {
+        rig.measure();
+    }
+    rig.counts = [1000, 0]; // jump: the loop latches
+    let (_, faults) = rig.measure();
+    assert_eq!(faults, Faults::INPUT | Faults::DISARMED);
+    assert_eq!(rig.session.arming().valid_readings(), 0);
+    // Readings stay invalid while the fault is latched; Arm names the fault.
+    for _ in 0..CONFIG.readings_to_arm {
+        rig.measure();
+    }
+    assert_eq!(rig.arm(), (ArmState::Disarmed, StatusReason::LOOP_FAULT));
+    // Disarm clears the loop; fresh valid readings then arm.
+    rig.disarm();
+    for _ in 0..CONFIG.readings_to_arm {
+        assert_eq!(rig.measure().1, Faults::DISARMED);
+    }
+    assert_eq!(rig.arm(), (ArmState::Armed, StatusReason::NONE));
+}
+
+#[test]
+fn link_loss_and_watchdog_while_disarmed_only_reset_the_readings() {
+    let mut rig = Rig1::new();
+    for _ in 0..CONFIG.readings_to_arm {
+        rig.measure();
+    }
+    rig.session.periods_lost(CONFIG.link_loss_periods + 1);
+    assert_eq!(rig.state(), (ArmState::Disarmed, StatusReason::NONE));
+    assert_eq!(
+        rig.arm(),
+        (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS)
+    );
+    for _ in 0..CONFIG.readings_to_arm {
+        rig.measure();
+    }
+    rig.session.watchdog_expired();
+    assert_eq!(rig.state().0, ArmState::Disarmed);
+    assert_eq!(rig.session.arming().valid_readings(), 0);
+}
+
+#[test]
+fn unexpected_messages_and_stop_end_the_session() {
+    let mut rig = Rig1::armed();
+    let status = rig.session.arming().status();
+    assert_eq!(rig.session.on_frame(Ok(status)), Err(Exit::Protocol));
+    assert_eq!(
+        rig.session.on_frame(Ok(Message::Stop {
+            reason: StopReason::DONE
+        })),
+        Err(Exit::Done)
+    );
+}
