@@ -1,8 +1,11 @@
 //! `twinrotor-sim hil`: hardware in the loop, a board on a serial port against the host plant.
 
 use std::fs::File;
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::controllers::ControllerKind;
 use crate::pil::{LockstepRun, Plan, Timeouts, summary};
@@ -35,9 +38,12 @@ pub struct Args {
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
-    /// Bound on the board's Hello after the port opened, ms (reset the board in that time).
+    /// Bound on the board's Hello after the port opened, ms (it repeats it until answered).
     #[arg(long, default_value_t = 10_000)]
     pub hello_timeout_ms: u64,
+    /// No progress bar and no summary line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Run the subcommand.
@@ -51,15 +57,35 @@ pub fn execute(args: &Args) -> Result<(), String> {
         close: Duration::ZERO,
     };
     let csv = create_csv(args.csv.as_deref())?;
-    eprintln!(
-        "hil: waiting for the board's Hello on {} (reset the board now)",
-        args.port
-    );
-    let (report, run) = plan
-        .run_serial(&args.port, args.baud, timeouts)
-        .map_err(|e| e.to_string())?;
-    eprintln!("hil: {}", summary(&run));
+    if !args.quiet {
+        eprintln!("hil: waiting for the board's Hello on {}", args.port);
+    }
+    let bar = progress_bar(plan.config.ticks(), args.quiet);
+    let result = plan.run_serial_observed(&args.port, args.baud, timeouts, &mut |done| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let (report, run) = result.map_err(|e| e.to_string())?;
+    if !args.quiet {
+        eprintln!("hil: {}", summary(&run));
+    }
     print_report(&report, &run, args.json, csv)
+}
+
+/// A progress bar over a run's periods on stderr, hidden when `quiet` or when stderr is not a
+/// terminal (a pipe, a log file, CI).
+pub(crate) fn progress_bar(periods: usize, quiet: bool) -> ProgressBar {
+    let bar = if quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(periods as u64)
+    };
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} periods [{elapsed} < {eta}]")
+    {
+        bar.set_style(style);
+    }
+    bar
 }
 
 /// Open the CSV file before a run, so that a bad path fails fast.

@@ -33,10 +33,13 @@ pub struct Args {
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 2000)]
     pub timeout_ms: u64,
-    /// Also replay the firmware's data path on the host and fail unless every command is
-    /// bit-identical.
+    /// Also run the firmware runtime on the host (`run --sensor encoder`) and fail unless
+    /// every command is bit-identical.
     #[arg(long)]
     pub check: bool,
+    /// No progress bar and no summary line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 /// Run the subcommand.
@@ -50,22 +53,32 @@ pub fn execute(args: &Args) -> Result<(), String> {
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
     let csv = super::hil::create_csv(args.csv.as_deref())?;
-    let (report, run) = plan
-        .run_qemu(args.firmware.clone(), &qemu)
-        .map_err(|e| e.to_string())?;
-    eprintln!("pil: {}", summary(&run));
+    let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
+    let result = plan.run_qemu_observed(args.firmware.clone(), &qemu, &mut |done| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let (report, run) = result.map_err(|e| e.to_string())?;
+    if !args.quiet {
+        eprintln!("pil: {}", summary(&run));
+    }
     if args.check {
         let (_, reference) = plan.run_reference().map_err(|e| e.to_string())?;
-        crate::pil::lockstep::first_difference(&run.answers, &reference.answers)
-            .map_or(Ok(()), |(k, got, want)| {
+        crate::pil::lockstep::first_difference(&run.answers, &reference.answers).map_or(
+            Ok(()),
+            |(k, got, want)| {
                 Err(format!(
-                    "PIL differs from the host replay at period {k}: firmware {got:?}, host {want:?}"
+                    "PIL differs from the firmware runtime on the host at period {k}: firmware \
+                     {got:?}, host {want:?}"
                 ))
-            })?;
-        eprintln!(
-            "pil: all {} commands bit-identical to the host replay",
-            run.answers.len()
-        );
+            },
+        )?;
+        if !args.quiet {
+            eprintln!(
+                "pil: all {} commands bit-identical to the firmware runtime on the host",
+                run.answers.len()
+            );
+        }
     }
     super::hil::print_report(&report, &run, args.json, csv)
 }

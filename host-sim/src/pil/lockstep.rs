@@ -203,8 +203,12 @@ pub fn check_hello(hello: &Hello, expected: ControllerId, dt: f64) -> Result<(),
     Ok(())
 }
 
+/// Periods between two calls of a run's progress observer.
+pub const PROGRESS_EVERY: usize = 250;
+
 /// Run `scenario` on `plant` (from `x0`) against `target`, one exchange per period, after
-/// arming it with `handshake`.
+/// arming it with `handshake`; `progress` gets the number of periods done every
+/// [`PROGRESS_EVERY`] periods and at the end.
 pub fn run_lockstep<const N: usize, P: Plant<N>>(
     plant: &P,
     x0: [f64; N],
@@ -212,6 +216,7 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
     config: &LockstepConfig,
     handshake: &Handshake,
     target: &mut dyn Target,
+    progress: &mut dyn FnMut(usize),
 ) -> Result<LockstepRun, PilError> {
     let hello = target.start()?;
     check_hello(&hello, handshake.controller, config.dt)?;
@@ -249,7 +254,11 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
         answers.push(answer);
         let d = scenario.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
+        if (k + 1) % PROGRESS_EVERY == 0 {
+            progress(k + 1);
+        }
     }
+    progress(n);
     let wall = started.elapsed();
     target.finish()?;
     Ok(LockstepRun {

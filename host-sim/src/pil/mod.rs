@@ -100,6 +100,16 @@ impl Plan {
 
     /// Run the plan against `target`; the report has the same metrics as `run`.
     pub fn run(&self, target: &mut dyn Target) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run_observed(target, &mut |_| {})
+    }
+
+    /// [`Plan::run`], telling `progress` how many periods are done as it goes (for a progress
+    /// bar; see [`lockstep::run_lockstep`]).
+    pub fn run_observed(
+        &self,
+        target: &mut dyn Target,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<(RunReport, LockstepRun), PilError> {
         let handshake = handshake(self.controller)?;
         let plant = self.controller.plant();
         let run = match plant {
@@ -110,6 +120,7 @@ impl Plan {
                 &self.config,
                 &handshake,
                 target,
+                progress,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
                 &Tras::default(),
@@ -118,6 +129,7 @@ impl Plan {
                 &self.config,
                 &handshake,
                 target,
+                progress,
             )?,
         };
         let axes = axis_metrics_of(&run.trajectory, &self.scenario);
@@ -153,6 +165,16 @@ impl Plan {
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
     ) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run_qemu_observed(firmware, qemu, &mut |_| {})
+    }
+
+    /// [`Plan::run_qemu`] with a progress observer (see [`Plan::run_observed`]).
+    pub fn run_qemu_observed(
+        &self,
+        firmware: Option<PathBuf>,
+        qemu: &QemuConfig,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<(RunReport, LockstepRun), PilError> {
         let elf = match firmware {
             Some(elf) => elf,
             None => {
@@ -162,7 +184,7 @@ impl Plan {
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;
-        self.run(&mut target)
+        self.run_observed(&mut target, progress)
     }
 
     /// The same run with a board on serial port `port` at `baud`.
@@ -171,6 +193,17 @@ impl Plan {
         port: &str,
         baud: u32,
         timeouts: Timeouts,
+    ) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run_serial_observed(port, baud, timeouts, &mut |_| {})
+    }
+
+    /// [`Plan::run_serial`] with a progress observer (see [`Plan::run_observed`]).
+    pub fn run_serial_observed(
+        &self,
+        port: &str,
+        baud: u32,
+        timeouts: Timeouts,
+        progress: &mut dyn FnMut(usize),
     ) -> Result<(RunReport, LockstepRun), PilError> {
         let serial = serialport::new(port, baud)
             .timeout(Duration::from_millis(100))
@@ -182,16 +215,17 @@ impl Plan {
                 )
             })?;
         let mut target = LinkTarget::new(serial, timeouts, false);
-        self.run(&mut target).map_err(|e| match e {
-            PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
-                what: format!(
-                    "{what} on {port}: the board did not answer (check the port, the baud rate \
+        self.run_observed(&mut target, progress)
+            .map_err(|e| match e {
+                PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
+                    what: format!(
+                        "{what} on {port}: the board did not answer (check the port, the baud rate \
                      and that the firmware was built with --features stm32f4,hil)"
-                ),
-                after,
-            },
-            other => other,
-        })
+                    ),
+                    after,
+                },
+                other => other,
+            })
     }
 }
 
