@@ -8,6 +8,7 @@
 //! | encoder, first axis         | TIM3 encoder     | PA6 (D12) / PA7 (D11)                 |
 //! | encoder, second axis        | TIM4 encoder     | PB6 (D10) / PB7 (morpho CN7-21)       |
 //! | control-loop / watchdog IRQ | TIM5 update      | —                                     |
+//! | hardware watchdog (50 ms)   | IWDG, fed by TIM5 | —                                    |
 //! | link to the host, 921 600 Bd| USART2 + RX IRQ  | PA2 / PA3 (ST-LINK virtual COM port)  |
 //! | log                         | defmt over RTT   | SWD (probe-rs)                        |
 //!
@@ -41,8 +42,9 @@ use stm32f4xx_hal::pac::{TIM3, TIM4};
 use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::qei::Qei;
 use stm32f4xx_hal::rcc::Config;
-use stm32f4xx_hal::serial::{Rx, Tx};
+use stm32f4xx_hal::serial::{Rx, Tx, TxISR, TxListen};
 use stm32f4xx_hal::timer::{CounterHz, Event, PwmChannel};
+use stm32f4xx_hal::watchdog::IndependentWatchdog;
 use twinrotor_core::Reference;
 use twinrotor_core::hw::{CommandLimit, HBridge, HBridgePair, QuadratureCounter};
 use twinrotor_link::{ArmState, FrameDecoder, LinkError, Message};
@@ -54,6 +56,10 @@ use twinrotor_runtime::LatchCounts;
 #[cfg(feature = "hil")]
 use twinrotor_runtime::LinkSensor;
 use twinrotor_runtime::{ArmingConfig, Exit, Received, Serial, Session, send};
+
+/// Independent watchdog timeout, ms: five of the slowest rig's 10 ms periods without a TIM5
+/// tick reset the MCU.
+const WATCHDOG_MS: u32 = 50;
 
 /// Periods between two `Hello`s until the host's first frame (at 1 ms: 0.1 s).
 pub const HELLO_REPEAT_TICKS: u32 = 100;
@@ -91,8 +97,33 @@ type Sensor = twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<T
 type Sensor = LinkSensor;
 
 /// USART2 transmit half as the session's byte sink.
+///
+/// Sending never waits: frames go into a queue that the USART2 interrupt drains one byte per
+/// TXE (transmit register empty) event, so no handler spins on the USART with interrupts
+/// masked. A frame that does not fit the queue is dropped whole (the host then times out on
+/// it rather than receiving half of it).
 struct Link {
     tx: Tx<USART2>,
+    queue: heapless::Deque<u8, TX_QUEUE_LEN>,
+    /// Frames dropped because the queue was full.
+    dropped: u32,
+}
+
+/// Bytes the transmit queue holds: several of the longest frames.
+const TX_QUEUE_LEN: usize = 4 * twinrotor_link::MAX_FRAME_LEN;
+
+impl Link {
+    /// Move queued bytes into the USART while it can take them; stop the TXE interrupt once
+    /// the queue is empty.
+    fn drain(&mut self) {
+        while self.tx.is_tx_empty() {
+            let Some(byte) = self.queue.pop_front() else {
+                self.tx.unlisten();
+                return;
+            };
+            let _ = self.tx.write(byte);
+        }
+    }
 }
 
 impl Serial for Link {
@@ -102,8 +133,16 @@ impl Serial for Link {
     }
 
     fn write_all(&mut self, bytes: &[u8]) {
+        if self.queue.capacity() - self.queue.len() < bytes.len() {
+            self.dropped = self.dropped.saturating_add(1);
+            return;
+        }
         for &byte in bytes {
-            let _ = stm32f4xx_hal::block!(self.tx.write(byte));
+            let _ = self.queue.push_back(byte);
+        }
+        self.drain();
+        if !self.queue.is_empty() {
+            self.tx.listen();
         }
     }
 }
@@ -115,6 +154,9 @@ struct Board {
     rx: Rx<USART2>,
     decoder: FrameDecoder,
     tick_timer: CounterHz<TIM5>,
+    /// Fed by every TIM5 period: if the loop interrupt stops running (a hang, an interrupt
+    /// storm), it resets the MCU, which restarts disarmed with the motors off.
+    watchdog: IndependentWatchdog,
     /// Periods since the last valid measurement.
     ticks_since_measurement: u32,
     /// The latest measurement's sequence number and reference.
@@ -161,11 +203,16 @@ impl Board {
         }
     }
 
-    /// End the session: motors off, `Stop` if due, then reset the MCU.
+    /// End the session: motors off, `Stop` if due (sent out before the reset), then reset the
+    /// MCU.
     fn end(&mut self, exit: Exit) -> ! {
         let _ = self.session.stop_motors();
         if let Some(reason) = exit.stop_reason() {
             send(&mut self.link, &Message::Stop { reason });
+            // Interrupts are masked here: drain the queue by polling (a few frames at most).
+            while !self.link.queue.is_empty() {
+                self.link.drain();
+            }
         }
         defmt::info!("session ended: {}", exit);
         cortex_m::peripheral::SCB::sys_reset()
@@ -205,6 +252,7 @@ impl Board {
 fn TIM5() {
     with_board(|board| {
         let _ = board.tick_timer.wait(); // clear the update flag
+        board.watchdog.feed();
         board.ticks_since_measurement = board.ticks_since_measurement.saturating_add(1);
         if board.ticks_since_measurement > 1 {
             // A whole period without a measurement (link loss past the limit: failsafe).
@@ -224,6 +272,7 @@ fn TIM5() {
 #[interrupt]
 fn USART2() {
     with_board(|board| {
+        board.link.drain();
         loop {
             match board.rx.read() {
                 Ok(byte) => {
@@ -306,7 +355,11 @@ pub fn run() -> ! {
     };
     let (tx, mut rx) = serial.split();
     rx.listen();
-    let mut link = Link { tx };
+    let mut link = Link {
+        tx,
+        queue: heapless::Deque::new(),
+        dropped: 0,
+    };
     send(&mut link, &session.hello());
 
     // Loop / watchdog timer at the control period.
@@ -316,6 +369,8 @@ pub fn run() -> ! {
         panic!("TIM5 period");
     }
     tick_timer.listen(Event::Update);
+    let mut watchdog = IndependentWatchdog::new(dp.IWDG);
+    watchdog.start(WATCHDOG_MS.millis());
 
     let board = Board {
         session,
@@ -323,6 +378,7 @@ pub fn run() -> ! {
         rx,
         decoder: FrameDecoder::new(),
         tick_timer,
+        watchdog,
         ticks_since_measurement: 0,
         latest: None,
         answered: false,
