@@ -3,14 +3,19 @@
 
 pub mod cli;
 pub mod controllers;
+pub mod excitation;
 pub mod faults;
+pub mod identify;
 pub mod metrics;
 pub mod pil;
+pub mod plot;
 pub mod report;
 pub mod reproduce;
+pub mod rig;
 pub mod robust;
 pub mod run;
 pub mod scenario;
+pub mod scenario_file;
 pub mod signal;
 pub mod sim;
 pub mod tuning;

@@ -4,15 +4,17 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 
 use twinrotor_core::Controller;
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_plant::{Tras, TrasCoupling, Trms};
+use twinrotor_rig::Rig;
 
 use crate::controllers::{self, ControllerKind};
+use crate::excitation::OpenLoop;
 use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
 use crate::metrics::AxisMetrics;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
-use crate::scenario::{self, PlantKind, Scenario};
+use crate::scenario::{PlantKind, Scenario};
 use crate::sim::{SimConfig, TickSink, Trajectory, simulate_with_faults};
-use crate::tuning::{TunedParams, controller_from_params};
+use crate::tuning::{TunedParams, controller_from_params_on};
 
 /// What to run. `None` fields take the plant's / scenario's defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,6 +25,8 @@ pub struct RunOptions {
     pub controller: Option<String>,
     /// Scenario name; default per plant.
     pub scenario: Option<String>,
+    /// A scenario file ([`crate::scenario_file`]), instead of a named scenario.
+    pub scenario_file: Option<PathBuf>,
     /// Control period override, s.
     pub dt: Option<f64>,
     /// Run length override, s.
@@ -41,6 +45,8 @@ pub struct RunOptions {
     pub params: Option<PathBuf>,
     /// Injected faults ([`crate::faults`]).
     pub faults: Vec<Fault>,
+    /// The rig (`--rig`; its kind must be `plant`); `None`: the paper's rig of `plant`.
+    pub rig: Option<Rig>,
 }
 
 impl RunOptions {
@@ -50,6 +56,7 @@ impl RunOptions {
             plant,
             controller: None,
             scenario: None,
+            scenario_file: None,
             dt: None,
             duration: None,
             substeps: 1,
@@ -59,6 +66,7 @@ impl RunOptions {
             decoupled: false,
             params: None,
             faults: Vec::new(),
+            rig: None,
         }
     }
 
@@ -154,11 +162,28 @@ pub enum PlantModel {
 impl PlantModel {
     /// The paper's model of `kind` (`decoupled`: the TRAS without its coupling terms).
     pub fn nominal(kind: PlantKind, decoupled: bool) -> Self {
+        let rig = crate::rig::paper(kind);
         match kind {
-            PlantKind::Trms => Self::Trms(Trms::default()),
-            PlantKind::Tras if decoupled => Self::Tras(Tras::decoupled()),
-            PlantKind::Tras => Self::Tras(Tras::default()),
+            PlantKind::Trms => Self::Trms(Trms::new(rig.trms_params().unwrap_or_default())),
+            PlantKind::Tras => {
+                let mut params = rig.tras_params().unwrap_or_default();
+                if decoupled {
+                    params.coupling = TrasCoupling::NONE;
+                }
+                Self::Tras(Tras::new(params))
+            }
         }
+    }
+
+    /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
+    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
+        Ok(match rig.kind().into() {
+            PlantKind::Trms if decoupled => {
+                return Err("--decoupled applies to the tras only".into());
+            }
+            PlantKind::Trms => Self::Trms(crate::rig::trms(rig)?),
+            PlantKind::Tras => Self::Tras(crate::rig::tras(rig, decoupled)?),
+        })
     }
 
     /// Which plant.
@@ -232,6 +257,8 @@ pub struct Setup {
     pub controller_name: String,
     /// TRAS: the decoupled model was asked for (reported with the settings).
     pub decoupled: bool,
+    /// The rig whose plant and controller settings run.
+    pub rig: Rig,
     controller: ControllerSource,
 }
 
@@ -242,17 +269,18 @@ enum ControllerSource {
     Builtin(ControllerKind),
     /// A tuned-parameter file's text.
     Tuned(String),
+    /// None: the scenario's open-loop commands.
+    OpenLoop,
 }
 
 impl Setup {
     /// Check `options` and resolve every default.
     pub fn new(options: &RunOptions) -> Result<Self, String> {
         let plant = options.plant;
-        let scenario = scenario::find(
-            options
-                .scenario
-                .as_deref()
-                .unwrap_or(plant.default_scenario()),
+        let scenario = crate::scenario_file::resolve(
+            options.scenario.as_deref(),
+            options.scenario_file.as_deref(),
+            plant,
         )?;
         if scenario.plant != plant {
             return Err(format!(
@@ -269,15 +297,31 @@ impl Setup {
         if options.decoupled && plant != PlantKind::Tras {
             return Err("--decoupled applies to the tras only".into());
         }
+        let rig = match &options.rig {
+            Some(rig) => {
+                crate::rig::check_kind(rig, plant, &format!("rig \"{}\"", rig.name))?;
+                rig.clone()
+            }
+            None => crate::rig::paper(plant),
+        };
         let mut config = SimConfig::for_scenario(&scenario);
-        config.dt = options.dt.unwrap_or(config.dt);
+        config.dt = options.dt.unwrap_or(rig.control.period_s);
         config.duration = options.duration.unwrap_or(config.duration);
         config.substeps = options.substeps;
         config.noise_std = options.noise_std;
         config.seed = options.seed;
         config.quantise = options.quantise;
         config.validate()?;
+        let open_loop = scenario.command.is_some();
+        if open_loop && (options.controller.is_some() || options.params.is_some()) {
+            return Err(format!(
+                "scenario '{}' is open loop (it gives the motor commands): no controller or \
+                 tuned parameters apply",
+                scenario.name
+            ));
+        }
         let (controller_name, controller) = match &options.params {
+            None if open_loop => ("open loop".to_string(), ControllerSource::OpenLoop),
             None => (kind.name().to_string(), ControllerSource::Builtin(kind)),
             Some(path) => {
                 let text = std::fs::read_to_string(path)
@@ -304,8 +348,9 @@ impl Setup {
         let setup = Self {
             scenario,
             config,
-            plant: PlantModel::nominal(plant, options.decoupled),
+            plant: PlantModel::of_rig(&rig, options.decoupled)?,
             decoupled: options.decoupled,
+            rig,
             controller_name,
             controller,
         };
@@ -315,12 +360,17 @@ impl Setup {
 
     /// A fresh controller.
     pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
-        let plant = self.plant.kind();
         match &self.controller {
-            ControllerSource::Builtin(kind) => controllers::build(*kind, plant, self.config.dt),
-            ControllerSource::Tuned(text) => {
-                controller_from_params(text, plant, Some(self.config.dt))
+            ControllerSource::Builtin(kind) => {
+                controllers::build_on(*kind, &self.rig, self.config.dt)
             }
+            ControllerSource::Tuned(text) => {
+                controller_from_params_on(text, &self.rig, Some(self.config.dt))
+            }
+            ControllerSource::OpenLoop => match &self.scenario.command {
+                Some(command) => Ok(Box::new(OpenLoop::new(command.clone(), self.config.dt))),
+                None => Err(format!("scenario '{}' has no commands", self.scenario.name)),
+            },
         }
     }
 

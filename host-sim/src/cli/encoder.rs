@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{Plan, flag_summary, thousands};
+use crate::pil::{flag_summary, thousands};
 use crate::scenario::PlantKind;
 
 /// What the controller of a `run` measures.
@@ -34,6 +34,10 @@ pub struct EncoderRun {
     pub controller: Option<String>,
     /// Scenario name (default: the plant's).
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario.
+    pub scenario_file: Option<PathBuf>,
+    /// Draw the run as SVG.
+    pub plot: Option<PathBuf>,
     /// Run length, s (default: the scenario's).
     pub duration: Option<f64>,
     /// Print JSON instead of the table.
@@ -42,6 +46,8 @@ pub struct EncoderRun {
     pub csv: Option<PathBuf>,
     /// `run` options the runtime fixes itself, by flag name, that were given anyway.
     pub fixed_by_runtime: Vec<&'static str>,
+    /// The rig file (`--rig`; default: the paper's rig of the plant).
+    pub rig: Option<PathBuf>,
 }
 
 /// Run it and print the report like `pil`.
@@ -65,8 +71,16 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
             run.plant.name()
         ));
     }
-    let plan = Plan::new(kind, run.scenario.as_deref(), run.duration).map_err(|e| e.to_string())?;
+    let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
+    let plan = super::hil::plan(
+        kind,
+        run.scenario.as_deref(),
+        run.scenario_file.as_deref(),
+        run.duration,
+        rig,
+    )?;
     let csv = super::hil::create_csv(run.csv.as_deref())?;
+    super::hil::create_plot(run.plot.as_deref())?;
     let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
     if !run.json {
         eprintln!(
@@ -75,5 +89,6 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
             flag_summary(&lockstep.answers).unwrap_or_else(|| "none".into())
         );
     }
-    super::hil::print_report(&report, &lockstep, run.json, csv)
+    super::hil::print_report(&report, &lockstep, run.json, csv)?;
+    super::hil::plot_lockstep(&report, &lockstep, run.plot.as_deref())
 }

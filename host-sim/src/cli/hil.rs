@@ -10,6 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use crate::controllers::ControllerKind;
 use crate::pil::{LockstepRun, Plan, Timeouts, summary};
 use crate::report::RunReport;
+use twinrotor_rig::Rig;
 
 /// Arguments of `hil`.
 #[derive(clap::Args, Debug)]
@@ -26,6 +27,9 @@ pub struct Args {
     /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -35,6 +39,9 @@ pub struct Args {
     /// Write the trajectory as CSV to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -44,13 +51,24 @@ pub struct Args {
     /// No progress bar and no summary line on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// The rig the board's firmware was built from (`TWINROTOR_RIG`) and the host plant
+    /// simulates (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
-    let plan =
-        Plan::new(kind, args.scenario.as_deref(), args.duration).map_err(|e| e.to_string())?;
+    let rig = args.rig.load(kind.plant())?;
+    let plan = super::hil::plan(
+        kind,
+        args.scenario.as_deref(),
+        args.scenario_file.as_deref(),
+        args.duration,
+        rig,
+    )?;
+    super::hil::create_plot(args.plot.as_deref())?;
     let timeouts = Timeouts {
         hello: Duration::from_millis(args.hello_timeout_ms.max(1)),
         frame: Duration::from_millis(args.timeout_ms.max(1)),
@@ -69,7 +87,71 @@ pub fn execute(args: &Args) -> Result<(), String> {
     if !args.quiet {
         eprintln!("hil: {}", summary(&run));
     }
-    print_report(&report, &run, args.json, csv)
+    print_report(&report, &run, args.json, csv)?;
+    plot_lockstep(&report, &run, args.plot.as_deref())
+}
+
+/// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file
+/// (closed loop, for the controller's plant; run length: `duration`, else the file's).
+pub(crate) fn plan(
+    kind: ControllerKind,
+    name: Option<&str>,
+    file: Option<&Path>,
+    duration: Option<f64>,
+    rig: Rig,
+) -> Result<Plan, String> {
+    let Some(path) = file else {
+        return Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string());
+    };
+    if name.is_some() {
+        return Err("give --scenario or --scenario-file, not both".into());
+    }
+    let scenario = crate::scenario_file::load(path)?;
+    if scenario.plant != kind.plant() {
+        return Err(format!(
+            "{}: the scenario is for the {}, but controller '{}' for the {}",
+            path.display(),
+            scenario.plant.name(),
+            kind.name(),
+            kind.plant().name()
+        ));
+    }
+    if scenario.command.is_some() {
+        return Err(format!(
+            "{}: an open-loop scenario runs no controller: use `run`",
+            path.display()
+        ));
+    }
+    let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)
+        .map_err(|e| e.to_string())?;
+    plan.scenario = scenario;
+    Ok(plan)
+}
+
+/// Check before a run that the plot file can be written.
+pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), String> {
+    path.map_or(Ok(()), |p| {
+        File::create(p)
+            .map(|_| ())
+            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+    })
+}
+
+/// Draw a lockstep run to `path` (if given), as `run --plot` does.
+pub(crate) fn plot_lockstep(
+    report: &RunReport,
+    run: &LockstepRun,
+    path: Option<&Path>,
+) -> Result<(), String> {
+    path.map_or(Ok(()), |p| {
+        let title = format!(
+            "{} on the {} with {} (firmware in the loop)",
+            report.scenario,
+            report.plant.name(),
+            report.controller
+        );
+        crate::plot::plot_run(p, report.plant, &run.trajectory, &title)
+    })
 }
 
 /// A progress bar over a run's periods on stderr, hidden when `quiet` or when stderr is not a
@@ -116,4 +198,40 @@ pub(crate) fn print_report(
         crate::out!("{}", report.table());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scenario file plans like the built-in it describes, runs through the firmware's data
+    /// path on the host, and its lockstep run plots.
+    #[test]
+    fn a_scenario_file_plan_runs_and_plots() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/tras-square.toml");
+        let rig = || crate::rig::paper(crate::scenario::PlantKind::Tras);
+        let from_file = plan(ControllerKind::Ccpid, None, Some(&file), Some(2.0), rig()).unwrap();
+        let builtin = plan(
+            ControllerKind::Ccpid,
+            Some("tras-square"),
+            None,
+            Some(2.0),
+            rig(),
+        )
+        .unwrap();
+        assert_eq!(from_file.config, builtin.config);
+        assert_eq!(
+            from_file.scenario.reference, builtin.scenario.reference,
+            "the file's signals are the built-in's"
+        );
+        let whole = plan(ControllerKind::Ccpid, None, Some(&file), None, rig()).unwrap();
+        assert_eq!(whole.config.duration, 80.0, "the file's run length");
+        let (report, run) = from_file.run_reference().unwrap();
+        let svg = std::env::temp_dir().join(format!("hil-plot-{}.svg", std::process::id()));
+        plot_lockstep(&report, &run, Some(&svg)).unwrap();
+        let text = std::fs::read_to_string(&svg).unwrap();
+        std::fs::remove_file(&svg).unwrap();
+        assert!(text.contains("tras-square on the tras with ccpid (firmware in the loop)"));
+        assert!(text.contains("d) vertical motor command"));
+    }
 }

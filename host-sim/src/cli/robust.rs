@@ -12,6 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 
 use crate::reproduce::figures::{BUCKETS, Figure, Panel, Series, write_all};
+use crate::rig::RigArg;
 use crate::robust::{Envelope, Sweep, SweepConfig, sweep};
 use crate::run::{RunOptions, Setup};
 use crate::scenario::PlantKind;
@@ -20,15 +21,18 @@ use crate::scenario::PlantKind;
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Plant model: trms or tras.
-    #[arg(long, default_value = "trms")]
-    pub plant: PlantKind,
+    /// Plant model: trms or tras (default: the rig file's, else trms).
+    #[arg(long)]
+    pub plant: Option<PlantKind>,
     /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).
     #[arg(long)]
     pub controller: Option<String>,
     /// Scenario; it must hold a step (default: taskin-case1 / tras-step).
     #[arg(long)]
     pub scenario: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(long, value_name = "FILE.toml")]
+    pub scenario_file: Option<PathBuf>,
     /// Run the controller of a tuned-parameter file (written by `tune --out`).
     #[arg(long)]
     pub params: Option<PathBuf>,
@@ -53,16 +57,25 @@ pub struct Args {
     /// No progress bar or timing on standard error.
     #[arg(long)]
     pub quiet: bool,
+    /// The rig (`--rig FILE`).
+    #[command(flatten)]
+    pub rig: RigArg,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
+    let plant = match args.plant {
+        Some(plant) => plant,
+        None => args.rig.kind()?.unwrap_or(PlantKind::Trms),
+    };
     let options = RunOptions {
         controller: args.controller.clone(),
         scenario: args.scenario.clone(),
+        scenario_file: args.scenario_file.clone(),
         duration: args.duration,
         params: args.params.clone(),
-        ..RunOptions::new(args.plant)
+        rig: Some(args.rig.load(plant)?),
+        ..RunOptions::new(plant)
     };
     let setup = Setup::new(&options)?;
     let config = SweepConfig {
@@ -94,10 +107,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
             started.elapsed().as_secs_f64()
         );
     }
-    let axes = args.plant.axes();
+    let axes = plant.axes();
     if args.json {
         let mut v = result.to_json(axes);
-        v["plant"] = args.plant.name().into();
+        v["plant"] = plant.name().into();
         v["controller"] = setup.controller_name.clone().into();
         v["scenario"] = setup.scenario.name.into();
         crate::outln!("{v}");
@@ -105,7 +118,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         crate::outln!(
             "{} on {} with {} ({} s at dt = {} s)",
             setup.scenario.name,
-            args.plant.name(),
+            plant.name(),
             setup.controller_name,
             setup.config.duration,
             setup.config.dt

@@ -31,12 +31,14 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use twinrotor_link::Faults;
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_rig::Rig;
 
 pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
-pub use runtime::{HostRuntime, config_checksum, controller_id, firmware_rig, handshake};
+pub use runtime::{
+    HostRuntime, config_checksum, controller_id, firmware_rig, handshake, runtime_rig,
+};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -52,6 +54,8 @@ pub struct Plan {
     pub scenario: Scenario,
     /// Period (the firmware's), run length, substeps.
     pub config: LockstepConfig,
+    /// The rig the firmware was built from and the host plant simulates.
+    pub rig: Rig,
 }
 
 impl Plan {
@@ -62,7 +66,25 @@ impl Plan {
         name: Option<&str>,
         duration: Option<f64>,
     ) -> Result<Self, PilError> {
+        Self::on_rig(
+            controller,
+            name,
+            duration,
+            crate::rig::paper(controller.plant()),
+        )
+    }
+
+    /// [`Self::new`] for firmware built from rig file `rig` (`TWINROTOR_RIG`), against the
+    /// plant of the same rig.
+    pub fn on_rig(
+        controller: ControllerKind,
+        name: Option<&str>,
+        duration: Option<f64>,
+        rig: Rig,
+    ) -> Result<Self, PilError> {
         let plant = controller.plant();
+        crate::rig::check_kind(&rig, plant, &format!("rig \"{}\"", rig.name))
+            .map_err(PilError::Config)?;
         let scenario =
             scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
         if scenario.plant != plant {
@@ -74,13 +96,7 @@ impl Plan {
                 plant.name()
             )));
         }
-        let dt = plant.default_dt();
-        if dt as f32 != firmware_rig(plant).period_s {
-            return Err(PilError::Config(format!(
-                "the firmware's period differs from the {}'s {dt} s",
-                plant.name()
-            )));
-        }
+        let dt = rig.control.period_s;
         let duration = duration.unwrap_or(scenario.duration);
         if !(duration.is_finite() && duration >= 0.0) {
             return Err(PilError::Config(format!(
@@ -95,6 +111,7 @@ impl Plan {
                 duration,
                 substeps: 1,
             },
+            rig,
         })
     }
 
@@ -110,11 +127,11 @@ impl Plan {
         target: &mut dyn Target,
         progress: &mut dyn FnMut(usize),
     ) -> Result<(RunReport, LockstepRun), PilError> {
-        let handshake = handshake(self.controller)?;
+        let handshake = handshake(self.controller, &self.rig)?;
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(
-                &Trms::default(),
+                &crate::rig::trms(&self.rig).map_err(PilError::Config)?,
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
@@ -123,7 +140,7 @@ impl Plan {
                 progress,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
-                &Tras::default(),
+                &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
@@ -155,7 +172,7 @@ impl Plan {
 
     /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
     pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run(&mut HostRuntime::new(self.controller)?)
+        self.run(&mut HostRuntime::for_rig(self.controller, &self.rig)?)
     }
 
     /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`
@@ -180,7 +197,7 @@ impl Plan {
             None => {
                 // Fail on a missing QEMU before a minute of firmware build.
                 qemu::probe(&qemu.program)?;
-                firmware::build_qemu_firmware(self.controller)?
+                firmware::build_qemu_firmware_for(self.controller, &self.rig)?
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;

@@ -6,6 +6,8 @@
 //! and steps the controller (built as the firmware builds it), and the session derives the
 //! fault flags. Only the transport is missing: messages are handed over in memory.
 
+use std::num::NonZeroU32;
+
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
 use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Rig, Session};
@@ -15,11 +17,27 @@ use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::{self, ControllerKind};
 use crate::scenario::PlantKind;
 
-/// The firmware's constants of a plant's rig.
+/// The firmware's constants of a plant's paper rig (what the firmware compiles when no
+/// `TWINROTOR_RIG` is given).
 pub fn firmware_rig(plant: PlantKind) -> Rig {
-    match plant {
-        PlantKind::Trms => twinrotor_runtime::TRMS,
-        PlantKind::Tras => twinrotor_runtime::TRAS,
+    runtime_rig(&crate::rig::paper(plant))
+}
+
+/// The firmware's constants of `rig`, as its build script generates them.
+pub fn runtime_rig(rig: &twinrotor_rig::Rig) -> Rig {
+    let c = rig.firmware_constants();
+    // A valid rig file has no zero counts; `MIN` only keeps the type honest.
+    let counts = c
+        .counts_per_rev
+        .map(|n| NonZeroU32::new(n).unwrap_or(NonZeroU32::MIN));
+    Rig {
+        period_s: c.period_s,
+        period_us: c.period_us,
+        counts_per_rev: counts,
+        rate_time_constant_s: c.rate_time_constant_s,
+        plausibility: c.plausibility,
+        max_angle_step: c.max_angle_step,
+        limits: c.limits,
     }
 }
 
@@ -33,15 +51,25 @@ pub fn controller_id(kind: ControllerKind) -> ControllerId {
     }
 }
 
-/// The arming checksum of the firmware built for `kind` with the rig constants `rig`: the rig,
-/// and for the DILQRC the exported gains (the host's design at the plant's period, which
-/// `firmware-example/src/gains.rs` holds bit for bit).
-pub fn config_checksum(kind: ControllerKind, rig: &Rig) -> Result<u32, PilError> {
+/// The arming checksum of the firmware built for `kind` from rig file `rig`: its constants,
+/// and for the DILQRC the gains its build script designs at the rig's period (the host designs
+/// the same, bit for bit).
+pub fn config_checksum(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<u32, PilError> {
+    checksum_of(kind, &runtime_rig(rig), || {
+        controllers::dilqr_config(rig, rig.control.period_s).map(|c| c.planes)
+    })
+}
+
+/// The checksum of runtime constants `rig` with the DILQRC planes from `planes` (called for
+/// the DILQRC only).
+fn checksum_of(
+    kind: ControllerKind,
+    rig: &Rig,
+    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], String>,
+) -> Result<u32, PilError> {
     Ok(match kind {
         ControllerKind::Dilqr => {
-            let design = controllers::dilqr_paper_config(kind.plant().default_dt())
-                .map_err(PilError::Config)?;
-            twinrotor_runtime::dilqr_config_checksum(rig, &design.planes)
+            twinrotor_runtime::dilqr_config_checksum(rig, &planes().map_err(PilError::Config)?)
         }
         ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
             twinrotor_runtime::config_checksum(rig)
@@ -49,13 +77,12 @@ pub fn config_checksum(kind: ControllerKind, rig: &Rig) -> Result<u32, PilError>
     })
 }
 
-/// What the host sends in `Arm` for the firmware built for `kind`.
-pub fn handshake(kind: ControllerKind) -> Result<Handshake, PilError> {
-    let rig = firmware_rig(kind.plant());
+/// What the host sends in `Arm` for the firmware built for `kind` from rig file `rig`.
+pub fn handshake(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Handshake, PilError> {
     Ok(Handshake::new(
         controller_id(kind),
-        rig.period_us,
-        config_checksum(kind, &rig)?,
+        runtime_rig(rig).period_us,
+        config_checksum(kind, rig)?,
     ))
 }
 
@@ -83,18 +110,40 @@ pub struct HostRuntime {
 }
 
 impl HostRuntime {
-    /// The runtime as the firmware built for `kind` runs it.
+    /// The runtime as the firmware built for `kind` (on the paper's rig) runs it.
     pub fn new(kind: ControllerKind) -> Result<Self, PilError> {
-        Self::with_rig(kind, &firmware_rig(kind.plant()))
+        Self::for_rig(kind, &crate::rig::paper(kind.plant()))
     }
 
-    /// The same runtime with other rig constants (to study e.g. the rate filter; PIL only
-    /// matches with the firmware's own, [`firmware_rig`]).
+    /// The runtime as the firmware built from rig file `rig` runs it: its constants and its
+    /// controller settings.
+    pub fn for_rig(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Self, PilError> {
+        // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
+        // on it, and the build script designs at the same.
+        let controller =
+            controllers::build_on(kind, rig, rig.control.period_s).map_err(PilError::Config)?;
+        let checksum = config_checksum(kind, rig)?;
+        Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
+    }
+
+    /// The paper rig's controller with other rig constants (to study e.g. the rate filter;
+    /// PIL only matches with the firmware's own, [`firmware_rig`]).
     pub fn with_rig(kind: ControllerKind, rig: &Rig) -> Result<Self, PilError> {
         let plant = kind.plant();
-        // The host's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends on it.
         let controller =
             controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
+        let checksum = checksum_of(kind, rig, || {
+            controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
+        })?;
+        Self::with_parts(kind, controller, rig, checksum)
+    }
+
+    fn with_parts(
+        kind: ControllerKind,
+        controller: Box<dyn Controller>,
+        rig: &Rig,
+        checksum: u32,
+    ) -> Result<Self, PilError> {
         let sensor = LinkSensor::new(rig)
             .ok_or_else(|| PilError::Config("invalid rate filter constants".into()))?;
         Ok(Self {
@@ -104,7 +153,7 @@ impl HostRuntime {
                 NoMotors,
                 controller_id(kind),
                 rig,
-                config_checksum(kind, rig)?,
+                checksum,
                 ArmingConfig::DEFAULT,
             ),
         })
