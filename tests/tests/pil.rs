@@ -57,9 +57,10 @@ fn elf(kind: ControllerKind) -> PathBuf {
 fn assert_pil_equals_encoder_run(kind: ControllerKind) {
     require_qemu();
     let firmware = elf(kind);
-    let scenarios: Vec<_> = scenario::builtin()
+    // The papers' scenarios and the closed-loop identification experiments.
+    let scenarios: Vec<_> = scenario::all()
         .into_iter()
-        .filter(|s| s.plant == kind.plant())
+        .filter(|s| s.plant == kind.plant() && s.command.is_none())
         .collect();
     assert!(
         scenarios.len() >= 3,
