@@ -4,7 +4,17 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{QemuConfig, summary};
+use crate::pil::{QemuConfig, QemuTransport, summary};
+
+/// `--transport` of `pil`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Transport {
+    /// Semihosting pipes.
+    #[default]
+    Pipes,
+    /// UART0 on loopback TCP.
+    Uart,
+}
 
 /// Arguments of `pil`.
 #[derive(clap::Args, Debug)]
@@ -46,6 +56,14 @@ pub struct Args {
     /// No progress bar and no summary line on stderr.
     #[arg(long)]
     pub quiet: bool,
+    /// The firmware's link: `pipes` (whole frames through semihosting, the default) or `uart`
+    /// (the emulated UART on loopback TCP, a board's byte stream: ~100x slower).
+    #[arg(long, value_enum, default_value_t)]
+    pub transport: Transport,
+    /// Leave QEMU and the lockstep thread to the scheduler instead of one CPU (slower; for
+    /// comparison).
+    #[arg(long)]
+    pub no_pin: bool,
     /// The rig (`--rig FILE`): the firmware is built from it (`TWINROTOR_RIG`) and the host
     /// plant simulates it.
     #[command(flatten)]
@@ -66,6 +84,11 @@ pub fn execute(args: &Args) -> Result<(), String> {
     super::hil::create_plot(args.plot.as_deref())?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
+        transport: match args.transport {
+            Transport::Pipes => QemuTransport::Pipes,
+            Transport::Uart => QemuTransport::Uart,
+        },
+        pin_cpu: !args.no_pin,
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
