@@ -147,6 +147,9 @@ impl Serial for Uart0 {
             write(DATA, u32::from(byte));
         }
     }
+
+    // `quiet_interval_us` stays 0: a lockstep run in emulation has no real-time contract (a
+    // busy host must not count as a lost link); link loss is a gap in the sequence numbers.
 }
 
 mod semihosting {

@@ -88,6 +88,12 @@ pub trait Serial {
     fn read_byte(&mut self) -> Result<Option<u8>, Exit>;
     /// Send all of `bytes` (blocks until they are queued).
     fn write_all(&mut self, bytes: &[u8]);
+    /// The length of the quiet interval after which [`Serial::read_byte`] returns `Ok(None)`,
+    /// µs; 0 if it never does. Once the host has answered, each quiet interval counts as that
+    /// many lost control periods (the link watchdog of [`crate::arming`]).
+    fn quiet_interval_us(&self) -> u32 {
+        0
+    }
 }
 
 /// Encode `msg` and send it.
@@ -222,6 +228,14 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
     /// The first message of a run (repeated until the host answers).
     pub fn hello(&self) -> Message {
         self.hello
+    }
+
+    /// The control period announced in the `Hello`, µs.
+    pub fn period_us(&self) -> u32 {
+        match self.hello {
+            Message::Hello { period_us, .. } => period_us,
+            _ => 0,
+        }
     }
 
     /// Classify one decoded frame (or decoding error) from the host.
@@ -436,7 +450,11 @@ where
                 send(serial, &session.hello());
                 continue;
             }
-            Ok(None) => continue,
+            Ok(None) => {
+                let period_us = session.period_us().max(1);
+                session.periods_lost(serial.quiet_interval_us() / period_us);
+                continue;
+            }
             Err(exit) => break exit,
         };
         answered = true;

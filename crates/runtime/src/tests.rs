@@ -396,3 +396,88 @@ fn unexpected_messages_and_stop_end_the_session() {
         Err(Exit::Done)
     );
 }
+
+/// A serial line scripted from the host side: `input` bytes, then quiet intervals of
+/// `quiet_us` each, then `Exit::Idle`.
+struct ScriptedSerial {
+    input: std::collections::VecDeque<Option<u8>>,
+    output: std::vec::Vec<u8>,
+    quiet_us: u32,
+}
+
+impl crate::session::Serial for ScriptedSerial {
+    fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
+        self.input.pop_front().ok_or(Exit::Idle)
+    }
+    fn write_all(&mut self, bytes: &[u8]) {
+        self.output.extend_from_slice(bytes);
+    }
+    fn quiet_interval_us(&self) -> u32 {
+        self.quiet_us
+    }
+}
+
+fn bytes_of(msg: &Message) -> std::vec::Vec<u8> {
+    let mut buf = [0u8; twinrotor_link::MAX_FRAME_LEN];
+    twinrotor_link::encode(msg, &mut buf).unwrap().to_vec()
+}
+
+fn replies(output: &[u8]) -> std::vec::Vec<Message> {
+    let mut decoder = twinrotor_link::FrameDecoder::new();
+    output
+        .iter()
+        .filter_map(|&b| decoder.push(b))
+        .map(|m| m.unwrap())
+        .collect()
+}
+
+#[test]
+fn run_link_repeats_hello_until_answered_and_counts_quiet_intervals_as_lost_periods() {
+    let mut rig = Rig1::new();
+    let mut input = std::collections::VecDeque::new();
+    // Two quiet intervals before the host answers: two more Hellos.
+    input.push_back(None);
+    input.push_back(None);
+    let mut script = std::vec::Vec::new();
+    for seq in 0..CONFIG.readings_to_arm as u32 {
+        script.push(Message::Measurement {
+            seq,
+            time_us: 0,
+            counts: [0, 0],
+            reference: [0.5, 0.0],
+            reference_rate: [0.0; 2],
+        });
+    }
+    script.push(Rig1::handshake().arm_request());
+    for msg in &script {
+        input.extend(bytes_of(msg).into_iter().map(Some));
+    }
+    // Then the host goes quiet: one interval of 6 TRAS periods (60 ms) > the 5 tolerated.
+    input.push_back(None);
+    let mut serial = ScriptedSerial {
+        input,
+        output: std::vec::Vec::new(),
+        quiet_us: 60_000,
+    };
+    let exit = crate::session::run_link(&mut serial, &mut rig.session);
+    assert_eq!(exit, Exit::Idle);
+    let out = replies(&serial.output);
+    let hello = rig.session.hello();
+    assert_eq!(&out[..3], &[hello, hello, hello]);
+    assert!(matches!(
+        out[3 + CONFIG.readings_to_arm as usize],
+        Message::Status {
+            state: ArmState::Armed,
+            ..
+        }
+    ));
+    // The quiet interval was a link loss; the idle exit sends Stop{TIMEOUT}.
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LINK_LOST));
+    assert_eq!(rig.motor.get(), Motor::Stopped);
+    assert_eq!(
+        out.last(),
+        Some(&Message::Stop {
+            reason: StopReason::TIMEOUT
+        })
+    );
+}
