@@ -7,7 +7,8 @@
 //!   `twinrotor-core` code, IEEE `f32` on both. `hil` over QEMU's UART on a pseudo-terminal
 //!   gives the same as `pil` (the UART transport against the pipes).
 //! - Rig files: firmware built from a modified rig (`TWINROTOR_RIG`, one of them written by
-//!   `export`) equals the host replay of the same rig, and differs from the paper rig's.
+//!   `export`) equals the firmware runtime on the host with the same rig, and differs from the
+//!   paper rig's.
 //! - Bad links: missing QEMU, a firmware that exits early, the wrong controller, corrupt frames
 //!   sent to the firmware: a clear error, never a hang.
 //! - Cost: the `bench` binary's instructions per step against the budgets.

@@ -2,7 +2,7 @@
 //!
 //! ```text
 //! tick k: plant state ─► angles (+ output disturbance) ─► encoder counts ─► Measurement{k}
-//!         ◄── Command{k} from the target (firmware in QEMU, a board, or the host replay)
+//!         ◄── Command{k} from the target (firmware in QEMU, a board, or the runtime on the host)
 //!         plant integrates over [t_k, t_k + dt) with u_k held (ZOH, as in `sim::simulate`)
 //! ```
 //!
