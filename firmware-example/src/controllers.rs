@@ -32,8 +32,18 @@ pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
     CrossCoupledPid::new(TRAS.period_s, CCPID)
 }
 
+/// The arming checksum of the rig constants (for the fuzzy, FF+LQR+PID and CCPIDC builds).
+pub fn rig_checksum(rig: &crate::config::Rig) -> u32 {
+    twinrotor_runtime::config_checksum(rig)
+}
+
+/// The arming checksum of the TRAS constants and the DILQRC gains designed from the rig file.
+pub fn dilqr_checksum() -> u32 {
+    twinrotor_runtime::dilqr_config_checksum(&TRAS, &DILQR.planes)
+}
+
 macro_rules! select {
-    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr) => {
+    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr) => {
         /// The controller this build runs.
         #[cfg(feature = $feature)]
         pub type Selected = $ty;
@@ -48,13 +58,32 @@ macro_rules! select {
         pub fn selected() -> Result<Selected, ConfigError> {
             $build
         }
+        /// The configuration checksum the host must send in `Arm`.
+        #[cfg(feature = $feature)]
+        pub fn selected_checksum() -> u32 {
+            $checksum
+        }
     };
 }
 
-select!("fuzzy", FuzzyController, Fuzzy, TRMS, Ok(fuzzy()));
-select!("lqr", LqrPid, Lqr, TRMS, lqr());
-select!("dilqr", Dilqr, Dilqr, TRAS, dilqr());
-select!("ccpid", CrossCoupledPid, Ccpid, TRAS, ccpid());
+select!(
+    "fuzzy",
+    FuzzyController,
+    Fuzzy,
+    TRMS,
+    Ok(fuzzy()),
+    rig_checksum(&TRMS)
+);
+select!("lqr", LqrPid, Lqr, TRMS, lqr(), rig_checksum(&TRMS));
+select!("dilqr", Dilqr, Dilqr, TRAS, dilqr(), dilqr_checksum());
+select!(
+    "ccpid",
+    CrossCoupledPid,
+    Ccpid,
+    TRAS,
+    ccpid(),
+    rig_checksum(&TRAS)
+);
 
 #[cfg(any(
     all(

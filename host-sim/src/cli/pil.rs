@@ -4,7 +4,17 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{QemuConfig, summary};
+use crate::pil::{QemuConfig, QemuTransport, summary};
+
+/// `--transport` of `pil`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Transport {
+    /// Semihosting pipes.
+    #[default]
+    Pipes,
+    /// UART0 on loopback TCP.
+    Uart,
+}
 
 /// Arguments of `pil`.
 #[derive(clap::Args, Debug)]
@@ -39,10 +49,21 @@ pub struct Args {
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 2000)]
     pub timeout_ms: u64,
-    /// Also replay the firmware's data path on the host and fail unless every command is
-    /// bit-identical.
+    /// Also run the firmware runtime on the host (`run --sensor encoder`) and fail unless
+    /// every command is bit-identical.
     #[arg(long)]
     pub check: bool,
+    /// No progress bar and no summary line on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// The firmware's link: `pipes` (whole frames through semihosting, the default) or `uart`
+    /// (the emulated UART on loopback TCP, a board's byte stream: ~100x slower).
+    #[arg(long, value_enum, default_value_t)]
+    pub transport: Transport,
+    /// Leave QEMU and the lockstep thread to the scheduler instead of one CPU (slower; for
+    /// comparison).
+    #[arg(long)]
+    pub no_pin: bool,
     /// The rig (`--rig FILE`): the firmware is built from it (`TWINROTOR_RIG`) and the host
     /// plant simulates it.
     #[command(flatten)]
@@ -63,26 +84,41 @@ pub fn execute(args: &Args) -> Result<(), String> {
     super::hil::create_plot(args.plot.as_deref())?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
+        transport: match args.transport {
+            Transport::Pipes => QemuTransport::Pipes,
+            Transport::Uart => QemuTransport::Uart,
+        },
+        pin_cpu: !args.no_pin,
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
     let csv = super::hil::create_csv(args.csv.as_deref())?;
-    let (report, run) = plan
-        .run_qemu(args.firmware.clone(), &qemu)
-        .map_err(|e| e.to_string())?;
-    eprintln!("pil: {}", summary(&run));
+    let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
+    let result = plan.run_qemu_observed(args.firmware.clone(), &qemu, &mut |done| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let (report, run) = result.map_err(|e| e.to_string())?;
+    if !args.quiet {
+        eprintln!("pil: {}", summary(&run));
+    }
     if args.check {
         let (_, reference) = plan.run_reference().map_err(|e| e.to_string())?;
-        crate::pil::lockstep::first_difference(&run.answers, &reference.answers)
-            .map_or(Ok(()), |(k, got, want)| {
+        crate::pil::lockstep::first_difference(&run.answers, &reference.answers).map_or(
+            Ok(()),
+            |(k, got, want)| {
                 Err(format!(
-                    "PIL differs from the host replay at period {k}: firmware {got:?}, host {want:?}"
+                    "PIL differs from the firmware runtime on the host at period {k}: firmware \
+                     {got:?}, host {want:?}"
                 ))
-            })?;
-        eprintln!(
-            "pil: all {} commands bit-identical to the host replay",
-            run.answers.len()
-        );
+            },
+        )?;
+        if !args.quiet {
+            eprintln!(
+                "pil: all {} commands bit-identical to the firmware runtime on the host",
+                run.answers.len()
+            );
+        }
     }
     super::hil::print_report(&report, &run, args.json, csv)?;
     super::hil::plot_lockstep(&report, &run, args.plot.as_deref())

@@ -34,9 +34,11 @@ use twinrotor_link::Faults;
 use twinrotor_rig::Rig;
 
 pub use error::PilError;
-pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Target, Timing};
+pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
-pub use runtime::{HostRuntime, controller_id, firmware_rig, runtime_rig};
+pub use runtime::{
+    HostRuntime, config_checksum, controller_id, firmware_rig, handshake, runtime_rig,
+};
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::ControllerKind;
@@ -121,7 +123,17 @@ impl Plan {
 
     /// Run the plan against `target`; the report has the same metrics as `run`.
     pub fn run(&self, target: &mut dyn Target) -> Result<(RunReport, LockstepRun), PilError> {
-        let id = controller_id(self.controller);
+        self.run_observed(target, &mut |_| {})
+    }
+
+    /// [`Plan::run`], telling `progress` how many periods are done as it goes (for a progress
+    /// bar; see [`lockstep::run_lockstep`]).
+    pub fn run_observed(
+        &self,
+        target: &mut dyn Target,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<(RunReport, LockstepRun), PilError> {
+        let handshake = handshake(self.controller, &self.rig)?;
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(
@@ -129,16 +141,18 @@ impl Plan {
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
-                id,
+                &handshake,
                 target,
+                progress,
             )?,
             PlantKind::Tras => lockstep::run_lockstep(
                 &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
-                id,
+                &handshake,
                 target,
+                progress,
             )?,
         };
         let axes = axis_metrics_of(&run.trajectory, &self.scenario);
@@ -174,6 +188,16 @@ impl Plan {
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
     ) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run_qemu_observed(firmware, qemu, &mut |_| {})
+    }
+
+    /// [`Plan::run_qemu`] with a progress observer (see [`Plan::run_observed`]).
+    pub fn run_qemu_observed(
+        &self,
+        firmware: Option<PathBuf>,
+        qemu: &QemuConfig,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<(RunReport, LockstepRun), PilError> {
         let elf = match firmware {
             Some(elf) => elf,
             None => {
@@ -183,7 +207,7 @@ impl Plan {
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;
-        self.run(&mut target)
+        self.run_observed(&mut target, progress)
     }
 
     /// The same run with a board on serial port `port` at `baud`.
@@ -192,6 +216,17 @@ impl Plan {
         port: &str,
         baud: u32,
         timeouts: Timeouts,
+    ) -> Result<(RunReport, LockstepRun), PilError> {
+        self.run_serial_observed(port, baud, timeouts, &mut |_| {})
+    }
+
+    /// [`Plan::run_serial`] with a progress observer (see [`Plan::run_observed`]).
+    pub fn run_serial_observed(
+        &self,
+        port: &str,
+        baud: u32,
+        timeouts: Timeouts,
+        progress: &mut dyn FnMut(usize),
     ) -> Result<(RunReport, LockstepRun), PilError> {
         let serial = serialport::new(port, baud)
             .timeout(Duration::from_millis(100))
@@ -203,16 +238,17 @@ impl Plan {
                 )
             })?;
         let mut target = LinkTarget::new(serial, timeouts, false);
-        self.run(&mut target).map_err(|e| match e {
-            PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
-                what: format!(
-                    "{what} on {port}: the board did not answer (check the port, the baud rate \
+        self.run_observed(&mut target, progress)
+            .map_err(|e| match e {
+                PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
+                    what: format!(
+                        "{what} on {port}: the board did not answer (check the port, the baud rate \
                      and that the firmware was built with --features stm32f4,hil)"
-                ),
-                after,
-            },
-            other => other,
-        })
+                    ),
+                    after,
+                },
+                other => other,
+            })
     }
 }
 

@@ -10,10 +10,10 @@ use std::num::NonZeroU32;
 
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
-use twinrotor_runtime::{LinkSensor, NoMotors, Rig, Session};
+use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Rig, Session};
 
 use super::error::PilError;
-use super::lockstep::{Answer, Hello, Target};
+use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::{self, ControllerKind};
 use crate::scenario::PlantKind;
 
@@ -49,6 +49,41 @@ pub fn controller_id(kind: ControllerKind) -> ControllerId {
         ControllerKind::Dilqr => ControllerId::Dilqr,
         ControllerKind::Ccpid => ControllerId::Ccpid,
     }
+}
+
+/// The arming checksum of the firmware built for `kind` from rig file `rig`: its constants,
+/// and for the DILQRC the gains its build script designs at the rig's period (the host designs
+/// the same, bit for bit).
+pub fn config_checksum(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<u32, PilError> {
+    checksum_of(kind, &runtime_rig(rig), || {
+        controllers::dilqr_config(rig, rig.control.period_s).map(|c| c.planes)
+    })
+}
+
+/// The checksum of runtime constants `rig` with the DILQRC planes from `planes` (called for
+/// the DILQRC only).
+fn checksum_of(
+    kind: ControllerKind,
+    rig: &Rig,
+    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], String>,
+) -> Result<u32, PilError> {
+    Ok(match kind {
+        ControllerKind::Dilqr => {
+            twinrotor_runtime::dilqr_config_checksum(rig, &planes().map_err(PilError::Config)?)
+        }
+        ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
+            twinrotor_runtime::config_checksum(rig)
+        }
+    })
+}
+
+/// What the host sends in `Arm` for the firmware built for `kind` from rig file `rig`.
+pub fn handshake(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Handshake, PilError> {
+    Ok(Handshake::new(
+        controller_id(kind),
+        runtime_rig(rig).period_us,
+        config_checksum(kind, rig)?,
+    ))
 }
 
 /// A boxed controller as a `Controller` value.
@@ -87,7 +122,8 @@ impl HostRuntime {
         // on it, and the build script designs at the same.
         let controller =
             controllers::build_on(kind, rig, rig.control.period_s).map_err(PilError::Config)?;
-        Self::with_parts(kind, controller, &runtime_rig(rig))
+        let checksum = config_checksum(kind, rig)?;
+        Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
     }
 
     /// The paper rig's controller with other rig constants (to study e.g. the rate filter;
@@ -96,13 +132,17 @@ impl HostRuntime {
         let plant = kind.plant();
         let controller =
             controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
-        Self::with_parts(kind, controller, rig)
+        let checksum = checksum_of(kind, rig, || {
+            controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
+        })?;
+        Self::with_parts(kind, controller, rig, checksum)
     }
 
     fn with_parts(
         kind: ControllerKind,
         controller: Box<dyn Controller>,
         rig: &Rig,
+        checksum: u32,
     ) -> Result<Self, PilError> {
         let sensor = LinkSensor::new(rig)
             .ok_or_else(|| PilError::Config("invalid rate filter constants".into()))?;
@@ -113,8 +153,16 @@ impl HostRuntime {
                 NoMotors,
                 controller_id(kind),
                 rig,
+                checksum,
+                ArmingConfig::DEFAULT,
             ),
         })
+    }
+
+    /// The runtime's answer to one message from the host, as a board would send it (`Ok(None)`:
+    /// no answer; `Err`: the run ends).
+    pub fn respond(&mut self, msg: &Message) -> Result<Option<Message>, Exit> {
+        self.session.on_frame(Ok(*msg))
     }
 }
 
@@ -131,6 +179,23 @@ impl Target for HostRuntime {
                 period_us,
             }),
             other => Err(PilError::Protocol(format!("not a Hello: {other:?}"))),
+        }
+    }
+
+    fn request(&mut self, request: &Message) -> Result<Status, PilError> {
+        match self.session.on_frame(Ok(*request)) {
+            Ok(Some(Message::Status {
+                state,
+                reason,
+                valid_readings,
+            })) => Ok(Status {
+                state,
+                reason,
+                valid_readings,
+            }),
+            other => Err(PilError::Protocol(format!(
+                "the runtime answered {request:?} with {other:?}"
+            ))),
         }
     }
 
