@@ -59,7 +59,12 @@ fn fake_board(mut port: impl Read + Write, fault: Fault) {
                     let reply = match firmware.respond(&m) {
                         Ok(Some(reply)) => reply,
                         Ok(None) => continue,
-                        Err(_) => return, // Stop
+                        // Stop. A board keeps its end open while it resets: hanging up at once
+                        // would fail the host's drain of the Stop it is still sending.
+                        Err(_) => {
+                            thread::sleep(Duration::from_millis(300));
+                            return;
+                        }
                     };
                     let mut bytes = frame(&reply);
                     if fault == Fault::CorruptCommand && matches!(reply, Message::Command { .. }) {
