@@ -1,6 +1,6 @@
 //! The one controller interface shared by firmware, simulator and link.
 
-use crate::plausibility::{AngleSlew, Inputs, Plausibility, Rejection};
+use crate::plausibility::{AngleSlew, Inputs, Plausibility, PlausibleBits, Rejection};
 
 /// What the sensors report at one control tick (radians, radians per second).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -49,6 +49,9 @@ pub const HOLD_LIMIT_PERIODS: u32 = 1000;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct InputGuard {
     slew: AngleSlew,
+    /// The plausibility the guard was built with, for the fast path's integer comparisons
+    /// (every controller checks against the plausibility of its own, fixed, configuration).
+    bits: PlausibleBits,
     rejection: Option<Rejection>,
     /// The command of the last accepted step (`zero` before the first).
     last: Command,
@@ -81,6 +84,7 @@ impl InputGuard {
     pub(crate) const fn new(plausibility: &Plausibility, dt: f32, zero: Command) -> Self {
         Self {
             slew: AngleSlew::new(plausibility.rate, dt),
+            bits: PlausibleBits::new(plausibility),
             rejection: None,
             last: zero,
             zero,
@@ -107,10 +111,8 @@ impl InputGuard {
         measurement: &Measurement,
     ) -> Result<Admitted<'a>, Command> {
         // Every step on good inputs: all of them checked at once.
-        if self
-            .slew
-            .admit_fast(plausibility, inputs, reference, measurement)
-        {
+        let plausible = self.bits.all_plausible(reference, measurement, inputs);
+        if self.slew.admit_fast(inputs, measurement, plausible) {
             self.rejection = None;
             self.remember(inputs, reference);
             return Ok(Admitted {

@@ -307,6 +307,108 @@ impl Plausibility {
     }
 }
 
+/// [`Plausibility::all_plausible`] on the IEEE bit patterns of the values: the same verdict
+/// for every value and every bound (NaN, ±∞, ±0 and subnormals included), with integer
+/// comparisons only (one library call less per comparison on a core without an FPU). The
+/// bounds are converted once, when a controller is built.
+///
+/// A float `x` maps to the integer `key(x)` that orders as the floats do (`bits` for `x ≥ +0`,
+/// `bits` with the 31 lower bits flipped for a sign bit set: `−0` is −1, below `+0`, a NaN lies
+/// beyond ±∞). `lo < v` is `key(v) > key(lo)` for a non-zero `lo` and `key(v) > 0` for `±0`
+/// (so `−0` is not above `±0`); `v < hi` likewise with `key(−0)`. A NaN `v` fails one of the
+/// two; a NaN bound is a key nothing passes. `|v| < m` compares the magnitude bits (sign
+/// cleared) with `bits(m)` for `m > 0`, and with 0 (nothing passes) otherwise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct PlausibleBits {
+    angle: [[i32; 2]; 2],
+    rate: [i32; 2],
+    reference_angle: [[i32; 2]; 2],
+    reference_rate: [i32; 2],
+}
+
+/// The ordering key of a float's bits (see [`PlausibleBits`]).
+#[inline(always)]
+const fn key(bits: u32) -> i32 {
+    let signed = bits as i32;
+    signed ^ (((signed >> 31) as u32) >> 1) as i32
+}
+
+/// The key `v` must exceed for `lo < v`.
+const fn lower_key(lo: f32) -> i32 {
+    if lo.is_nan() {
+        i32::MAX
+    } else if lo == 0.0 {
+        0
+    } else {
+        key(lo.to_bits())
+    }
+}
+
+/// The key `v` must stay below for `v < hi`.
+const fn upper_key(hi: f32) -> i32 {
+    if hi.is_nan() {
+        i32::MIN
+    } else if hi == 0.0 {
+        -1
+    } else {
+        key(hi.to_bits())
+    }
+}
+
+/// The magnitude bits `|v|` must stay below for `|v| < max`.
+const fn magnitude_key(max: f32) -> i32 {
+    if max > 0.0 { max.to_bits() as i32 } else { 0 }
+}
+
+impl PlausibleBits {
+    /// The keys of `plausibility`'s bounds.
+    pub(crate) const fn new(plausibility: &Plausibility) -> Self {
+        const fn range([lo, hi]: [f32; 2]) -> [i32; 2] {
+            [lower_key(lo), upper_key(hi)]
+        }
+        let [a0, a1] = plausibility.angle;
+        let [r0, r1] = plausibility.rate;
+        let [ra0, ra1] = plausibility.reference_angle;
+        let [rr0, rr1] = plausibility.reference_rate;
+        Self {
+            angle: [range(a0), range(a1)],
+            rate: [magnitude_key(r0), magnitude_key(r1)],
+            reference_angle: [range(ra0), range(ra1)],
+            reference_rate: [magnitude_key(rr0), magnitude_key(rr1)],
+        }
+    }
+
+    /// [`Plausibility::all_plausible`] of the plausibility these keys were built from.
+    #[inline(always)]
+    pub(crate) fn all_plausible(
+        &self,
+        reference: &Reference,
+        measurement: &Measurement,
+        inputs: Inputs,
+    ) -> bool {
+        (!inputs.angle | keys_within(measurement.angle, self.angle))
+            & (!inputs.rate | magnitudes_below(measurement.rate, self.rate))
+            & (!inputs.reference_angle | keys_within(reference.angle, self.reference_angle))
+            & (!inputs.reference_rate | magnitudes_below(reference.rate, self.reference_rate))
+    }
+}
+
+/// [`strictly_within`] on keys.
+#[inline(always)]
+fn keys_within(values: [f32; 2], ranges: [[i32; 2]; 2]) -> bool {
+    let [v0, v1] = values.map(|v| key(v.to_bits()));
+    let [[lo0, hi0], [lo1, hi1]] = ranges;
+    (lo0 < v0) & (v0 < hi0) & (lo1 < v1) & (v1 < hi1)
+}
+
+/// [`strictly_below`] on magnitude bits.
+#[inline(always)]
+fn magnitudes_below(values: [f32; 2], max: [i32; 2]) -> bool {
+    let [v0, v1] = values.map(|v| (v.to_bits() & 0x7FFF_FFFF) as i32);
+    let [m0, m1] = max;
+    (v0 < m0) & (v1 < m1)
+}
+
 /// Both values strictly inside their `(lo, hi)`.
 #[inline(always)]
 fn strictly_within(values: [f32; 2], ranges: [[f32; 2]; 2]) -> bool {
@@ -415,7 +517,8 @@ impl AngleSlew {
         reference: &Reference,
         measurement: &Measurement,
     ) -> Result<u32, Rejection> {
-        if self.admit_fast(plausibility, inputs, reference, measurement) {
+        let plausible = plausibility.all_plausible(reference, measurement, inputs);
+        if self.admit_fast(inputs, measurement, plausible) {
             return Ok(1);
         }
         self.admit_detailed(plausibility, inputs, reference, measurement)
@@ -423,15 +526,15 @@ impl AngleSlew {
 
     /// The fast path of [`admit`](Self::admit): `true` (and the angles accepted, one period
     /// after the last) if the previous step was accepted, so the reach is one period on both
-    /// axes, and every value passes; otherwise `false` with nothing changed, and the detailed
+    /// axes, every value passes ([`Plausibility::all_plausible`] of the step is `plausible`)
+    /// and the angles are in reach; otherwise `false` with nothing changed, and the detailed
     /// path decides.
     #[inline(always)]
     pub(crate) fn admit_fast(
         &mut self,
-        plausibility: &Plausibility,
         inputs: Inputs,
-        reference: &Reference,
         measurement: &Measurement,
+        plausible: bool,
     ) -> bool {
         if let (Some(last), 0) = (&mut self.last, self.rejected_in_a_row) {
             let [y0, y1] = measurement.angle;
@@ -440,7 +543,7 @@ impl AngleSlew {
             // A NaN is out of reach (the comparison is false).
             let in_reach =
                 !inputs.angle | (((y0 - last0).abs() <= reach0) & ((y1 - last1).abs() <= reach1));
-            if in_reach & plausibility.all_plausible(reference, measurement, inputs) {
+            if in_reach & plausible {
                 // Already `Some`: only the angles change.
                 *last = measurement.angle;
                 return true;
@@ -593,6 +696,95 @@ mod tests {
         assert_eq!(p.check(&r, &m), Ok(()));
         let (r, m) = inputs([0.0; 2], [50.5, 0.0], [0.0; 2], [0.0; 2]);
         assert_eq!(p.check(&r, &m).unwrap_err().quantity, Quantity::Rate);
+    }
+
+    /// Every special value, as value and as bound: the bit-pattern check gives the float
+    /// check's verdict (exhaustive over this set, on every input and axis).
+    #[test]
+    fn bit_pattern_check_is_the_float_check_on_special_values() {
+        let special = [
+            0.0,
+            -0.0,
+            1e-40,
+            -1e-40,
+            f32::MIN_POSITIVE,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+        ];
+        let mut agreed = [0usize; 2];
+        for &lo in &special {
+            for &hi in &special {
+                let p = Plausibility {
+                    angle: [[lo, hi]; 2],
+                    rate: [hi; 2],
+                    reference_angle: [[lo, hi]; 2],
+                    reference_rate: [lo; 2],
+                };
+                let bits = PlausibleBits::new(&p);
+                for &v in &special {
+                    for (r, m) in [
+                        inputs([v, 0.5], [0.0; 2], [0.5; 2], [0.0; 2]),
+                        inputs([0.5; 2], [0.0, v], [0.5; 2], [0.0; 2]),
+                        inputs([0.5; 2], [0.0; 2], [v, 0.5], [0.0; 2]),
+                        inputs([0.5; 2], [0.0; 2], [0.5; 2], [v, 0.0]),
+                    ] {
+                        let float = p.all_plausible(&r, &m, Inputs::ALL);
+                        assert_eq!(
+                            bits.all_plausible(&r, &m, Inputs::ALL),
+                            float,
+                            "{v} in ({lo}, {hi})"
+                        );
+                        agreed[usize::from(float)] += 1;
+                    }
+                }
+            }
+        }
+        // Both verdicts occur (the check is not trivially one of them).
+        assert!(agreed[0] > 1000 && agreed[1] > 100, "{agreed:?}");
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::test_support::fuzz_config())]
+        /// Any bit patterns as values and bounds: the same verdict as the float check.
+        #[test]
+        fn bit_pattern_check_is_the_float_check(
+            values in proptest::array::uniform8(proptest::num::u32::ANY),
+            bounds in proptest::array::uniform12(proptest::num::u32::ANY),
+            mixed in proptest::array::uniform8(crate::test_support::any_input()),
+        ) {
+            let f = f32::from_bits;
+            let b = bounds.map(f);
+            let p = Plausibility {
+                angle: [[b[0], b[1]], [b[2], b[3]]],
+                rate: [b[4], b[5]],
+                reference_angle: [[b[6], b[7]], [b[8], b[9]]],
+                reference_rate: [b[10], b[11]],
+            };
+            let bits = PlausibleBits::new(&p);
+            for v in [values.map(f), mixed] {
+                let (r, m) = inputs([v[0], v[1]], [v[2], v[3]], [v[4], v[5]], [v[6], v[7]]);
+                for which in [Inputs::ALL, Inputs::ANGLES, Inputs::NO_REFERENCE_RATE] {
+                    proptest::prop_assert_eq!(
+                        bits.all_plausible(&r, &m, which),
+                        p.all_plausible(&r, &m, which)
+                    );
+                }
+                // Realistic bounds too (random bounds mostly reject).
+                let rig = Plausibility::TRMS;
+                proptest::prop_assert_eq!(
+                    PlausibleBits::new(&rig).all_plausible(&r, &m, Inputs::ALL),
+                    rig.all_plausible(&r, &m, Inputs::ALL)
+                );
+            }
+        }
     }
 
     #[test]

@@ -131,6 +131,7 @@ fn main() -> ! {
     #[derive(Clone, Copy)]
     struct Zero;
     impl FuzzySystem for Zero {
+        type Format = twinrotor_core::fuzzy::Float;
         fn evaluate(&self, inputs: [f32; 3]) -> f32 {
             black_box(inputs)[0]
         }

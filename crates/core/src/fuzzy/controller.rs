@@ -3,6 +3,7 @@
 
 use super::fis::Fis;
 use super::fixed::TaskinFixed;
+use super::format::{FixedAxis, Float, Format};
 use super::select::clamp;
 use super::taskin::TASKIN_FIS;
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
@@ -85,16 +86,34 @@ const fn zero_within(axes: &[AxisConfig; 2]) -> Command {
     }
 }
 
+/// Both axes' scaling in fixed point.
+const fn fixed_axes(axes: &[AxisConfig; 2]) -> [FixedAxis; 2] {
+    let [first, second] = axes;
+    [FixedAxis::new(first), FixedAxis::new(second)]
+}
+
 /// The normalised fuzzy system a [`FuzzyController`] runs: `u_N = evaluate([λ_N, ė_N, e_N])`.
 pub trait FuzzySystem {
+    /// The number format the controller scales in and the system takes its inputs in
+    /// ([`Float`](super::Float) or [`Fixed`](super::Fixed)).
+    type Format: Format;
+
     /// `u_N` for the normalised inputs `[λ_N, ė_N, e_N]`; finite and never NaN.
     fn evaluate(&self, inputs: [f32; 3]) -> f32;
 
-    /// [`evaluate`](Self::evaluate) of two input vectors (the two axes of a step), each result
-    /// `evaluate`'s. The default evaluates one after the other.
+    /// `u_N` of two input vectors in the system's [`Format`] (the two axes of a step). The
+    /// default converts each to `f32` and [`evaluate`](Self::evaluate)s one after the other (for
+    /// [`Float`](super::Float), the conversions are the identity).
     #[inline]
-    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
-        inputs.map(|x| self.evaluate(x))
+    fn evaluate_pair(
+        &self,
+        inputs: [[<Self::Format as Format>::Input; 3]; 2],
+    ) -> [<Self::Format as Format>::Output; 2] {
+        inputs.map(|x| {
+            <Self::Format as Format>::output_from_f32(
+                self.evaluate(x.map(<Self::Format as Format>::input_to_f32)),
+            )
+        })
     }
 }
 
@@ -124,6 +143,8 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 pub struct Taskin;
 
 impl FuzzySystem for Taskin {
+    type Format = Float;
+
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         // Through the `const` (promoted to a `'static` borrow, no copy): each crate that calls
@@ -140,6 +161,8 @@ impl FuzzySystem for Taskin {
 impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
     for Fis<3, N_TERMS, N_OUT, N_RULES>
 {
+    type Format = Float;
+
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         Fis::evaluate(self, inputs)
@@ -152,13 +175,18 @@ impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
 }
 
 impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
+    type Format = S::Format;
+
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         (**self).evaluate(inputs)
     }
 
     #[inline]
-    fn evaluate_pair(&self, inputs: [[f32; 3]; 2]) -> [f32; 2] {
+    fn evaluate_pair(
+        &self,
+        inputs: [[<Self::Format as Format>::Input; 3]; 2],
+    ) -> [<Self::Format as Format>::Output; 2] {
         (**self).evaluate_pair(inputs)
     }
 }
@@ -212,6 +240,9 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 pub struct FuzzyController<S = Taskin> {
     system: S,
     config: FuzzyConfig,
+    /// The scaling of [`config`](Self::config) in fixed point (read by a system of the
+    /// [`Fixed`](super::Fixed) format).
+    fixed: [FixedAxis; 2],
     period: f32,
     /// The input check (all four inputs) and the command of a rejected step.
     guard: InputGuard,
@@ -240,6 +271,7 @@ impl<S: FuzzySystem> FuzzyController<S> {
         Self {
             system,
             config,
+            fixed: fixed_axes(&config.axes),
             period: dt,
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.axes)),
         }
@@ -267,13 +299,7 @@ impl<S: FuzzySystem> FuzzyController<S> {
     /// NaN (differences of accepted, hence finite, inputs).
     #[inline(always)]
     fn normalised_non_nan(axis: &AxisConfig, e: f32, e_dot: f32) -> [f32; 3] {
-        let lambda = e_dot + axis.alpha * e;
-        let lambda = if lambda.is_nan() { 0.0 } else { lambda };
-        [
-            axis.sf_lambda * lambda,
-            axis.sf_rate * e_dot,
-            axis.sf_error * e,
-        ]
+        normalised_f32(axis, e, e_dot)
     }
 
     /// The saturated command (V) of one axis for error `e = y − r` and rate `ė = ẏ − ṙ`.
@@ -291,11 +317,29 @@ impl<S: FuzzySystem> FuzzyController<S> {
     /// `u = SF₄ u_N`, saturated to the axis limits (V).
     #[inline(always)]
     fn saturated(axis: &AxisConfig, u_n: f32) -> f32 {
-        let [lo, hi] = axis.limits;
-        let u = axis.sf_output * u_n;
-        // NaN only from a NaN scaling factor; read as 0 like every other NaN.
-        clamp(if u.is_nan() { 0.0 } else { u }, lo, hi)
+        saturated_f32(axis, u_n)
     }
+}
+
+/// `[λ_N, ė_N, e_N]` (Eq. 4–6) in `f32` for an error and error rate that are not NaN.
+#[inline(always)]
+pub(super) fn normalised_f32(axis: &AxisConfig, e: f32, e_dot: f32) -> [f32; 3] {
+    let lambda = e_dot + axis.alpha * e;
+    let lambda = if lambda.is_nan() { 0.0 } else { lambda };
+    [
+        axis.sf_lambda * lambda,
+        axis.sf_rate * e_dot,
+        axis.sf_error * e,
+    ]
+}
+
+/// `u = SF₄ u_N` in `f32`, saturated to the axis limits (V).
+#[inline(always)]
+pub(super) fn saturated_f32(axis: &AxisConfig, u_n: f32) -> f32 {
+    let [lo, hi] = axis.limits;
+    let u = axis.sf_output * u_n;
+    // NaN only from a NaN scaling factor; read as 0 like every other NaN.
+    clamp(if u.is_nan() { 0.0 } else { u }, lo, hi)
 }
 
 impl<S: FuzzySystem> Controller for FuzzyController<S> {
@@ -309,21 +353,26 @@ impl<S: FuzzySystem> Controller for FuzzyController<S> {
             Ok(admitted) => admitted.reference,
             Err(held) => return held,
         };
-        let mut normalised = [[0.0; 3]; 2];
-        for ((((n, axis), y), y_dot), (r, r_dot)) in normalised
+        let mut normalised = [[Default::default(); 3]; 2];
+        for ((((n, (axis, fixed)), y), y_dot), (r, r_dot)) in normalised
             .iter_mut()
-            .zip(&self.config.axes)
+            .zip(self.config.axes.iter().zip(&self.fixed))
             .zip(measurement.angle)
             .zip(measurement.rate)
             .zip(reference.angle.into_iter().zip(reference.rate))
         {
-            // Accepted inputs are finite, so neither difference is NaN: `normalised_inputs`
-            // without its NaN reads (the same result, fewer instructions).
-            *n = Self::normalised_non_nan(axis, y - r, y_dot - r_dot);
+            // Accepted inputs are finite: in `f32`, `normalised_inputs` without its NaN reads
+            // (the same result, fewer instructions).
+            *n = S::Format::inputs(axis, fixed, y, r, y_dot, r_dot);
         }
-        let mut u = self.system.evaluate_pair(normalised);
-        for (u, axis) in u.iter_mut().zip(&self.config.axes) {
-            *u = Self::saturated(axis, *u);
+        let u_n = self.system.evaluate_pair(normalised);
+        let mut u = [0.0; 2];
+        for ((u, u_n), (axis, fixed)) in u
+            .iter_mut()
+            .zip(u_n)
+            .zip(self.config.axes.iter().zip(&self.fixed))
+        {
+            *u = S::Format::command(axis, fixed, u_n);
         }
         self.guard.accept(Command { u })
     }

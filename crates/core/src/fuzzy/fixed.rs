@@ -29,10 +29,11 @@
 
 use core::fmt;
 
-use fixed::types::{I1F15, I2F14, I3F29, I4F12, I6F26};
+use fixed::types::{I1F15, I2F14, I3F29, I4F12, I6F26, I17F15};
 
 use super::controller::FuzzySystem;
 use super::fis::Fis;
+use super::format::{Fixed, Float};
 use super::membership::{Edges, Universe};
 use super::select::{clamp, max, min};
 use super::taskin::TASKIN_FIS;
@@ -446,14 +447,18 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
     /// Inference (min/max as the `f32` engine) and the two moment sums.
     #[inline(always)]
     fn moments(&self, inputs: [f32; N_IN]) -> (I3F29, I3F29) {
+        let mut normalised = [I2F14::ZERO; N_IN];
+        for ((x, map), input) in normalised.iter_mut().zip(&self.inputs).zip(inputs) {
+            *x = map.normalise(input);
+        }
+        self.moments_normalised(normalised)
+    }
+
+    /// [`moments`](Self::moments) of inputs already mapped onto `[−1, 1]`.
+    #[inline(always)]
+    fn moments_normalised(&self, inputs: [I2F14; N_IN]) -> (I3F29, I3F29) {
         let mut memberships = [[I2F14::ZERO; N_TERMS]; N_IN];
-        for (((row, terms), map), x) in memberships
-            .iter_mut()
-            .zip(&self.terms)
-            .zip(&self.inputs)
-            .zip(inputs)
-        {
-            let x = map.normalise(x);
+        for ((row, terms), x) in memberships.iter_mut().zip(&self.terms).zip(inputs) {
             for (membership, tri) in row.iter_mut().zip(terms) {
                 *membership = tri.unclamped(x);
             }
@@ -512,9 +517,27 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
     /// 2⁻¹⁶: [`DIVISION_ERROR`]. Magnitudes keep the result odd-symmetric.
     #[inline(always)]
     fn centroid(&self, area: I3F29, moment: I3F29) -> f32 {
+        if area.to_bits() <= 0 {
+            return self.output.mid;
+        }
+        let q = self.centroid_normalised(area, moment);
+        let u = self.output.half * q.to_num::<f32>();
+        // `0 + u` is not folded away (it would turn −0 into +0): skip it for a universe centred
+        // on 0, one soft-float addition less on a core without an FPU.
+        if self.output.mid == 0.0 {
+            u
+        } else {
+            self.output.mid + u
+        }
+    }
+
+    /// The centroid on the normalised output universe `[−1, 1]` in Q15 (0, the midpoint, when
+    /// nothing fired); see [`centroid`](Self::centroid).
+    #[inline(always)]
+    fn centroid_normalised(&self, area: I3F29, moment: I3F29) -> I1F15Wide {
         let area = area.to_bits();
         if area <= 0 {
-            return self.output.mid;
+            return I1F15Wide::ZERO;
         }
         let area = area.unsigned_abs();
         let shift = (u32::BITS - area.leading_zeros()).saturating_sub(16);
@@ -527,20 +550,12 @@ impl<const N_IN: usize, const N_TERMS: usize, const N_OUT: usize, const N_RULES:
         let magnitude = min((moment.to_bits().unsigned_abs() + round) >> shift, divisor);
         let q = ((magnitude << 15) + (divisor >> 1)) / divisor;
         let q = I1F15Wide::from_bits(q as i32);
-        let q = if negative { -q } else { q };
-        let u = self.output.half * q.to_num::<f32>();
-        // `0 + u` is not folded away (it would turn −0 into +0): skip it for a universe centred
-        // on 0, one soft-float addition less on a core without an FPU.
-        if self.output.mid == 0.0 {
-            u
-        } else {
-            self.output.mid + u
-        }
+        if negative { -q } else { q }
     }
 }
 
 /// The centroid in Q15 with headroom for ±1 (I17F15).
-type I1F15Wide = fixed::types::I17F15;
+type I1F15Wide = I17F15;
 
 /// Bound of the error of the division in [`FixedFis::centroid`] (normalised output units).
 const DIVISION_ERROR: f64 = 3.0 / (1u64 << 16) as f64;
@@ -584,16 +599,38 @@ pub const TASKIN_FIS_FIXED: FixedFis<3, 3, 5, 13> = match FixedFis::new(&TASKIN_
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TaskinFixed;
 
+/// Taskin's universes are `[−1, 1]`, so the controller's normalised inputs and `u_N` are the
+/// system's own normalised variables (no mapping in [`TaskinFixed`]'s fixed-point path).
+const _: () = {
+    const fn unit(u: Universe) -> bool {
+        u.lo == -1.0 && u.hi == 1.0
+    }
+    let [a, b, c] = TASKIN_FIS.universes;
+    assert!(unit(a) && unit(b) && unit(c) && unit(TASKIN_FIS.output_universe()));
+};
+
 impl FuzzySystem for TaskinFixed {
+    type Format = Fixed;
+
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         TASKIN_FIS_FIXED.evaluate(inputs)
+    }
+
+    #[inline]
+    fn evaluate_pair(&self, inputs: [[I2F14; 3]; 2]) -> [I17F15; 2] {
+        inputs.map(|x| {
+            let (area, moment) = TASKIN_FIS_FIXED.moments_normalised(x);
+            TASKIN_FIS_FIXED.centroid_normalised(area, moment)
+        })
     }
 }
 
 impl<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize> FuzzySystem
     for FixedFis<3, N_TERMS, N_OUT, N_RULES>
 {
+    type Format = Float;
+
     #[inline]
     fn evaluate(&self, inputs: [f32; 3]) -> f32 {
         FixedFis::evaluate(self, inputs)

@@ -15,6 +15,7 @@ mod const_slice;
 mod controller;
 mod fis;
 mod fixed;
+mod format;
 mod membership;
 mod select;
 mod taskin;
@@ -25,6 +26,7 @@ mod tests;
 pub use controller::{AxisConfig, FuzzyConfig, FuzzyController, FuzzySystem, Taskin};
 pub use fis::{Fis, FisError, InputVar, OutputVar, Rule};
 pub use fixed::{FixedFis, FixedRangeError, TASKIN_FIS_FIXED, TaskinFixed};
+pub use format::{Coefficient, Fixed, FixedAxis, Float, Format};
 pub use membership::{Tri, Universe};
 pub use taskin::{
     TASKIN_FIS, TASKIN_INPUT, TASKIN_OUTPUT, TASKIN_RULES, TaskinFis, input_term, output_term,
