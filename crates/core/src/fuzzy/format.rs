@@ -17,7 +17,7 @@
 use fixed::types::{I2F14, I12F20, I17F15};
 
 use super::controller::{AxisConfig, normalised_f32, saturated_f32};
-use super::select::clamp;
+use super::select::{clamp, max};
 
 /// How a fuzzy controller computes its normalised inputs and its command: implemented by
 /// [`Float`] and [`Fixed`] only (the methods take the controller's precomputed scaling).
@@ -125,8 +125,7 @@ impl Format for Fixed {
     #[inline(always)]
     fn command(_: &AxisConfig, fixed: &FixedAxis, u_n: I17F15) -> f32 {
         let [lo, hi] = fixed.limits;
-        let u = clamp(fixed.sf_output.times(u_n.to_bits()), lo, hi);
-        I17F15::from_bits(u).to_num::<f32>()
+        q15_to_f32(clamp(fixed.sf_output.times(u_n.to_bits()), lo, hi))
     }
 
     #[inline(always)]
@@ -140,14 +139,72 @@ impl Format for Fixed {
     }
 }
 
-/// An `f32` input as [`I12F20`] bits, saturated; NaN (never an accepted input) reads as 0.
+/// An `f32` input as [`I12F20`], rounded to nearest (ties to even) and saturated; NaN (never an
+/// accepted input) reads as 0. The same value as `I12F20::checked_from_num` with those
+/// readings of `None` ([`physical_reference`], asserted for every class of bit pattern), in a
+/// few integer operations on the IEEE bits.
 #[inline(always)]
 fn physical(x: f32) -> I12F20 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 23) & 0xFF) as i32;
+    let fraction = bits & 0x007F_FFFF;
+    let negative = bits >> 31 != 0;
+    if exponent == 0xFF && fraction != 0 {
+        return I12F20::ZERO;
+    }
+    // |x| = mantissa · 2^(e − 150) with e = max(exponent, 1); × 2²⁰ is a shift by e − 130.
+    let mantissa = if exponent == 0 {
+        fraction
+    } else {
+        fraction | 0x0080_0000
+    };
+    let shift = max(exponent, 1) - 130;
+    let magnitude = if shift >= 8 {
+        // |x| ≥ 2048 (and ±∞): out of range, saturated below.
+        None
+    } else if shift >= 0 {
+        // < 2²⁴ · 2⁷ = 2³¹.
+        Some((mantissa << shift) as i32)
+    } else if shift > -25 {
+        let s = (-shift) as u32;
+        let quotient = mantissa >> s;
+        let remainder = mantissa & ((1 << s) - 1);
+        let half = 1 << (s - 1);
+        let up = (remainder > half) | ((remainder == half) & (quotient & 1 == 1));
+        Some((quotient + u32::from(up)) as i32)
+    } else {
+        // Below 2⁻²¹: rounds to 0.
+        Some(0)
+    };
+    match (magnitude, negative) {
+        (Some(m), false) => I12F20::from_bits(m),
+        (Some(m), true) => I12F20::from_bits(-m),
+        (None, false) => I12F20::MAX,
+        (None, true) => I12F20::MIN,
+    }
+}
+
+/// [`physical`] through the `fixed` crate's conversion (the reference its tests compare with).
+#[cfg(test)]
+fn physical_reference(x: f32) -> I12F20 {
     match I12F20::checked_from_num(x) {
         Some(v) => v,
         None if x.is_nan() => I12F20::ZERO,
         None if x.is_sign_negative() => I12F20::MIN,
         None => I12F20::MAX,
+    }
+}
+
+/// A Q15 command as `f32`, rounded to nearest (ties to even): `u as f32` then `× 2⁻¹⁵` by
+/// the exponent bits (exact: the result of a non-zero `i32` is a normal float ≥ 1 in
+/// magnitude). The same value as `I17F15::to_num::<f32>`.
+#[inline(always)]
+fn q15_to_f32(u: i32) -> f32 {
+    let f = u as f32;
+    if u == 0 {
+        0.0
+    } else {
+        f32::from_bits(f.to_bits() - (15 << 23))
     }
 }
 
@@ -209,10 +266,31 @@ impl Coefficient {
     }
 
     /// `x · c` in `x`'s format, rounded towards −∞ and saturated.
+    ///
+    /// `x = hi · 2¹⁶ + lo` with `lo` in `[0, 2¹⁶)`: both partial products fit 32 bits, and
+    /// `⌊(hi·m·2¹⁶ + lo·m) / 2ˢ⌋` is computed in 32 bits (nested floors are exact); only a
+    /// result that may leave the 32-bit range takes the 64-bit path
+    /// ([`times_bits_wide`](Self::times_bits_wide), the same value).
     #[inline(always)]
     fn times_bits(self, x: i32) -> i32 {
         let m = i32::from(self.mantissa);
-        // x = hi · 2¹⁶ + lo with lo in [0, 2¹⁶): both products fit 32 bits.
+        let hi = (x >> 16) * m;
+        let lo = (x & 0xFFFF) * m;
+        if self.shift >= 16 {
+            // |hi| ≤ 2³⁰, |lo >> 16| ≤ 2¹⁵: no overflow.
+            (hi + (lo >> 16)) >> (self.shift - 16)
+        } else {
+            let up = 16 - u32::from(self.shift);
+            hi.checked_mul(1 << up)
+                .and_then(|h| h.checked_add(lo >> self.shift))
+                .unwrap_or_else(|| self.times_bits_wide(x))
+        }
+    }
+
+    /// [`times_bits`](Self::times_bits) with the exact 48-bit product in 64 bits, saturated.
+    #[inline(never)]
+    fn times_bits_wide(self, x: i32) -> i32 {
+        let m = i32::from(self.mantissa);
         let hi = (x >> 16) * m;
         let lo = (x & 0xFFFF) * m;
         let product = (i64::from(hi) << 16) + i64::from(lo);
@@ -308,4 +386,92 @@ const fn q15_inwards(limit: f32, lower: bool) -> i32 {
         truncated
     };
     bits as i32
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+
+    use std::vec::Vec;
+
+    use super::*;
+
+    /// Bit patterns of every class: zeros, subnormals, normals around every exponent that
+    /// matters (rounding ties included), the range limits, ±∞ and NaNs.
+    fn patterns() -> impl Iterator<Item = u32> {
+        let mut v: Vec<u32> = Vec::new();
+        for exponent in 0..=255u32 {
+            for fraction in [
+                0, 1, 2, 3, 0x40_0000, 0x40_0001, 0x3F_FFFF, 0x7F_FFFF, 0x12_3457,
+            ] {
+                v.push((exponent << 23) | fraction);
+            }
+        }
+        let mut state = 0x1234_5678u32;
+        for _ in 0..200_000 {
+            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            v.push(state);
+        }
+        v.clone()
+            .into_iter()
+            .chain(v.into_iter().map(|b| b | 0x8000_0000))
+    }
+
+    #[test]
+    fn physical_is_the_fixed_crates_conversion() {
+        for bits in patterns() {
+            let x = f32::from_bits(bits);
+            assert_eq!(physical(x), physical_reference(x), "{x:e} ({bits:#010x})");
+        }
+        for x in [
+            2047.999_9f32,
+            2048.0,
+            -2048.0,
+            -2048.000_2,
+            1.0 / (1 << 21) as f32,
+        ] {
+            assert_eq!(physical(x), physical_reference(x), "{x:e}");
+        }
+    }
+
+    #[test]
+    fn q15_to_f32_is_the_fixed_crates_conversion() {
+        for bits in patterns() {
+            let u = bits as i32;
+            assert_eq!(
+                q15_to_f32(u).to_bits(),
+                I17F15::from_bits(u).to_num::<f32>().to_bits(),
+                "{u}"
+            );
+        }
+    }
+
+    #[test]
+    fn times_bits_is_the_exact_wide_product() {
+        let mut coefficients = Vec::new();
+        for mantissa in [1i16, -1, 16384, -16384, 32767, -32768, 24576, -12345] {
+            for shift in 0..=MAX_SHIFT {
+                coefficients.push(Coefficient { mantissa, shift });
+            }
+        }
+        for c in coefficients {
+            for bits in patterns().step_by(97) {
+                let x = bits as i32;
+                assert_eq!(c.times_bits(x), c.times_bits_wide(x), "{c:?} × {x}");
+            }
+            for x in [
+                0,
+                1,
+                -1,
+                i32::MAX,
+                i32::MIN,
+                65535,
+                -65536,
+                1 << 20,
+                -(1 << 20),
+            ] {
+                assert_eq!(c.times_bits(x), c.times_bits_wide(x), "{c:?} × {x}");
+            }
+        }
+    }
 }
