@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Build the firmware for both boards and every controller (release, LTO, thumbv7em-none-eabihf),
-# check its formatting and lints, and print flash/RAM use per build.
+# and the QEMU board's fuzzy firmware for the FPU-less cores (thumbv7m-none-eabi, Cortex-M3;
+# thumbv6m-none-eabi, Cortex-M0/M0+) in fixed point and in soft-float `f32`; check formatting
+# and lints, and print flash/RAM use per build.
 #
 #   flash = .text + .rodata + .vector_table + .data (initial values)   RAM = .data + .bss
 #   (the stack is the rest of RAM and is not counted; `arm-none-eabi-size` Berkeley format)
@@ -9,7 +11,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-target=thumbv7em-none-eabihf
+m4f=thumbv7em-none-eabihf
 cargo_fw() { cargo "$1" --manifest-path Cargo.toml --target "$target" "${@:2}"; }
 
 if command -v arm-none-eabi-size >/dev/null; then size_tool=arm-none-eabi-size
@@ -22,22 +24,29 @@ fi
 cargo fmt --manifest-path Cargo.toml -- --check
 
 builds=(
-    "qemu fuzzy" "qemu lqr" "qemu dilqr" "qemu ccpid"
-    "stm32f4 fuzzy" "stm32f4 lqr" "stm32f4 dilqr" "stm32f4 ccpid"
-    "stm32f4,hil fuzzy" "stm32f4,hil dilqr"
+    "$m4f qemu fuzzy" "$m4f qemu lqr" "$m4f qemu dilqr" "$m4f qemu ccpid"
+    "$m4f stm32f4 fuzzy" "$m4f stm32f4 lqr" "$m4f stm32f4 dilqr" "$m4f stm32f4 ccpid"
+    "$m4f stm32f4,hil fuzzy" "$m4f stm32f4,hil dilqr"
+    "thumbv7m-none-eabi qemu fuzzy,fixed" "thumbv7m-none-eabi qemu fuzzy"
+    "thumbv6m-none-eabi qemu fuzzy,fixed" "thumbv6m-none-eabi qemu fuzzy"
 )
 report=()
 for build in "${builds[@]}"; do
-    read -r board controller <<<"$build"
+    read -r target board controller <<<"$build"
     features="$board,$controller"
     cargo_fw clippy --release --features "$features" --bin twinrotor-firmware -- -D warnings
     cargo_fw build --release --features "$features" --bin twinrotor-firmware
     elf="target/$target/release/twinrotor-firmware"
     read -r text data bss _ < <("$size_tool" "$elf" | tail -n 1)
-    report+=("$(printf '%-14s %-7s %8d %8d' "$board" "$controller" $((text + data)) $((data + bss)))")
+    report+=("$(printf '%-20s %-12s %-12s %8d %8d' "$target" "$board" "$controller" \
+        $((text + data)) $((data + bss)))")
 done
+target=$m4f
 cargo_fw clippy --release --features qemu --bin bench -- -D warnings
 cargo_fw build --release --features qemu --bin bench
+target=thumbv6m-none-eabi
+cargo_fw clippy --release --features qemu --bin bench_m0 -- -D warnings
+cargo_fw build --release --features qemu --bin bench_m0
 
-printf '\n%-14s %-7s %8s %8s   (bytes)\n' board controller flash RAM
+printf '\n%-20s %-12s %-12s %8s %8s   (bytes)\n' target board controller flash RAM
 printf '%s\n' "${report[@]}"

@@ -1,5 +1,6 @@
 //! The four controllers with the rig file's settings, and the one chosen at build time by a
-//! cargo feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`).
+//! cargo feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`), in `f32` or, with the `fixed` feature,
+//! in fixed point (`docs/fixed-point.md`; the fuzzy controller has a fixed-point form).
 //!
 //! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build_on`)
 //! at the rig's period, with the settings `build.rs` generated from the same rig file
@@ -8,13 +9,18 @@
 use crate::config::{CCPID, DILQR, FUZZY, LQR, TRAS, TRMS};
 use twinrotor_core::antiwindup::ConfigError;
 use twinrotor_core::dilqr::Dilqr;
-use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
 use twinrotor_core::lqr::LqrPid;
 use twinrotor_core::pid::CrossCoupledPid;
 
 /// Taskin's fuzzy controller at the TRMS period.
 pub fn fuzzy() -> FuzzyController {
     FuzzyController::new(TRMS.period_s, Taskin, FUZZY)
+}
+
+/// Taskin's fuzzy controller in fixed point at the TRMS period (the same configuration).
+pub fn fuzzy_fixed() -> FuzzyController<TaskinFixed> {
+    FuzzyController::new(TRMS.period_s, TaskinFixed, FUZZY)
 }
 
 /// FF+LQR+PID at the TRMS period.
@@ -43,47 +49,78 @@ pub fn dilqr_checksum() -> u32 {
 }
 
 macro_rules! select {
-    ($feature:literal, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr) => {
+    ($cfg:meta, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr) => {
         /// The controller this build runs.
-        #[cfg(feature = $feature)]
+        #[cfg($cfg)]
         pub type Selected = $ty;
         /// Its identifier on the link.
-        #[cfg(feature = $feature)]
+        #[cfg($cfg)]
         pub const SELECTED_ID: twinrotor_link::ControllerId = twinrotor_link::ControllerId::$id;
         /// The rig it is for.
-        #[cfg(feature = $feature)]
+        #[cfg($cfg)]
         pub const SELECTED_RIG: crate::config::Rig = $rig;
         /// Build it.
-        #[cfg(feature = $feature)]
+        #[cfg($cfg)]
         pub fn selected() -> Result<Selected, ConfigError> {
             $build
         }
         /// The configuration checksum the host must send in `Arm`.
-        #[cfg(feature = $feature)]
+        #[cfg($cfg)]
         pub fn selected_checksum() -> u32 {
             $checksum
         }
     };
 }
 
+// One line per controller and number format: a new fixed-point controller is one line here
+// (and its name leaves the `compile_error!` below).
 select!(
-    "fuzzy",
+    all(feature = "fuzzy", not(feature = "fixed")),
     FuzzyController,
     Fuzzy,
     TRMS,
     Ok(fuzzy()),
     rig_checksum(&TRMS)
 );
-select!("lqr", LqrPid, Lqr, TRMS, lqr(), rig_checksum(&TRMS));
-select!("dilqr", Dilqr, Dilqr, TRAS, dilqr(), dilqr_checksum());
 select!(
-    "ccpid",
+    all(feature = "fuzzy", feature = "fixed"),
+    FuzzyController<TaskinFixed>,
+    Fuzzy,
+    TRMS,
+    Ok(fuzzy_fixed()),
+    rig_checksum(&TRMS)
+);
+select!(
+    all(feature = "lqr", not(feature = "fixed")),
+    LqrPid,
+    Lqr,
+    TRMS,
+    lqr(),
+    rig_checksum(&TRMS)
+);
+select!(
+    all(feature = "dilqr", not(feature = "fixed")),
+    Dilqr,
+    Dilqr,
+    TRAS,
+    dilqr(),
+    dilqr_checksum()
+);
+select!(
+    all(feature = "ccpid", not(feature = "fixed")),
     CrossCoupledPid,
     Ccpid,
     TRAS,
     ccpid(),
     rig_checksum(&TRAS)
 );
+
+#[cfg(all(feature = "fixed", feature = "lqr"))]
+compile_error!("no fixed-point lqr yet");
+#[cfg(all(feature = "fixed", feature = "dilqr"))]
+compile_error!("no fixed-point dilqr yet");
+#[cfg(all(feature = "fixed", feature = "ccpid"))]
+compile_error!("no fixed-point ccpid yet");
 
 #[cfg(any(
     all(

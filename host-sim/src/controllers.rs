@@ -3,7 +3,7 @@
 
 use twinrotor_core::Controller;
 use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
-use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
 use twinrotor_core::lqr::LqrPid;
 use twinrotor_core::pid::CrossCoupledPid;
 use twinrotor_design::{DilqrPlaneDesign, dilqr_plane};
@@ -69,6 +69,36 @@ impl std::str::FromStr for ControllerKind {
     }
 }
 
+/// The number format a controller computes in (`run --arith`, `pil --arith`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Arith {
+    /// IEEE `f32` (the controllers as on a core with an FPU).
+    #[default]
+    F32,
+    /// Fixed point (`docs/fixed-point.md`): the controllers for cores without an FPU, where
+    /// `twinrotor-core` has one.
+    Fixed,
+}
+
+impl Arith {
+    /// Command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::F32 => "f32",
+            Self::Fixed => "fixed",
+        }
+    }
+
+    /// The name a report gives `controller` run in this format: the controller's own for
+    /// `f32`, with ` (fixed point)` appended for fixed point.
+    pub fn label(self, controller: &str) -> String {
+        match self {
+            Self::F32 => controller.to_string(),
+            Self::Fixed => format!("{controller} (fixed point)"),
+        }
+    }
+}
+
 /// Build `kind` for the paper's rig of `plant` at control period `dt` (s).
 pub fn build(
     kind: ControllerKind,
@@ -81,6 +111,17 @@ pub fn build(
 /// Build `kind` with the settings of `rig` (its controller table, limits and plausibility) at
 /// control period `dt` (s).
 pub fn build_on(kind: ControllerKind, rig: &Rig, dt: f64) -> Result<Box<dyn Controller>, String> {
+    build_arith(kind, Arith::F32, rig, dt)
+}
+
+/// [`build_on`] in number format `arith`. A controller without a fixed-point form is the error
+/// `no fixed-point <controller> yet`.
+pub fn build_arith(
+    kind: ControllerKind,
+    arith: Arith,
+    rig: &Rig,
+    dt: f64,
+) -> Result<Box<dyn Controller>, String> {
     let plant: PlantKind = rig.kind().into();
     if kind.plant() != plant {
         return Err(format!(
@@ -92,14 +133,32 @@ pub fn build_on(kind: ControllerKind, rig: &Rig, dt: f64) -> Result<Box<dyn Cont
     }
     let dt32 = dt as f32;
     let bad = |e: twinrotor_core::antiwindup::ConfigError| format!("{}: {e:?}", kind.name());
-    Ok(match kind {
-        ControllerKind::Fuzzy => Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?)),
-        ControllerKind::Lqr => Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?),
-        ControllerKind::Dilqr => Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?),
-        ControllerKind::Ccpid => {
+    // One arm per controller and format: a new fixed-point controller is one arm here.
+    Ok(match (kind, arith) {
+        (ControllerKind::Fuzzy, Arith::F32) => {
+            Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?))
+        }
+        (ControllerKind::Fuzzy, Arith::Fixed) => {
+            Box::new(FuzzyController::new(dt32, TaskinFixed, rig.fuzzy_config()?))
+        }
+        (ControllerKind::Lqr, Arith::F32) => {
+            Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?)
+        }
+        (ControllerKind::Dilqr, Arith::F32) => {
+            Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+        }
+        (ControllerKind::Ccpid, Arith::F32) => {
             Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
+        (ControllerKind::Lqr | ControllerKind::Dilqr | ControllerKind::Ccpid, Arith::Fixed) => {
+            return Err(no_fixed_point(kind));
+        }
     })
+}
+
+/// The error of a controller that has no fixed-point form (yet).
+pub fn no_fixed_point(kind: ControllerKind) -> String {
+    format!("no fixed-point {} yet", kind.name())
 }
 
 /// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights

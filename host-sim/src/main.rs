@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli;
-use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::plot::{PlotRecorder, plot_run};
 use twinrotor_sim::rig::RigArg;
 use twinrotor_sim::run::{RunOptions, run_with_faults};
@@ -123,6 +123,11 @@ struct RunArgs {
     /// code and numbers as `pil` and `hil`: use it to predict the firmware on the rig.
     #[arg(long, value_enum, default_value_t)]
     sensor: cli::encoder::SensorModel,
+    /// Number format of the controller: `f32`, or `fixed` (fixed point, the controller for
+    /// cores without an FPU: docs/fixed-point.md; the fuzzy controller has one). With
+    /// `--sensor encoder`, the firmware runtime runs it as `pil --arith fixed` does.
+    #[arg(long, value_enum, default_value_t)]
+    arith: Arith,
     /// TRAS only: the paper's decoupled model (cross-coupling terms off).
     #[arg(long)]
     decoupled: bool,
@@ -242,6 +247,7 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
         csv: args.csv.clone(),
         fixed_by_runtime: given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect(),
         rig: args.rig.rig.clone(),
+        arith: args.arith,
     }
 }
 
@@ -269,6 +275,7 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
             .map(|spec| spec.parse())
             .collect::<Result<_, _>>()?,
         rig: Some(args.rig.load(plant)?),
+        arith: args.arith,
     };
     // Open the CSV file before the run, so a bad path fails fast; rows stream to it.
     let mut csv = match &args.csv {

@@ -7,7 +7,7 @@ use twinrotor_core::Controller;
 use twinrotor_plant::{Tras, TrasCoupling, Trms};
 use twinrotor_rig::Rig;
 
-use crate::controllers::{self, ControllerKind};
+use crate::controllers::{self, Arith, ControllerKind};
 use crate::excitation::OpenLoop;
 use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
 use crate::metrics::AxisMetrics;
@@ -47,6 +47,8 @@ pub struct RunOptions {
     pub faults: Vec<Fault>,
     /// The rig (`--rig`; its kind must be `plant`); `None`: the paper's rig of `plant`.
     pub rig: Option<Rig>,
+    /// The number format of the built-in controller (`--arith`).
+    pub arith: Arith,
 }
 
 impl RunOptions {
@@ -67,6 +69,7 @@ impl RunOptions {
             params: None,
             faults: Vec::new(),
             rig: None,
+            arith: Arith::F32,
         }
     }
 
@@ -265,8 +268,8 @@ pub struct Setup {
 /// Where the controller comes from.
 #[derive(Clone, Debug)]
 enum ControllerSource {
-    /// Built in, with its default gains.
-    Builtin(ControllerKind),
+    /// Built in, with its default gains, in a number format.
+    Builtin(ControllerKind, Arith),
     /// A tuned-parameter file's text.
     Tuned(String),
     /// None: the scenario's open-loop commands.
@@ -320,9 +323,23 @@ impl Setup {
                 scenario.name
             ));
         }
+        if options.arith != Arith::F32 && (open_loop || options.params.is_some()) {
+            return Err(format!(
+                "--arith {} applies to the built-in controllers, not to {}",
+                options.arith.name(),
+                if open_loop {
+                    "an open-loop scenario"
+                } else {
+                    "a tuned-parameter file"
+                }
+            ));
+        }
         let (controller_name, controller) = match &options.params {
             None if open_loop => ("open loop".to_string(), ControllerSource::OpenLoop),
-            None => (kind.name().to_string(), ControllerSource::Builtin(kind)),
+            None => (
+                options.arith.label(kind.name()),
+                ControllerSource::Builtin(kind, options.arith),
+            ),
             Some(path) => {
                 let text = std::fs::read_to_string(path)
                     .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
@@ -361,8 +378,8 @@ impl Setup {
     /// A fresh controller.
     pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
         match &self.controller {
-            ControllerSource::Builtin(kind) => {
-                controllers::build_on(*kind, &self.rig, self.config.dt)
+            ControllerSource::Builtin(kind, arith) => {
+                controllers::build_arith(*kind, *arith, &self.rig, self.config.dt)
             }
             ControllerSource::Tuned(text) => {
                 controller_from_params_on(text, &self.rig, Some(self.config.dt))

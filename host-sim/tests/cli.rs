@@ -654,3 +654,36 @@ fn a_closed_stdout_pipe_ends_the_program_quietly() {
     assert!(o.status.success(), "status {:?}: {err}", o.status);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `run --arith fixed` runs the fixed-point fuzzy controller (another report than `f32`,
+/// labelled so); a controller without a fixed-point form is one error line.
+#[test]
+fn arith_selects_the_number_format() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = sim(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).unwrap()
+    };
+    let default = json(&["run", "--json"]);
+    let float = json(&["run", "--arith", "f32", "--json"]);
+    let fixed = json(&["run", "--arith", "fixed", "--json"]);
+    assert_eq!(default, float);
+    assert_eq!(fixed["controller"], "fuzzy (fixed point)");
+    assert_ne!(fixed["axes"], float["axes"]);
+    for (controller, sensor) in [("lqr", "ideal"), ("dilqr", "ideal"), ("ccpid", "encoder")] {
+        let o = sim(&[
+            "run",
+            "--controller",
+            controller,
+            "--sensor",
+            sensor,
+            "--arith",
+            "fixed",
+        ]);
+        assert!(!o.status.success());
+        assert_eq!(
+            stderr(&o),
+            format!("error: no fixed-point {controller} yet\n")
+        );
+    }
+}

@@ -133,3 +133,44 @@ fn pil_rig_equals_run_sensor_encoder_on_the_same_rig_file() {
     assert_ne!(encoder, paper);
     let _ = std::fs::remove_file(file);
 }
+
+/// The fixed-point fuzzy controller on the FPU-less board (Cortex-M3, `mps2-an385`, firmware
+/// for thumbv7m-none-eabi): `pil --board mps2-an385 --arith fixed --json` equals `run --sensor
+/// encoder --arith fixed --json` byte for byte (`--check`: every command bit-identical too),
+/// and differs from the `f32` controller's run.
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_fixed_on_the_cortex_m3_equals_run_sensor_encoder_arith_fixed() {
+    let common = ["--controller", "fuzzy", "--arith", "fixed", "--json"];
+    let pil = ok(&[&["pil", "--check", "--board", "mps2-an385"][..], &common].concat());
+    let encoder = ok(&[&["run", "--sensor", "encoder"][..], &common].concat());
+    assert_eq!(pil, encoder);
+    let float = ok(&[
+        "run",
+        "--sensor",
+        "encoder",
+        "--controller",
+        "fuzzy",
+        "--json",
+    ]);
+    assert_ne!(encoder, float);
+}
+
+/// A controller without a fixed-point form is one error line before any firmware build.
+#[test]
+fn pil_arith_fixed_of_other_controllers_is_a_clear_error() {
+    let o = sim(&[
+        "pil",
+        "--controller",
+        "dilqr",
+        "--board",
+        "mps2-an385",
+        "--arith",
+        "fixed",
+    ]);
+    assert!(!o.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr),
+        "error: no fixed-point dilqr yet\n"
+    );
+}

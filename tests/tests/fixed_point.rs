@@ -4,24 +4,74 @@
 
 use twinrotor_core::fuzzy::FuzzyController;
 use twinrotor_plant::Trms;
+use twinrotor_sim::controllers::Arith;
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
-use twinrotor_sim::scenario::find;
-use twinrotor_sim::sim::{SimConfig, simulate};
+use twinrotor_sim::run::{RunOptions, run};
+use twinrotor_sim::scenario::{PlantKind, find};
+use twinrotor_sim::sim::{SimConfig, Trajectory, simulate};
 
 fn metrics(case: &str, fixed: bool) -> [AxisMetrics; 2] {
+    axis_metrics_of(&trajectory(case, fixed), &find(case).unwrap())
+}
+
+/// The closed loop of `case` with `FuzzyController::taskin_fixed` (`fixed`) or `taskin`.
+fn trajectory(case: &str, fixed: bool) -> Trajectory {
     let scenario = find(case).unwrap();
     let config = SimConfig::for_scenario(&scenario);
     let dt = config.dt as f32;
-    let traj = if fixed {
+    if fixed {
         let mut c = FuzzyController::taskin_fixed(dt);
         simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config)
     } else {
         let mut c = FuzzyController::taskin(dt);
         simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config)
     }
-    .unwrap();
-    axis_metrics_of(&traj, &scenario)
+    .unwrap()
+}
+
+/// `run --arith fixed` (the simulator's `run`, the controller built from the paper's rig file)
+/// is the closed loop through `FuzzyController::taskin_fixed`, tick for tick; `--arith f32`
+/// is the one through `taskin`, and the two differ.
+#[test]
+fn run_arith_fixed_is_the_taskin_fixed_closed_loop() {
+    for case in ["taskin-case1", "taskin-case2", "taskin-case3"] {
+        let ran = |arith| {
+            let options = RunOptions {
+                arith,
+                ..RunOptions::new(PlantKind::Trms).with("fuzzy", case)
+            };
+            run(&options).unwrap()
+        };
+        let (fixed_report, fixed) = ran(Arith::Fixed);
+        let (float_report, float) = ran(Arith::F32);
+        assert_eq!(fixed, trajectory(case, true), "{case}: --arith fixed");
+        assert_eq!(float, trajectory(case, false), "{case}: --arith f32");
+        assert_ne!(fixed.command, float.command, "{case}");
+        assert_eq!(fixed_report.axes, metrics(case, true), "{case}");
+        assert_eq!(fixed_report.controller, "fuzzy (fixed point)");
+        assert_eq!(float_report.controller, "fuzzy");
+    }
+}
+
+/// The controllers without a fixed-point form say so, in one line, before anything runs.
+#[test]
+fn run_arith_fixed_of_other_controllers_is_a_clear_error() {
+    for (plant, controller) in [
+        (PlantKind::Trms, "lqr"),
+        (PlantKind::Tras, "dilqr"),
+        (PlantKind::Tras, "ccpid"),
+    ] {
+        let options = RunOptions {
+            arith: Arith::Fixed,
+            controller: Some(controller.into()),
+            ..RunOptions::new(plant)
+        };
+        assert_eq!(
+            run(&options).unwrap_err(),
+            format!("no fixed-point {controller} yet")
+        );
+    }
 }
 
 /// `(name, value)` of every metric of one axis.
@@ -49,14 +99,14 @@ fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
 ///   `e_N`, 6.8e-5 rad, is 0.007 % of a 1 rad step).
 /// - Peak time 2 %: the peak is flat (0.1–0.3 % overshoot), so its time moves by tens of ms for
 ///   a change of the peak in the sixth digit.
-/// - TV (total variation of the command) 5 % (measured up to 4.1 %): the loop chatters at the
-///   command limits, and the chattering pattern follows the output's rounding, not its
-///   accuracy.
+/// - TV (total variation of the command) 6 % (measured up to 5.6 %, case 3 yaw, since the
+///   scaling runs in fixed point too): the loop chatters at the command limits, and the
+///   chattering pattern follows the rounding of the inputs and the output, not its accuracy.
 /// - MSE and IAE of a held axis 3 %: errors of 10⁻³ rad, some tens of input steps.
 fn tolerance(name: &str, held: bool) -> f64 {
     match name {
         "peak time (s)" => 0.02,
-        "TV" => 0.05,
+        "TV" => 0.06,
         "MSE" | "IAE" if held => 0.03,
         _ => 0.01,
     }

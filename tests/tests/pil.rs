@@ -24,8 +24,10 @@ use std::time::{Duration, Instant};
 
 use twinrotor_link::{ArmState, Faults, MAX_FRAME_LEN, Message, StatusReason, StopReason, encode};
 use twinrotor_rig::{PlantKind as RigKind, Rig, paper_text};
-use twinrotor_sim::controllers::ControllerKind;
-use twinrotor_sim::pil::firmware::{build_qemu_bench, build_qemu_firmware};
+use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::pil::firmware::{
+    Board, build_qemu_bench, build_qemu_firmware, build_qemu_firmware_on,
+};
 use twinrotor_sim::pil::lockstep::first_difference;
 use twinrotor_sim::pil::{
     Answer, HostRuntime, PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Status,
@@ -114,6 +116,67 @@ fn assert_pil_equals_encoder_run(kind: ControllerKind) {
                 "{name}: the firmware's control loop latched a fault"
             );
         }
+    }
+}
+
+/// The fixed-point fuzzy controller on QEMU's Cortex-M3 (`mps2-an385`, no FPU; firmware for
+/// thumbv7m-none-eabi with the `fixed` feature) against the firmware runtime on the host with
+/// the same controller (`run --sensor encoder --arith fixed`): the same commands, trajectory and
+/// report, bit for bit, on every TRMS scenario; and not the `f32` controller's commands.
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
+    require_qemu();
+    let kind = ControllerKind::Fuzzy;
+    let board = Board::Mps2An385;
+    let firmware =
+        build_qemu_firmware_on(kind, Arith::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
+    let qemu = QemuConfig {
+        board,
+        ..QemuConfig::default()
+    };
+    let scenarios: Vec<_> = scenario::all()
+        .into_iter()
+        .filter(|s| s.plant == kind.plant() && s.command.is_none())
+        .collect();
+    assert!(scenarios.len() >= 3);
+    for scenario in scenarios {
+        let name = scenario.name;
+        let plan = Plan::new(kind, Some(name), None)
+            .unwrap()
+            .with_arith(Arith::Fixed)
+            .unwrap();
+        let (pil_report, pil) = plan
+            .run_qemu(Some(firmware.clone()), &qemu)
+            .unwrap_or_else(|e| panic!("fixed-point PIL run on {name}: {e}"));
+        eprintln!(
+            "fixed-point fuzzy on the Cortex-M3, {name}: PIL {}",
+            summary(&pil)
+        );
+        let (encoder_report, encoder) = plan.run_reference().unwrap();
+        assert_eq!(pil.answers.len(), plan.config.ticks());
+        if let Some((k, firmware, host)) = first_difference(&pil.answers, &encoder.answers) {
+            panic!(
+                "{name}: the fixed-point firmware's command differs from the runtime on the host \
+                 at period {k}: firmware {firmware:?}, host {host:?}"
+            );
+        }
+        assert_eq!(pil.trajectory, encoder.trajectory, "{name}");
+        assert_eq!(
+            pil_report.to_json().to_string(),
+            encoder_report.to_json().to_string(),
+            "{name}"
+        );
+        assert_eq!(pil_report.controller, "fuzzy (fixed point)");
+        // The firmware really ran the fixed-point controller: the `f32` one commands otherwise.
+        let (_, float) = Plan::new(kind, Some(name), None)
+            .unwrap()
+            .run_reference()
+            .unwrap();
+        assert!(
+            first_difference(&pil.answers, &float.answers).is_some(),
+            "{name}: the same commands as the f32 controller"
+        );
     }
 }
 

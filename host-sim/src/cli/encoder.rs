@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
 use crate::pil::{flag_summary, thousands};
 use crate::scenario::PlantKind;
 
@@ -48,6 +48,8 @@ pub struct EncoderRun {
     pub fixed_by_runtime: Vec<&'static str>,
     /// The rig file (`--rig`; default: the paper's rig of the plant).
     pub rig: Option<PathBuf>,
+    /// The controller's number format (`--arith`).
+    pub arith: Arith,
 }
 
 /// Run it and print the report like `pil`.
@@ -78,7 +80,9 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
         run.scenario_file.as_deref(),
         run.duration,
         rig,
-    )?;
+    )?
+    .with_arith(run.arith)
+    .map_err(|e| e.to_string())?;
     let csv = super::hil::create_csv(run.csv.as_deref())?;
     super::hil::create_plot(run.plot.as_deref())?;
     let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;

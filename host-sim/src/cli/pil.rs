@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
+use crate::pil::firmware::Board;
 use crate::pil::{QemuConfig, QemuTransport, summary};
 
 /// `--transport` of `pil`.
@@ -40,6 +41,14 @@ pub struct Args {
     /// Draw the run as SVG: per axis the angle against its reference and the motor command.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// The emulated board: `mps2-an386` (Cortex-M4F) or `mps2-an385` (Cortex-M3, no FPU: the
+    /// firmware is built for thumbv7m-none-eabi). Both have the same UART and memory map.
+    #[arg(long, value_enum, default_value_t)]
+    pub board: Board,
+    /// Number format of the controller: `f32`, or `fixed` (fixed point, docs/fixed-point.md;
+    /// the firmware is built with its `fixed` feature). Equals `run --sensor encoder --arith`.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arith,
     /// Firmware ELF built for the qemu board (default: build firmware-example with cargo).
     #[arg(long)]
     pub firmware: Option<PathBuf>,
@@ -80,7 +89,9 @@ pub fn execute(args: &Args) -> Result<(), String> {
         args.scenario_file.as_deref(),
         args.duration,
         rig,
-    )?;
+    )?
+    .with_arith(args.arith)
+    .map_err(|e| e.to_string())?;
     super::hil::create_plot(args.plot.as_deref())?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
@@ -89,6 +100,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             Transport::Uart => QemuTransport::Uart,
         },
         pin_cpu: !args.no_pin,
+        board: args.board,
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));

@@ -8,10 +8,50 @@ use std::sync::Mutex;
 use super::error::PilError;
 use twinrotor_rig::Rig;
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
 
-/// The firmware's target triple.
+/// The firmware's target triple on the default board ([`Board::Mps2An386`]).
 pub const TARGET: &str = "thumbv7em-none-eabihf";
+
+/// The QEMU boards a PIL run can use: the same CMSDK UART0 and memory map, so the same
+/// firmware (`--features qemu`), built for the board's core.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum)]
+pub enum Board {
+    /// `mps2-an386`: Cortex-M4F (FPU), firmware for `thumbv7em-none-eabihf`.
+    #[default]
+    #[value(name = "mps2-an386")]
+    Mps2An386,
+    /// `mps2-an385`: Cortex-M3 (no FPU), firmware for `thumbv7m-none-eabi`: `f32` in software,
+    /// the board for the fixed-point controllers (`docs/fixed-point.md` §PIL without an FPU).
+    #[value(name = "mps2-an385")]
+    Mps2An385,
+}
+
+impl Board {
+    /// QEMU's machine name.
+    pub fn machine(self) -> &'static str {
+        match self {
+            Self::Mps2An386 => "mps2-an386",
+            Self::Mps2An385 => "mps2-an385",
+        }
+    }
+
+    /// QEMU's `-cpu`.
+    pub fn cpu(self) -> &'static str {
+        match self {
+            Self::Mps2An386 => "cortex-m4",
+            Self::Mps2An385 => "cortex-m3",
+        }
+    }
+
+    /// The firmware's target triple.
+    pub fn target(self) -> &'static str {
+        match self {
+            Self::Mps2An386 => TARGET,
+            Self::Mps2An385 => "thumbv7m-none-eabi",
+        }
+    }
+}
 
 /// The environment variable that names the rig file the firmware's build script reads.
 pub const RIG_VARIABLE: &str = "TWINROTOR_RIG";
@@ -25,15 +65,36 @@ pub fn firmware_dir() -> PathBuf {
 
 /// Where [`build_qemu_firmware`] leaves the ELF for `kind`.
 pub fn qemu_elf_path(kind: ControllerKind) -> PathBuf {
-    firmware_dir()
-        .join("target")
-        .join("pil")
-        .join(format!("qemu-{}.elf", kind.name()))
+    qemu_elf_path_on(kind, Arith::F32, Board::default())
+}
+
+/// Where [`build_qemu_firmware_on`] leaves the ELF for `kind` in `arith` on `board` (the
+/// default board's `f32` build keeps its name, `qemu-<controller>.elf`).
+pub fn qemu_elf_path_on(kind: ControllerKind, arith: Arith, board: Board) -> PathBuf {
+    let name = match (arith, board) {
+        (Arith::F32, Board::Mps2An386) => format!("qemu-{}.elf", kind.name()),
+        _ => format!(
+            "qemu-{}-{}-{}.elf",
+            board.machine(),
+            kind.name(),
+            arith.name()
+        ),
+    };
+    firmware_dir().join("target").join("pil").join(name)
 }
 
 /// One build at a time: the controllers share the firmware's target directory, and each build
 /// overwrites its output ELF until it is copied away.
 static BUILD_LOCK: Mutex<()> = Mutex::new(());
+
+/// The firmware's cargo features for `kind` in `arith` (`fixed` selects the fixed-point
+/// controller).
+fn features(kind: ControllerKind, arith: Arith) -> String {
+    match arith {
+        Arith::F32 => format!("qemu,{}", kind.name()),
+        Arith::Fixed => format!("qemu,{},fixed", kind.name()),
+    }
+}
 
 /// Build the `qemu` board firmware with controller `kind` (release, LTO) and return the path of
 /// a copy of its ELF that later builds do not overwrite.
@@ -42,20 +103,36 @@ static BUILD_LOCK: Mutex<()> = Mutex::new(());
 /// thumbv7em-none-eabihf --features qemu,<controller>` with the firmware's own target
 /// directory; a fresh build is a no-op of ~0.3 s.
 pub fn build_qemu_firmware(kind: ControllerKind) -> Result<PathBuf, PilError> {
+    build_qemu_firmware_on(kind, Arith::F32, Board::default())
+}
+
+/// [`build_qemu_firmware`] in number format `arith` for `board` (its target triple; `fixed`
+/// adds the firmware's `fixed` feature), from the paper's rig.
+pub fn build_qemu_firmware_on(
+    kind: ControllerKind,
+    arith: Arith,
+    board: Board,
+) -> Result<PathBuf, PilError> {
     build(
         "twinrotor-firmware",
-        &format!("qemu,{}", kind.name()),
-        &qemu_elf_path(kind),
+        &features(kind, arith),
+        board.target(),
+        &qemu_elf_path_on(kind, arith, board),
         None,
     )
 }
 
-/// [`build_qemu_firmware`] from rig `rig`: the paper's rig builds as there; any other is
+/// [`build_qemu_firmware_on`] from rig `rig`: the paper's rig builds as there; any other is
 /// written to `firmware-example/target/pil/rig-<hash>.toml` and handed to the build script in
-/// `TWINROTOR_RIG`, and the ELF is `qemu-<controller>-<hash>.elf`.
-pub fn build_qemu_firmware_for(kind: ControllerKind, rig: &Rig) -> Result<PathBuf, PilError> {
+/// `TWINROTOR_RIG`, and the ELF's name ends in `-<hash>.elf`.
+pub fn build_qemu_firmware_for(
+    kind: ControllerKind,
+    arith: Arith,
+    board: Board,
+    rig: &Rig,
+) -> Result<PathBuf, PilError> {
     if *rig == crate::rig::paper(kind.plant()) {
-        return build_qemu_firmware(kind);
+        return build_qemu_firmware_on(kind, arith, board);
     }
     let text = rig.to_toml();
     let mut hasher = std::collections::hash_map::DefaultHasher::new();
@@ -67,10 +144,13 @@ pub fn build_qemu_firmware_for(kind: ControllerKind, rig: &Rig) -> Result<PathBu
     let file = pil.join(format!("rig-{tag}.toml"));
     std::fs::write(&file, text)
         .map_err(|e| PilError::Build(format!("cannot write {}: {e}", file.display())))?;
+    let elf = qemu_elf_path_on(kind, arith, board).with_extension("");
+    let elf = PathBuf::from(format!("{}-{tag}.elf", elf.display()));
     build(
         "twinrotor-firmware",
-        &format!("qemu,{}", kind.name()),
-        &pil.join(format!("qemu-{}-{tag}.elf", kind.name())),
+        &features(kind, arith),
+        board.target(),
+        &elf,
         Some(&file),
     )
 }
@@ -82,13 +162,14 @@ pub fn build_qemu_bench() -> Result<PathBuf, PilError> {
         .join("target")
         .join("pil")
         .join("qemu-bench.elf");
-    build("bench", "qemu", &copy, None)
+    build("bench", "qemu", TARGET, &copy, None)
 }
 
 /// `cargo build` one firmware binary; `rig_file` is its `TWINROTOR_RIG` (none: the papers').
 fn build(
     bin: &str,
     features: &str,
+    target: &str,
     copy: &Path,
     rig_file: Option<&Path>,
 ) -> Result<PathBuf, PilError> {
@@ -116,7 +197,7 @@ fn build(
         .args(["build", "--release", "--quiet", "--bin", bin])
         .arg("--manifest-path")
         .arg(&manifest)
-        .args(["--target", TARGET])
+        .args(["--target", target])
         .arg("--target-dir")
         .arg(&target_dir)
         .args(["--no-default-features", "--features"])
@@ -136,7 +217,7 @@ fn build(
             tail.join("\n")
         )));
     }
-    let built = target_dir.join(TARGET).join("release").join(bin);
+    let built = target_dir.join(target).join("release").join(bin);
     if let Some(parent) = copy.parent() {
         std::fs::create_dir_all(parent)
             .map_err(|e| PilError::Build(format!("cannot create {}: {e}", parent.display())))?;

@@ -41,7 +41,7 @@ pub use runtime::{
 };
 pub use target::{LinkTarget, Timeouts};
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{self, Arith, ControllerKind};
 use crate::report::{RunReport, RunSettings, axis_metrics_of, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
 
@@ -56,6 +56,8 @@ pub struct Plan {
     pub config: LockstepConfig,
     /// The rig the firmware was built from and the host plant simulates.
     pub rig: Rig,
+    /// The controller's number format (the firmware's `fixed` feature for fixed point).
+    pub arith: Arith,
 }
 
 impl Plan {
@@ -118,7 +120,17 @@ impl Plan {
                 substeps: 1,
             },
             rig,
+            arith: Arith::F32,
         })
+    }
+
+    /// The same plan with the controller in number format `arith`; an error if the controller
+    /// has none (`no fixed-point <controller> yet`).
+    pub fn with_arith(mut self, arith: Arith) -> Result<Self, PilError> {
+        controllers::build_arith(self.controller, arith, &self.rig, self.rig.control.period_s)
+            .map_err(PilError::Config)?;
+        self.arith = arith;
+        Ok(self)
     }
 
     /// Run the plan against `target`; the report has the same metrics as `run`.
@@ -158,7 +170,7 @@ impl Plan {
         let axes = axis_metrics_of(&run.trajectory, &self.scenario);
         let report = RunReport {
             plant,
-            controller: self.controller.name().into(),
+            controller: self.arith.label(self.controller.name()),
             scenario: self.scenario.name.into(),
             dt: self.config.dt,
             duration: self.config.duration,
@@ -178,11 +190,15 @@ impl Plan {
 
     /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
     pub fn run_reference(&self) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run(&mut HostRuntime::for_rig(self.controller, &self.rig)?)
+        self.run(&mut HostRuntime::for_rig_arith(
+            self.controller,
+            self.arith,
+            &self.rig,
+        )?)
     }
 
     /// The same run with the firmware in QEMU: `firmware` is the ELF (built for the `qemu`
-    /// board and this controller if `None`).
+    /// board, `qemu.board`'s target, this controller and number format if `None`).
     pub fn run_qemu(
         &self,
         firmware: Option<PathBuf>,
@@ -203,7 +219,12 @@ impl Plan {
             None => {
                 // Fail on a missing QEMU before a minute of firmware build.
                 qemu::probe(&qemu.program)?;
-                firmware::build_qemu_firmware_for(self.controller, &self.rig)?
+                firmware::build_qemu_firmware_for(
+                    self.controller,
+                    self.arith,
+                    qemu.board,
+                    &self.rig,
+                )?
             }
         };
         let mut target = QemuTarget::start(qemu, &elf)?;

@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 use twinrotor_link::Message;
 
 use super::error::{PilError, exit_meaning};
+use super::firmware::Board;
 use super::link::{FrameLink, Port};
 use super::lockstep::{Answer, Hello, Status, Target};
 use super::pin::CpuPin;
@@ -34,8 +35,8 @@ pub enum QemuTransport {
 pub struct QemuConfig {
     /// The executable (looked up on `PATH` if it has no directory part).
     pub program: PathBuf,
-    /// Machine (`mps2-an386`: Cortex-M4F, the firmware's `qemu` board).
-    pub machine: String,
+    /// The emulated board (QEMU machine and CPU; the firmware is built for its target).
+    pub board: Board,
     /// Bound on starting QEMU and connecting to its serial socket.
     pub connect_timeout: Duration,
     /// Bounds of the link session.
@@ -51,7 +52,7 @@ impl Default for QemuConfig {
     fn default() -> Self {
         Self {
             program: "qemu-system-arm".into(),
-            machine: "mps2-an386".into(),
+            board: Board::default(),
             connect_timeout: Duration::from_secs(10),
             timeouts: Timeouts::PIL,
             transport: QemuTransport::default(),
@@ -84,7 +85,12 @@ impl QemuProcess {
             semihosting = format!("{semihosting},{args}");
         }
         let mut child = Command::new(&config.program)
-            .args(["-cpu", "cortex-m4", "-machine", &config.machine])
+            .args([
+                "-cpu",
+                config.board.cpu(),
+                "-machine",
+                config.board.machine(),
+            ])
             .args(["-display", "none", "-monitor", "none"])
             .args(["-semihosting-config", &semihosting])
             .args(["-serial", serial])

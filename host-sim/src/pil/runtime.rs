@@ -14,7 +14,7 @@ use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Rig
 
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
-use crate::controllers::{self, ControllerKind};
+use crate::controllers::{self, Arith, ControllerKind};
 use crate::scenario::PlantKind;
 
 /// The firmware's constants of a plant's paper rig (what the firmware compiles when no
@@ -118,10 +118,20 @@ impl HostRuntime {
     /// The runtime as the firmware built from rig file `rig` runs it: its constants and its
     /// controller settings.
     pub fn for_rig(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Self, PilError> {
+        Self::for_rig_arith(kind, Arith::F32, rig)
+    }
+
+    /// [`Self::for_rig`] with the controller in number format `arith` (as the firmware built
+    /// with the `fixed` feature runs it).
+    pub fn for_rig_arith(
+        kind: ControllerKind,
+        arith: Arith,
+        rig: &twinrotor_rig::Rig,
+    ) -> Result<Self, PilError> {
         // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
         // on it, and the build script designs at the same.
-        let controller =
-            controllers::build_on(kind, rig, rig.control.period_s).map_err(PilError::Config)?;
+        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)
+            .map_err(PilError::Config)?;
         let checksum = config_checksum(kind, rig)?;
         Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
     }
