@@ -423,13 +423,10 @@ mod tests {
             let x = f32::from_bits(bits);
             assert_eq!(physical(x), physical_reference(x), "{x:e} ({bits:#010x})");
         }
-        for x in [
-            2047.999_9f32,
-            2048.0,
-            -2048.0,
-            -2048.000_2,
-            1.0 / (1 << 21) as f32,
-        ] {
+        // The range limits and their neighbours, and the rounding tie at 2⁻²¹.
+        let below = f32::from_bits(2048f32.to_bits() - 1);
+        let beyond = f32::from_bits((-2048f32).to_bits() + 1);
+        for x in [below, 2048.0, -2048.0, beyond, 1.0 / (1 << 21) as f32] {
             assert_eq!(physical(x), physical_reference(x), "{x:e}");
         }
     }
