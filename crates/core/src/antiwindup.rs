@@ -15,6 +15,7 @@
 //! this forward sum is the exact integral of the held rate, not an Euler approximation.
 
 use crate::math::saturate;
+use crate::scalar::Scalar;
 
 /// Closed output interval `[lo, hi]`, in the controller's output units (V or normalised).
 ///
@@ -76,6 +77,42 @@ impl Limits {
     #[inline]
     pub fn apply(&self, u: f32) -> f32 {
         saturate(u, self.lo, self.hi)
+    }
+}
+
+/// [`Limits`] in a controller's number type `S`, converted once at construction: the lower
+/// limit rounded up, the upper rounded down (for `f32`: the same values), so a value saturated
+/// into them is within the `f32` limits too. Only an interval that holds no value of `S` at
+/// all (e.g. `[0.1, 0.1]` in fixed point) is left, to its rounded-up lower end.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Bounds<S> {
+    lo: S,
+    hi: S,
+}
+
+impl<S: Scalar> Bounds<S> {
+    /// `limits` in `S`.
+    pub(crate) fn of(limits: &Limits) -> Self {
+        let lo = S::ceil_from_f32(limits.lo);
+        let hi = S::floor_from_f32(limits.hi);
+        Self {
+            lo,
+            hi: if hi < lo { lo } else { hi },
+        }
+    }
+
+    /// [`Limits::apply`].
+    #[inline(always)]
+    pub(crate) fn apply(&self, u: S) -> S {
+        u.saturate(self.lo, self.hi)
+    }
+
+    /// [`Limits::confine`].
+    #[inline(always)]
+    pub(crate) fn confine(&self, x: S) -> S {
+        // A comparison with NaN is false: NaN passes through both.
+        let x = if x < self.lo { self.lo } else { x };
+        if x > self.hi { self.hi } else { x }
     }
 }
 
@@ -149,18 +186,54 @@ impl AntiWindup {
     }
 }
 
+/// [`AntiWindup`] in a controller's number type `S`, converted once at construction (the
+/// same rates: [`back_calculation`], [`conditional_integration`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Windup<S> {
+    /// [`AntiWindup::None`].
+    None,
+    /// [`AntiWindup::BackCalculation`].
+    BackCalculation { gain: S },
+    /// [`AntiWindup::Clamping`].
+    Clamping,
+}
+
+impl<S: Scalar> Windup<S> {
+    /// `anti_windup` in `S`.
+    pub(crate) fn of(anti_windup: AntiWindup) -> Self {
+        match anti_windup {
+            AntiWindup::None => Self::None,
+            AntiWindup::BackCalculation { gain } => Self::BackCalculation {
+                gain: S::from_f32(gain),
+            },
+            AntiWindup::Clamping => Self::Clamping,
+        }
+    }
+
+    /// [`AntiWindup::rate`].
+    #[inline(always)]
+    pub(crate) fn rate(self, integrand: S, excess: S, effect: S) -> S {
+        match self {
+            Self::None => integrand,
+            Self::BackCalculation { gain } => back_calculation(integrand, excess, gain),
+            Self::Clamping => conditional_integration(integrand, excess, effect),
+        }
+    }
+}
+
 /// Back-calculation rate `integrand + gain·(ū − u)` = `integrand − gain·excess` (TRAS Eq. 31).
 #[inline]
-pub fn back_calculation(integrand: f32, excess: f32, gain: f32) -> f32 {
+pub fn back_calculation<S: Scalar>(integrand: S, excess: S, gain: S) -> S {
     integrand - gain * excess
 }
 
 /// Conditional-integration rate: `0` if the output is saturated (`excess ≠ 0`) and integrating
-/// `integrand` through `effect` would increase the excess; `integrand` otherwise.
+/// `integrand` through `effect` would increase the excess; `integrand` otherwise. (In fixed
+/// point a product too small for the format rounds to 0 and reads as "integrate".)
 #[inline]
-pub fn conditional_integration(integrand: f32, excess: f32, effect: f32) -> f32 {
-    if excess * integrand * effect > 0.0 {
-        0.0
+pub fn conditional_integration<S: Scalar>(integrand: S, excess: S, effect: S) -> S {
+    if excess * integrand * effect > S::ZERO {
+        S::ZERO
     } else {
         integrand
     }

@@ -42,9 +42,12 @@
 //! - Inputs are checked against [`DilqrConfig::plausibility`] (default [`Plausibility::TRAS`]):
 //!   see [`Dilqr`] for a rejected step.
 
-use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period, zero_within};
+use crate::antiwindup::{
+    AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
+};
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
+use crate::scalar::{Q10_22, Scalar};
 
 /// Default bound of each plane's integral action `K_e x_a`, output units: ±250. The integral
 /// action does not only supply the steady input: it also cancels `K x̂`, whose rotor-momentum
@@ -111,24 +114,55 @@ impl DilqrConfig {
     }
 }
 
-/// State of one plane's sub-controller.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct PlaneState {
-    /// `x̂[k|k−1]`.
-    x_hat: [f32; 3],
-    /// `x_a[k]`.
-    x_a: f32,
+/// [`PlaneGains`] in the controller's number type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Plane<S> {
+    a_d: [[S; 3]; 3],
+    b_d: [S; 3],
+    l: [S; 3],
+    k: [S; 3],
+    k_e: S,
 }
 
-fn dot(a: &[f32; 3], b: &[f32; 3]) -> f32 {
-    a.iter().zip(b).map(|(p, q)| p * q).sum()
+impl<S: Scalar> Plane<S> {
+    fn of(g: &PlaneGains) -> Self {
+        Self {
+            a_d: g.a_d.map(|row| row.map(S::from_f32)),
+            b_d: g.b_d.map(S::from_f32),
+            l: g.l.map(S::from_f32),
+            k: g.k.map(S::from_f32),
+            k_e: S::from_f32(g.k_e),
+        }
+    }
+}
+
+/// State of one plane's sub-controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PlaneState<S> {
+    /// `x̂[k|k−1]`.
+    x_hat: [S; 3],
+    /// `x_a[k]`.
+    x_a: S,
+}
+
+impl<S: Scalar> PlaneState<S> {
+    const ZERO: Self = Self {
+        x_hat: [S::ZERO; 3],
+        x_a: S::ZERO,
+    };
+}
+
+#[inline(always)]
+fn dot<S: Scalar>(a: &[S; 3], b: &[S; 3]) -> S {
+    a.iter().zip(b).map(|(p, q)| *p * *q).sum()
 }
 
 /// `A_d x̂ + B_d ū + L·innovation`.
-fn predict(g: &PlaneGains, x_hat: &[f32; 3], u_sat: f32, innovation: f32) -> [f32; 3] {
-    let mut next = [0.0; 3];
+#[inline(always)]
+fn predict<S: Scalar>(g: &Plane<S>, x_hat: &[S; 3], u_sat: S, innovation: S) -> [S; 3] {
+    let mut next = [S::ZERO; 3];
     for (((n, row), b), l) in next.iter_mut().zip(&g.a_d).zip(&g.b_d).zip(&g.l) {
-        *n = dot(row, x_hat) + b * u_sat + l * innovation;
+        *n = dot(row, x_hat) + *b * u_sat + *l * innovation;
     }
     next
 }
@@ -167,15 +201,23 @@ fn predict(g: &PlaneGains, x_hat: &[f32; 3], u_sat: f32, innovation: f32) -> [f3
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct Dilqr {
+pub struct Dilqr<S: Scalar = f32> {
     config: DilqrConfig,
     dt: f32,
-    planes: [PlaneState; 2],
+    /// The configuration's law in `S`: gains per plane, output limits, anti-windup, period.
+    gains: [Plane<S>; 2],
+    limits: [Bounds<S>; 2],
+    anti_windup: Windup<S>,
+    period: S,
+    planes: [PlaneState<S>; 2],
     /// Bounds of `x_a` per plane (from [`DilqrConfig::integral_limits`] and `K_e`).
-    x_a_limits: [Limits; 2],
+    x_a_limits: [Bounds<S>; 2],
     /// The input check (angles only) and the command of a rejected step.
     guard: InputGuard,
 }
+
+/// The DILQRC in fixed point ([`Q10_22`], `docs/fixed-point.md`), for cores without an FPU.
+pub type DilqrFixed = Dilqr<Q10_22>;
 
 /// The bounds of `x_a` that keep `K_e x_a` within `limits` (none if `K_e = 0`: then `x_a` has no
 /// effect on the output).
@@ -188,6 +230,25 @@ fn x_a_limits(limits: &Limits, k_e: f32) -> Limits {
 impl Dilqr {
     /// A controller with control period `dt` (s); the gains must be for this period.
     pub fn new(dt: f32, config: DilqrConfig) -> Result<Self, ConfigError> {
+        Dilqr::<f32>::with_arithmetic(dt, config)
+    }
+
+    /// [`new`](Dilqr::new) in fixed point: [`DilqrFixed`].
+    pub fn new_fixed(dt: f32, config: DilqrConfig) -> Result<DilqrFixed, ConfigError> {
+        DilqrFixed::with_arithmetic(dt, config)
+    }
+
+    /// The paper's structure around `planes` ([`DilqrConfig::tras`]) in fixed point, period
+    /// `dt` (s).
+    pub fn tras_fixed(dt: f32, planes: [PlaneGains; 2]) -> Result<DilqrFixed, ConfigError> {
+        Self::new_fixed(dt, DilqrConfig::tras(planes))
+    }
+}
+
+impl<S: Scalar> Dilqr<S> {
+    /// A controller with control period `dt` (s) computing in `S` (the same checks of the
+    /// configuration as [`Dilqr::new`]); the gains must be for this period.
+    pub fn with_arithmetic(dt: f32, config: DilqrConfig) -> Result<Self, ConfigError> {
         let dt = check_period(dt)?;
         for g in &config.planes {
             check_finite(g.values())?;
@@ -198,8 +259,15 @@ impl Dilqr {
         Ok(Self {
             config,
             dt,
-            planes: [PlaneState::default(); 2],
-            x_a_limits: [x_a_limits(l0, g0.k_e), x_a_limits(l1, g1.k_e)],
+            gains: config.planes.each_ref().map(Plane::of),
+            limits: config.limits.each_ref().map(Bounds::of),
+            anti_windup: Windup::of(config.anti_windup),
+            period: S::from_f32(dt),
+            planes: [PlaneState::ZERO; 2],
+            x_a_limits: [
+                Bounds::of(&x_a_limits(l0, g0.k_e)),
+                Bounds::of(&x_a_limits(l1, g1.k_e)),
+            ],
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.limits)),
         })
     }
@@ -212,17 +280,17 @@ impl Dilqr {
     /// The observers' current predictions `x̂[k|k−1]`, `[horizontal, vertical]`.
     pub fn estimates(&self) -> [[f32; 3]; 2] {
         let [h, v] = &self.planes;
-        [h.x_hat, v.x_hat]
+        [h.x_hat.map(S::to_f32), v.x_hat.map(S::to_f32)]
     }
 
     /// The integrator states `x_a`, `[horizontal, vertical]`.
     pub fn integrals(&self) -> [f32; 2] {
         let [h, v] = &self.planes;
-        [h.x_a, v.x_a]
+        [h.x_a.to_f32(), v.x_a.to_f32()]
     }
 }
 
-impl Controller for Dilqr {
+impl<S: Scalar> Controller for Dilqr<S> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
         let admitted = self.guard.admit(
             &self.config.plausibility,
@@ -231,14 +299,15 @@ impl Controller for Dilqr {
             measurement,
         );
         let rejected = admitted.is_err();
-        let mut command = admitted.as_ref().map_or_else(|held| held.u, |_| [0.0; 2]);
+        let held = admitted.as_ref().map_or_else(|held| held.u, |_| [0.0; 2]);
+        let mut command = held.map(S::from_f32);
         // On a rejected measurement the reference is not used.
         let reference = admitted.map_or(reference, |admitted| admitted.reference);
         for ((((((state, g), limits), x_a_bound), r), y), u_out) in self
             .planes
             .iter_mut()
-            .zip(&self.config.planes)
-            .zip(&self.config.limits)
+            .zip(&self.gains)
+            .zip(&self.limits)
             .zip(&self.x_a_limits)
             .zip(reference.angle)
             .zip(measurement.angle)
@@ -246,33 +315,37 @@ impl Controller for Dilqr {
         {
             let (x_hat, x_a) = if rejected {
                 // Open-loop prediction with the held command; integrator held.
-                (predict(g, &state.x_hat, *u_out, 0.0), state.x_a)
+                (predict(g, &state.x_hat, *u_out, S::ZERO), state.x_a)
             } else {
+                let (r, y) = (S::from_f32(r), S::from_f32(y));
                 // Eq. 26 on the prediction x̂[k|k−1].
                 let u = -dot(&g.k, &state.x_hat) + g.k_e * state.x_a;
                 let u_sat = limits.apply(u);
                 let [y_hat, ..] = state.x_hat;
                 let x_hat = predict(g, &state.x_hat, u_sat, y - y_hat);
                 // Eq. 30–31: x_a' = e + (ū − u).
-                let rate = self.config.anti_windup.rate(r - y, u - u_sat, g.k_e);
+                let rate = self.anti_windup.rate(r - y, u - u_sat, g.k_e);
                 *u_out = u_sat;
-                let x_a = state.x_a + self.dt * rate;
+                let x_a = state.x_a + self.period * rate;
                 // A NaN is caught by the finiteness check below (confine keeps it NaN).
                 (x_hat, x_a_bound.confine(x_a))
             };
-            if crate::math::all_finite(x_hat.iter().chain([&x_a])) {
+            if S::all_finite(x_hat.iter().chain([&x_a])) {
                 *state = PlaneState { x_hat, x_a };
             }
         }
         if rejected {
-            Command { u: command }
+            // The held command itself (not its round trip through `S`).
+            Command { u: held }
         } else {
-            self.guard.accept(Command { u: command })
+            self.guard.accept(Command {
+                u: command.map(S::to_f32),
+            })
         }
     }
 
     fn reset(&mut self) {
-        self.planes = [PlaneState::default(); 2];
+        self.planes = [PlaneState::ZERO; 2];
         self.guard.reset();
     }
 
@@ -824,45 +897,63 @@ mod tests {
             )
     }
 
+    /// Fuzz: any valid configuration (the paper's design or arbitrary gains, which may be
+    /// unstable), any inputs (non-finite and huge included): never a panic, the command
+    /// always finite and within the limits, the observers and integrators always finite,
+    /// and a rejected step holds the last command.
+    fn fuzz_steps<S: crate::scalar::Scalar>(
+        config: DilqrConfig,
+        inputs: &[(Reference, Measurement)],
+    ) -> Result<(), TestCaseError> {
+        let mut c = Dilqr::<S>::with_arithmetic(DT as f32, config).unwrap();
+        let mut last = Command::ZERO;
+        let mut held = crate::test_support::NO_REFERENCE;
+        for (r, m) in inputs {
+            let mut twin = c.clone();
+            let u = c.step(r, m);
+            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
+            prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
+            for (p, x_a) in c.integrals().iter().enumerate() {
+                prop_assert!(x_a.is_finite());
+                let action = x_a * config.planes[p].k_e;
+                let bound = config.integral_limits[p];
+                // Within the bound up to the rounding of x_a = bound/K_e.
+                prop_assert!(action.abs() <= bound.hi() * (1.0 + 1e-5) || action.is_nan());
+            }
+            let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+            prop_assert!(crate::test_support::follows_the_rule(
+                &mut twin,
+                u,
+                last,
+                c.rejection(),
+                (&config.plausibility, Inputs::ANGLES),
+                (r, m),
+                &mut held,
+            ));
+            last = u;
+        }
+        Ok(())
+    }
+
     proptest! {
         #![proptest_config(crate::test_support::fuzz_config())]
-        /// Fuzz: any valid configuration (the paper's design or arbitrary gains, which may be
-        /// unstable), any inputs (non-finite and huge included): never a panic, the command
-        /// always finite and within the limits, the observers and integrators always finite,
-        /// and a rejected step holds the last command.
+        /// [`fuzz_steps`] in `f32`.
         #[test]
         fn fuzz_step(
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            let mut c = Dilqr::new(DT as f32, config).unwrap();
-            let mut last = Command::ZERO;
-            let mut held = crate::test_support::NO_REFERENCE;
-            for (r, m) in &inputs {
-                let mut twin = c.clone();
-                let u = c.step(r, m);
-                prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-                prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
-                for (p, x_a) in c.integrals().iter().enumerate() {
-                    prop_assert!(x_a.is_finite());
-                    let action = x_a * config.planes[p].k_e;
-                    let bound = config.integral_limits[p];
-                    // Within the bound up to the rounding of x_a = bound/K_e.
-                    prop_assert!(action.abs() <= bound.hi() * (1.0 + 1e-5) || action.is_nan());
-                }
-                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
-                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-                prop_assert!(crate::test_support::follows_the_rule(
-                    &mut twin,
-                    u,
-                    last,
-                    c.rejection(),
-                    (&config.plausibility, Inputs::ANGLES),
-                    (r, m),
-                    &mut held,
-                ));
-                last = u;
-            }
+            fuzz_steps::<f32>(config, &inputs)?;
+        }
+
+        /// [`fuzz_steps`] in fixed point.
+        #[test]
+        fn fuzz_step_fixed(
+            config in any_config(),
+            inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
+        ) {
+            fuzz_steps::<crate::scalar::Q10_22>(config, &inputs)?;
         }
     }
 }

@@ -30,6 +30,7 @@ pub mod lqr;
 pub mod math;
 pub mod pid;
 pub mod plausibility;
+pub mod scalar;
 
 #[cfg(test)]
 mod test_support;

@@ -34,10 +34,12 @@
 //!   the last command, a rejected reference angle is replaced by its last plausible value
 //!   (see [`Controller::rejection`]).
 
-use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period, zero_within};
+use crate::antiwindup::{
+    AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
+};
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
-use crate::math::cos_fast;
 use crate::plausibility::{Inputs, Plausibility, Rejection};
+use crate::scalar::{Q12_20, Scalar};
 
 /// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
 ///
@@ -128,18 +130,52 @@ impl Default for LqrPidConfig {
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct LqrPid {
+pub struct LqrPid<S: Scalar = f32> {
     config: LqrPidConfig,
     dt: f32,
+    /// The configuration's law in `S`.
+    law: Law<S>,
     /// `V_i` of (a.12), V.
-    integral: [f32; 2],
+    integral: [S; 2],
     /// The input check (all but the reference rate) and the command of a rejected step.
     guard: InputGuard,
+}
+
+/// The FF+LQR+PID in fixed point ([`Q12_20`], `docs/fixed-point.md`), for cores without an FPU.
+pub type LqrPidFixed = LqrPid<Q12_20>;
+
+/// [`LqrPidConfig`] without the input check, in the controller's number type.
+#[derive(Clone, Copy, Debug)]
+struct Law<S> {
+    k: [[S; 6]; 2],
+    ff_gain: S,
+    limits: [Bounds<S>; 2],
+    anti_windup: Windup<S>,
+    integral_limits: [Bounds<S>; 2],
+    dt: S,
 }
 
 impl LqrPid {
     /// A controller with control period `dt` (s).
     pub fn new(dt: f32, config: LqrPidConfig) -> Result<Self, ConfigError> {
+        LqrPid::<f32>::with_arithmetic(dt, config)
+    }
+
+    /// [`new`](LqrPid::new) in fixed point: [`LqrPidFixed`].
+    pub fn new_fixed(dt: f32, config: LqrPidConfig) -> Result<LqrPidFixed, ConfigError> {
+        LqrPidFixed::with_arithmetic(dt, config)
+    }
+
+    /// The paper's controller ([`LqrPidConfig::TASKIN`]) in fixed point, period `dt` (s).
+    pub fn taskin_fixed(dt: f32) -> Result<LqrPidFixed, ConfigError> {
+        Self::new_fixed(dt, LqrPidConfig::TASKIN)
+    }
+}
+
+impl<S: Scalar> LqrPid<S> {
+    /// A controller with control period `dt` (s) computing in `S` (the same checks of the
+    /// configuration as [`LqrPid::new`]).
+    pub fn with_arithmetic(dt: f32, config: LqrPidConfig) -> Result<Self, ConfigError> {
         let dt = check_period(dt)?;
         check_finite(config.k.iter().flatten())?;
         check_finite(&[config.ff_gain])?;
@@ -147,7 +183,15 @@ impl LqrPid {
         Ok(Self {
             config,
             dt,
-            integral: [0.0; 2],
+            law: Law {
+                k: config.k.map(|row| row.map(S::from_f32)),
+                ff_gain: S::from_f32(config.ff_gain),
+                limits: config.limits.each_ref().map(Bounds::of),
+                anti_windup: Windup::of(config.anti_windup),
+                integral_limits: config.integral_limits.each_ref().map(Bounds::of),
+                dt: S::from_f32(dt),
+            },
+            integral: [S::ZERO; 2],
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.limits)),
         })
     }
@@ -159,15 +203,15 @@ impl LqrPid {
 
     /// The integral control `V_i` (V) that the next step will use.
     pub fn integral(&self) -> [f32; 2] {
-        self.integral
+        self.integral.map(S::to_f32)
     }
 }
 
-impl Controller for LqrPid {
+impl<S: Scalar> Controller for LqrPid<S> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        let c = &self.config;
+        let c = &self.law;
         let reference = match self.guard.admit(
-            &c.plausibility,
+            &self.config.plausibility,
             Inputs::NO_REFERENCE_RATE,
             reference,
             measurement,
@@ -175,14 +219,14 @@ impl Controller for LqrPid {
             Ok(admitted) => admitted.reference,
             Err(held) => return held,
         };
-        let [theta_d, psi_d] = reference.angle;
-        let [theta, psi] = measurement.angle;
-        let [theta_dot, psi_dot] = measurement.rate;
+        let [theta_d, psi_d] = reference.angle.map(S::from_f32);
+        let [theta, psi] = measurement.angle.map(S::from_f32);
+        let [theta_dot, psi_dot] = measurement.rate.map(S::from_f32);
         // x_d − x with the desired rates 0 (a.6).
         let error = [theta_d - theta, psi_d - psi, -theta_dot, -psi_dot];
         // `cos_fast`: libm's `cosf` alone would cost ~1,200 instructions per step on the M4F.
-        let feed_forward = [c.ff_gain * cos_fast(theta_d), 0.0];
-        let mut command = [0.0; 2];
+        let feed_forward = [c.ff_gain * theta_d.cos_fast(), S::ZERO];
+        let mut command = [S::ZERO; 2];
         let mut next_integral = self.integral;
         for (((((row, limits), bound), v), ff), (u_out, v_next)) in
             c.k.iter()
@@ -193,28 +237,30 @@ impl Controller for LqrPid {
                 .zip(command.iter_mut().zip(next_integral.iter_mut()))
         {
             let [k_pd @ .., k_i0, k_i1] = *row;
-            let proportional_derivative: f32 = k_pd.iter().zip(&error).map(|(k, e)| k * e).sum();
+            let proportional_derivative: S = k_pd.iter().zip(&error).map(|(k, e)| *k * *e).sum();
             // (a.11): u = K_PD (x_d − x) + V_i + u_ff.
-            let u = proportional_derivative + v + ff;
+            let u = proportional_derivative + *v + ff;
             let u_sat = limits.apply(u);
             // (a.12): V_i' = K_I (x_d − x)[0..2].
             let [e_theta, e_psi, ..] = error;
             let integrand = k_i0 * e_theta + k_i1 * e_psi;
-            let raw = v + self.dt * c.anti_windup.rate(integrand, u - u_sat, 1.0);
+            let raw = *v + c.dt * c.anti_windup.rate(integrand, u - u_sat, S::ONE);
             // A NaN (unreachable from plausible inputs and finite gains) keeps the old value.
             *v_next = if raw.is_nan() { *v } else { bound.apply(raw) };
             *u_out = u_sat;
         }
         // Commit only a finite state (overflow with absurd but accepted inputs, e.g. under
         // `Plausibility::FINITE` with an unbounded integrator).
-        if crate::math::all_finite(&next_integral) {
+        if S::all_finite(&next_integral) {
             self.integral = next_integral;
         }
-        self.guard.accept(Command { u: command })
+        self.guard.accept(Command {
+            u: command.map(S::to_f32),
+        })
     }
 
     fn reset(&mut self) {
-        self.integral = [0.0; 2];
+        self.integral = [S::ZERO; 2];
         self.guard.reset();
     }
 
@@ -625,40 +671,58 @@ mod tests {
             )
     }
 
+    /// Fuzz: any valid configuration, any inputs (non-finite and huge included): never a
+    /// panic, the command always finite and within the limits, the state always finite and
+    /// inside its bound, and a rejected step holds the last command.
+    fn fuzz_steps<S: crate::scalar::Scalar>(
+        config: LqrPidConfig,
+        inputs: &[(Reference, Measurement)],
+    ) -> Result<(), TestCaseError> {
+        let mut c = LqrPid::<S>::with_arithmetic(0.001, config).unwrap();
+        let mut last = Command::ZERO;
+        let mut held = crate::test_support::NO_REFERENCE;
+        for (r, m) in inputs {
+            let mut twin = c.clone();
+            let u = c.step(r, m);
+            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
+            let integral = c.integral();
+            for (v, bound) in integral.iter().zip(&config.integral_limits) {
+                prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
+            }
+            let used = config.plausibility.check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
+            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+            prop_assert!(crate::test_support::follows_the_rule(
+                &mut twin,
+                u,
+                last,
+                c.rejection(),
+                (&config.plausibility, Inputs::NO_REFERENCE_RATE),
+                (r, m),
+                &mut held,
+            ));
+            last = u;
+        }
+        Ok(())
+    }
+
     proptest! {
         #![proptest_config(crate::test_support::fuzz_config())]
-        /// Fuzz: any valid configuration, any inputs (non-finite and huge included): never a
-        /// panic, the command always finite and within the limits, the state always finite and
-        /// inside its bound, and a rejected step holds the last command.
+        /// [`fuzz_steps`] in `f32`.
         #[test]
         fn fuzz_step(
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            let mut c = LqrPid::new(0.001, config).unwrap();
-            let mut last = Command::ZERO;
-            let mut held = crate::test_support::NO_REFERENCE;
-            for (r, m) in &inputs {
-                let mut twin = c.clone();
-                let u = c.step(r, m);
-                prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-                let integral = c.integral();
-                for (v, bound) in integral.iter().zip(&config.integral_limits) {
-                    prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
-                }
-                let used = config.plausibility.check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
-                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-                prop_assert!(crate::test_support::follows_the_rule(
-                    &mut twin,
-                    u,
-                    last,
-                    c.rejection(),
-                    (&config.plausibility, Inputs::NO_REFERENCE_RATE),
-                    (r, m),
-                    &mut held,
-                ));
-                last = u;
-            }
+            fuzz_steps::<f32>(config, &inputs)?;
+        }
+
+        /// [`fuzz_steps`] in fixed point.
+        #[test]
+        fn fuzz_step_fixed(
+            config in any_config(),
+            inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
+        ) {
+            fuzz_steps::<crate::scalar::Q12_20>(config, &inputs)?;
         }
     }
 }

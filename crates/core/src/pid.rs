@@ -41,9 +41,12 @@
 //!   integrator). The next accepted sample's derivative divides its increment by the periods
 //!   since the last accepted one, so a gap does not kick it either.
 
-use crate::antiwindup::{AntiWindup, ConfigError, Limits, check_finite, check_period, zero_within};
+use crate::antiwindup::{
+    AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
+};
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
+use crate::scalar::{Q8_24, Scalar};
 
 /// Default bound of each integral term, output units: ±2.5, 2.5 times the normalised input
 /// range (with back-calculation the integral settles at `ū − P + ki e T_t` under saturation,
@@ -152,38 +155,63 @@ impl Default for CrossCoupledPidConfig {
 
 /// Backward-difference filtered derivative `−kd·s/(1 + s T_f)` of a measured angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct FilteredDerivative {
+struct FilteredDerivative<S> {
     /// `T_f/(T_f + dt)`.
-    pole: f32,
+    pole: S,
     /// `kd/(T_f + dt)`.
-    gain: f32,
+    gain: S,
 }
 
-impl FilteredDerivative {
+impl<S: Scalar> FilteredDerivative<S> {
     fn new(g: &PidGains, dt: f32) -> Self {
         let denominator = g.tf + dt;
         Self {
-            pole: g.tf / denominator,
-            gain: g.kd / denominator,
+            pole: S::from_f32(g.tf / denominator),
+            gain: S::from_f32(g.kd / denominator),
         }
     }
 
     /// `D[k]` from `D[k−1]` and the measurement increment `y[k] − y[k−1]`.
     #[inline]
-    fn next(&self, previous: f32, increment: f32) -> f32 {
+    fn next(&self, previous: S, increment: S) -> S {
         self.pole * previous - self.gain * increment
     }
 }
 
 /// Internal state, all reset to zero / unknown.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct PidState {
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PidState<S> {
     /// Integral term per output (output units).
-    integral: [f32; 2],
+    integral: [S; 2],
     /// Derivative terms per output: `[own, cross]` (output units).
-    derivative: [[f32; 2]; 2],
+    derivative: [[S; 2]; 2],
     /// Angles of the previous sample, `None` before the first one.
-    previous_angle: Option<[f32; 2]>,
+    previous_angle: Option<[S; 2]>,
+}
+
+impl<S: Scalar> PidState<S> {
+    const ZERO: Self = Self {
+        integral: [S::ZERO; 2],
+        derivative: [[S::ZERO; 2]; 2],
+        previous_angle: None,
+    };
+}
+
+/// One PID path's proportional and integral gains in the controller's number type (the
+/// derivative is in [`FilteredDerivative`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PathGains<S> {
+    kp: S,
+    ki: S,
+}
+
+impl<S: Scalar> PathGains<S> {
+    fn of(g: &PidGains) -> Self {
+        Self {
+            kp: S::from_f32(g.kp),
+            ki: S::from_f32(g.ki),
+        }
+    }
 }
 
 /// The cross-coupled PID controller.
@@ -209,20 +237,52 @@ struct PidState {
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct CrossCoupledPid {
+pub struct CrossCoupledPid<S: Scalar = f32> {
     config: CrossCoupledPidConfig,
     dt: f32,
+    /// The configuration's law in `S`: `own`, `cross`, output and integral limits,
+    /// anti-windup, period.
+    own: [PathGains<S>; 2],
+    cross: [PathGains<S>; 2],
+    limits: [Bounds<S>; 2],
+    integral_limits: [Bounds<S>; 2],
+    anti_windup: Windup<S>,
+    period: S,
     /// `[output i][own, cross]`.
-    derivative_filters: [[FilteredDerivative; 2]; 2],
-    state: PidState,
+    derivative_filters: [[FilteredDerivative<S>; 2]; 2],
+    state: PidState<S>,
     /// The input check (angles only; it also counts the periods since the last accepted
     /// step) and the command of a rejected step.
     guard: InputGuard,
 }
 
+/// The CCPIDC in fixed point ([`Q8_24`], `docs/fixed-point.md`), for cores without an FPU.
+pub type CrossCoupledPidFixed = CrossCoupledPid<Q8_24>;
+
 impl CrossCoupledPid {
     /// A controller with control period `dt` (s).
     pub fn new(dt: f32, config: CrossCoupledPidConfig) -> Result<Self, ConfigError> {
+        CrossCoupledPid::<f32>::with_arithmetic(dt, config)
+    }
+
+    /// [`new`](CrossCoupledPid::new) in fixed point: [`CrossCoupledPidFixed`].
+    pub fn new_fixed(
+        dt: f32,
+        config: CrossCoupledPidConfig,
+    ) -> Result<CrossCoupledPidFixed, ConfigError> {
+        CrossCoupledPidFixed::with_arithmetic(dt, config)
+    }
+
+    /// [`CrossCoupledPidConfig::TRAS`] in fixed point, period `dt` (s).
+    pub fn tras_fixed(dt: f32) -> Result<CrossCoupledPidFixed, ConfigError> {
+        Self::new_fixed(dt, CrossCoupledPidConfig::TRAS)
+    }
+}
+
+impl<S: Scalar> CrossCoupledPid<S> {
+    /// A controller with control period `dt` (s) computing in `S` (the same checks of the
+    /// configuration as [`CrossCoupledPid::new`]).
+    pub fn with_arithmetic(dt: f32, config: CrossCoupledPidConfig) -> Result<Self, ConfigError> {
         let dt = check_period(dt)?;
         let paths = || config.own.iter().chain(&config.cross);
         check_finite(paths().flat_map(|g| [&g.kp, &g.ki, &g.kd, &g.tf]))?;
@@ -236,11 +296,17 @@ impl CrossCoupledPid {
         Ok(Self {
             config,
             dt,
+            own: config.own.each_ref().map(PathGains::of),
+            cross: config.cross.each_ref().map(PathGains::of),
+            limits: config.limits.each_ref().map(Bounds::of),
+            integral_limits: config.integral_limits.each_ref().map(Bounds::of),
+            anti_windup: Windup::of(config.anti_windup),
+            period: S::from_f32(dt),
             derivative_filters: [
                 [filters(own_0), filters(cross_0)],
                 [filters(own_1), filters(cross_1)],
             ],
-            state: PidState::default(),
+            state: PidState::ZERO,
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.limits)),
         })
     }
@@ -252,25 +318,25 @@ impl CrossCoupledPid {
 
     /// The integral terms per output (output units) that the next step will use.
     pub fn integral(&self) -> [f32; 2] {
-        self.state.integral
+        self.state.integral.map(S::to_f32)
     }
 }
 
-impl Controller for CrossCoupledPid {
+impl<S: Scalar> Controller for CrossCoupledPid<S> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
-        let c = &self.config;
-        let (periods, reference) =
-            match self
-                .guard
-                .admit(&c.plausibility, Inputs::ANGLES, reference, measurement)
-            {
-                Ok(admitted) => (admitted.periods, admitted.reference),
-                Err(held) => return held,
-            };
+        let (periods, reference) = match self.guard.admit(
+            &self.config.plausibility,
+            Inputs::ANGLES,
+            reference,
+            measurement,
+        ) {
+            Ok(admitted) => (admitted.periods, admitted.reference),
+            Err(held) => return held,
+        };
         // The increment per period, also across a gap of rejected samples.
-        let per_period = 1.0 / periods as f32;
-        let y = measurement.angle;
-        let [r0, r1] = reference.angle;
+        let per_period = S::per(periods);
+        let y = measurement.angle.map(S::from_f32);
+        let [r0, r1] = reference.angle.map(S::from_f32);
         let [y0, y1] = y;
         let previous = self.state.previous_angle.unwrap_or(y);
         let [p0, p1] = previous;
@@ -286,20 +352,20 @@ impl Controller for CrossCoupledPid {
             previous_angle: Some(y),
             ..self.state
         };
-        let mut command = [0.0; 2];
+        let mut command = [S::ZERO; 2];
         for (
             (
                 ((((((g_own, g_cross), filters), limits), bound), (e_i, dy_i)), (e_j, dy_j)),
                 (i_next, d_next),
             ),
             u_out,
-        ) in c
+        ) in self
             .own
             .iter()
-            .zip(&c.cross)
+            .zip(&self.cross)
             .zip(&self.derivative_filters)
-            .zip(&c.limits)
-            .zip(&c.integral_limits)
+            .zip(&self.limits)
+            .zip(&self.integral_limits)
             .zip(own)
             .zip(other)
             .zip(next.integral.iter_mut().zip(next.derivative.iter_mut()))
@@ -312,21 +378,22 @@ impl Controller for CrossCoupledPid {
             let u = g_own.kp * e_i + g_cross.kp * e_j + *i_next + d_own + d_cross;
             let u_sat = limits.apply(u);
             let integrand = g_own.ki * e_i + g_cross.ki * e_j;
-            let raw = *i_next + self.dt * c.anti_windup.rate(integrand, u - u_sat, 1.0);
+            let raw = *i_next + self.period * self.anti_windup.rate(integrand, u - u_sat, S::ONE);
             // A NaN is caught by the finiteness check below (confine keeps it NaN).
             *i_next = bound.confine(raw);
             *u_out = u_sat;
         }
-        let finite =
-            crate::math::all_finite(next.integral.iter().chain(next.derivative.iter().flatten()));
+        let finite = S::all_finite(next.integral.iter().chain(next.derivative.iter().flatten()));
         if finite {
             self.state = next;
         }
-        self.guard.accept(Command { u: command })
+        self.guard.accept(Command {
+            u: command.map(S::to_f32),
+        })
     }
 
     fn reset(&mut self) {
-        self.state = PidState::default();
+        self.state = PidState::ZERO;
         self.guard.reset();
     }
 
@@ -757,40 +824,58 @@ mod tests {
             )
     }
 
+    /// Fuzz: any valid configuration, any inputs (non-finite and huge included): never a
+    /// panic, the command always finite and within the limits, the integrators always
+    /// finite and inside their bound, and a rejected step holds the last command.
+    fn fuzz_steps<S: crate::scalar::Scalar>(
+        config: CrossCoupledPidConfig,
+        inputs: &[(Reference, Measurement)],
+    ) -> Result<(), TestCaseError> {
+        let mut c = CrossCoupledPid::<S>::with_arithmetic(DT, config).unwrap();
+        let mut last = Command::ZERO;
+        let mut held = crate::test_support::NO_REFERENCE;
+        for (r, m) in inputs {
+            let mut twin = c.clone();
+            let u = c.step(r, m);
+            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
+            for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
+                prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
+            }
+            prop_assert!(c.state.derivative.iter().flatten().all(|v| v.to_f32().is_finite()));
+            let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
+            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
+            prop_assert!(crate::test_support::follows_the_rule(
+                &mut twin,
+                u,
+                last,
+                c.rejection(),
+                (&config.plausibility, Inputs::ANGLES),
+                (r, m),
+                &mut held,
+            ));
+            last = u;
+        }
+        Ok(())
+    }
+
     proptest! {
         #![proptest_config(crate::test_support::fuzz_config())]
-        /// Fuzz: any valid configuration, any inputs (non-finite and huge included): never a
-        /// panic, the command always finite and within the limits, the integrators always
-        /// finite and inside their bound, and a rejected step holds the last command.
+        /// [`fuzz_steps`] in `f32`.
         #[test]
         fn fuzz_step(
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            let mut c = CrossCoupledPid::new(DT, config).unwrap();
-            let mut last = Command::ZERO;
-            let mut held = crate::test_support::NO_REFERENCE;
-            for (r, m) in &inputs {
-                let mut twin = c.clone();
-                let u = c.step(r, m);
-                prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-                for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
-                    prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
-                }
-                prop_assert!(c.state.derivative.iter().flatten().all(|v| v.is_finite()));
-                let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
-                prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-                prop_assert!(crate::test_support::follows_the_rule(
-                    &mut twin,
-                    u,
-                    last,
-                    c.rejection(),
-                    (&config.plausibility, Inputs::ANGLES),
-                    (r, m),
-                    &mut held,
-                ));
-                last = u;
-            }
+            fuzz_steps::<f32>(config, &inputs)?;
+        }
+
+        /// [`fuzz_steps`] in fixed point.
+        #[test]
+        fn fuzz_step_fixed(
+            config in any_config(),
+            inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
+        ) {
+            fuzz_steps::<crate::scalar::Q8_24>(config, &inputs)?;
         }
     }
 }

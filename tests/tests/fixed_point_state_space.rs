@@ -1,0 +1,123 @@
+//! The fixed-point FF+LQR+PID, DILQRC and CCPIDC against their `f32` form in closed loop:
+//! FF+LQR+PID on Taskin's cases 1–3 (nonlinear TRMS), DILQRC and CCPIDC on the TRAS step
+//! (nonlinear TRAS), the simulator's step and metrics. Every metric is printed side by side
+//! (`--nocapture`) and held to the tolerance of [`tolerance`].
+
+use twinrotor_core::Controller;
+use twinrotor_core::dilqr::Dilqr;
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
+use twinrotor_plant::{Tras, Trms};
+use twinrotor_sim::controllers::dilqr_paper_config;
+use twinrotor_sim::metrics::AxisMetrics;
+use twinrotor_sim::report::axis_metrics_of;
+use twinrotor_sim::scenario::{PlantKind, find};
+use twinrotor_sim::sim::{SimConfig, simulate};
+
+/// The metrics of both axes of `controller` on the built-in scenario `case`.
+fn metrics(case: &str, controller: &mut dyn Controller) -> [AxisMetrics; 2] {
+    let scenario = find(case).unwrap();
+    let config = SimConfig::for_scenario(&scenario);
+    let traj = match scenario.plant {
+        PlantKind::Trms => simulate(&Trms::default(), [0.0; 4], controller, &scenario, &config),
+        PlantKind::Tras => simulate(&Tras::default(), [0.0; 6], controller, &scenario, &config),
+    }
+    .unwrap();
+    axis_metrics_of(&traj, &scenario)
+}
+
+/// The control period of `case`, s.
+fn period(case: &str) -> f32 {
+    SimConfig::for_scenario(&find(case).unwrap()).dt as f32
+}
+
+/// `(name, value)` of every metric of one axis.
+fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
+    [
+        ("rise time (s)", m.rise_time),
+        ("time to 90 % (s)", m.time_to_90),
+        ("overshoot (%)", m.overshoot_pct),
+        ("peak time (s)", m.peak_time),
+        ("2 % settling (s)", m.settling_time_2),
+        ("5 % settling (s)", m.settling_time_5),
+        ("steady-state error (%)", m.steady_state_error_pct),
+        ("MSE", Some(m.mse)),
+        ("IAE", Some(m.iae)),
+        ("IAC", Some(m.iac)),
+        ("TV", Some(m.tv)),
+    ]
+}
+
+/// The allowed relative difference of one metric: 1 % (the goal) for every metric; a
+/// percentage (overshoot, steady-state error) also passes within 0.01 percentage points.
+fn tolerance(_name: &str) -> f64 {
+    0.01
+}
+
+/// Compare `float` and `fixed` on `case`, print every metric, and return the misses.
+fn compare(
+    label: &str,
+    case: &str,
+    float: &mut dyn Controller,
+    fixed: &mut dyn Controller,
+) -> Vec<String> {
+    let a = metrics(case, float);
+    let b = metrics(case, fixed);
+    let mut misses = Vec::new();
+    for (axis, (f, q)) in ["axis 0", "axis 1"].iter().zip(a.iter().zip(&b)) {
+        for ((name, a), (_, b)) in named(f).into_iter().zip(named(q)) {
+            let rel = match (a, b) {
+                (Some(a), Some(b)) if a != 0.0 => (b - a) / a.abs(),
+                (Some(a), Some(b)) => b - a,
+                _ => f64::NAN,
+            };
+            println!(
+                "{label:6} {case:13} {axis} {name:24} f32 {a:>14.6?} fixed {b:>14.6?} Δ {:+.4} %",
+                100.0 * rel
+            );
+            let ok = match (a, b) {
+                (None, None) => true,
+                (Some(a), Some(b)) if name.ends_with("(%)") => {
+                    (b - a).abs() <= (tolerance(name) * a.abs()).max(0.01)
+                }
+                (Some(a), Some(b)) => (b - a).abs() <= tolerance(name) * a.abs(),
+                _ => false,
+            };
+            if !ok {
+                misses.push(format!("{label} {case} {axis} {name}: f32 {a:?}, fixed {b:?}"));
+            }
+        }
+    }
+    misses
+}
+
+#[test]
+fn fixed_lqr_matches_f32_on_taskin_cases_1_to_3() {
+    let mut misses = Vec::new();
+    for case in ["taskin-case1", "taskin-case2", "taskin-case3"] {
+        let dt = period(case);
+        let mut float = LqrPid::new(dt, LqrPidConfig::TASKIN).unwrap();
+        let mut fixed = LqrPid::taskin_fixed(dt).unwrap();
+        misses.extend(compare("lqr", case, &mut float, &mut fixed));
+    }
+    assert!(misses.is_empty(), "{misses:#?}");
+}
+
+#[test]
+fn fixed_dilqr_matches_f32_on_the_tras_step() {
+    let dt = period("tras-step");
+    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let mut float = Dilqr::new(dt, config).unwrap();
+    let mut fixed = Dilqr::new_fixed(dt, config).unwrap();
+    let misses = compare("dilqr", "tras-step", &mut float, &mut fixed);
+    assert!(misses.is_empty(), "{misses:#?}");
+}
+
+#[test]
+fn fixed_ccpid_matches_f32_on_the_tras_step() {
+    let dt = period("tras-step");
+    let mut float = CrossCoupledPid::new(dt, CrossCoupledPidConfig::TRAS).unwrap();
+    let mut fixed = CrossCoupledPid::tras_fixed(dt).unwrap();
+    let misses = compare("ccpid", "tras-step", &mut float, &mut fixed);
+    assert!(misses.is_empty(), "{misses:#?}");
+}
