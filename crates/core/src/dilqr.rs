@@ -47,7 +47,7 @@ use crate::antiwindup::{
 };
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
-use crate::scalar::{Q10_22, Scalar};
+use crate::scalar::{Q12_20, Scalar};
 
 /// Default bound of each plane's integral action `K_e x_a`, output units: ±250. The integral
 /// action does not only supply the steady input: it also cancels `K x̂`, whose rotor-momentum
@@ -216,8 +216,8 @@ pub struct Dilqr<S: Scalar = f32> {
     guard: InputGuard,
 }
 
-/// The DILQRC in fixed point ([`Q10_22`], `docs/fixed-point.md`), for cores without an FPU.
-pub type DilqrFixed = Dilqr<Q10_22>;
+/// The DILQRC in fixed point ([`Q12_20`], `docs/fixed-point.md`), for cores without an FPU.
+pub type DilqrFixed = Dilqr<Q12_20>;
 
 /// The bounds of `x_a` that keep `K_e x_a` within `limits` (none if `K_e = 0`: then `x_a` has no
 /// effect on the output).
@@ -953,7 +953,7 @@ mod tests {
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            fuzz_steps::<crate::scalar::Q10_22>(config, &inputs)?;
+            fuzz_steps::<crate::scalar::Q12_20>(config, &inputs)?;
         }
     }
 }

@@ -689,7 +689,9 @@ mod tests {
             for (v, bound) in integral.iter().zip(&config.integral_limits) {
                 prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
             }
-            let used = config.plausibility.check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
+            let used = config
+                .plausibility
+                .check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
             prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
             prop_assert!(crate::test_support::follows_the_rule(
                 &mut twin,

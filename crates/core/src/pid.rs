@@ -841,7 +841,13 @@ mod tests {
             for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
                 prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
             }
-            prop_assert!(c.state.derivative.iter().flatten().all(|v| v.to_f32().is_finite()));
+            prop_assert!(
+                c.state
+                    .derivative
+                    .iter()
+                    .flatten()
+                    .all(|v| v.to_f32().is_finite())
+            );
             let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
             prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
             prop_assert!(crate::test_support::follows_the_rule(

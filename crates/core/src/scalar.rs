@@ -473,7 +473,10 @@ mod tests {
         assert_eq!(Q8_24::per(1), Q8_24::ONE);
         for n in 2..1000u32 {
             let got = Q8_24::per(n).to_f64();
-            assert!((got - 1.0 / f64::from(n)).abs() <= 0.5 / f64::from(1u32 << 24), "{n}");
+            assert!(
+                (got - 1.0 / f64::from(n)).abs() <= 0.5 / f64::from(1u32 << 24),
+                "{n}"
+            );
         }
     }
 
