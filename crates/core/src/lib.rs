@@ -3,9 +3,12 @@
 //! `no_std`, no allocation, `f32` arithmetic (Cortex-M4F hardware float). Every controller is a
 //! plain struct implementing [`Controller`]; its `step()` never allocates, never panics and costs
 //! the same on every call. Gains are data produced offline by `twinrotor-design`. For cores
-//! without an FPU the fuzzy controller also runs in fixed point
+//! without an FPU every controller also runs in fixed point
 //! ([`FuzzyController::taskin_fixed`](fuzzy::FuzzyController::taskin_fixed),
-//! `docs/fixed-point.md`).
+//! [`LqrPid::taskin_fixed`](lqr::LqrPid::taskin_fixed),
+//! [`Dilqr::tras_fixed`](dilqr::Dilqr::tras_fixed),
+//! [`CrossCoupledPid::tras_fixed`](pid::CrossCoupledPid::tras_fixed): the same controllers over
+//! another [`scalar::Scalar`], `docs/fixed-point.md`).
 //!
 //! Axis order everywhere is `[first, second]` = the axis driven by the first motor input:
 //! TRMS `[pitch, yaw]`, TRAS `[horizontal, vertical]`.

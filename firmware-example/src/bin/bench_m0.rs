@@ -20,7 +20,10 @@ use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::hprintln;
+use twinrotor_core::dilqr::Dilqr;
 use twinrotor_core::fuzzy::{FuzzyController, FuzzySystem};
+use twinrotor_core::lqr::LqrPid;
+use twinrotor_core::pid::CrossCoupledPid;
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_firmware::qemu::exit;
 use twinrotor_runtime::Exit;
@@ -107,7 +110,8 @@ fn main() -> ! {
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
     hprintln!("bench_m0 fuzzy fixed      {} instructions/step", fixed);
-    // The other controllers, soft-float only (no fixed-point form yet).
+    // The state-space and PID controllers: the same code in soft-float `f32` and fixed point,
+    // with the rig file's settings (the firmware's constructors).
     let tras = inputs(1.0, 2.0, 2);
     if let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
         twinrotor_firmware::controllers::lqr(),
@@ -125,6 +129,34 @@ fn main() -> ! {
         hprintln!(
             "bench_m0 ccpid soft-float {} instructions/step",
             measure(&tras, step_of(&mut ccpid))
+        );
+    }
+    use twinrotor_firmware::config::{CCPID, DILQR, LQR, TRAS, TRMS};
+    if let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
+        LqrPid::new_fixed(TRMS.period_s, LQR),
+        Dilqr::new_fixed(TRAS.period_s, DILQR),
+        CrossCoupledPid::new_fixed(TRAS.period_s, CCPID),
+    ) {
+        hprintln!(
+            "bench_m0 lqr fixed      {} instructions/step",
+            measure(&trms, step_of(&mut lqr))
+        );
+        hprintln!(
+            "bench_m0 dilqr fixed      {} instructions/step",
+            measure(&tras, step_of(&mut dilqr))
+        );
+        hprintln!(
+            "bench_m0 ccpid fixed      {} instructions/step",
+            measure(&tras, step_of(&mut ccpid))
+        );
+        hprintln!(
+            "bench_m0 state bytes: lqr f32 {}, fixed {}; dilqr f32 {}, fixed {}; ccpid f32 {}, fixed {}",
+            size_of::<LqrPid>(),
+            size_of_val(&lqr),
+            size_of::<Dilqr>(),
+            size_of_val(&dilqr),
+            size_of::<CrossCoupledPid>(),
+            size_of_val(&ccpid)
         );
     }
     // The controller around a system that costs nothing: input checks, scaling, saturation.
@@ -172,6 +204,35 @@ fn main() -> ! {
         "bench_m0 libm cos soft-float {} instructions",
         measure(&trms, |r, _| [twinrotor_core::math::cos(r.angle[0]), 0.0])
     );
+    // The fixed-point feed-forward cosine (Q12.20 in and out, as in the fixed FF+LQR+PID),
+    // the conversions from and to `f32` included.
+    {
+        use twinrotor_core::scalar::{Q12_20, Scalar};
+        hprintln!(
+            "bench_m0 cos Q12.20 {} instructions",
+            measure(&trms, |r, _| [
+                Q12_20::from_f32(r.angle[0]).cos_fast().to_f32(),
+                0.0
+            ])
+        );
+        let angles: [Q12_20; STEPS] = core::array::from_fn(|i| {
+            let (r, _) = &trms[i];
+            Q12_20::from_f32(r.angle[0])
+        });
+        let t0 = now();
+        for x in &angles {
+            black_box(black_box(x));
+        }
+        let t1 = now();
+        for x in &angles {
+            black_box(black_box(x).cos_fast());
+        }
+        let t2 = now();
+        hprintln!(
+            "bench_m0 cos Q12.20 alone {} instructions",
+            ticks(t1, t2).saturating_sub(ticks(t0, t1)) * INSTRUCTIONS_PER_TICK / STEPS as u32
+        );
+    }
     hprintln!(
         "bench_m0 state bytes: fuzzy f32 {}, fuzzy fixed {}",
         size_of::<FuzzyController>(),
