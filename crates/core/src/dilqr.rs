@@ -42,6 +42,11 @@
 //! - Inputs are checked against [`DilqrConfig::plausibility`] (default [`Plausibility::TRAS`]):
 //!   see [`Dilqr`] for a rejected step.
 
+//!
+//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
+//! point ([`DilqrFixed`], [`Q12_20`]) for cores without an FPU, the same code
+//! (`docs/fixed-point.md §State-space and PID controllers`).
+
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };

@@ -34,6 +34,11 @@
 //!   the last command, a rejected reference angle is replaced by its last plausible value
 //!   (see [`Controller::rejection`]).
 
+//!
+//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
+//! point ([`LqrPidFixed`], [`Q12_20`]) for cores without an FPU, the same code
+//! (`docs/fixed-point.md §State-space and PID controllers`).
+
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };

@@ -41,6 +41,11 @@
 //!   integrator). The next accepted sample's derivative divides its increment by the periods
 //!   since the last accepted one, so a gap does not kick it either.
 
+//!
+//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
+//! point ([`CrossCoupledPidFixed`], [`Q8_24`]) for cores without an FPU, the same code
+//! (`docs/fixed-point.md §State-space and PID controllers`).
+
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };
