@@ -49,7 +49,8 @@ fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
 }
 
 /// The allowed difference of one metric of controller `label`: 1 % relative (the goal) for
-/// every metric, except (each measured, see `docs/fixed-point.md §State-space and PID controllers`):
+/// every metric, except (each measured; see
+/// `docs/fixed-point.md §State-space and PID controllers`):
 ///
 /// - a percentage (overshoot, steady-state error) also passes within 0.03 percentage points
 ///   (2.4 × 10⁻⁴ rad of the TRAS's 0.8 rad step, 9 × 10⁻⁵ rad of its 0.3 rad step). The
