@@ -157,13 +157,11 @@ impl<S: Scalar> PlaneState<S> {
     };
 }
 
-#[inline(always)]
 fn dot<S: Scalar>(a: &[S; 3], b: &[S; 3]) -> S {
     a.iter().zip(b).map(|(p, q)| *p * *q).sum()
 }
 
 /// `A_d x̂ + B_d ū + L·innovation`.
-#[inline(always)]
 fn predict<S: Scalar>(g: &Plane<S>, x_hat: &[S; 3], u_sat: S, innovation: S) -> [S; 3] {
     let mut next = [S::ZERO; 3];
     for (((n, row), b), l) in next.iter_mut().zip(&g.a_d).zip(&g.b_d).zip(&g.l) {
@@ -304,8 +302,10 @@ impl<S: Scalar> Controller for Dilqr<S> {
             measurement,
         );
         let rejected = admitted.is_err();
-        let held = admitted.as_ref().map_or_else(|held| held.u, |_| [0.0; 2]);
-        let mut command = held.map(S::from_f32);
+        let mut command = admitted
+            .as_ref()
+            .map_or_else(|held| held.u, |_| [0.0; 2])
+            .map(S::from_f32);
         // On a rejected measurement the reference is not used.
         let reference = admitted.map_or(reference, |admitted| admitted.reference);
         for ((((((state, g), limits), x_a_bound), r), y), u_out) in self
@@ -340,8 +340,11 @@ impl<S: Scalar> Controller for Dilqr<S> {
             }
         }
         if rejected {
-            // The held command itself (not its round trip through `S`).
-            Command { u: held }
+            // The held command: its round trip through `S` is exact (it is a value of `S`,
+            // and `S → f32 → S → f32` returns it).
+            Command {
+                u: command.map(S::to_f32),
+            }
         } else {
             self.guard.accept(Command {
                 u: command.map(S::to_f32),

@@ -219,10 +219,24 @@ impl<Frac: LeEqU32> Neg for Q32<Frac> {
     }
 }
 
+/// `a · b`, exact, from four 16 × 16-bit products (each one `MULS` on a Cortex-M0, which has no
+/// 32 × 32 → 64-bit multiply: `a as i64 * b as i64` would be a call of the 64 × 64-bit
+/// library multiply). The same value as `a as i64 * b as i64` on every target.
+#[inline(always)]
+const fn wide_mul(a: i32, b: i32) -> i64 {
+    let (a_hi, a_lo) = (a >> 16, (a & 0xFFFF) as u32);
+    let (b_hi, b_lo) = (b >> 16, (b & 0xFFFF) as u32);
+    // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
+    let low = a_lo * b_lo;
+    let middle = (a_hi * b_lo as i32) as i64 + (a_lo as i32 * b_hi) as i64;
+    let high = a_hi * b_hi;
+    ((high as i64) << 32) + (middle << 16) + low as i64
+}
+
 /// `round(a · b · 2^−frac)` saturated to `i32` (`a · b` is exact in 64 bits).
 #[inline(always)]
 const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
-    let product = a as i64 * b as i64;
+    let product = wide_mul(a, b);
     let rounded = if frac == 0 {
         product
     } else {
@@ -365,7 +379,7 @@ const fn q30(v: f64) -> i64 {
 /// `x · y · 2^−30` rounded (both Q30, `|x|, |y| < 2`).
 #[inline(always)]
 const fn mul30(x: i32, y: i32) -> i32 {
-    ((x as i64 * y as i64 + (1 << 29)) >> 30) as i32
+    ((wide_mul(x, y) + (1 << 29)) >> 30) as i32
 }
 
 /// The cosine of `bits · 2^−frac` rad in Q30 (`[−2^30, 2^30]`), integer arithmetic only.
@@ -449,6 +463,34 @@ mod tests {
         assert_eq!((ulp * Q8_24::from_f32(0.5)).to_bits(), 2);
         assert_eq!((Q8_24::from_f32(-0.5) * ulp).to_bits(), -1);
         assert_eq!(Q8_24::from_f32(0.25) * Q8_24::from_f32(-4.0), -Q8_24::ONE);
+    }
+
+    #[test]
+    fn wide_mul_is_the_exact_product() {
+        let special = [
+            0,
+            1,
+            -1,
+            0xFFFF,
+            -0xFFFF,
+            0x1_0000,
+            -0x1_0000,
+            i32::MAX,
+            i32::MIN,
+        ];
+        for &a in &special {
+            for &b in &special {
+                assert_eq!(wide_mul(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+            }
+        }
+        let mut x = 0x1234_5678u32;
+        for _ in 0..100_000 {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let a = x as i32;
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let b = (x as i32) >> (x % 17);
+            assert_eq!(wide_mul(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+        }
     }
 
     #[test]
