@@ -34,8 +34,10 @@
 //!   `kp ∈ [−2, 2]` (either sign can help). Observed: a cost on the plain step (`tras-step`)
 //!   drives the horizontal `ki` to 0 (the azimuth is already type 1, and integral action only
 //!   adds overshoot there), which leaves a steady offset from the main rotor's reaction torque
-//!   and rejects the 25 s output disturbance poorly; tune on `tras-disturbance` (50 s) to keep
-//!   integral action.
+//!   and rejects the 25 s output disturbance poorly; tune on `tras-disturbance` (50 s) or
+//!   `tras-square` (80 s) to keep integral action. The square waves also move one axis while the
+//!   other holds still, which the step runs never do: the default gains were tuned there, so
+//!   that a move of one reference does not throw the other axis out of its band.
 //! - `lqr` (TRMS FF+LQR+PID): the diagonal `q1 … q6` of `Q` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` with
 //!   `R = I₂` ((a.13)'s structure), `q ∈ [1, 10⁴]` (log; (a.13) has 50 … 200).
 //!

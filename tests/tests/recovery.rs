@@ -13,10 +13,10 @@
 //! Requirement (asserted for every cell): measured from the end of the injection, the
 //! response of both axes is back inside the 5 % band around the step (5 % of each axis' step
 //! size) within [`SINGLE_LIMIT_S`] after a single sample and [`BURST_LIMIT_S`] after a burst,
-//! and stays inside to the end of the observation window ([`STAY_S`] more). One cell has a
-//! longer limit, see [`burst_limit`]: the CCPIDC after a burst of the subnormal in a reference
-//! angle, which is a legitimate 10 s reference move, so its recovery is the CCPIDC's own step
-//! response and does not meet the 10 s.
+//! and stays inside to the end of the observation window ([`STAY_S`] more). After a burst of
+//! the subnormal in a reference angle (a legitimate 10 s reference move to ~0) nothing is
+//! rejected, so that cell is the controller's own response to a reference step of one axis
+//! from a loop settled at the other reference: it measures the decoupling of the tuning.
 //!
 //! A rejected reference value (every bad value but the subnormal) with a good measurement
 //! leaves the loop closed on the last plausible reference, so the response never leaves the
@@ -45,29 +45,6 @@ const BURST_LIMIT_S: f64 = 10.0;
 const STAY_S: f64 = 5.0;
 /// Settling time before the injection, s (the slowest, FF+LQR+PID, settles in 8.4 s).
 const SETTLE_S: f64 = 20.0;
-
-/// The CCPIDC's time back in band after a reference move of one axis to ~0 for 10 s and back
-/// (a burst of the subnormal in a reference angle), s. Nothing was rejected: the move is a
-/// plausible reference (no check can tell it from a real one, and rejecting subnormals would
-/// only move the problem to a burst of exact zeros), so holding the last good reference does
-/// not apply, and what follows is the step response of our CCPIDC tuning from a loop settled at
-/// the other reference. Meeting 10 s here means retuning the CCPIDC, which moves its
-/// reproduction cells. Its cross coupling is weak: a horizontal step of 0.8 rad
-/// from a loop settled at [0, 0.3] rad swings the vertical by ≈ 0.4 rad, which is back in its
-/// ±0.015 rad band only after 14.5 s (horizontal 8.7 s), against 4.8 / 4.5 s for the paper's
-/// step of both axes from rest. A snapshot guard of that measurement, not a requirement met.
-const CCPIDC_REFERENCE_MOVE_LIMIT_S: f64 = 15.0;
-
-/// The limit after a burst: [`BURST_LIMIT_S`], except for the one cell documented at
-/// [`CCPIDC_REFERENCE_MOVE_LIMIT_S`].
-fn burst_limit(controller: &str, class: &str, quantity: Quantity) -> f64 {
-    let reference_move = class.starts_with("subnormal") && quantity == Quantity::ReferenceAngle;
-    if reference_move && controller.starts_with("CCPIDC") {
-        CCPIDC_REFERENCE_MOVE_LIMIT_S
-    } else {
-        BURST_LIMIT_S
-    }
-}
 
 /// Whether `class` in `quantity` is a rejected reference value: the controller keeps the loop
 /// closed on the last plausible reference, so the response must not leave the band at all.
@@ -206,13 +183,12 @@ fn column<P: Plant<N> + Clone, const N: usize>(name: &'static str, mut lp: Loop<
     assert!(lp.in_band(), "{name}: not settled before the injection");
     let mut single = [[Some(0.0); 4]; 7];
     let mut burst = [[Some(0.0); 4]; 7];
-    for (c, (class, value)) in CLASSES.iter().enumerate() {
+    for (c, (_, value)) in CLASSES.iter().enumerate() {
         for (q, quantity) in Quantity::ALL.into_iter().enumerate() {
-            let limit = burst_limit(name, class, quantity);
             for axis in 0..2 {
                 let slot = Slot { quantity, axis };
                 single[c][q] = worst(single[c][q], lp.recovery(slot, *value, 1, SINGLE_LIMIT_S));
-                burst[c][q] = worst(burst[c][q], lp.recovery(slot, *value, BURST, limit));
+                burst[c][q] = worst(burst[c][q], lp.recovery(slot, *value, BURST, BURST_LIMIT_S));
             }
         }
     }
@@ -255,13 +231,7 @@ fn render(columns: &[Column]) -> String {
             for (q, quantity) in Quantity::ALL.into_iter().enumerate() {
                 let _ = write!(out, "| {class} | {} |", quantity.as_str());
                 for c in columns {
-                    let own = burst_limit(c.name, class, quantity);
-                    let note = if limit == BURST_LIMIT_S && own != limit {
-                        format!(" (step response, limit {own} s)")
-                    } else {
-                        String::new()
-                    };
-                    let _ = write!(out, " {}{note} |", cell(pick(c)[k][q]));
+                    let _ = write!(out, " {} |", cell(pick(c)[k][q]));
                 }
                 out.push('\n');
             }
@@ -320,7 +290,7 @@ fn every_controller_recovers_from_every_class_of_bad_sample() {
             for (q, quantity) in Quantity::ALL.into_iter().enumerate() {
                 for (what, got, limit) in [
                     ("one sample", c.single[k][q], SINGLE_LIMIT_S),
-                    ("burst", c.burst[k][q], burst_limit(c.name, class, quantity)),
+                    ("burst", c.burst[k][q], BURST_LIMIT_S),
                 ] {
                     let limit = if reference_held(class, quantity) {
                         0.0

@@ -99,39 +99,46 @@ impl CrossCoupledPidConfig {
     /// `[horizontal, vertical]`.
     ///
     /// Tuned with the project's PSO (30 particles × 100 iterations, seed 1) on the nonlinear
-    /// coupled TRAS of `twinrotor-plant`:
-    /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae:1,st+ov:0.1
-    /// --scenario tras-disturbance --duration 50 --particles 30 --iterations 100 --seed 1`
-    /// (best cost 16.08). The disturbance run keeps integral action in both planes (on the plain
-    /// step every cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque
-    /// as an offset). Cross paths: proportional only. This is **our** baseline, not the paper's
+    /// coupled TRAS of `twinrotor-plant`, robustly over 16 plants with every physical
+    /// parameter within ±20 %:
+    /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae --scenario tras-square
+    /// --duration 80 --particles 30 --iterations 100 --seed 1 --robust 16 --spread 0.2`
+    /// (best cost 11.31, the mean IAE of both axes over the 16 plants; ≈ 45 s on 2 cores).
+    /// The square waves move each axis while the other one holds still, so the cost sees what
+    /// one axis' move does to the other: tuned on the step from rest (`tras-step`,
+    /// `tras-disturbance`), where both axes move together, the PSO leans on a strong cross
+    /// path (horizontal error → main rotor ≈ 0.9) that helps there but swings the vertical by
+    /// ≈ 0.5 rad when the horizontal reference alone moves (back in band only after 14.6 s).
+    /// Their constant stretches keep integral action in both planes (on the plain step every
+    /// cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque as an
+    /// offset). Cross paths: proportional only. This is **our** baseline, not the paper's
     /// (unpublished) manufacturer gains.
     pub const TRAS: Self = Self {
         own: [
             PidGains {
-                kp: 4.025443,
-                ki: 1.988486,
-                kd: 2.057543,
+                kp: 3.4593735,
+                ki: 1.1804125,
+                kd: 1.5561491,
                 tf: 0.05,
             },
             PidGains {
-                kp: 0.1387608,
-                ki: 2.03303,
-                kd: 0.8614213,
+                kp: 0.62598854,
+                ki: 0.56328017,
+                kd: 0.7059341,
                 tf: 0.05,
             },
         ],
         cross: [
             // Vertical error → tail rotor.
             PidGains {
-                kp: -0.8721205,
+                kp: 0.015817152,
                 ki: 0.0,
                 kd: 0.0,
                 tf: 0.05,
             },
             // Horizontal error → main rotor.
             PidGains {
-                kp: 0.8645891,
+                kp: 0.15054698,
                 ki: 0.0,
                 kd: 0.0,
                 tf: 0.05,

@@ -206,7 +206,7 @@ pub fn item(doc: &str, name: &str, ty: &str, expr: &str) -> String {
 }
 
 /// The shortest decimal of `v` as the `f64` a rig file stores: read back and rounded to
-/// `f32` it is `v` again (`1.9884861` rather than `1.9884860515594482`).
+/// `f32` it is `v` again (`1.1804125` rather than `1.1804125308990479`).
 pub fn f32_in_file(v: f32) -> f64 {
     let short: f64 = format!("{v:?}").parse().unwrap_or(f64::from(v));
     if short as f32 == v {
@@ -246,9 +246,9 @@ mod tests {
     #[test]
     fn f32_settings_are_stored_as_their_shortest_decimal() {
         for v in [
-            4.025443f32,
+            3.4593735f32,
             1.0 / 3.0,
-            -0.8721205,
+            -0.015817152,
             1e-7,
             12.381606,
             3.4028235e38,
@@ -258,8 +258,8 @@ mod tests {
             assert_eq!(format!("{stored:?}"), format!("{v:?}"), "{v}: {stored}");
         }
         // Not the f64 widening, whose decimal is long.
-        assert_eq!(f32_in_file(4.025443), 4.025443);
-        assert_ne!(f64::from(4.025443f32), 4.025443);
+        assert_eq!(f32_in_file(3.4593735), 3.4593735);
+        assert_ne!(f64::from(3.4593735f32), 3.4593735);
     }
 
     #[test]

@@ -528,7 +528,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
             TrasRow {
                 controller: ControllerKind::Ccpid,
                 axis: VERTICAL,
-                cells: [c("0.49"), c("7.02"), c("42.06")],
+                cells: [c("0.49"), n("7.02"), c("42.06")],
             },
             TrasRow {
                 controller: ControllerKind::Dilqr,
@@ -599,7 +599,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
             TrasRow {
                 controller: ControllerKind::Ccpid,
                 axis: VERTICAL,
-                cells: [c("7.17"), c("28.05"), n("22.33")],
+                cells: [c("7.17"), c("28.05"), c("22.33")],
             },
             TrasRow {
                 controller: ControllerKind::Dilqr,
