@@ -97,9 +97,9 @@ fn assert_pil_equals_encoder_run(kind: ControllerKind) {
         );
         // The run really controlled the plant: commands vary, and on the papers' scenarios the
         // loop never latched a fault. (The identification scenarios may drive a controller out
-        // of the rig's range: the CCPIDC on `tras-chirp` lifts the vertical beam past its
-        // plausible 2.07 rad at 91.3 s and the loop goes to failsafe, in QEMU exactly as on the
-        // host.)
+        // of the rig's range, where the loop rightly goes to failsafe, in QEMU exactly as on the
+        // host: a CCPIDC tuned on the step from rest went unstable on `tras-chirp`'s fast end
+        // and lifted the vertical beam past its plausible 2.07 rad at 91.3 s.)
         let first = pil.answers[0].u;
         assert!(
             pil.answers.iter().any(|a| a.u != first),

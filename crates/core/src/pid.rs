@@ -103,7 +103,7 @@ impl CrossCoupledPidConfig {
     /// parameter within ±20 %:
     /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae --scenario tras-square
     /// --duration 80 --particles 30 --iterations 100 --seed 1 --robust 16 --spread 0.2`
-    /// (best cost 11.31, the mean IAE of both axes over the 16 plants; ≈ 45 s on 2 cores).
+    /// (best cost 11.31, the mean IAE of both axes over the 16 plants; about 6 min of CPU).
     /// The square waves move each axis while the other one holds still, so the cost sees what
     /// one axis' move does to the other: tuned on the step from rest (`tras-step`,
     /// `tras-disturbance`), where both axes move together, the PSO leans on a strong cross
@@ -111,8 +111,10 @@ impl CrossCoupledPidConfig {
     /// ≈ 0.5 rad when the horizontal reference alone moves (back in band only after 14.6 s).
     /// Their constant stretches keep integral action in both planes (on the plain step every
     /// cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque as an
-    /// offset). Cross paths: proportional only. This is **our** baseline, not the paper's
-    /// (unpublished) manufacturer gains.
+    /// offset). Cross paths: proportional only. On 1,000 other plants
+    /// (`robust --plant tras --controller ccpid --samples 1000 --spread 0.2 --seed 2`) all
+    /// 1,000 settle on `tras-step` (988 with the step-tuned gains). This is **our** baseline,
+    /// not the paper's (unpublished) manufacturer gains.
     pub const TRAS: Self = Self {
         own: [
             PidGains {
