@@ -14,8 +14,9 @@
 //!
 //! Two builds:
 //! - **rig** (default): TIM5 runs the control loop at the controller's period on the encoders
-//!   and the motors; the host streams `Measurement` frames whose reference the loop follows
-//!   (their counts are ignored) and gets every command back as telemetry.
+//!   and the motors; the host (`twinrotor-sim board`) streams `Measurement` frames whose
+//!   reference the loop follows (their counts are ignored); the first tick on each measurement
+//!   answers it with its `Command` (command, flags, the measured angles): the telemetry.
 //! - **`hil`**: the host plant's counts replace the encoders; each `Measurement` runs one tick
 //!   in the USART2 interrupt (lockstep, like QEMU) and is answered with its `Command`; the
 //!   motor outputs are driven all the same. TIM5 is the link watchdog.
@@ -161,6 +162,8 @@ struct Board {
     ticks_since_measurement: u32,
     /// The latest measurement's sequence number and reference.
     latest: Option<(u32, Reference)>,
+    /// `latest` has not been answered yet (rig: the next tick answers it).
+    fresh: bool,
     /// The host has sent a frame (no more `Hello` repeats).
     answered: bool,
     /// The arming state last logged.
@@ -178,12 +181,18 @@ fn with_board(f: impl FnOnce(&mut Board)) {
 }
 
 impl Board {
-    /// One control tick on the latest reference; the command goes back to the host.
+    /// One control tick on the latest reference. The command goes back to the host if this
+    /// tick is the first on that measurement: one `Command` per `Measurement`, as in lockstep,
+    /// so the host's arming and `Arm`/`Status` exchange are the same as for `hil`; a tick
+    /// without a new measurement (the host late by a period) follows the previous reference
+    /// and sends nothing.
     fn tick(&mut self) {
         let (seq, reference) = self.latest.unwrap_or((0, Reference::default()));
         let reply = self.session.tick(seq, &reference);
         self.log_state();
-        send(&mut self.link, &reply);
+        if core::mem::replace(&mut self.fresh, false) {
+            send(&mut self.link, &reply);
+        }
     }
 
     /// Log each change of the arming state once (with the failsafe's cause).
@@ -228,6 +237,7 @@ impl Board {
                 self.answered = true;
                 self.ticks_since_measurement = 0;
                 self.latest = Some((seq, reference));
+                self.fresh = true;
                 #[cfg(feature = "hil")]
                 {
                     self.session.sensor_mut().latch(counts);
@@ -254,7 +264,12 @@ fn TIM5() {
         let _ = board.tick_timer.wait(); // clear the update flag
         board.watchdog.feed();
         board.ticks_since_measurement = board.ticks_since_measurement.saturating_add(1);
-        if board.ticks_since_measurement > 1 {
+        // The rig's readings come from its encoders, not from the link: while it is not
+        // armed, a late measurement does not reset its count of valid readings (a USB serial
+        // round trip is about one 1 ms period, so arming would never get its readings in a
+        // row). While armed, and always in HIL, each whole period without one counts.
+        let counts_loss = cfg!(feature = "hil") || board.session.arming().motors_enabled();
+        if board.ticks_since_measurement > 1 && counts_loss {
             // A whole period without a measurement (link loss past the limit: failsafe).
             board.session.periods_lost(1);
             board.log_state();
@@ -381,6 +396,7 @@ pub fn run() -> ! {
         watchdog,
         ticks_since_measurement: 0,
         latest: None,
+        fresh: false,
         answered: false,
         logged_state: ArmState::Disarmed,
     };

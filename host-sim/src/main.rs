@@ -59,6 +59,20 @@ enum Command {
     Pil(cli::pil::Args),
     /// Hardware in the loop: a real board on a serial port against the host plant.
     Hil(cli::hil::Args),
+    /// A board driving a real rig: stream a scenario's references to it and record its
+    /// telemetry.
+    ///
+    /// For the NUCLEO's rig build (`--features stm32f4,<controller>`): its TIM5 loop reads
+    /// the encoders and drives the motors; this command checks its Hello, arms it as `hil`
+    /// does, sends one reference per control period on the host's clock and records every
+    /// answer (measured angles, commands, arming state, fault flags) to CSV and plot. The end
+    /// of the scenario, Ctrl-C or an error sends Disarm and Stop (motors off).
+    Board(cli::board::Args),
+    /// A simulated board in rig mode on a pseudo-terminal, for `board` without hardware.
+    ///
+    /// Prints the device path, then serves one session: the firmware runtime with the rig
+    /// file's controller and plant model, one control period per measurement.
+    SimBoard(cli::sim_board::Args),
     /// Fit a rig file's [plant] parameters to a logged experiment (nonlinear least squares).
     ///
     /// The logged commands are played through the plant model from rest at the logged initial
@@ -177,6 +191,8 @@ fn main() -> ExitCode {
         Some(Command::Reproduce(args)) => cli::reproduce::execute(&args),
         Some(Command::Pil(args)) => cli::pil::execute(&args),
         Some(Command::Hil(args)) => cli::hil::execute(&args),
+        Some(Command::Board(args)) => cli::board::execute(&args),
+        Some(Command::SimBoard(args)) => cli::sim_board::execute(&args),
         Some(Command::Export(args)) => cli::export::execute(&args),
         Some(Command::Identify(args)) => cli::identify::execute(&args),
     };

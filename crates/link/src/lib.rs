@@ -24,7 +24,7 @@
 //! |---------------|--------|---------|
 //! | `Hello`       | 8–14   | 9       |
 //! | `Measurement` | 25–46  | 32      |
-//! | `Command`     | 15–19  | 17      |
+//! | `Command`     | 23–27  | 25      |
 //! | `Stop`        | 6      | 6       |
 //! | `Arm`         | 9–19   | 14      |
 //! | `Disarm`      | 5      | 5       |
@@ -32,7 +32,7 @@
 //!
 //! Session: the firmware sends `Hello` (repeated until the host's first byte); the host sends
 //! `Measurement`s, each answered with a `Command` carrying the same `seq` (zero while the
-//! firmware is not armed); `Arm` and `Disarm` are answered with `Status`; either side ends
+//! firmware is not armed) and the angles the firmware measured; `Arm` and `Disarm` are answered with `Status`; either side ends
 //! with `Stop`.
 //!
 //! # What the CRC guarantees

@@ -7,7 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Version of this protocol, sent in [`Message::Hello`]. Bump it on any change of [`Message`].
-pub const PROTOCOL_VERSION: u16 = 2;
+pub const PROTOCOL_VERSION: u16 = 3;
 
 /// One message between firmware and host plant.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,6 +44,11 @@ pub enum Message {
         u: [f32; 2],
         /// What went wrong while computing this command.
         faults: Faults,
+        /// The measured angles the command was computed from, rad, as the firmware read them
+        /// (its encoders on a rig, the measurement's counts otherwise; zeroed at the first
+        /// reading); NaN if the sensor could not be read. Protocol version 3 added this field:
+        /// a rig-mode board's telemetry.
+        angle: [f32; 2],
     },
     /// Either way: ends the run.
     Stop {
@@ -301,7 +306,7 @@ const U8: usize = 1;
 
 const HELLO_MAX: usize = TAG + varint_max(16) + TAG + varint_max(32);
 const MEASUREMENT_MAX: usize = TAG + varint_max(32) + varint_max(64) + 2 * varint_max(32) + 4 * F32;
-const COMMAND_MAX: usize = TAG + varint_max(32) + 2 * F32 + U8;
+const COMMAND_MAX: usize = TAG + varint_max(32) + 2 * F32 + U8 + 2 * F32;
 const STOP_MAX: usize = TAG + U8;
 const ARM_MAX: usize = TAG + varint_max(16) + TAG + 2 * varint_max(32);
 const STATUS_MAX: usize = TAG + TAG + U8 + varint_max(16);

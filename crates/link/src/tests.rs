@@ -95,10 +95,16 @@ fn fields(msg: &Message) -> Vec<u64> {
             v.extend(f(&reference_rate));
             v
         }
-        Message::Command { seq, u, faults } => {
+        Message::Command {
+            seq,
+            u,
+            faults,
+            angle,
+        } => {
             let mut v = vec![2, seq.into()];
             v.extend(f(&u));
             v.push(faults.bits().into());
+            v.extend(f(&angle));
             v
         }
         Message::Stop { reason } => vec![3, reason.code().into()],
@@ -191,6 +197,7 @@ fn samples() -> Vec<Message> {
             seq: 0,
             u: [nan_payload, -0.0],
             faults: Faults::from_bits(0xFF),
+            angle: [f32::NAN, f32::NEG_INFINITY],
         },
         Message::Stop {
             reason: StopReason::from_code(u8::MAX),
@@ -241,6 +248,7 @@ fn worst_cases() -> Vec<Message> {
             seq: u32::MAX,
             u: [1.0; 2],
             faults: Faults::from_bits(0xFF),
+            angle: [1.0; 2],
         },
         Message::Stop {
             reason: StopReason::from_code(0xFF),
@@ -315,9 +323,12 @@ fn frames_match_hand_written_postcard_bytes() {
                 seq: 5,
                 u: [2.0, -2.0],
                 faults: Faults::SATURATED | Faults::LINK,
+                angle: [0.5, -1.0],
             },
+            // tag 2, seq 5, u as f32, faults 0x12, then the angles as f32
             &[
-                0x02, 0x05, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0xC0, 0x12,
+                0x02, 0x05, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0xC0, 0x12, 0x00, 0x00, 0x00,
+                0x3F, 0x00, 0x00, 0x80, 0xBF,
             ],
         ),
         (
@@ -661,10 +672,13 @@ fn any_message() -> impl Strategy<Value = Message> {
                     reference_rate,
                 }
             }),
-        (any_u32(), f2(), any::<u8>()).prop_map(|(seq, u, faults)| Message::Command {
-            seq,
-            u,
-            faults: Faults::from_bits(faults)
+        (any_u32(), f2(), any::<u8>(), f2()).prop_map(|(seq, u, faults, angle)| {
+            Message::Command {
+                seq,
+                u,
+                faults: Faults::from_bits(faults),
+                angle,
+            }
         }),
         any::<u8>().prop_map(|r| Message::Stop {
             reason: StopReason::from_code(r)

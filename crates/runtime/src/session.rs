@@ -4,7 +4,7 @@
 //! firmware ── Hello (repeated until the host's first byte) ──► host
 //!          ◄─ Measurement{seq, counts, reference} ────────────     once per control period
 //!             counts → LinkSensor → ControlLoop::tick → controller.step
-//!          ── Command{seq, u, faults} ────────────────────────►    u = 0 unless armed
+//!          ── Command{seq, u, faults, angle} ─────────────────►    u = 0 unless armed
 //!          ◄─ Arm{version, controller, period, checksum} ─────     after N valid readings
 //!          ── Status{state, reason, valid_readings} ──────────►
 //!          ◄─ Disarm ──────────────────────────────────────────    (the way out of failsafe)
@@ -341,7 +341,14 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
         if at_limit {
             faults |= Faults::SATURATED;
         }
-        Message::Command { seq, u, faults }
+        // The angles the command was computed from (NaN if the sensor could not be read).
+        let angle = report.measurement.map_or([f32::NAN; 2], |m| m.angle);
+        Message::Command {
+            seq,
+            u,
+            faults,
+            angle,
+        }
     }
 
     /// `periods` control periods passed without a valid measurement (the board's timer): more

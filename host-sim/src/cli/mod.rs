@@ -4,6 +4,7 @@
 
 use std::io::Write;
 
+pub mod board;
 pub mod design;
 pub mod encoder;
 pub mod export;
@@ -13,6 +14,7 @@ pub mod identify;
 pub mod pil;
 pub mod reproduce;
 pub mod robust;
+pub mod sim_board;
 pub mod tune;
 
 /// Write `args` (and a newline if `newline`) to standard output. A closed pipe (`… | head`) ends

@@ -64,6 +64,14 @@ pub enum PilError {
     Build(String),
     /// Bad options (unknown controller or scenario, mismatched plant...).
     Config(String),
+    /// A board run failed after the board was armed; it was then sent `Disarm` and `Stop`.
+    WhileArmed {
+        /// What went wrong.
+        error: Box<PilError>,
+        /// `None` if `Disarm` and `Stop` went out and the board answered disarmed, else why
+        /// not.
+        shutdown: Option<Box<PilError>>,
+    },
 }
 
 /// Text for the firmware's exit codes (`twinrotor_runtime::Exit::code`).
@@ -140,6 +148,13 @@ impl fmt::Display for PilError {
             ),
             Self::Build(msg) => write!(f, "building the firmware failed: {msg}"),
             Self::Config(msg) => f.write_str(msg),
+            Self::WhileArmed { error, shutdown } => match shutdown {
+                None => write!(f, "{error}; the board was disarmed and stopped"),
+                Some(e) => write!(
+                    f,
+                    "{error}; disarming the board failed too ({e}): cut the motor power"
+                ),
+            },
         }
     }
 }

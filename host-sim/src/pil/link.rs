@@ -178,3 +178,54 @@ impl<P: Port> FrameLink<P> {
         &mut self.port
     }
 }
+
+/// A serial port read with `poll(2)` and `read(2)` directly, for a host that takes Ctrl-C from a
+/// signalfd (`board`): serialport's own reads wait in `ppoll` with an empty signal mask, which
+/// unblocks SIGINT during the wait, so Ctrl-C would end the process with the board armed.
+pub struct SignalSafeTty {
+    port: serialport::TTYPort,
+    timeout: Duration,
+}
+
+impl SignalSafeTty {
+    /// `port` (opened and configured by serialport), reads bounded by 100 ms until set.
+    pub fn new(port: serialport::TTYPort) -> Self {
+        Self {
+            port,
+            timeout: Duration::from_millis(100),
+        }
+    }
+}
+
+impl Read for SignalSafeTty {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        let fd = self.port.as_raw_fd();
+        let mut fds = [nix::poll::PollFd::new(fd, nix::poll::PollFlags::POLLIN)];
+        let ms = i32::try_from(self.timeout.as_millis().max(1)).unwrap_or(i32::MAX);
+        match nix::poll::poll(&mut fds, ms) {
+            Ok(0) => Err(ErrorKind::TimedOut.into()),
+            Ok(_) => nix::unistd::read(fd, buf).map_err(std::io::Error::from),
+            Err(nix::errno::Errno::EINTR) => Err(ErrorKind::Interrupted.into()),
+            Err(e) => Err(e.into()),
+        }
+    }
+}
+
+impl Write for SignalSafeTty {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        use std::os::fd::AsRawFd;
+        nix::unistd::write(self.port.as_raw_fd(), buf).map_err(std::io::Error::from)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.port.flush()
+    }
+}
+
+impl Port for SignalSafeTty {
+    fn set_read_timeout(&mut self, timeout: Duration) -> std::io::Result<()> {
+        self.timeout = timeout;
+        Ok(())
+    }
+}

@@ -42,6 +42,8 @@ pub struct Answer {
     pub u: [f32; 2],
     /// Fault flags it reported.
     pub faults: Faults,
+    /// The angles it measured (from the counts, or a rig's encoders), rad; NaN if unread.
+    pub angle: [f32; 2],
 }
 
 /// Whatever computes commands from measurement frames.
@@ -276,7 +278,9 @@ pub fn first_difference(
     want: &[Answer],
 ) -> Option<(usize, Option<Answer>, Option<Answer>)> {
     let same = |a: &Answer, b: &Answer| {
-        a.u.map(f32::to_bits) == b.u.map(f32::to_bits) && a.faults == b.faults
+        a.u.map(f32::to_bits) == b.u.map(f32::to_bits)
+            && a.faults == b.faults
+            && a.angle.map(f32::to_bits) == b.angle.map(f32::to_bits)
     };
     (0..got.len().max(want.len())).find_map(|k| match (got.get(k), want.get(k)) {
         (Some(a), Some(b)) if same(a, b) => None,

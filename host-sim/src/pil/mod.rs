@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! host plant ── Measurement{seq, counts, reference} ──► firmware (twinrotor-link frames)
-//!            ◄── Command{seq, u, faults} ───────────── counts → angles → controller → u
+//!            ◄── Command{seq, u, faults, angle} ────── counts → angles → controller → u
 //! plant step (ZOH over one period), next seq
 //! ```
 //!
@@ -25,6 +25,8 @@ pub mod pin;
 pub mod pipes;
 pub mod qemu;
 pub mod runtime;
+pub mod sim_board;
+pub mod stream;
 pub mod target;
 
 use std::path::PathBuf;
@@ -37,7 +39,8 @@ pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
 pub use runtime::{
-    HostRuntime, config_checksum, controller_id, firmware_rig, handshake, runtime_rig,
+    HostRuntime, config_checksum, controller_id, controller_kind, firmware_rig, handshake,
+    runtime_rig,
 };
 pub use target::{LinkTarget, Timeouts};
 

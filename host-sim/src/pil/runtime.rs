@@ -10,7 +10,9 @@ use std::num::NonZeroU32;
 
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
-use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Rig, Session};
+use twinrotor_runtime::{
+    ArmingConfig, Exit, Handshake, LatchCounts, LinkSensor, NoMotors, Received, Rig, Session,
+};
 
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
@@ -48,6 +50,16 @@ pub fn controller_id(kind: ControllerKind) -> ControllerId {
         ControllerKind::Lqr => ControllerId::Lqr,
         ControllerKind::Dilqr => ControllerId::Dilqr,
         ControllerKind::Ccpid => ControllerId::Ccpid,
+    }
+}
+
+/// The controller of a link's name (the inverse of [`controller_id`]).
+pub fn controller_kind(id: ControllerId) -> ControllerKind {
+    match id {
+        ControllerId::Fuzzy => ControllerKind::Fuzzy,
+        ControllerId::Lqr => ControllerKind::Lqr,
+        ControllerId::Dilqr => ControllerKind::Dilqr,
+        ControllerId::Ccpid => ControllerKind::Ccpid,
     }
 }
 
@@ -164,6 +176,30 @@ impl HostRuntime {
     pub fn respond(&mut self, msg: &Message) -> Result<Option<Message>, Exit> {
         self.session.on_frame(Ok(*msg))
     }
+
+    /// The answer of a board in rig mode to one frame from the host (`Ok(None)`: no answer;
+    /// `Err`: the run ends): a measurement's counts are ignored and `counts`, the rig's own
+    /// encoders, are read instead, as the NUCLEO's rig build reads TIM3/TIM4.
+    pub fn respond_rig(
+        &mut self,
+        frame: Result<Message, twinrotor_link::LinkError>,
+        counts: [i32; 2],
+    ) -> Result<Option<Message>, Exit> {
+        match self.session.receive(frame) {
+            Received::Measurement { seq, reference, .. } => {
+                self.session.sensor_mut().latch(counts);
+                Ok(Some(self.session.tick(seq, &reference)))
+            }
+            Received::Reply(reply) => Ok(Some(reply)),
+            Received::Exit(exit) => Err(exit),
+            Received::Nothing => Ok(None),
+        }
+    }
+
+    /// The `Hello` this runtime sends.
+    pub fn hello(&self) -> Message {
+        self.session.hello()
+    }
 }
 
 impl Target for HostRuntime {
@@ -201,7 +237,9 @@ impl Target for HostRuntime {
 
     fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError> {
         match self.session.on_frame(Ok(*measurement)) {
-            Ok(Some(Message::Command { u, faults, .. })) => Ok(Answer { u, faults }),
+            Ok(Some(Message::Command {
+                u, faults, angle, ..
+            })) => Ok(Answer { u, faults, angle }),
             Ok(other) => Err(PilError::Protocol(format!(
                 "the runtime answered {measurement:?} with {other:?}"
             ))),

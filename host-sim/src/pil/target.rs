@@ -154,7 +154,8 @@ impl<P: Port> Target for LinkTarget<P> {
                 seq: answered,
                 u,
                 faults,
-            } if answered == seq => Ok(Answer { u, faults }),
+                angle,
+            } if answered == seq => Ok(Answer { u, faults, angle }),
             Message::Command { seq: answered, .. } => Err(PilError::Protocol(format!(
                 "the firmware answered period {answered} when period {seq} was asked"
             ))),

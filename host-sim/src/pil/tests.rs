@@ -215,6 +215,7 @@ fn fault_flags_are_reported_by_name_with_counts() {
     let answer = |bits| Answer {
         u: [0.0; 2],
         faults: Faults::from_bits(bits),
+        angle: [0.0; 2],
     };
     let answers = [answer(0x02), answer(0x12), answer(0), answer(0x80)];
     assert_eq!(

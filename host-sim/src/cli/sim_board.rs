@@ -1,0 +1,70 @@
+//! `twinrotor-sim sim-board`: a simulated board in rig mode on a pseudo-terminal, to try
+//! `twinrotor-sim board` without hardware (and to test it).
+//!
+//! The firmware runtime (the NUCLEO's session, arming, sensor path and controller, built as
+//! the firmware build builds them from the rig file) and the rig file's plant model, stepped
+//! one control period per measurement; see `pil::sim_board` for what it shares with the board
+//! and what it does not.
+
+use std::io::Write;
+use std::time::Duration;
+
+use serialport::{SerialPort, TTYPort};
+
+use crate::controllers::ControllerKind;
+use crate::pil::{HostRuntime, sim_board};
+use crate::scenario::PlantKind;
+
+/// Arguments of `sim-board`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Controller the simulated board runs: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
+    #[arg(long)]
+    pub controller: String,
+    /// End after this long without a byte from the host, s.
+    #[arg(long, default_value_t = 10.0)]
+    pub idle_s: f64,
+    /// The rig: its firmware constants, its controller settings and its plant model.
+    #[command(flatten)]
+    pub rig: crate::rig::RigArg,
+}
+
+/// Run the subcommand: print the pseudo-terminal's path on its own line on stdout, then serve
+/// one session on it.
+pub fn execute(args: &Args) -> Result<(), String> {
+    let kind: ControllerKind = args.controller.parse()?;
+    let rig = args.rig.load(kind.plant())?;
+    if !(args.idle_s.is_finite() && args.idle_s > 0.0) {
+        return Err(format!("--idle-s must be > 0, got {}", args.idle_s));
+    }
+    let mut runtime = HostRuntime::for_rig(kind, &rig).map_err(|e| e.to_string())?;
+    let (master, slave) =
+        TTYPort::pair().map_err(|e| format!("cannot open a pseudo-terminal: {e}"))?;
+    let path = slave
+        .name()
+        .ok_or("the pseudo-terminal has no device name")?;
+    crate::outln!("{path}");
+    let _ = std::io::stdout().flush();
+    // The board's end is the master; the slave stays open here so that the master does not
+    // see a hang-up before the host opens the device.
+    let port: Box<dyn SerialPort> = Box::new(master);
+    let dt = rig.control.period_s;
+    let idle = Duration::from_secs_f64(args.idle_s);
+    let served = match kind.plant() {
+        PlantKind::Trms => {
+            let plant = crate::rig::trms(&rig)?;
+            sim_board::serve(port, &mut runtime, &plant, [0.0; 4], dt, 1, idle)
+        }
+        PlantKind::Tras => {
+            let plant = crate::rig::tras(&rig, false)?;
+            sim_board::serve(port, &mut runtime, &plant, [0.0; 6], dt, 1, idle)
+        }
+    }
+    .map_err(|e| e.to_string())?;
+    drop(slave);
+    eprintln!(
+        "sim-board: {} measurements answered; session ended: {:?}",
+        served.ticks, served.exit
+    );
+    Ok(())
+}

@@ -1,0 +1,338 @@
+//! Streaming a scenario's references to a board that drives a real rig (`twinrotor-sim board`):
+//!
+//! ```text
+//! host: Hello check, arming (as `hil`: pil::lockstep::arm over the same LinkTarget)
+//!       every period k, on the host's clock: Measurement{seq, reference(t_k)}  (counts 0)
+//! board (rig mode): its loop reads its encoders, follows the latest reference and answers
+//!       Command{seq, u, faults, angle}: the telemetry of that period
+//! host: end of scenario, Ctrl-C or an error: Disarm (motors off), then Stop
+//! ```
+//!
+//! The host does not wait for each answer before the next measurement (a USB serial link's
+//! round trip is about the length of a 1 ms period): measurements go out on the host's clock and
+//! answers are collected as they come; a period the board did not answer is missing from the
+//! telemetry and counted.
+
+use std::time::{Duration, Instant};
+
+use twinrotor_link::{ArmState, Faults, Message, StopReason};
+use twinrotor_runtime::Handshake;
+
+use super::error::PilError;
+use super::link::Port;
+use super::lockstep::{self, Answer, Hello, LockstepConfig, PROGRESS_EVERY, Status};
+use super::target::LinkTarget;
+use crate::scenario::Scenario;
+
+/// One answered period of a board run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Telemetry {
+    /// Period index from the start of the scenario (0 = t 0).
+    pub period: usize,
+    /// Scenario time of the reference the board answered, s.
+    pub t: f64,
+    /// Reference angle and rate sent for this period, rad and rad/s (as sent, f32).
+    pub reference: [(f32, f32); 2],
+    /// The board's answer: command, fault flags, measured angles.
+    pub answer: Answer,
+}
+
+impl Telemetry {
+    /// The arming state the answer's flags report.
+    pub fn state(&self) -> ArmState {
+        if self.answer.faults.contains(Faults::FAILSAFE) {
+            ArmState::Failsafe
+        } else if self.answer.faults.contains(Faults::DISARMED) {
+            ArmState::Disarmed
+        } else {
+            ArmState::Armed
+        }
+    }
+}
+
+/// How a board run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ending {
+    /// Every period of the scenario was sent.
+    Done,
+    /// Stopped on request (Ctrl-C) after this many periods.
+    Interrupted,
+}
+
+/// A finished board run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoardRun {
+    /// The board's `Hello`.
+    pub hello: Hello,
+    /// Answered periods, in the order received.
+    pub telemetry: Vec<Telemetry>,
+    /// Measurements sent.
+    pub sent: usize,
+    /// Frames from the board that were rejected (bad CRC, truncated, ...).
+    pub bad_frames: usize,
+    /// Latest a measurement went out after its due time, s.
+    pub max_late_s: f64,
+    /// Wall time of the streaming, s.
+    pub wall_s: f64,
+    /// The board's `Status` after `Disarm`.
+    pub disarmed: Status,
+    /// Why the run ended.
+    pub ending: Ending,
+}
+
+impl BoardRun {
+    /// Periods sent but not answered.
+    pub fn missing(&self) -> usize {
+        self.sent.saturating_sub(self.telemetry.len())
+    }
+
+    /// The answers, for the fault summary ([`super::flag_summary`]).
+    pub fn answers(&self) -> Vec<Answer> {
+        self.telemetry.iter().map(|t| t.answer).collect()
+    }
+}
+
+/// The measurement of period `k` at `t`: the reference; counts 0 (a rig-mode board ignores
+/// them).
+fn measurement(seq: u32, t: f64, scenario: &Scenario) -> (Message, [(f32, f32); 2]) {
+    let r = scenario.reference_at(t);
+    let reference = r.map(|(angle, rate)| (angle as f32, rate as f32));
+    let message = Message::Measurement {
+        seq,
+        time_us: (t * 1e6).round() as u64,
+        counts: [0; 2],
+        reference: reference.map(|(angle, _)| angle),
+        reference_rate: reference.map(|(_, rate)| rate),
+    };
+    (message, reference)
+}
+
+/// What the streaming loop keeps.
+struct Stream {
+    first_seq: u32,
+    dt: f64,
+    references: Vec<[(f32, f32); 2]>,
+    telemetry: Vec<Telemetry>,
+    bad_frames: usize,
+    frame_timeout: Duration,
+}
+
+impl Stream {
+    /// Take one message from the board during the stream: a `Command` of a period sent is
+    /// telemetry; anything else ends the run.
+    fn take(&mut self, msg: Message) -> Result<(), PilError> {
+        match msg {
+            Message::Command {
+                seq,
+                u,
+                faults,
+                angle,
+            } => {
+                let period = seq.wrapping_sub(self.first_seq) as usize;
+                let Some(&reference) = self.references.get(period) else {
+                    return Err(PilError::Protocol(format!(
+                        "the board answered period {seq}, which was not sent"
+                    )));
+                };
+                self.telemetry.push(Telemetry {
+                    period,
+                    t: period as f64 * self.dt,
+                    reference,
+                    answer: Answer { u, faults, angle },
+                });
+                Ok(())
+            }
+            Message::Stop { reason } => Err(PilError::StoppedByPeer {
+                reason,
+                during: "while streaming references".into(),
+            }),
+            other => Err(PilError::Protocol(format!(
+                "unexpected {other:?} while streaming references"
+            ))),
+        }
+    }
+
+    /// Collect answers until `deadline` (none may come).
+    fn collect_until<P: Port>(
+        &mut self,
+        target: &mut LinkTarget<P>,
+        deadline: Instant,
+    ) -> Result<(), PilError> {
+        loop {
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            match target
+                .link_mut()
+                .recv(remaining, "while streaming references")
+            {
+                Ok(msg) => self.take(msg)?,
+                Err(PilError::Timeout { .. }) => return Ok(()),
+                Err(PilError::Frame { .. }) => self.bad_frames += 1,
+                Err(other) => return Err(other),
+            }
+            if remaining.is_zero() {
+                return Ok(());
+            }
+        }
+    }
+
+    /// After the last measurement: collect until the last period sent is answered, or one
+    /// frame timeout.
+    fn collect_last<P: Port>(&mut self, target: &mut LinkTarget<P>) -> Result<(), PilError> {
+        let last = self.references.len().saturating_sub(1);
+        let deadline = Instant::now() + self.frame_timeout;
+        while self.telemetry.last().is_none_or(|t| t.period < last) {
+            let remaining = deadline.saturating_duration_since(Instant::now());
+            match target
+                .link_mut()
+                .recv(remaining, "while waiting for the last answers")
+            {
+                Ok(msg) => self.take(msg)?,
+                Err(PilError::Timeout { .. }) => return Ok(()),
+                Err(PilError::Frame { .. }) => self.bad_frames += 1,
+                Err(other) => return Err(other),
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Send `Disarm` and wait for its `Status` (answers still in flight are kept as telemetry).
+fn disarm<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result<Status, PilError> {
+    target
+        .link_mut()
+        .send(&Message::Disarm, "while sending Disarm")?;
+    let deadline = Instant::now() + stream.frame_timeout;
+    loop {
+        let remaining = deadline.saturating_duration_since(Instant::now());
+        match target.link_mut().recv(
+            remaining,
+            "while waiting for the board's Status after Disarm",
+        )? {
+            Message::Status {
+                state,
+                reason,
+                valid_readings,
+            } => {
+                return Ok(Status {
+                    state,
+                    reason,
+                    valid_readings,
+                });
+            }
+            other => stream.take(other)?,
+        }
+    }
+}
+
+/// Motors off on every way out: `Disarm`, then `Stop` (also if `Disarm` failed). Once the
+/// board has answered `Disarm` its motors are off; a failed `Stop` after that is not an
+/// error (a simulated board or QEMU may close the link as soon as it reads it).
+fn shut_down<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result<Status, PilError> {
+    let status = disarm(target, stream);
+    let _ = target.link_mut().send(
+        &Message::Stop {
+            reason: StopReason::DONE,
+        },
+        "while sending Stop",
+    );
+    status
+}
+
+/// Stream `scenario`'s references to the board behind `target`, whose `Hello` was `hello`
+/// (from [`super::Target::start`]), for `config.ticks()` periods on the host's clock, after
+/// the `Hello` check and arming with `handshake` (as `hil`);
+/// `interrupted` is asked once per period (Ctrl-C), `progress` gets 0 once the board is armed,
+/// then the periods sent every [`PROGRESS_EVERY`] periods and at the end. The board is disarmed and stopped on every way out once armed.
+#[allow(clippy::too_many_arguments)]
+pub fn stream_references<P: Port>(
+    target: &mut LinkTarget<P>,
+    hello: Hello,
+    scenario: &Scenario,
+    config: &LockstepConfig,
+    handshake: &Handshake,
+    interrupted: &mut dyn FnMut() -> bool,
+    progress: &mut dyn FnMut(usize),
+    frame_timeout: Duration,
+) -> Result<BoardRun, PilError> {
+    lockstep::check_hello(&hello, handshake.controller, config.dt)?;
+    let armed = lockstep::arm(target, handshake, |seq| measurement(seq, 0.0, scenario).0);
+    let n = config.ticks();
+    let mut stream = Stream {
+        first_seq: *armed.as_ref().unwrap_or(&0),
+        dt: config.dt,
+        references: Vec::with_capacity(n),
+        telemetry: Vec::with_capacity(n),
+        bad_frames: 0,
+        frame_timeout,
+    };
+    let first_seq = match armed {
+        Ok(seq) => seq,
+        Err(e) => {
+            // An `Arm` may have gone through before the failure: motors off anyway.
+            let _ = shut_down(target, &mut stream);
+            return Err(e);
+        }
+    };
+    // Armed: the caller hears of it (0 periods done) before the first period.
+    progress(0);
+    let started = Instant::now();
+    let mut max_late = Duration::ZERO;
+    let mut ending = Ending::Done;
+    let streamed = (|| -> Result<(), PilError> {
+        for k in 0..n {
+            if interrupted() {
+                ending = Ending::Interrupted;
+                return Ok(());
+            }
+            let due = started + Duration::from_secs_f64(k as f64 * config.dt);
+            stream.collect_until(target, due)?;
+            max_late = max_late.max(Instant::now().saturating_duration_since(due));
+            let t = k as f64 * config.dt;
+            let (msg, reference) = measurement(first_seq.wrapping_add(k as u32), t, scenario);
+            stream.references.push(reference);
+            target.link_mut().send(
+                &msg,
+                &format!("while sending the measurement of period {k}"),
+            )?;
+            if (k + 1) % PROGRESS_EVERY == 0 {
+                progress(k + 1);
+            }
+        }
+        progress(n);
+        stream.collect_last(target)
+    })();
+    let wall_s = started.elapsed().as_secs_f64();
+    let shut = shut_down(target, &mut stream);
+    let disarmed = match (streamed, shut) {
+        (Ok(()), Ok(status)) if status.state == ArmState::Disarmed => status,
+        (Ok(()), Ok(status)) => {
+            return Err(PilError::Protocol(format!(
+                "the board answered Disarm with state {:?} ({}): cut the motor power",
+                status.state,
+                status.reason.as_str()
+            )));
+        }
+        (Ok(()), Err(e)) => {
+            return Err(PilError::WhileArmed {
+                error: Box::new(PilError::Protocol("disarming at the end of the run".into())),
+                shutdown: Some(Box::new(e)),
+            });
+        }
+        (Err(error), shut) => {
+            return Err(PilError::WhileArmed {
+                error: Box::new(error),
+                shutdown: shut.err().map(Box::new),
+            });
+        }
+    };
+    Ok(BoardRun {
+        hello,
+        sent: stream.references.len(),
+        telemetry: stream.telemetry,
+        bad_frames: stream.bad_frames,
+        max_late_s: max_late.as_secs_f64(),
+        wall_s,
+        disarmed,
+        ending,
+    })
+}

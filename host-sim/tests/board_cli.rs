@@ -1,0 +1,248 @@
+//! `twinrotor-sim board` end to end against a simulated board on a pseudo-terminal
+//! (`twinrotor-sim sim-board`: the firmware runtime and the rig file's plant model): what was
+//! recorded is checked against `run --sensor encoder` of the same scenario, an independent run
+//! of the same firmware code in memory, without the link, the streaming or the CSV writer.
+//!
+//! No hardware here: these tests say nothing about a NUCLEO's timing or its USB serial link.
+
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::Duration;
+
+const BIN: &str = env!("CARGO_BIN_EXE_twinrotor-sim");
+
+/// A running `sim-board` and the device path it printed.
+struct SimBoard {
+    child: Child,
+    port: String,
+}
+
+impl SimBoard {
+    fn start(controller: &str) -> Self {
+        let mut child = Command::new(BIN)
+            .args(["sim-board", "--controller", controller, "--idle-s", "20"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("sim-board starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let port = line.trim().to_string();
+        assert!(port.starts_with("/dev/"), "sim-board printed {line:?}");
+        Self { child, port }
+    }
+
+    /// Wait for the simulated board to end; its stderr (the session's end).
+    fn finish(self) -> String {
+        let out = self.child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stderr).unwrap()
+    }
+}
+
+fn temp(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("board-cli-{}-{name}", std::process::id()))
+}
+
+/// The rows of a CSV file as column name → value.
+fn rows(path: &std::path::Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+fn board(args: &[&str]) -> Output {
+    Command::new(BIN).arg("board").args(args).output().unwrap()
+}
+
+/// The board's telemetry of a 2 s Taskin case 1 run with the fuzzy controller, period by
+/// period: commands bit for bit those of `run --sensor encoder` (same firmware code in memory),
+/// measured angles those of the controlled angle rounded to the encoder's counts, every period
+/// answered and armed, fault flags as the commands say, and the session ended by Disarm and
+/// Stop.
+#[test]
+fn board_records_the_telemetry_that_run_sensor_encoder_predicts() {
+    let sim = SimBoard::start("fuzzy");
+    let (csv, svg) = (temp("fuzzy.csv"), temp("fuzzy.svg"));
+    let out = board(&[
+        "--port",
+        &sim.port,
+        "--scenario",
+        "taskin-case1",
+        "--duration",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "--quiet: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ended = sim.finish();
+    assert!(ended.contains("session ended: Done"), "{ended}");
+
+    let expected_csv = temp("fuzzy-run.csv");
+    let run = Command::new(BIN)
+        .args(["run", "--sensor", "encoder", "--controller", "fuzzy"])
+        .args(["--scenario", "taskin-case1", "--duration", "2", "--csv"])
+        .arg(&expected_csv)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+
+    let got = rows(&csv);
+    let want = rows(&expected_csv);
+    assert_eq!(got.len(), 2001);
+    assert_eq!(got.len(), want.len());
+    let cpr = [4096.0, 8192.0]; // rigs/taskin-quanser-2dof.toml: pitch, yaw counts per revolution
+    let mut saturated = 0;
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g["period"], k.to_string());
+        assert_eq!(g["t_s"], w["t_s"], "period {k}");
+        assert_eq!(g["state"], "armed", "period {k}");
+        for axis in ["pitch", "yaw"] {
+            assert_eq!(
+                g[&format!("r_{axis}_rad")],
+                w[&format!("r_{axis}_rad")],
+                "period {k}"
+            );
+            // Bit for bit: both print the f32 command as the shortest f64 that round-trips.
+            assert_eq!(
+                g[&format!("u_{axis}_V")],
+                w[&format!("u_{axis}_V")],
+                "period {k}"
+            );
+        }
+        for (i, axis) in ["pitch", "yaw"].into_iter().enumerate() {
+            let y: f64 = w[&format!("y_{axis}_rad")].parse().unwrap();
+            let meas: f64 = g[&format!("meas_{axis}_rad")].parse().unwrap();
+            let step = std::f64::consts::TAU / cpr[i];
+            let quantised = (y / step).round() * step;
+            // The board's f32 angle of the count the plant's angle rounds to (f32 rounding
+            // only: 1e-6 rad is a thousandth of a count).
+            assert!(
+                (meas - quantised).abs() < 1e-6,
+                "period {k} {axis}: board {meas}, count of the run's angle {quantised}"
+            );
+        }
+        let u: [f64; 2] = ["pitch", "yaw"].map(|a| g[&format!("u_{a}_V")].parse().unwrap());
+        let at_limit = u[0].abs() >= 24.0 || u[1].abs() >= 15.0;
+        assert_eq!(
+            g["faults"],
+            if at_limit { "SATURATED" } else { "" },
+            "period {k}"
+        );
+        saturated += usize::from(at_limit);
+    }
+    assert!(saturated > 0 && saturated < got.len());
+    assert!(stdout.contains("2,001 periods sent"), "{stdout}");
+    assert!(stdout.contains("2,001 answered"), "{stdout}");
+    assert!(
+        stdout.contains(&format!("SATURATED on {saturated} periods"))
+            || stdout.contains(&format!(
+                "SATURATED on {},{:03} periods",
+                saturated / 1000,
+                saturated % 1000
+            )),
+        "{stdout}"
+    );
+    assert!(stdout.contains("the board is disarmed"), "{stdout}");
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(plot.contains("taskin-case1 on the trms with fuzzy (board telemetry)"));
+    for f in [csv, svg, expected_csv] {
+        std::fs::remove_file(f).unwrap();
+    }
+}
+
+/// Ctrl-C in the middle of a run: the board is disarmed and stopped, what was recorded is
+/// kept, and the summary says so. (TRAS, DILQRC: the other plant and its 10 ms period.)
+#[test]
+fn ctrl_c_disarms_and_stops_the_board() {
+    let sim = SimBoard::start("dilqr");
+    let csv = temp("dilqr.csv");
+    let mut child = Command::new(BIN)
+        .args(["board", "--port", &sim.port, "--csv"])
+        .arg(&csv)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Ctrl-C once the board is armed (the default TRAS scenario runs far longer than this).
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.starts_with("board: armed") {
+        line.clear();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no 'armed' line");
+    }
+    std::thread::sleep(Duration::from_millis(500));
+    nix::sys::signal::kill(
+        nix::unistd::Pid::from_raw(child.id() as i32),
+        nix::sys::signal::Signal::SIGINT,
+    )
+    .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{:?}: {stdout}", out.status);
+    assert!(stdout.contains("stopped by Ctrl-C after"), "{stdout}");
+    assert!(stdout.contains("the board is disarmed"), "{stdout}");
+    let ended = sim.finish();
+    assert!(ended.contains("session ended: Done"), "{ended}");
+    let got = rows(&csv);
+    assert!(got.len() > 10, "{} rows", got.len());
+    assert!(got.iter().all(|r| r["state"] == "armed"));
+    std::fs::remove_file(csv).unwrap();
+}
+
+/// Errors are one line: a port that does not exist, a board with another controller.
+#[test]
+fn board_errors_are_one_line() {
+    let out = board(&["--port", "/dev/no-such-port", "--quiet"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: opening serial port /dev/no-such-port"),
+        "{err}"
+    );
+
+    let sim = SimBoard::start("fuzzy");
+    let out = board(&["--port", &sim.port, "--controller", "lqr", "--quiet"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("runs the Fuzzy controller, not Lqr"), "{err}");
+    // Nothing was armed, so nothing stopped the simulated board: end it here.
+    let mut child = sim.child;
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
