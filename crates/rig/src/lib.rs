@@ -42,7 +42,8 @@ pub use error::RigError;
 pub use schema::PlantKind;
 
 use schema::{
-    Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlausibilitySection, TrasPlant, TrmsPlant,
+    Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlausibilitySection, Profile, TrasPlant,
+    TrmsPlant,
 };
 
 /// The `[plant]` table of either kind.
@@ -80,6 +81,8 @@ pub struct Rig {
     pub dilqr: Option<Dilqr>,
     /// `[ccpid]` (TRAS only), if present.
     pub ccpid: Option<Ccpid>,
+    /// `[profile]`, if present: the standalone mode's reference steps.
+    pub profile: Option<Profile>,
 }
 
 /// The text of the paper's rig of `kind`: `rigs/taskin-quanser-2dof.toml` (TRMS) or

@@ -4,13 +4,13 @@ use serde::Deserialize;
 
 use crate::error::RigError;
 use crate::schema::{
-    Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlantKind, PlausibilitySection,
+    Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlantKind, PlausibilitySection, Profile,
     TrasPlant, TrmsPlant,
 };
 use crate::{Plant, Rig};
 
 /// The top-level keys of every rig file.
-const COMMON_KEYS: [&str; 7] = [
+const COMMON_KEYS: [&str; 8] = [
     "name",
     "kind",
     "plant",
@@ -18,6 +18,7 @@ const COMMON_KEYS: [&str; 7] = [
     "encoder",
     "control",
     "plausibility",
+    "profile",
 ];
 
 /// The controller tables of each kind.
@@ -41,6 +42,7 @@ struct TrmsFile {
     plausibility: PlausibilitySection,
     fuzzy: Option<Fuzzy>,
     lqr: Option<Lqr>,
+    profile: Option<Profile>,
 }
 
 #[derive(Deserialize)]
@@ -56,6 +58,7 @@ struct TrasFile {
     plausibility: PlausibilitySection,
     dilqr: Option<Dilqr>,
     ccpid: Option<Ccpid>,
+    profile: Option<Profile>,
 }
 
 /// Parse and validate `text`; errors start with `origin` if given.
@@ -82,6 +85,7 @@ fn parse_unnamed(text: &str) -> Result<Rig, RigError> {
                 lqr: f.lqr,
                 dilqr: None,
                 ccpid: None,
+                profile: f.profile,
             }
         }
         PlantKind::Tras => {
@@ -97,6 +101,7 @@ fn parse_unnamed(text: &str) -> Result<Rig, RigError> {
                 lqr: None,
                 dilqr: f.dilqr,
                 ccpid: f.ccpid,
+                profile: f.profile,
             }
         }
     };

@@ -154,6 +154,27 @@ pub struct PlausibilitySection {
     pub max_angle_step: [f64; 2],
 }
 
+/// `[profile]` (optional): the built-in reference profile of the NUCLEO's standalone mode
+/// (button-armed, no host): reference steps, each held until the next; the run ends (the board
+/// disarms) at `end_s`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Start time of each step, s from arming: the first 0, strictly increasing, at most
+    /// [`Profile::MAX_STEPS`] steps.
+    pub step_times_s: Vec<f64>,
+    /// Reference angle of each step per axis, rad (within `[plausibility] reference_angle`);
+    /// as many as `step_times_s`.
+    pub step_angles: Vec<[f64; 2]>,
+    /// End of the profile, s from arming (> the last step's time).
+    pub end_s: f64,
+}
+
+impl Profile {
+    /// Most steps a profile may have (the firmware holds them in flash).
+    pub const MAX_STEPS: usize = 32;
+}
+
 /// Anti-windup of a controller's integrators (`anti_windup` key).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]

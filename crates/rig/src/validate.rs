@@ -2,7 +2,7 @@
 //! (Finiteness and the `f32` range are checked on the TOML values, in [`crate::load`].)
 
 use crate::error::RigError;
-use crate::schema::{AntiWindupKind, PlantKind};
+use crate::schema::{AntiWindupKind, PlantKind, Profile};
 use crate::{Plant, Rig};
 
 fn positive(key: &str, v: f64) -> Result<(), RigError> {
@@ -177,6 +177,60 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
         each("[ccpid] own_tf", &c.own_tf, non_negative)?;
         each("[ccpid] cross_tf", &c.cross_tf, non_negative)?;
         each("[ccpid] integral_limits", &c.integral_limits, positive)?;
+    }
+    if let Some(p) = &rig.profile {
+        profile(p, &rig.plausibility.reference_angle)?;
+    }
+    Ok(())
+}
+
+/// `[profile]`: as many angles as times, 1 to `MAX_STEPS` steps from 0 s on, strictly
+/// increasing times, an end after the last step, every angle a plausible reference.
+fn profile(p: &Profile, range: &[[f64; 2]; 2]) -> Result<(), RigError> {
+    let n = p.step_times_s.len();
+    if n == 0 || n > Profile::MAX_STEPS {
+        return Err(RigError::new(format!(
+            "[profile] step_times_s: {n} steps, must be 1 to {}",
+            Profile::MAX_STEPS
+        )));
+    }
+    if p.step_angles.len() != n {
+        return Err(RigError::new(format!(
+            "[profile] step_angles: {} angles for {n} step times, must be as many",
+            p.step_angles.len()
+        )));
+    }
+    if p.step_times_s.first() != Some(&0.0) {
+        return Err(RigError::new(format!(
+            "[profile] step_times_s[0] = {}: the first step must start at 0",
+            p.step_times_s.first().copied().unwrap_or_default()
+        )));
+    }
+    for (i, w) in p.step_times_s.windows(2).enumerate() {
+        if let [a, b] = w
+            && b <= a
+        {
+            return Err(RigError::new(format!(
+                "[profile] step_times_s[{}] = {b}: must be after step_times_s[{i}] = {a}",
+                i + 1
+            )));
+        }
+    }
+    let last = p.step_times_s.last().copied().unwrap_or_default();
+    if p.end_s <= last {
+        return Err(RigError::new(format!(
+            "[profile] end_s = {}: must be after the last step's time {last}",
+            p.end_s
+        )));
+    }
+    for (i, angles) in p.step_angles.iter().enumerate() {
+        for (axis, (&a, [lo, hi])) in angles.iter().zip(range).enumerate() {
+            if !(*lo..=*hi).contains(&a) {
+                return Err(RigError::new(format!(
+                    "[profile] step_angles[{i}][{axis}] = {a}: outside [plausibility] reference_angle[{axis}] = [{lo}, {hi}]"
+                )));
+            }
+        }
     }
     Ok(())
 }

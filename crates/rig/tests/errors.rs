@@ -175,3 +175,33 @@ fn a_tracking_gain_without_back_calculation() {
         &["[lqr]", "tracking_gain"],
     );
 }
+
+#[test]
+fn profile_errors_name_the_key() {
+    rejects(
+        &tras_with("end_s = 50.0", "end_s = 30.0"),
+        &["[profile] end_s = 30", "after the last step"],
+    );
+    rejects(
+        &tras_with(
+            "step_times_s = [0.0, 5.0, 20.0, 35.0]",
+            "step_times_s = [0.0, 5.0, 5.0, 35.0]",
+        ),
+        &["[profile] step_times_s[2] = 5", "step_times_s[1]"],
+    );
+    rejects(
+        &tras_with(
+            "step_times_s = [0.0, 5.0, 20.0, 35.0]",
+            "step_times_s = [1.0, 5.0, 20.0, 35.0]",
+        ),
+        &["[profile] step_times_s[0] = 1", "start at 0"],
+    );
+    rejects(
+        &tras_with("[-0.5, -0.2], [0.0, 0.0]]", "[-0.5, -9.0], [0.0, 0.0]]"),
+        &["[profile] step_angles[2][1] = -9", "reference_angle[1]"],
+    );
+    rejects(
+        &tras_with("[-0.5, -0.2], [0.0, 0.0]]", "[-0.5, -0.2]]"),
+        &["[profile] step_angles", "3 angles for 4 step times"],
+    );
+}
