@@ -25,6 +25,7 @@ builds=(
     "qemu fuzzy" "qemu lqr" "qemu dilqr" "qemu ccpid"
     "stm32f4 fuzzy" "stm32f4 lqr" "stm32f4 dilqr" "stm32f4 ccpid"
     "stm32f4,hil fuzzy" "stm32f4,hil dilqr"
+    "stm32f4,standalone fuzzy" "stm32f4,standalone dilqr"
 )
 report=()
 for build in "${builds[@]}"; do

@@ -158,8 +158,60 @@ fn generate() -> Result<(), String> {
         "twinrotor_core::pid::CrossCoupledPidConfig",
         &codegen::ccpid_config(&ccpid),
     );
+    if std::env::var_os("CARGO_FEATURE_STANDALONE").is_some() {
+        source += &profile(crate::selected(), &trms, &trms_origin, &tras, &tras_origin)?;
+    }
     std::fs::write(out_dir().join("rig.rs"), source)
         .map_err(|e| format!("cannot write {}/rig.rs: {e}", out_dir().display()))
+}
+
+/// The standalone mode's `PROFILE` from the `[profile]` of the selected controller's rig.
+fn profile(
+    selected: Option<(&str, PlantKind)>,
+    trms: &Rig,
+    trms_origin: &str,
+    tras: &Rig,
+    tras_origin: &str,
+) -> Result<String, String> {
+    // lib.rs reports a missing controller feature.
+    let Some((_, kind)) = selected else {
+        return Ok(String::new());
+    };
+    let (rig, origin) = match kind {
+        PlantKind::Trms => (trms, trms_origin),
+        PlantKind::Tras => (tras, tras_origin),
+    };
+    let Some(p) = &rig.profile else {
+        return Err(format!(
+            "{origin}: rig \"{}\" has no [profile] table (the standalone mode's reference steps, docs/rig-file.md)",
+            rig.name
+        ));
+    };
+    let f = |v: f64| codegen::f32_literal(v as f32);
+    let steps: Vec<String> = p
+        .step_times_s
+        .iter()
+        .zip(&p.step_angles)
+        .map(|(t, [a, b])| {
+            format!(
+                "        crate::standalone::Step {{ t_s: {}, angle: [{}, {}] }},\n",
+                f(*t),
+                f(*a),
+                f(*b)
+            )
+        })
+        .collect();
+    let expr = format!(
+        "crate::standalone::Profile {{\n    steps: &[\n{}    ],\n    end_s: {},\n}}",
+        steps.concat(),
+        f(p.end_s)
+    );
+    Ok(codegen::item(
+        &format!("The standalone mode's reference profile (`[profile]` of {origin})."),
+        "PROFILE",
+        "crate::standalone::Profile",
+        &expr,
+    ))
 }
 
 /// Board memory layout and linker arguments.

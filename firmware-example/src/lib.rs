@@ -26,6 +26,13 @@ pub mod qemu;
 ))]
 pub mod stm32f4;
 
+#[cfg(feature = "standalone")]
+pub mod standalone;
+
+#[cfg(all(feature = "standalone", not(feature = "stm32f4")))]
+compile_error!("the standalone feature is a mode of the stm32f4 board");
+#[cfg(all(feature = "standalone", feature = "hil"))]
+compile_error!("select one stm32f4 mode: rig (default), hil or standalone");
 #[cfg(all(feature = "qemu", feature = "stm32f4"))]
 compile_error!("select exactly one board feature: qemu or stm32f4");
 #[cfg(not(any(feature = "qemu", feature = "stm32f4")))]

@@ -168,7 +168,29 @@ struct Board {
     answered: bool,
     /// The arming state last logged.
     logged_state: ArmState,
+    /// Standalone mode: the user button, its debouncer and the profile's clock.
+    #[cfg(feature = "standalone")]
+    standalone: Standalone,
 }
+
+/// The standalone mode's state (see `crate::standalone`).
+#[cfg(feature = "standalone")]
+struct Standalone {
+    /// B1, PC13: low while pressed.
+    pin: stm32f4xx_hal::gpio::PC13<stm32f4xx_hal::gpio::Input>,
+    button: crate::standalone::Button,
+    /// Ticks since arming (the profile's clock).
+    ticks: u32,
+    /// Ticks since boot, for the log rate.
+    uptime: u32,
+}
+
+/// Standalone mode: log every this many ms.
+#[cfg(feature = "standalone")]
+const LOG_EVERY_MS: u32 = 100;
+/// Standalone mode: the button must hold its level this long, ms.
+#[cfg(feature = "standalone")]
+const DEBOUNCE_MS: u32 = 20;
 
 static BOARD: Mutex<RefCell<Option<Board>>> = Mutex::new(RefCell::new(None));
 
@@ -186,6 +208,7 @@ impl Board {
     /// so the host's arming and `Arm`/`Status` exchange are the same as for `hil`; a tick
     /// without a new measurement (the host late by a period) follows the previous reference
     /// and sends nothing.
+    #[cfg(not(feature = "standalone"))]
     fn tick(&mut self) {
         let (seq, reference) = self.latest.unwrap_or((0, Reference::default()));
         let reply = self.session.tick(seq, &reference);
@@ -193,6 +216,62 @@ impl Board {
         if core::mem::replace(&mut self.fresh, false) {
             send(&mut self.link, &reply);
         }
+    }
+
+    /// Standalone mode: one tick on the profile's reference; the button arms and disarms.
+    #[cfg(feature = "standalone")]
+    fn standalone_tick(&mut self) {
+        use crate::config::PROFILE;
+        let period_us = SELECTED_RIG.period_us.max(1);
+        if self.standalone.button.sample(self.standalone.pin.is_low()) {
+            let request = match self.session.arming().state() {
+                ArmState::Disarmed => twinrotor_runtime::Handshake::new(
+                    SELECTED_ID,
+                    SELECTED_RIG.period_us,
+                    selected_checksum(),
+                )
+                .arm_request(),
+                ArmState::Armed | ArmState::Failsafe => Message::Disarm,
+            };
+            if let Received::Reply(Message::Status { state, reason, .. }) =
+                self.session.receive(Ok(request))
+            {
+                defmt::info!("button: {} ({})", state, reason.as_str());
+            }
+            self.standalone.ticks = 0;
+        }
+        let armed = self.session.arming().state() == ArmState::Armed;
+        let t_s = self.standalone.ticks as f32 * SELECTED_RIG.period_s;
+        if armed && PROFILE.is_done(t_s) {
+            let _ = self.session.receive(Ok(Message::Disarm));
+            defmt::info!("profile done after {} s: disarmed", t_s);
+        }
+        let reference = Reference {
+            angle: PROFILE.angle_at(t_s),
+            rate: [0.0; 2],
+        };
+        let reply = self.session.tick(self.standalone.ticks, &reference);
+        if armed {
+            self.standalone.ticks = self.standalone.ticks.saturating_add(1);
+        }
+        self.standalone.uptime = self.standalone.uptime.wrapping_add(1);
+        let log_every = (LOG_EVERY_MS * 1_000 / period_us).max(1);
+        if self.standalone.uptime.is_multiple_of(log_every)
+            && let Message::Command {
+                u, faults, angle, ..
+            } = reply
+        {
+            defmt::info!(
+                "t {=f32} s ref {} angle {} u {} state {} faults {=u8:#04x}",
+                t_s,
+                reference.angle,
+                angle,
+                u,
+                self.session.arming().state(),
+                faults.bits()
+            );
+        }
+        self.log_state();
     }
 
     /// Log each change of the arming state once (with the failsafe's cause).
@@ -268,7 +347,9 @@ fn TIM5() {
         // armed, a late measurement does not reset its count of valid readings (a USB serial
         // round trip is about one 1 ms period, so arming would never get its readings in a
         // row). While armed, and always in HIL, each whole period without one counts.
-        let counts_loss = cfg!(feature = "hil") || board.session.arming().motors_enabled();
+        // Standalone: no link, nothing to lose.
+        let counts_loss = !cfg!(feature = "standalone")
+            && (cfg!(feature = "hil") || board.session.arming().motors_enabled());
         if board.ticks_since_measurement > 1 && counts_loss {
             // A whole period without a measurement (link loss past the limit: failsafe).
             board.session.periods_lost(1);
@@ -278,8 +359,10 @@ fn TIM5() {
             let hello = board.session.hello();
             send(&mut board.link, &hello);
         }
-        #[cfg(not(feature = "hil"))]
+        #[cfg(not(any(feature = "hil", feature = "standalone")))]
         board.tick();
+        #[cfg(feature = "standalone")]
+        board.standalone_tick();
     });
 }
 
@@ -369,13 +452,19 @@ pub fn run() -> ! {
         Err(_) => panic!("USART2 configuration"),
     };
     let (tx, mut rx) = serial.split();
-    rx.listen();
+    // Standalone: no host, the link stays silent.
+    let host = !cfg!(feature = "standalone");
+    if host {
+        rx.listen();
+    }
     let mut link = Link {
         tx,
         queue: heapless::Deque::new(),
         dropped: 0,
     };
-    send(&mut link, &session.hello());
+    if host {
+        send(&mut link, &session.hello());
+    }
 
     // Loop / watchdog timer at the control period.
     let mut tick_timer = dp.TIM5.counter_hz(&mut rcc);
@@ -397,8 +486,17 @@ pub fn run() -> ! {
         ticks_since_measurement: 0,
         latest: None,
         fresh: false,
-        answered: false,
+        answered: cfg!(feature = "standalone"),
         logged_state: ArmState::Disarmed,
+        #[cfg(feature = "standalone")]
+        standalone: Standalone {
+            pin: dp.GPIOC.split(&mut rcc).pc13.into_pull_up_input(),
+            button: crate::standalone::Button::new(
+                (DEBOUNCE_MS * 1_000 / rig.period_us.max(1)).clamp(1, u32::from(u16::MAX)) as u16,
+            ),
+            ticks: 0,
+            uptime: 0,
+        },
     };
     cortex_m::interrupt::free(|cs| BOARD.borrow(cs).replace(Some(board)));
     defmt::info!(
@@ -409,6 +507,7 @@ pub fn run() -> ! {
     );
     // SAFETY: the handlers only touch `BOARD`, which is initialised above.
     unsafe {
+        #[cfg(not(feature = "standalone"))]
         cortex_m::peripheral::NVIC::unmask(pac::Interrupt::USART2);
         cortex_m::peripheral::NVIC::unmask(pac::Interrupt::TIM5);
     }
