@@ -27,6 +27,7 @@ builds=(
     "$m4f qemu fuzzy" "$m4f qemu lqr" "$m4f qemu dilqr" "$m4f qemu ccpid"
     "$m4f stm32f4 fuzzy" "$m4f stm32f4 lqr" "$m4f stm32f4 dilqr" "$m4f stm32f4 ccpid"
     "$m4f stm32f4,hil fuzzy" "$m4f stm32f4,hil dilqr"
+    "$m4f stm32f4,standalone fuzzy" "$m4f stm32f4,standalone dilqr"
     "thumbv7m-none-eabi qemu fuzzy,fixed" "thumbv7m-none-eabi qemu fuzzy"
     "thumbv6m-none-eabi qemu fuzzy,fixed" "thumbv6m-none-eabi qemu fuzzy"
 )
