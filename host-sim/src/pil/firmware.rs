@@ -22,8 +22,8 @@ pub enum Board {
     #[value(name = "mps2-an386")]
     Mps2An386,
     /// `mps2-an385`: Cortex-M3 (no FPU), firmware for `thumbv7m-none-eabi`: `f32` in software,
-    /// the board for the fixed-point controllers (`docs/fixed-point.md` §In the simulator and
-    /// in the loop).
+    /// the board for the fixed-point controllers
+    /// (`docs/fixed-point.md` §In the simulator and in the loop).
     #[value(name = "mps2-an385")]
     Mps2An385,
 }
