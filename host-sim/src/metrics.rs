@@ -97,6 +97,24 @@ pub struct AxisMetrics {
 }
 
 impl AxisMetrics {
+    /// `(name with unit, value)` of every metric, for side-by-side comparisons of two runs.
+    pub fn named(&self) -> [(&'static str, Option<f64>); 11] {
+        let m = self;
+        [
+            ("rise time (s)", m.rise_time),
+            ("time to 90 % (s)", m.time_to_90),
+            ("overshoot (%)", m.overshoot_pct),
+            ("peak time (s)", m.peak_time),
+            ("2 % settling (s)", m.settling_time_2),
+            ("5 % settling (s)", m.settling_time_5),
+            ("steady-state error (%)", m.steady_state_error_pct),
+            ("MSE", Some(m.mse)),
+            ("IAE", Some(m.iae)),
+            ("IAC", Some(m.iac)),
+            ("TV", Some(m.tv)),
+        ]
+    }
+
     /// The same metrics with every step metric (rise, 90 %, overshoot, peak, settling,
     /// steady-state error) set to `None`: for an axis without a step, or a diverged run.
     pub fn without_step_metrics(self) -> Self {

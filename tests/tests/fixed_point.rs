@@ -74,23 +74,6 @@ fn run_arith_fixed_of_other_controllers_is_a_clear_error() {
     }
 }
 
-/// `(name, value)` of every metric of one axis.
-fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
-    [
-        ("rise time (s)", m.rise_time),
-        ("time to 90 % (s)", m.time_to_90),
-        ("overshoot (%)", m.overshoot_pct),
-        ("peak time (s)", m.peak_time),
-        ("2 % settling (s)", m.settling_time_2),
-        ("5 % settling (s)", m.settling_time_5),
-        ("steady-state error (%)", m.steady_state_error_pct),
-        ("MSE", Some(m.mse)),
-        ("IAE", Some(m.iae)),
-        ("IAC", Some(m.iac)),
-        ("TV", Some(m.tv)),
-    ]
-}
-
 /// The allowed relative difference of one metric (`held`: the axis has no step in the case, it
 /// is held at 0 against the coupling).
 ///
@@ -120,7 +103,7 @@ fn fixed_fuzzy_matches_f32_on_taskin_cases_1_to_3() {
         let fixed = metrics(case, true);
         for (axis, (f, q)) in ["pitch", "yaw"].iter().zip(float.iter().zip(&fixed)) {
             let held = f.time_to_90.is_none();
-            for ((name, a), (_, b)) in named(f).into_iter().zip(named(q)) {
+            for ((name, a), (_, b)) in f.named().into_iter().zip(q.named()) {
                 let rel = match (a, b) {
                     (Some(a), Some(b)) if a != 0.0 => (b - a) / a.abs(),
                     (Some(a), Some(b)) => b - a,

@@ -31,23 +31,6 @@ fn period(case: &str) -> f32 {
     SimConfig::for_scenario(&find(case).unwrap()).dt as f32
 }
 
-/// `(name, value)` of every metric of one axis.
-fn named(m: &AxisMetrics) -> [(&'static str, Option<f64>); 11] {
-    [
-        ("rise time (s)", m.rise_time),
-        ("time to 90 % (s)", m.time_to_90),
-        ("overshoot (%)", m.overshoot_pct),
-        ("peak time (s)", m.peak_time),
-        ("2 % settling (s)", m.settling_time_2),
-        ("5 % settling (s)", m.settling_time_5),
-        ("steady-state error (%)", m.steady_state_error_pct),
-        ("MSE", Some(m.mse)),
-        ("IAE", Some(m.iae)),
-        ("IAC", Some(m.iac)),
-        ("TV", Some(m.tv)),
-    ]
-}
-
 /// The allowed difference of one metric of controller `label`: 1 % relative (the goal) for
 /// every metric, except (each measured; see
 /// `docs/fixed-point.md §State-space and PID controllers`):
@@ -85,7 +68,7 @@ fn compare(
     let b = metrics(case, fixed);
     let mut misses = Vec::new();
     for (axis, (f, q)) in ["axis 0", "axis 1"].iter().zip(a.iter().zip(&b)) {
-        for ((name, a), (_, b)) in named(f).into_iter().zip(named(q)) {
+        for ((name, a), (_, b)) in f.named().into_iter().zip(q.named()) {
             let rel = match (a, b) {
                 (Some(a), Some(b)) if a != 0.0 => (b - a) / a.abs(),
                 (Some(a), Some(b)) => b - a,
