@@ -332,6 +332,12 @@ pub fn sweep(
         ));
     }
     let plants = sample_plants(&setup.plant, config.spread, config.seed, config.samples);
+    // Every sample runs the same scenario: its moving reference is computed once.
+    let mut shared = setup.clone();
+    shared.scenario = setup
+        .scenario
+        .sampled(setup.config.dt, setup.config.ticks());
+    let setup = &shared;
     let duration = setup.config.duration;
     let fresh = || envelope_buckets.map(|n| Envelope::new(duration, n));
     let (results, envelope) = plants

@@ -107,6 +107,28 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The same scenario with its moving signals sampled once on the tick grid `t = k·dt`,
+    /// `k < ticks` ([`Signal::sampled`]: bit for bit the same values), for running it on many
+    /// plants (sweeps, tuning). A signal both axes share is sampled once.
+    pub fn sampled(&self, dt: f64, ticks: usize) -> Self {
+        let sample = |[first, second]: &[Signal; 2]| {
+            let sampled = first.sampled(dt, ticks);
+            let other = if second == first {
+                sampled.clone()
+            } else {
+                second.sampled(dt, ticks)
+            };
+            [sampled, other]
+        };
+        Self {
+            reference: sample(&self.reference),
+            input_disturbance: sample(&self.input_disturbance),
+            output_disturbance: sample(&self.output_disturbance),
+            command: self.command.as_ref().map(sample),
+            ..self.clone()
+        }
+    }
+
     /// Reference angle and rate of both axes at time `t`.
     pub fn reference_at(&self, t: f64) -> [(f64, f64); 2] {
         [self.reference[0].eval(t), self.reference[1].eval(t)]
@@ -404,6 +426,72 @@ pub fn find(name: &str) -> Result<Scenario, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A sampled scenario (as sweeps and tuning run it) gives every built-in scenario's own
+    /// values bit for bit, on its tick grid (stored) and off it (evaluated), through the
+    /// per-tick shortcuts too; a shared reference stays shared.
+    #[test]
+    fn sampled_scenarios_equal_their_signals() {
+        let bits = |pairs: [(f64, f64); 2]| pairs.map(|(v, r)| [v.to_bits(), r.to_bits()]);
+        for scenario in builtin() {
+            let dt = scenario.plant.default_dt();
+            let ticks = (scenario.duration / dt).round() as usize + 1;
+            let sampled = scenario.sampled(dt, ticks);
+            let mut signals = TickSignals::new(&sampled);
+            for k in 0..ticks {
+                let t = k as f64 * dt;
+                let expected = bits(scenario.reference_at(t));
+                assert_eq!(
+                    bits(signals.reference_at(t)),
+                    expected,
+                    "{} at {t}",
+                    scenario.name
+                );
+                assert_eq!(
+                    bits(sampled.reference_at(t)),
+                    expected,
+                    "{} at {t}",
+                    scenario.name
+                );
+                assert_eq!(
+                    sampled.input_disturbance_at(t).map(f64::to_bits),
+                    scenario.input_disturbance_at(t).map(f64::to_bits)
+                );
+                assert_eq!(
+                    sampled.output_disturbance_at(t).map(f64::to_bits),
+                    scenario.output_disturbance_at(t).map(f64::to_bits)
+                );
+                // Off the grid and past its end the signal itself answers.
+                let off = t + 0.3 * dt;
+                assert_eq!(
+                    bits(sampled.reference_at(off)),
+                    bits(scenario.reference_at(off))
+                );
+            }
+            let end = ticks as f64 * dt + 1.0;
+            assert_eq!(
+                bits(sampled.reference_at(end)),
+                bits(scenario.reference_at(end))
+            );
+            assert_eq!(
+                TickSignals::new(&sampled).shared_reference,
+                TickSignals::new(&scenario).shared_reference
+            );
+        }
+        let case1 = find("taskin-case1").unwrap();
+        let sampled = case1.sampled(1e-3, 80_001);
+        match &sampled.reference {
+            [Signal::Sampled(a), Signal::Sampled(b)] => {
+                assert_eq!(a.signal(), &case1.reference[0]);
+                assert_eq!(a, b);
+            }
+            other => panic!("not sampled: {other:?}"),
+        }
+        // Signals that hold still are not stored; nor is a grid beyond the bound.
+        assert_eq!(sampled.input_disturbance, case1.input_disturbance);
+        let long = case1.sampled(1e-3, crate::signal::MAX_SAMPLED_TICKS + 1);
+        assert_eq!(long.reference, case1.reference);
+    }
 
     /// The per-tick shortcuts give the scenario's own values, bit for bit, for every built-in
     /// scenario (shared and separate references, pulse-train and step disturbances).

@@ -1,6 +1,7 @@
 //! Reference and disturbance signals: functions of time with their time derivative.
 
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 /// A scalar signal of time.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,7 +74,52 @@ pub enum Signal {
     /// A profile: linear interpolation between `(time, value)` points of increasing time,
     /// held at the first value before the first point and at the last after the last.
     Table(Vec<(f64, f64)>),
+    /// Another signal, with its values on a run's tick grid computed once ([`Signal::sampled`]):
+    /// for sweeps and tuning, which run the same scenario on many plants.
+    Sampled(Sampled),
 }
+
+/// A signal's value and rate at the ticks `t = k·dt`, `k = 0, 1, …`, stored once and shared
+/// (an [`Arc`]) by every run that clones the scenario. At a grid time the stored pair is the
+/// signal's own, bit for bit; anywhere else the signal itself is evaluated.
+#[derive(Clone, Debug)]
+pub struct Sampled {
+    dt: f64,
+    values: Arc<[(f64, f64)]>,
+    signal: Box<Signal>,
+}
+
+impl Sampled {
+    /// The signal this samples.
+    pub fn signal(&self) -> &Signal {
+        &self.signal
+    }
+
+    /// Value and rate at `t`: stored when `t` is a grid time `k·dt` (computed the way the
+    /// simulator computes tick times), else evaluated.
+    #[inline]
+    fn eval(&self, t: f64) -> (f64, f64) {
+        let k = (t / self.dt).round();
+        let stored = if k >= 0.0 && k * self.dt == t {
+            self.values.get(k as usize)
+        } else {
+            None
+        };
+        stored.copied().unwrap_or_else(|| self.signal.eval(t))
+    }
+}
+
+/// Equal when the signals and grids are: the stored values follow from them.
+impl PartialEq for Sampled {
+    fn eq(&self, other: &Self) -> bool {
+        self.dt == other.dt
+            && self.values.len() == other.values.len()
+            && self.signal == other.signal
+    }
+}
+
+/// Most grid points [`Signal::sampled`] stores (16 bytes each: 32 MB).
+pub const MAX_SAMPLED_TICKS: usize = 2_000_000;
 
 /// The sign of PRBS bit `k` of sequence `seed`: the low bit of a SplitMix64 hash.
 fn prbs_bit(seed: u64, k: u64) -> bool {
@@ -122,6 +168,23 @@ impl Signal {
                 },
             ),
         ])
+    }
+
+    /// This signal with its values at `t = k·dt`, `k < ticks`, computed now (the time `k·dt` as
+    /// the simulator computes it), so that runs of the same scenario share them. Signals that
+    /// hold still cost nothing to evaluate and are returned as they are, as are grids longer
+    /// than [`MAX_SAMPLED_TICKS`] (memory stays bounded).
+    pub fn sampled(&self, dt: f64, ticks: usize) -> Self {
+        let moves = !self.is_constant_on(0.0, dt * ticks as f64);
+        if !moves || ticks > MAX_SAMPLED_TICKS || matches!(self, Self::Sampled(_)) {
+            return self.clone();
+        }
+        let values = (0..ticks).map(|k| self.eval(k as f64 * dt)).collect();
+        Self::Sampled(Sampled {
+            dt,
+            values,
+            signal: Box::new(self.clone()),
+        })
     }
 
     /// The value, if the signal is a [`Signal::Constant`] (known without evaluating it).
@@ -201,6 +264,7 @@ impl Signal {
                 )
             }
             Self::Table(points) => table_eval(points, t),
+            Self::Sampled(sampled) => sampled.eval(t),
         }
     }
 
@@ -218,6 +282,7 @@ impl Signal {
             | Self::Prbs { .. }
             | Self::Chirp { .. }
             | Self::Table(_) => None,
+            Self::Sampled(sampled) => sampled.signal.held_from(t),
             Self::Pulse { start, end, value } => Some(if t < *start {
                 ((0.0, 0.0), *start)
             } else if t < *end {
@@ -313,6 +378,7 @@ impl Signal {
                     || (first..=last).all(|k| prbs_bit(*seed, k) == prbs_bit(*seed, first))
             }
             Self::Chirp { amplitude, .. } => *amplitude == 0.0,
+            Self::Sampled(sampled) => sampled.signal.is_constant_on(t0, t1),
             Self::Table(points) => {
                 // Constant iff the value at t0, at every point inside and at t1 is the same.
                 let v0 = table_eval(points, t0).0;

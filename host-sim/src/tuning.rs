@@ -625,7 +625,8 @@ impl Problem {
         }
         Ok(Self {
             kind,
-            scenario,
+            // Every particle runs it: its moving reference is computed once.
+            scenario: scenario.sampled(sim.dt, sim.ticks()),
             sim,
             cost,
             plants: vec![PlantModel::nominal(kind.plant(), false)],
