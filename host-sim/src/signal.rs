@@ -99,13 +99,13 @@ impl Sampled {
     /// simulator computes tick times), else evaluated.
     #[inline]
     fn eval(&self, t: f64) -> (f64, f64) {
-        let k = (t / self.dt).round();
-        let stored = if k >= 0.0 && k * self.dt == t {
-            self.values.get(k as usize)
-        } else {
-            None
-        };
-        stored.copied().unwrap_or_else(|| self.signal.eval(t))
+        // The nearest grid index (saturating: negative and NaN times give 0, and fail the check
+        // below unless `t` is 0); `+ 0.5` and truncation rather than `round`, a library call.
+        let k = (t / self.dt + 0.5) as usize;
+        match self.values.get(k) {
+            Some(&stored) if (k as f64 * self.dt).to_bits() == t.to_bits() => stored,
+            _ => self.signal.eval(t),
+        }
     }
 }
 
