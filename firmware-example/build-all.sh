@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Build the firmware for both boards and every controller (release, LTO, thumbv7em-none-eabihf),
-# and the QEMU board's fuzzy firmware for the FPU-less cores (thumbv7m-none-eabi, Cortex-M3;
-# thumbv6m-none-eabi, Cortex-M0/M0+) in fixed point and in soft-float `f32`; check formatting
+# the QEMU board's firmware for the FPU-less Cortex-M3 (thumbv7m-none-eabi) with every controller
+# in fixed point (what the fixed-point PIL tests load) and the fuzzy one in soft-float `f32`, and
+# the fuzzy firmware for the Cortex-M0/M0+ (thumbv6m-none-eabi) in both; check formatting
 # and lints, and print flash/RAM use per build.
 #
 #   flash = .text + .rodata + .vector_table + .data (initial values)   RAM = .data + .bss
@@ -29,6 +30,8 @@ builds=(
     "$m4f stm32f4,hil fuzzy" "$m4f stm32f4,hil dilqr"
     "$m4f stm32f4,standalone fuzzy" "$m4f stm32f4,standalone dilqr"
     "thumbv7m-none-eabi qemu fuzzy,fixed" "thumbv7m-none-eabi qemu fuzzy"
+    "thumbv7m-none-eabi qemu lqr,fixed" "thumbv7m-none-eabi qemu dilqr,fixed"
+    "thumbv7m-none-eabi qemu ccpid,fixed"
     "thumbv6m-none-eabi qemu fuzzy,fixed" "thumbv6m-none-eabi qemu fuzzy"
 )
 report=()

@@ -1,6 +1,6 @@
 //! The four controllers with the rig file's settings, and the one chosen at build time by a
 //! cargo feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`), in `f32` or, with the `fixed` feature,
-//! in fixed point (`docs/fixed-point.md`; the fuzzy controller has a fixed-point form).
+//! in fixed point (`docs/fixed-point.md`; every controller has a fixed-point form).
 //!
 //! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build_on`)
 //! at the rig's period, with the settings `build.rs` generated from the same rig file
@@ -8,10 +8,10 @@
 
 use crate::config::{CCPID, DILQR, FUZZY, LQR, TRAS, TRMS};
 use twinrotor_core::antiwindup::ConfigError;
-use twinrotor_core::dilqr::Dilqr;
+use twinrotor_core::dilqr::{Dilqr, DilqrFixed};
 use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
-use twinrotor_core::lqr::LqrPid;
-use twinrotor_core::pid::CrossCoupledPid;
+use twinrotor_core::lqr::{LqrPid, LqrPidFixed};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidFixed};
 
 /// Taskin's fuzzy controller at the TRMS period.
 pub fn fuzzy() -> FuzzyController {
@@ -36,6 +36,21 @@ pub fn dilqr() -> Result<Dilqr, ConfigError> {
 /// Cross-coupled PID at the TRAS period.
 pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
     CrossCoupledPid::new(TRAS.period_s, CCPID)
+}
+
+/// FF+LQR+PID in fixed point at the TRMS period (the same configuration).
+pub fn lqr_fixed() -> Result<LqrPidFixed, ConfigError> {
+    LqrPid::new_fixed(TRMS.period_s, LQR)
+}
+
+/// DILQRC in fixed point with the gains designed at the TRAS period.
+pub fn dilqr_fixed() -> Result<DilqrFixed, ConfigError> {
+    Dilqr::new_fixed(TRAS.period_s, DILQR)
+}
+
+/// Cross-coupled PID in fixed point at the TRAS period.
+pub fn ccpid_fixed() -> Result<CrossCoupledPidFixed, ConfigError> {
+    CrossCoupledPid::new_fixed(TRAS.period_s, CCPID)
 }
 
 /// The arming checksum of the rig constants (for the fuzzy, FF+LQR+PID and CCPIDC builds).
@@ -72,8 +87,7 @@ macro_rules! select {
     };
 }
 
-// One line per controller and number format: a new fixed-point controller is one line here
-// (and its name leaves the `compile_error!` below).
+// One line per controller and number format.
 select!(
     all(feature = "fuzzy", not(feature = "fixed")),
     FuzzyController,
@@ -114,13 +128,30 @@ select!(
     ccpid(),
     rig_checksum(&TRAS)
 );
-
-#[cfg(all(feature = "fixed", feature = "lqr"))]
-compile_error!("no fixed-point lqr yet");
-#[cfg(all(feature = "fixed", feature = "dilqr"))]
-compile_error!("no fixed-point dilqr yet");
-#[cfg(all(feature = "fixed", feature = "ccpid"))]
-compile_error!("no fixed-point ccpid yet");
+select!(
+    all(feature = "lqr", feature = "fixed"),
+    LqrPidFixed,
+    Lqr,
+    TRMS,
+    lqr_fixed(),
+    rig_checksum(&TRMS)
+);
+select!(
+    all(feature = "dilqr", feature = "fixed"),
+    DilqrFixed,
+    Dilqr,
+    TRAS,
+    dilqr_fixed(),
+    dilqr_checksum()
+);
+select!(
+    all(feature = "ccpid", feature = "fixed"),
+    CrossCoupledPidFixed,
+    Ccpid,
+    TRAS,
+    ccpid_fixed(),
+    rig_checksum(&TRAS)
+);
 
 #[cfg(any(
     all(

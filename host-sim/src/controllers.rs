@@ -114,8 +114,8 @@ pub fn build_on(kind: ControllerKind, rig: &Rig, dt: f64) -> Result<Box<dyn Cont
     build_arith(kind, Arith::F32, rig, dt)
 }
 
-/// [`build_on`] in number format `arith`. A controller without a fixed-point form is the error
-/// `no fixed-point <controller> yet`.
+/// [`build_on`] in number format `arith` (every controller has a fixed-point form:
+/// `docs/fixed-point.md`).
 pub fn build_arith(
     kind: ControllerKind,
     arith: Arith,
@@ -150,15 +150,16 @@ pub fn build_arith(
         (ControllerKind::Ccpid, Arith::F32) => {
             Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
-        (ControllerKind::Lqr | ControllerKind::Dilqr | ControllerKind::Ccpid, Arith::Fixed) => {
-            return Err(no_fixed_point(kind));
+        (ControllerKind::Lqr, Arith::Fixed) => {
+            Box::new(LqrPid::new_fixed(dt32, rig.lqr_config()?).map_err(bad)?)
+        }
+        (ControllerKind::Dilqr, Arith::Fixed) => {
+            Box::new(Dilqr::new_fixed(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+        }
+        (ControllerKind::Ccpid, Arith::Fixed) => {
+            Box::new(CrossCoupledPid::new_fixed(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
     })
-}
-
-/// The error of a controller that has no fixed-point form (yet).
-pub fn no_fixed_point(kind: ControllerKind) -> String {
-    format!("no fixed-point {} yet", kind.name())
 }
 
 /// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights

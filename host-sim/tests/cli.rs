@@ -671,19 +671,27 @@ fn arith_selects_the_number_format() {
     assert_eq!(fixed["controller"], "fuzzy (fixed point)");
     assert_ne!(fixed["axes"], float["axes"]);
     for (controller, sensor) in [("lqr", "ideal"), ("dilqr", "ideal"), ("ccpid", "encoder")] {
-        let o = sim(&[
-            "run",
-            "--controller",
-            controller,
-            "--sensor",
-            sensor,
-            "--arith",
-            "fixed",
-        ]);
-        assert!(!o.status.success());
+        let run = |arith| {
+            json(&[
+                "run",
+                "--controller",
+                controller,
+                "--sensor",
+                sensor,
+                "--duration",
+                "2",
+                "--arith",
+                arith,
+                "--json",
+            ])
+        };
+        let (fixed, float) = (run("fixed"), run("f32"));
         assert_eq!(
-            stderr(&o),
-            format!("error: no fixed-point {controller} yet\n")
+            fixed["controller"],
+            format!("{controller} (fixed point)"),
+            "{controller}"
         );
+        assert_eq!(float["controller"], controller);
+        assert_ne!(fixed["axes"], float["axes"], "{controller}");
     }
 }

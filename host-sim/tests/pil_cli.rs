@@ -155,22 +155,3 @@ fn pil_fixed_on_the_cortex_m3_equals_run_sensor_encoder_arith_fixed() {
     ]);
     assert_ne!(encoder, float);
 }
-
-/// A controller without a fixed-point form is one error line before any firmware build.
-#[test]
-fn pil_arith_fixed_of_other_controllers_is_a_clear_error() {
-    let o = sim(&[
-        "pil",
-        "--controller",
-        "dilqr",
-        "--board",
-        "mps2-an385",
-        "--arith",
-        "fixed",
-    ]);
-    assert!(!o.status.success());
-    assert_eq!(
-        String::from_utf8_lossy(&o.stderr),
-        "error: no fixed-point dilqr yet\n"
-    );
-}

@@ -54,26 +54,6 @@ fn run_arith_fixed_is_the_taskin_fixed_closed_loop() {
     }
 }
 
-/// The controllers without a fixed-point form say so, in one line, before anything runs.
-#[test]
-fn run_arith_fixed_of_other_controllers_is_a_clear_error() {
-    for (plant, controller) in [
-        (PlantKind::Trms, "lqr"),
-        (PlantKind::Tras, "dilqr"),
-        (PlantKind::Tras, "ccpid"),
-    ] {
-        let options = RunOptions {
-            arith: Arith::Fixed,
-            controller: Some(controller.into()),
-            ..RunOptions::new(plant)
-        };
-        assert_eq!(
-            run(&options).unwrap_err(),
-            format!("no fixed-point {controller} yet")
-        );
-    }
-}
-
 /// The allowed relative difference of one metric (`held`: the axis has no step in the case, it
 /// is held at 0 against the coupling).
 ///

@@ -8,22 +8,27 @@ use twinrotor_core::dilqr::Dilqr;
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
 use twinrotor_plant::{Tras, Trms};
-use twinrotor_sim::controllers::dilqr_paper_config;
+use twinrotor_sim::controllers::{Arith, dilqr_paper_config};
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
+use twinrotor_sim::run::{RunOptions, run};
 use twinrotor_sim::scenario::{PlantKind, find};
-use twinrotor_sim::sim::{SimConfig, simulate};
+use twinrotor_sim::sim::{SimConfig, Trajectory, simulate};
 
-/// The metrics of both axes of `controller` on the built-in scenario `case`.
-fn metrics(case: &str, controller: &mut dyn Controller) -> [AxisMetrics; 2] {
+/// The closed loop of `controller` on the built-in scenario `case` (nonlinear plant at rest).
+fn trajectory(case: &str, controller: &mut dyn Controller) -> Trajectory {
     let scenario = find(case).unwrap();
     let config = SimConfig::for_scenario(&scenario);
-    let traj = match scenario.plant {
+    match scenario.plant {
         PlantKind::Trms => simulate(&Trms::default(), [0.0; 4], controller, &scenario, &config),
         PlantKind::Tras => simulate(&Tras::default(), [0.0; 6], controller, &scenario, &config),
     }
-    .unwrap();
-    axis_metrics_of(&traj, &scenario)
+    .unwrap()
+}
+
+/// The metrics of both axes of `controller` on the built-in scenario `case`.
+fn metrics(case: &str, controller: &mut dyn Controller) -> [AxisMetrics; 2] {
+    axis_metrics_of(&trajectory(case, controller), &find(case).unwrap())
 }
 
 /// The control period of `case`, s.
@@ -125,4 +130,64 @@ fn fixed_ccpid_matches_f32_on_the_tras_step() {
     let mut fixed = CrossCoupledPid::tras_fixed(dt).unwrap();
     let misses = compare("ccpid", "tras-step", &mut float, &mut fixed);
     assert!(misses.is_empty(), "{misses:#?}");
+}
+
+/// A controller's name, a scenario, and the controller in fixed point and in `f32`.
+type Case = (
+    &'static str,
+    &'static str,
+    Box<dyn Controller>,
+    Box<dyn Controller>,
+);
+
+/// `run --arith fixed --controller lqr|dilqr|ccpid` (the simulator's `run`, the controller built
+/// from the paper's rig file) is the closed loop through the fixed-point constructor, tick for
+/// tick, and is named `<controller> (fixed point)`; `--arith f32` is the `f32` one, and the two
+/// differ.
+#[test]
+fn run_arith_fixed_is_the_fixed_point_closed_loop() {
+    let dt = period("tras-step");
+    // Designed at the scenario's period in `f64`, as `run` does (not at the `f32` period).
+    let dilqr =
+        dilqr_paper_config(SimConfig::for_scenario(&find("tras-step").unwrap()).dt).unwrap();
+    let cases: [Case; 3] = [
+        (
+            "lqr",
+            "taskin-case1",
+            Box::new(LqrPid::taskin_fixed(period("taskin-case1")).unwrap()),
+            Box::new(LqrPid::new(period("taskin-case1"), LqrPidConfig::TASKIN).unwrap()),
+        ),
+        (
+            "dilqr",
+            "tras-step",
+            Box::new(Dilqr::new_fixed(dt, dilqr).unwrap()),
+            Box::new(Dilqr::new(dt, dilqr).unwrap()),
+        ),
+        (
+            "ccpid",
+            "tras-step",
+            Box::new(CrossCoupledPid::tras_fixed(dt).unwrap()),
+            Box::new(CrossCoupledPid::new(dt, CrossCoupledPidConfig::TRAS).unwrap()),
+        ),
+    ];
+    for (controller, case, mut fixed, mut float) in cases {
+        let plant = find(case).unwrap().plant;
+        let ran = |arith| {
+            let options = RunOptions {
+                arith,
+                ..RunOptions::new(plant).with(controller, case)
+            };
+            run(&options).unwrap()
+        };
+        let (fixed_report, fixed_run) = ran(Arith::Fixed);
+        let (float_report, float_run) = ran(Arith::F32);
+        assert_eq!(fixed_run, trajectory(case, fixed.as_mut()), "{controller}");
+        assert_eq!(float_run, trajectory(case, float.as_mut()), "{controller}");
+        assert_ne!(fixed_run.command, float_run.command, "{controller}");
+        assert_eq!(
+            fixed_report.controller,
+            format!("{controller} (fixed point)")
+        );
+        assert_eq!(float_report.controller, controller);
+    }
 }

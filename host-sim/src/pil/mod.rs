@@ -128,7 +128,7 @@ impl Plan {
     }
 
     /// The same plan with the controller in number format `arith`; an error if the controller
-    /// has none (`no fixed-point <controller> yet`).
+    /// cannot be built from the plan's rig in that format.
     pub fn with_arith(mut self, arith: Arith) -> Result<Self, PilError> {
         controllers::build_arith(self.controller, arith, &self.rig, self.rig.control.period_s)
             .map_err(PilError::Config)?;
