@@ -138,7 +138,7 @@ struct RunArgs {
     #[arg(long, value_enum, default_value_t)]
     sensor: cli::encoder::SensorModel,
     /// Number format of the controller: `f32`, or `fixed` (fixed point, the controller for
-    /// cores without an FPU: docs/fixed-point.md; the fuzzy controller has one). With
+    /// cores without an FPU: docs/fixed-point.md; every controller has one). With
     /// `--sensor encoder`, the firmware runtime runs it as `pil --arith fixed` does.
     #[arg(long, value_enum, default_value_t)]
     arith: Arith,
