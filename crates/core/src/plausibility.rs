@@ -318,12 +318,42 @@ impl Plausibility {
 /// (so `−0` is not above `±0`); `v < hi` likewise with `key(−0)`. A NaN `v` fails one of the
 /// two; a NaN bound is a key nothing passes. `|v| < m` compares the magnitude bits (sign
 /// cleared) with `bits(m)` for `m > 0`, and with 0 (nothing passes) otherwise.
+///
+/// A range `key(lo) < k < key(hi)` is kept as its first passing key and the number of passing
+/// keys ([`KeyRange`]), so that it is one unsigned comparison of `k − first` with the count
+/// (one comparison and branch less per value than two signed ones).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct PlausibleBits {
-    angle: [[i32; 2]; 2],
+    angle: [KeyRange; 2],
     rate: [i32; 2],
-    reference_angle: [[i32; 2]; 2],
+    reference_angle: [KeyRange; 2],
     reference_rate: [i32; 2],
+}
+
+/// The keys `k` with `lower < k < upper`: `k − first` (wrapping) is below `count` exactly for
+/// them (`count` 0: none).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct KeyRange {
+    first: i32,
+    count: u32,
+}
+
+impl KeyRange {
+    /// The keys strictly between `lower` and `upper`.
+    const fn between(lower: i32, upper: i32) -> Self {
+        let count = upper as i64 - lower as i64 - 1;
+        Self {
+            first: lower.wrapping_add(1),
+            // At most 2³² − 2 (`lower` = i32::MIN, `upper` = i32::MAX).
+            count: if count > 0 { count as u32 } else { 0 },
+        }
+    }
+
+    /// `lower < k < upper`.
+    #[inline(always)]
+    const fn holds(self, k: i32) -> bool {
+        (k.wrapping_sub(self.first) as u32) < self.count
+    }
 }
 
 /// The ordering key of a float's bits (see [`PlausibleBits`]).
@@ -363,8 +393,8 @@ const fn magnitude_key(max: f32) -> i32 {
 impl PlausibleBits {
     /// The keys of `plausibility`'s bounds.
     pub(crate) const fn new(plausibility: &Plausibility) -> Self {
-        const fn range([lo, hi]: [f32; 2]) -> [i32; 2] {
-            [lower_key(lo), upper_key(hi)]
+        const fn range([lo, hi]: [f32; 2]) -> KeyRange {
+            KeyRange::between(lower_key(lo), upper_key(hi))
         }
         let [a0, a1] = plausibility.angle;
         let [r0, r1] = plausibility.rate;
@@ -395,10 +425,10 @@ impl PlausibleBits {
 
 /// [`strictly_within`] on keys.
 #[inline(always)]
-fn keys_within(values: [f32; 2], ranges: [[i32; 2]; 2]) -> bool {
+fn keys_within(values: [f32; 2], ranges: [KeyRange; 2]) -> bool {
     let [v0, v1] = values.map(|v| key(v.to_bits()));
-    let [[lo0, hi0], [lo1, hi1]] = ranges;
-    (lo0 < v0) & (v0 < hi0) & (lo1 < v1) & (v1 < hi1)
+    let [r0, r1] = ranges;
+    r0.holds(v0) & r1.holds(v1)
 }
 
 /// [`strictly_below`] on magnitude bits.
