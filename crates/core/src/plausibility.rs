@@ -455,6 +455,69 @@ fn strictly_below(values: [f32; 2], max: [f32; 2]) -> bool {
     (v0.abs() < m0) & (v1.abs() < m1)
 }
 
+/// Whether a core has no FPU (ARM without the hard-float ABI: every `f32` operation is a library
+/// call): [`in_reach`] then tries its integer test first.
+const SOFT_FLOAT: bool = cfg!(all(target_arch = "arm", not(target_abi = "eabihf")));
+
+/// `|y − last| ≤ reach`, the jump check of an accepted step (a NaN is out of reach: the
+/// comparison is false). On a core without an FPU, [`surely_in_reach`] first (integers only,
+/// the same verdict where it answers); the `f32` subtraction and comparison only where it
+/// cannot tell.
+#[inline(always)]
+fn in_reach(y: f32, last: f32, reach: f32) -> bool {
+    if SOFT_FLOAT {
+        surely_in_reach(y, last, reach) || float_in_reach(y, last, reach)
+    } else {
+        (y - last).abs() <= reach
+    }
+}
+
+/// The `f32` jump test behind a call: inlined, the compiler computes the (cheap-looking)
+/// float operations before the integer test decides, i.e. always, as library calls.
+#[inline(never)]
+fn float_in_reach(y: f32, last: f32, reach: f32) -> bool {
+    (y - last).abs() <= reach
+}
+
+/// `true` only if `|y − last| ≤ reach` holds exactly, decided on the IEEE bits (no float
+/// operation); `false` where it cannot tell cheaply (a NaN or ±∞, a `reach` that is not a
+/// positive normal number, angles smaller in magnitude than `reach`, or a distance close to
+/// `reach`).
+///
+/// Every float between `last` and `y` has a magnitude of at most `m = max(|y|, |last|)`, so
+/// each of the `d = |key(y) − key(last)|` steps between neighbouring floats from one to the
+/// other (the ordering key of [`PlausibleBits`]) is at most one unit in the last place of `m`,
+/// `2^(e − 150)` with `e = max(exponent field of m, 1)` (the `−0`/`+0` step is 0). So
+/// `|y − last| ≤ d · 2^(e − 150)`, and `d ≤ n = ⌊reach / 2^(e − 150)⌋` (the significand of
+/// `reach` shifted right by `e` minus its exponent field) gives `|y − last| ≤ reach`. The
+/// rounded `f32` difference is then within `reach` too (rounding is monotonic and `reach` is
+/// a float), so the `f32` test accepts as well: the two never disagree on an accepted value.
+#[inline(always)]
+fn surely_in_reach(y: f32, last: f32, reach: f32) -> bool {
+    let (y, last, reach) = (y.to_bits(), last.to_bits(), reach.to_bits());
+    let m = (y & 0x7FFF_FFFF).max(last & 0x7FFF_FFFF);
+    let reach_exponent = reach >> 23;
+    let e = (m >> 23).max(1);
+    // `m` finite; `reach` a positive normal float (sign clear, exponent field 1..=254);
+    // `reach`'s significand keeps at least one bit after the shift.
+    if m >= 0x7F80_0000
+        || reach_exponent.wrapping_sub(1) >= 254
+        || e < reach_exponent
+        || e - reach_exponent > 23
+    {
+        return false;
+    }
+    let n = ((reach & 0x007F_FFFF) | 0x0080_0000) >> (e - reach_exponent);
+    let (a, b) = (key(y), key(last));
+    // The exact distance of the keys (at most 2³² − 1).
+    let d = if a >= b {
+        (a as u32).wrapping_sub(b as u32)
+    } else {
+        (b as u32).wrapping_sub(a as u32)
+    };
+    d <= n
+}
+
 /// Noise and quantisation allowance of [`AngleSlew`], rad, added once to the reach. The
 /// fastest measured motion in the built-in scenarios is 3.8 rad/s on the TRMS (4 mrad per 1 ms
 /// period, against the 50 mrad of the rate bound) and, on the TRAS, the 0.2 rad output step of
@@ -570,9 +633,8 @@ impl AngleSlew {
             let [y0, y1] = measurement.angle;
             let [last0, last1] = *last;
             let [reach0, reach1] = self.reach_one;
-            // A NaN is out of reach (the comparison is false).
             let in_reach =
-                !inputs.angle | (((y0 - last0).abs() <= reach0) & ((y1 - last1).abs() <= reach1));
+                !inputs.angle | (in_reach(y0, last0, reach0) & in_reach(y1, last1, reach1));
             if in_reach & plausible {
                 // Already `Some`: only the angles change.
                 *last = measurement.angle;
@@ -814,6 +876,58 @@ mod tests {
                     rig.all_plausible(&r, &m, Inputs::ALL)
                 );
             }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::test_support::fuzz_config())]
+        /// The integer jump test never accepts what the `f32` test rejects: any bit patterns,
+        /// and moves of up to twice the reach from any angle of a rig's range.
+        #[test]
+        fn surely_in_reach_implies_the_float_test(
+            bits in proptest::array::uniform3(proptest::num::u32::ANY),
+            last in -30.0f32..30.0,
+            step in -0.2f32..0.2,
+            reach in 1e-3f32..0.1,
+        ) {
+            let [y, l, r] = bits.map(f32::from_bits);
+            for (y, l, r) in [(y, l, r), (last + step, last, reach), (y, l, reach)] {
+                if surely_in_reach(y, l, r) {
+                    proptest::prop_assert!((y - l).abs() <= r, "{y} {l} {r}");
+                }
+            }
+        }
+    }
+
+    /// The integer jump test answers (so the `f32` one is skipped on a core without an FPU)
+    /// for the moves of a running rig (the TRMS reach, 0.07 rad), and declines the cases it
+    /// cannot tell; where it declines, [`in_reach`] is the `f32` test. (A move into a smaller
+    /// binade counts the finer steps below the power of two at the coarser unit of the larger
+    /// magnitude, so moves close to the reach across a power of two are declined too: -1 to
+    /// -0.931 is.)
+    #[test]
+    fn surely_in_reach_answers_for_ordinary_moves() {
+        let reach = 0.05 + SLEW_MARGIN;
+        for last in [-25.0f32, -3.0, -1.0, -0.3, 0.1, 0.9, 1.5, 7.0, 25.0] {
+            for step in [0.0, 1e-6, 0.01, -0.03, 0.03] {
+                assert!(surely_in_reach(last + step, last, reach), "{last} {step}");
+            }
+            assert!(!surely_in_reach(last + 0.08, last, reach));
+            assert!(!surely_in_reach(last - 0.2, last, reach));
+        }
+        // Exactly the reach away: the float test accepts; the integer one may decline only.
+        let (y, l) = (1.0 + reach, 1.0);
+        assert_eq!(in_reach(y, l, reach), (y - l).abs() <= reach);
+        // Near zero (magnitudes below the reach), NaN, ±∞, a NaN or zero reach: no answer.
+        for (y, l, r) in [
+            (0.001, -0.001, reach),
+            (f32::NAN, 1.0, reach),
+            (1.0, f32::INFINITY, reach),
+            (1.0, 1.0, f32::NAN),
+            (1.0, 1.0, 0.0),
+        ] {
+            assert!(!surely_in_reach(y, l, r), "{y} {l} {r}");
+            assert_eq!(in_reach(y, l, r), (y - l).abs() <= r);
         }
     }
 
