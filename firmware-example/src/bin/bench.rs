@@ -26,6 +26,9 @@ use twinrotor_firmware::controllers;
 use twinrotor_firmware::qemu::exit;
 use twinrotor_runtime::Exit;
 
+#[path = "../fast_math.rs"]
+mod fast_math;
+
 /// Steps per batch.
 const STEPS: usize = 1000;
 /// Guest instructions per SysTick tick with `-icount shift=0` on mps2-an386.
@@ -223,6 +226,35 @@ fn main() -> ! {
         measure(&trms, |r, _| [math::cos(r.angle[0]), 0.0]),
         None,
     );
+
+    // Fast math (docs/fixed-point.md §Fast math): instructions per call on the same angles,
+    // and the largest error over ±RANGE.
+    {
+        use fast_math::*;
+        use twinrotor_core::scalar::{Q12_20, Scalar};
+        for (name, f) in F32_COSINES {
+            let (mean, _) = measure(&trms, |r, _| [f(r.angle[0]), 0.0]);
+            hprintln!(
+                "fast math f32 cos {:<10} {:>5} instructions/call, max error {} e-9",
+                name,
+                mean,
+                nano(max_error_f32(f))
+            );
+        }
+        for (name, f) in Q12_20_COSINES {
+            let (mean, _) = measure(&trms, |r, _| {
+                [f(Q12_20::from_f32(r.angle[0])).to_f32(), 0.0]
+            });
+            let (convert, _) = measure(&trms, |r, _| [Q12_20::from_f32(r.angle[0]).to_f32(), 0.0]);
+            hprintln!(
+                "fast math Q12.20 cos {:<7} {:>5} instructions/call ({} with the f32 conversions), max error {} e-9",
+                name,
+                mean.saturating_sub(convert),
+                mean,
+                nano(max_error_q12_20(f))
+            );
+        }
+    }
 
     exit(Exit::Done)
 }

@@ -25,6 +25,9 @@ use twinrotor_core::fuzzy::{FuzzyController, FuzzySystem};
 use twinrotor_core::lqr::LqrPid;
 use twinrotor_core::pid::CrossCoupledPid;
 use twinrotor_core::{Controller, Measurement, Reference};
+
+#[path = "../fast_math.rs"]
+mod fast_math;
 use twinrotor_firmware::qemu::exit;
 use twinrotor_runtime::Exit;
 
@@ -233,6 +236,33 @@ fn main() -> ! {
             "bench_m0 cos Q12.20 alone {} instructions",
             ticks(t1, t2).saturating_sub(ticks(t0, t1)) * INSTRUCTIONS_PER_TICK / STEPS as u32
         );
+    }
+    // Fast math (docs/fixed-point.md §Fast math): instructions per call on the same angles,
+    // and the largest error over ±RANGE.
+    {
+        use fast_math::*;
+        use twinrotor_core::scalar::{Q12_20, Scalar};
+        for (name, f) in F32_COSINES {
+            hprintln!(
+                "fast math f32 cos {:<10} {:>5} instructions/call, max error {} e-9",
+                name,
+                measure(&trms, |r, _| [f(r.angle[0]), 0.0]),
+                nano(max_error_f32(f))
+            );
+        }
+        for (name, f) in Q12_20_COSINES {
+            let with = measure(&trms, |r, _| {
+                [f(Q12_20::from_f32(r.angle[0])).to_f32(), 0.0]
+            });
+            let convert = measure(&trms, |r, _| [Q12_20::from_f32(r.angle[0]).to_f32(), 0.0]);
+            hprintln!(
+                "fast math Q12.20 cos {:<7} {:>5} instructions/call ({} with the f32 conversions), max error {} e-9",
+                name,
+                with.saturating_sub(convert),
+                with,
+                nano(max_error_q12_20(f))
+            );
+        }
     }
     hprintln!(
         "bench_m0 state bytes: fuzzy f32 {}, fuzzy fixed {}",
