@@ -264,6 +264,36 @@ fn main() -> ! {
             );
         }
     }
+    // What the fixed-point DILQRC step is made of (docs/fixed-point.md §Cost on an FPU-less
+    // core): one Q12.20 product, one sum, and the conversions of an input and a command.
+    {
+        use twinrotor_core::scalar::{Q12_20, Scalar};
+        let values: [(Q12_20, Q12_20); STEPS] = core::array::from_fn(|i| {
+            let (r, m) = &trms[i];
+            (Q12_20::from_f32(r.angle[0]), Q12_20::from_f32(m.angle[1]))
+        });
+        let per_op = |op: &dyn Fn(Q12_20, Q12_20) -> Q12_20| {
+            let t0 = now();
+            for (a, b) in &values {
+                black_box((black_box(*a), black_box(*b)));
+            }
+            let t1 = now();
+            for (a, b) in &values {
+                black_box(op(black_box(*a), black_box(*b)));
+            }
+            let t2 = now();
+            ticks(t1, t2).saturating_sub(ticks(t0, t1)) * INSTRUCTIONS_PER_TICK / STEPS as u32
+        };
+        hprintln!(
+            "bench_m0 Q12.20 product {} instructions, sum {} instructions (call included)",
+            per_op(&|a, b| a * b),
+            per_op(&|a, b| a + b)
+        );
+        hprintln!(
+            "bench_m0 f32 -> Q12.20 -> f32 {} instructions",
+            measure(&trms, |r, _| [Q12_20::from_f32(r.angle[0]).to_f32(), 0.0])
+        );
+    }
     hprintln!(
         "bench_m0 state bytes: fuzzy f32 {}, fuzzy fixed {}",
         size_of::<FuzzyController>(),
