@@ -264,8 +264,9 @@ fn main() -> ! {
             );
         }
     }
-    // What the fixed-point DILQRC step is made of (docs/fixed-point.md §Cost on an FPU-less
-    // core): one Q12.20 product, one sum, and the conversions of an input and a command.
+    // What the fixed-point DILQRC step is made of: one Q12.20 product, one sum, and the
+    // conversions of an input and a command.
+    // (docs/fixed-point.md §Cost on an FPU-less core)
     {
         use twinrotor_core::scalar::{Q12_20, Scalar};
         let values: [(Q12_20, Q12_20); STEPS] = core::array::from_fn(|i| {
