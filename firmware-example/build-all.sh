@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Build the firmware for both boards and every controller (release, LTO, thumbv7em-none-eabihf),
-# and the QEMU board's fuzzy firmware for the FPU-less cores (thumbv7m-none-eabi, Cortex-M3;
-# thumbv6m-none-eabi, Cortex-M0/M0+) in fixed point and in soft-float `f32`; check formatting
+# the QEMU board's firmware from the PIL tests' rig files (tests/rigs/), and the QEMU board's
+# fuzzy firmware for the FPU-less cores (thumbv7m-none-eabi, Cortex-M3; thumbv6m-none-eabi,
+# Cortex-M0/M0+) in fixed point and in soft-float `f32`; check formatting
 # and lints, and print flash/RAM use per build.
 #
 #   flash = .text + .rodata + .vector_table + .data (initial values)   RAM = .data + .bss
@@ -42,7 +43,15 @@ for build in "${builds[@]}"; do
     report+=("$(printf '%-20s %-12s %-12s %8d %8d' "$target" "$board" "$controller" \
         $((text + data)) $((data + bss)))")
 done
+# The test suite's rig files (tests/rigs/), built as the PIL tests build them
+# (`twinrotor_sim::pil::firmware::build_qemu_firmware_from`: the file's real path in
+# TWINROTOR_RIG and the `rig-file` feature), so that the tests find them built.
 target=$m4f
+for build in "lqr heavier-trms" "dilqr exported-tras" "fuzzy lighter-trms"; do
+    read -r controller rig <<<"$build"
+    TWINROTOR_RIG="$(realpath "../tests/rigs/$rig.toml")" \
+        cargo_fw build --release --features "qemu,$controller,rig-file" --bin twinrotor-firmware
+done
 cargo_fw clippy --release --features qemu --bin bench -- -D warnings
 cargo_fw build --release --features qemu --bin bench
 target=thumbv6m-none-eabi

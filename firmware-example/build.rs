@@ -67,6 +67,11 @@ fn generate() -> Result<(), String> {
             Some((path, rig))
         }
     };
+    if custom.is_none() && std::env::var_os("CARGO_FEATURE_RIG_FILE").is_some() {
+        return Err(format!(
+            "the `rig-file` feature needs {RIG_VARIABLE} (the rig file to build from)"
+        ));
+    }
     let rig_of = |kind: PlantKind| match &custom {
         Some((path, rig)) if rig.kind() == kind => (rig.clone(), path.display().to_string()),
         _ => (

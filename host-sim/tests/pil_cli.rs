@@ -2,13 +2,48 @@
 //!
 //! The tests that start QEMU are `#[ignore]`d (they need `qemu-system-arm` and build the
 //! firmware): `cargo test -p twinrotor-sim --test pil_cli -- --ignored` (CI does).
+//!
+//! The runs of one test that do not depend on each other run in parallel, one per CPU
+//! ([`in_parallel`]): each run's QEMU and host process wait for each other in lockstep, so two
+//! runs on two cores take the time of one.
 
 use std::process::{Command, Output};
+use std::sync::Mutex;
 use std::time::Duration;
 
-use twinrotor_sim::controllers::ControllerKind;
-use twinrotor_sim::pil::firmware::build_qemu_firmware;
+use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware, build_qemu_firmware_on};
+use twinrotor_sim::pil::pin::CpuPin;
 use twinrotor_sim::pil::{Plan, QemuConfig, QemuPty};
+
+/// Run `jobs` on as many threads as there are CPUs, each thread pinned to a CPU of its own
+/// (the processes a job starts inherit it); the results in the order of `jobs`.
+fn in_parallel<T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + '_>>) -> Vec<T> {
+    let n = jobs.len();
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |c| c.get())
+        .min(n)
+        .max(1);
+    let queue = Mutex::new(jobs.into_iter().enumerate().collect::<Vec<_>>());
+    let results = Mutex::new(Vec::with_capacity(n));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                let _pin = CpuPin::this_thread();
+                loop {
+                    let next = queue.lock().unwrap().pop();
+                    let Some((i, job)) = next else { break };
+                    let result = job();
+                    results.lock().unwrap().push((i, result));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap();
+    assert_eq!(results.len(), n, "a job panicked");
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
 
 fn sim(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
@@ -74,56 +109,98 @@ fn run_sensor_encoder_rejects_options_the_runtime_fixes() {
     }
 }
 
+/// Every controller on its plant's default scenario, whole (`taskin-case1`: 80,001 periods;
+/// `tras-step`: 5,001): one of the TRMS scenarios the PIL tests choose
+/// (`tests/tests/pil.rs`, `TRMS_PIL_SCENARIOS`).
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_json_equals_run_sensor_encoder_json_for_every_controller() {
+    // Build first, one at a time (the builds share the firmware's target directory).
     for kind in ControllerKind::ALL {
-        let name = kind.name();
-        let pil = ok(&["pil", "--controller", name, "--json"]);
-        let encoder = ok(&["run", "--sensor", "encoder", "--controller", name, "--json"]);
+        build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"));
+    }
+    let jobs = ControllerKind::ALL
+        .into_iter()
+        .map(|kind| {
+            Box::new(move || {
+                let name = kind.name();
+                let pil = ok(&["pil", "--controller", name, "--json"]);
+                let encoder = ok(&["run", "--sensor", "encoder", "--controller", name, "--json"]);
+                (name, pil, encoder)
+            }) as Box<dyn FnOnce() -> _ + Send>
+        })
+        .collect();
+    for (name, pil, encoder) in in_parallel(jobs) {
         assert_eq!(pil, encoder, "{name}");
+    }
+}
+
+/// `hil --port` against the firmware's UART on QEMU's pseudo-terminal, the byte stream a board
+/// gives, for every controller: the JSON of `run --sensor encoder`, byte for byte. QEMU is not
+/// paused: the firmware repeats its Hello until `hil` opens the port. The pty moves about one
+/// byte per QEMU main-loop pass (3–4 ms per period measured, against 0.02–0.07 ms on the
+/// semihosting pipes), so each run is 301 periods: the `Hello` repeats, the arming, about 290
+/// armed exchanges and `Stop` on the UART path, whose bytes the same session code decodes as
+/// the pipes' frames; the whole scenarios run on the pipes (`pil`).
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn hil_port_on_qemus_pty_equals_run_sensor_encoder_for_every_controller() {
+    let builds: Vec<_> = ControllerKind::ALL
+        .into_iter()
+        .map(|kind| (kind, Arith::F32, Board::Mps2An386))
+        .map(|(kind, arith, board)| {
+            let elf = build_qemu_firmware_on(kind, arith, board).unwrap_or_else(|e| panic!("{e}"));
+            (kind, arith, board, elf)
+        })
+        .collect();
+    let jobs = builds
+        .into_iter()
+        .map(|(kind, arith, board, elf)| {
+            Box::new(move || {
+                let name = kind.name();
+                // 301 periods: 0.3 s at 1 ms (TRMS), 3 s at 10 ms (TRAS).
+                let duration = match kind.plant() {
+                    twinrotor_sim::scenario::PlantKind::Trms => "0.3",
+                    twinrotor_sim::scenario::PlantKind::Tras => "3",
+                };
+                let qemu = QemuConfig {
+                    board,
+                    ..QemuConfig::default()
+                };
+                let mut qemu = QemuPty::start(&qemu, &elf).unwrap();
+                std::thread::sleep(Duration::from_millis(300));
+                let common = ["--controller", name, "--duration", duration, "--json"];
+                // 5 s per frame: a shared machine can stall a run for longer than the default.
+                let port = ["hil", "--port", qemu.path(), "--timeout-ms", "5000"];
+                let hil = ok(&[&port[..], &common].concat());
+                let exit = qemu.wait_exit(Duration::from_secs(5));
+                let encoder = ok(&[&["run", "--sensor", "encoder"][..], &common].concat());
+                (format!("{name} ({})", arith.name()), hil, encoder, exit)
+            }) as Box<dyn FnOnce() -> _ + Send>
+        })
+        .collect();
+    for (name, hil, encoder, exit) in in_parallel(jobs) {
+        assert_eq!(hil, encoder, "{name}");
+        // `Stop{DONE}` ended the firmware normally.
+        assert_eq!(exit, Some(Some(0)), "{name}");
     }
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn hil_port_on_qemus_pty_equals_run_sensor_encoder() {
-    let elf = build_qemu_firmware(ControllerKind::Dilqr).unwrap_or_else(|e| panic!("{e}"));
-    // QEMU is not paused: the firmware repeats its Hello until `hil` opens the port.
-    let mut qemu = QemuPty::start(&QemuConfig::default(), &elf).unwrap();
-    std::thread::sleep(Duration::from_millis(300));
-    let hil = ok(&[
-        "hil",
-        "--port",
-        qemu.path(),
-        "--controller",
-        "dilqr",
-        "--json",
-    ]);
-    let encoder = ok(&[
-        "run",
-        "--sensor",
-        "encoder",
-        "--controller",
-        "dilqr",
-        "--json",
-    ]);
-    assert_eq!(hil, encoder);
-    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
-}
-
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_rig_equals_run_sensor_encoder_on_the_same_rig_file() {
-    // A lighter TRMS with another yaw encoder, as a user's rig file.
+    // A lighter TRMS with another yaw encoder, as a user's rig file: the test suite's file
+    // (`firmware-example/build-all.sh` builds the firmware from it, as `pil --rig` does).
     let rig = twinrotor_rig::Rig::paper(twinrotor_rig::PlantKind::Trms)
         .with_plant("m", 1.2)
         .unwrap();
     let mut rig = rig;
     rig.encoder.counts_per_rev = [4096, 2048];
-    let file = std::env::temp_dir().join(format!("twinrotor-pil-cli-{}.toml", std::process::id()));
-    std::fs::write(&file, rig.to_toml()).unwrap();
-    let path = file.to_str().unwrap();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/rigs/lighter-trms.toml"
+    );
+    assert_eq!(twinrotor_rig::Rig::read(path.as_ref()), Ok(rig), "{path}");
     let common = ["--controller", "fuzzy", "--duration", "5", "--json"];
     let pil = ok(&[&["pil", "--check", "--rig", path][..], &common].concat());
     let encoder = ok(&[&["run", "--sensor", "encoder", "--rig", path][..], &common].concat());
@@ -131,7 +208,6 @@ fn pil_rig_equals_run_sensor_encoder_on_the_same_rig_file() {
     // The file made a difference: the paper's rig gives another run.
     let paper = ok(&[&["run", "--sensor", "encoder"][..], &common].concat());
     assert_ne!(encoder, paper);
-    let _ = std::fs::remove_file(file);
 }
 
 /// The fixed-point fuzzy controller on the FPU-less board (Cortex-M3, `mps2-an385`, firmware

@@ -1,11 +1,13 @@
 //! Processor in the loop: the firmware (`firmware-example`, board `qemu`) on QEMU's emulated
 //! Cortex-M4F against the host plant.
 //!
-//! - Determinism: every controller on every scenario of its plant gives the same commands,
-//!   trajectory and report, bit for bit, in QEMU (`pil`, semihosting pipes) and through the
-//!   firmware runtime on the host (`run --sensor encoder`): the same `twinrotor-runtime` and
-//!   `twinrotor-core` code, IEEE `f32` on both. `hil` over QEMU's UART on a pseudo-terminal
-//!   gives the same as `pil` (the UART transport against the pipes).
+//! - Determinism: every controller gives the same commands, trajectory and report, bit for
+//!   bit, in QEMU (`pil`, semihosting pipes) and through the firmware runtime on the host
+//!   (`run --sensor encoder`): the same `twinrotor-runtime` and `twinrotor-core` code, IEEE
+//!   `f32` on both (fixed point on the Cortex-M3). The TRAS controllers run every TRAS
+//!   scenario; the TRMS ones the scenarios of [`TRMS_PIL_SCENARIOS`] (why they cover the others:
+//!   there). `hil` over QEMU's UART on a pseudo-terminal is compared with `run --sensor
+//!   encoder` for all four controllers in `host-sim/tests/pil_cli.rs`.
 //! - Rig files: firmware built from a modified rig (`TWINROTOR_RIG`, one of them written by
 //!   `export`) equals the firmware runtime on the host with the same rig, and differs from the
 //!   paper rig's.
@@ -26,12 +28,12 @@ use twinrotor_link::{ArmState, Faults, MAX_FRAME_LEN, Message, StatusReason, Sto
 use twinrotor_rig::{PlantKind as RigKind, Rig, paper_text};
 use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::pil::firmware::{
-    Board, build_qemu_bench, build_qemu_firmware, build_qemu_firmware_on,
+    Board, build_qemu_bench, build_qemu_firmware, build_qemu_firmware_from, build_qemu_firmware_on,
 };
 use twinrotor_sim::pil::lockstep::first_difference;
 use twinrotor_sim::pil::{
-    Answer, HostRuntime, PilError, Plan, QemuConfig, QemuPty, QemuTarget, QemuTransport, Status,
-    Target, Timeouts, handshake, summary,
+    Answer, HostRuntime, PilError, Plan, QemuConfig, QemuTarget, QemuTransport, Status, Target,
+    handshake, summary,
 };
 use twinrotor_sim::scenario;
 
@@ -54,21 +56,113 @@ fn elf(kind: ControllerKind) -> PathBuf {
     build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))
 }
 
-/// Run `kind` on every built-in scenario of its plant in QEMU (`pil`) and through the firmware
-/// runtime on the host (what `run --sensor encoder` runs); assert the same commands bit for bit,
-/// the same trajectory and the same report (the JSON both commands print).
-fn assert_pil_equals_encoder_run(kind: ControllerKind) {
-    require_qemu();
-    let firmware = elf(kind);
-    // The papers' scenarios and the closed-loop identification experiments.
+/// The closed-loop scenarios of `plant`: the papers' and the closed-loop identification
+/// experiments.
+fn closed_loop(plant: twinrotor_sim::scenario::PlantKind) -> Vec<scenario::Scenario> {
     let scenarios: Vec<_> = scenario::all()
         .into_iter()
-        .filter(|s| s.plant == kind.plant() && s.command.is_none())
+        .filter(|s| s.plant == plant && s.command.is_none())
         .collect();
     assert!(
         scenarios.len() >= 3,
         "every plant has at least three scenarios"
     );
+    scenarios
+}
+
+/// The TRMS scenarios that the TRMS controllers (fuzzy in `f32` and in fixed point, FF+LQR+PID)
+/// run in QEMU, bit for bit against the firmware runtime on the host: `taskin-case1`, the
+/// default scenario, through the CLI (`pil --json` and `pil --board mps2-an385 --arith fixed`,
+/// `host-sim/tests/pil_cli.rs`), `trms-prbs` here.
+///
+/// Why two of the six cover the others: the firmware runs the same code in every period of
+/// every scenario; a scenario only chooses the values that pass through it (references, and
+/// the plant's answer as encoder counts). What the values select is which side of a comparison
+/// they fall on: the command limit and the controller's saturation (flag `SATURATED`), the
+/// plausibility checks and the loop's fault latch (`INPUT`, `FAILSAFE`), the sign of each
+/// axis' command (the H-bridge direction, the fuzzy rules of either sign). The test
+/// [`trms_pil_scenarios_reach_every_flag_and_command_sign_of_all`] checks on the host that
+/// these two reach every flag and both command signs on both axes that any of the six reaches.
+/// The other four each take as long again in QEMU (40,001–80,001 periods at 1 kHz) and add no
+/// such case; the TRAS scenarios (10 ms, ≤ 10,001 periods) all run.
+const TRMS_PIL_SCENARIOS: [&str; 2] = ["taskin-case1", "trms-prbs"];
+
+/// The one of [`TRMS_PIL_SCENARIOS`] that runs in this file (the other in the CLI tests).
+const TRMS_PIL_SCENARIO_HERE: &str = "trms-prbs";
+
+/// What a run's commands reach: the fault flags raised, and per axis whether a command was
+/// below and above zero.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Reach {
+    flags: u8,
+    negative: [bool; 2],
+    positive: [bool; 2],
+}
+
+impl Reach {
+    fn of(answers: &[Answer]) -> Self {
+        answers.iter().fold(Self::default(), |mut r, a| {
+            r.flags |= a.faults.bits();
+            for (axis, u) in a.u.iter().enumerate() {
+                if let (Some(n), Some(p)) = (r.negative.get_mut(axis), r.positive.get_mut(axis)) {
+                    *n |= *u < 0.0;
+                    *p |= *u > 0.0;
+                }
+            }
+            r
+        })
+    }
+
+    fn union(self, other: Self) -> Self {
+        Self {
+            flags: self.flags | other.flags,
+            negative: [0, 1].map(|i| self.negative[i] || other.negative[i]),
+            positive: [0, 1].map(|i| self.positive[i] || other.positive[i]),
+        }
+    }
+}
+
+/// The premise of [`TRMS_PIL_SCENARIOS`], on the firmware runtime on the host (no QEMU): for
+/// each TRMS controller and number format, the two scenarios together reach every fault flag
+/// and both command signs per axis that all closed-loop TRMS scenarios reach together.
+#[test]
+fn trms_pil_scenarios_reach_every_flag_and_command_sign_of_all() {
+    for (kind, arith) in [
+        (ControllerKind::Fuzzy, Arith::F32),
+        (ControllerKind::Fuzzy, Arith::Fixed),
+        (ControllerKind::Lqr, Arith::F32),
+    ] {
+        let mut all = Reach::default();
+        let mut chosen = Reach::default();
+        for scenario in closed_loop(kind.plant()) {
+            let (_, run) = Plan::new(kind, Some(scenario.name), None)
+                .and_then(|p| p.with_arith(arith))
+                .and_then(|p| p.run_reference())
+                .unwrap_or_else(|e| panic!("{} on {}: {e}", kind.name(), scenario.name));
+            let reach = Reach::of(&run.answers);
+            eprintln!(
+                "{} ({}) on {}: {reach:?}",
+                kind.name(),
+                arith.name(),
+                scenario.name
+            );
+            all = all.union(reach);
+            if TRMS_PIL_SCENARIOS.contains(&scenario.name) {
+                chosen = chosen.union(reach);
+            }
+        }
+        assert_eq!(chosen, all, "{} ({})", kind.name(), arith.name());
+        assert_ne!(all.flags, 0, "the scenarios raise flags (SATURATED)");
+    }
+}
+
+/// Run `kind` on `scenarios` in QEMU (`pil`) and through the firmware runtime on the host
+/// (what `run --sensor encoder` runs); assert the same commands bit for bit, the same
+/// trajectory and the same report (the JSON both commands print).
+fn assert_pil_equals_encoder_run(kind: ControllerKind, scenarios: &[scenario::Scenario]) {
+    require_qemu();
+    let firmware = elf(kind);
+    assert!(!scenarios.is_empty());
     for scenario in scenarios {
         let name = scenario.name;
         let plan = Plan::new(kind, Some(name), None).unwrap();
@@ -122,7 +216,8 @@ fn assert_pil_equals_encoder_run(kind: ControllerKind) {
 /// The fixed-point fuzzy controller on QEMU's Cortex-M3 (`mps2-an385`, no FPU; firmware for
 /// thumbv7m-none-eabi with the `fixed` feature) against the firmware runtime on the host with
 /// the same controller (`run --sensor encoder --arith fixed`): the same commands, trajectory and
-/// report, bit for bit, on every TRMS scenario; and not the `f32` controller's commands.
+/// report, bit for bit, on [`TRMS_PIL_SCENARIO_HERE`] (the other of [`TRMS_PIL_SCENARIOS`] runs
+/// through the CLI); and not the `f32` controller's commands.
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
@@ -135,13 +230,8 @@ fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
         board,
         ..QemuConfig::default()
     };
-    let scenarios: Vec<_> = scenario::all()
-        .into_iter()
-        .filter(|s| s.plant == kind.plant() && s.command.is_none())
-        .collect();
-    assert!(scenarios.len() >= 3);
-    for scenario in scenarios {
-        let name = scenario.name;
+    {
+        let name = TRMS_PIL_SCENARIO_HERE;
         let plan = Plan::new(kind, Some(name), None)
             .unwrap()
             .with_arith(Arith::Fixed)
@@ -180,74 +270,40 @@ fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
     }
 }
 
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_fuzzy_equals_run_encoder_on_every_trms_scenario() {
-    assert_pil_equals_encoder_run(ControllerKind::Fuzzy);
+/// `kind` (a TRMS controller) on [`TRMS_PIL_SCENARIO_HERE`].
+fn assert_trms_pil_equals_encoder_run(kind: ControllerKind) {
+    let scenarios: Vec<_> = closed_loop(kind.plant())
+        .into_iter()
+        .filter(|s| s.name == TRMS_PIL_SCENARIO_HERE)
+        .collect();
+    assert_eq!(scenarios.len(), 1);
+    assert_pil_equals_encoder_run(kind, &scenarios);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn pil_lqr_equals_run_encoder_on_every_trms_scenario() {
-    assert_pil_equals_encoder_run(ControllerKind::Lqr);
+fn pil_fuzzy_equals_run_encoder_on_trms_prbs() {
+    assert_trms_pil_equals_encoder_run(ControllerKind::Fuzzy);
+}
+
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn pil_lqr_equals_run_encoder_on_trms_prbs() {
+    assert_trms_pil_equals_encoder_run(ControllerKind::Lqr);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_dilqr_equals_run_encoder_on_every_tras_scenario() {
-    assert_pil_equals_encoder_run(ControllerKind::Dilqr);
+    let kind = ControllerKind::Dilqr;
+    assert_pil_equals_encoder_run(kind, &closed_loop(kind.plant()));
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
-    assert_pil_equals_encoder_run(ControllerKind::Ccpid);
-}
-
-/// `hil` against the firmware's UART on QEMU's pseudo-terminal, the byte stream a board gives:
-/// the same run as `pil` (semihosting pipes), bit for bit. QEMU is not paused at start: the
-/// firmware repeats its Hello until the host answers.
-fn assert_hil_over_pty_equals_pil(kind: ControllerKind, scenario: &str, duration: f64) {
-    require_qemu();
-    let firmware = elf(kind);
-    let plan = Plan::new(kind, Some(scenario), Some(duration)).unwrap();
-    let (pil_report, pil) = plan
-        .run_qemu(Some(firmware.clone()), &QemuConfig::default())
-        .unwrap_or_else(|e| panic!("PIL run: {e}"));
-    let mut qemu = QemuPty::start(&QemuConfig::default(), &firmware).unwrap();
-    // Let QEMU run (and lose Hellos into the unopened terminal) before the host opens it.
-    std::thread::sleep(Duration::from_millis(300));
-    let timeouts = Timeouts {
-        hello: Duration::from_secs(5),
-        frame: Duration::from_secs(2),
-        close: Duration::ZERO,
-    };
-    let started = Instant::now();
-    let (hil_report, hil) = plan
-        .run_serial(qemu.path(), 921_600, timeouts)
-        .unwrap_or_else(|e| panic!("HIL run over {}: {e}", qemu.path()));
-    eprintln!(
-        "{} on {scenario}: HIL over a pty {} ({:.1} s)",
-        kind.name(),
-        summary(&hil),
-        started.elapsed().as_secs_f64()
-    );
-    assert_eq!(first_difference(&hil.answers, &pil.answers), None);
-    assert_eq!(hil.trajectory, pil.trajectory);
-    assert_eq!(
-        hil_report.to_json().to_string(),
-        pil_report.to_json().to_string()
-    );
-    // `Stop{DONE}` ended the firmware normally.
-    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
-}
-
-// The DILQRC on the TRAS step runs through `hil --port` itself in `host-sim/tests/pil_cli.rs`.
-#[test]
-#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
-fn hil_over_a_pty_equals_pil_fuzzy() {
-    // 5 s of Taskin case 1 (5,001 periods): the UART moves one byte per QEMU main-loop pass.
-    assert_hil_over_pty_equals_pil(ControllerKind::Fuzzy, "taskin-case1", 5.0);
+    let kind = ControllerKind::Ccpid;
+    assert_pil_equals_encoder_run(kind, &closed_loop(kind.plant()));
 }
 
 #[test]
@@ -552,15 +608,26 @@ fn scratch(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// Build the firmware from `rig`, run `kind` on `scenario` in QEMU and on the host replay of
-/// the same rig; assert equal command sequences, and that the rig changed them (against the
-/// host replay of the paper's rig): the numbers of the file reached the board.
-fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, rig: Rig) {
+/// The test suite's rig file `name` (`tests/rigs/`; `firmware-example/build-all.sh` builds the
+/// firmware from each, so that these tests find it built).
+fn test_rig(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("rigs")
+        .join(name)
+}
+
+/// Build the firmware from rig file `file`, run `kind` on `scenario` in QEMU and on the host
+/// replay of the same rig; assert equal command sequences, and that the rig changed them
+/// (against the host replay of the paper's rig): the numbers of the file reached the board.
+fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, file: &Path) {
     require_qemu();
+    let rig = Rig::read(file).unwrap_or_else(|e| panic!("{e}"));
     let plan = Plan::on_rig(kind, Some(scenario), Some(10.0), rig).unwrap();
     let started = Instant::now();
+    let firmware = build_qemu_firmware_from(kind, Arith::F32, Board::default(), file)
+        .unwrap_or_else(|e| panic!("{e}"));
     let (pil_report, pil) = plan
-        .run_qemu(None, &QemuConfig::default())
+        .run_qemu(Some(firmware), &QemuConfig::default())
         .unwrap_or_else(|e| panic!("PIL run of {} on its rig: {e}", kind.name()));
     eprintln!(
         "{} on a modified rig: PIL {} ({:.1} s including the firmware build)",
@@ -605,7 +672,15 @@ fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
     std::fs::write(&file, rig.update_toml(paper_text(RigKind::Trms)).unwrap()).unwrap();
     let rig = Rig::read(&file).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(rig.plant_get("m"), Ok(1.5));
-    assert_rig_reaches_the_firmware(ControllerKind::Lqr, "taskin-case1", rig);
+    // The suite's copy of that file is the one built (by build-all.sh) and run.
+    let committed = test_rig("heavier-trms.toml");
+    assert_eq!(
+        Rig::read(&committed),
+        Ok(rig),
+        "{} is not this rig",
+        committed.display()
+    );
+    assert_rig_reaches_the_firmware(ControllerKind::Lqr, "taskin-case1", &committed);
 }
 
 #[test]
@@ -645,5 +720,13 @@ fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
     .unwrap();
     let rig = Rig::read(&exported).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(rig.dilqr.as_ref().map(|d| d.vertical.r), Some(0.2));
-    assert_rig_reaches_the_firmware(ControllerKind::Dilqr, "tras-step", rig);
+    // The suite's copy of the exported file is the one built (by build-all.sh) and run.
+    let committed = test_rig("exported-tras.toml");
+    assert_eq!(
+        Rig::read(&committed),
+        Ok(rig),
+        "{} is not this rig",
+        committed.display()
+    );
+    assert_rig_reaches_the_firmware(ControllerKind::Dilqr, "tras-step", &committed);
 }

@@ -106,9 +106,20 @@ pub fn execute(args: &Args) -> Result<(), String> {
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
     let csv = super::hil::create_csv(args.csv.as_deref())?;
     let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
-    let result = plan.run_qemu_observed(args.firmware.clone(), &qemu, &mut |done| {
-        bar.set_position(done as u64)
-    });
+    // From `--rig FILE` the firmware is built from that file itself (as `TWINROTOR_RIG=FILE
+    // cargo build` builds it, and `build-all.sh` for the test suite's rigs).
+    let firmware = match (&args.firmware, &args.rig.rig) {
+        (Some(elf), _) => Some(elf.clone()),
+        (None, Some(file)) => {
+            crate::pil::qemu::probe(&qemu.program).map_err(|e| e.to_string())?;
+            Some(
+                crate::pil::firmware::build_qemu_firmware_from(kind, args.arith, args.board, file)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+        (None, None) => None,
+    };
+    let result = plan.run_qemu_observed(firmware, &qemu, &mut |done| bar.set_position(done as u64));
     bar.finish_and_clear();
     let (report, run) = result.map_err(|e| e.to_string())?;
     if !args.quiet {

@@ -124,8 +124,9 @@ pub fn build_qemu_firmware_on(
 }
 
 /// [`build_qemu_firmware_on`] from rig `rig`: the paper's rig builds as there; any other is
-/// written to `firmware-example/target/pil/rig-<hash>.toml` and handed to the build script in
-/// `TWINROTOR_RIG`, and the ELF's name ends in `-<hash>.elf`.
+/// written to `firmware-example/target/pil/rig-<hash>.toml` (left as it is when it already
+/// holds this rig, so that a built firmware stays fresh) and built from that file by
+/// [`build_qemu_firmware_from`].
 pub fn build_qemu_firmware_for(
     kind: ControllerKind,
     arith: Arith,
@@ -143,13 +144,36 @@ pub fn build_qemu_firmware_for(
     std::fs::create_dir_all(&pil)
         .map_err(|e| PilError::Build(format!("cannot create {}: {e}", pil.display())))?;
     let file = pil.join(format!("rig-{tag}.toml"));
-    std::fs::write(&file, text)
-        .map_err(|e| PilError::Build(format!("cannot write {}: {e}", file.display())))?;
+    if std::fs::read_to_string(&file).ok().as_deref() != Some(text.as_str()) {
+        std::fs::write(&file, text)
+            .map_err(|e| PilError::Build(format!("cannot write {}: {e}", file.display())))?;
+    }
+    build_qemu_firmware_from(kind, arith, board, &file)
+}
+
+/// [`build_qemu_firmware_on`] from the rig file `file`: its real path in `TWINROTOR_RIG`,
+/// with the firmware's `rig-file` feature (a build unit of its own: building it leaves the
+/// paper rig's build of the controller fresh, and the other way round); the ELF is
+/// [`qemu_elf_path_on`]'s name ending in `-<file stem>.elf`.
+///
+/// `firmware-example/build-all.sh` builds the test suite's rig files (`tests/rigs/`) by the same
+/// command, so that the PIL tests find them built.
+pub fn build_qemu_firmware_from(
+    kind: ControllerKind,
+    arith: Arith,
+    board: Board,
+    file: &Path,
+) -> Result<PathBuf, PilError> {
+    let file = std::fs::canonicalize(file)
+        .map_err(|e| PilError::Build(format!("rig file {}: {e}", file.display())))?;
+    let stem = file
+        .file_stem()
+        .map_or_else(|| "rig".into(), |s| s.to_string_lossy());
     let elf = qemu_elf_path_on(kind, arith, board).with_extension("");
-    let elf = PathBuf::from(format!("{}-{tag}.elf", elf.display()));
+    let elf = PathBuf::from(format!("{}-{stem}.elf", elf.display()));
     build(
         "twinrotor-firmware",
-        &features(kind, arith),
+        &format!("{},rig-file", features(kind, arith)),
         board.target(),
         &elf,
         Some(&file),
