@@ -7,10 +7,19 @@
 //! | motor direction             | GPIO push-pull   | PA8 (D7) first, PB10 (D6) second      |
 //! | encoder, first axis         | TIM3 encoder     | PA6 (D12) / PA7 (D11)                 |
 //! | encoder, second axis        | TIM4 encoder     | PB6 (D10) / PB7 (morpho CN7-21)       |
-//! | control-loop / watchdog IRQ | TIM5 update      | —                                     |
+//! | control-loop / session IRQ  | TIM5 update      | —                                     |
 //! | hardware watchdog (50 ms)   | IWDG, fed by TIM5 | —                                    |
-//! | link to the host, 921 600 Bd| USART2 + RX IRQ  | PA2 / PA3 (ST-LINK virtual COM port)  |
+//! | link to the host, 921 600 Bd| USART2 IRQ       | PA2 / PA3 (ST-LINK virtual COM port)  |
 //! | log                         | defmt over RTT   | SWD (probe-rs)                        |
+//!
+//! Interrupts: USART2 (priority 0, the highest) only moves bytes between the USART and two
+//! queues ([`Uart`]); TIM5 (priority 1) runs the session: it decodes the received bytes,
+//! answers frames, and on its timer's update runs the period (the control tick, the link
+//! watchdog). USART2 pends TIM5 when a frame ends, so frames are answered at once, not at the
+//! next period. The session never masks interrupts while it computes: USART2 preempts a tick,
+//! and the only critical sections are the queue hand-overs (a few queue operations, at most
+//! [`TX_CHUNK`] bytes: well under the 10.9 µs of one byte at 921 600 Bd), so the F401's USART,
+//! which holds one received byte and has no FIFO, is read before the next byte completes.
 //!
 //! Two builds:
 //! - **rig** (default): TIM5 runs the control loop at the controller's period on the encoders
@@ -18,8 +27,8 @@
 //!   reference the loop follows (their counts are ignored); the first tick on each measurement
 //!   answers it with its `Command` (command, flags, the measured angles): the telemetry.
 //! - **`hil`**: the host plant's counts replace the encoders; each `Measurement` runs one tick
-//!   in the USART2 interrupt (lockstep, like QEMU) and is answered with its `Command`; the
-//!   motor outputs are driven all the same. TIM5 is the link watchdog.
+//!   as soon as it is received (lockstep, like QEMU) and is answered with its `Command`; the
+//!   motor outputs are driven all the same. TIM5's period is the link watchdog.
 //!
 //! Safe state: the board starts **disarmed** (motors off, commands zero, no latched fault) and
 //! drives the motors only after the host's `Arm` (matching handshake, enough valid readings;
@@ -35,6 +44,7 @@ use core::cell::RefCell;
 
 use cortex_m::interrupt::Mutex;
 use defmt_rtt as _;
+use heapless::Deque;
 use panic_probe as _;
 use stm32f4xx_hal::gpio::{Output, PA8, PB10, PushPull};
 use stm32f4xx_hal::pac::{self, TIM2, TIM5, USART2, interrupt};
@@ -97,35 +107,83 @@ type Sensor = twinrotor_core::hw::EncoderPair<TimerEncoder<TIM3>, TimerEncoder<T
 #[cfg(feature = "hil")]
 type Sensor = LinkSensor;
 
-/// USART2 transmit half as the session's byte sink.
+/// USART2 and the byte queues between its interrupt and the session: all that the USART2
+/// handler touches, in critical sections of a few queue operations.
 ///
-/// Sending never waits: frames go into a queue that the USART2 interrupt drains one byte per
-/// TXE (transmit register empty) event, so no handler spins on the USART with interrupts
-/// masked. A frame that does not fit the queue is dropped whole (the host then times out on
-/// it rather than receiving half of it).
-struct Link {
+/// Sending never waits: frames go into `transmit`, which the USART2 interrupt drains one byte
+/// per TXE (transmit register empty) event. A frame that does not fit the queue is dropped
+/// whole (the host then times out on it rather than receiving half of it).
+struct Uart {
     tx: Tx<USART2>,
-    queue: heapless::Deque<u8, TX_QUEUE_LEN>,
-    /// Frames dropped because the queue was full.
+    rx: Rx<USART2>,
+    /// Bytes to send.
+    transmit: Deque<u8, TX_QUEUE_LEN>,
+    /// Bytes received, for the session; `None` where bytes were lost (an overrun, framing or
+    /// noise error, or a full queue).
+    received: Deque<Option<u8>, RX_QUEUE_LEN>,
+    /// Frames dropped because the transmit queue was full.
     dropped: u32,
 }
 
 /// Bytes the transmit queue holds: several of the longest frames.
 const TX_QUEUE_LEN: usize = 4 * twinrotor_link::MAX_FRAME_LEN;
 
-impl Link {
+/// Bytes the receive queue holds: several of the longest frames (the session empties it on
+/// every frame end and every period).
+const RX_QUEUE_LEN: usize = 4 * twinrotor_link::MAX_FRAME_LEN;
+
+/// Bytes queued for sending per critical section: a few hundred cycles at most, a fraction of
+/// a byte time at [`BAUD`].
+pub const TX_CHUNK: usize = 8;
+
+static UART: Mutex<RefCell<Option<Uart>>> = Mutex::new(RefCell::new(None));
+
+/// `f` on the UART in a critical section (`None` before it is set up).
+fn with_uart<R>(f: impl FnOnce(&mut Uart) -> R) -> Option<R> {
+    cortex_m::interrupt::free(|cs| UART.borrow(cs).borrow_mut().as_mut().map(f))
+}
+
+impl Uart {
     /// Move queued bytes into the USART while it can take them; stop the TXE interrupt once
     /// the queue is empty.
     fn drain(&mut self) {
         while self.tx.is_tx_empty() {
-            let Some(byte) = self.queue.pop_front() else {
+            let Some(byte) = self.transmit.pop_front() else {
                 self.tx.unlisten();
                 return;
             };
             let _ = self.tx.write(byte);
         }
     }
+
+    /// Move the received bytes into `received`; whether a frame ended (a delimiter, zero) or
+    /// bytes were lost, i.e. whether the session has work.
+    fn receive(&mut self) -> bool {
+        let mut wake = false;
+        loop {
+            let item = match self.rx.read() {
+                Ok(byte) => Some(byte),
+                Err(stm32f4xx_hal::nb::Error::WouldBlock) => break,
+                // Overrun, framing or noise error: bytes were lost, so was (part of) a frame.
+                Err(stm32f4xx_hal::nb::Error::Other(_)) => None,
+            };
+            wake |= item.is_none_or(|byte| byte == 0);
+            if self.received.push_back(item).is_err() {
+                // Full: the last entry now stands for the bytes lost.
+                if let Some(last) = self.received.back_mut() {
+                    *last = None;
+                }
+                wake = true;
+            }
+        }
+        wake
+    }
 }
+
+/// The session's byte sink: [`TX_CHUNK`] bytes per critical section into the UART's transmit
+/// queue. Only the session (TIM5) adds to the queue and the USART2 interrupt only takes from
+/// it, so room checked once stays.
+struct Link;
 
 impl Serial for Link {
     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
@@ -134,25 +192,34 @@ impl Serial for Link {
     }
 
     fn write_all(&mut self, bytes: &[u8]) {
-        if self.queue.capacity() - self.queue.len() < bytes.len() {
-            self.dropped = self.dropped.saturating_add(1);
+        let fits = with_uart(|u| {
+            let fits = u.transmit.capacity() - u.transmit.len() >= bytes.len();
+            if !fits {
+                u.dropped = u.dropped.saturating_add(1);
+            }
+            fits
+        });
+        if fits != Some(true) {
             return;
         }
-        for &byte in bytes {
-            let _ = self.queue.push_back(byte);
-        }
-        self.drain();
-        if !self.queue.is_empty() {
-            self.tx.listen();
+        for chunk in bytes.chunks(TX_CHUNK) {
+            with_uart(|u| {
+                for &byte in chunk {
+                    let _ = u.transmit.push_back(byte);
+                }
+                u.drain();
+                if !u.transmit.is_empty() {
+                    u.tx.listen();
+                }
+            });
         }
     }
 }
 
-/// Everything the two interrupt handlers share.
+/// The session's state: owned by the TIM5 handler once it runs (handed over in [`BOARD`]).
 struct Board {
     session: Session<Sensor, Selected, Motors>,
     link: Link,
-    rx: Rx<USART2>,
     decoder: FrameDecoder,
     tick_timer: CounterHz<TIM5>,
     /// Fed by every TIM5 period: if the loop interrupt stops running (a hang, an interrupt
@@ -192,15 +259,9 @@ const LOG_EVERY_MS: u32 = 100;
 #[cfg(feature = "standalone")]
 const DEBOUNCE_MS: u32 = 20;
 
-static BOARD: Mutex<RefCell<Option<Board>>> = Mutex::new(RefCell::new(None));
-
-fn with_board(f: impl FnOnce(&mut Board)) {
-    cortex_m::interrupt::free(|cs| {
-        if let Some(board) = BOARD.borrow(cs).borrow_mut().as_mut() {
-            f(board);
-        }
-    });
-}
+/// The session's state from `run` to the TIM5 handler's first call, which takes it: a
+/// reference, so that the state itself is stored once (in `run`'s `singleton!`).
+static BOARD: Mutex<RefCell<Option<&'static mut Board>>> = Mutex::new(RefCell::new(None));
 
 impl Board {
     /// One control tick on the latest reference. The command goes back to the host if this
@@ -297,10 +358,12 @@ impl Board {
         let _ = self.session.stop_motors();
         if let Some(reason) = exit.stop_reason() {
             send(&mut self.link, &Message::Stop { reason });
-            // Interrupts are masked here: drain the queue by polling (a few frames at most).
-            while !self.link.queue.is_empty() {
-                self.link.drain();
-            }
+            // Send it out before the reset (a few frames at most; USART2 drains it too).
+            while with_uart(|u| {
+                u.drain();
+                !u.transmit.is_empty()
+            }) == Some(true)
+            {}
         }
         defmt::info!("session ended: {}", exit);
         cortex_m::peripheral::SCB::sys_reset()
@@ -336,56 +399,80 @@ impl Board {
     }
 }
 
-/// Loop period (rig) or watchdog (HIL).
-#[interrupt]
-fn TIM5() {
-    with_board(|board| {
-        let _ = board.tick_timer.wait(); // clear the update flag
-        board.watchdog.feed();
-        board.ticks_since_measurement = board.ticks_since_measurement.saturating_add(1);
+impl Board {
+    /// One run of the session: the frames received so far, then the period if the timer's
+    /// update is due (a run that USART2 pended for a frame has none).
+    fn serve(&mut self) {
+        while let Some(item) = with_uart(|u| u.received.pop_front()).flatten() {
+            match item {
+                Some(byte) => {
+                    if let Some(frame) = self.decoder.push(byte) {
+                        self.on_frame(frame);
+                    }
+                }
+                None => self.on_frame(Err(LinkError::Truncated)),
+            }
+        }
+        if self.tick_timer.wait().is_ok() {
+            self.period();
+        }
+    }
+
+    /// The period: the watchdogs, `Hello` repeats and (rig, standalone) the control tick.
+    fn period(&mut self) {
+        self.watchdog.feed();
+        self.ticks_since_measurement = self.ticks_since_measurement.saturating_add(1);
         // The rig's readings come from its encoders, not from the link: while it is not
         // armed, a late measurement does not reset its count of valid readings (a USB serial
         // round trip is about one 1 ms period, so arming would never get its readings in a
         // row). While armed, and always in HIL, each whole period without one counts.
         // Standalone: no link, nothing to lose.
         let counts_loss = !cfg!(feature = "standalone")
-            && (cfg!(feature = "hil") || board.session.arming().motors_enabled());
-        if board.ticks_since_measurement > 1 && counts_loss {
+            && (cfg!(feature = "hil") || self.session.arming().motors_enabled());
+        if self.ticks_since_measurement > 1 && counts_loss {
             // A whole period without a measurement (link loss past the limit: failsafe).
-            board.session.periods_lost(1);
-            board.log_state();
+            self.session.periods_lost(1);
+            self.log_state();
         }
-        if !board.answered && board.ticks_since_measurement % HELLO_REPEAT_TICKS == 0 {
-            let hello = board.session.hello();
-            send(&mut board.link, &hello);
+        if !self.answered
+            && self
+                .ticks_since_measurement
+                .is_multiple_of(HELLO_REPEAT_TICKS)
+        {
+            let hello = self.session.hello();
+            send(&mut self.link, &hello);
         }
         #[cfg(not(any(feature = "hil", feature = "standalone")))]
-        board.tick();
+        self.tick();
         #[cfg(feature = "standalone")]
-        board.standalone_tick();
-    });
+        self.standalone_tick();
+    }
 }
 
-/// Link receive: every byte goes to the frame decoder.
+/// The session: the loop period (rig, standalone) or link watchdog (HIL) on the timer's
+/// update, and the frames USART2 hands over. Interrupts stay enabled: USART2 preempts it.
+#[interrupt]
+fn TIM5() {
+    static mut SESSION: Option<&'static mut Board> = None;
+    if SESSION.is_none() {
+        *SESSION = cortex_m::interrupt::free(|cs| BOARD.borrow(cs).take());
+    }
+    if let Some(board) = SESSION.as_mut() {
+        board.serve();
+    }
+}
+
+/// The link's bytes in and out; pends the session (TIM5) when a frame has ended.
 #[interrupt]
 fn USART2() {
-    with_board(|board| {
-        board.link.drain();
-        loop {
-            match board.rx.read() {
-                Ok(byte) => {
-                    if let Some(frame) = board.decoder.push(byte) {
-                        board.on_frame(frame);
-                    }
-                }
-                Err(stm32f4xx_hal::nb::Error::WouldBlock) => break,
-                // Overrun, framing or noise error: bytes were lost, so was (part of) a frame.
-                Err(stm32f4xx_hal::nb::Error::Other(_)) => {
-                    board.on_frame(Err(LinkError::Truncated))
-                }
-            }
-        }
+    let wake = with_uart(|u| {
+        let wake = u.receive();
+        u.drain();
+        wake
     });
+    if wake == Some(true) {
+        cortex_m::peripheral::NVIC::pend(pac::Interrupt::TIM5);
+    }
 }
 
 fn limit(value: f32) -> CommandLimit {
@@ -397,6 +484,9 @@ pub fn run() -> ! {
     let rig: &Rig = &SELECTED_RIG;
     let Some(dp) = pac::Peripherals::take() else {
         panic!("peripherals taken twice")
+    };
+    let Some(mut core_peripherals) = cortex_m::Peripherals::take() else {
+        panic!("core peripherals taken twice")
     };
     let mut rcc = dp.RCC.freeze(Config::hsi().sysclk(84.MHz()));
     let gpioa = dp.GPIOA.split(&mut rcc);
@@ -457,11 +547,16 @@ pub fn run() -> ! {
     if host {
         rx.listen();
     }
-    let mut link = Link {
-        tx,
-        queue: heapless::Deque::new(),
-        dropped: 0,
-    };
+    cortex_m::interrupt::free(|cs| {
+        UART.borrow(cs).replace(Some(Uart {
+            tx,
+            rx,
+            transmit: Deque::new(),
+            received: Deque::new(),
+            dropped: 0,
+        }))
+    });
+    let mut link = Link;
     if host {
         send(&mut link, &session.hello());
     }
@@ -479,7 +574,6 @@ pub fn run() -> ! {
     let board = Board {
         session,
         link,
-        rx,
         decoder: FrameDecoder::new(),
         tick_timer,
         watchdog,
@@ -498,6 +592,9 @@ pub fn run() -> ! {
             uptime: 0,
         },
     };
+    let Some(board) = cortex_m::singleton!(: Board = board) else {
+        panic!("board set up twice")
+    };
     cortex_m::interrupt::free(|cs| BOARD.borrow(cs).replace(Some(board)));
     defmt::info!(
         "twinrotor firmware: {} at {} us, link on USART2 at {} Bd",
@@ -505,8 +602,17 @@ pub fn run() -> ! {
         rig.period_us,
         BAUD
     );
-    // SAFETY: the handlers only touch `BOARD`, which is initialised above.
+    // USART2 above TIM5 (lower number, higher priority; the F401 uses the upper 4 bits): a
+    // byte is read while the session computes.
+    // SAFETY: the handlers only touch `BOARD` and `UART`, both initialised above; changing
+    // priorities before unmasking breaks no critical section (none relies on priorities).
     unsafe {
+        core_peripherals
+            .NVIC
+            .set_priority(pac::Interrupt::USART2, 0x00);
+        core_peripherals
+            .NVIC
+            .set_priority(pac::Interrupt::TIM5, 0x10);
         #[cfg(not(feature = "standalone"))]
         cortex_m::peripheral::NVIC::unmask(pac::Interrupt::USART2);
         cortex_m::peripheral::NVIC::unmask(pac::Interrupt::TIM5);
