@@ -38,14 +38,24 @@ pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
     CrossCoupledPid::new(TRAS.period_s, CCPID)
 }
 
-/// The arming checksum of the rig constants (for the fuzzy, FF+LQR+PID and CCPIDC builds).
+/// The number format of this build's controller (the `fixed` feature), part of the arming
+/// checksum: a host predicting `f32` cannot arm a fixed-point build, nor the other way round.
+pub const ARITHMETIC: twinrotor_runtime::Arithmetic = if cfg!(feature = "fixed") {
+    twinrotor_runtime::Arithmetic::Fixed
+} else {
+    twinrotor_runtime::Arithmetic::F32
+};
+
+/// The arming checksum of the rig constants and [`ARITHMETIC`] (for the fuzzy, FF+LQR+PID and
+/// CCPIDC builds).
 pub fn rig_checksum(rig: &crate::config::Rig) -> u32 {
-    twinrotor_runtime::config_checksum(rig)
+    twinrotor_runtime::config_checksum(rig, ARITHMETIC)
 }
 
-/// The arming checksum of the TRAS constants and the DILQRC gains designed from the rig file.
+/// The arming checksum of the TRAS constants, the DILQRC gains designed from the rig file and
+/// [`ARITHMETIC`].
 pub fn dilqr_checksum() -> u32 {
-    twinrotor_runtime::dilqr_config_checksum(&TRAS, &DILQR.planes)
+    twinrotor_runtime::dilqr_config_checksum(&TRAS, &DILQR.planes, ARITHMETIC)
 }
 
 macro_rules! select {

@@ -306,6 +306,53 @@ fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
     assert_pil_equals_encoder_run(kind, &closed_loop(kind.plant()));
 }
 
+/// A host predicting `f32` is refused by a fixed-point firmware of the same controller and rig
+/// (the number format is part of the arming checksum), with the reason; the host predicting
+/// fixed point arms it. On the firmware runtime on the host (no QEMU).
+#[test]
+fn a_fixed_point_runtime_refuses_a_host_predicting_f32() {
+    let kind = ControllerKind::Fuzzy;
+    let rig = twinrotor_sim::rig::paper(kind.plant());
+    let fixed = || HostRuntime::for_rig_arith(kind, Arith::Fixed, &rig).unwrap();
+    let plan = Plan::new(kind, None, Some(0.1)).unwrap();
+    let error = plan.run(&mut fixed()).unwrap_err().to_string();
+    assert!(
+        error.contains("refused to arm: rig/gains checksum mismatch")
+            && error.contains("another number format (f32 or fixed point"),
+        "{error}"
+    );
+    let plan = plan.with_arith(Arith::Fixed).unwrap();
+    assert!(plan.run(&mut fixed()).is_ok());
+    // And the other way round: an f32 firmware refuses a host predicting fixed point.
+    let mut f32_runtime = HostRuntime::for_rig_arith(kind, Arith::F32, &rig).unwrap();
+    assert!(plan.run(&mut f32_runtime).is_err());
+}
+
+/// The same refusal by the fixed-point firmware itself, on QEMU's Cortex-M3.
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn a_fixed_point_firmware_refuses_a_host_predicting_f32() {
+    require_qemu();
+    let kind = ControllerKind::Fuzzy;
+    let board = Board::Mps2An385;
+    let firmware =
+        build_qemu_firmware_on(kind, Arith::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
+    let qemu = QemuConfig {
+        board,
+        ..QemuConfig::default()
+    };
+    let plan = Plan::new(kind, None, Some(0.1)).unwrap();
+    let error = plan
+        .run_qemu(Some(firmware), &qemu)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("refused to arm: rig/gains checksum mismatch")
+            && error.contains("another number format (f32 or fixed point"),
+        "{error}"
+    );
+}
+
 #[test]
 fn missing_qemu_is_a_clear_error() {
     let plan = Plan::new(ControllerKind::Dilqr, None, Some(0.1)).unwrap();
@@ -434,7 +481,7 @@ enum Reply {
 /// a gap of 60 periods (more than the 50 the firmware tolerates), an `Arm` refused in failsafe,
 /// `Disarm`, fresh readings and `Arm` again.
 fn link_loss_script(target: &mut dyn Target, kind: ControllerKind) -> Vec<Reply> {
-    let handshake = handshake(kind, &twinrotor_sim::rig::paper(kind.plant())).unwrap();
+    let handshake = handshake(kind, Arith::F32, &twinrotor_sim::rig::paper(kind.plant())).unwrap();
     let mut replies = Vec::new();
     let mut seq = 0;
     let send = |target: &mut dyn Target, msg: Message, replies: &mut Vec<Reply>| {

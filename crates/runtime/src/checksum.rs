@@ -1,11 +1,32 @@
-//! The configuration checksum of the arming handshake: FNV-1a (32 bit) over the rig constants
-//! and the controller's exported gains, so that a host armed for another rig file or another
-//! gain set is refused.
+//! The configuration checksum of the arming handshake: FNV-1a (32 bit) over the rig constants,
+//! the controller's exported gains and its number format, so that a host armed for another rig
+//! file, another gain set or another arithmetic (`f32` against fixed point) is refused.
 
 use twinrotor_core::Plausibility;
 use twinrotor_core::dilqr::PlaneGains;
 
 use crate::rig::Rig;
+
+/// The number format the controller computes in. Both formats run the same rig and gains but
+/// command differently (`docs/fixed-point.md`), so a host predicting one must not arm a
+/// firmware built for the other: the format is part of the checksum.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Arithmetic {
+    /// IEEE `f32`.
+    F32,
+    /// Fixed point (the firmware's `fixed` feature).
+    Fixed,
+}
+
+impl Arithmetic {
+    /// The word the checksum adds for this format (ASCII "f32 " and "fixd").
+    pub const fn word(self) -> u32 {
+        match self {
+            Self::F32 => u32::from_le_bytes(*b"f32 "),
+            Self::Fixed => u32::from_le_bytes(*b"fixd"),
+        }
+    }
+}
 
 /// FNV-1a over 32-bit words, little-endian bytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +79,11 @@ impl Checksum {
             .floats(&p.reference_rate)
     }
 
+    /// Add the controller's number format.
+    pub fn arithmetic(self, arithmetic: Arithmetic) -> Self {
+        self.word(arithmetic.word())
+    }
+
     /// Add exported DILQRC gains (both planes).
     pub fn plane_gains(self, planes: &[PlaneGains; 2]) -> Self {
         planes.iter().fold(self, |c, g| {
@@ -77,15 +103,19 @@ impl Checksum {
     }
 }
 
-/// The checksum of `rig` alone (controllers whose gains are `twinrotor-core` constants, the
-/// same code on both ends).
-pub fn config_checksum(rig: &Rig) -> u32 {
-    Checksum::new().rig(rig).finish()
+/// The checksum of `rig` and the number format (controllers whose gains are `twinrotor-core`
+/// constants, the same code on both ends).
+pub fn config_checksum(rig: &Rig, arithmetic: Arithmetic) -> u32 {
+    Checksum::new().rig(rig).arithmetic(arithmetic).finish()
 }
 
-/// The checksum of `rig` and exported DILQRC gains.
-pub fn dilqr_config_checksum(rig: &Rig, planes: &[PlaneGains; 2]) -> u32 {
-    Checksum::new().rig(rig).plane_gains(planes).finish()
+/// The checksum of `rig`, exported DILQRC gains and the number format.
+pub fn dilqr_config_checksum(rig: &Rig, planes: &[PlaneGains; 2], arithmetic: Arithmetic) -> u32 {
+    Checksum::new()
+        .rig(rig)
+        .plane_gains(planes)
+        .arithmetic(arithmetic)
+        .finish()
 }
 
 #[cfg(test)]
@@ -109,19 +139,30 @@ mod tests {
 
     #[test]
     fn every_rig_constant_changes_the_checksum() {
-        let base = config_checksum(&TRMS);
-        assert_ne!(base, config_checksum(&TRAS));
+        let base = config_checksum(&TRMS, Arithmetic::F32);
+        assert_ne!(base, config_checksum(&TRAS, Arithmetic::F32));
         let mut rig = TRMS;
         rig.limits[1] = 15.000_001;
-        assert_ne!(config_checksum(&rig), base);
+        assert_ne!(config_checksum(&rig, Arithmetic::F32), base);
         let mut rig = TRMS;
         rig.rate_time_constant_s = 0.021;
-        assert_ne!(config_checksum(&rig), base);
+        assert_ne!(config_checksum(&rig, Arithmetic::F32), base);
         let mut rig = TRMS;
         rig.plausibility.rate[0] *= 2.0;
-        assert_ne!(config_checksum(&rig), base);
+        assert_ne!(config_checksum(&rig, Arithmetic::F32), base);
         let mut rig = TRMS;
         rig.max_angle_step[0] = 0.2;
-        assert_ne!(config_checksum(&rig), base);
+        assert_ne!(config_checksum(&rig, Arithmetic::F32), base);
+    }
+
+    #[test]
+    fn the_number_format_changes_the_checksum() {
+        for rig in [TRMS, TRAS] {
+            assert_ne!(
+                config_checksum(&rig, Arithmetic::F32),
+                config_checksum(&rig, Arithmetic::Fixed)
+            );
+        }
+        assert_ne!(Arithmetic::F32.word(), Arithmetic::Fixed.word());
     }
 }

@@ -38,7 +38,7 @@ pub mod session;
 mod tests;
 
 pub use arming::{Arming, ArmingConfig, Handshake};
-pub use checksum::{config_checksum, dilqr_config_checksum};
+pub use checksum::{Arithmetic, config_checksum, dilqr_config_checksum};
 pub use rig::{Rig, TRAS, TRMS};
 pub use sensor::{Latch, LatchCounts, LinkSensor};
 pub use session::{Exit, Gate, NoMotors, Received, Serial, Session, run_link, send};

@@ -118,7 +118,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         args.duration,
         rig,
     )?;
-    let handshake = handshake(kind, &plan.rig).map_err(|e| e.to_string())?;
+    let handshake = handshake(kind, plan.arith, &plan.rig).map_err(|e| e.to_string())?;
     if !args.quiet && has_disturbance(&plan.scenario) {
         eprintln!(
             "board: scenario '{}' has disturbances; only its references are sent to the board",

@@ -85,6 +85,15 @@ pub fn arm(
         match (status.state, status.reason) {
             (ArmState::Armed, _) => return Ok(seq + 1),
             (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS) => {}
+            (state, StatusReason::CHECKSUM_MISMATCH) => {
+                return Err(PilError::Protocol(format!(
+                    "the firmware refused to arm: {} (state {state:?}): it was built from another \
+                     rig file, other gains or another number format (f32 or fixed point, \
+                     `--arith`) than the host predicts; rebuild or reflash it for this \
+                     controller, rig and number format",
+                    StatusReason::CHECKSUM_MISMATCH.as_str()
+                )));
+            }
             (state, reason) => {
                 return Err(PilError::Protocol(format!(
                     "the firmware refused to arm: {} (state {state:?}); rebuild or reflash it for \

@@ -39,8 +39,8 @@ pub use error::PilError;
 pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
 pub use runtime::{
-    HostRuntime, config_checksum, controller_id, controller_kind, firmware_rig, handshake,
-    runtime_rig,
+    HostRuntime, arithmetic, config_checksum, controller_id, controller_kind, firmware_rig,
+    handshake, runtime_rig,
 };
 pub use target::{LinkTarget, Timeouts};
 
@@ -148,7 +148,7 @@ impl Plan {
         target: &mut dyn Target,
         progress: &mut dyn FnMut(usize),
     ) -> Result<(RunReport, LockstepRun), PilError> {
-        let handshake = handshake(self.controller, &self.rig)?;
+        let handshake = handshake(self.controller, self.arith, &self.rig)?;
         let plant = self.controller.plant();
         let run = match plant {
             PlantKind::Trms => lockstep::run_lockstep(

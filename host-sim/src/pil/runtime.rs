@@ -11,7 +11,8 @@ use std::num::NonZeroU32;
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
 use twinrotor_runtime::{
-    ArmingConfig, Exit, Handshake, LatchCounts, LinkSensor, NoMotors, Received, Rig, Session,
+    Arithmetic, ArmingConfig, Exit, Handshake, LatchCounts, LinkSensor, NoMotors, Received, Rig,
+    Session,
 };
 
 use super::error::PilError;
@@ -63,38 +64,59 @@ pub fn controller_kind(id: ControllerId) -> ControllerKind {
     }
 }
 
-/// The arming checksum of the firmware built for `kind` from rig file `rig`: its constants,
-/// and for the DILQRC the gains its build script designs at the rig's period (the host designs
-/// the same, bit for bit).
-pub fn config_checksum(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<u32, PilError> {
-    checksum_of(kind, &runtime_rig(rig), || {
+/// The runtime's name of a number format (what the arming checksum covers).
+pub fn arithmetic(arith: Arith) -> Arithmetic {
+    match arith {
+        Arith::F32 => Arithmetic::F32,
+        Arith::Fixed => Arithmetic::Fixed,
+    }
+}
+
+/// The arming checksum of the firmware built for `kind` in `arith` from rig file `rig`: its
+/// constants, its number format, and for the DILQRC the gains its build script designs at the
+/// rig's period (the host designs the same, bit for bit).
+pub fn config_checksum(
+    kind: ControllerKind,
+    arith: Arith,
+    rig: &twinrotor_rig::Rig,
+) -> Result<u32, PilError> {
+    checksum_of(kind, arith, &runtime_rig(rig), || {
         controllers::dilqr_config(rig, rig.control.period_s).map(|c| c.planes)
     })
 }
 
-/// The checksum of runtime constants `rig` with the DILQRC planes from `planes` (called for
-/// the DILQRC only).
+/// The checksum of runtime constants `rig` in `arith` with the DILQRC planes from `planes`
+/// (called for the DILQRC only).
 fn checksum_of(
     kind: ControllerKind,
+    arith: Arith,
     rig: &Rig,
     planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], String>,
 ) -> Result<u32, PilError> {
+    let arith = arithmetic(arith);
     Ok(match kind {
-        ControllerKind::Dilqr => {
-            twinrotor_runtime::dilqr_config_checksum(rig, &planes().map_err(PilError::Config)?)
-        }
+        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(
+            rig,
+            &planes().map_err(PilError::Config)?,
+            arith,
+        ),
         ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
-            twinrotor_runtime::config_checksum(rig)
+            twinrotor_runtime::config_checksum(rig, arith)
         }
     })
 }
 
-/// What the host sends in `Arm` for the firmware built for `kind` from rig file `rig`.
-pub fn handshake(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Handshake, PilError> {
+/// What the host sends in `Arm` for the firmware built for `kind` in `arith` from rig file
+/// `rig`.
+pub fn handshake(
+    kind: ControllerKind,
+    arith: Arith,
+    rig: &twinrotor_rig::Rig,
+) -> Result<Handshake, PilError> {
     Ok(Handshake::new(
         controller_id(kind),
         runtime_rig(rig).period_us,
-        config_checksum(kind, rig)?,
+        config_checksum(kind, arith, rig)?,
     ))
 }
 
@@ -144,7 +166,7 @@ impl HostRuntime {
         // on it, and the build script designs at the same.
         let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)
             .map_err(PilError::Config)?;
-        let checksum = config_checksum(kind, rig)?;
+        let checksum = config_checksum(kind, arith, rig)?;
         Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
     }
 
@@ -154,7 +176,7 @@ impl HostRuntime {
         let plant = kind.plant();
         let controller =
             controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
-        let checksum = checksum_of(kind, rig, || {
+        let checksum = checksum_of(kind, Arith::F32, rig, || {
             controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
         })?;
         Self::with_parts(kind, controller, rig, checksum)
