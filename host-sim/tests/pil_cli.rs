@@ -136,7 +136,8 @@ fn pil_json_equals_run_sensor_encoder_json_for_every_controller() {
 }
 
 /// `hil --port` against the firmware's UART on QEMU's pseudo-terminal, the byte stream a board
-/// gives, for every controller: the JSON of `run --sensor encoder`, byte for byte. QEMU is not
+/// gives, for every controller (and `hil --arith fixed` for the fixed-point fuzzy controller on
+/// the Cortex-M3): the JSON of `run --sensor encoder`, byte for byte. QEMU is not
 /// paused: the firmware repeats its Hello until `hil` opens the port. The pty moves about one
 /// byte per QEMU main-loop pass (3–4 ms per period measured, against 0.02–0.07 ms on the
 /// semihosting pipes), so each run is 301 periods: the `Hello` repeats, the arming, about 290
@@ -145,9 +146,12 @@ fn pil_json_equals_run_sensor_encoder_json_for_every_controller() {
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn hil_port_on_qemus_pty_equals_run_sensor_encoder_for_every_controller() {
+    // The four `f32` builds on the Cortex-M4F, and the fixed-point fuzzy controller on the
+    // Cortex-M3 (`hil --arith fixed`).
     let builds: Vec<_> = ControllerKind::ALL
         .into_iter()
         .map(|kind| (kind, Arith::F32, Board::Mps2An386))
+        .chain([(ControllerKind::Fuzzy, Arith::Fixed, Board::Mps2An385)])
         .map(|(kind, arith, board)| {
             let elf = build_qemu_firmware_on(kind, arith, board).unwrap_or_else(|e| panic!("{e}"));
             (kind, arith, board, elf)
@@ -169,7 +173,15 @@ fn hil_port_on_qemus_pty_equals_run_sensor_encoder_for_every_controller() {
                 };
                 let mut qemu = QemuPty::start(&qemu, &elf).unwrap();
                 std::thread::sleep(Duration::from_millis(300));
-                let common = ["--controller", name, "--duration", duration, "--json"];
+                let common = [
+                    "--controller",
+                    name,
+                    "--arith",
+                    arith.name(),
+                    "--duration",
+                    duration,
+                    "--json",
+                ];
                 // 5 s per frame: a shared machine can stall a run for longer than the default.
                 let port = ["hil", "--port", qemu.path(), "--timeout-ms", "5000"];
                 let hil = ok(&[&port[..], &common].concat());
@@ -232,10 +244,11 @@ fn pil_fixed_on_the_cortex_m3_equals_run_sensor_encoder_arith_fixed() {
     assert_ne!(encoder, float);
 }
 
-/// A controller without a fixed-point form is one error line before any firmware build.
+/// A controller without a fixed-point form is one error line before any firmware build (`pil`)
+/// or before the port is opened (`hil`: the port does not exist).
 #[test]
-fn pil_arith_fixed_of_other_controllers_is_a_clear_error() {
-    let o = sim(&[
+fn pil_and_hil_arith_fixed_of_other_controllers_is_a_clear_error() {
+    let pil = sim(&[
         "pil",
         "--controller",
         "dilqr",
@@ -244,9 +257,21 @@ fn pil_arith_fixed_of_other_controllers_is_a_clear_error() {
         "--arith",
         "fixed",
     ]);
-    assert!(!o.status.success());
-    assert_eq!(
-        String::from_utf8_lossy(&o.stderr),
-        "error: no fixed-point dilqr yet\n"
-    );
+    let hil = sim(&[
+        "hil",
+        "--port",
+        "/nonexistent/tty",
+        "--controller",
+        "dilqr",
+        "--arith",
+        "fixed",
+        "--quiet",
+    ]);
+    for o in [pil, hil] {
+        assert!(!o.status.success());
+        assert_eq!(
+            String::from_utf8_lossy(&o.stderr),
+            "error: no fixed-point dilqr yet\n"
+        );
+    }
 }

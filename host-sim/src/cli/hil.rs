@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
 use crate::pil::{LockstepRun, Plan, Timeouts, summary};
 use crate::report::RunReport;
 use twinrotor_rig::Rig;
@@ -42,6 +42,11 @@ pub struct Args {
     /// Draw the run as SVG: per axis the angle against its reference and the motor command.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Number format of the board's controller: `f32`, or `fixed` (fixed point,
+    /// docs/fixed-point.md; the firmware built with its `fixed` feature). Equals `run --sensor
+    /// encoder --arith`; a board built for the other format refuses to arm.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arith,
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -67,7 +72,9 @@ pub fn execute(args: &Args) -> Result<(), String> {
         args.scenario_file.as_deref(),
         args.duration,
         rig,
-    )?;
+    )?
+    .with_arith(args.arith)
+    .map_err(|e| e.to_string())?;
     super::hil::create_plot(args.plot.as_deref())?;
     let timeouts = Timeouts {
         hello: Duration::from_millis(args.hello_timeout_ms.max(1)),
