@@ -54,7 +54,8 @@ pub struct Handshake {
     pub controller: ControllerId,
     /// Control period, µs.
     pub period_us: u32,
-    /// Checksum of the rig constants and gains ([`crate::checksum::config_checksum`]).
+    /// Checksum of the rig constants, gains and number format
+    /// ([`crate::checksum::config_checksum`]).
     pub config_checksum: u32,
 }
 
