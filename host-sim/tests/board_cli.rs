@@ -20,8 +20,14 @@ struct SimBoard {
 
 impl SimBoard {
     fn start(controller: &str) -> Self {
+        Self::start_with(controller, &[])
+    }
+
+    /// [`Self::start`] with more `sim-board` options.
+    fn start_with(controller: &str, options: &[&str]) -> Self {
         let mut child = Command::new(BIN)
             .args(["sim-board", "--controller", controller, "--idle-s", "20"])
+            .args(options)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
@@ -242,6 +248,76 @@ fn board_errors_are_one_line() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.contains("runs the Fuzzy controller, not Lqr"), "{err}");
     // Nothing was armed, so nothing stopped the simulated board: end it here.
+    let mut child = sim.child;
+    child.kill().unwrap();
+    child.wait().unwrap();
+}
+
+/// A board built in fixed point: `board --arith fixed` arms it and records the commands that
+/// `run --sensor encoder --arith fixed` predicts (bit for bit, as printed); a host that expects
+/// `f32` is refused at arming with one line naming the number format, and nothing runs.
+#[test]
+fn board_arith_fixed_arms_a_fixed_point_board_and_only_that() {
+    let sim = SimBoard::start_with("lqr", &["--arith", "fixed"]);
+    let csv = temp("lqr-fixed.csv");
+    let out = board(&[
+        "--port",
+        &sim.port,
+        "--arith",
+        "fixed",
+        "--duration",
+        "1",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let ended = sim.finish();
+    assert!(ended.contains("session ended: Done"), "{ended}");
+    let expected_csv = temp("lqr-fixed-run.csv");
+    let run = Command::new(BIN)
+        .args([
+            "run",
+            "--sensor",
+            "encoder",
+            "--controller",
+            "lqr",
+            "--arith",
+            "fixed",
+        ])
+        .args(["--duration", "1", "--csv"])
+        .arg(&expected_csv)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (got, want) = (rows(&csv), rows(&expected_csv));
+    assert_eq!(got.len(), 1001);
+    assert_eq!(got.len(), want.len());
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g["state"], "armed", "period {k}");
+        for axis in ["pitch", "yaw"] {
+            let u = format!("u_{axis}_V");
+            assert_eq!(g[&u], w[&u], "period {k}");
+        }
+    }
+    for f in [csv, expected_csv] {
+        std::fs::remove_file(f).unwrap();
+    }
+
+    let sim = SimBoard::start_with("lqr", &["--arith", "fixed"]);
+    let out = board(&["--port", &sim.port, "--duration", "1", "--quiet"]);
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("number format"), "{err}");
     let mut child = sim.child;
     child.kill().unwrap();
     child.wait().unwrap();

@@ -9,7 +9,7 @@ use nix::sys::signal::{SigSet, Signal};
 use nix::sys::signalfd::{SfdFlags, SignalFd};
 use twinrotor_link::{ArmState, Faults};
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
 use crate::pil::link::SignalSafeTty;
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
 use crate::pil::{
@@ -49,6 +49,11 @@ pub struct Args {
     /// motor command.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+    /// Number format the board's controller was built with: `f32`, or `fixed` (fixed point,
+    /// docs/fixed-point.md; the firmware's `fixed` feature). Part of the arming checksum: a
+    /// board built for the other format refuses to arm.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arith,
     /// Bound on each answer during arming and on the last answers, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -117,7 +122,9 @@ pub fn execute(args: &Args) -> Result<(), String> {
         args.scenario_file.as_deref(),
         args.duration,
         rig,
-    )?;
+    )?
+    .with_arith(args.arith)
+    .map_err(|e| e.to_string())?;
     let handshake = handshake(kind, plan.arith, &plan.rig).map_err(|e| e.to_string())?;
     if !args.quiet && has_disturbance(&plan.scenario) {
         eprintln!(

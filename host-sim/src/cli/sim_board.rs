@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use serialport::{SerialPort, TTYPort};
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{Arith, ControllerKind};
 use crate::pil::{HostRuntime, sim_board};
 use crate::scenario::PlantKind;
 
@@ -21,6 +21,10 @@ pub struct Args {
     /// Controller the simulated board runs: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
     #[arg(long)]
     pub controller: String,
+    /// Number format of the simulated board's controller (as the firmware built with or without
+    /// its `fixed` feature): `f32` or `fixed`.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arith,
     /// End after this long without a byte from the host, s.
     #[arg(long, default_value_t = 10.0)]
     pub idle_s: f64,
@@ -37,7 +41,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     if !(args.idle_s.is_finite() && args.idle_s > 0.0) {
         return Err(format!("--idle-s must be > 0, got {}", args.idle_s));
     }
-    let mut runtime = HostRuntime::for_rig(kind, &rig).map_err(|e| e.to_string())?;
+    let mut runtime =
+        HostRuntime::for_rig_arith(kind, args.arith, &rig).map_err(|e| e.to_string())?;
     let (master, slave) =
         TTYPort::pair().map_err(|e| format!("cannot open a pseudo-terminal: {e}"))?;
     let path = slave
