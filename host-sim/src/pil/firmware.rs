@@ -225,7 +225,10 @@ fn build(
         .args(["--target", target])
         .arg("--target-dir")
         .arg(&target_dir)
-        .args(["--no-default-features", "--features"])
+        // `--features` alone, as build-all.sh and a plain `cargo build --features` give it: with
+        // `--no-default-features` the feature set lacks "default" (empty as it is), which makes
+        // another build unit, and every firmware build-all.sh made would be built again here.
+        .arg("--features")
         .arg(features)
         // The workspace's target directory must not capture the firmware build.
         .env_remove("CARGO_TARGET_DIR")
