@@ -73,6 +73,27 @@ fn rows(path: &std::path::Path) -> Vec<HashMap<String, String>> {
         .collect()
 }
 
+/// The CSV rows of `run --sensor encoder ARGS` (the host's prediction of a board), through a
+/// temporary file named after `name`.
+fn encoder_run_rows(name: &str, args: &[&str]) -> Vec<HashMap<String, String>> {
+    let csv = temp(&format!("{name}.csv"));
+    let run = Command::new(BIN)
+        .args(["run", "--sensor", "encoder"])
+        .args(args)
+        .arg("--csv")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let rows = rows(&csv);
+    std::fs::remove_file(csv).unwrap();
+    rows
+}
+
 fn board(args: &[&str]) -> Output {
     Command::new(BIN).arg("board").args(args).output().unwrap()
 }
@@ -113,21 +134,18 @@ fn board_records_the_telemetry_that_run_sensor_encoder_predicts() {
     let ended = sim.finish();
     assert!(ended.contains("session ended: Done"), "{ended}");
 
-    let expected_csv = temp("fuzzy-run.csv");
-    let run = Command::new(BIN)
-        .args(["run", "--sensor", "encoder", "--controller", "fuzzy"])
-        .args(["--scenario", "taskin-case1", "--duration", "2", "--csv"])
-        .arg(&expected_csv)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-
     let got = rows(&csv);
-    let want = rows(&expected_csv);
+    let want = encoder_run_rows(
+        "fuzzy-run",
+        &[
+            "--controller",
+            "fuzzy",
+            "--scenario",
+            "taskin-case1",
+            "--duration",
+            "2",
+        ],
+    );
     assert_eq!(got.len(), 2001);
     assert_eq!(got.len(), want.len());
     let cpr = [4096.0, 8192.0]; // rigs/taskin-quanser-2dof.toml: pitch, yaw counts per revolution
@@ -185,7 +203,7 @@ fn board_records_the_telemetry_that_run_sensor_encoder_predicts() {
     assert!(stdout.contains("the board is disarmed"), "{stdout}");
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(plot.contains("taskin-case1 on the trms with fuzzy (board telemetry)"));
-    for f in [csv, svg, expected_csv] {
+    for f in [csv, svg] {
         std::fs::remove_file(f).unwrap();
     }
 }
@@ -278,27 +296,11 @@ fn board_arith_fixed_arms_a_fixed_point_board_and_only_that() {
     );
     let ended = sim.finish();
     assert!(ended.contains("session ended: Done"), "{ended}");
-    let expected_csv = temp("lqr-fixed-run.csv");
-    let run = Command::new(BIN)
-        .args([
-            "run",
-            "--sensor",
-            "encoder",
-            "--controller",
-            "lqr",
-            "--arith",
-            "fixed",
-        ])
-        .args(["--duration", "1", "--csv"])
-        .arg(&expected_csv)
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
+    let got = rows(&csv);
+    let want = encoder_run_rows(
+        "lqr-fixed-run",
+        &["--controller", "lqr", "--arith", "fixed", "--duration", "1"],
     );
-    let (got, want) = (rows(&csv), rows(&expected_csv));
     assert_eq!(got.len(), 1001);
     assert_eq!(got.len(), want.len());
     for (k, (g, w)) in got.iter().zip(&want).enumerate() {
@@ -308,9 +310,7 @@ fn board_arith_fixed_arms_a_fixed_point_board_and_only_that() {
             assert_eq!(g[&u], w[&u], "period {k}");
         }
     }
-    for f in [csv, expected_csv] {
-        std::fs::remove_file(f).unwrap();
-    }
+    std::fs::remove_file(csv).unwrap();
 
     let sim = SimBoard::start_with("lqr", &["--arith", "fixed"]);
     let out = board(&["--port", &sim.port, "--duration", "1", "--quiet"]);

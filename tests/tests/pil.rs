@@ -36,21 +36,7 @@ use twinrotor_sim::pil::{
     handshake, summary,
 };
 use twinrotor_sim::scenario;
-
-/// Panics with the fix when QEMU is missing.
-fn require_qemu() {
-    let found = Command::new("qemu-system-arm")
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    assert!(
-        found,
-        "qemu-system-arm is not installed: the PIL tests need it (Debian/Ubuntu: apt-get \
-         install qemu-system-arm)"
-    );
-}
+use twinrotor_tests::require_qemu;
 
 fn elf(kind: ControllerKind) -> PathBuf {
     build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))

@@ -10,7 +10,6 @@
 //! twinrotor-tests --test pil_fixed -- --ignored` (CI does); there, a missing QEMU fails them
 //! with the fix.
 
-use std::process::{Command, Stdio};
 use std::time::Instant;
 
 use twinrotor_link::Faults;
@@ -18,21 +17,7 @@ use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware_on};
 use twinrotor_sim::pil::lockstep::first_difference;
 use twinrotor_sim::pil::{Plan, QemuConfig, summary};
-
-/// Panics with the fix when QEMU is missing.
-fn require_qemu() {
-    let found = Command::new("qemu-system-arm")
-        .arg("--version")
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    assert!(
-        found,
-        "qemu-system-arm is not installed: the PIL tests need it (Debian/Ubuntu: apt-get \
-         install qemu-system-arm)"
-    );
-}
+use twinrotor_tests::require_qemu;
 
 /// `kind` in fixed point on the Cortex-M3 for the first `duration` s of `scenario` (`pil
 /// --board mps2-an385 --arith fixed`) against the firmware runtime on the host (`run --sensor
