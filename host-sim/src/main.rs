@@ -51,7 +51,8 @@ enum Command {
     /// that takes a step ends inside its 5 % band and stays there, unsettled otherwise. The
     /// output gives the counts, min/median/max of rise time, overshoot and 5 % settling time
     /// per axis, and the worst plants: the highest settling time + overshoot cost (the tuning
-    /// cost st+ov; diverged plants first), with each parameter's factor.
+    /// cost st+ov; diverged plants first), with each parameter's factor. The scenario must
+    /// hold a step.
     Robust(cli::robust::Args),
     /// Regenerate both papers' tables and figures next to the papers' numbers.
     Reproduce(cli::reproduce::Args),
@@ -66,7 +67,9 @@ enum Command {
     /// the encoders and drives the motors; this command checks its Hello, arms it as `hil`
     /// does, sends one reference per control period on the host's clock and records every
     /// answer (measured angles, commands, arming state, fault flags) to CSV and plot. The end
-    /// of the scenario, Ctrl-C or an error sends Disarm and Stop (motors off).
+    /// of the scenario, Ctrl-C or an error sends Disarm and Stop (motors off). Only the
+    /// scenario's references reach the board: its disturbances are not applied (the rig is
+    /// real).
     Board(cli::board::Args),
     /// A simulated board in rig mode on a pseudo-terminal, for `board` without hardware.
     ///
@@ -94,12 +97,9 @@ struct RunArgs {
     /// Controller: fuzzy, lqr (FF+LQR+PID) on the trms; dilqr, ccpid on the tras.
     #[arg(long)]
     controller: Option<String>,
-    /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
-    #[arg(long)]
-    scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    scenario: twinrotor_sim::cli::shared::ScenarioArgs,
     /// Write the trajectory as CSV to this file, one row per control period: t_s (s); per
     /// axis r_ (reference, rad), rdot_ (rad/s), y_ (controlled angle, rad), ydot_ (rad/s),
     /// u_ (command, V on the trms, normalised on the tras), meas_ (measured angle with noise
@@ -223,10 +223,10 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
     if let Some(kind) = args.rig.kind()? {
         return Ok(kind);
     }
-    if let Some(name) = &args.scenario {
+    if let Some(name) = args.scenario.name() {
         return Ok(scenario::find(name)?.plant);
     }
-    if let Some(path) = &args.scenario_file {
+    if let Some(path) = args.scenario.file() {
         return Ok(twinrotor_sim::scenario_file::load(path)?.plant);
     }
     if let Some(name) = &args.controller {
@@ -255,8 +255,8 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
     cli::encoder::EncoderRun {
         plant,
         controller: args.controller.clone(),
-        scenario: args.scenario.clone(),
-        scenario_file: args.scenario_file.clone(),
+        scenario: args.scenario.name.clone(),
+        scenario_file: args.scenario.file.clone(),
         plot: args.plot.clone(),
         duration: args.duration,
         json: args.json,
@@ -275,8 +275,8 @@ fn run_command(args: &RunArgs) -> Result<(), String> {
     let options = RunOptions {
         plant,
         controller: args.controller.clone(),
-        scenario: args.scenario.clone(),
-        scenario_file: args.scenario_file.clone(),
+        scenario: args.scenario.name.clone(),
+        scenario_file: args.scenario.file.clone(),
         dt: args.dt,
         duration: args.duration,
         substeps: args.substeps,

@@ -22,23 +22,16 @@ use crate::sim::Trajectory;
 /// Arguments of `board`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Serial device of the board (e.g. /dev/ttyACM0, the NUCLEO's ST-LINK virtual COM port).
-    #[arg(long)]
-    pub port: String,
-    /// Baud rate (the firmware's USART2 runs at 921 600).
-    #[arg(long, default_value_t = 921_600)]
-    pub baud: u32,
+    /// The board's serial port (`--port`, `--baud`, `--hello-timeout-ms`).
+    #[command(flatten)]
+    pub serial: super::shared::SerialArgs,
     /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). Default:
     /// the one the board announces in its Hello.
     #[arg(long)]
     pub controller: Option<String>,
-    /// Scenario name (see `twinrotor-sim scenarios`); default per plant. Only its references
-    /// reach the board: its disturbances are not applied (the rig is real).
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: super::shared::ScenarioArgs,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -57,9 +50,6 @@ pub struct Args {
     /// Bound on each answer during arming and on the last answers, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
-    /// Bound on the board's Hello after the port opened, ms (it repeats it until answered).
-    #[arg(long, default_value_t = 10_000)]
-    pub hello_timeout_ms: u64,
     /// No progress bar and no status lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -77,20 +67,28 @@ pub fn execute(args: &Args) -> Result<(), String> {
     // Disarm and Stop rather than with the board armed. Blocked before any thread starts (the
     // DILQRC design runs on a thread pool), so that no thread takes the default action.
     let mut signals = CtrlC::block()?;
-    let hello_timeout = Duration::from_millis(args.hello_timeout_ms.max(1));
+    let hello_timeout = Duration::from_millis(args.serial.hello_timeout_ms.max(1));
     let timeouts = Timeouts {
         // Waited for in slices, to notice Ctrl-C.
         hello: hello_timeout.min(HELLO_SLICE),
         frame: Duration::from_millis(args.timeout_ms.max(1)),
         close: Duration::ZERO,
     };
-    let serial = serialport::new(&args.port, args.baud)
+    let serial = serialport::new(&args.serial.port, args.serial.baud)
         .timeout(Duration::from_millis(100))
         .open_native()
-        .map_err(|e| format!("opening serial port {} at {} Bd: {e}", args.port, args.baud))?;
+        .map_err(|e| {
+            format!(
+                "opening serial port {} at {} Bd: {e}",
+                args.serial.port, args.serial.baud
+            )
+        })?;
     let mut target = LinkTarget::new(SignalSafeTty::new(serial), timeouts, false);
     if !args.quiet {
-        eprintln!("board: waiting for the board's Hello on {}", args.port);
+        eprintln!(
+            "board: waiting for the board's Hello on {}",
+            args.serial.port
+        );
     }
     let waiting = std::time::Instant::now();
     let hello = loop {
@@ -105,7 +103,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
                      not answer (check the port, the baud rate and that the firmware was built \
                      for the rig: --features stm32f4,<controller>)",
                     hello_timeout.as_secs_f64(),
-                    args.port
+                    args.serial.port
                 ));
             }
             other => break other.map_err(|e| e.to_string())?,
@@ -118,8 +116,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     let rig = args.rig.load(kind.plant())?;
     let plan = super::hil::plan(
         kind,
-        args.scenario.as_deref(),
-        args.scenario_file.as_deref(),
+        args.scenario.name(),
+        args.scenario.file(),
         args.duration,
         rig,
     )?

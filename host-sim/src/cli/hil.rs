@@ -15,21 +15,15 @@ use twinrotor_rig::Rig;
 /// Arguments of `hil`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Serial device of the board (e.g. /dev/ttyACM0, the NUCLEO's ST-LINK virtual COM port).
-    #[arg(long)]
-    pub port: String,
-    /// Baud rate (the firmware's USART2 runs at 921 600).
-    #[arg(long, default_value_t = 921_600)]
-    pub baud: u32,
+    /// The board's serial port (`--port`, `--baud`, `--hello-timeout-ms`).
+    #[command(flatten)]
+    pub serial: super::shared::SerialArgs,
     /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
     #[arg(long)]
     pub controller: String,
-    /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: super::shared::ScenarioArgs,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -50,9 +44,6 @@ pub struct Args {
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
-    /// Bound on the board's Hello after the port opened, ms (it repeats it until answered).
-    #[arg(long, default_value_t = 10_000)]
-    pub hello_timeout_ms: u64,
     /// No progress bar and no summary line on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -68,8 +59,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     let rig = args.rig.load(kind.plant())?;
     let plan = super::hil::plan(
         kind,
-        args.scenario.as_deref(),
-        args.scenario_file.as_deref(),
+        args.scenario.name(),
+        args.scenario.file(),
         args.duration,
         rig,
     )?
@@ -77,18 +68,19 @@ pub fn execute(args: &Args) -> Result<(), String> {
     .map_err(|e| e.to_string())?;
     super::hil::create_plot(args.plot.as_deref())?;
     let timeouts = Timeouts {
-        hello: Duration::from_millis(args.hello_timeout_ms.max(1)),
+        hello: Duration::from_millis(args.serial.hello_timeout_ms.max(1)),
         frame: Duration::from_millis(args.timeout_ms.max(1)),
         close: Duration::ZERO,
     };
     let csv = create_csv(args.csv.as_deref())?;
     if !args.quiet {
-        eprintln!("hil: waiting for the board's Hello on {}", args.port);
+        eprintln!("hil: waiting for the board's Hello on {}", args.serial.port);
     }
     let bar = progress_bar(plan.config.ticks(), args.quiet);
-    let result = plan.run_serial_observed(&args.port, args.baud, timeouts, &mut |done| {
-        bar.set_position(done as u64)
-    });
+    let result =
+        plan.run_serial_observed(&args.serial.port, args.serial.baud, timeouts, &mut |done| {
+            bar.set_position(done as u64)
+        });
     bar.finish_and_clear();
     let (report, run) = result.map_err(|e| e.to_string())?;
     if !args.quiet {

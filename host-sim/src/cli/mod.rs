@@ -14,6 +14,7 @@ pub mod identify;
 pub mod pil;
 pub mod reproduce;
 pub mod robust;
+pub mod shared;
 pub mod sim_board;
 pub mod tune;
 

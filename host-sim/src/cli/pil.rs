@@ -23,12 +23,9 @@ pub struct Args {
     /// Controller: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). The firmware is built with it.
     #[arg(long)]
     pub controller: String,
-    /// Scenario name (see `twinrotor-sim scenarios`); default per plant.
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: super::shared::ScenarioArgs,
     /// Run length, s (default: the scenario's).
     #[arg(long)]
     pub duration: Option<f64>,
@@ -85,8 +82,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     let rig = args.rig.load(kind.plant())?;
     let plan = super::hil::plan(
         kind,
-        args.scenario.as_deref(),
-        args.scenario_file.as_deref(),
+        args.scenario.name(),
+        args.scenario.file(),
         args.duration,
         rig,
     )?

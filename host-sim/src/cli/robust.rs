@@ -27,12 +27,9 @@ pub struct Args {
     /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).
     #[arg(long)]
     pub controller: Option<String>,
-    /// Scenario; it must hold a step (default: taskin-case1 / tras-step).
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: super::shared::ScenarioArgs,
     /// Run the controller of a tuned-parameter file (written by `tune --out`).
     #[arg(long)]
     pub params: Option<PathBuf>,
@@ -70,8 +67,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     };
     let options = RunOptions {
         controller: args.controller.clone(),
-        scenario: args.scenario.clone(),
-        scenario_file: args.scenario_file.clone(),
+        scenario: args.scenario.name.clone(),
+        scenario_file: args.scenario.file.clone(),
         duration: args.duration,
         params: args.params.clone(),
         rig: Some(args.rig.load(plant)?),

@@ -46,12 +46,9 @@ pub struct Args {
     /// Seed of the PSO (same seed, same result).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Scenario (default: taskin-case1 for the trms, tras-step for the tras).
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario (docs/scenario-files.md).
-    #[arg(long, value_name = "FILE.toml")]
-    pub scenario_file: Option<PathBuf>,
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: super::shared::ScenarioArgs,
     /// Run length of each evaluation, s.
     #[arg(long, default_value_t = DEFAULT_DURATION)]
     pub duration: f64,
@@ -100,11 +97,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             plant.name()
         ));
     }
-    let scenario = crate::scenario_file::resolve(
-        args.scenario.as_deref(),
-        args.scenario_file.as_deref(),
-        plant,
-    )?;
+    let scenario = args.scenario.resolve(plant)?;
     if scenario.command.is_some() {
         return Err(format!(
             "scenario '{}' is open loop: there is no controller to tune",

@@ -1,0 +1,50 @@
+//! Options several subcommands share, declared once so that their names, help texts and
+//! defaults cannot drift apart.
+
+use std::path::{Path, PathBuf};
+
+use crate::scenario::{PlantKind, Scenario};
+
+/// Which scenario a run follows: a built-in one by name, or a scenario file (not both).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct ScenarioArgs {
+    /// Scenario name (see `twinrotor-sim scenarios`; default: taskin-case1 on the trms,
+    /// tras-step on the tras).
+    #[arg(id = "scenario", long = "scenario", value_name = "NAME")]
+    pub name: Option<String>,
+    /// A scenario file instead of a named scenario (docs/scenario-files.md).
+    #[arg(id = "scenario_file", long = "scenario-file", value_name = "FILE.toml")]
+    pub file: Option<PathBuf>,
+}
+
+impl ScenarioArgs {
+    /// The name given, if any.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The file given, if any.
+    pub fn file(&self) -> Option<&Path> {
+        self.file.as_deref()
+    }
+
+    /// The scenario: the file, the named one, or `plant`'s default; one line if both are
+    /// given or either cannot be read.
+    pub fn resolve(&self, plant: PlantKind) -> Result<Scenario, String> {
+        crate::scenario_file::resolve(self.name(), self.file(), plant)
+    }
+}
+
+/// A board on a serial port (`hil`, `board`).
+#[derive(clap::Args, Clone, Debug, PartialEq)]
+pub struct SerialArgs {
+    /// Serial device of the board (e.g. /dev/ttyACM0, the NUCLEO's ST-LINK virtual COM port).
+    #[arg(long)]
+    pub port: String,
+    /// Baud rate (the firmware's USART2 runs at 921 600).
+    #[arg(long, default_value_t = 921_600)]
+    pub baud: u32,
+    /// Bound on the board's Hello after the port opened, ms (it repeats it until answered).
+    #[arg(long, default_value_t = 10_000)]
+    pub hello_timeout_ms: u64,
+}
