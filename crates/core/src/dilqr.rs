@@ -914,34 +914,21 @@ mod tests {
         inputs: &[(Reference, Measurement)],
     ) -> Result<(), TestCaseError> {
         let mut c = Dilqr::<S>::with_arithmetic(DT as f32, config).unwrap();
-        let mut last = Command::ZERO;
-        let mut held = crate::test_support::NO_REFERENCE;
-        for (r, m) in inputs {
-            let mut twin = c.clone();
-            let u = c.step(r, m);
-            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-            prop_assert!(c.estimates().iter().flatten().all(|v| v.is_finite()));
-            for (p, x_a) in c.integrals().iter().enumerate() {
-                prop_assert!(x_a.is_finite());
-                let action = x_a * config.planes[p].k_e;
-                let bound = config.integral_limits[p];
-                // Within the bound up to the rounding of x_a = bound/K_e.
-                prop_assert!(action.abs() <= bound.hi() * (1.0 + 1e-5) || action.is_nan());
-            }
-            let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
-            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-            prop_assert!(crate::test_support::follows_the_rule(
-                &mut twin,
-                u,
-                last,
-                c.rejection(),
-                (&config.plausibility, Inputs::ANGLES),
-                (r, m),
-                &mut held,
-            ));
-            last = u;
-        }
-        Ok(())
+        crate::test_support::fuzz_controller(
+            &mut c,
+            &config.limits,
+            (&config.plausibility, Inputs::ANGLES),
+            inputs,
+            |c| {
+                c.estimates().iter().flatten().all(|v| v.is_finite())
+                    && c.integrals().iter().enumerate().all(|(p, x_a)| {
+                        // Within the bound up to the rounding of x_a = bound/K_e.
+                        let action = x_a * config.planes[p].k_e;
+                        x_a.is_finite()
+                            && action.abs() <= config.integral_limits[p].hi() * (1.0 + 1e-5)
+                    })
+            },
+        )
     }
 
     proptest! {

@@ -684,32 +684,18 @@ mod tests {
         inputs: &[(Reference, Measurement)],
     ) -> Result<(), TestCaseError> {
         let mut c = LqrPid::<S>::with_arithmetic(0.001, config).unwrap();
-        let mut last = Command::ZERO;
-        let mut held = crate::test_support::NO_REFERENCE;
-        for (r, m) in inputs {
-            let mut twin = c.clone();
-            let u = c.step(r, m);
-            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-            let integral = c.integral();
-            for (v, bound) in integral.iter().zip(&config.integral_limits) {
-                prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
-            }
-            let used = config
-                .plausibility
-                .check_inputs(r, m, Inputs::NO_REFERENCE_RATE);
-            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-            prop_assert!(crate::test_support::follows_the_rule(
-                &mut twin,
-                u,
-                last,
-                c.rejection(),
-                (&config.plausibility, Inputs::NO_REFERENCE_RATE),
-                (r, m),
-                &mut held,
-            ));
-            last = u;
-        }
-        Ok(())
+        crate::test_support::fuzz_controller(
+            &mut c,
+            &config.limits,
+            (&config.plausibility, Inputs::NO_REFERENCE_RATE),
+            inputs,
+            |c| {
+                c.integral()
+                    .iter()
+                    .zip(&config.integral_limits)
+                    .all(|(v, bound)| v.is_finite() && bound.lo() <= *v && *v <= bound.hi())
+            },
+        )
     }
 
     proptest! {

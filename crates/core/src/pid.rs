@@ -846,36 +846,23 @@ mod tests {
         inputs: &[(Reference, Measurement)],
     ) -> Result<(), TestCaseError> {
         let mut c = CrossCoupledPid::<S>::with_arithmetic(DT, config).unwrap();
-        let mut last = Command::ZERO;
-        let mut held = crate::test_support::NO_REFERENCE;
-        for (r, m) in inputs {
-            let mut twin = c.clone();
-            let u = c.step(r, m);
-            prop_assert!(crate::test_support::within(&u, &config.limits), "{:?}", u);
-            for (v, bound) in c.integral().iter().zip(&config.integral_limits) {
-                prop_assert!(v.is_finite() && bound.lo() <= *v && *v <= bound.hi());
-            }
-            prop_assert!(
-                c.state
-                    .derivative
+        crate::test_support::fuzz_controller(
+            &mut c,
+            &config.limits,
+            (&config.plausibility, Inputs::ANGLES),
+            inputs,
+            |c| {
+                c.integral()
                     .iter()
-                    .flatten()
-                    .all(|v| v.to_f32().is_finite())
-            );
-            let used = config.plausibility.check_inputs(r, m, Inputs::ANGLES);
-            prop_assert!(crate::test_support::explains_rejection(c.rejection(), used));
-            prop_assert!(crate::test_support::follows_the_rule(
-                &mut twin,
-                u,
-                last,
-                c.rejection(),
-                (&config.plausibility, Inputs::ANGLES),
-                (r, m),
-                &mut held,
-            ));
-            last = u;
-        }
-        Ok(())
+                    .zip(&config.integral_limits)
+                    .all(|(v, bound)| v.is_finite() && bound.lo() <= *v && *v <= bound.hi())
+                    && c.state
+                        .derivative
+                        .iter()
+                        .flatten()
+                        .all(|v| v.to_f32().is_finite())
+            },
+        )
     }
 
     proptest! {

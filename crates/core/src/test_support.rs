@@ -243,3 +243,39 @@ pub const NO_REFERENCE: crate::Reference = crate::Reference {
     angle: [f32::NAN; 2],
     rate: [f32::NAN; 2],
 };
+
+/// The checks every controller's fuzz test makes at each step of `inputs`: no panic; the
+/// command finite and within `limits`; the controller's own state check `state_ok` (its
+/// integrators bounded, its observers finite, …) after the step; its rejection the one the
+/// static check of the inputs it `uses` explains ([`explains_rejection`]); and the shared rule
+/// of a rejected step ([`follows_the_rule`]).
+pub fn fuzz_controller<C: crate::Controller + Clone>(
+    c: &mut C,
+    limits: &[crate::antiwindup::Limits; 2],
+    (plausibility, uses): (&crate::Plausibility, crate::Inputs),
+    inputs: &[(crate::Reference, crate::Measurement)],
+    mut state_ok: impl FnMut(&C) -> bool,
+) -> Result<(), proptest::test_runner::TestCaseError> {
+    use proptest::prop_assert;
+    let mut last = crate::Command::ZERO;
+    let mut held = NO_REFERENCE;
+    for (r, m) in inputs {
+        let mut twin = c.clone();
+        let u = c.step(r, m);
+        prop_assert!(within(&u, limits), "{:?}", u);
+        prop_assert!(state_ok(c), "state after {:?}, {:?}", r, m);
+        let checked = plausibility.check_inputs(r, m, uses);
+        prop_assert!(explains_rejection(c.rejection(), checked));
+        prop_assert!(follows_the_rule(
+            &mut twin,
+            u,
+            last,
+            c.rejection(),
+            (plausibility, uses),
+            (r, m),
+            &mut held,
+        ));
+        last = u;
+    }
+    Ok(())
+}
