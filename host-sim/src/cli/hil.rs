@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::ControllerKind;
 use crate::pil::{LockstepRun, Plan, Timeouts, summary};
 use crate::report::RunReport;
 use twinrotor_rig::Rig;
@@ -21,26 +21,9 @@ pub struct Args {
     /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
     #[arg(long)]
     pub controller: String,
-    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    /// The scenario, the run length, the outputs and the number format.
     #[command(flatten)]
-    pub scenario: super::shared::ScenarioArgs,
-    /// Run length, s (default: the scenario's).
-    #[arg(long)]
-    pub duration: Option<f64>,
-    /// Print one JSON object (as `run --json`) instead of the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Write the trajectory as CSV to this file.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
-    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
-    /// Number format of the board's controller: `f32`, or `fixed` (fixed point,
-    /// docs/fixed-point.md; the firmware built with its `fixed` feature). Equals `run --sensor
-    /// encoder --arith`; a board built for the other format refuses to arm.
-    #[arg(long, value_enum, default_value_t)]
-    pub arith: Arith,
+    pub run: super::shared::LockstepArgs,
     /// Bound on each command frame, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -57,22 +40,13 @@ pub struct Args {
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
     let rig = args.rig.load(kind.plant())?;
-    let plan = super::hil::plan(
-        kind,
-        args.scenario.name(),
-        args.scenario.file(),
-        args.duration,
-        rig,
-    )?
-    .with_arith(args.arith)
-    .map_err(|e| e.to_string())?;
-    super::hil::create_plot(args.plot.as_deref())?;
+    let plan = args.run.plan(kind, rig)?;
     let timeouts = Timeouts {
         hello: Duration::from_millis(args.serial.hello_timeout_ms.max(1)),
         frame: Duration::from_millis(args.timeout_ms.max(1)),
         close: Duration::ZERO,
     };
-    let csv = create_csv(args.csv.as_deref())?;
+    let csv = create_csv(args.run.csv.as_deref())?;
     if !args.quiet {
         eprintln!("hil: waiting for the board's Hello on {}", args.serial.port);
     }
@@ -86,8 +60,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
     if !args.quiet {
         eprintln!("hil: {}", summary(&run));
     }
-    print_report(&report, &run, args.json, csv)?;
-    plot_lockstep(&report, &run, args.plot.as_deref())
+    print_report(&report, &run, args.run.json, csv)?;
+    plot_lockstep(&report, &run, args.run.plot.as_deref())
 }
 
 /// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::ControllerKind;
 use crate::pil::firmware::Board;
 use crate::pil::{QemuConfig, QemuTransport, summary};
 
@@ -23,29 +23,13 @@ pub struct Args {
     /// Controller: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). The firmware is built with it.
     #[arg(long)]
     pub controller: String,
-    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    /// The scenario, the run length, the outputs and the number format.
     #[command(flatten)]
-    pub scenario: super::shared::ScenarioArgs,
-    /// Run length, s (default: the scenario's).
-    #[arg(long)]
-    pub duration: Option<f64>,
-    /// Print one JSON object (as `run --json`) instead of the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Write the trajectory as CSV to this file.
-    #[arg(long)]
-    pub csv: Option<PathBuf>,
-    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
-    #[arg(long, value_name = "FILE.svg")]
-    pub plot: Option<PathBuf>,
+    pub run: super::shared::LockstepArgs,
     /// The emulated board: `mps2-an386` (Cortex-M4F) or `mps2-an385` (Cortex-M3, no FPU: the
     /// firmware is built for thumbv7m-none-eabi). Both have the same UART and memory map.
     #[arg(long, value_enum, default_value_t)]
     pub board: Board,
-    /// Number format of the controller: `f32`, or `fixed` (fixed point, docs/fixed-point.md;
-    /// the firmware is built with its `fixed` feature). Equals `run --sensor encoder --arith`.
-    #[arg(long, value_enum, default_value_t)]
-    pub arith: Arith,
     /// Firmware ELF built for the qemu board (default: build firmware-example with cargo).
     #[arg(long)]
     pub firmware: Option<PathBuf>,
@@ -80,16 +64,7 @@ pub struct Args {
 pub fn execute(args: &Args) -> Result<(), String> {
     let kind: ControllerKind = args.controller.parse()?;
     let rig = args.rig.load(kind.plant())?;
-    let plan = super::hil::plan(
-        kind,
-        args.scenario.name(),
-        args.scenario.file(),
-        args.duration,
-        rig,
-    )?
-    .with_arith(args.arith)
-    .map_err(|e| e.to_string())?;
-    super::hil::create_plot(args.plot.as_deref())?;
+    let plan = args.run.plan(kind, rig)?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
         transport: match args.transport {
@@ -101,7 +76,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
-    let csv = super::hil::create_csv(args.csv.as_deref())?;
+    let csv = super::hil::create_csv(args.run.csv.as_deref())?;
     let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
     // From `--rig FILE` the firmware is built from that file itself (as `TWINROTOR_RIG=FILE
     // cargo build` builds it, and `build-all.sh` for the test suite's rigs).
@@ -110,8 +85,13 @@ pub fn execute(args: &Args) -> Result<(), String> {
         (None, Some(file)) => {
             crate::pil::qemu::probe(&qemu.program).map_err(|e| e.to_string())?;
             Some(
-                crate::pil::firmware::build_qemu_firmware_from(kind, args.arith, args.board, file)
-                    .map_err(|e| e.to_string())?,
+                crate::pil::firmware::build_qemu_firmware_from(
+                    kind,
+                    args.run.arith,
+                    args.board,
+                    file,
+                )
+                .map_err(|e| e.to_string())?,
             )
         }
         (None, None) => None,
@@ -140,6 +120,6 @@ pub fn execute(args: &Args) -> Result<(), String> {
             );
         }
     }
-    super::hil::print_report(&report, &run, args.json, csv)?;
-    super::hil::plot_lockstep(&report, &run, args.plot.as_deref())
+    super::hil::print_report(&report, &run, args.run.json, csv)?;
+    super::hil::plot_lockstep(&report, &run, args.run.plot.as_deref())
 }

@@ -3,7 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::controllers::{Arith, ControllerKind};
+use crate::pil::Plan;
 use crate::scenario::{PlantKind, Scenario};
+use twinrotor_rig::Rig;
 
 /// Which scenario a run follows: a built-in one by name, or a scenario file (not both).
 #[derive(clap::Args, Clone, Debug, Default, PartialEq)]
@@ -47,4 +50,48 @@ pub struct SerialArgs {
     /// Bound on the board's Hello after the port opened, ms (it repeats it until answered).
     #[arg(long, default_value_t = 10_000)]
     pub hello_timeout_ms: u64,
+}
+
+/// What a lockstep run against firmware (`pil`, `hil`) follows and writes: the same options
+/// and meaning as the `run --sensor encoder` it equals.
+#[derive(clap::Args, Clone, Debug, PartialEq)]
+pub struct LockstepArgs {
+    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Run length, s (default: the scenario's).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Print one JSON object (as `run --json`) instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the trajectory as CSV to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Number format of the firmware's controller: `f32`, or `fixed` (fixed point,
+    /// docs/fixed-point.md; the firmware built with its `fixed` feature). Equals `run --sensor
+    /// encoder --arith`; a firmware built for the other format refuses to arm.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arith,
+}
+
+impl LockstepArgs {
+    /// The plan of the run of `kind` on `rig` in the chosen number format; checks the plot
+    /// file can be written before anything runs.
+    pub fn plan(&self, kind: ControllerKind, rig: Rig) -> Result<Plan, String> {
+        let plan = super::hil::plan(
+            kind,
+            self.scenario.name(),
+            self.scenario.file(),
+            self.duration,
+            rig,
+        )?
+        .with_arith(self.arith)
+        .map_err(|e| e.to_string())?;
+        super::hil::create_plot(self.plot.as_deref())?;
+        Ok(plan)
+    }
 }
