@@ -36,8 +36,9 @@ use crate::tuning::st_plus_ov;
 
 /// Most samples of one sweep.
 pub const MAX_SAMPLES: usize = 100_000;
-/// Most control ticks one sweep may simulate (samples × ticks per run): at ≈ 0.2 µs of CPU per
-/// tick (TRMS, fuzzy) about a quarter of an hour on two cores.
+/// Most control ticks one sweep may simulate (samples × ticks per run): at 0.2–0.45 µs of CPU
+/// per tick (TRMS, fuzzy; measured on the same machine on different days,
+/// `docs/architecture.md §Simulation speed`) 15–40 minutes on two cores.
 pub const MAX_SWEEP_TICKS: f64 = 1e10;
 /// How many of the worst plants a sweep reports.
 pub const WORST_REPORTED: usize = 5;
