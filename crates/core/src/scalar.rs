@@ -233,16 +233,48 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
     ((high as i64) << 32) + (middle << 16) + low as i64
 }
 
-/// `round(a · b · 2^−frac)` saturated to `i32` (`a · b` is exact in 64 bits).
+/// `round(a · b · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32: the
+/// same value as `saturate_i64((a as i64 * b as i64 + (1 << (frac − 1))) >> frac)` (test
+/// `mul_round_is_the_rounded_exact_product`), in 32-bit operations only.
+///
+/// The exact product `high · 2³² + (middle₁ + middle₂) · 2¹⁶ + low` of [`wide_mul`]'s four
+/// 16 × 16-bit products is summed into two 32-bit words (each middle product split at bit 16
+/// and added with a carry: their sum may not fit 32 bits, each alone does); the rounding addend
+/// goes into the low word with a carry. The rounded product fits `i32` exactly when its high
+/// word shifted right by `frac − 1` is 0 or −1 (the bits from `31 + frac` up are all copies of
+/// the sign), a 32-bit test; else the high word's sign picks the end of the range.
 #[inline(always)]
 const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
-    let product = wide_mul(a, b);
-    let rounded = if frac == 0 {
-        product
+    let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+    let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+    // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
+    let low = (a_lo as u32) * (b_lo as u32);
+    let middle_1 = a_hi * b_lo;
+    let middle_2 = a_lo * b_hi;
+    // |high| ≤ 2^30: the sums below stay within ±(2^30 + 2^16 + 3).
+    let high = a_hi * b_hi;
+    let (lo, carry_1) = low.overflowing_add((middle_1 << 16) as u32);
+    let (lo, carry_2) = lo.overflowing_add((middle_2 << 16) as u32);
+    let hi = high + (middle_1 >> 16) + (middle_2 >> 16) + carry_1 as i32 + carry_2 as i32;
+    if frac == 0 {
+        // The product itself: it fits if the high word is the low word's sign.
+        return if hi == (lo as i32) >> 31 {
+            lo as i32
+        } else {
+            i32::MAX ^ (hi >> 31)
+        };
+    }
+    let (lo, carry) = lo.overflowing_add(1 << (frac - 1));
+    let hi = hi + carry as i32;
+    if ((hi >> (frac - 1)).wrapping_add(1) as u32) < 2 {
+        if frac == 32 {
+            hi
+        } else {
+            ((lo >> frac) | ((hi as u32) << (32 - frac))) as i32
+        }
     } else {
-        (product + (1i64 << (frac - 1))) >> frac
-    };
-    saturate_i64(rounded)
+        i32::MAX ^ (hi >> 31)
+    }
 }
 
 #[inline(always)]
@@ -296,6 +328,108 @@ const fn shift_round(v: i64, by: i32) -> i32 {
     }
 }
 
+/// `x · 2^frac` as the bits of a 32-bit fixed-point number with `frac` (at most 32)
+/// fractional bits: rounded to nearest, ties to even; beyond the range (±∞ included)
+/// saturated to `i32::MIN` or `i32::MAX`; NaN reads as 0.
+///
+/// The same value as the `fixed` crate's `FixedI32::<Frac>::saturating_from_num(x)` (NaN, which
+/// that panics on, read as 0; asserted for every class of bit pattern), in a few integer
+/// operations on the IEEE bits (on a core without an FPU the `fixed` crate's conversion is
+/// generic code several times longer). [`Q32::from_f32`](Scalar::from_f32) and the fuzzy
+/// controller's fixed-point inputs use it.
+#[inline(always)]
+pub(crate) fn bits_from_f32(x: f32, frac: u32) -> i32 {
+    let bits = x.to_bits();
+    let exponent = ((bits >> 23) & 0xFF) as i32;
+    let fraction = bits & 0x007F_FFFF;
+    // All ones for a negative `x`, else 0.
+    let sign = (bits as i32) >> 31;
+    if exponent == 0xFF && fraction != 0 {
+        return 0;
+    }
+    // |x| = mantissa · 2^(e − 150) with e = max(exponent, 1) (subnormals: e = 1, no implicit
+    // bit); × 2^frac is a shift by e − 150 + frac.
+    let (mantissa, e) = if exponent == 0 {
+        (fraction, 1)
+    } else {
+        (fraction | 0x0080_0000, exponent)
+    };
+    let shift = e - 150 + frac as i32;
+    let magnitude = if shift >= 8 {
+        // |x · 2^frac| ≥ 2³¹ (and ±∞): out of range (−2³¹ itself saturates to `i32::MIN`).
+        return i32::MAX ^ sign;
+    } else if shift >= 0 {
+        // < 2²⁴ · 2⁷ = 2³¹.
+        mantissa << shift
+    } else if shift > -25 {
+        // Round to nearest, ties to even: add just under half, plus the quotient's lowest bit.
+        let s = (-shift) as u32;
+        let odd = (mantissa >> s) & 1;
+        (mantissa + ((1 << (s - 1)) - 1) + odd) >> s
+    } else {
+        // Below half of 2^−frac: rounds to 0.
+        0
+    } as i32;
+    (magnitude ^ sign) - sign
+}
+
+/// The number `bits · 2^−frac` (`frac` at most 32) as `f32`, rounded to nearest, ties to even:
+/// the same value as the `fixed` crate's `FixedI32::<Frac>::to_num::<f32>()` (asserted for
+/// every class of bit pattern), in integer operations only (no library call on a core without
+/// an FPU). [`Q32::to_f32`](Scalar::to_f32) and the fuzzy controller's fixed-point command use
+/// it.
+///
+/// `|bits|` is normalised so that its top bit is bit 31; the 24 bits below and including it are
+/// the significand, rounded on the 8 bits below them; the result's exponent is that of `|bits|`
+/// minus `frac`. A non-zero `bits` is at least `2^−32` in magnitude, a normal `f32`: the result
+/// is exact but for the one rounding of the significand.
+#[inline(always)]
+pub(crate) fn bits_to_f32(bits: i32, frac: u32) -> f32 {
+    if bits == 0 {
+        return 0.0;
+    }
+    let sign = (bits as u32) & 0x8000_0000;
+    let magnitude = bits.unsigned_abs();
+    let zeros = leading_zeros(magnitude);
+    let normalised = magnitude << zeros;
+    let significand = normalised >> 8;
+    let rest = normalised & 0xFF;
+    // Ties to even: just under half, plus the significand's lowest bit.
+    let rounded = significand + ((rest + 0x7F + (significand & 1)) >> 8);
+    // value = rounded · 2^(31 − zeros − frac − 23), rounded in [2²³, 2²⁴]: biased exponent
+    // 127 + 31 − zeros − frac, less one for the implicit bit `rounded` adds (a carry of the
+    // rounding to 2²⁴ moves into the exponent, as it should).
+    let exponent = 157 - zeros - frac;
+    f32::from_bits(sign | ((exponent << 23) + rounded))
+}
+
+/// The number of leading zero bits of a non-zero `x`, by halving (ARMv6-M has no `CLZ`; the
+/// compiler's `leading_zeros` is a library call there).
+#[inline(always)]
+const fn leading_zeros(x: u32) -> u32 {
+    let (mut x, mut n) = (x, 0);
+    if x < 1 << 16 {
+        x <<= 16;
+        n += 16;
+    }
+    if x < 1 << 24 {
+        x <<= 8;
+        n += 8;
+    }
+    if x < 1 << 28 {
+        x <<= 4;
+        n += 4;
+    }
+    if x < 1 << 30 {
+        x <<= 2;
+        n += 2;
+    }
+    if x < 1 << 31 {
+        n += 1;
+    }
+    n
+}
+
 impl<Frac: LeEqU32> Scalar for Q32<Frac> {
     const ZERO: Self = Self::from_bits(0);
     const ONE: Self = Self::from_bits(if Self::FRAC_BITS >= 31 {
@@ -306,11 +440,7 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 
     #[inline]
     fn from_f32(x: f32) -> Self {
-        if x.is_nan() {
-            Self::ZERO
-        } else {
-            Self(FixedI32::saturating_from_num(x))
-        }
+        Self::from_bits(bits_from_f32(x, Self::FRAC_BITS))
     }
 
     fn floor_from_f32(x: f32) -> Self {
@@ -334,7 +464,7 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 
     #[inline]
     fn to_f32(self) -> f32 {
-        self.0.to_num::<f32>()
+        bits_to_f32(self.to_bits(), Self::FRAC_BITS)
     }
 
     #[inline(always)]
@@ -490,6 +620,234 @@ mod tests {
             x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             let b = (x as i32) >> (x % 17);
             assert_eq!(wide_mul(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+        }
+    }
+
+    use crate::test_support::{f32_bit_patterns, fuzz_config};
+    use fixed::types::extra::{U0, U1, U15, U31, U32};
+    use proptest::prelude::*;
+
+    /// The `fixed` crate's conversions, the reference of [`bits_from_f32`] and [`bits_to_f32`]
+    /// (what `Q32` computed through that crate before): `saturating_from_num` with NaN read as
+    /// 0, and `to_num::<f32>`.
+    fn reference<Frac: LeEqU32>(x: f32) -> i32 {
+        if x.is_nan() {
+            0
+        } else {
+            FixedI32::<Frac>::saturating_from_num(x).to_bits()
+        }
+    }
+
+    fn reference_f32<Frac: LeEqU32>(bits: i32) -> f32 {
+        FixedI32::<Frac>::from_bits(bits).to_num::<f32>()
+    }
+
+    /// `i32` patterns of every class: 0, ±1, the ends, and for every position of the leading
+    /// bit the values at, just below and just above each rounding tie of the 24-bit
+    /// significand (quotient's lowest bit clear and set) and the largest value with that
+    /// leading bit; both signs; then the `f32` patterns read as `i32`.
+    fn i32_patterns() -> impl Iterator<Item = i32> {
+        let mut v = std::vec![0i32, 1, -1, i32::MAX, i32::MIN, i32::MIN + 1];
+        for top in 0..31u32 {
+            let base = 1u32 << top;
+            v.push(base as i32);
+            v.push((base | (base - 1)) as i32);
+            if top >= 24 {
+                let s = top - 23;
+                let half = 1u32 << (s - 1);
+                for tie in [half, half | (1 << s)] {
+                    for low in [tie - 1, tie, tie + 1] {
+                        v.push((base | low) as i32);
+                    }
+                }
+            }
+        }
+        let negated: std::vec::Vec<i32> = v.iter().map(|b| b.wrapping_neg()).collect();
+        v.into_iter()
+            .chain(negated)
+            .chain(f32_bit_patterns().map(|b| b as i32))
+    }
+
+    /// Both conversions of `Frac` against the reference, on every pattern.
+    fn conversions_are_the_fixed_crates<Frac: LeEqU32>() {
+        let frac = FixedI32::<Frac>::FRAC_NBITS;
+        for bits in f32_bit_patterns() {
+            let x = f32::from_bits(bits);
+            assert_eq!(
+                bits_from_f32(x, frac),
+                reference::<Frac>(x),
+                "frac {frac}: {x:e} ({bits:#010x})"
+            );
+        }
+        // The range ends and their neighbours, and the smallest value that rounds away from 0.
+        let end = 2f64.powi(31 - frac as i32) as f32;
+        let ulp = 2f64.powi(-(frac as i32));
+        for x in [
+            end,
+            -end,
+            f32::from_bits(end.to_bits() - 1),
+            f32::from_bits((-end).to_bits() - 1),
+            f32::from_bits(end.to_bits() + 1),
+            f32::from_bits((-end).to_bits() + 1),
+            (0.5 * ulp) as f32,
+            (-0.5 * ulp) as f32,
+            (1.5 * ulp) as f32,
+            f32::from_bits(((0.5 * ulp) as f32).to_bits() + 1),
+        ] {
+            assert_eq!(
+                bits_from_f32(x, frac),
+                reference::<Frac>(x),
+                "frac {frac}: {x:e}"
+            );
+        }
+        for bits in i32_patterns() {
+            assert_eq!(
+                bits_to_f32(bits, frac).to_bits(),
+                reference_f32::<Frac>(bits).to_bits(),
+                "frac {frac}: {bits:#010x}"
+            );
+        }
+    }
+
+    #[test]
+    fn conversions_are_the_fixed_crates_for_every_format() {
+        conversions_are_the_fixed_crates::<U0>();
+        conversions_are_the_fixed_crates::<U1>();
+        conversions_are_the_fixed_crates::<U15>();
+        conversions_are_the_fixed_crates::<U20>();
+        conversions_are_the_fixed_crates::<U22>();
+        conversions_are_the_fixed_crates::<U24>();
+        conversions_are_the_fixed_crates::<U31>();
+        conversions_are_the_fixed_crates::<U32>();
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config())]
+
+        #[test]
+        fn conversions_are_the_fixed_crates_on_random_bits(x in any::<u32>(), y in any::<i32>()) {
+            let f = f32::from_bits(x);
+            prop_assert_eq!(bits_from_f32(f, 20), reference::<U20>(f));
+            prop_assert_eq!(bits_from_f32(f, 24), reference::<U24>(f));
+            prop_assert_eq!(bits_from_f32(f, 15), reference::<U15>(f));
+            prop_assert_eq!(bits_to_f32(y, 20).to_bits(), reference_f32::<U20>(y).to_bits());
+            prop_assert_eq!(bits_to_f32(y, 24).to_bits(), reference_f32::<U24>(y).to_bits());
+            prop_assert_eq!(bits_to_f32(y, 15).to_bits(), reference_f32::<U15>(y).to_bits());
+            prop_assert_eq!(Q12_20::from_f32(f).to_bits(), reference::<U20>(f));
+            prop_assert_eq!(Q12_20::from_bits(y).to_f32().to_bits(), reference_f32::<U20>(y).to_bits());
+        }
+
+        #[test]
+        fn limits_hold_their_contract(x in any::<u32>()) {
+            let x = f32::from_bits(x);
+            prop_assume!(!x.is_nan());
+            let check = |lo: f64, hi: f64, min: f64, max: f64, ulp: f64| {
+                let clamped = f64::from(x).clamp(min, max);
+                // The ceiling is the smallest value ≥ x, the floor the largest ≤ x.
+                lo >= clamped && lo - ulp < clamped && hi <= clamped && hi + ulp > clamped
+            };
+            let q12 = |b: i32| Q12_20::from_bits(b).to_f64();
+            prop_assert!(check(
+                Q12_20::ceil_from_f32(x).to_f64(),
+                Q12_20::floor_from_f32(x).to_f64(),
+                q12(i32::MIN),
+                q12(i32::MAX),
+                q12(1),
+            ));
+            let q8 = |b: i32| Q8_24::from_bits(b).to_f64();
+            prop_assert!(check(
+                Q8_24::ceil_from_f32(x).to_f64(),
+                Q8_24::floor_from_f32(x).to_f64(),
+                q8(i32::MIN),
+                q8(i32::MAX),
+                q8(1),
+            ));
+        }
+    }
+
+    /// The product as specified: exact in 64 bits, `+ 2^(frac − 1)`, shifted, saturated.
+    fn mul_round_reference(a: i32, b: i32, frac: u32) -> i32 {
+        let product = i128::from(a) * i128::from(b);
+        let rounded = if frac == 0 {
+            product
+        } else {
+            (product + (1i128 << (frac - 1))) >> frac
+        };
+        rounded.clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32
+    }
+
+    const FRACS: [u32; 9] = [0, 1, 15, 16, 17, 20, 24, 31, 32];
+
+    #[test]
+    fn mul_round_is_the_rounded_exact_product() {
+        let mut edges = std::vec![0, 1, -1, 2, -2, 0xFFFF, -0xFFFF, 0x1_0000, -0x1_0000];
+        edges.extend([
+            0x7FFF,
+            0x8000,
+            -0x8000,
+            0xFFFF_FF,
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+        ]);
+        for frac in FRACS {
+            // Around each rounding tie and each saturation edge of this format.
+            let half = 1i64 << frac.saturating_sub(1);
+            for v in [half - 1, half, half + 1, 3 * half, (1i64 << 31) - 1] {
+                edges.push(v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32);
+                edges.push((-v).clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32);
+            }
+        }
+        for frac in FRACS {
+            for &a in &edges {
+                for &b in &edges {
+                    assert_eq!(
+                        mul_round(a, b, frac),
+                        mul_round_reference(a, b, frac),
+                        "{a} × {b} (frac {frac})"
+                    );
+                }
+            }
+        }
+        // Products just beside the saturation edges: `b = round(edge / a)` and its neighbours.
+        let mut x = 0x2468_ACE0u32;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let a = ((x >> (x % 24)) as i32) | 1;
+            for frac in FRACS {
+                let edge = (1i128 << (31 + frac)) / i128::from(a);
+                for d in -2..=2 {
+                    let b = (edge + d).clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32;
+                    assert_eq!(mul_round(a, b, frac), mul_round_reference(a, b, frac));
+                    assert_eq!(mul_round(-a, b, frac), mul_round_reference(-a, b, frac));
+                }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config())]
+
+        #[test]
+        fn mul_round_is_the_rounded_exact_product_on_random_bits(
+            a in any::<i32>(),
+            b in any::<i32>(),
+            shift in 0u32..32,
+        ) {
+            // Also small operands (products near the rounding ties and within range).
+            let b_small = b >> shift;
+            for frac in FRACS {
+                prop_assert_eq!(mul_round(a, b, frac), mul_round_reference(a, b, frac));
+                prop_assert_eq!(mul_round(a, b_small, frac), mul_round_reference(a, b_small, frac));
+                prop_assert_eq!(
+                    mul_round(a >> shift, b_small, frac),
+                    mul_round_reference(a >> shift, b_small, frac)
+                );
+            }
+            prop_assert_eq!(
+                (Q12_20::from_bits(a) * Q12_20::from_bits(b_small)).to_bits(),
+                mul_round_reference(a, b_small, 20)
+            );
         }
     }
 

@@ -243,3 +243,32 @@ pub const NO_REFERENCE: crate::Reference = crate::Reference {
     angle: [f32::NAN; 2],
     rate: [f32::NAN; 2],
 };
+
+/// `f32` bit patterns of every class, both signs: zeros, subnormals, and for every exponent
+/// (±∞ and NaNs included) fractions at, just below and just above each rounding tie of a right
+/// shift by 1 to 24 bits (with the quotient's lowest bit clear and set), the smallest and
+/// largest fraction; then 200 000 pseudo-random patterns.
+pub fn f32_bit_patterns() -> impl Iterator<Item = u32> {
+    use std::vec::Vec;
+    let mut fractions: Vec<u32> = std::vec![0, 1, 2, 3, 0x7F_FFFF, 0x7F_FFFE, 0x12_3457];
+    for s in 1..=24u32 {
+        let half = 1u32 << (s - 1);
+        for tie in [half, half | (1u32 << s)] {
+            fractions.extend([tie - 1, tie, tie + 1]);
+        }
+    }
+    let mut v: Vec<u32> = Vec::new();
+    for exponent in 0..=255u32 {
+        for fraction in &fractions {
+            v.push((exponent << 23) | (fraction & 0x7F_FFFF));
+        }
+    }
+    let mut state = 0x1234_5678u32;
+    for _ in 0..200_000 {
+        state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        v.push(state);
+    }
+    v.clone()
+        .into_iter()
+        .chain(v.into_iter().map(|b| b | 0x8000_0000))
+}

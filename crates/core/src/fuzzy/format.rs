@@ -17,7 +17,8 @@
 use fixed::types::{I2F14, I12F20, I17F15};
 
 use super::controller::{AxisConfig, normalised_f32, saturated_f32};
-use super::select::{clamp, max};
+use super::select::clamp;
+use crate::scalar::{bits_from_f32, bits_to_f32};
 
 /// How a fuzzy controller computes its normalised inputs and its command: implemented by
 /// [`Float`] and [`Fixed`] only (the methods take the controller's precomputed scaling).
@@ -140,72 +141,18 @@ impl Format for Fixed {
 }
 
 /// An `f32` input as [`I12F20`], rounded to nearest (ties to even) and saturated; NaN (never an
-/// accepted input) reads as 0. The same value as `I12F20::checked_from_num` with those
-/// readings of `None` ([`physical_reference`], asserted for every class of bit pattern), in a
-/// few integer operations on the IEEE bits.
+/// accepted input) reads as 0: [`bits_from_f32`] (integer operations on the IEEE bits, the same
+/// value as the `fixed` crate's conversion).
 #[inline(always)]
 fn physical(x: f32) -> I12F20 {
-    let bits = x.to_bits();
-    let exponent = ((bits >> 23) & 0xFF) as i32;
-    let fraction = bits & 0x007F_FFFF;
-    let negative = bits >> 31 != 0;
-    if exponent == 0xFF && fraction != 0 {
-        return I12F20::ZERO;
-    }
-    // |x| = mantissa · 2^(e − 150) with e = max(exponent, 1); × 2²⁰ is a shift by e − 130.
-    let mantissa = if exponent == 0 {
-        fraction
-    } else {
-        fraction | 0x0080_0000
-    };
-    let shift = max(exponent, 1) - 130;
-    let magnitude = if shift >= 8 {
-        // |x| ≥ 2048 (and ±∞): out of range, saturated below.
-        None
-    } else if shift >= 0 {
-        // < 2²⁴ · 2⁷ = 2³¹.
-        Some((mantissa << shift) as i32)
-    } else if shift > -25 {
-        let s = (-shift) as u32;
-        let quotient = mantissa >> s;
-        let remainder = mantissa & ((1 << s) - 1);
-        let half = 1 << (s - 1);
-        let up = (remainder > half) | ((remainder == half) & (quotient & 1 == 1));
-        Some((quotient + u32::from(up)) as i32)
-    } else {
-        // Below 2⁻²¹: rounds to 0.
-        Some(0)
-    };
-    match (magnitude, negative) {
-        (Some(m), false) => I12F20::from_bits(m),
-        (Some(m), true) => I12F20::from_bits(-m),
-        (None, false) => I12F20::MAX,
-        (None, true) => I12F20::MIN,
-    }
+    I12F20::from_bits(bits_from_f32(x, I12F20::FRAC_NBITS))
 }
 
-/// [`physical`] through the `fixed` crate's conversion (the reference its tests compare with).
-#[cfg(test)]
-fn physical_reference(x: f32) -> I12F20 {
-    match I12F20::checked_from_num(x) {
-        Some(v) => v,
-        None if x.is_nan() => I12F20::ZERO,
-        None if x.is_sign_negative() => I12F20::MIN,
-        None => I12F20::MAX,
-    }
-}
-
-/// A Q15 command as `f32`, rounded to nearest (ties to even): `u as f32` then `× 2⁻¹⁵` by
-/// the exponent bits (exact: the result of a non-zero `i32` is a normal float ≥ 1 in
-/// magnitude). The same value as `I17F15::to_num::<f32>`.
+/// A Q15 command as `f32`, rounded to nearest (ties to even): [`bits_to_f32`] (the same value
+/// as `I17F15::to_num::<f32>`).
 #[inline(always)]
 fn q15_to_f32(u: i32) -> f32 {
-    let f = u as f32;
-    if u == 0 {
-        0.0
-    } else {
-        f32::from_bits(f.to_bits() - (15 << 23))
-    }
+    bits_to_f32(u, I17F15::FRAC_NBITS)
 }
 
 /// An [`I12F20`] value clamped to `[−1, 1]` and rounded to [`I2F14`].
@@ -395,53 +342,7 @@ mod tests {
     use std::vec::Vec;
 
     use super::*;
-
-    /// Bit patterns of every class: zeros, subnormals, normals around every exponent that
-    /// matters (rounding ties included), the range limits, ±∞ and NaNs.
-    fn patterns() -> impl Iterator<Item = u32> {
-        let mut v: Vec<u32> = Vec::new();
-        for exponent in 0..=255u32 {
-            for fraction in [
-                0, 1, 2, 3, 0x40_0000, 0x40_0001, 0x3F_FFFF, 0x7F_FFFF, 0x12_3457,
-            ] {
-                v.push((exponent << 23) | fraction);
-            }
-        }
-        let mut state = 0x1234_5678u32;
-        for _ in 0..200_000 {
-            state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            v.push(state);
-        }
-        v.clone()
-            .into_iter()
-            .chain(v.into_iter().map(|b| b | 0x8000_0000))
-    }
-
-    #[test]
-    fn physical_is_the_fixed_crates_conversion() {
-        for bits in patterns() {
-            let x = f32::from_bits(bits);
-            assert_eq!(physical(x), physical_reference(x), "{x:e} ({bits:#010x})");
-        }
-        // The range limits and their neighbours, and the rounding tie at 2⁻²¹.
-        let below = f32::from_bits(2048f32.to_bits() - 1);
-        let beyond = f32::from_bits((-2048f32).to_bits() + 1);
-        for x in [below, 2048.0, -2048.0, beyond, 1.0 / (1 << 21) as f32] {
-            assert_eq!(physical(x), physical_reference(x), "{x:e}");
-        }
-    }
-
-    #[test]
-    fn q15_to_f32_is_the_fixed_crates_conversion() {
-        for bits in patterns() {
-            let u = bits as i32;
-            assert_eq!(
-                q15_to_f32(u).to_bits(),
-                I17F15::from_bits(u).to_num::<f32>().to_bits(),
-                "{u}"
-            );
-        }
-    }
+    use crate::test_support::f32_bit_patterns;
 
     #[test]
     fn times_bits_is_the_exact_wide_product() {
@@ -452,7 +353,7 @@ mod tests {
             }
         }
         for c in coefficients {
-            for bits in patterns().step_by(97) {
+            for bits in f32_bit_patterns().step_by(97) {
                 let x = bits as i32;
                 assert_eq!(c.times_bits(x), c.times_bits_wide(x), "{c:?} × {x}");
             }
