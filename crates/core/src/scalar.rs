@@ -785,7 +785,7 @@ mod tests {
             0x7FFF,
             0x8000,
             -0x8000,
-            0xFFFF_FF,
+            0x00FF_FFFF,
             i32::MAX,
             i32::MIN,
             i32::MIN + 1,
