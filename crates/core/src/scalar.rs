@@ -340,36 +340,32 @@ const fn shift_round(v: i64, by: i32) -> i32 {
 #[inline(always)]
 pub(crate) fn bits_from_f32(x: f32, frac: u32) -> i32 {
     let bits = x.to_bits();
-    let exponent = ((bits >> 23) & 0xFF) as i32;
-    let fraction = bits & 0x007F_FFFF;
+    let exponent = (bits >> 23) & 0xFF;
     // All ones for a negative `x`, else 0.
     let sign = (bits as i32) >> 31;
-    if exponent == 0xFF && fraction != 0 {
-        return 0;
+    // The significand with its implicit bit at bit 30: |x| = m · 2^(exponent − 157) for a
+    // normal `x`, so |x| · 2^frac = m · 2^−t with t = 157 − frac − exponent.
+    let m = ((bits << 8) | 0x8000_0000) >> 1;
+    let t = (157 - frac as i32) - exponent as i32;
+    if t as u32 > 31 {
+        return if t < 0 {
+            // |x · 2^frac| ≥ 2³¹ (−2³¹ itself saturates to `i32::MIN`), ±∞, or NaN (read as 0).
+            if bits << 1 > 0xFF00_0000 {
+                0
+            } else {
+                i32::MAX ^ sign
+            }
+        } else {
+            // Below 2^−frac / 2 (zeros and subnormals included): rounds to 0.
+            0
+        };
     }
-    // |x| = mantissa · 2^(e − 150) with e = max(exponent, 1) (subnormals: e = 1, no implicit
-    // bit); × 2^frac is a shift by e − 150 + frac.
-    let (mantissa, e) = if exponent == 0 {
-        (fraction, 1)
-    } else {
-        (fraction | 0x0080_0000, exponent)
-    };
-    let shift = e - 150 + frac as i32;
-    let magnitude = if shift >= 8 {
-        // |x · 2^frac| ≥ 2³¹ (and ±∞): out of range (−2³¹ itself saturates to `i32::MIN`).
-        return i32::MAX ^ sign;
-    } else if shift >= 0 {
-        // < 2²⁴ · 2⁷ = 2³¹.
-        mantissa << shift
-    } else if shift > -25 {
-        // Round to nearest, ties to even: add just under half, plus the quotient's lowest bit.
-        let s = (-shift) as u32;
-        let odd = (mantissa >> s) & 1;
-        (mantissa + ((1 << (s - 1)) - 1) + odd) >> s
-    } else {
-        // Below half of 2^−frac: rounds to 0.
-        0
-    } as i32;
+    // Round to nearest, ties to even: add just under half (0 for t = 0, where nothing is
+    // dropped), plus the quotient's lowest bit. For t ≤ 7 the dropped bits are zeros. No
+    // overflow: m < 2³¹ and the addend < 2³¹.
+    let t = t as u32;
+    let odd = (m >> t) & 1;
+    let magnitude = ((m + (((1 << t) - 1) >> 1) + odd) >> t) as i32;
     (magnitude ^ sign) - sign
 }
 
