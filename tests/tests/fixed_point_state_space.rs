@@ -45,10 +45,10 @@ fn period(case: &str) -> f32 {
 ///   integrators of the fixed-point controllers do not move for an error whose increment
 ///   `dt·e` rounds to 0 (below half a resolution step): the DILQRC's `x_a` (Q12.20, 10 ms) for
 ///   `|e| < 4.8 × 10⁻⁵ rad`, so the loop settles anywhere in a band of that width instead of on
-///   the reference (measured: 0.026 percentage points, vertical);
+///   the reference (measured: 0.012 percentage points, vertical);
 /// - the DILQRC's peak time, where the `f32` loop has no overshoot (no peak) and the fixed one
-///   peaks 0.013 % over the reference inside that band: not compared;
-/// - TV (total variation of the command): DILQRC 2× (measured +44 % and +71 %), FF+LQR+PID
+///   peaks 0.0066 % over the reference inside that band: not compared;
+/// - TV (total variation of the command): DILQRC 2× (measured +25 % and +51 %), FF+LQR+PID
 ///   2 % (measured up to 1.4 %, on the held pitch axis of case 3): in that band the fixed-point
 ///   loop keeps a small limit cycle of the command (a few resolution steps), which adds to its
 ///   total variation without showing in any other metric.

@@ -122,19 +122,20 @@ impl DilqrConfig {
 /// [`PlaneGains`] in the controller's number type.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Plane<S> {
-    a_d: [[S; 3]; 3],
-    b_d: [S; 3],
-    l: [S; 3],
+    /// The observer's rows `[A_d row i, B_d i, L i]`, the gains of [`predict`]'s dot products.
+    observer: [[S; 5]; 3],
     k: [S; 3],
     k_e: S,
 }
 
 impl<S: Scalar> Plane<S> {
     fn of(g: &PlaneGains) -> Self {
+        let row = |i: usize| {
+            let [a0, a1, a2] = g.a_d[i];
+            [a0, a1, a2, g.b_d[i], g.l[i]].map(S::from_f32)
+        };
         Self {
-            a_d: g.a_d.map(|row| row.map(S::from_f32)),
-            b_d: g.b_d.map(S::from_f32),
-            l: g.l.map(S::from_f32),
+            observer: [row(0), row(1), row(2)],
             k: g.k.map(S::from_f32),
             k_e: S::from_f32(g.k_e),
         }
@@ -157,17 +158,13 @@ impl<S: Scalar> PlaneState<S> {
     };
 }
 
-fn dot<S: Scalar>(a: &[S; 3], b: &[S; 3]) -> S {
-    a.iter().zip(b).map(|(p, q)| *p * *q).sum()
-}
-
-/// `A_d x̂ + B_d ū + L·innovation`.
+/// `A_d x̂ + B_d ū + L·innovation`: each row one [`Scalar::dot`] of five products (`f32`: the
+/// row's three products, then `b ū`, then `l·innovation`, added in that order; fixed point:
+/// rounded once per row).
 fn predict<S: Scalar>(g: &Plane<S>, x_hat: &[S; 3], u_sat: S, innovation: S) -> [S; 3] {
-    let mut next = [S::ZERO; 3];
-    for (((n, row), b), l) in next.iter_mut().zip(&g.a_d).zip(&g.b_d).zip(&g.l) {
-        *n = dot(row, x_hat) + *b * u_sat + *l * innovation;
-    }
-    next
+    let [x0, x1, x2] = *x_hat;
+    let signals = [x0, x1, x2, u_sat, innovation];
+    g.observer.map(|row| S::dot(&row, &signals))
 }
 
 /// The DILQRC (two decoupled integral LQR sub-controllers with observers and anti-windup).
@@ -324,7 +321,7 @@ impl<S: Scalar> Controller for Dilqr<S> {
             } else {
                 let (r, y) = (S::from_f32(r), S::from_f32(y));
                 // Eq. 26 on the prediction x̂[k|k−1].
-                let u = -dot(&g.k, &state.x_hat) + g.k_e * state.x_a;
+                let u = -S::dot(&g.k, &state.x_hat) + g.k_e * state.x_a;
                 let u_sat = limits.apply(u);
                 let [y_hat, ..] = state.x_hat;
                 let x_hat = predict(g, &state.x_hat, u_sat, y - y_hat);

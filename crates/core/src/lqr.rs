@@ -242,13 +242,13 @@ impl<S: Scalar> Controller for LqrPid<S> {
                 .zip(command.iter_mut().zip(next_integral.iter_mut()))
         {
             let [k_pd @ .., k_i0, k_i1] = *row;
-            let proportional_derivative: S = k_pd.iter().zip(&error).map(|(k, e)| *k * *e).sum();
+            let proportional_derivative = S::dot(&k_pd, &error);
             // (a.11): u = K_PD (x_d − x) + V_i + u_ff.
             let u = proportional_derivative + *v + ff;
             let u_sat = limits.apply(u);
             // (a.12): V_i' = K_I (x_d − x)[0..2].
             let [e_theta, e_psi, ..] = error;
-            let integrand = k_i0 * e_theta + k_i1 * e_psi;
+            let integrand = S::dot(&[k_i0, k_i1], &[e_theta, e_psi]);
             let raw = *v + c.dt * c.anti_windup.rate(integrand, u - u_sat, S::ONE);
             // A NaN (unreachable from plausible inputs and finite gains) keeps the old value.
             *v_next = if raw.is_nan() { *v } else { bound.apply(raw) };

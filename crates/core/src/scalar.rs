@@ -13,10 +13,18 @@
 //! `[−2^(31−Frac), 2^(31−Frac))`, resolution `2^−Frac`) whose every operation **saturates**
 //! (never wraps, never panics):
 //! - `+`, `−`, unary `−`: saturating (the `fixed` crate's `saturating_*`);
-//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range;
-//! - conversion from `f32`: rounded to nearest, ±∞ and out-of-range values saturate to the
-//!   ends, NaN reads as 0 (the controllers only convert checked, finite inputs; the limits of a
-//!   configuration are rounded inwards, see [`Scalar::floor_from_f32`]);
+//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range
+//!   (32-bit operations only: four 16 × 16-bit products summed in two words);
+//! - [`Scalar::dot`] (`Σ aᵢ·bᵢ`, the FF+LQR+PID's `K_PD (x_d − x)` and `K_I` sum, the
+//!   DILQRC's `K x̂` and each observer row `A_d x̂ + B_d ū + L·innovation`): the exact sum of the
+//!   exact products, rounded once (to nearest, ties up) and saturated once: one rounding per
+//!   sum instead of one per product, no saturation of partial sums (the CCPIDC's two-term sums
+//!   stay products and `+`: as dot products they measured slower on the Cortex-M0);
+//! - conversion from `f32`: rounded to nearest (ties to even), ±∞ and out-of-range values
+//!   saturate to the ends, NaN reads as 0 (the controllers only convert checked, finite inputs;
+//!   the limits of a configuration are rounded inwards, see [`Scalar::floor_from_f32`]); to
+//!   `f32`: rounded to nearest (ties to even). Both on the IEEE bits in integer operations, the
+//!   values of the `fixed` crate's conversions;
 //! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic).
 //!
 //! The formats each controller uses are derived from its gains and signal ranges in
@@ -73,6 +81,12 @@ pub trait Scalar:
     fn cos_fast(self) -> Self;
     /// `1/n` for `n ≥ 1` (the periods since the last accepted step; fixed point reads 0 as 1).
     fn per(n: u32) -> Self;
+    /// `Σ a[i] · b[i]` (at most 7 terms; `a` the gains, `b` the signals). `f32`: the products
+    /// summed in order by [`Iterator::sum`] (from −0.0, which changes no sum), so
+    /// `dot(&[a, b], &[c, d])` is `a * c + b * d` bit for bit, operation for operation. Fixed
+    /// point: the exact sum of the exact products, rounded once (to nearest, ties up) and
+    /// saturated (one rounding instead of one per product and one saturation per partial sum).
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self;
 }
 
 impl Scalar for f32 {
@@ -123,6 +137,11 @@ impl Scalar for f32 {
     fn per(n: u32) -> Self {
         // The CCPIDC's `1.0 / periods as f32` (the guard's periods are at least 1).
         1.0 / n as f32
+    }
+
+    #[inline(always)]
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self {
+        a.iter().zip(b).map(|(p, q)| *p * *q).sum()
     }
 }
 
@@ -233,47 +252,151 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
     ((high as i64) << 32) + (middle << 16) + low as i64
 }
 
-/// `round(a · b · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32: the
-/// same value as `saturate_i64((a as i64 * b as i64 + (1 << (frac − 1))) >> frac)` (test
-/// `mul_round_is_the_rounded_exact_product`), in 32-bit operations only.
-///
-/// The exact product `high · 2³² + (middle₁ + middle₂) · 2¹⁶ + low` of [`wide_mul`]'s four
-/// 16 × 16-bit products is summed into two 32-bit words (each middle product split at bit 16
-/// and added with a carry: their sum may not fit 32 bits, each alone does); the rounding addend
-/// goes into the low word with a carry. The rounded product fits `i32` exactly when its high
-/// word shifted right by `frac − 1` is 0 or −1 (the bits from `31 + frac` up are all copies of
-/// the sign), a 32-bit test; else the high word's sign picks the end of the range.
-#[inline(always)]
-const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
-    let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
-    let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
-    // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
-    let low = (a_lo as u32) * (b_lo as u32);
-    let middle_1 = a_hi * b_lo;
-    let middle_2 = a_lo * b_hi;
-    // |high| ≤ 2^30: the sums below stay within ±(2^30 + 2^16 + 3).
-    let high = a_hi * b_hi;
-    let (lo, carry_1) = low.overflowing_add((middle_1 << 16) as u32);
-    let (lo, carry_2) = lo.overflowing_add((middle_2 << 16) as u32);
-    let hi = high + (middle_1 >> 16) + (middle_2 >> 16) + carry_1 as i32 + carry_2 as i32;
-    if frac == 0 {
-        // The product itself: it fits if the high word is the low word's sign.
-        return if hi == (lo as i32) >> 31 {
-            lo as i32
+/// A 64-bit sum of exact products in two 32-bit words, `hi · 2³² + lo` (two's complement).
+#[derive(Clone, Copy)]
+struct Wide {
+    lo: u32,
+    hi: i32,
+}
+
+impl Wide {
+    const ZERO: Self = Self { lo: 0, hi: 0 };
+
+    /// `self + a · b` (wrapping).
+    ///
+    /// The exact product `high · 2³² + (middle₁ + middle₂) · 2¹⁶ + low` of [`wide_mul`]'s four
+    /// 16 × 16-bit products is added word by word: each middle product split at bit 16 and
+    /// added with a carry (their sum may not fit 32 bits, each alone does), 32-bit operations
+    /// only.
+    #[inline(always)]
+    const fn add_product(self, a: i32, b: i32) -> Self {
+        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+        // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
+        let low = (a_lo as u32) * (b_lo as u32);
+        let middle_1 = a_hi * b_lo;
+        let middle_2 = a_lo * b_hi;
+        // |high| ≤ 2^30: the product's high word is within ±(2^30 + 2^16 + 3).
+        let high = a_hi * b_hi;
+        let (lo, carry_0) = self.lo.overflowing_add(low);
+        let (lo, carry_1) = lo.overflowing_add((middle_1 << 16) as u32);
+        let (lo, carry_2) = lo.overflowing_add((middle_2 << 16) as u32);
+        let hi = high
+            + (middle_1 >> 16)
+            + (middle_2 >> 16)
+            + carry_0 as i32
+            + carry_1 as i32
+            + carry_2 as i32;
+        Self {
+            lo,
+            hi: self.hi.wrapping_add(hi),
+        }
+    }
+
+    /// `round(self · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32.
+    ///
+    /// The rounding addend goes into the low word with a carry. The rounded sum fits `i32`
+    /// exactly when its high word shifted right by `frac − 1` is 0 or −1 (the bits from
+    /// `31 + frac` up are all copies of the sign), a 32-bit test; else the high word's sign
+    /// picks the end of the range.
+    #[inline(always)]
+    const fn round(self, frac: u32) -> i32 {
+        let Self { lo, hi } = self;
+        if frac == 0 {
+            // The sum itself: it fits if the high word is the low word's sign.
+            return if hi == (lo as i32) >> 31 {
+                lo as i32
+            } else {
+                i32::MAX ^ (hi >> 31)
+            };
+        }
+        let (lo, carry) = lo.overflowing_add(1 << (frac - 1));
+        let hi = hi + carry as i32;
+        if ((hi >> (frac - 1)).wrapping_add(1) as u32) < 2 {
+            if frac == 32 {
+                hi
+            } else {
+                ((lo >> frac) | ((hi as u32) << (32 - frac))) as i32
+            }
         } else {
             i32::MAX ^ (hi >> 31)
-        };
-    }
-    let (lo, carry) = lo.overflowing_add(1 << (frac - 1));
-    let hi = hi + carry as i32;
-    if ((hi >> (frac - 1)).wrapping_add(1) as u32) < 2 {
-        if frac == 32 {
-            hi
-        } else {
-            ((lo >> frac) | ((hi as u32) << (32 - frac))) as i32
         }
+    }
+}
+
+/// `round(a · b · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32: the
+/// same value as `saturate_i64((a as i64 * b as i64 + (1 << (frac − 1))) >> frac)` (test
+/// `mul_round_is_the_rounded_exact_product`), in 32-bit operations only ([`Wide`]).
+#[inline(always)]
+const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
+    Wide::ZERO.add_product(a, b).round(frac)
+}
+
+/// `round(Σ a[i] · b[i] · 2^−Frac)` (to nearest, ties up) saturated to `i32`: the exact sum of
+/// the exact products, rounded once (test `dot_round_is_the_rounded_exact_sum`).
+///
+/// The products are summed in two 32-bit words ([`Wide`]). That sum is exact while every
+/// `|b[i]|` is below 2²⁹ (a quarter of the range: ±512 in Q12.20, ±32 in Q8.24): then each
+/// product is below 2⁶⁰ in magnitude and the sum of at most 7 fits 64 bits. The check is one
+/// `OR` per signal, before the products; a sum that fails it (never with the states and signals
+/// of the built-in controllers) is recomputed in 128 bits ([`dot_round_wide`]), the same value.
+#[inline(always)]
+fn dot_round<Frac: LeEqU32, const N: usize>(a: &[Q32<Frac>; N], b: &[Q32<Frac>; N]) -> i32 {
+    const { assert!(N <= 7, "the two-word sum is exact for at most 7 products") };
+    let frac = Q32::<Frac>::FRAC_BITS;
+    if N > 1 {
+        // |b[i]| as a bit pattern: `b[i]` for b[i] ≥ 0, `!b[i]` = −b[i] − 1 below.
+        let large = b
+            .iter()
+            .fold(0u32, |m, q| m | (q.to_bits() ^ (q.to_bits() >> 31)) as u32);
+        if large >= 1 << 29 {
+            return dot_round_wide(a, b, frac);
+        }
+    }
+    let sum = a.iter().zip(b).fold(0u64, |sum, (p, q)| {
+        let (a, b) = (p.to_bits(), q.to_bits());
+        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+        let low = (a_lo as u32) * (b_lo as u32);
+        let middle_1 = a_hi * b_lo;
+        let middle_2 = a_lo * b_hi;
+        let high = a_hi * b_hi;
+        sum.wrapping_add(u64::from(low))
+            .wrapping_add((i64::from(middle_1) << 16) as u64)
+            .wrapping_add((i64::from(middle_2) << 16) as u64)
+            .wrapping_add(u64::from(high as u32) << 32)
+    });
+    Wide {
+        lo: sum as u32,
+        hi: (sum >> 32) as i32,
+    }
+    .round(frac)
+}
+
+/// [`dot_round`] in 128 bits (any operands).
+#[cold]
+#[inline(never)]
+fn dot_round_wide<Frac: LeEqU32, const N: usize>(
+    a: &[Q32<Frac>; N],
+    b: &[Q32<Frac>; N],
+    frac: u32,
+) -> i32 {
+    let sum: i128 = a
+        .iter()
+        .zip(b)
+        .map(|(a, b)| i128::from(wide_mul(a.to_bits(), b.to_bits())))
+        .sum();
+    let rounded = if frac == 0 {
+        sum
     } else {
-        i32::MAX ^ (hi >> 31)
+        (sum + (1i128 << (frac - 1))) >> frac
+    };
+    if rounded > i128::from(i32::MAX) {
+        i32::MAX
+    } else if rounded < i128::from(i32::MIN) {
+        i32::MIN
+    } else {
+        rounded as i32
     }
 }
 
@@ -495,6 +618,11 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
             Self::from_bits(((one + i64::from(n / 2)) / i64::from(n)) as i32)
         }
     }
+
+    #[inline(always)]
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self {
+        Self::from_bits(dot_round(a, b))
+    }
 }
 
 /// `round(v · 2^30)` as an `i64` constant.
@@ -620,7 +748,7 @@ mod tests {
     }
 
     use crate::test_support::{f32_bit_patterns, fuzz_config};
-    use fixed::types::extra::{U0, U1, U15, U31, U32};
+    use fixed::types::extra::{U0, U1, U15, U16, U17, U31, U32};
     use proptest::prelude::*;
 
     /// The `fixed` crate's conversions, the reference of [`bits_from_f32`] and [`bits_to_f32`]
@@ -821,8 +949,186 @@ mod tests {
         }
     }
 
+    /// The sum as specified: the exact products summed exactly, `+ 2^(frac − 1)`, shifted,
+    /// saturated.
+    fn dot_round_reference(a: &[i32], b: &[i32], frac: u32) -> i32 {
+        let sum: i128 = a
+            .iter()
+            .zip(b)
+            .map(|(a, b)| i128::from(*a) * i128::from(*b))
+            .sum();
+        let rounded = if frac == 0 {
+            sum
+        } else {
+            (sum + (1i128 << (frac - 1))) >> frac
+        };
+        rounded.clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32
+    }
+
+    /// `dot_round` of the first `n` pairs (as the const-generic length `n`) in the format with
+    /// `frac` fractional bits (one of [`FRACS`]).
+    fn dot_round_n(a: &[i32; 7], b: &[i32; 7], n: usize, frac: u32) -> i32 {
+        fn first<Frac: LeEqU32, const N: usize>(a: &[i32; 7], b: &[i32; 7]) -> i32 {
+            let a: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(a[i]));
+            let b: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(b[i]));
+            dot_round(&a, &b)
+        }
+        fn of<Frac: LeEqU32>(a: &[i32; 7], b: &[i32; 7], n: usize) -> i32 {
+            match n {
+                1 => first::<Frac, 1>(a, b),
+                2 => first::<Frac, 2>(a, b),
+                3 => first::<Frac, 3>(a, b),
+                4 => first::<Frac, 4>(a, b),
+                5 => first::<Frac, 5>(a, b),
+                6 => first::<Frac, 6>(a, b),
+                _ => first::<Frac, 7>(a, b),
+            }
+        }
+        match frac {
+            0 => of::<U0>(a, b, n),
+            1 => of::<U1>(a, b, n),
+            15 => of::<U15>(a, b, n),
+            16 => of::<U16>(a, b, n),
+            17 => of::<U17>(a, b, n),
+            20 => of::<U20>(a, b, n),
+            24 => of::<U24>(a, b, n),
+            31 => of::<U31>(a, b, n),
+            _ => of::<U32>(a, b, n),
+        }
+    }
+
+    #[test]
+    fn dot_round_is_the_rounded_exact_sum() {
+        // The ends of the range (the 128-bit path), sums that cancel exactly, and sums at the
+        // rounding ties and saturation edges.
+        let ends = [
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+            -i32::MAX,
+            1 << 30,
+            -(1 << 30),
+        ];
+        let mut x = 0x1357_9bdf_u32;
+        let mut next = || {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            x
+        };
+        for _ in 0..20_000 {
+            let mut a = [0i32; 7];
+            let mut b = [0i32; 7];
+            for (a, b) in a.iter_mut().zip(&mut b) {
+                let r = next();
+                *a = match r % 4 {
+                    0 => ends[(r as usize >> 8) % ends.len()],
+                    1 => (next() as i32) >> (r % 31),
+                    _ => (next() as i32) >> 12,
+                };
+                *b = if r % 7 == 0 {
+                    ends[(r as usize >> 12) % ends.len()]
+                } else {
+                    (next() as i32) >> (next() % 31)
+                };
+            }
+            let n = 1 + (next() % 7) as usize;
+            if next() % 5 == 0 && n >= 2 {
+                // An exact cancellation of the first two products.
+                a[1] = a[0];
+                b[1] = b[0].wrapping_neg();
+            }
+            for frac in FRACS {
+                assert_eq!(
+                    dot_round_n(&a, &b, n, frac),
+                    dot_round_reference(&a[..n], &b[..n], frac),
+                    "{:?} · {:?} (frac {frac})",
+                    &a[..n],
+                    &b[..n]
+                );
+            }
+        }
+        // Sums beyond 64 bits: n × 2⁶² saturates; 2⁶² + 2⁶² − 2⁶² − 2⁶² + small is small.
+        let big = [i32::MIN; 7];
+        let cancel_a = [i32::MIN, i32::MIN, i32::MIN, i32::MIN, 3 << 20, 5, -7];
+        let cancel_b = [i32::MIN, i32::MIN, i32::MAX, i32::MAX, 1 << 19, 1 << 24, 9];
+        for n in 1..=7 {
+            for frac in FRACS {
+                assert_eq!(
+                    dot_round_n(&big, &big, n, frac),
+                    dot_round_reference(&big[..n], &big[..n], frac)
+                );
+                assert_eq!(
+                    dot_round_n(&cancel_a, &cancel_b, n, frac),
+                    dot_round_reference(&cancel_a[..n], &cancel_b[..n], frac),
+                    "{n} {frac}"
+                );
+            }
+        }
+        // Ties: `Σ = (2k + 1) · 2^(frac − 1)` from two products (the 1 · x terms).
+        for frac in [1u32, 15, 20, 24] {
+            for k in [-3i32, -2, -1, 0, 1, 2] {
+                let half = 1i32 << (frac - 1);
+                let a = [1, 1, 0, 0, 0, 0, 0];
+                let b = [k * 2 * half, half, 0, 0, 0, 0, 0];
+                assert_eq!(
+                    dot_round_n(&a, &b, 2, frac),
+                    dot_round_reference(&a[..2], &b[..2], frac)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn f32_dot_is_the_sum_of_the_products_in_order() {
+        let values = [
+            0.0f32,
+            -0.0,
+            1.5,
+            -2.25,
+            1e-30,
+            -3e20,
+            7.0,
+            f32::MIN_POSITIVE,
+        ];
+        for &a in &values {
+            for &b in &values {
+                for &c in &values {
+                    for &d in &values {
+                        assert_eq!(
+                            f32::dot(&[a, b], &[c, d]).to_bits(),
+                            (a * c + b * d).to_bits(),
+                            "{a} {b} {c} {d}"
+                        );
+                        let five = f32::dot(&[a, b, c, d, a], &[d, c, b, a, b]);
+                        let terms = a * d + b * c + c * b + d * a + a * b;
+                        assert_eq!(five.to_bits(), terms.to_bits());
+                    }
+                }
+            }
+        }
+    }
+
     proptest! {
         #![proptest_config(fuzz_config())]
+
+        #[test]
+        fn dot_is_the_rounded_exact_sum_on_random_bits(
+            a in prop::array::uniform5(any::<i32>()),
+            b in prop::array::uniform5(any::<i32>()),
+            shift in 0u32..32,
+        ) {
+            let small = a.map(|v| v >> shift);
+            let q = |v: [i32; 5]| v.map(Q12_20::from_bits);
+            prop_assert_eq!(
+                Q12_20::dot(&q(small), &q(b)).to_bits(),
+                dot_round_reference(&small, &b, 20)
+            );
+            prop_assert_eq!(Q12_20::dot(&q(a), &q(b)).to_bits(), dot_round_reference(&a, &b, 20));
+            let q8 = |v: [i32; 5]| v.map(Q8_24::from_bits);
+            prop_assert_eq!(
+                Q8_24::dot(&q8(small), &q8(b)).to_bits(),
+                dot_round_reference(&small, &b, 24)
+            );
+        }
 
         #[test]
         fn mul_round_is_the_rounded_exact_product_on_random_bits(
