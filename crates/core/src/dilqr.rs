@@ -130,12 +130,12 @@ struct Plane<S> {
 
 impl<S: Scalar> Plane<S> {
     fn of(g: &PlaneGains) -> Self {
-        let row = |i: usize| {
-            let [a0, a1, a2] = g.a_d[i];
-            [a0, a1, a2, g.b_d[i], g.l[i]].map(S::from_f32)
-        };
+        let row = |[a0, a1, a2]: [f32; 3], b: f32, l: f32| [a0, a1, a2, b, l].map(S::from_f32);
+        let [a_0, a_1, a_2] = g.a_d;
+        let [b_0, b_1, b_2] = g.b_d;
+        let [l_0, l_1, l_2] = g.l;
         Self {
-            observer: [row(0), row(1), row(2)],
+            observer: [row(a_0, b_0, l_0), row(a_1, b_1, l_1), row(a_2, b_2, l_2)],
             k: g.k.map(S::from_f32),
             k_e: S::from_f32(g.k_e),
         }
