@@ -522,32 +522,36 @@ pub(crate) fn bits_to_f32(bits: i32, frac: u32) -> f32 {
     f32::from_bits(sign | ((exponent << 23) + rounded))
 }
 
-/// The number of leading zero bits of a non-zero `x`, by halving (ARMv6-M has no `CLZ`; the
-/// compiler's `leading_zeros` is a library call there).
+/// The number of leading zero bits of a non-zero `x` (ARMv6-M has no `CLZ`; the compiler's
+/// `leading_zeros` is a library call there): two halvings bring a non-zero byte to the top,
+/// whose leading zeros come from [`BYTE_LEADING_ZEROS`].
 #[inline(always)]
-const fn leading_zeros(x: u32) -> u32 {
-    let (mut x, mut n) = (x, 0);
-    if x < 1 << 16 {
-        x <<= 16;
-        n += 16;
-    }
-    if x < 1 << 24 {
-        x <<= 8;
-        n += 8;
-    }
-    if x < 1 << 28 {
-        x <<= 4;
-        n += 4;
-    }
-    if x < 1 << 30 {
-        x <<= 2;
-        n += 2;
-    }
-    if x < 1 << 31 {
-        n += 1;
-    }
-    n
+fn leading_zeros(x: u32) -> u32 {
+    let (x, n) = if x >> 16 == 0 { (x << 16, 16) } else { (x, 0) };
+    let (x, n) = if x >> 24 == 0 {
+        (x << 8, n + 8)
+    } else {
+        (x, n)
+    };
+    // `x >> 24` < 256: always within the table.
+    n + u32::from(
+        BYTE_LEADING_ZEROS
+            .get((x >> 24) as usize)
+            .copied()
+            .unwrap_or(0),
+    )
 }
+
+/// The leading zero bits of each byte value (8 for 0).
+static BYTE_LEADING_ZEROS: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        table[i] = (i as u8).leading_zeros() as u8;
+        i += 1;
+    }
+    table
+};
 
 impl<Frac: LeEqU32> Scalar for Q32<Frac> {
     const ZERO: Self = Self::from_bits(0);
@@ -994,6 +998,17 @@ mod tests {
             24 => of::<U24>(a, b, n),
             31 => of::<U31>(a, b, n),
             _ => of::<U32>(a, b, n),
+        }
+    }
+
+    #[test]
+    fn leading_zeros_is_the_cores() {
+        for bits in f32_bit_patterns().chain((0..32).map(|k| 1u32 << k)) {
+            for x in [bits, bits >> 7, bits >> 17, bits >> 25] {
+                if x != 0 {
+                    assert_eq!(leading_zeros(x), x.leading_zeros(), "{x:#x}");
+                }
+            }
         }
     }
 
