@@ -543,6 +543,8 @@ fn leading_zeros(x: u32) -> u32 {
 }
 
 /// The leading zero bits of each byte value (8 for 0).
+// Built at compile time: `i < 256`, and an index out of range would fail the build.
+#[allow(clippy::indexing_slicing)]
 static BYTE_LEADING_ZEROS: [u8; 256] = {
     let mut table = [0u8; 256];
     let mut i = 0;
