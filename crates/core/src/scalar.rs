@@ -335,9 +335,12 @@ const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
 /// `round(Σ a[i] · b[i] · 2^−Frac)` (to nearest, ties up) saturated to `i32`: the exact sum of
 /// the exact products, rounded once (test `dot_round_is_the_rounded_exact_sum`).
 ///
-/// The products are summed in two 32-bit words ([`Wide`]). That sum is exact while every
-/// `|b[i]|` is below 2²⁹ (a quarter of the range: ±512 in Q12.20, ±32 in Q8.24): then each
-/// product is below 2⁶⁰ in magnitude and the sum of at most 7 fits 64 bits. The check is one
+/// The four partial products of each product (as in [`Wide::add_product`]) are summed in a
+/// `u64` (wrapping; on the Cortex-M0 an add with carry per part: measured cheaper here than the
+/// word-wise carries of [`Wide::add_product`], which are the cheaper form for one product),
+/// then rounded by [`Wide::round`]. That sum is exact while every `|b[i]|` is at most 2²⁹ (a
+/// quarter of the range: ±512 in Q12.20, ±32 in Q8.24): then each product is at most 2⁶⁰ in
+/// magnitude and the sum of at most 7 fits 64 bits. The check is one
 /// `OR` per signal, before the products; a sum that fails it (never with the states and signals
 /// of the built-in controllers) is recomputed in 128 bits ([`dot_round_wide`]), the same value.
 #[inline(always)]
