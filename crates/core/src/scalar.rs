@@ -13,10 +13,18 @@
 //! `[−2^(31−Frac), 2^(31−Frac))`, resolution `2^−Frac`) whose every operation **saturates**
 //! (never wraps, never panics):
 //! - `+`, `−`, unary `−`: saturating (the `fixed` crate's `saturating_*`);
-//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range;
-//! - conversion from `f32`: rounded to nearest, ±∞ and out-of-range values saturate to the
-//!   ends, NaN reads as 0 (the controllers only convert checked, finite inputs; the limits of a
-//!   configuration are rounded inwards, see [`Scalar::floor_from_f32`]);
+//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range
+//!   (32-bit operations only: four 16 × 16-bit products summed in two words);
+//! - [`Scalar::dot`] (`Σ aᵢ·bᵢ`, the FF+LQR+PID's `K_PD (x_d − x)` and `K_I` sum, the
+//!   DILQRC's `K x̂` and each observer row `A_d x̂ + B_d ū + L·innovation`): the exact sum of the
+//!   exact products, rounded once (to nearest, ties up) and saturated once: one rounding per
+//!   sum instead of one per product, no saturation of partial sums (the CCPIDC's two-term sums
+//!   stay products and `+`: as dot products they measured slower on the Cortex-M0);
+//! - conversion from `f32`: rounded to nearest (ties to even), ±∞ and out-of-range values
+//!   saturate to the ends, NaN reads as 0 (the controllers only convert checked, finite inputs;
+//!   the limits of a configuration are rounded inwards, see [`Scalar::floor_from_f32`]); to
+//!   `f32`: rounded to nearest (ties to even). Both on the IEEE bits in integer operations, the
+//!   values of the `fixed` crate's conversions;
 //! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic).
 //!
 //! The formats each controller uses are derived from its gains and signal ranges in
@@ -73,6 +81,12 @@ pub trait Scalar:
     fn cos_fast(self) -> Self;
     /// `1/n` for `n ≥ 1` (the periods since the last accepted step; fixed point reads 0 as 1).
     fn per(n: u32) -> Self;
+    /// `Σ a[i] · b[i]` (at most 7 terms; `a` the gains, `b` the signals). `f32`: the products
+    /// summed in order by [`Iterator::sum`] (from −0.0, which changes no sum), so
+    /// `dot(&[a, b], &[c, d])` is `a * c + b * d` bit for bit, operation for operation. Fixed
+    /// point: the exact sum of the exact products, rounded once (to nearest, ties up) and
+    /// saturated (one rounding instead of one per product and one saturation per partial sum).
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self;
 }
 
 impl Scalar for f32 {
@@ -123,6 +137,11 @@ impl Scalar for f32 {
     fn per(n: u32) -> Self {
         // The CCPIDC's `1.0 / periods as f32` (the guard's periods are at least 1).
         1.0 / n as f32
+    }
+
+    #[inline(always)]
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self {
+        a.iter().zip(b).map(|(p, q)| *p * *q).sum()
     }
 }
 
@@ -233,16 +252,155 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
     ((high as i64) << 32) + (middle << 16) + low as i64
 }
 
-/// `round(a · b · 2^−frac)` saturated to `i32` (`a · b` is exact in 64 bits).
+/// A 64-bit sum of exact products in two 32-bit words, `hi · 2³² + lo` (two's complement).
+#[derive(Clone, Copy)]
+struct Wide {
+    lo: u32,
+    hi: i32,
+}
+
+impl Wide {
+    const ZERO: Self = Self { lo: 0, hi: 0 };
+
+    /// `self + a · b` (wrapping).
+    ///
+    /// The exact product `high · 2³² + (middle₁ + middle₂) · 2¹⁶ + low` of [`wide_mul`]'s four
+    /// 16 × 16-bit products is added word by word: each middle product split at bit 16 and
+    /// added with a carry (their sum may not fit 32 bits, each alone does), 32-bit operations
+    /// only.
+    #[inline(always)]
+    const fn add_product(self, a: i32, b: i32) -> Self {
+        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+        // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
+        let low = (a_lo as u32) * (b_lo as u32);
+        let middle_1 = a_hi * b_lo;
+        let middle_2 = a_lo * b_hi;
+        // |high| ≤ 2^30: the product's high word is within ±(2^30 + 2^16 + 3).
+        let high = a_hi * b_hi;
+        let (lo, carry_0) = self.lo.overflowing_add(low);
+        let (lo, carry_1) = lo.overflowing_add((middle_1 << 16) as u32);
+        let (lo, carry_2) = lo.overflowing_add((middle_2 << 16) as u32);
+        let hi = high
+            + (middle_1 >> 16)
+            + (middle_2 >> 16)
+            + carry_0 as i32
+            + carry_1 as i32
+            + carry_2 as i32;
+        Self {
+            lo,
+            hi: self.hi.wrapping_add(hi),
+        }
+    }
+
+    /// `round(self · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32.
+    ///
+    /// The rounding addend goes into the low word with a carry. The rounded sum fits `i32`
+    /// exactly when its high word shifted right by `frac − 1` is 0 or −1 (the bits from
+    /// `31 + frac` up are all copies of the sign), a 32-bit test; else the high word's sign
+    /// picks the end of the range.
+    #[inline(always)]
+    const fn round(self, frac: u32) -> i32 {
+        let Self { lo, hi } = self;
+        if frac == 0 {
+            // The sum itself: it fits if the high word is the low word's sign.
+            return if hi == (lo as i32) >> 31 {
+                lo as i32
+            } else {
+                i32::MAX ^ (hi >> 31)
+            };
+        }
+        let (lo, carry) = lo.overflowing_add(1 << (frac - 1));
+        let hi = hi + carry as i32;
+        if ((hi >> (frac - 1)).wrapping_add(1) as u32) < 2 {
+            if frac == 32 {
+                hi
+            } else {
+                ((lo >> frac) | ((hi as u32) << (32 - frac))) as i32
+            }
+        } else {
+            i32::MAX ^ (hi >> 31)
+        }
+    }
+}
+
+/// `round(a · b · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most 32: the
+/// same value as `saturate_i64((a as i64 * b as i64 + (1 << (frac − 1))) >> frac)` (test
+/// `mul_round_is_the_rounded_exact_product`), in 32-bit operations only ([`Wide`]).
 #[inline(always)]
 const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
-    let product = wide_mul(a, b);
+    Wide::ZERO.add_product(a, b).round(frac)
+}
+
+/// `round(Σ a[i] · b[i] · 2^−Frac)` (to nearest, ties up) saturated to `i32`: the exact sum of
+/// the exact products, rounded once (test `dot_round_is_the_rounded_exact_sum`).
+///
+/// The four partial products of each product (as in [`Wide::add_product`]) are summed in a
+/// `u64` (wrapping; on the Cortex-M0 an add with carry per part: measured cheaper here than the
+/// word-wise carries of [`Wide::add_product`], which are the cheaper form for one product),
+/// then rounded by [`Wide::round`]. That sum is exact while every `|b[i]|` is at most 2²⁹ (a
+/// quarter of the range: ±512 in Q12.20, ±32 in Q8.24): then each product is at most 2⁶⁰ in
+/// magnitude and the sum of at most 7 fits 64 bits. The check is one
+/// `OR` per signal, before the products; a sum that fails it (never with the states and signals
+/// of the built-in controllers) is recomputed in 128 bits ([`dot_round_wide`]), the same value.
+#[inline(always)]
+fn dot_round<Frac: LeEqU32, const N: usize>(a: &[Q32<Frac>; N], b: &[Q32<Frac>; N]) -> i32 {
+    const { assert!(N <= 7, "the two-word sum is exact for at most 7 products") };
+    let frac = Q32::<Frac>::FRAC_BITS;
+    if N > 1 {
+        // |b[i]| as a bit pattern: `b[i]` for b[i] ≥ 0, `!b[i]` = −b[i] − 1 below.
+        let large = b
+            .iter()
+            .fold(0u32, |m, q| m | (q.to_bits() ^ (q.to_bits() >> 31)) as u32);
+        if large >= 1 << 29 {
+            return dot_round_wide(a, b, frac);
+        }
+    }
+    let sum = a.iter().zip(b).fold(0u64, |sum, (p, q)| {
+        let (a, b) = (p.to_bits(), q.to_bits());
+        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+        let low = (a_lo as u32) * (b_lo as u32);
+        let middle_1 = a_hi * b_lo;
+        let middle_2 = a_lo * b_hi;
+        let high = a_hi * b_hi;
+        sum.wrapping_add(u64::from(low))
+            .wrapping_add((i64::from(middle_1) << 16) as u64)
+            .wrapping_add((i64::from(middle_2) << 16) as u64)
+            .wrapping_add(u64::from(high as u32) << 32)
+    });
+    Wide {
+        lo: sum as u32,
+        hi: (sum >> 32) as i32,
+    }
+    .round(frac)
+}
+
+/// [`dot_round`] in 128 bits (any operands).
+#[cold]
+#[inline(never)]
+fn dot_round_wide<Frac: LeEqU32, const N: usize>(
+    a: &[Q32<Frac>; N],
+    b: &[Q32<Frac>; N],
+    frac: u32,
+) -> i32 {
+    let sum: i128 = a
+        .iter()
+        .zip(b)
+        .map(|(a, b)| i128::from(wide_mul(a.to_bits(), b.to_bits())))
+        .sum();
     let rounded = if frac == 0 {
-        product
+        sum
     } else {
-        (product + (1i64 << (frac - 1))) >> frac
+        (sum + (1i128 << (frac - 1))) >> frac
     };
-    saturate_i64(rounded)
+    if rounded > i128::from(i32::MAX) {
+        i32::MAX
+    } else if rounded < i128::from(i32::MIN) {
+        i32::MIN
+    } else {
+        rounded as i32
+    }
 }
 
 #[inline(always)]
@@ -296,6 +454,110 @@ const fn shift_round(v: i64, by: i32) -> i32 {
     }
 }
 
+/// `x · 2^frac` as the bits of a 32-bit fixed-point number with `frac` (at most 32)
+/// fractional bits: rounded to nearest, ties to even; beyond the range (±∞ included)
+/// saturated to `i32::MIN` or `i32::MAX`; NaN reads as 0.
+///
+/// The same value as the `fixed` crate's `FixedI32::<Frac>::saturating_from_num(x)` (NaN, which
+/// that panics on, read as 0; asserted for every class of bit pattern), in a few integer
+/// operations on the IEEE bits (on a core without an FPU the `fixed` crate's conversion is
+/// generic code several times longer). [`Q32::from_f32`](Scalar::from_f32) and the fuzzy
+/// controller's fixed-point inputs use it.
+#[inline(always)]
+pub(crate) fn bits_from_f32(x: f32, frac: u32) -> i32 {
+    let bits = x.to_bits();
+    let exponent = (bits >> 23) & 0xFF;
+    // All ones for a negative `x`, else 0.
+    let sign = (bits as i32) >> 31;
+    // The significand with its implicit bit at bit 30: |x| = m · 2^(exponent − 157) for a
+    // normal `x`, so |x| · 2^frac = m · 2^−t with t = 157 − frac − exponent.
+    let m = ((bits << 8) | 0x8000_0000) >> 1;
+    let t = (157 - frac as i32) - exponent as i32;
+    if t as u32 > 31 {
+        return if t < 0 {
+            // |x · 2^frac| ≥ 2³¹ (−2³¹ itself saturates to `i32::MIN`), ±∞, or NaN (read as 0).
+            if bits << 1 > 0xFF00_0000 {
+                0
+            } else {
+                i32::MAX ^ sign
+            }
+        } else {
+            // Below 2^−frac / 2 (zeros and subnormals included): rounds to 0.
+            0
+        };
+    }
+    // Round to nearest, ties to even: add just under half (0 for t = 0, where nothing is
+    // dropped), plus the quotient's lowest bit. For t ≤ 7 the dropped bits are zeros. No
+    // overflow: m < 2³¹ and the addend < 2³¹.
+    let t = t as u32;
+    let odd = (m >> t) & 1;
+    let magnitude = ((m + (((1 << t) - 1) >> 1) + odd) >> t) as i32;
+    (magnitude ^ sign) - sign
+}
+
+/// The number `bits · 2^−frac` (`frac` at most 32) as `f32`, rounded to nearest, ties to even:
+/// the same value as the `fixed` crate's `FixedI32::<Frac>::to_num::<f32>()` (asserted for
+/// every class of bit pattern), in integer operations only (no library call on a core without
+/// an FPU). [`Q32::to_f32`](Scalar::to_f32) and the fuzzy controller's fixed-point command use
+/// it.
+///
+/// `|bits|` is normalised so that its top bit is bit 31; the 24 bits below and including it are
+/// the significand, rounded on the 8 bits below them; the result's exponent is that of `|bits|`
+/// minus `frac`. A non-zero `bits` is at least `2^−32` in magnitude, a normal `f32`: the result
+/// is exact but for the one rounding of the significand.
+#[inline(always)]
+pub(crate) fn bits_to_f32(bits: i32, frac: u32) -> f32 {
+    if bits == 0 {
+        return 0.0;
+    }
+    let sign = (bits as u32) & 0x8000_0000;
+    let magnitude = bits.unsigned_abs();
+    let zeros = leading_zeros(magnitude);
+    let normalised = magnitude << zeros;
+    let significand = normalised >> 8;
+    let rest = normalised & 0xFF;
+    // Ties to even: just under half, plus the significand's lowest bit.
+    let rounded = significand + ((rest + 0x7F + (significand & 1)) >> 8);
+    // value = rounded · 2^(31 − zeros − frac − 23), rounded in [2²³, 2²⁴]: biased exponent
+    // 127 + 31 − zeros − frac, less one for the implicit bit `rounded` adds (a carry of the
+    // rounding to 2²⁴ moves into the exponent, as it should).
+    let exponent = 157 - zeros - frac;
+    f32::from_bits(sign | ((exponent << 23) + rounded))
+}
+
+/// The number of leading zero bits of a non-zero `x` (ARMv6-M has no `CLZ`; the compiler's
+/// `leading_zeros` is a library call there): two halvings bring a non-zero byte to the top,
+/// whose leading zeros come from [`BYTE_LEADING_ZEROS`].
+#[inline(always)]
+fn leading_zeros(x: u32) -> u32 {
+    let (x, n) = if x >> 16 == 0 { (x << 16, 16) } else { (x, 0) };
+    let (x, n) = if x >> 24 == 0 {
+        (x << 8, n + 8)
+    } else {
+        (x, n)
+    };
+    // `x >> 24` < 256: always within the table.
+    n + u32::from(
+        BYTE_LEADING_ZEROS
+            .get((x >> 24) as usize)
+            .copied()
+            .unwrap_or(0),
+    )
+}
+
+/// The leading zero bits of each byte value (8 for 0).
+// Built at compile time: `i < 256`, and an index out of range would fail the build.
+#[allow(clippy::indexing_slicing)]
+static BYTE_LEADING_ZEROS: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        table[i] = (i as u8).leading_zeros() as u8;
+        i += 1;
+    }
+    table
+};
+
 impl<Frac: LeEqU32> Scalar for Q32<Frac> {
     const ZERO: Self = Self::from_bits(0);
     const ONE: Self = Self::from_bits(if Self::FRAC_BITS >= 31 {
@@ -306,11 +568,7 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 
     #[inline]
     fn from_f32(x: f32) -> Self {
-        if x.is_nan() {
-            Self::ZERO
-        } else {
-            Self(FixedI32::saturating_from_num(x))
-        }
+        Self::from_bits(bits_from_f32(x, Self::FRAC_BITS))
     }
 
     fn floor_from_f32(x: f32) -> Self {
@@ -334,7 +592,7 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 
     #[inline]
     fn to_f32(self) -> f32 {
-        self.0.to_num::<f32>()
+        bits_to_f32(self.to_bits(), Self::FRAC_BITS)
     }
 
     #[inline(always)]
@@ -368,6 +626,11 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
             let one = i64::from(Self::ONE.to_bits());
             Self::from_bits(((one + i64::from(n / 2)) / i64::from(n)) as i32)
         }
+    }
+
+    #[inline(always)]
+    fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self {
+        Self::from_bits(dot_round(a, b))
     }
 }
 
@@ -490,6 +753,423 @@ mod tests {
             x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
             let b = (x as i32) >> (x % 17);
             assert_eq!(wide_mul(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+        }
+    }
+
+    use crate::test_support::{f32_bit_patterns, fuzz_config};
+    use fixed::types::extra::{U0, U1, U15, U16, U17, U31, U32};
+    use proptest::prelude::*;
+
+    /// The `fixed` crate's conversions, the reference of [`bits_from_f32`] and [`bits_to_f32`]
+    /// (what `Q32` computed through that crate before): `saturating_from_num` with NaN read as
+    /// 0, and `to_num::<f32>`.
+    fn reference<Frac: LeEqU32>(x: f32) -> i32 {
+        if x.is_nan() {
+            0
+        } else {
+            FixedI32::<Frac>::saturating_from_num(x).to_bits()
+        }
+    }
+
+    fn reference_f32<Frac: LeEqU32>(bits: i32) -> f32 {
+        FixedI32::<Frac>::from_bits(bits).to_num::<f32>()
+    }
+
+    /// `i32` patterns of every class: 0, ±1, the ends, and for every position of the leading
+    /// bit the values at, just below and just above each rounding tie of the 24-bit
+    /// significand (quotient's lowest bit clear and set) and the largest value with that
+    /// leading bit; both signs; then the `f32` patterns read as `i32`.
+    fn i32_patterns() -> impl Iterator<Item = i32> {
+        let mut v = std::vec![0i32, 1, -1, i32::MAX, i32::MIN, i32::MIN + 1];
+        for top in 0..31u32 {
+            let base = 1u32 << top;
+            v.push(base as i32);
+            v.push((base | (base - 1)) as i32);
+            if top >= 24 {
+                let s = top - 23;
+                let half = 1u32 << (s - 1);
+                for tie in [half, half | (1 << s)] {
+                    for low in [tie - 1, tie, tie + 1] {
+                        v.push((base | low) as i32);
+                    }
+                }
+            }
+        }
+        let negated: std::vec::Vec<i32> = v.iter().map(|b| b.wrapping_neg()).collect();
+        v.into_iter()
+            .chain(negated)
+            .chain(f32_bit_patterns().map(|b| b as i32))
+    }
+
+    /// Both conversions of `Frac` against the reference, on every pattern.
+    fn conversions_are_the_fixed_crates<Frac: LeEqU32>() {
+        let frac = FixedI32::<Frac>::FRAC_NBITS;
+        for bits in f32_bit_patterns() {
+            let x = f32::from_bits(bits);
+            assert_eq!(
+                bits_from_f32(x, frac),
+                reference::<Frac>(x),
+                "frac {frac}: {x:e} ({bits:#010x})"
+            );
+        }
+        // The range ends and their neighbours, and the smallest value that rounds away from 0.
+        let end = 2f64.powi(31 - frac as i32) as f32;
+        let ulp = 2f64.powi(-(frac as i32));
+        for x in [
+            end,
+            -end,
+            f32::from_bits(end.to_bits() - 1),
+            f32::from_bits((-end).to_bits() - 1),
+            f32::from_bits(end.to_bits() + 1),
+            f32::from_bits((-end).to_bits() + 1),
+            (0.5 * ulp) as f32,
+            (-0.5 * ulp) as f32,
+            (1.5 * ulp) as f32,
+            f32::from_bits(((0.5 * ulp) as f32).to_bits() + 1),
+        ] {
+            assert_eq!(
+                bits_from_f32(x, frac),
+                reference::<Frac>(x),
+                "frac {frac}: {x:e}"
+            );
+        }
+        for bits in i32_patterns() {
+            assert_eq!(
+                bits_to_f32(bits, frac).to_bits(),
+                reference_f32::<Frac>(bits).to_bits(),
+                "frac {frac}: {bits:#010x}"
+            );
+        }
+    }
+
+    #[test]
+    fn conversions_are_the_fixed_crates_for_every_format() {
+        conversions_are_the_fixed_crates::<U0>();
+        conversions_are_the_fixed_crates::<U1>();
+        conversions_are_the_fixed_crates::<U15>();
+        conversions_are_the_fixed_crates::<U20>();
+        conversions_are_the_fixed_crates::<U22>();
+        conversions_are_the_fixed_crates::<U24>();
+        conversions_are_the_fixed_crates::<U31>();
+        conversions_are_the_fixed_crates::<U32>();
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config())]
+
+        #[test]
+        fn conversions_are_the_fixed_crates_on_random_bits(x in any::<u32>(), y in any::<i32>()) {
+            let f = f32::from_bits(x);
+            prop_assert_eq!(bits_from_f32(f, 20), reference::<U20>(f));
+            prop_assert_eq!(bits_from_f32(f, 24), reference::<U24>(f));
+            prop_assert_eq!(bits_from_f32(f, 15), reference::<U15>(f));
+            prop_assert_eq!(bits_to_f32(y, 20).to_bits(), reference_f32::<U20>(y).to_bits());
+            prop_assert_eq!(bits_to_f32(y, 24).to_bits(), reference_f32::<U24>(y).to_bits());
+            prop_assert_eq!(bits_to_f32(y, 15).to_bits(), reference_f32::<U15>(y).to_bits());
+            prop_assert_eq!(Q12_20::from_f32(f).to_bits(), reference::<U20>(f));
+            prop_assert_eq!(Q12_20::from_bits(y).to_f32().to_bits(), reference_f32::<U20>(y).to_bits());
+        }
+
+        #[test]
+        fn limits_hold_their_contract(x in any::<u32>()) {
+            let x = f32::from_bits(x);
+            prop_assume!(!x.is_nan());
+            let check = |lo: f64, hi: f64, min: f64, max: f64, ulp: f64| {
+                let clamped = f64::from(x).clamp(min, max);
+                // The ceiling is the smallest value ≥ x, the floor the largest ≤ x.
+                lo >= clamped && lo - ulp < clamped && hi <= clamped && hi + ulp > clamped
+            };
+            let q12 = |b: i32| Q12_20::from_bits(b).to_f64();
+            prop_assert!(check(
+                Q12_20::ceil_from_f32(x).to_f64(),
+                Q12_20::floor_from_f32(x).to_f64(),
+                q12(i32::MIN),
+                q12(i32::MAX),
+                q12(1),
+            ));
+            let q8 = |b: i32| Q8_24::from_bits(b).to_f64();
+            prop_assert!(check(
+                Q8_24::ceil_from_f32(x).to_f64(),
+                Q8_24::floor_from_f32(x).to_f64(),
+                q8(i32::MIN),
+                q8(i32::MAX),
+                q8(1),
+            ));
+        }
+    }
+
+    /// The product as specified: exact in 64 bits, `+ 2^(frac − 1)`, shifted, saturated.
+    fn mul_round_reference(a: i32, b: i32, frac: u32) -> i32 {
+        let product = i128::from(a) * i128::from(b);
+        let rounded = if frac == 0 {
+            product
+        } else {
+            (product + (1i128 << (frac - 1))) >> frac
+        };
+        rounded.clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32
+    }
+
+    const FRACS: [u32; 9] = [0, 1, 15, 16, 17, 20, 24, 31, 32];
+
+    #[test]
+    fn mul_round_is_the_rounded_exact_product() {
+        let mut edges = std::vec![0, 1, -1, 2, -2, 0xFFFF, -0xFFFF, 0x1_0000, -0x1_0000];
+        edges.extend([
+            0x7FFF,
+            0x8000,
+            -0x8000,
+            0x00FF_FFFF,
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+        ]);
+        for frac in FRACS {
+            // Around each rounding tie and each saturation edge of this format.
+            let half = 1i64 << frac.saturating_sub(1);
+            for v in [half - 1, half, half + 1, 3 * half, (1i64 << 31) - 1] {
+                edges.push(v.clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32);
+                edges.push((-v).clamp(i64::from(i32::MIN), i64::from(i32::MAX)) as i32);
+            }
+        }
+        for frac in FRACS {
+            for &a in &edges {
+                for &b in &edges {
+                    assert_eq!(
+                        mul_round(a, b, frac),
+                        mul_round_reference(a, b, frac),
+                        "{a} × {b} (frac {frac})"
+                    );
+                }
+            }
+        }
+        // Products just beside the saturation edges: `b = round(edge / a)` and its neighbours.
+        let mut x = 0x2468_ACE0u32;
+        for _ in 0..20_000 {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let a = ((x >> (x % 24)) as i32) | 1;
+            for frac in FRACS {
+                let edge = (1i128 << (31 + frac)) / i128::from(a);
+                for d in -2..=2 {
+                    let b = (edge + d).clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32;
+                    assert_eq!(mul_round(a, b, frac), mul_round_reference(a, b, frac));
+                    assert_eq!(mul_round(-a, b, frac), mul_round_reference(-a, b, frac));
+                }
+            }
+        }
+    }
+
+    /// The sum as specified: the exact products summed exactly, `+ 2^(frac − 1)`, shifted,
+    /// saturated.
+    fn dot_round_reference(a: &[i32], b: &[i32], frac: u32) -> i32 {
+        let sum: i128 = a
+            .iter()
+            .zip(b)
+            .map(|(a, b)| i128::from(*a) * i128::from(*b))
+            .sum();
+        let rounded = if frac == 0 {
+            sum
+        } else {
+            (sum + (1i128 << (frac - 1))) >> frac
+        };
+        rounded.clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32
+    }
+
+    /// `dot_round` of the first `n` pairs (as the const-generic length `n`) in the format with
+    /// `frac` fractional bits (one of [`FRACS`]).
+    fn dot_round_n(a: &[i32; 7], b: &[i32; 7], n: usize, frac: u32) -> i32 {
+        fn first<Frac: LeEqU32, const N: usize>(a: &[i32; 7], b: &[i32; 7]) -> i32 {
+            let a: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(a[i]));
+            let b: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(b[i]));
+            dot_round(&a, &b)
+        }
+        fn of<Frac: LeEqU32>(a: &[i32; 7], b: &[i32; 7], n: usize) -> i32 {
+            match n {
+                1 => first::<Frac, 1>(a, b),
+                2 => first::<Frac, 2>(a, b),
+                3 => first::<Frac, 3>(a, b),
+                4 => first::<Frac, 4>(a, b),
+                5 => first::<Frac, 5>(a, b),
+                6 => first::<Frac, 6>(a, b),
+                _ => first::<Frac, 7>(a, b),
+            }
+        }
+        match frac {
+            0 => of::<U0>(a, b, n),
+            1 => of::<U1>(a, b, n),
+            15 => of::<U15>(a, b, n),
+            16 => of::<U16>(a, b, n),
+            17 => of::<U17>(a, b, n),
+            20 => of::<U20>(a, b, n),
+            24 => of::<U24>(a, b, n),
+            31 => of::<U31>(a, b, n),
+            _ => of::<U32>(a, b, n),
+        }
+    }
+
+    #[test]
+    fn leading_zeros_is_the_cores() {
+        for bits in f32_bit_patterns().chain((0..32).map(|k| 1u32 << k)) {
+            for x in [bits, bits >> 7, bits >> 17, bits >> 25] {
+                if x != 0 {
+                    assert_eq!(leading_zeros(x), x.leading_zeros(), "{x:#x}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn dot_round_is_the_rounded_exact_sum() {
+        // The ends of the range (the 128-bit path), sums that cancel exactly, and sums at the
+        // rounding ties and saturation edges.
+        let ends = [
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+            -i32::MAX,
+            1 << 30,
+            -(1 << 30),
+        ];
+        let mut x = 0x1357_9bdf_u32;
+        let mut next = || {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            x
+        };
+        for _ in 0..20_000 {
+            let mut a = [0i32; 7];
+            let mut b = [0i32; 7];
+            for (a, b) in a.iter_mut().zip(&mut b) {
+                let r = next();
+                *a = match r % 4 {
+                    0 => ends[(r as usize >> 8) % ends.len()],
+                    1 => (next() as i32) >> (r % 31),
+                    _ => (next() as i32) >> 12,
+                };
+                *b = if r % 7 == 0 {
+                    ends[(r as usize >> 12) % ends.len()]
+                } else {
+                    (next() as i32) >> (next() % 31)
+                };
+            }
+            let n = 1 + (next() % 7) as usize;
+            if next() % 5 == 0 && n >= 2 {
+                // An exact cancellation of the first two products.
+                a[1] = a[0];
+                b[1] = b[0].wrapping_neg();
+            }
+            for frac in FRACS {
+                assert_eq!(
+                    dot_round_n(&a, &b, n, frac),
+                    dot_round_reference(&a[..n], &b[..n], frac),
+                    "{:?} · {:?} (frac {frac})",
+                    &a[..n],
+                    &b[..n]
+                );
+            }
+        }
+        // Sums beyond 64 bits: n × 2⁶² saturates; 2⁶² + 2⁶² − 2⁶² − 2⁶² + small is small.
+        let big = [i32::MIN; 7];
+        let cancel_a = [i32::MIN, i32::MIN, i32::MIN, i32::MIN, 3 << 20, 5, -7];
+        let cancel_b = [i32::MIN, i32::MIN, i32::MAX, i32::MAX, 1 << 19, 1 << 24, 9];
+        for n in 1..=7 {
+            for frac in FRACS {
+                assert_eq!(
+                    dot_round_n(&big, &big, n, frac),
+                    dot_round_reference(&big[..n], &big[..n], frac)
+                );
+                assert_eq!(
+                    dot_round_n(&cancel_a, &cancel_b, n, frac),
+                    dot_round_reference(&cancel_a[..n], &cancel_b[..n], frac),
+                    "{n} {frac}"
+                );
+            }
+        }
+        // Ties: `Σ = (2k + 1) · 2^(frac − 1)` from two products (the 1 · x terms).
+        for frac in [1u32, 15, 20, 24] {
+            for k in [-3i32, -2, -1, 0, 1, 2] {
+                let half = 1i32 << (frac - 1);
+                let a = [1, 1, 0, 0, 0, 0, 0];
+                let b = [k * 2 * half, half, 0, 0, 0, 0, 0];
+                assert_eq!(
+                    dot_round_n(&a, &b, 2, frac),
+                    dot_round_reference(&a[..2], &b[..2], frac)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn f32_dot_is_the_sum_of_the_products_in_order() {
+        let values = [
+            0.0f32,
+            -0.0,
+            1.5,
+            -2.25,
+            1e-30,
+            -3e20,
+            7.0,
+            f32::MIN_POSITIVE,
+        ];
+        for &a in &values {
+            for &b in &values {
+                for &c in &values {
+                    for &d in &values {
+                        assert_eq!(
+                            f32::dot(&[a, b], &[c, d]).to_bits(),
+                            (a * c + b * d).to_bits(),
+                            "{a} {b} {c} {d}"
+                        );
+                        let five = f32::dot(&[a, b, c, d, a], &[d, c, b, a, b]);
+                        let terms = a * d + b * c + c * b + d * a + a * b;
+                        assert_eq!(five.to_bits(), terms.to_bits());
+                    }
+                }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(fuzz_config())]
+
+        #[test]
+        fn dot_is_the_rounded_exact_sum_on_random_bits(
+            a in prop::array::uniform5(any::<i32>()),
+            b in prop::array::uniform5(any::<i32>()),
+            shift in 0u32..32,
+        ) {
+            let small = a.map(|v| v >> shift);
+            let q = |v: [i32; 5]| v.map(Q12_20::from_bits);
+            prop_assert_eq!(
+                Q12_20::dot(&q(small), &q(b)).to_bits(),
+                dot_round_reference(&small, &b, 20)
+            );
+            prop_assert_eq!(Q12_20::dot(&q(a), &q(b)).to_bits(), dot_round_reference(&a, &b, 20));
+            let q8 = |v: [i32; 5]| v.map(Q8_24::from_bits);
+            prop_assert_eq!(
+                Q8_24::dot(&q8(small), &q8(b)).to_bits(),
+                dot_round_reference(&small, &b, 24)
+            );
+        }
+
+        #[test]
+        fn mul_round_is_the_rounded_exact_product_on_random_bits(
+            a in any::<i32>(),
+            b in any::<i32>(),
+            shift in 0u32..32,
+        ) {
+            // Also small operands (products near the rounding ties and within range).
+            let b_small = b >> shift;
+            for frac in FRACS {
+                prop_assert_eq!(mul_round(a, b, frac), mul_round_reference(a, b, frac));
+                prop_assert_eq!(mul_round(a, b_small, frac), mul_round_reference(a, b_small, frac));
+                prop_assert_eq!(
+                    mul_round(a >> shift, b_small, frac),
+                    mul_round_reference(a >> shift, b_small, frac)
+                );
+            }
+            prop_assert_eq!(
+                (Q12_20::from_bits(a) * Q12_20::from_bits(b_small)).to_bits(),
+                mul_round_reference(a, b_small, 20)
+            );
         }
     }
 
