@@ -689,12 +689,7 @@ mod tests {
             &config.limits,
             (&config.plausibility, Inputs::NO_REFERENCE_RATE),
             inputs,
-            |c| {
-                c.integral()
-                    .iter()
-                    .zip(&config.integral_limits)
-                    .all(|(v, bound)| v.is_finite() && bound.lo() <= *v && *v <= bound.hi())
-            },
+            |c| crate::test_support::in_limits(&c.integral(), &config.integral_limits),
         )
     }
 

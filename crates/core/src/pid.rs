@@ -852,10 +852,7 @@ mod tests {
             (&config.plausibility, Inputs::ANGLES),
             inputs,
             |c| {
-                c.integral()
-                    .iter()
-                    .zip(&config.integral_limits)
-                    .all(|(v, bound)| v.is_finite() && bound.lo() <= *v && *v <= bound.hi())
+                crate::test_support::in_limits(&c.integral(), &config.integral_limits)
                     && c.state
                         .derivative
                         .iter()

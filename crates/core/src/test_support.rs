@@ -134,7 +134,13 @@ pub fn any_limits(hi: f32) -> impl proptest::strategy::Strategy<Value = crate::a
 
 /// Whether `u` is finite and within `limits` on both axes.
 pub fn within(u: &crate::Command, limits: &[crate::antiwindup::Limits; 2]) -> bool {
-    u.u.iter()
+    in_limits(&u.u, limits)
+}
+
+/// Whether both `values` (a command, an integrator pair) are finite and within their `limits`.
+pub fn in_limits(values: &[f32; 2], limits: &[crate::antiwindup::Limits; 2]) -> bool {
+    values
+        .iter()
         .zip(limits)
         .all(|(v, l)| v.is_finite() && l.lo() <= *v && *v <= l.hi())
 }
