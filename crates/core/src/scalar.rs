@@ -238,18 +238,35 @@ impl<Frac: LeEqU32> Neg for Q32<Frac> {
     }
 }
 
-/// `a · b`, exact, from four 16 × 16-bit products (each one `MULS` on a Cortex-M0, which has no
-/// 32 × 32 → 64-bit multiply: `a as i64 * b as i64` would be a call of the 64 × 64-bit
-/// library multiply). The same value as `a as i64 * b as i64` on every target.
+/// The four 16 × 16-bit products of `a · b` (each one `MULS` on a Cortex-M0, which has no
+/// 32 × 32 → 64-bit multiply): `a · b = high · 2³² + (middle[0] + middle[1]) · 2¹⁶ + low`, with
+/// `a = a_hi · 2¹⁶ + a_lo`, `a_lo` in `[0, 2¹⁶)` (the same for `b`).
+#[derive(Clone, Copy)]
+struct Partials {
+    low: u32,
+    middle: [i32; 2],
+    high: i32,
+}
+
+#[inline(always)]
+const fn partials(a: i32, b: i32) -> Partials {
+    let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
+    let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
+    // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type
+    // (|high| ≤ 2^30).
+    Partials {
+        low: (a_lo as u32) * (b_lo as u32),
+        middle: [a_hi * b_lo, a_lo * b_hi],
+        high: a_hi * b_hi,
+    }
+}
+
+/// `a · b`, exact, from its [`partials`] (`a as i64 * b as i64` would be a call of the 64 × 64-bit
+/// library multiply on a Cortex-M0). The same value as `a as i64 * b as i64` on every target.
 #[inline(always)]
 const fn wide_mul(a: i32, b: i32) -> i64 {
-    let (a_hi, a_lo) = (a >> 16, (a & 0xFFFF) as u32);
-    let (b_hi, b_lo) = (b >> 16, (b & 0xFFFF) as u32);
-    // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
-    let low = a_lo * b_lo;
-    let middle = (a_hi * b_lo as i32) as i64 + (a_lo as i32 * b_hi) as i64;
-    let high = a_hi * b_hi;
-    ((high as i64) << 32) + (middle << 16) + low as i64
+    let Partials { low, middle, high } = partials(a, b);
+    ((high as i64) << 32) + ((middle[0] as i64 + middle[1] as i64) << 16) + low as i64
 }
 
 /// A 64-bit sum of exact products in two 32-bit words, `hi · 2³² + lo` (two's complement).
@@ -264,20 +281,16 @@ impl Wide {
 
     /// `self + a · b` (wrapping).
     ///
-    /// The exact product `high · 2³² + (middle₁ + middle₂) · 2¹⁶ + low` of [`wide_mul`]'s four
-    /// 16 × 16-bit products is added word by word: each middle product split at bit 16 and
-    /// added with a carry (their sum may not fit 32 bits, each alone does), 32-bit operations
-    /// only.
+    /// The exact product's [`partials`] are added word by word: each middle product split at
+    /// bit 16 and added with a carry (their sum may not fit 32 bits, each alone does), 32-bit
+    /// operations only.
     #[inline(always)]
     const fn add_product(self, a: i32, b: i32) -> Self {
-        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
-        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
-        // |a_hi|, |b_hi| ≤ 2^15 and a_lo, b_lo < 2^16: every partial product fits its type.
-        let low = (a_lo as u32) * (b_lo as u32);
-        let middle_1 = a_hi * b_lo;
-        let middle_2 = a_lo * b_hi;
-        // |high| ≤ 2^30: the product's high word is within ±(2^30 + 2^16 + 3).
-        let high = a_hi * b_hi;
+        let Partials {
+            low,
+            middle: [middle_1, middle_2],
+            high,
+        } = partials(a, b);
         let (lo, carry_0) = self.lo.overflowing_add(low);
         let (lo, carry_1) = lo.overflowing_add((middle_1 << 16) as u32);
         let (lo, carry_2) = lo.overflowing_add((middle_2 << 16) as u32);
@@ -335,7 +348,7 @@ const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
 /// `round(Σ a[i] · b[i] · 2^−Frac)` (to nearest, ties up) saturated to `i32`: the exact sum of
 /// the exact products, rounded once (test `dot_round_is_the_rounded_exact_sum`).
 ///
-/// The four partial products of each product (as in [`Wide::add_product`]) are summed in a
+/// The [`partials`] of each product are summed in a
 /// `u64` (wrapping; on the Cortex-M0 an add with carry per part: measured cheaper here than the
 /// word-wise carries of [`Wide::add_product`], which are the cheaper form for one product),
 /// then rounded by [`Wide::round`]. That sum is exact while every `|b[i]|` is at most 2²⁹ (a
@@ -357,13 +370,11 @@ fn dot_round<Frac: LeEqU32, const N: usize>(a: &[Q32<Frac>; N], b: &[Q32<Frac>; 
         }
     }
     let sum = a.iter().zip(b).fold(0u64, |sum, (p, q)| {
-        let (a, b) = (p.to_bits(), q.to_bits());
-        let (a_hi, a_lo) = (a >> 16, a & 0xFFFF);
-        let (b_hi, b_lo) = (b >> 16, b & 0xFFFF);
-        let low = (a_lo as u32) * (b_lo as u32);
-        let middle_1 = a_hi * b_lo;
-        let middle_2 = a_lo * b_hi;
-        let high = a_hi * b_hi;
+        let Partials {
+            low,
+            middle: [middle_1, middle_2],
+            high,
+        } = partials(p.to_bits(), q.to_bits());
         sum.wrapping_add(u64::from(low))
             .wrapping_add((i64::from(middle_1) << 16) as u64)
             .wrapping_add((i64::from(middle_2) << 16) as u64)
