@@ -255,15 +255,16 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
     cli::encoder::EncoderRun {
         plant,
         controller: args.controller.clone(),
-        scenario: args.scenario.name.clone(),
-        scenario_file: args.scenario.file.clone(),
-        plot: args.plot.clone(),
-        duration: args.duration,
-        json: args.json,
-        csv: args.csv.clone(),
+        run: cli::shared::LockstepArgs {
+            scenario: args.scenario.clone(),
+            duration: args.duration,
+            json: args.json,
+            csv: args.csv.clone(),
+            plot: args.plot.clone(),
+            arith: args.arith,
+        },
         fixed_by_runtime: given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect(),
         rig: args.rig.rig.clone(),
-        arith: args.arith,
     }
 }
 

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::ControllerKind;
 use crate::pil::{flag_summary, thousands};
 use crate::scenario::PlantKind;
 
@@ -32,24 +32,13 @@ pub struct EncoderRun {
     pub plant: PlantKind,
     /// Controller name (default: the plant's).
     pub controller: Option<String>,
-    /// Scenario name (default: the plant's).
-    pub scenario: Option<String>,
-    /// A scenario file instead of a named scenario.
-    pub scenario_file: Option<PathBuf>,
-    /// Draw the run as SVG.
-    pub plot: Option<PathBuf>,
-    /// Run length, s (default: the scenario's).
-    pub duration: Option<f64>,
-    /// Print JSON instead of the table.
-    pub json: bool,
-    /// Write the trajectory as CSV.
-    pub csv: Option<PathBuf>,
+    /// The scenario, the run length, the outputs and the number format: the options of
+    /// `pil` and `hil`, which this run equals.
+    pub run: super::shared::LockstepArgs,
     /// `run` options the runtime fixes itself, by flag name, that were given anyway.
     pub fixed_by_runtime: Vec<&'static str>,
     /// The rig file (`--rig`; default: the paper's rig of the plant).
     pub rig: Option<PathBuf>,
-    /// The controller's number format (`--arith`).
-    pub arith: Arith,
 }
 
 /// Run it and print the report like `pil`.
@@ -74,25 +63,16 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
         ));
     }
     let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
-    let plan = super::hil::plan(
-        kind,
-        run.scenario.as_deref(),
-        run.scenario_file.as_deref(),
-        run.duration,
-        rig,
-    )?
-    .with_arith(run.arith)
-    .map_err(|e| e.to_string())?;
-    let csv = super::hil::create_csv(run.csv.as_deref())?;
-    super::hil::create_plot(run.plot.as_deref())?;
+    let plan = run.run.plan(kind, rig)?;
+    let csv = super::hil::create_csv(run.run.csv.as_deref())?;
     let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
-    if !run.json {
+    if !run.run.json {
         eprintln!(
             "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",
             thousands(lockstep.answers.len()),
             flag_summary(&lockstep.answers).unwrap_or_else(|| "none".into())
         );
     }
-    super::hil::print_report(&report, &lockstep, run.json, csv)?;
-    super::hil::plot_lockstep(&report, &lockstep, run.plot.as_deref())
+    super::hil::print_report(&report, &lockstep, run.run.json, csv)?;
+    super::hil::plot_lockstep(&report, &lockstep, run.run.plot.as_deref())
 }
