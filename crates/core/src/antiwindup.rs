@@ -107,12 +107,14 @@ impl<S: Scalar> Bounds<S> {
         u.saturate(self.lo, self.hi)
     }
 
-    /// [`Limits::confine`].
+    /// [`Limits::confine`] for an integrator state ([`Scalar::Integral`]; NaN passes through):
+    /// compared exactly, so a state beyond a bound by less than one resolution step of `S` is
+    /// set to it too.
     #[inline(always)]
-    pub(crate) fn confine(&self, x: S) -> S {
-        // A comparison with NaN is false: NaN passes through both.
-        let x = if x < self.lo { self.lo } else { x };
-        if x > self.hi { self.hi } else { x }
+    pub(crate) fn confine(&self, acc: S::Integral) -> S::Integral {
+        let (lo, hi) = (S::integral_of(self.lo), S::integral_of(self.hi));
+        let acc = if acc < lo { lo } else { acc };
+        if acc > hi { hi } else { acc }
     }
 }
 

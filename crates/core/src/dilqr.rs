@@ -144,17 +144,17 @@ impl<S: Scalar> Plane<S> {
 
 /// State of one plane's sub-controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct PlaneState<S> {
+struct PlaneState<S: Scalar> {
     /// `x̂[k|k−1]`.
     x_hat: [S; 3],
-    /// `x_a[k]`.
-    x_a: S,
+    /// `x_a[k]` (fixed point: with the fraction below the resolution, [`Scalar::Integral`]).
+    x_a: S::Integral,
 }
 
 impl<S: Scalar> PlaneState<S> {
     const ZERO: Self = Self {
         x_hat: [S::ZERO; 3],
-        x_a: S::ZERO,
+        x_a: S::ZERO_INTEGRAL,
     };
 }
 
@@ -286,7 +286,7 @@ impl<S: Scalar> Dilqr<S> {
     /// The integrator states `x_a`, `[horizontal, vertical]`.
     pub fn integrals(&self) -> [f32; 2] {
         let [h, v] = &self.planes;
-        [h.x_a.to_f32(), v.x_a.to_f32()]
+        [h.x_a, v.x_a].map(|x_a| S::integral_value(x_a).to_f32())
     }
 }
 
@@ -321,18 +321,18 @@ impl<S: Scalar> Controller for Dilqr<S> {
             } else {
                 let (r, y) = (S::from_f32(r), S::from_f32(y));
                 // Eq. 26 on the prediction x̂[k|k−1].
-                let u = -S::dot(&g.k, &state.x_hat) + g.k_e * state.x_a;
+                let u = -S::dot(&g.k, &state.x_hat) + g.k_e * S::integral_value(state.x_a);
                 let u_sat = limits.apply(u);
                 let [y_hat, ..] = state.x_hat;
                 let x_hat = predict(g, &state.x_hat, u_sat, y - y_hat);
                 // Eq. 30–31: x_a' = e + (ū − u).
                 let rate = self.anti_windup.rate(r - y, u - u_sat, g.k_e);
                 *u_out = u_sat;
-                let x_a = state.x_a + self.period * rate;
+                let x_a = S::integrate(state.x_a, self.period, rate);
                 // A NaN is caught by the finiteness check below (confine keeps it NaN).
                 (x_hat, x_a_bound.confine(x_a))
             };
-            if S::all_finite(x_hat.iter().chain([&x_a])) {
+            if S::all_finite(x_hat.iter().chain([&S::integral_value(x_a)])) {
                 *state = PlaneState { x_hat, x_a };
             }
         }

@@ -140,8 +140,8 @@ pub struct LqrPid<S: Scalar = f32> {
     dt: f32,
     /// The configuration's law in `S`.
     law: Law<S>,
-    /// `V_i` of (a.12), V.
-    integral: [S; 2],
+    /// `V_i` of (a.12), V (fixed point: with the fraction below the resolution).
+    integral: [S::Integral; 2],
     /// The input check (all but the reference rate) and the command of a rejected step.
     guard: InputGuard,
 }
@@ -196,7 +196,7 @@ impl<S: Scalar> LqrPid<S> {
                 integral_limits: config.integral_limits.each_ref().map(Bounds::of),
                 dt: S::from_f32(dt),
             },
-            integral: [S::ZERO; 2],
+            integral: [S::ZERO_INTEGRAL; 2],
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.limits)),
         })
     }
@@ -208,7 +208,7 @@ impl<S: Scalar> LqrPid<S> {
 
     /// The integral control `V_i` (V) that the next step will use.
     pub fn integral(&self) -> [f32; 2] {
-        self.integral.map(S::to_f32)
+        self.integral.map(|v| S::integral_value(v).to_f32())
     }
 }
 
@@ -244,19 +244,23 @@ impl<S: Scalar> Controller for LqrPid<S> {
             let [k_pd @ .., k_i0, k_i1] = *row;
             let proportional_derivative = S::dot(&k_pd, &error);
             // (a.11): u = K_PD (x_d − x) + V_i + u_ff.
-            let u = proportional_derivative + *v + ff;
+            let u = proportional_derivative + S::integral_value(*v) + ff;
             let u_sat = limits.apply(u);
             // (a.12): V_i' = K_I (x_d − x)[0..2].
             let [e_theta, e_psi, ..] = error;
             let integrand = S::dot(&[k_i0, k_i1], &[e_theta, e_psi]);
-            let raw = *v + c.dt * c.anti_windup.rate(integrand, u - u_sat, S::ONE);
+            let raw = S::integrate(*v, c.dt, c.anti_windup.rate(integrand, u - u_sat, S::ONE));
             // A NaN (unreachable from plausible inputs and finite gains) keeps the old value.
-            *v_next = if raw.is_nan() { *v } else { bound.apply(raw) };
+            *v_next = if S::integral_value(raw).is_nan() {
+                *v
+            } else {
+                bound.confine(raw)
+            };
             *u_out = u_sat;
         }
         // Commit only a finite state (overflow with absurd but accepted inputs, e.g. under
         // `Plausibility::FINITE` with an unbounded integrator).
-        if S::all_finite(&next_integral) {
+        if S::all_finite(&next_integral.map(S::integral_value)) {
             self.integral = next_integral;
         }
         self.guard.accept(Command {
@@ -265,7 +269,7 @@ impl<S: Scalar> Controller for LqrPid<S> {
     }
 
     fn reset(&mut self) {
-        self.integral = [S::ZERO; 2];
+        self.integral = [S::ZERO_INTEGRAL; 2];
         self.guard.reset();
     }
 

@@ -194,9 +194,10 @@ impl<S: Scalar> FilteredDerivative<S> {
 
 /// Internal state, all reset to zero / unknown.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct PidState<S> {
-    /// Integral term per output (output units).
-    integral: [S; 2],
+struct PidState<S: Scalar> {
+    /// Integral term per output (output units; fixed point: with the fraction below the
+    /// resolution).
+    integral: [S::Integral; 2],
     /// Derivative terms per output: `[own, cross]` (output units).
     derivative: [[S; 2]; 2],
     /// Angles of the previous sample, `None` before the first one.
@@ -205,7 +206,7 @@ struct PidState<S> {
 
 impl<S: Scalar> PidState<S> {
     const ZERO: Self = Self {
-        integral: [S::ZERO; 2],
+        integral: [S::ZERO_INTEGRAL; 2],
         derivative: [[S::ZERO; 2]; 2],
         previous_angle: None,
     };
@@ -332,7 +333,7 @@ impl<S: Scalar> CrossCoupledPid<S> {
 
     /// The integral terms per output (output units) that the next step will use.
     pub fn integral(&self) -> [f32; 2] {
-        self.state.integral.map(S::to_f32)
+        self.state.integral.map(|i| S::integral_value(i).to_f32())
     }
 }
 
@@ -389,15 +390,18 @@ impl<S: Scalar> Controller for CrossCoupledPid<S> {
             let [d_own, d_cross] = *d_next;
             *d_next = [f_own.next(d_own, dy_i), f_cross.next(d_cross, dy_j)];
             let [d_own, d_cross] = *d_next;
-            let u = g_own.kp * e_i + g_cross.kp * e_j + *i_next + d_own + d_cross;
+            let u =
+                g_own.kp * e_i + g_cross.kp * e_j + S::integral_value(*i_next) + d_own + d_cross;
             let u_sat = limits.apply(u);
             let integrand = g_own.ki * e_i + g_cross.ki * e_j;
-            let raw = *i_next + self.period * self.anti_windup.rate(integrand, u - u_sat, S::ONE);
+            let rate = self.anti_windup.rate(integrand, u - u_sat, S::ONE);
+            let raw = S::integrate(*i_next, self.period, rate);
             // A NaN is caught by the finiteness check below (confine keeps it NaN).
             *i_next = bound.confine(raw);
             *u_out = u_sat;
         }
-        let finite = S::all_finite(next.integral.iter().chain(next.derivative.iter().flatten()));
+        let integral = next.integral.map(S::integral_value);
+        let finite = S::all_finite(integral.iter().chain(next.derivative.iter().flatten()));
         if finite {
             self.state = next;
         }

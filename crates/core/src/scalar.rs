@@ -81,6 +81,21 @@ pub trait Scalar:
     fn cos_fast(self) -> Self;
     /// `1/n` for `n ≥ 1` (the periods since the last accepted step; fixed point reads 0 as 1).
     fn per(n: u32) -> Self;
+    /// An integrator's state: `Self` for `f32`; for fixed point the exact sum of the increments
+    /// with twice the fraction bits ([`Wide`]), so that increments below one resolution step
+    /// (`dt · e` of a small error) add up instead of rounding to 0.
+    type Integral: Copy + fmt::Debug + PartialEq + PartialOrd;
+    /// The integrator state `0`.
+    const ZERO_INTEGRAL: Self::Integral;
+    /// `x` as an integrator state (exact).
+    fn integral_of(x: Self) -> Self::Integral;
+    /// The value of an integrator state (`f32`: itself; fixed point: rounded to nearest, ties
+    /// up, saturated).
+    fn integral_value(acc: Self::Integral) -> Self;
+    /// `acc + a · b` (`f32`: that expression, one rounding per operation; fixed point: exact,
+    /// wrapping: the callers confine `acc` to the range of `Self` after every increment, so
+    /// `|acc| ≤ 2^(31 + Frac)`, and with a product (`≤ 2^62`) it never wraps for `Frac ≤ 30`).
+    fn integrate(acc: Self::Integral, a: Self, b: Self) -> Self::Integral;
     /// `Σ a[i] · b[i]` (at most 7 terms; `a` the gains, `b` the signals). `f32`: the products
     /// summed in order by [`Iterator::sum`] (from −0.0, which changes no sum), so
     /// `dot(&[a, b], &[c, d])` is `a * c + b * d` bit for bit, operation for operation. Fixed
@@ -137,6 +152,24 @@ impl Scalar for f32 {
     fn per(n: u32) -> Self {
         // The CCPIDC's `1.0 / periods as f32` (the guard's periods are at least 1).
         1.0 / n as f32
+    }
+
+    type Integral = f32;
+    const ZERO_INTEGRAL: Self = 0.0;
+
+    #[inline(always)]
+    fn integral_of(x: Self) -> Self {
+        x
+    }
+
+    #[inline(always)]
+    fn integral_value(acc: Self) -> Self {
+        acc
+    }
+
+    #[inline(always)]
+    fn integrate(acc: Self, a: Self, b: Self) -> Self {
+        acc + a * b
     }
 
     #[inline(always)]
@@ -270,14 +303,34 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
 }
 
 /// A 64-bit sum of exact products in two 32-bit words, `hi · 2³² + lo` (two's complement).
-#[derive(Clone, Copy)]
-struct Wide {
-    lo: u32,
+///
+/// Also the integrator state of [`Q32`] ([`Scalar::Integral`]): the exact sum of the increments
+/// `dt · rate` with twice the fraction bits of the `Q32`. The field order (`hi` first, `lo`
+/// unsigned) makes the derived ordering the ordering of the 64-bit values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Wide {
     hi: i32,
+    lo: u32,
 }
 
 impl Wide {
     const ZERO: Self = Self { lo: 0, hi: 0 };
+
+    /// `x · 2^frac` (`frac` at most 32): a value with `frac` fraction bits as a sum of
+    /// products of two such values.
+    #[inline(always)]
+    const fn of(x: i32, frac: u32) -> Self {
+        if frac == 0 {
+            Self { hi: x >> 31, lo: x as u32 }
+        } else if frac == 32 {
+            Self { hi: x, lo: 0 }
+        } else {
+            Self {
+                hi: x >> (32 - frac),
+                lo: (x as u32) << frac,
+            }
+        }
+    }
 
     /// `self + a · b` (wrapping).
     ///
@@ -637,6 +690,24 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
             let one = i64::from(Self::ONE.to_bits());
             Self::from_bits(((one + i64::from(n / 2)) / i64::from(n)) as i32)
         }
+    }
+
+    type Integral = Wide;
+    const ZERO_INTEGRAL: Wide = Wide::ZERO;
+
+    #[inline(always)]
+    fn integral_of(x: Self) -> Wide {
+        Wide::of(x.to_bits(), Self::FRAC_BITS)
+    }
+
+    #[inline(always)]
+    fn integral_value(acc: Wide) -> Self {
+        Self::from_bits(acc.round(Self::FRAC_BITS))
+    }
+
+    #[inline(always)]
+    fn integrate(acc: Wide, a: Self, b: Self) -> Wide {
+        acc.add_product(a.to_bits(), b.to_bits())
     }
 
     #[inline(always)]
