@@ -40,23 +40,21 @@ fn period(case: &str) -> f32 {
 /// every metric, except (each measured; see
 /// `docs/fixed-point.md §State-space and PID controllers`):
 ///
-/// - a percentage (overshoot, steady-state error) also passes within 0.03 percentage points
-///   (2.4 × 10⁻⁴ rad of the TRAS's 0.8 rad step, 9 × 10⁻⁵ rad of its 0.3 rad step). The
-///   integrators of the fixed-point controllers do not move for an error whose increment
-///   `dt·e` rounds to 0 (below half a resolution step): the DILQRC's `x_a` (Q12.20, 10 ms) for
-///   `|e| < 4.8 × 10⁻⁵ rad`, so the loop settles anywhere in a band of that width instead of on
-///   the reference (measured: 0.012 percentage points, vertical);
+/// - a percentage (overshoot, steady-state error) also passes within 0.001 percentage points
+///   (8 × 10⁻⁶ rad of the TRAS's 0.8 rad step): the `f32` loops settle to a few 10⁻⁶ rad of
+///   the reference (steady-state errors of 0.0001–0.004 %), where a relative comparison
+///   compares roundings (measured: at most 0.0003 percentage points, the DILQRC's horizontal
+///   steady-state error);
 /// - the DILQRC's peak time, where the `f32` loop has no overshoot (no peak) and the fixed one
-///   peaks 0.0066 % over the reference inside that band: not compared;
-/// - TV (total variation of the command): DILQRC 2× (measured +25 % and +51 %), FF+LQR+PID
-///   2 % (measured up to 1.4 %, on the held pitch axis of case 3): in that band the fixed-point
-///   loop keeps a small limit cycle of the command (a few resolution steps), which adds to its
-///   total variation without showing in any other metric.
+///   peaks 0.0002 % over the reference: not compared;
+/// - TV (total variation of the command): DILQRC 3 % (measured +2.6 %, vertical), FF+LQR+PID
+///   2 % (measured 1.5 %, on the held pitch axis of case 3). The DILQRC's difference lies in
+///   the settled loop, whose two commands stay within 5 × 10⁻⁴ of each other ([`dilqr_tv_difference_is_the_settled_loops`]).
 fn allowed(label: &str, name: &str, a: f64, b: f64) -> bool {
     let relative = |tol: f64| (b - a).abs() <= tol * a.abs();
     match (label, name) {
-        (_, n) if n.ends_with("(%)") => relative(0.01) || (b - a).abs() <= 0.03,
-        ("dilqr", "TV") => relative(1.0),
+        (_, n) if n.ends_with("(%)") => relative(0.01) || (b - a).abs() <= 0.001,
+        ("dilqr", "TV") => relative(0.03),
         ("lqr", "TV") => relative(0.02),
         _ => relative(0.01),
     }
@@ -121,6 +119,37 @@ fn fixed_dilqr_matches_f32_on_the_tras_step() {
     let mut fixed = Dilqr::new_fixed(dt, config).unwrap();
     let misses = compare("dilqr", "tras-step", &mut float, &mut fixed);
     assert!(misses.is_empty(), "{misses:#?}");
+}
+
+/// Where the DILQRC's TV differs by more than 1 % (vertical): up to 5 s after the step the TVs
+/// of both planes agree within 1 %; the difference is the settled loop's, where the two
+/// commands stay within 5 × 10⁻⁴ of each other (measured 2.8 × 10⁻⁴; the `f32` loop keeps a
+/// limit cycle of ±2⁻¹⁷, the fixed one moves by a few 2⁻²⁰ per period, printed with
+/// `--nocapture`).
+#[test]
+fn dilqr_tv_difference_is_the_settled_loops() {
+    let dt = period("tras-step");
+    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let float = trajectory("tras-step", &mut Dilqr::new(dt, config).unwrap());
+    let fixed = trajectory("tras-step", &mut Dilqr::new_fixed(dt, config).unwrap());
+    let settled = float.t.iter().position(|&t| t >= 5.0).unwrap();
+    let tv = |u: &[f64]| u.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>();
+    for axis in 0..2 {
+        let (a, b) = (&float.command[axis], &fixed.command[axis]);
+        let (early_a, early_b) = (tv(&a[..=settled]), tv(&b[..=settled]));
+        let apart = a[settled..]
+            .iter()
+            .zip(&b[settled..])
+            .fold(0f64, |m, (a, b)| m.max((a - b).abs()));
+        println!(
+            "axis {axis}: TV to 5 s f32 {early_a:.6} fixed {early_b:.6}; after 5 s TV f32 \
+             {:.6} fixed {:.6}, commands at most {apart:.2e} apart",
+            tv(&a[settled..]),
+            tv(&b[settled..]),
+        );
+        assert!((early_b - early_a).abs() <= 0.01 * early_a, "axis {axis}");
+        assert!(apart < 5e-4, "axis {axis}: {apart}");
+    }
 }
 
 #[test]

@@ -44,7 +44,8 @@
 
 //!
 //! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`DilqrFixed`], [`Q12_20`]) for cores without an FPU, the same code
+//! point ([`DilqrFixed`]: [`Q12_20`], the estimates in [`Q6_26`]) for cores without an FPU,
+//! the same code
 //! (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{
@@ -52,7 +53,7 @@ use crate::antiwindup::{
 };
 use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
-use crate::scalar::{Q12_20, Scalar};
+use crate::scalar::{Finer, Q6_26, Q12_20, Scalar};
 
 /// Default bound of each plane's integral action `K_e x_a`, output units: ±250. The integral
 /// action does not only supply the steady input: it also cancels `K x̂`, whose rotor-momentum
@@ -142,29 +143,34 @@ impl<S: Scalar> Plane<S> {
     }
 }
 
-/// State of one plane's sub-controller.
+/// State of one plane's sub-controller: the estimate in `X`, the integrator in `S`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct PlaneState<S: Scalar> {
+struct PlaneState<S: Scalar, X> {
     /// `x̂[k|k−1]`.
-    x_hat: [S; 3],
+    x_hat: [X; 3],
     /// `x_a[k]` (fixed point: with the fraction below the resolution, [`Scalar::Integral`]).
     x_a: S::Integral,
 }
 
-impl<S: Scalar> PlaneState<S> {
+impl<S: Scalar, X: Scalar> PlaneState<S, X> {
     const ZERO: Self = Self {
-        x_hat: [S::ZERO; 3],
+        x_hat: [X::ZERO; 3],
         x_a: S::ZERO_INTEGRAL,
     };
 }
 
-/// `A_d x̂ + B_d ū + L·innovation`: each row one [`Scalar::dot`] of five products (`f32`: the
-/// row's three products, then `b ū`, then `l·innovation`, added in that order; fixed point:
-/// rounded once per row).
-fn predict<S: Scalar>(g: &Plane<S>, x_hat: &[S; 3], u_sat: S, innovation: S) -> [S; 3] {
+/// `A_d x̂ + B_d ū + L·innovation`: each row one [`Finer::dot_finer`] of five products (`f32`:
+/// the row's three products, then `b ū`, then `l·innovation`, added in that order; fixed
+/// point: rounded once per row into the format of the estimate).
+fn predict<S: Finer<X>, X: Scalar>(
+    g: &Plane<S>,
+    x_hat: &[X; 3],
+    u_sat: X,
+    innovation: X,
+) -> [X; 3] {
     let [x0, x1, x2] = *x_hat;
     let signals = [x0, x1, x2, u_sat, innovation];
-    g.observer.map(|row| S::dot(&row, &signals))
+    g.observer.map(|row| S::dot_finer(&row, &signals))
 }
 
 /// The DILQRC (two decoupled integral LQR sub-controllers with observers and anti-windup).
@@ -200,8 +206,15 @@ fn predict<S: Scalar>(g: &Plane<S>, x_hat: &[S; 3], u_sat: S, innovation: S) -> 
 /// assert!((u[0] - 0.003).abs() < 1e-6 && u[1] == 0.0);
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
+///
+/// Generic over the number type `S` of the gains, the command and the integrators, and `X` of
+/// the observers' estimates (`f32` and `f32`, or [`DilqrFixed`]'s `Q12_20` and [`Q6_26`]).
 #[derive(Clone, Debug)]
-pub struct Dilqr<S: Scalar = f32> {
+pub struct Dilqr<S = f32, X = S>
+where
+    S: Finer<X>,
+    X: Scalar,
+{
     config: DilqrConfig,
     dt: f32,
     /// The configuration's law in `S`: gains per plane, output limits, anti-windup, period.
@@ -209,15 +222,16 @@ pub struct Dilqr<S: Scalar = f32> {
     limits: [Bounds<S>; 2],
     anti_windup: Windup<S>,
     period: S,
-    planes: [PlaneState<S>; 2],
+    planes: [PlaneState<S, X>; 2],
     /// Bounds of `x_a` per plane (from [`DilqrConfig::integral_limits`] and `K_e`).
     x_a_limits: [Bounds<S>; 2],
     /// The input check (angles only) and the command of a rejected step.
     guard: InputGuard,
 }
 
-/// The DILQRC in fixed point ([`Q12_20`], `docs/fixed-point.md`), for cores without an FPU.
-pub type DilqrFixed = Dilqr<Q12_20>;
+/// The DILQRC in fixed point ([`Q12_20`], the estimates in [`Q6_26`], `docs/fixed-point.md`),
+/// for cores without an FPU.
+pub type DilqrFixed = Dilqr<Q12_20, Q6_26>;
 
 /// The bounds of `x_a` that keep `K_e x_a` within `limits` (none if `K_e = 0`: then `x_a` has no
 /// effect on the output).
@@ -245,7 +259,7 @@ impl Dilqr {
     }
 }
 
-impl<S: Scalar> Dilqr<S> {
+impl<S: Finer<X>, X: Scalar> Dilqr<S, X> {
     /// A controller with control period `dt` (s) computing in `S` (the same checks of the
     /// configuration as [`Dilqr::new`]); the gains must be for this period.
     pub fn with_arithmetic(dt: f32, config: DilqrConfig) -> Result<Self, ConfigError> {
@@ -280,7 +294,7 @@ impl<S: Scalar> Dilqr<S> {
     /// The observers' current predictions `x̂[k|k−1]`, `[horizontal, vertical]`.
     pub fn estimates(&self) -> [[f32; 3]; 2] {
         let [h, v] = &self.planes;
-        [h.x_hat.map(S::to_f32), v.x_hat.map(S::to_f32)]
+        [h.x_hat.map(X::to_f32), v.x_hat.map(X::to_f32)]
     }
 
     /// The integrator states `x_a`, `[horizontal, vertical]`.
@@ -290,7 +304,7 @@ impl<S: Scalar> Dilqr<S> {
     }
 }
 
-impl<S: Scalar> Controller for Dilqr<S> {
+impl<S: Finer<X>, X: Scalar> Controller for Dilqr<S, X> {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
         let admitted = self.guard.admit(
             &self.config.plausibility,
@@ -317,14 +331,17 @@ impl<S: Scalar> Controller for Dilqr<S> {
         {
             let (x_hat, x_a) = if rejected {
                 // Open-loop prediction with the held command; integrator held.
-                (predict(g, &state.x_hat, *u_out, S::ZERO), state.x_a)
+                (predict(g, &state.x_hat, u_out.finer(), X::ZERO), state.x_a)
             } else {
-                let (r, y) = (S::from_f32(r), S::from_f32(y));
+                // The measurement in the estimate's format (its resolution matters to the
+                // observer), and rounded from it into the command's for `e = r − y`.
+                let y_fine = X::from_f32(y);
+                let (r, y) = (S::from_f32(r), S::coarser(y_fine));
                 // Eq. 26 on the prediction x̂[k|k−1].
-                let u = -S::dot(&g.k, &state.x_hat) + g.k_e * S::integral_value(state.x_a);
+                let u = -S::dot_coarser(&g.k, &state.x_hat) + g.k_e * S::integral_value(state.x_a);
                 let u_sat = limits.apply(u);
                 let [y_hat, ..] = state.x_hat;
-                let x_hat = predict(g, &state.x_hat, u_sat, y - y_hat);
+                let x_hat = predict(g, &state.x_hat, u_sat.finer(), y_fine - y_hat);
                 // Eq. 30–31: x_a' = e + (ū − u).
                 let rate = self.anti_windup.rate(r - y, u - u_sat, g.k_e);
                 *u_out = u_sat;
@@ -332,7 +349,7 @@ impl<S: Scalar> Controller for Dilqr<S> {
                 // A NaN is caught by the finiteness check below (confine keeps it NaN).
                 (x_hat, x_a_bound.confine(x_a))
             };
-            if S::all_finite(x_hat.iter().chain([&S::integral_value(x_a)])) {
+            if X::all_finite(&x_hat) && S::all_finite(&[S::integral_value(x_a)]) {
                 *state = PlaneState { x_hat, x_a };
             }
         }
@@ -906,11 +923,11 @@ mod tests {
     /// unstable), any inputs (non-finite and huge included): never a panic, the command
     /// always finite and within the limits, the observers and integrators always finite,
     /// and a rejected step holds the last command.
-    fn fuzz_steps<S: crate::scalar::Scalar>(
+    fn fuzz_steps<S: Finer<X>, X: Scalar>(
         config: DilqrConfig,
         inputs: &[(Reference, Measurement)],
     ) -> Result<(), TestCaseError> {
-        let mut c = Dilqr::<S>::with_arithmetic(DT as f32, config).unwrap();
+        let mut c = Dilqr::<S, X>::with_arithmetic(DT as f32, config).unwrap();
         crate::test_support::fuzz_controller(
             &mut c,
             &config.limits,
@@ -936,7 +953,7 @@ mod tests {
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            fuzz_steps::<f32>(config, &inputs)?;
+            fuzz_steps::<f32, f32>(config, &inputs)?;
         }
 
         /// [`fuzz_steps`] in fixed point.
@@ -945,7 +962,7 @@ mod tests {
             config in any_config(),
             inputs in prop::collection::vec(crate::test_support::any_inputs(), 1..12),
         ) {
-            fuzz_steps::<crate::scalar::Q12_20>(config, &inputs)?;
+            fuzz_steps::<Q12_20, Q6_26>(config, &inputs)?;
         }
     }
 }

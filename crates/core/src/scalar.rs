@@ -35,7 +35,7 @@ use core::iter::Sum;
 use core::ops::{Add, Mul, Neg, Sub};
 
 use fixed::FixedI32;
-use fixed::types::extra::{LeEqU32, U20, U22, U24};
+use fixed::types::extra::{LeEqU32, U20, U22, U24, U26};
 
 /// The arithmetic a controller runs in: implemented for `f32` and for [`Q32`].
 ///
@@ -187,6 +187,9 @@ pub type Q12_20 = Q32<U20>;
 pub type Q10_22 = Q32<U22>;
 /// `Q32` with 24 fractional bits: range ±128, resolution 6.0 × 10⁻⁸ (CCPIDC).
 pub type Q8_24 = Q32<U24>;
+/// `Q32` with 26 fractional bits: range ±32, resolution 1.5 × 10⁻⁸ (the DILQRC's observer
+/// states, [`Finer`]).
+pub type Q6_26 = Q32<U26>;
 
 impl<Frac: LeEqU32> Q32<Frac> {
     /// Fractional bits.
@@ -321,7 +324,10 @@ impl Wide {
     #[inline(always)]
     const fn of(x: i32, frac: u32) -> Self {
         if frac == 0 {
-            Self { hi: x >> 31, lo: x as u32 }
+            Self {
+                hi: x >> 31,
+                lo: x as u32,
+            }
         } else if frac == 32 {
             Self { hi: x, lo: 0 }
         } else {
@@ -398,8 +404,10 @@ const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
     Wide::ZERO.add_product(a, b).round(frac)
 }
 
-/// `round(Σ a[i] · b[i] · 2^−Frac)` (to nearest, ties up) saturated to `i32`: the exact sum of
-/// the exact products, rounded once (test `dot_round_is_the_rounded_exact_sum`).
+/// `round(Σ a[i] · b[i] · 2^−frac)` (to nearest, ties up) saturated to `i32`, `frac` at most
+/// 32: the exact sum of the exact products of the bits, rounded once (test
+/// `dot_round_is_the_rounded_exact_sum`). With `frac` the fraction bits of `a`, the result has
+/// those of `b`; with those of `b`, those of `a` ([`Finer`]).
 ///
 /// The [`partials`] of each product are summed in a
 /// `u64` (wrapping; on the Cortex-M0 an add with carry per part: measured cheaper here than the
@@ -410,9 +418,12 @@ const fn mul_round(a: i32, b: i32, frac: u32) -> i32 {
 /// `OR` per signal, before the products; a sum that fails it (never with the states and signals
 /// of the built-in controllers) is recomputed in 128 bits ([`dot_round_wide`]), the same value.
 #[inline(always)]
-fn dot_round<Frac: LeEqU32, const N: usize>(a: &[Q32<Frac>; N], b: &[Q32<Frac>; N]) -> i32 {
+fn dot_round<A: LeEqU32, B: LeEqU32, const N: usize>(
+    a: &[Q32<A>; N],
+    b: &[Q32<B>; N],
+    frac: u32,
+) -> i32 {
     const { assert!(N <= 7, "the two-word sum is exact for at most 7 products") };
-    let frac = Q32::<Frac>::FRAC_BITS;
     if N > 1 {
         // |b[i]| as a bit pattern: `b[i]` for b[i] ≥ 0, `!b[i]` = −b[i] − 1 below.
         let large = b
@@ -443,9 +454,9 @@ fn dot_round<Frac: LeEqU32, const N: usize>(a: &[Q32<Frac>; N], b: &[Q32<Frac>; 
 /// [`dot_round`] in 128 bits (any operands).
 #[cold]
 #[inline(never)]
-fn dot_round_wide<Frac: LeEqU32, const N: usize>(
-    a: &[Q32<Frac>; N],
-    b: &[Q32<Frac>; N],
+fn dot_round_wide<A: LeEqU32, B: LeEqU32, const N: usize>(
+    a: &[Q32<A>; N],
+    b: &[Q32<B>; N],
     frac: u32,
 ) -> i32 {
     let sum: i128 = a
@@ -712,7 +723,91 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 
     #[inline(always)]
     fn dot<const N: usize>(a: &[Self; N], b: &[Self; N]) -> Self {
-        Self::from_bits(dot_round(a, b))
+        Self::from_bits(dot_round(a, b, Self::FRAC_BITS))
+    }
+}
+
+/// Gains in `Self` times signals in a finer format `X`: the DILQRC's observer, whose states
+/// need more resolution than its gains and its command leave in one format (`Q12_20` for
+/// gains up to 1,141; the states in [`Q6_26`], 64 times finer).
+///
+/// `f32` is its own finer format (every operation is the [`Scalar`] one). For fixed point the
+/// dot products are [`Scalar::dot`]'s exact sum of exact products, rounded once into the
+/// format asked for.
+pub trait Finer<X: Scalar>: Scalar {
+    /// `self` in `X`: exact, saturated at the ends of `X` if it is beyond them.
+    fn finer(self) -> X;
+    /// `x` in `Self`: rounded to nearest (ties up).
+    fn coarser(x: X) -> Self;
+    /// `Σ a[i] · b[i]` in `X` (gains `a`, signals `b`; at most 7 terms).
+    fn dot_finer<const N: usize>(a: &[Self; N], b: &[X; N]) -> X;
+    /// `Σ a[i] · b[i]` in `Self` (gains `a`, signals `b`; at most 7 terms).
+    fn dot_coarser<const N: usize>(a: &[Self; N], b: &[X; N]) -> Self;
+}
+
+impl Finer<f32> for f32 {
+    #[inline(always)]
+    fn finer(self) -> f32 {
+        self
+    }
+
+    #[inline(always)]
+    fn coarser(x: f32) -> f32 {
+        x
+    }
+
+    #[inline(always)]
+    fn dot_finer<const N: usize>(a: &[f32; N], b: &[f32; N]) -> f32 {
+        Scalar::dot(a, b)
+    }
+
+    #[inline(always)]
+    fn dot_coarser<const N: usize>(a: &[f32; N], b: &[f32; N]) -> f32 {
+        Scalar::dot(a, b)
+    }
+}
+
+impl<F: LeEqU32, G: LeEqU32> Finer<Q32<G>> for Q32<F> {
+    #[inline(always)]
+    fn finer(self) -> Q32<G> {
+        let by = const {
+            let (f, g) = (FixedI32::<F>::FRAC_NBITS, FixedI32::<G>::FRAC_NBITS);
+            assert!(
+                g >= f && g - f < 32,
+                "the finer format has more fraction bits, < 32 more"
+            );
+            g - f
+        };
+        let bits = self.to_bits();
+        // Exact when the shifted-out bits are copies of the sign.
+        let shifted = bits.wrapping_shl(by);
+        Q32::from_bits(if shifted.wrapping_shr(by) == bits {
+            shifted
+        } else {
+            i32::MAX ^ (bits >> 31)
+        })
+    }
+
+    #[inline(always)]
+    fn coarser(x: Q32<G>) -> Self {
+        let by = Q32::<G>::FRAC_BITS - Self::FRAC_BITS;
+        let bits = x.to_bits();
+        Self::from_bits(if by == 0 {
+            bits
+        } else {
+            // (bits + half) >> by without overflow: the rounding bit added after the shift.
+            (bits >> by) + ((bits >> (by - 1)) & 1)
+        })
+    }
+
+    #[inline(always)]
+    fn dot_finer<const N: usize>(a: &[Self; N], b: &[Q32<G>; N]) -> Q32<G> {
+        Q32::from_bits(dot_round(a, b, Self::FRAC_BITS))
+    }
+
+    #[inline(always)]
+    fn dot_coarser<const N: usize>(a: &[Self; N], b: &[Q32<G>; N]) -> Self {
+        Self::from_bits(dot_round(a, b, Q32::<G>::FRAC_BITS))
     }
 }
 
@@ -1062,7 +1157,7 @@ mod tests {
         fn first<Frac: LeEqU32, const N: usize>(a: &[i32; 7], b: &[i32; 7]) -> i32 {
             let a: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(a[i]));
             let b: [Q32<Frac>; N] = core::array::from_fn(|i| Q32::from_bits(b[i]));
-            dot_round(&a, &b)
+            dot_round(&a, &b, Q32::<Frac>::FRAC_BITS)
         }
         fn of<Frac: LeEqU32>(a: &[i32; 7], b: &[i32; 7], n: usize) -> i32 {
             match n {
