@@ -25,7 +25,11 @@
 //!   the limits of a configuration are rounded inwards, see [`Scalar::floor_from_f32`]); to
 //!   `f32`: rounded to nearest (ties to even). Both on the IEEE bits in integer operations, the
 //!   values of the `fixed` crate's conversions;
-//! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic).
+//! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic);
+//! - integrators ([`Scalar::Integral`]): the exact 64-bit sum of their increments ([`Wide`]),
+//!   so an increment below one resolution step is not lost;
+//! - gains times finer signals ([`Finer`]): the DILQRC's estimates in [`Q6_26`] with its gains
+//!   and command in [`Q12_20`].
 //!
 //! The formats each controller uses are derived from its gains and signal ranges in
 //! `docs/fixed-point.md §State-space and PID controllers`.
@@ -35,7 +39,7 @@ use core::iter::Sum;
 use core::ops::{Add, Mul, Neg, Sub};
 
 use fixed::FixedI32;
-use fixed::types::extra::{LeEqU32, U20, U22, U24, U26};
+use fixed::types::extra::{LeEqU32, U20, U24, U26};
 
 /// The arithmetic a controller runs in: implemented for `f32` and for [`Q32`].
 ///
@@ -183,8 +187,6 @@ pub struct Q32<Frac>(FixedI32<Frac>);
 
 /// `Q32` with 20 fractional bits: range ±2048, resolution 9.5 × 10⁻⁷ (FF+LQR+PID).
 pub type Q12_20 = Q32<U20>;
-/// `Q32` with 22 fractional bits: range ±512, resolution 2.4 × 10⁻⁷ (DILQRC).
-pub type Q10_22 = Q32<U22>;
 /// `Q32` with 24 fractional bits: range ±128, resolution 6.0 × 10⁻⁸ (CCPIDC).
 pub type Q8_24 = Q32<U24>;
 /// `Q32` with 26 fractional bits: range ±32, resolution 1.5 × 10⁻⁸ (the DILQRC's observer
@@ -934,7 +936,7 @@ mod tests {
     }
 
     use crate::test_support::{f32_bit_patterns, fuzz_config};
-    use fixed::types::extra::{U0, U1, U15, U16, U17, U31, U32};
+    use fixed::types::extra::{U0, U1, U15, U16, U17, U22, U31, U32};
     use proptest::prelude::*;
 
     /// The `fixed` crate's conversions, the reference of [`bits_from_f32`] and [`bits_to_f32`]
@@ -1191,6 +1193,103 @@ mod tests {
                     assert_eq!(leading_zeros(x), x.leading_zeros(), "{x:#x}");
                 }
             }
+        }
+    }
+
+    /// A 64-bit value of a [`Wide`].
+    fn wide_value(w: Wide) -> i64 {
+        (i64::from(w.hi) << 32) | i64::from(w.lo)
+    }
+
+    /// The integrator of `Q12_20` is the exact sum of its increments: increments far below one
+    /// resolution step add up (10⁴ of `dt · e` ≈ 0.01 · 10⁻⁶ make ≈ 10⁻⁴, where a `Q12_20` sum
+    /// would stay 0), its value is that sum rounded, and its ordering that of the sums.
+    #[test]
+    fn integral_is_the_exact_sum_of_its_increments() {
+        let (dt, e) = (Q12_20::from_f32(0.01), Q12_20::from_f32(1e-6));
+        assert_eq!((Q12_20::ZERO + dt * e).to_bits(), 0);
+        let mut acc = Q12_20::ZERO_INTEGRAL;
+        for _ in 0..10_000 {
+            acc = Q12_20::integrate(acc, dt, e);
+        }
+        let exact = 10_000 * i64::from(dt.to_bits()) * i64::from(e.to_bits());
+        assert_eq!(wide_value(acc), exact);
+        let rounded = (exact + (1 << 19)) >> 20;
+        assert_eq!(i64::from(Q12_20::integral_value(acc).to_bits()), rounded);
+        let sum = 10_000.0 * dt.to_f64() * e.to_f64();
+        assert!(
+            sum > 9e-5 && (Q12_20::integral_value(acc).to_f64() - sum).abs() <= 0.5 / 1048576.0
+        );
+        // `integral_of` is exact and ordered; negative sums too.
+        let mut x = 0x2468_ace0_u32;
+        for _ in 0..10_000 {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            let (a, b) = (x as i32, x.rotate_left(13) as i32);
+            let (wa, wb) = (
+                Q12_20::integral_of(Q12_20::from_bits(a)),
+                Q12_20::integral_of(Q12_20::from_bits(b)),
+            );
+            assert_eq!(wide_value(wa), i64::from(a) << 20);
+            assert_eq!(Q12_20::integral_value(wa).to_bits(), a);
+            assert_eq!(wa.cmp(&wb), a.cmp(&b));
+            let sum = Q12_20::integrate(wa, Q12_20::from_bits(b >> 8), Q12_20::from_bits(a >> 9));
+            assert_eq!(
+                wide_value(sum),
+                (i64::from(a) << 20) + i64::from(b >> 8) * i64::from(a >> 9)
+            );
+        }
+    }
+
+    /// [`Finer`] between `Q12_20` and `Q6_26`: `finer` is exact or saturates, `coarser` rounds
+    /// to nearest (ties up), and the two dot products are the exact sums rounded once into
+    /// the format asked for (the reference in 128 bits).
+    #[test]
+    fn finer_is_exact_and_rounds_once() {
+        let q = Q12_20::from_f32;
+        assert_eq!(Finer::<Q6_26>::finer(q(1.5)), Q6_26::from_f32(1.5));
+        assert_eq!(Finer::<Q6_26>::finer(q(-31.75)), Q6_26::from_f32(-31.75));
+        assert_eq!(Finer::<Q6_26>::finer(q(40.0)).to_bits(), i32::MAX);
+        assert_eq!(Finer::<Q6_26>::finer(q(-40.0)).to_bits(), i32::MIN);
+        assert_eq!(Finer::<Q6_26>::finer(q(-32.0)).to_bits(), i32::MIN);
+        // 2⁻²¹ (half a Q12_20 step) in Q6_26 rounds up, just below it rounds down.
+        let half = Q6_26::from_bits(1 << 5);
+        assert_eq!(Q12_20::coarser(half).to_bits(), 1);
+        assert_eq!(Q12_20::coarser(Q6_26::from_bits((1 << 5) - 1)).to_bits(), 0);
+        assert_eq!(Q12_20::coarser(Q6_26::from_bits(-(1 << 5))).to_bits(), 0);
+        assert_eq!(
+            Q12_20::coarser(Q6_26::from_bits(i32::MAX)).to_bits(),
+            1 << 25
+        );
+        assert_eq!(
+            Q12_20::coarser(Q6_26::from_bits(i32::MIN)).to_bits(),
+            -(1 << 25)
+        );
+        let mut x = 0x1234_5678_u32;
+        let mut next = || {
+            x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            x
+        };
+        for _ in 0..10_000 {
+            let a: [i32; 5] = core::array::from_fn(|_| (next() as i32) >> (next() % 31));
+            let b: [i32; 5] = core::array::from_fn(|_| (next() as i32) >> (next() % 31));
+            let exact: i128 = a
+                .iter()
+                .zip(&b)
+                .map(|(a, b)| i128::from(*a) * i128::from(*b))
+                .sum();
+            let round = |by: u32| {
+                ((exact + (1i128 << (by - 1))) >> by)
+                    .clamp(i128::from(i32::MIN), i128::from(i32::MAX)) as i32
+            };
+            let (ga, sb) = (a.map(Q12_20::from_bits), b.map(Q6_26::from_bits));
+            assert_eq!(Q12_20::dot_finer(&ga, &sb).to_bits(), round(20));
+            assert_eq!(Q12_20::dot_coarser(&ga, &sb).to_bits(), round(26));
+            let c = next() as i32;
+            let expected = (i64::from(c) + (1 << 5)) >> 6;
+            assert_eq!(
+                i64::from(Q12_20::coarser(Q6_26::from_bits(c)).to_bits()),
+                expected
+            );
         }
     }
 
