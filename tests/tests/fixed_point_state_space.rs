@@ -220,3 +220,51 @@ fn run_arith_fixed_is_the_fixed_point_closed_loop() {
         assert_eq!(float_report.controller, controller);
     }
 }
+
+/// Why the DILQRC's estimates are [`Q6_26`](twinrotor_core::scalar::Q6_26), and why a DILQRC
+/// of 16-bit signals (one `MULS` per product, what ≤ 600 instructions per step on a Cortex-M0
+/// would take) is not accurate enough: the same controller with its estimates in its
+/// command's `Q12_20`, and entirely at 12 fraction bits (the resolution of 16-bit signals
+/// below 8), against `f32` on the TRAS step. Printed with `--nocapture`.
+#[test]
+fn dilqr_needs_estimates_finer_than_its_command() {
+    use fixed::types::extra::U12;
+    use twinrotor_core::scalar::{Q12_20, Q32};
+    let dt = period("tras-step");
+    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let float = metrics("tras-step", &mut Dilqr::new(dt, config).unwrap());
+    let fine = metrics("tras-step", &mut Dilqr::new_fixed(dt, config).unwrap());
+    let coarse = metrics(
+        "tras-step",
+        &mut Dilqr::<Q12_20, Q12_20>::with_arithmetic(dt, config).unwrap(),
+    );
+    let q12 = metrics(
+        "tras-step",
+        &mut Dilqr::<Q32<U12>, Q32<U12>>::with_arithmetic(dt, config).unwrap(),
+    );
+    let tv = |m: &[AxisMetrics; 2], axis: usize| m[axis].tv;
+    for axis in 0..2 {
+        println!(
+            "axis {axis}: TV f32 {:.4}, estimates Q6_26 {:.4}, Q12_20 {:.4}, all at 12 fraction \
+             bits {:.4}; steady-state error (%) {:?} {:?} {:?} {:?}",
+            tv(&float, axis),
+            tv(&fine, axis),
+            tv(&coarse, axis),
+            tv(&q12, axis),
+            float[axis].steady_state_error_pct,
+            fine[axis].steady_state_error_pct,
+            coarse[axis].steady_state_error_pct,
+            q12[axis].steady_state_error_pct,
+        );
+        // Measured: Q6_26 −0.5 % / +2.6 %; Q12_20 +25 % / +52 %; 12 bits 84× / 133×.
+        assert!(
+            (tv(&fine, axis) / tv(&float, axis) - 1.0).abs() < 0.03,
+            "axis {axis}"
+        );
+        assert!(tv(&coarse, axis) > 1.2 * tv(&float, axis), "axis {axis}");
+        assert!(tv(&q12, axis) > 50.0 * tv(&float, axis), "axis {axis}");
+        // Measured 1.39 % and 6.45 % of the step (f32: 0.0004 % and 0.0002 %).
+        let sse = q12[axis].steady_state_error_pct.unwrap();
+        assert!(sse > 1.0, "axis {axis}: {sse}");
+    }
+}
