@@ -4,7 +4,7 @@
 //! (`--nocapture`) and held to the tolerance of [`allowed`].
 
 use twinrotor_core::Controller;
-use twinrotor_core::dilqr::Dilqr;
+use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
 use twinrotor_plant::{Tras, Trms};
@@ -99,6 +99,12 @@ fn compare(
     misses
 }
 
+/// The TRAS step's period and the DILQRC's paper design at it.
+fn tras_step_dilqr() -> (f32, DilqrConfig) {
+    let dt = period("tras-step");
+    (dt, dilqr_paper_config(f64::from(dt)).unwrap())
+}
+
 #[test]
 fn fixed_lqr_matches_f32_on_taskin_cases_1_to_3() {
     let mut misses = Vec::new();
@@ -113,8 +119,7 @@ fn fixed_lqr_matches_f32_on_taskin_cases_1_to_3() {
 
 #[test]
 fn fixed_dilqr_matches_f32_on_the_tras_step() {
-    let dt = period("tras-step");
-    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let (dt, config) = tras_step_dilqr();
     let mut float = Dilqr::new(dt, config).unwrap();
     let mut fixed = Dilqr::new_fixed(dt, config).unwrap();
     let misses = compare("dilqr", "tras-step", &mut float, &mut fixed);
@@ -128,8 +133,7 @@ fn fixed_dilqr_matches_f32_on_the_tras_step() {
 /// `--nocapture`).
 #[test]
 fn dilqr_tv_difference_is_the_settled_loops() {
-    let dt = period("tras-step");
-    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let (dt, config) = tras_step_dilqr();
     let float = trajectory("tras-step", &mut Dilqr::new(dt, config).unwrap());
     let fixed = trajectory("tras-step", &mut Dilqr::new_fixed(dt, config).unwrap());
     let settled = float.t.iter().position(|&t| t >= 5.0).unwrap();
@@ -230,8 +234,7 @@ fn run_arith_fixed_is_the_fixed_point_closed_loop() {
 fn dilqr_needs_estimates_finer_than_its_command() {
     use fixed::types::extra::U12;
     use twinrotor_core::scalar::{Q12_20, Q32};
-    let dt = period("tras-step");
-    let config = dilqr_paper_config(f64::from(dt)).unwrap();
+    let (dt, config) = tras_step_dilqr();
     let float = metrics("tras-step", &mut Dilqr::new(dt, config).unwrap());
     let fine = metrics("tras-step", &mut Dilqr::new_fixed(dt, config).unwrap());
     let coarse = metrics(

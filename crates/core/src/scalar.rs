@@ -1033,6 +1033,17 @@ mod tests {
         conversions_are_the_fixed_crates::<U32>();
     }
 
+    /// `Q32<Frac>`'s ceiling of `x` is the smallest value ≥ `x`, its floor the largest ≤ `x`
+    /// (`x` saturated into the range).
+    fn limits_contract<Frac: LeEqU32>(x: f32) -> bool {
+        let q = |b: i32| Q32::<Frac>::from_bits(b).to_f64();
+        let (lo, hi) = (
+            Q32::<Frac>::ceil_from_f32(x).to_f64(),
+            Q32::<Frac>::floor_from_f32(x).to_f64(),
+        );
+        let (ulp, clamped) = (q(1), f64::from(x).clamp(q(i32::MIN), q(i32::MAX)));
+        lo >= clamped && lo - ulp < clamped && hi <= clamped && hi + ulp > clamped
+    }
     proptest! {
         #![proptest_config(fuzz_config())]
 
@@ -1053,27 +1064,8 @@ mod tests {
         fn limits_hold_their_contract(x in any::<u32>()) {
             let x = f32::from_bits(x);
             prop_assume!(!x.is_nan());
-            let check = |lo: f64, hi: f64, min: f64, max: f64, ulp: f64| {
-                let clamped = f64::from(x).clamp(min, max);
-                // The ceiling is the smallest value ≥ x, the floor the largest ≤ x.
-                lo >= clamped && lo - ulp < clamped && hi <= clamped && hi + ulp > clamped
-            };
-            let q12 = |b: i32| Q12_20::from_bits(b).to_f64();
-            prop_assert!(check(
-                Q12_20::ceil_from_f32(x).to_f64(),
-                Q12_20::floor_from_f32(x).to_f64(),
-                q12(i32::MIN),
-                q12(i32::MAX),
-                q12(1),
-            ));
-            let q8 = |b: i32| Q8_24::from_bits(b).to_f64();
-            prop_assert!(check(
-                Q8_24::ceil_from_f32(x).to_f64(),
-                Q8_24::floor_from_f32(x).to_f64(),
-                q8(i32::MIN),
-                q8(i32::MAX),
-                q8(1),
-            ));
+            prop_assert!(limits_contract::<U20>(x));
+            prop_assert!(limits_contract::<U24>(x));
         }
     }
 
