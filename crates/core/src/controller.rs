@@ -37,11 +37,6 @@ impl Command {
     pub const ZERO: Self = Self { u: [0.0; 2] };
 }
 
-/// Rejected measurements in a row for which a controller holds its last command; after that
-/// it commands zero (see [`Controller::rejection`]). 1,000 periods are 1 s on the TRMS and 10 s
-/// on the TRAS: the longest burst of bad samples the controllers are specified to ride through.
-pub const HOLD_LIMIT_PERIODS: u32 = 1000;
-
 /// What every controller of this crate wraps its step in: the input check of its
 /// [`Plausibility`] with the jump check ([`AngleSlew`]), the last rejection (for
 /// [`Controller::rejection`]), the command a step on a rejected measurement returns, and the
@@ -57,6 +52,10 @@ pub(crate) struct InputGuard {
     last: Command,
     /// The controller's zero command: 0 saturated into its output limits per axis.
     zero: Command,
+    /// Rejected measurements in a row over which `last` is held ([`Plausibility::hold_periods`]).
+    hold_periods: u32,
+    /// The rejection that expired the hold: the command is `zero` until a reset.
+    latched: Option<Rejection>,
     /// The last plausible value of each checked reference value (NaN before the first).
     reference: Reference,
     /// The reference of the current step with its rejected values replaced.
@@ -88,6 +87,8 @@ impl InputGuard {
             rejection: None,
             last: zero,
             zero,
+            hold_periods: plausibility.hold_periods(dt),
+            latched: None,
             reference: NO_REFERENCE,
             held: NO_REFERENCE,
         }
@@ -101,7 +102,7 @@ impl InputGuard {
     /// set-point does not make the plant unobservable, so the loop stays closed on the last
     /// good one). `Err(command)`: the measurement is rejected (or the reference is, before any
     /// of its values was plausible); `command` is what the step returns: the last accepted
-    /// command, or zero after [`HOLD_LIMIT_PERIODS`] rejected steps in a row.
+    /// command, or zero once the hold has expired (latched until [`reset`](Self::reset)).
     #[inline(always)]
     pub(crate) fn admit<'a>(
         &'a mut self,
@@ -145,6 +146,9 @@ impl InputGuard {
         reference: &'a Reference,
         measurement: &Measurement,
     ) -> Result<Admitted<'a>, Command> {
+        if self.latched.is_some() {
+            return Err(self.zero);
+        }
         let measured = Inputs {
             reference_angle: false,
             reference_rate: false,
@@ -171,11 +175,12 @@ impl InputGuard {
             Err(rejection) => {
                 self.rejection = Some(rejection);
                 // The slew check counts the rejected steps in a row, this one included.
-                Err(if self.slew.rejected_in_a_row() > HOLD_LIMIT_PERIODS {
-                    self.zero
+                if self.slew.rejected_in_a_row() > self.hold_periods {
+                    self.latched = Some(rejection);
+                    Err(self.zero)
                 } else {
-                    self.last
-                })
+                    Err(self.last)
+                }
             }
         }
     }
@@ -245,10 +250,16 @@ impl InputGuard {
         self.rejection
     }
 
+    /// The rejection that expired the hold, while latched.
+    pub(crate) fn latched(&self) -> Option<Rejection> {
+        self.latched
+    }
+
     /// Back to the just-constructed state.
     pub(crate) fn reset(&mut self) {
         self.slew.reset();
         self.rejection = None;
+        self.latched = None;
         self.last = self.zero;
         self.reference = NO_REFERENCE;
         self.held = NO_REFERENCE;
@@ -282,10 +293,12 @@ pub trait Controller {
     ///   returns the last command it computed from accepted inputs (zero before the first one;
     ///   "zero" is [`Command::ZERO`] saturated into the output limits, should they exclude 0):
     ///   one bad sample is a glitch to ride over, not a reason to drop the rig, and the held
-    ///   command is the best estimate of the right one. After more than [`HOLD_LIMIT_PERIODS`]
-    ///   rejected steps in a row the command is zero until a measurement is accepted again: a
-    ///   sensor that stays bad is a dead sensor, and without power both rigs come to rest (the
-    ///   TRMS beam falls back into its range by gravity, where its readings are accepted again).
+    ///   command is the best estimate of the right one. The hold lasts at most
+    ///   [`Plausibility::hold_s`] (the whole periods in it): the next rejected measurement
+    ///   expires it, and from then on the command is zero and the fault is latched
+    ///   ([`latched`](Self::latched)) until [`reset`](Self::reset), whatever the inputs: a
+    ///   sensor that stays bad is a dead sensor, a held command that outlasts the plant's
+    ///   time constants drives it anywhere, and without power both rigs come to rest.
     /// - **A rejected reference with an accepted measurement** (a reference angle or rate that
     ///   is not plausible): the step runs as usual, with each rejected reference value replaced
     ///   by the last plausible value of that input. A corrupt set-point does not make the plant
@@ -298,6 +311,13 @@ pub trait Controller {
     /// same check, latches a fault on the first bad tick (reference included) and stops the
     /// motors.
     fn rejection(&self) -> Option<Rejection> {
+        None
+    }
+
+    /// The rejected measurement that expired the hold (see [`rejection`](Self::rejection)), while
+    /// the controller is latched: every step then returns zero (within the output limits) and
+    /// leaves the state alone until [`reset`](Self::reset). `None` while not latched.
+    fn latched(&self) -> Option<Rejection> {
         None
     }
 }

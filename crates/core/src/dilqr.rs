@@ -378,6 +378,10 @@ impl<S: Finer<X>, X: Scalar> Controller for Dilqr<S, X> {
     fn rejection(&self) -> Option<Rejection> {
         self.guard.rejection()
     }
+
+    fn latched(&self) -> Option<Rejection> {
+        self.guard.latched()
+    }
 }
 
 #[cfg(test)]

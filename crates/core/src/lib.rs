@@ -38,5 +38,7 @@ pub mod scalar;
 #[cfg(test)]
 mod test_support;
 
-pub use controller::{Command, Controller, HOLD_LIMIT_PERIODS, Measurement, Reference};
-pub use plausibility::{AngleSlew, Implausible, Inputs, Plausibility, Quantity, Rejection};
+pub use controller::{Command, Controller, Measurement, Reference};
+pub use plausibility::{
+    AngleSlew, DEFAULT_HOLD_S, Implausible, Inputs, Plausibility, Quantity, Rejection,
+};

@@ -280,14 +280,18 @@ impl<S: Scalar> Controller for LqrPid<S> {
     fn rejection(&self) -> Option<Rejection> {
         self.guard.rejection()
     }
+
+    fn latched(&self) -> Option<Rejection> {
+        self.guard.latched()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
-    use crate::Quantity;
     use crate::test_support::same_spectrum;
+    use crate::{Implausible, Quantity};
     use nalgebra::SMatrix;
     use proptest::prelude::*;
     use std::vec::Vec;
@@ -571,7 +575,7 @@ mod tests {
     }
 
     #[test]
-    fn the_command_is_held_for_the_hold_limit_then_zero() {
+    fn the_command_is_held_for_the_hold_time_then_latched_at_zero() {
         let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
         let r = Reference {
             angle: [0.5, 0.2],
@@ -584,17 +588,36 @@ mod tests {
             angle: [f32::NAN; 2],
             ..good
         };
-        for _ in 0..crate::HOLD_LIMIT_PERIODS {
+        // 0.1 s at 1 ms: 100 periods held, the 101st latches.
+        assert_eq!(LqrPidConfig::TASKIN.plausibility.hold_s, 0.1);
+        for _ in 0..100 {
             assert_eq!(c.step(&r, &dead), held);
+            assert_eq!(c.latched(), None);
         }
+        assert_eq!(c.step(&r, &dead), Command::ZERO);
+        let latched = c.latched().unwrap();
+        assert_eq!((latched.axis, latched.kind), (0, Implausible::NonFinite));
+        // Latched: good inputs do not end it, the state is left alone.
         for _ in 0..10 {
-            assert_eq!(c.step(&r, &dead), Command::ZERO);
+            assert_eq!(c.step(&r, &good), Command::ZERO);
         }
-        // An accepted input ends it: control resumes from the untouched state.
+        assert!(crate::test_support::same_rejection(
+            c.latched(),
+            Some(latched)
+        ));
+        // A reset does: control starts afresh.
+        c.reset();
+        assert_eq!(c.latched(), None);
         let mut twin = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
-        twin.step(&r, &good);
         assert_eq!(c.step(&r, &good), twin.step(&r, &good));
-        assert_eq!(c.step(&r, &dead), c.step(&r, &dead));
+        // The hold is in seconds: at 10 ms, 0.1 s is 10 periods.
+        let mut slow = LqrPid::new(0.01, LqrPidConfig::TASKIN).unwrap();
+        let held = slow.step(&r, &good);
+        for _ in 0..10 {
+            assert_eq!(slow.step(&r, &dead), held);
+        }
+        assert_eq!(slow.step(&r, &dead), Command::ZERO);
+        assert!(slow.latched().is_some());
     }
 
     #[test]

@@ -422,6 +422,10 @@ impl<S: Scalar> Controller for CrossCoupledPid<S> {
     fn rejection(&self) -> Option<Rejection> {
         self.guard.rejection()
     }
+
+    fn latched(&self) -> Option<Rejection> {
+        self.guard.latched()
+    }
 }
 
 #[cfg(test)]

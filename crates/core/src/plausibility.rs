@@ -33,7 +33,7 @@
 //! assert_eq!(rejection.kind.as_str(), "out of range");
 //! ```
 
-use crate::controller::{HOLD_LIMIT_PERIODS, Measurement, Reference};
+use crate::controller::{Measurement, Reference};
 
 /// Which input of a control step a value belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -80,15 +80,20 @@ pub enum Implausible {
     /// A measured angle inside its range, but further from the last accepted one than the
     /// rig can move in the time since ([`AngleSlew`]).
     Jump,
+    /// A measured angle in reach of the last accepted one only because readings were missing,
+    /// and not confirmed by the reading before it ([`AngleSlew`]).
+    Unconfirmed,
 }
 
 impl Implausible {
-    /// A short name for reports: `"non-finite"`, `"out of range"` or `"jump"`.
+    /// A short name for reports: `"non-finite"`, `"out of range"`, `"jump"` or
+    /// `"unconfirmed"`.
     pub const fn as_str(self) -> &'static str {
         match self {
             Self::NonFinite => "non-finite",
             Self::OutOfRange => "out of range",
             Self::Jump => "jump",
+            Self::Unconfirmed => "unconfirmed",
         }
     }
 }
@@ -171,7 +176,20 @@ pub struct Plausibility {
     pub reference_angle: [[f32; 2]; 2],
     /// Largest reference `|rate|` per axis, rad/s.
     pub reference_rate: [f32; 2],
+    /// Longest time a controller holds its last command over rejected measurements, s; after
+    /// it the command is zero and the fault latches until a reset (see
+    /// [`Controller::latched`](crate::Controller::latched)). A NaN or negative hold latches
+    /// on the first rejected measurement.
+    pub hold_s: f32,
 }
+
+/// The default of [`Plausibility::hold_s`], s. The worst command a controller can hold (every
+/// combination of the actuator limits, from the settled step) moves the Taskin TRMS pitch by
+/// at most 0.28 rad in 0.1 s (−24 V, gravity helping; yaw 0.12 rad), under a third of the way
+/// from the step to the pitch's plausible bound; the TRAS planes by 0.006 rad at most (checked
+/// by the workspace tests). PX4 fails safe after 0.5 s without its radio link; a rig that
+/// falls faster needs less.
+pub const DEFAULT_HOLD_S: f32 = 0.1;
 
 /// `π/2 + 0.5` rad: a beam that pivots between hanging straight down and standing straight up,
 /// with half a radian of margin for encoder offset and overshoot.
@@ -223,7 +241,26 @@ impl Plausibility {
             rate,
             reference_angle: range,
             reference_rate: rate,
+            hold_s: DEFAULT_HOLD_S,
         }
+    }
+
+    /// Rejected measurements in a row over which a controller at period `dt` (s) holds its
+    /// last command: the whole periods in [`hold_s`](Self::hold_s) (0 for a NaN or negative
+    /// hold or period; saturates at `u32::MAX`).
+    ///
+    /// ```
+    /// use twinrotor_core::Plausibility;
+    ///
+    /// assert_eq!(Plausibility::TRMS.hold_periods(0.001), 100); // 0.1 s at 1 kHz
+    /// assert_eq!(Plausibility::TRAS.hold_periods(0.01), 10); // 0.1 s at 100 Hz
+    /// let never = Plausibility { hold_s: f32::NAN, ..Plausibility::TRMS };
+    /// assert_eq!(never.hold_periods(0.001), 0);
+    /// ```
+    pub const fn hold_periods(&self, dt: f32) -> u32 {
+        // `as` saturates and maps NaN to 0; the small excess absorbs the rounding of a hold
+        // that is a whole number of periods (0.1 / 0.001 = 99.99999).
+        (self.hold_s / dt * (1.0 + 1e-5)) as u32
     }
 
     /// Check every input: `Ok` if all eight values are plausible, else the first that is not
@@ -537,10 +574,30 @@ pub const SLEW_MARGIN: f32 = 0.02;
 /// axis' reach (otherwise a burst of 0 rad readings would be in reach after a few periods and
 /// then steer the loop). Every other rejected period (no usable reading: non-finite or out of
 /// range; or a step rejected for another input) widens it by one period, since the plant may
-/// have moved unseen. The first angle after construction or [`reset`](Self::reset), and the
-/// first after [`HOLD_LIMIT_PERIODS`] rejected steps in a row (when the controller's held state
-/// is stale anyway, and so that a persistent real offset cannot lock the controller out), is
+/// have moved unseen. The first angle after construction or [`reset`](Self::reset) is
 /// accepted if it passes the static check alone.
+///
+/// **Confirmation across a gap.** A widened reach would also let one wrong reading through
+/// (after 25 ms without a reading a 1 rad move is in reach of the TRMS); accepted, it would
+/// become the reference every true reading is then a jump from. So an angle that is further
+/// from the last accepted one than one period's reach (possible only after rejected periods)
+/// is accepted only if it also lies within one period's reach of the previous reading of its
+/// axis, which must have been usable (finite, in range): two consecutive readings that agree.
+/// Otherwise it is rejected as [`Implausible::Unconfirmed`], and becomes the reading the next
+/// one is compared with.
+///
+/// **Bound.** Let the true angle move by at most the rate bound per period and a good reading
+/// differ from it by less than half the margin, so that consecutive good readings agree. After
+/// any sequence of bad readings that left a true angle as the last accepted one, the good
+/// readings are accepted from the second one on (the first too, if it is within one period's
+/// reach), as long as the plant did not move further than the reach while an axis read a jump
+/// (jumped periods do not widen the reach). A true angle is replaced by a wrong one only by a
+/// wrong reading within one period's reach of it (close to it), or by two consecutive wrong
+/// readings that agree with each other within the widened reach: a wrong signal the rig could
+/// have produced. In those two cases the good readings may be rejected until the controller's
+/// hold expires ([`Plausibility::hold_s`]), when it latches zero
+/// (see [`Controller::latched`](crate::Controller::latched)). The workspace tests check the
+/// bound on random sequences and every burst of the recovery table.
 ///
 /// ```
 /// use twinrotor_core::{AngleSlew, Implausible, Inputs, Measurement, Plausibility, Reference};
@@ -558,6 +615,19 @@ pub const SLEW_MARGIN: f32 = 0.02;
 /// }
 /// // The real angle again: accepted, 501 periods after the last accepted one.
 /// assert_eq!(slew.admit(&rig, Inputs::ALL, &r, &at(1.05)), Ok(501));
+///
+/// // 25 periods without a reading, then one wrong but reachable value (0.3 rad), then the
+/// // true angle: the wrong value is not confirmed by the reading before it, the true angle
+/// // is confirmed by the one after it.
+/// for _ in 0..25 {
+///     let nan = slew.admit(&rig, Inputs::ALL, &r, &at(f32::NAN)).unwrap_err();
+///     assert_eq!(nan.kind, Implausible::NonFinite);
+/// }
+/// let wrong = slew.admit(&rig, Inputs::ALL, &r, &at(0.3)).unwrap_err();
+/// assert_eq!(wrong.kind, Implausible::Unconfirmed);
+/// let first = slew.admit(&rig, Inputs::ALL, &r, &at(1.2)).unwrap_err();
+/// assert_eq!(first.kind, Implausible::Unconfirmed);
+/// assert_eq!(slew.admit(&rig, Inputs::ALL, &r, &at(1.21)), Ok(28));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AngleSlew {
@@ -571,6 +641,21 @@ pub struct AngleSlew {
     reach_periods: [u32; 2],
     /// Rejected steps since the last accepted one.
     rejected_in_a_row: u32,
+    /// The reading of each axis in the last rejected step, if it was usable (finite, in
+    /// range): what an angle far from the last accepted one must agree with. After an accepted
+    /// step the accepted angles take its place.
+    previous: [Option<f32>; 2],
+}
+
+/// What the jump check says of one axis' angle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Reach {
+    /// In reach, or not looked at (no angle accepted yet, or the static check rejects it).
+    In,
+    /// In the widened reach only, and the reading before it does not agree.
+    Unconfirmed,
+    /// Out of reach.
+    Jumped,
 }
 
 impl AngleSlew {
@@ -584,6 +669,7 @@ impl AngleSlew {
             last: None,
             reach_periods: [1; 2],
             rejected_in_a_row: 0,
+            previous: [None; 2],
         }
     }
 
@@ -597,6 +683,7 @@ impl AngleSlew {
         self.last = None;
         self.reach_periods = [1; 2];
         self.rejected_in_a_row = 0;
+        self.previous = [None; 2];
     }
 
     /// Check one step's inputs: first `plausibility` on `inputs`, then (if `inputs.angle`) the
@@ -654,20 +741,27 @@ impl AngleSlew {
         reference: &Reference,
         measurement: &Measurement,
     ) -> Result<u32, Rejection> {
-        let jumped = if inputs.angle {
-            self.jumped(plausibility, &measurement.angle)
+        let reach = if inputs.angle {
+            self.reach(plausibility, &measurement.angle)
         } else {
-            [false; 2]
+            [Reach::In; 2]
         };
-        let jump = (0u8..)
-            .zip(jumped.iter().zip(measurement.angle))
-            .find(|(_, (jumped, _))| **jumped)
-            .map(|(axis, (_, value))| Rejection {
-                quantity: Quantity::Angle,
-                axis,
-                value,
-                kind: Implausible::Jump,
-            });
+        let jump =
+            (0u8..)
+                .zip(reach.iter().zip(measurement.angle))
+                .find_map(|(axis, (reach, value))| {
+                    let kind = match reach {
+                        Reach::In => return None,
+                        Reach::Unconfirmed => Implausible::Unconfirmed,
+                        Reach::Jumped => Implausible::Jump,
+                    };
+                    Some(Rejection {
+                        quantity: Quantity::Angle,
+                        axis,
+                        value,
+                        kind,
+                    })
+                });
         let verdict = plausibility
             .check_inputs(reference, measurement, inputs)
             .and_then(|()| jump.map_or(Ok(()), Err));
@@ -680,10 +774,19 @@ impl AngleSlew {
                 Ok(periods)
             }
             Err(rejection) => {
-                for (reach, jumped) in self.reach_periods.iter_mut().zip(jumped) {
-                    if !jumped {
+                for (reach, axis) in self.reach_periods.iter_mut().zip(reach) {
+                    if axis != Reach::Jumped {
                         *reach = reach.saturating_add(1);
                     }
+                }
+                for ((previous, now), [lo, hi]) in self
+                    .previous
+                    .iter_mut()
+                    .zip(measurement.angle)
+                    .zip(plausibility.angle)
+                {
+                    // Usable: finite and in range (false for NaN and under a NaN bound).
+                    *previous = (lo <= now && now <= hi).then_some(now);
                 }
                 self.rejected_in_a_row = periods;
                 Err(rejection)
@@ -691,30 +794,44 @@ impl AngleSlew {
         }
     }
 
-    /// Per axis: the angle is inside its static range but out of reach of the last accepted
-    /// one (never before the first accepted angle or after the hold limit).
-    fn jumped(&self, plausibility: &Plausibility, angle: &[f32; 2]) -> [bool; 2] {
+    /// Per axis: where the angle lies relative to the last accepted one (never out of reach
+    /// before the first accepted angle; an angle the static check rejects is left to it).
+    fn reach(&self, plausibility: &Plausibility, angle: &[f32; 2]) -> [Reach; 2] {
         let Some(last) = self.last else {
-            return [false; 2];
+            return [Reach::In; 2];
         };
-        if self.rejected_in_a_row >= HOLD_LIMIT_PERIODS {
-            return [false; 2];
-        }
-        let mut jumped = [false; 2];
-        for ((((out, now), before), [lo, hi]), (step, periods)) in jumped
+        // The reading the angle must agree with: the last accepted one if the previous step
+        // was accepted.
+        let previous = if self.rejected_in_a_row == 0 {
+            last.map(Some)
+        } else {
+            self.previous
+        };
+        let mut out = [Reach::In; 2];
+        for (((((out, now), before), [lo, hi]), (step, periods)), (one, previous)) in out
             .iter_mut()
             .zip(angle)
             .zip(last)
             .zip(plausibility.angle)
             .zip(self.max_step.iter().zip(self.reach_periods))
+            .zip(self.reach_one.iter().zip(previous))
         {
             let in_range = lo <= *now && *now <= hi;
             let reach = step * periods as f32 + SLEW_MARGIN;
-            // A NaN bound: the comparison is false, so the angle counts as jumped.
-            let in_reach = (*now - before).abs() <= reach;
-            *out = in_range && !in_reach;
+            let distance = (*now - before).abs();
+            // A NaN bound: the comparisons are false, so the angle counts as jumped.
+            *out = if !in_range || distance <= *one {
+                Reach::In
+            } else if distance <= reach {
+                match previous {
+                    Some(p) if (*now - p).abs() <= *one => Reach::In,
+                    _ => Reach::Unconfirmed,
+                }
+            } else {
+                Reach::Jumped
+            };
         }
-        jumped
+        out
     }
 }
 
@@ -819,6 +936,7 @@ mod tests {
                     rate: [hi; 2],
                     reference_angle: [[lo, hi]; 2],
                     reference_rate: [lo; 2],
+                    hold_s: DEFAULT_HOLD_S,
                 };
                 let bits = PlausibleBits::new(&p);
                 for &v in &special {
@@ -859,6 +977,7 @@ mod tests {
                 rate: [b[4], b[5]],
                 reference_angle: [[b[6], b[7]], [b[8], b[9]]],
                 reference_rate: [b[10], b[11]],
+                hold_s: DEFAULT_HOLD_S,
             };
             let bits = PlausibleBits::new(&p);
             for v in [values.map(f), mixed] {
@@ -976,11 +1095,18 @@ mod tests {
             admit(at(1.06, 0.3 - 0.78)).unwrap_err().kind,
             Implausible::Jump
         );
-        assert_eq!(admit(at(1.06 + 1.02, 0.3 - 0.76)), Ok(5));
+        // In the widened reach, but axis 0 jumped from its previous reading (1.06): not
+        // confirmed; axis 1 agrees with its previous reading (-0.48).
+        let unconfirmed = admit(at(1.06 + 1.02, 0.3 - 0.76)).unwrap_err();
+        assert_eq!(
+            (unconfirmed.axis, unconfirmed.kind),
+            (0, Implausible::Unconfirmed)
+        );
+        assert_eq!(admit(at(1.06 + 1.03, 0.3 - 0.75)), Ok(6));
     }
 
     #[test]
-    fn slew_starts_afresh_after_a_reset_and_after_the_hold_limit() {
+    fn slew_starts_afresh_after_a_reset_only() {
         let rig = Plausibility::TRMS;
         let mut slew = AngleSlew::new(rig.rate, 0.001);
         let r = Reference::default();
@@ -992,15 +1118,11 @@ mod tests {
         let first = slew.admit(&rig, Inputs::ALL, &r, &at(3.0)).unwrap_err();
         assert_eq!(first.kind, Implausible::OutOfRange);
         assert_eq!(slew.admit(&rig, Inputs::ALL, &r, &at(1.0)), Ok(2));
-        for _ in 0..HOLD_LIMIT_PERIODS {
+        // A jump that persists stays a jump (the controller's hold latches it, not this).
+        for _ in 0..5000 {
             let got = slew.admit(&rig, Inputs::ALL, &r, &at(0.0)).unwrap_err();
             assert_eq!(got.kind, Implausible::Jump);
         }
-        // A jump that persists beyond the hold limit is taken as the new angle.
-        assert_eq!(
-            slew.admit(&rig, Inputs::ALL, &r, &at(0.0)),
-            Ok(HOLD_LIMIT_PERIODS + 1)
-        );
         slew.reset();
         assert_eq!(slew.admit(&rig, Inputs::ALL, &r, &at(-1.0)), Ok(1));
         // Not looked at when angles are not among the inputs.

@@ -158,14 +158,20 @@ pub fn same_rejection(a: Option<crate::Rejection>, b: Option<crate::Rejection>) 
 }
 
 /// Whether a controller's rejection `got` is what the static check `checked` of the inputs it
-/// uses reported, or a [`Jump`](crate::Implausible::Jump) of a measured angle whose
-/// measurement passed it (the measurement is judged before the reference).
+/// uses reported, or a [`Jump`](crate::Implausible::Jump) or
+/// [`Unconfirmed`](crate::Implausible::Unconfirmed) measured angle whose measurement passed it
+/// (the measurement is judged before the reference).
 pub fn explains_rejection(
     got: Option<crate::Rejection>,
     checked: Result<(), crate::Rejection>,
 ) -> bool {
     match got {
-        Some(r) if r.kind == crate::Implausible::Jump => {
+        Some(r)
+            if matches!(
+                r.kind,
+                crate::Implausible::Jump | crate::Implausible::Unconfirmed
+            ) =>
+        {
             r.quantity == crate::Quantity::Angle && checked.is_none_or_reference()
         }
         got => same_rejection(got, checked.err()),
@@ -253,8 +259,10 @@ pub const NO_REFERENCE: crate::Reference = crate::Reference {
 /// The checks every controller's fuzz test makes at each step of `inputs`: no panic; the
 /// command finite and within `limits`; the controller's own state check `state_ok` (its
 /// integrators bounded, its observers finite, …) after the step; its rejection the one the
-/// static check of the inputs it `uses` explains ([`explains_rejection`]); and the shared rule
-/// of a rejected step ([`follows_the_rule`]).
+/// static check of the inputs it `uses` explains ([`explains_rejection`]); the shared rule
+/// of a rejected step ([`follows_the_rule`]); and once the hold has expired
+/// ([`Controller::latched`](crate::Controller::latched)), zero (within `limits`) on every step
+/// after, whatever the inputs, latched by a measurement rejection.
 pub fn fuzz_controller<C: crate::Controller + Clone>(
     c: &mut C,
     limits: &[crate::antiwindup::Limits; 2],
@@ -265,11 +273,23 @@ pub fn fuzz_controller<C: crate::Controller + Clone>(
     use proptest::prop_assert;
     let mut last = crate::Command::ZERO;
     let mut held = NO_REFERENCE;
+    let zero = limits.map(|l| 0.0f32.clamp(l.lo(), l.hi()));
     for (r, m) in inputs {
         let mut twin = c.clone();
+        let was_latched = c.latched().is_some();
         let u = c.step(r, m);
         prop_assert!(within(&u, limits), "{:?}", u);
         prop_assert!(state_ok(c), "state after {:?}, {:?}", r, m);
+        if let Some(latched) = c.latched() {
+            prop_assert!(u.u == zero, "latched: {:?}", u);
+            prop_assert!(!is_reference(latched.quantity));
+            if !was_latched {
+                let checked = plausibility.check_inputs(r, m, uses);
+                prop_assert!(explains_rejection(Some(latched), checked));
+            }
+            last = u;
+            continue;
+        }
         let checked = plausibility.check_inputs(r, m, uses);
         prop_assert!(explains_rejection(c.rejection(), checked));
         prop_assert!(follows_the_rule(

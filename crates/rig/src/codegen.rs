@@ -75,11 +75,12 @@ pub fn anti_windup(a: &AntiWindup) -> String {
 pub fn plausibility(p: &Plausibility) -> String {
     let range = |r: &[[f32; 2]; 2]| format!("[{}, {}]", vector(&r[0]), vector(&r[1]));
     format!(
-        "twinrotor_core::Plausibility {{ angle: {}, rate: {}, reference_angle: {}, reference_rate: {} }}",
+        "twinrotor_core::Plausibility {{ angle: {}, rate: {}, reference_angle: {}, reference_rate: {}, hold_s: {} }}",
         range(&p.angle),
         vector(&p.rate),
         range(&p.reference_angle),
-        vector(&p.reference_rate)
+        vector(&p.reference_rate),
+        f32_literal(p.hold_s)
     )
 }
 

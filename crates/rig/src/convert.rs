@@ -126,6 +126,7 @@ impl Rig {
             rate: f32s(&p.rate),
             reference_angle: range(&p.reference_angle),
             reference_rate: f32s(&p.reference_rate),
+            hold_s: p.hold_s as f32,
         }
     }
 

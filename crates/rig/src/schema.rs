@@ -152,6 +152,25 @@ pub struct PlausibilitySection {
     pub reference_rate: [f64; 2],
     /// Largest plausible angle change per control period, rad (> 0).
     pub max_angle_step: [f64; 2],
+    /// Longest time a controller holds its last command over rejected measurements, s
+    /// (0 to [`PlausibilitySection::MAX_HOLD_S`]; optional, default
+    /// [`twinrotor_core::DEFAULT_HOLD_S`]); then the command is zero and the fault latches.
+    #[serde(default = "default_hold_s")]
+    pub hold_s: f64,
+}
+
+impl PlausibilitySection {
+    /// The largest `hold_s` a rig file may state, s: beyond half a second a held command
+    /// (possibly saturated) outlasts the time constants of both rigs.
+    pub const MAX_HOLD_S: f64 = 0.5;
+}
+
+/// [`twinrotor_core::DEFAULT_HOLD_S`] as the rig file writes it (`0.1`, not the `f64` of the
+/// `f32`).
+fn default_hold_s() -> f64 {
+    const HOLD_S: f64 = 0.1;
+    const _: () = assert!(HOLD_S as f32 == twinrotor_core::DEFAULT_HOLD_S);
+    HOLD_S
 }
 
 /// `[profile]` (optional): the built-in reference profile of the NUCLEO's standalone mode

@@ -2,7 +2,7 @@
 //! (Finiteness and the `f32` range are checked on the TOML values, in [`crate::load`].)
 
 use crate::error::RigError;
-use crate::schema::{AntiWindupKind, PlantKind, Profile};
+use crate::schema::{AntiWindupKind, PlantKind, PlausibilitySection, Profile};
 use crate::{Plant, Rig};
 
 fn positive(key: &str, v: f64) -> Result<(), RigError> {
@@ -141,6 +141,13 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
     each("[plausibility] rate", &p.rate, positive)?;
     each("[plausibility] reference_rate", &p.reference_rate, positive)?;
     each("[plausibility] max_angle_step", &p.max_angle_step, positive)?;
+    if !(0.0..=PlausibilitySection::MAX_HOLD_S).contains(&p.hold_s) {
+        return Err(RigError::new(format!(
+            "[plausibility] hold_s = {}: must be between 0 and {} s",
+            p.hold_s,
+            PlausibilitySection::MAX_HOLD_S
+        )));
+    }
     if let Some(f) = &rig.fuzzy {
         for (key, v) in [
             ("sf_lambda", &f.sf_lambda),

@@ -136,6 +136,9 @@ impl Controller for Boxed {
     fn rejection(&self) -> Option<twinrotor_core::Rejection> {
         self.0.rejection()
     }
+    fn latched(&self) -> Option<twinrotor_core::Rejection> {
+        self.0.latched()
+    }
 }
 
 /// The firmware runtime on the host, as a lockstep [`Target`].

@@ -389,4 +389,8 @@ impl<S: FuzzySystem> Controller for FuzzyController<S> {
     fn rejection(&self) -> Option<Rejection> {
         self.guard.rejection()
     }
+
+    fn latched(&self) -> Option<Rejection> {
+        self.guard.latched()
+    }
 }
