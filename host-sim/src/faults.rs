@@ -3,16 +3,28 @@
 //!
 //! # Specs (`T` in s from the start of the run, `AXIS` 0 or 1 in the plant's axis order)
 //!
-//! - `glitch:T:AXIS:VALUE`: the measured angle is `VALUE` (any number, `nan`, `inf`, `-inf`)
-//!   for the one control period at `T`.
-//! - `stuck:T:AXIS`: the measured angle stays at its value of the period at `T` from then on.
+//! - `glitch:T:AXIS:VALUE[:N]`: the measured angle is `VALUE` (any number, `nan`, `inf`,
+//!   `-inf`) for the one control period at `T`, or for a burst of `N` periods (1 to 10⁷).
+//! - `stuck:T:AXIS[:D]`: the measured angle stays at its value of the period at `T`, from then
+//!   on or for `D` s.
 //! - `dropout:T:D`: no valid measurement for `D` s: both angles and rates read NaN.
 //! - `bias:T:AXIS:VALUE`: `VALUE` rad (finite) is added to the measured angle from `T` on.
 //! - `thrust:T:AXIS:GAIN`: that rotor's thrust is scaled by `GAIN` in `[0, 2]` from `T` on (the
 //!   plant's `thrust_gain`; the measurement stays true).
 //!
 //! A fault starts at the first control period at or after `T` (the measurement is `f32`, as
-//! on target, so a finite `VALUE` beyond `f32` reads `±inf`).
+//! on target, so a finite `VALUE` beyond `f32` reads `±inf`). Faults combine: several on one
+//! axis apply in the order given, a later one overriding an earlier one's reading in the same
+//! period. So a sequence is one command; e.g. 25 NaN readings followed by one plausible wrong
+//! value (0 rad) on the pitch at 1 kHz:
+//! `--inject glitch:15:0:nan:25 --inject glitch:15.025:0:0`.
+//!
+//! # Latch
+//!
+//! A controller holds its last command over rejected measurements for at most its hold
+//! (`[plausibility] hold_s`), then commands zero, latched for the rest of the run: the report
+//! gives the time it latched (`latched`, `null` if it did not) and the rejection that expired
+//! the hold.
 //!
 //! # Reaction and recovery
 //!
@@ -43,17 +55,21 @@ use crate::sim::{MAX_TICKS, SimConfig, Tick, TickSink, readable};
 /// What goes wrong.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum FaultKind {
-    /// The measured angle of `axis` is `value` for one period.
+    /// The measured angle of `axis` is `value` for `periods` periods.
     Glitch {
         /// Axis 0 or 1.
         axis: usize,
         /// The value read.
         value: f64,
+        /// Length of the burst, periods (1 to [`MAX_BURST_PERIODS`]).
+        periods: usize,
     },
-    /// The measured angle of `axis` freezes.
+    /// The measured angle of `axis` freezes, for `duration` s (`None`: to the end).
     Stuck {
         /// Axis 0 or 1.
         axis: usize,
+        /// Length, s.
+        duration: Option<f64>,
     },
     /// Angles and rates read NaN for `duration` s.
     Dropout {
@@ -105,8 +121,11 @@ pub const MAX_FAULTS: usize = 100;
 /// not a fault of this one.
 pub const MAX_THRUST_GAIN: f64 = 2.0;
 
-const SPECS: &str = "glitch:T:AXIS:VALUE, stuck:T:AXIS, dropout:T:D, bias:T:AXIS:VALUE or \
-                     thrust:T:AXIS:GAIN";
+/// Longest glitch burst, periods (the longest run, 10⁷ ticks).
+pub const MAX_BURST_PERIODS: usize = 10_000_000;
+
+const SPECS: &str = "glitch:T:AXIS:VALUE[:N], stuck:T:AXIS[:D], dropout:T:D, bias:T:AXIS:VALUE \
+                     or thrust:T:AXIS:GAIN";
 
 impl FromStr for Fault {
     type Err = String;
@@ -133,34 +152,68 @@ impl FromStr for Fault {
             None => return Err(bad("empty".into())),
         };
         let expected = match name {
-            "glitch" | "bias" | "thrust" => 3,
-            "stuck" | "dropout" => 2,
+            "glitch" => 3..=4,
+            "bias" | "thrust" => 3..=3,
+            "stuck" => 2..=3,
+            "dropout" => 2..=2,
             _ => return Err(bad(format!("unknown fault '{name}'"))),
         };
-        if fields != expected {
+        if !expected.contains(&fields) {
+            let (lo, hi) = (expected.start(), expected.end());
+            let count = if lo == hi {
+                format!("{lo}")
+            } else {
+                format!("{lo} or {hi}")
+            };
             return Err(bad(format!(
-                "{name} takes {expected} fields after the name, got {fields}"
+                "{name} takes {count} fields after the name, got {fields}"
             )));
         }
+        let duration = |i: usize| -> Result<f64, String> {
+            let duration = number(i, "duration")?;
+            if duration.is_finite() && duration > 0.0 {
+                Ok(duration)
+            } else {
+                Err(bad(format!(
+                    "duration must be finite and > 0, got {duration}"
+                )))
+            }
+        };
         let time = number(1, "time")?;
         if !(time.is_finite() && time >= 0.0) {
             return Err(bad(format!("time must be finite and >= 0, got {time}")));
         }
         let kind = match name {
-            "glitch" => FaultKind::Glitch {
-                axis: axis(2)?,
-                value: number(3, "value")?,
-            },
-            "stuck" => FaultKind::Stuck { axis: axis(2)? },
-            "dropout" => {
-                let duration = number(2, "duration")?;
-                if !(duration.is_finite() && duration > 0.0) {
-                    return Err(bad(format!(
-                        "duration must be finite and > 0, got {duration}"
-                    )));
+            "glitch" => {
+                let periods = match parts.get(4) {
+                    None => 1,
+                    Some(text) => match text.parse::<usize>() {
+                        Ok(n) if (1..=MAX_BURST_PERIODS).contains(&n) => n,
+                        _ => {
+                            return Err(bad(format!(
+                                "periods '{text}' must be a whole number from 1 to \
+                                 {MAX_BURST_PERIODS}"
+                            )));
+                        }
+                    },
+                };
+                FaultKind::Glitch {
+                    axis: axis(2)?,
+                    value: number(3, "value")?,
+                    periods,
                 }
-                FaultKind::Dropout { duration }
             }
+            "stuck" => FaultKind::Stuck {
+                axis: axis(2)?,
+                duration: if fields == 3 {
+                    Some(duration(3)?)
+                } else {
+                    None
+                },
+            },
+            "dropout" => FaultKind::Dropout {
+                duration: duration(2)?,
+            },
             "bias" => {
                 let value = number(3, "value")?;
                 if !value.is_finite() {
@@ -201,13 +254,16 @@ impl Fault {
     /// Periods `[first, end)` the fault is active (`usize::MAX`: to the end).
     fn active(&self, dt: f64) -> (usize, usize) {
         let first = self.first_tick(dt);
+        // A dropout longer than any run is cut to the longest run (no overflow): it still
+        // outlasts the run, so it has no recovery.
+        let periods = |duration: f64| ((duration / dt).round().min(MAX_TICKS) as usize).max(1);
         let end = match self.kind {
-            FaultKind::Glitch { .. } => first + 1,
-            // A dropout longer than any run is cut to the longest run (no overflow): it still
-            // outlasts the run, so it has no recovery.
-            FaultKind::Dropout { duration } => {
-                first + ((duration / dt).round().min(MAX_TICKS) as usize).max(1)
-            }
+            FaultKind::Glitch { periods, .. } => first + periods,
+            FaultKind::Dropout { duration }
+            | FaultKind::Stuck {
+                duration: Some(duration),
+                ..
+            } => first + periods(duration),
             _ => usize::MAX,
         };
         (first, end)
@@ -234,6 +290,8 @@ pub struct Injector {
     rejected: Vec<usize>,
     /// Periods each fault was active in the run.
     periods: Vec<usize>,
+    /// The tick the controller latched its motors off, and the rejection that expired the hold.
+    latched: Option<(usize, Rejection)>,
 }
 
 impl Injector {
@@ -260,6 +318,7 @@ impl Injector {
             reactions: vec![None; faults.len()],
             rejected: vec![0; faults.len()],
             periods: vec![0; faults.len()],
+            latched: None,
         })
     }
 
@@ -272,6 +331,7 @@ impl Injector {
             reactions: Vec::new(),
             rejected: Vec::new(),
             periods: Vec::new(),
+            latched: None,
         }
     }
 
@@ -307,8 +367,8 @@ impl Injector {
                 continue;
             }
             match f.kind {
-                FaultKind::Glitch { axis, value } => m.angle[axis] = value as f32,
-                FaultKind::Stuck { axis } => {
+                FaultKind::Glitch { axis, value, .. } => m.angle[axis] = value as f32,
+                FaultKind::Stuck { axis, .. } => {
                     m.angle[axis] = *self.frozen[n].get_or_insert(m.angle[axis]);
                 }
                 FaultKind::Dropout { .. } => {
@@ -323,8 +383,12 @@ impl Injector {
         }
     }
 
-    /// Note what the controller reported after its step at tick `k`.
-    pub fn react(&mut self, k: usize, rejection: Option<Rejection>) {
+    /// Note what the controller reported after its step at tick `k`: its rejection, and
+    /// whether its hold expired (`latched`).
+    pub fn react(&mut self, k: usize, rejection: Option<Rejection>, latched: Option<Rejection>) {
+        if let (None, Some(latched)) = (self.latched, latched) {
+            self.latched = Some((k, latched));
+        }
         for (n, f) in self.faults.iter().enumerate() {
             let (first, end) = f.active(self.dt);
             if k == first {
@@ -335,6 +399,11 @@ impl Injector {
                 self.rejected[n] += usize::from(rejection.is_some());
             }
         }
+    }
+
+    /// When the controller latched its motors off, s, and why (`None`: it did not).
+    pub fn latched(&self) -> Option<(f64, Rejection)> {
+        self.latched.map(|(k, r)| (k as f64 * self.dt, r))
     }
 
     /// When the last fault ends, s (see the module docs).
@@ -371,11 +440,27 @@ impl Injector {
                     }
                 };
                 match f.kind {
-                    FaultKind::Glitch { axis, value } | FaultKind::Bias { axis, value } => {
+                    FaultKind::Glitch {
+                        axis,
+                        value,
+                        periods,
+                    } => {
+                        v["axis"] = json!(axis);
+                        v["value"] = number(value);
+                        if periods > 1 {
+                            v["burst_periods"] = json!(periods);
+                        }
+                    }
+                    FaultKind::Bias { axis, value } => {
                         v["axis"] = json!(axis);
                         v["value"] = number(value);
                     }
-                    FaultKind::Stuck { axis } => v["axis"] = json!(axis),
+                    FaultKind::Stuck { axis, duration } => {
+                        v["axis"] = json!(axis);
+                        if let Some(d) = duration {
+                            v["duration"] = json!(d);
+                        }
+                    }
                     FaultKind::Dropout { duration } => v["duration"] = json!(duration),
                     FaultKind::Thrust { axis, gain } => {
                         v["axis"] = json!(axis);
@@ -560,6 +645,10 @@ impl FaultOutcome {
         for (name, t) in axes.iter().zip(self.recovery_time) {
             run["axes"][*name]["recovery_time"] = json!(t);
         }
+        run["latched"] = match self.injector.latched() {
+            None => Value::Null,
+            Some((t, r)) => json!({ "time": t, "reason": reaction_text(Some(r)) }),
+        };
     }
 
     /// Lines for the text report.
@@ -579,6 +668,12 @@ impl FaultOutcome {
             let t = t.map_or("never".to_string(), |t| format!("{t:.4} s"));
             s += &format!("  recovery time {name}: {t}\n");
         }
+        if let Some((t, r)) = self.injector.latched() {
+            s += &format!(
+                "  latched motors off at {t:.4} s: hold expired ({})\n",
+                reaction_text(Some(r))
+            );
+        }
         s
     }
 }
@@ -591,7 +686,28 @@ mod tests {
     fn specs_parse_and_bad_ones_say_why() {
         let f: Fault = "glitch:10:1:nan".parse().unwrap();
         assert_eq!(f.time, 10.0);
-        assert!(matches!(f.kind, FaultKind::Glitch { axis: 1, value } if value.is_nan()));
+        assert!(
+            matches!(f.kind, FaultKind::Glitch { axis: 1, value, periods: 1 } if value.is_nan())
+        );
+        let burst: Fault = "glitch:10:0:0.5:25".parse().unwrap();
+        assert_eq!(
+            burst.kind,
+            FaultKind::Glitch {
+                axis: 0,
+                value: 0.5,
+                periods: 25
+            }
+        );
+        assert_eq!(burst.active(0.001), (10_000, 10_025));
+        let stuck: Fault = "stuck:1:1:0.5".parse().unwrap();
+        assert_eq!(
+            stuck.kind,
+            FaultKind::Stuck {
+                axis: 1,
+                duration: Some(0.5)
+            }
+        );
+        assert_eq!(stuck.active(0.01), (100, 150));
         assert_eq!(
             "thrust:5:0:0.5".parse::<Fault>().unwrap().kind,
             FaultKind::Thrust { axis: 0, gain: 0.5 }
@@ -605,7 +721,17 @@ mod tests {
         );
         for (bad, why) in [
             ("glitch:1:2:0", "axis '2' must be 0 or 1"),
-            ("glitch:1:0", "takes 3 fields"),
+            ("glitch:1:0", "takes 3 or 4 fields"),
+            (
+                "glitch:1:0:0:0",
+                "periods '0' must be a whole number from 1",
+            ),
+            (
+                "glitch:1:0:0:2.5",
+                "periods '2.5' must be a whole number from 1",
+            ),
+            ("stuck:1:0:-1", "duration must be finite and > 0"),
+            ("bias:1:0:1:2", "bias takes 3 fields"),
             ("melt:1:0", "unknown fault 'melt'"),
             ("stuck:-1:0", "time must be finite and >= 0"),
             ("bias:x:0:1", "time 'x' is not a number"),

@@ -442,7 +442,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
         } else {
             faults.corrupt(k, &mut measurement);
             let command = controller.step(&reference, &measurement);
-            faults.react(k, controller.rejection());
+            faults.react(k, controller.rejection(), controller.latched());
             command
         };
         let u = u.u.map(f64::from);

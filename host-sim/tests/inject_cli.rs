@@ -60,7 +60,7 @@ fn glitches_are_rejected_and_the_loop_recovers() {
 }
 
 #[test]
-fn a_dropout_is_rejected_for_its_whole_length() {
+fn a_dropout_is_rejected_for_its_whole_length_and_latches_after_the_hold() {
     let v = tras(&["dropout:30:0.5"]);
     let f = &v["faults"][0];
     assert_eq!(f["kind"], "dropout");
@@ -68,7 +68,56 @@ fn a_dropout_is_rejected_for_its_whole_length() {
     // 0.5 s at 10 ms: every one of the 50 periods.
     assert_eq!(f["periods"], 50);
     assert_eq!(f["rejected_periods"], 50);
-    assert!(recovery(&v, "vertical").is_some_and(|t| t <= 10.0));
+    // The hold (0.1 s: 10 periods, 30.00 .. 30.09 s) expires at the 11th: zero, latched.
+    let latched = &v["latched"];
+    assert!(
+        (latched["time"].as_f64().unwrap() - 30.10).abs() < 1e-9,
+        "{latched}"
+    );
+    assert_eq!(latched["reason"], "rejected: angle axis 0 non-finite");
+    assert_eq!(recovery(&v, "vertical"), None);
+    // A dropout within the hold recovers, unlatched.
+    let v = tras(&["dropout:30:0.1"]);
+    assert!(v["latched"].is_null());
+    assert!(recovery(&v, "vertical").is_some_and(|t| t <= 5.0));
+}
+
+/// A dropout followed by one wrong but plausible reading no longer captures the input check:
+/// the wrong reading is rejected as unconfirmed, the true angle after it is accepted, and the
+/// loop recovers (before: every true reading after it was rejected, the command held, the
+/// pitch driven out of range; `recovery_time` null).
+#[test]
+fn a_dropout_then_one_wrong_reading_recovers() {
+    for (controller, faults, axis) in [
+        ("lqr", ["dropout:15:0.025", "glitch:15.025:1:0"], 1),
+        ("fuzzy", ["dropout:15:0.025", "glitch:15.025:1:0"], 1),
+        ("lqr", ["glitch:15:0:nan:25", "glitch:15.025:0:0"], 0),
+    ] {
+        let mut args = vec!["run", "--controller", controller, "--json"];
+        for f in &faults {
+            args.extend(["--inject", f]);
+        }
+        let o = sim(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(
+            v["faults"][1]["reaction"],
+            format!("rejected: angle axis {axis} unconfirmed"),
+            "{controller} {faults:?}"
+        );
+        assert!(
+            v["latched"].is_null(),
+            "{controller} {faults:?}: {}",
+            v["latched"]
+        );
+        for axis in ["pitch", "yaw"] {
+            let t = recovery(&v, axis);
+            assert!(
+                t.is_some_and(|t| t <= 5.0),
+                "{controller} {faults:?} {axis}: {t:?}"
+            );
+        }
+    }
 }
 
 #[test]
@@ -117,7 +166,11 @@ fn a_weaker_rotor_costs_tracking_and_integral_action_recovers() {
 fn bad_specs_are_one_line_errors() {
     for (spec, expected) in [
         ("glitch:1:2:0", "axis '2' must be 0 or 1"),
-        ("glitch:1:0", "glitch takes 3 fields"),
+        ("glitch:1:0", "glitch takes 3 or 4 fields"),
+        (
+            "glitch:1:0:nan:0",
+            "periods '0' must be a whole number from 1",
+        ),
         ("melt:1:0", "unknown fault 'melt'"),
         ("stuck:x:0", "time 'x' is not a number"),
         ("dropout:1:-1", "duration must be finite and > 0"),

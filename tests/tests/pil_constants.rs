@@ -52,6 +52,7 @@ fn generated_rig_constants_hold_the_rig_files_values() {
             "rate_time_constant_s = 0.015",
         )
         .replace("max_angle_step = [0.1, 0.1]", "max_angle_step = [0.2, 0.3]")
+        .replace("hold_s = 0.1 ", "hold_s = 0.25 ")
         .replace("limits = [24.0, 15.0]", "limits = [12.0, 10.0]")
         .replace("\nrate = [50.0, 50.0]", "\nrate = [40.0, 30.0]");
     let rig = Rig::from_toml(&text).unwrap();
@@ -63,7 +64,7 @@ fn generated_rig_constants_hold_the_rig_files_values() {
         "NonZeroU32::new(1024)",
         "rate_time_constant_s: 0.015,",
         "angle: [[-2.0707965, 2.0707965], [-25.132742, 25.132742]], rate: [40.0, 30.0],",
-        "reference_rate: [50.0, 50.0] },",
+        "reference_rate: [50.0, 50.0], hold_s: 0.25 },",
         "max_angle_step: [0.2, 0.3],",
         "limits: [12.0, 10.0],",
     ] {
@@ -75,6 +76,7 @@ fn generated_rig_constants_hold_the_rig_files_values() {
     assert_eq!(host.counts_per_rev.map(|n| n.get()), [2000, 1024]);
     assert_eq!(host.rate_time_constant_s, 0.015);
     assert_eq!(host.plausibility.rate, [40.0, 30.0]);
+    assert_eq!(host.plausibility.hold_s, 0.25);
     assert_eq!(
         (host.max_angle_step, host.limits),
         ([0.2, 0.3], [12.0, 10.0])

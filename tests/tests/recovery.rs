@@ -276,7 +276,6 @@ impl<P: Plant<N> + Clone + Sync, const N: usize> Loop<P, N> {
             observe(&lp, k, &p, latched);
             k += 1;
         }
-        let end = k;
         let window = lp.ticks(RECOVERY_LIMIT_S + STAY_S);
         let mut last_out = None;
         let mut zero_after_latch = true;
@@ -304,7 +303,6 @@ impl<P: Plant<N> + Clone + Sync, const N: usize> Loop<P, N> {
             longest_hold,
             hold,
             left_range,
-            end_s: end as f64 * lp.dt,
             followed: matches!(class, Class::Value(6)) && quantity == Quantity::ReferenceAngle,
         }
     }
@@ -324,8 +322,6 @@ struct Outcome {
     hold: usize,
     /// An angle left the plausible range while not latched.
     left_range: bool,
-    /// Length of the injection, s.
-    end_s: f64,
     /// A plausible reference (the subnormal in a reference angle: a legitimate move to ~0 and
     /// back), followed without a rejection: the controller's own step response, not a fault.
     followed: bool,

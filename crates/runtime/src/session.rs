@@ -194,6 +194,11 @@ pub struct Session<S, C, A> {
     /// Flags for the next command: link or sequence trouble since the previous one.
     pending: Faults,
     bad_frames: u8,
+    /// Periods the board's timer reported lost since the last measurement: a sequence gap
+    /// that covers them counts only the periods beyond them, so that one outage counts once.
+    lost_by_timer: u32,
+    /// Measurements rejected because their sequence number was not ahead of the last one.
+    stale: u32,
 }
 
 impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
@@ -222,6 +227,8 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
             sequence: SequenceCheck::new(),
             pending: Faults::NONE,
             bad_frames: 0,
+            lost_by_timer: 0,
+            stale: 0,
         }
     }
 
@@ -249,15 +256,28 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 ..
             }) => {
                 self.bad_frames = 0;
+                // At or behind the last measurement (repeated, reordered): not this period's
+                // reading. Rejected, counted and flagged; the sequence stays where it was.
+                let behind = self
+                    .sequence
+                    .expected()
+                    .is_some_and(|next| next.wrapping_sub(seq.wrapping_add(1)) < 1 << 31);
+                if behind {
+                    self.pending |= Faults::SEQUENCE;
+                    self.stale = self.stale.saturating_add(1);
+                    return Received::Nothing;
+                }
                 if let Err(LinkError::SequenceGap { expected, received }) = self.sequence.check(seq)
                 {
                     self.pending |= Faults::SEQUENCE;
-                    // A forward jump: that many periods had no measurement.
+                    // A forward jump: that many periods had no measurement, less those the
+                    // board's timer already counted.
                     let lost = received.wrapping_sub(expected);
-                    if lost < 1 << 31 {
-                        self.periods_lost(lost);
-                    }
+                    self.arming
+                        .periods_lost(lost.saturating_sub(self.lost_by_timer));
+                    self.sync_gate();
                 }
+                self.lost_by_timer = 0;
                 self.arming.measurement_received();
                 Received::Measurement {
                     seq,
@@ -353,9 +373,17 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
 
     /// `periods` control periods passed without a valid measurement (the board's timer): more
     /// than the configured number while armed is a link loss (failsafe, motors off at once).
+    /// The next measurement's sequence gap counts only the periods beyond these.
     pub fn periods_lost(&mut self, periods: u32) {
+        self.lost_by_timer = self.lost_by_timer.saturating_add(periods);
         self.arming.periods_lost(periods);
         self.sync_gate();
+    }
+
+    /// Measurements rejected because their sequence number was at or behind the last one
+    /// (saturates).
+    pub fn stale_measurements(&self) -> u32 {
+        self.stale
     }
 
     /// The watchdog expired: failsafe if armed, motors off at once.

@@ -276,6 +276,55 @@ fn a_sequence_gap_beyond_the_limit_is_a_link_loss() {
     assert_eq!(rig.motor.get(), Motor::Stopped);
 }
 
+/// One outage reported by the board's timer and then by the next measurement's sequence gap
+/// counts once.
+#[test]
+fn an_outage_reported_by_the_timer_and_the_sequence_counts_once() {
+    let mut rig = Rig1::armed();
+    rig.measure();
+    // The limit, from the timer, then the measurement after it: its gap is the same periods.
+    rig.session.periods_lost(CONFIG.link_loss_periods);
+    rig.seq += CONFIG.link_loss_periods;
+    let (u, faults) = rig.measure();
+    assert_eq!(faults, Faults::SEQUENCE);
+    assert_ne!(u, [0.0; 2]);
+    assert_eq!(rig.state(), (ArmState::Armed, StatusReason::NONE));
+    // Periods beyond the timer's still count: 2 from the timer, a gap of limit + 1.
+    rig.session.periods_lost(2);
+    rig.seq += CONFIG.link_loss_periods + 1;
+    rig.measure();
+    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LINK_LOST));
+}
+
+/// A measurement at or behind the last one is not processed: no tick, flagged, counted; the
+/// next one in order is processed as usual.
+#[test]
+fn a_measurement_behind_the_last_is_rejected_and_counted() {
+    let mut rig = Rig1::armed();
+    for _ in 0..20 {
+        rig.measure();
+    }
+    let steps = rig.session.control().controller().steps;
+    for back in [1, 10] {
+        let msg = Message::Measurement {
+            seq: rig.seq - back,
+            time_us: 0,
+            counts: rig.counts,
+            reference: [0.5, 0.0],
+            reference_rate: [0.0; 2],
+        };
+        assert_eq!(rig.session.on_frame(Ok(msg)), Ok(None));
+    }
+    assert_eq!(rig.session.stale_measurements(), 2);
+    assert_eq!(rig.session.control().controller().steps, steps);
+    let (_, faults) = rig.measure();
+    assert_eq!(faults, Faults::SEQUENCE);
+    assert_eq!(rig.session.control().controller().steps, steps + 1);
+    let (_, faults) = rig.measure();
+    assert_eq!(faults, Faults::NONE);
+    assert_eq!(rig.state(), (ArmState::Armed, StatusReason::NONE));
+}
+
 #[test]
 fn periods_without_measurement_beyond_the_limit_are_a_link_loss() {
     let mut rig = Rig1::armed();
