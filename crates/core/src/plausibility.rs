@@ -1105,6 +1105,48 @@ mod tests {
         assert_eq!(admit(at(1.06 + 1.03, 0.3 - 0.75)), Ok(6));
     }
 
+    proptest::proptest! {
+        #![proptest_config(crate::test_support::fuzz_config())]
+        /// The bound of [`AngleSlew`]: any burst of bad pitch readings (non-finite, out of
+        /// range, or wrong in range, no two consecutive wrong ones agreeing) while the beam is
+        /// still leaves the true angle as the last accepted one, so that the first good reading
+        /// (noise within a quarter of the margin) of a beam then moving at up to 90 % of the
+        /// rate bound is accepted. (Before the confirmation across a gap, a wrong reading in
+        /// the widened reach was accepted and every true reading after it was a jump.)
+        #[test]
+        fn good_readings_are_accepted_at_once_after_any_burst(
+            truth in -1.5f32..1.5,
+            burst in proptest::collection::vec((0u8..4, 0.08f32..1.0), 1..300),
+            speed in -0.9f32..0.9,
+            noise in proptest::array::uniform2(-0.005f32..0.005),
+        ) {
+            let rig = Plausibility::TRMS;
+            let dt = 0.001;
+            let mut slew = AngleSlew::new(rig.rate, dt);
+            let r = Reference::default();
+            let at = |pitch: f32| Measurement { angle: [pitch, 0.0], rate: [0.0; 2] };
+            proptest::prop_assert_eq!(slew.admit(&rig, Inputs::ANGLES, &r, &at(truth)), Ok(1));
+            for (i, (class, offset)) in burst.iter().enumerate() {
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                let value = match class {
+                    0 => f32::NAN,
+                    1 => f32::INFINITY,
+                    2 => 1e3,
+                    // Away from the beam by more than a period's reach (0.07 rad), alternating
+                    // sides, so no two consecutive wrong readings agree.
+                    _ => truth + sign * offset,
+                };
+                proptest::prop_assert!(slew.admit(&rig, Inputs::ANGLES, &r, &at(value)).is_err());
+            }
+            let step = speed * rig.rate[0] * dt;
+            for (k, noise) in (1..).zip(noise) {
+                let good = truth + k as f32 * step + noise;
+                let got = slew.admit(&rig, Inputs::ANGLES, &r, &at(good));
+                proptest::prop_assert!(got.is_ok(), "reading {}: {:?}", k, got);
+            }
+        }
+    }
+
     #[test]
     fn slew_starts_afresh_after_a_reset_only() {
         let rig = Plausibility::TRMS;
