@@ -14,8 +14,9 @@
 //! What a controller does with a rejected value is the same for all of them (see
 //! [`Controller::rejection`](crate::Controller::rejection)): on a rejected measurement its state
 //! is left exactly as it was, and the step returns the last command it computed from accepted
-//! inputs (zero before the first one); on a rejected reference with a good measurement the
-//! step runs on the last plausible reference value instead.
+//! inputs (zero before the first one) for at most [`Plausibility::hold_s`], then zero, latched
+//! until a reset; on a rejected reference with a good measurement the step runs on the last
+//! plausible reference value instead.
 //!
 //! ```
 //! use twinrotor_core::{Implausible, Measurement, Plausibility, Quantity, Reference};
