@@ -29,6 +29,7 @@
 //! # Ok::<(), twinrotor_rig::RigError>(())
 //! ```
 
+pub mod bounded;
 pub mod codegen;
 mod convert;
 mod edit;
@@ -133,10 +134,19 @@ impl Rig {
         load::parse(text, Some(origin))
     }
 
-    /// Read, parse and validate the rig file at `path`.
+    /// Largest rig file, bytes (the shipped ones are about 4 KiB; a file with a comment on
+    /// every key stays far below).
+    pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+    /// The text of the rig file at `path`, at most [`Self::MAX_FILE_BYTES`] bytes (checked
+    /// while reading: [`bounded::read_to_string`]), not yet parsed.
+    pub fn read_text(path: &std::path::Path) -> Result<String, RigError> {
+        bounded::read_to_string(path, Self::MAX_FILE_BYTES, "rig file").map_err(RigError::new)
+    }
+
+    /// Read, parse and validate the rig file at `path` (at most [`Self::MAX_FILE_BYTES`]).
     pub fn read(path: &std::path::Path) -> Result<Self, RigError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| RigError::new(format!("cannot read {}: {e}", path.display())))?;
+        let text = Self::read_text(path)?;
         Self::from_toml_named(&text, &path.display().to_string())
     }
 

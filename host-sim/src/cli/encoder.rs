@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 
 use crate::controllers::ControllerKind;
-use crate::pil::{flag_summary, thousands};
+use crate::pil::{HostRuntime, flags_text, thousands};
 use crate::scenario::PlantKind;
 
 /// What the controller of a `run` measures.
@@ -64,15 +64,18 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
     }
     let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
     let plan = run.run.plan(kind, rig)?;
-    let csv = super::hil::create_csv(run.run.csv.as_deref())?;
-    let (report, lockstep) = plan.run_reference().map_err(|e| e.to_string())?;
+    let mut outputs = super::hil::Outputs::create(&run.run, run.plant)?;
+    let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
+        .map_err(|e| e.to_string())?;
+    let (report, summary) = plan
+        .run_into(&mut target, &mut |_| {}, &mut |tick, _| outputs.record(tick))
+        .map_err(|e| e.to_string())?;
     if !run.run.json {
         eprintln!(
             "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",
-            thousands(lockstep.answers.len()),
-            flag_summary(&lockstep.answers).unwrap_or_else(|| "none".into())
+            thousands(summary.periods),
+            flags_text(&summary.faults).unwrap_or_else(|| "none".into())
         );
     }
-    super::hil::print_report(&report, &lockstep, run.run.json, csv)?;
-    super::hil::plot_lockstep(&report, &lockstep, run.run.plot.as_deref())
+    outputs.finish(&report, run.run.json)
 }

@@ -1,6 +1,7 @@
 //! `twinrotor-sim hil`: hardware in the loop, a board on a serial port against the host plant.
 
 use std::fs::File;
+use std::io::BufWriter;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -8,8 +9,10 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::controllers::ControllerKind;
-use crate::pil::{LockstepRun, Plan, Timeouts, summary};
+use crate::pil::{Plan, Timeouts, open_serial, summary_of};
+use crate::plot::PlotRecorder;
 use crate::report::RunReport;
+use crate::sim::{CsvWriter, Tick, TickSink};
 use twinrotor_rig::Rig;
 
 /// Arguments of `hil`.
@@ -46,22 +49,26 @@ pub fn execute(args: &Args) -> Result<(), String> {
         frame: Duration::from_millis(args.timeout_ms.max(1)),
         close: Duration::ZERO,
     };
-    let csv = create_csv(args.run.csv.as_deref())?;
+    let mut outputs = Outputs::create(&args.run, kind.plant())?;
+    // The port first: a port that does not open is the one line printed.
+    let mut target =
+        open_serial(&args.serial.port, args.serial.baud, timeouts).map_err(|e| e.to_string())?;
     if !args.quiet {
         eprintln!("hil: waiting for the board's Hello on {}", args.serial.port);
     }
     let bar = progress_bar(plan.config.ticks(), args.quiet);
-    let result =
-        plan.run_serial_observed(&args.serial.port, args.serial.baud, timeouts, &mut |done| {
-            bar.set_position(done as u64)
-        });
+    let result = plan.run_serial_into(
+        &mut target,
+        &args.serial.port,
+        &mut |done| bar.set_position(done as u64),
+        &mut |tick, _| outputs.record(tick),
+    );
     bar.finish_and_clear();
     let (report, run) = result.map_err(|e| e.to_string())?;
     if !args.quiet {
-        eprintln!("hil: {}", summary(&run));
+        eprintln!("hil: {}", summary_of(&run.timing, &run.faults));
     }
-    print_report(&report, &run, args.run.json, csv)?;
-    plot_lockstep(&report, &run, args.run.plot.as_deref())
+    outputs.finish(&report, args.run.json)
 }
 
 /// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file
@@ -110,23 +117,6 @@ pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), String> {
     })
 }
 
-/// Draw a lockstep run to `path` (if given), as `run --plot` does.
-pub(crate) fn plot_lockstep(
-    report: &RunReport,
-    run: &LockstepRun,
-    path: Option<&Path>,
-) -> Result<(), String> {
-    path.map_or(Ok(()), |p| {
-        let title = format!(
-            "{} on the {} with {} (firmware in the loop)",
-            report.scenario,
-            report.plant.name(),
-            report.controller
-        );
-        crate::plot::plot_run(p, report.plant, &run.trajectory, &title)
-    })
-}
-
 /// A progress bar over a run's periods on stderr, hidden when `quiet` or when stderr is not a
 /// terminal (a pipe, a log file, CI).
 pub(crate) fn progress_bar(periods: usize, quiet: bool) -> ProgressBar {
@@ -153,24 +143,75 @@ pub(crate) fn create_csv(path: Option<&Path>) -> Result<Option<(File, PathBuf)>,
     .transpose()
 }
 
-/// Print a run's report like `run` does (table or JSON) and write its CSV.
-pub(crate) fn print_report(
-    report: &RunReport,
-    run: &LockstepRun,
-    json: bool,
-    csv: Option<(File, PathBuf)>,
-) -> Result<(), String> {
-    if let Some((file, path)) = csv {
-        run.trajectory
-            .write_csv(report.plant, std::io::BufWriter::new(file))
-            .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+/// What a lockstep run (`run --sensor encoder`, `pil`, `hil`) writes besides its report: the
+/// CSV, whose rows stream to the file as the run goes, and the plot, recorded within
+/// [`crate::plot::MAX_PLOTTED_TICKS`] ticks as `run --plot` records it. Memory stays bounded
+/// for any run length.
+pub(crate) struct Outputs {
+    plant: crate::scenario::PlantKind,
+    csv: Option<(CsvWriter<BufWriter<File>>, PathBuf)>,
+    plot: Option<(PlotRecorder, PathBuf)>,
+}
+
+impl Outputs {
+    /// Create the CSV file of `run` (before the run, so that a bad path fails fast) and the
+    /// plot recorder, for a run of `plant`.
+    pub(crate) fn create(
+        run: &super::shared::LockstepArgs,
+        plant: crate::scenario::PlantKind,
+    ) -> Result<Self, String> {
+        let csv = match &run.csv {
+            None => None,
+            Some(path) => {
+                let file = File::create(path)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                let writer = CsvWriter::new(BufWriter::new(file), plant)
+                    .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+                Some((writer, path.clone()))
+            }
+        };
+        let plot = run.plot.clone().map(|path| (PlotRecorder::new(), path));
+        Ok(Self { plant, csv, plot })
     }
-    if json {
-        crate::outln!("{}", report.to_json());
-    } else {
-        crate::out!("{}", report.table());
+
+    /// Take one period of the run.
+    pub(crate) fn record(&mut self, tick: &Tick) -> Result<(), String> {
+        if let Some((csv, path)) = &mut self.csv {
+            csv.write(tick)
+                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+        }
+        if let Some((plot, _)) = &mut self.plot {
+            plot.record(tick)?;
+        }
+        Ok(())
     }
-    Ok(())
+
+    /// After the run: flush the CSV, print the report like `run` does (table or JSON), draw
+    /// the plot.
+    pub(crate) fn finish(self, report: &RunReport, json: bool) -> Result<(), String> {
+        if let Some((csv, path)) = self.csv {
+            csv.finish()
+                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+        }
+        if json {
+            crate::outln!("{}", report.to_json());
+        } else {
+            crate::out!("{}", report.table());
+        }
+        let Some((recorder, path)) = self.plot else {
+            return Ok(());
+        };
+        let mut title = format!(
+            "{} on the {} with {} (firmware in the loop)",
+            report.scenario,
+            self.plant.name(),
+            report.controller
+        );
+        if recorder.every() > 1 {
+            title += &format!(" (every {}th period drawn)", recorder.every());
+        }
+        crate::plot::plot_run(&path, self.plant, &recorder.trajectory, &title)
+    }
 }
 
 #[cfg(test)]
@@ -199,9 +240,29 @@ mod tests {
         );
         let whole = plan(ControllerKind::Ccpid, None, Some(&file), None, rig()).unwrap();
         assert_eq!(whole.config.duration, 80.0, "the file's run length");
-        let (report, run) = from_file.run_reference().unwrap();
         let svg = std::env::temp_dir().join(format!("hil-plot-{}.svg", std::process::id()));
-        plot_lockstep(&report, &run, Some(&svg)).unwrap();
+        let args = crate::cli::shared::LockstepArgs {
+            scenario: Default::default(),
+            duration: None,
+            json: true,
+            csv: None,
+            plot: Some(svg.clone()),
+            arith: Default::default(),
+        };
+        let mut outputs = Outputs::create(&args, crate::scenario::PlantKind::Tras).unwrap();
+        let (report, _) = from_file
+            .run_into(
+                &mut crate::pil::HostRuntime::for_rig_arith(
+                    ControllerKind::Ccpid,
+                    Default::default(),
+                    &from_file.rig,
+                )
+                .unwrap(),
+                &mut |_| {},
+                &mut |tick, _| outputs.record(tick),
+            )
+            .unwrap();
+        outputs.finish(&report, true).unwrap();
         let text = std::fs::read_to_string(&svg).unwrap();
         std::fs::remove_file(&svg).unwrap();
         assert!(text.contains("tras-square on the tras with ccpid (firmware in the loop)"));

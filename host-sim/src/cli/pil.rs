@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use crate::controllers::ControllerKind;
 use crate::pil::firmware::Board;
-use crate::pil::{QemuConfig, QemuTransport, summary};
+use crate::pil::{HostRuntime, QemuConfig, QemuTransport, summary_of};
 
 /// `--transport` of `pil`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -76,7 +76,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
-    let csv = super::hil::create_csv(args.run.csv.as_deref())?;
+    let mut outputs = super::hil::Outputs::create(&args.run, kind.plant())?;
     let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
     // From `--rig FILE` the firmware is built from that file itself (as `TWINROTOR_RIG=FILE
     // cargo build` builds it, and `build-all.sh` for the test suite's rigs).
@@ -96,15 +96,34 @@ pub fn execute(args: &Args) -> Result<(), String> {
         }
         (None, None) => None,
     };
-    let result = plan.run_qemu_observed(firmware, &qemu, &mut |done| bar.set_position(done as u64));
+    // With --check the answers are kept (20 bytes per period) to compare with the host's.
+    let mut answers = Vec::new();
+    let result = plan.run_qemu_into(
+        firmware,
+        &qemu,
+        &mut |done| bar.set_position(done as u64),
+        &mut |tick, answer| {
+            if args.check {
+                answers.push(*answer);
+            }
+            outputs.record(tick)
+        },
+    );
     bar.finish_and_clear();
     let (report, run) = result.map_err(|e| e.to_string())?;
     if !args.quiet {
-        eprintln!("pil: {}", summary(&run));
+        eprintln!("pil: {}", summary_of(&run.timing, &run.faults));
     }
     if args.check {
-        let (_, reference) = plan.run_reference().map_err(|e| e.to_string())?;
-        crate::pil::lockstep::first_difference(&run.answers, &reference.answers).map_or(
+        let mut reference = Vec::with_capacity(answers.len());
+        let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
+            .map_err(|e| e.to_string())?;
+        plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
+            reference.push(*answer);
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+        crate::pil::lockstep::first_difference(&answers, &reference).map_or(
             Ok(()),
             |(k, got, want)| {
                 Err(format!(
@@ -116,10 +135,9 @@ pub fn execute(args: &Args) -> Result<(), String> {
         if !args.quiet {
             eprintln!(
                 "pil: all {} commands bit-identical to the firmware runtime on the host",
-                run.answers.len()
+                answers.len()
             );
         }
     }
-    super::hil::print_report(&report, &run, args.run.json, csv)?;
-    super::hil::plot_lockstep(&report, &run, args.run.plot.as_deref())
+    outputs.finish(&report, args.run.json)
 }

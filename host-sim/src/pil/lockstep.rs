@@ -22,7 +22,7 @@ use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
 use crate::scenario::Scenario;
-use crate::sim::Trajectory;
+use crate::sim::{Tick, Trajectory};
 
 /// What the firmware announces in `Hello`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,25 +123,104 @@ pub struct Timing {
     pub max_round_trip_s: f64,
 }
 
-impl Timing {
-    fn of(round_trips: &mut [Duration], wall: Duration) -> Self {
-        round_trips.sort_unstable();
-        let n = round_trips.len();
-        let secs = |d: Duration| d.as_secs_f64();
+/// The round trips of a run of a known number of exchanges, in memory for the slowest 1 %
+/// only (the 99th percentile is the fastest of them): 8 bytes per 100 periods.
+#[derive(Clone, Debug)]
+struct RoundTrips {
+    n: usize,
+    sum_ns: u128,
+    max_ns: u64,
+    /// The slowest `keep` round trips seen, ns, fastest on top.
+    slowest: std::collections::BinaryHeap<std::cmp::Reverse<u64>>,
+    keep: usize,
+}
+
+impl RoundTrips {
+    /// Room for the statistics of `expected` exchanges.
+    fn new(expected: usize) -> Self {
+        // Sorted ascending, the 99th percentile is at index p = min(n·99/100, n − 1): the
+        // (n − p)-th slowest.
+        let keep = expected - (expected * 99 / 100).min(expected.saturating_sub(1));
         Self {
-            exchanges: n,
-            wall_s: secs(wall),
-            mean_round_trip_s: if n == 0 {
-                0.0
-            } else {
-                round_trips.iter().map(|d| secs(*d)).sum::<f64>() / n as f64
-            },
-            p99_round_trip_s: round_trips
-                .get((n * 99 / 100).min(n.saturating_sub(1)))
-                .map_or(0.0, |d| secs(*d)),
-            max_round_trip_s: round_trips.last().map_or(0.0, |d| secs(*d)),
+            n: 0,
+            sum_ns: 0,
+            max_ns: 0,
+            slowest: std::collections::BinaryHeap::with_capacity(keep + 1),
+            keep,
         }
     }
+
+    fn push(&mut self, d: Duration) {
+        let ns = u64::try_from(d.as_nanos()).unwrap_or(u64::MAX);
+        self.n += 1;
+        self.sum_ns += u128::from(ns);
+        self.max_ns = self.max_ns.max(ns);
+        self.slowest.push(std::cmp::Reverse(ns));
+        if self.slowest.len() > self.keep {
+            self.slowest.pop();
+        }
+    }
+
+    fn timing(&self, wall: Duration) -> Timing {
+        let secs = |ns: u64| ns as f64 * 1e-9;
+        Timing {
+            exchanges: self.n,
+            wall_s: wall.as_secs_f64(),
+            mean_round_trip_s: if self.n == 0 {
+                0.0
+            } else {
+                self.sum_ns as f64 * 1e-9 / self.n as f64
+            },
+            p99_round_trip_s: self.slowest.peek().map_or(0.0, |r| secs(r.0)),
+            max_round_trip_s: secs(self.max_ns),
+        }
+    }
+}
+
+/// How many answers of a run carried each fault flag (bit 0 to 7), counted as they come.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FaultCounts {
+    /// Answers with flag bit `i` set, per bit.
+    pub per_bit: [usize; 8],
+    /// Answers with any flag set.
+    pub flagged: usize,
+    /// The union of the flags.
+    pub all: Faults,
+}
+
+impl FaultCounts {
+    /// The counts of `answers`.
+    pub fn of(answers: &[Answer]) -> Self {
+        let mut counts = Self::default();
+        answers.iter().for_each(|a| counts.add(a.faults));
+        counts
+    }
+
+    /// Count one answer's flags.
+    pub fn add(&mut self, faults: Faults) {
+        for (bit, n) in self.per_bit.iter_mut().enumerate() {
+            if faults.contains(Faults::from_bits(1 << bit)) {
+                *n += 1;
+            }
+        }
+        if !faults.is_empty() {
+            self.flagged += 1;
+            self.all = self.all | faults;
+        }
+    }
+}
+
+/// A lockstep run whose periods went to a sink as they happened: what is kept of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LockstepSummary {
+    /// The target's `Hello`.
+    pub hello: Hello,
+    /// Periods run (one exchange each).
+    pub periods: usize,
+    /// Fault flags of the answers.
+    pub faults: FaultCounts,
+    /// Round-trip statistics.
+    pub timing: Timing,
 }
 
 /// A finished lockstep run.
@@ -219,8 +298,13 @@ pub const PROGRESS_EVERY: usize = 250;
 
 /// Run `scenario` on `plant` (from `x0`) against `target`, one exchange per period, after
 /// arming it with `handshake`; `progress` gets the number of periods done every
-/// [`PROGRESS_EVERY`] periods and at the end.
-pub fn run_lockstep<const N: usize, P: Plant<N>>(
+/// [`PROGRESS_EVERY`] periods and at the end. Each period goes to `sink` as it happens (the
+/// tick as `run` records it, its measured angle the controlled one, and the target's answer):
+/// nothing is recorded here, so memory stays constant for any run length (the round-trip
+/// percentile keeps the slowest 1 % of the round trips, 8 bytes per 100 periods). An error of
+/// `sink` ends the run.
+#[allow(clippy::too_many_arguments)]
+pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     plant: &P,
     x0: [f64; N],
     scenario: &Scenario,
@@ -228,7 +312,8 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
     handshake: &Handshake,
     target: &mut dyn Target,
     progress: &mut dyn FnMut(usize),
-) -> Result<LockstepRun, PilError> {
+    sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+) -> Result<LockstepSummary, PilError> {
     let hello = target.start()?;
     check_hello(&hello, handshake.controller, config.dt)?;
     let n = config.ticks();
@@ -249,9 +334,8 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
     };
     let first_seq = arm(target, handshake, |seq| measurement_at(seq, 0.0, &x0).0)?;
     let mut x = x0;
-    let mut trajectory = Trajectory::default();
-    let mut answers = Vec::with_capacity(n);
-    let mut round_trips = Vec::with_capacity(n);
+    let mut faults = FaultCounts::default();
+    let mut round_trips = RoundTrips::new(n);
     let started = Instant::now();
     for k in 0..n {
         let t = k as f64 * config.dt;
@@ -261,8 +345,16 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
         let answer = target.exchange(&measurement)?;
         round_trips.push(sent.elapsed());
         let u = answer.u.map(f64::from);
-        trajectory.push(t, r, angle, rate, u);
-        answers.push(answer);
+        faults.add(answer.faults);
+        let tick = Tick {
+            t,
+            reference: r,
+            angle,
+            rate,
+            command: u,
+            measured: angle,
+        };
+        sink(&tick, &answer).map_err(PilError::Config)?;
         let d = scenario.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
         if (k + 1) % PROGRESS_EVERY == 0 {
@@ -272,11 +364,11 @@ pub fn run_lockstep<const N: usize, P: Plant<N>>(
     progress(n);
     let wall = started.elapsed();
     target.finish()?;
-    Ok(LockstepRun {
+    Ok(LockstepSummary {
         hello,
-        trajectory,
-        answers,
-        timing: Timing::of(&mut round_trips, wall),
+        periods: n,
+        faults,
+        timing: round_trips.timing(wall),
     })
 }
 

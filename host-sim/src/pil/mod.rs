@@ -36,7 +36,10 @@ use twinrotor_link::Faults;
 use twinrotor_rig::Rig;
 
 pub use error::PilError;
-pub use lockstep::{Answer, Hello, LockstepConfig, LockstepRun, Status, Target, Timing};
+pub use lockstep::{
+    Answer, FaultCounts, Hello, LockstepConfig, LockstepRun, LockstepSummary, Status, Target,
+    Timing,
+};
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
 pub use runtime::{
     HostRuntime, arithmetic, config_checksum, controller_id, controller_kind, firmware_rig,
@@ -45,8 +48,9 @@ pub use runtime::{
 pub use target::{LinkTarget, Timeouts};
 
 use crate::controllers::{self, Arith, ControllerKind};
-use crate::report::{RunReport, RunSettings, axis_metrics_of, missing_step_metrics};
+use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
+use crate::sim::{Tick, TickSink, Trajectory};
 
 /// A scenario resolved for a controller: the scenario and the lockstep timing.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,6 +118,14 @@ impl Plan {
                 "duration must be finite and >= 0, got {duration}"
             )));
         }
+        let periods = duration / dt;
+        if periods > crate::sim::MAX_TICKS {
+            return Err(PilError::Config(format!(
+                "{periods:.3e} control periods (duration / dt) exceed the maximum {:e}: \
+                 use a shorter run",
+                crate::sim::MAX_TICKS
+            )));
+        }
         Ok(Self {
             controller,
             scenario,
@@ -136,22 +148,55 @@ impl Plan {
         Ok(self)
     }
 
-    /// Run the plan against `target`; the report has the same metrics as `run`.
+    /// Run the plan against `target`, recording every period; the report has the same
+    /// metrics as `run`.
     pub fn run(&self, target: &mut dyn Target) -> Result<(RunReport, LockstepRun), PilError> {
         self.run_observed(target, &mut |_| {})
     }
 
     /// [`Plan::run`], telling `progress` how many periods are done as it goes (for a progress
-    /// bar; see [`lockstep::run_lockstep`]).
+    /// bar; see [`lockstep::run_lockstep_into`]).
     pub fn run_observed(
         &self,
         target: &mut dyn Target,
         progress: &mut dyn FnMut(usize),
     ) -> Result<(RunReport, LockstepRun), PilError> {
+        let n = self.config.ticks();
+        let mut trajectory = Trajectory::with_capacity(n);
+        let mut answers = Vec::with_capacity(n);
+        let (report, summary) = self.run_into(target, progress, &mut |tick, answer| {
+            trajectory.record(tick)?;
+            answers.push(*answer);
+            Ok(())
+        })?;
+        let run = LockstepRun {
+            hello: summary.hello,
+            trajectory,
+            answers,
+            timing: summary.timing,
+        };
+        Ok((report, run))
+    }
+
+    /// [`Plan::run_observed`] without the recording: each period goes to `sink` as it happens
+    /// (the tick as `run` records it and the target's answer; a CSV writer, a plot recorder)
+    /// and the metrics are computed while it runs, so memory stays constant for any run
+    /// length. An error of `sink` ends the run.
+    pub fn run_into(
+        &self,
+        target: &mut dyn Target,
+        progress: &mut dyn FnMut(usize),
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+    ) -> Result<(RunReport, LockstepSummary), PilError> {
         let handshake = handshake(self.controller, self.arith, &self.rig)?;
         let plant = self.controller.plant();
-        let run = match plant {
-            PlantKind::Trms => lockstep::run_lockstep(
+        let mut metrics = ScenarioMetrics::new(&self.scenario);
+        let mut both = |tick: &Tick, answer: &Answer| {
+            metrics.record(tick)?;
+            sink(tick, answer)
+        };
+        let summary = match plant {
+            PlantKind::Trms => lockstep::run_lockstep_into(
                 &crate::rig::trms(&self.rig).map_err(PilError::Config)?,
                 [0.0; 4],
                 &self.scenario,
@@ -159,8 +204,9 @@ impl Plan {
                 &handshake,
                 target,
                 progress,
+                &mut both,
             )?,
-            PlantKind::Tras => lockstep::run_lockstep(
+            PlantKind::Tras => lockstep::run_lockstep_into(
                 &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
                 [0.0; 6],
                 &self.scenario,
@@ -168,9 +214,10 @@ impl Plan {
                 &handshake,
                 target,
                 progress,
+                &mut both,
             )?,
         };
-        let axes = axis_metrics_of(&run.trajectory, &self.scenario);
+        let axes = metrics.finish();
         let report = RunReport {
             plant,
             controller: self.arith.label(self.controller.name()),
@@ -188,7 +235,7 @@ impl Plan {
             },
             missing_step_metrics: missing_step_metrics(&self.scenario, &axes),
         };
-        Ok((report, run))
+        Ok((report, summary))
     }
 
     /// The same run with the firmware runtime on the host (the prediction of PIL and HIL).
@@ -207,16 +254,29 @@ impl Plan {
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
     ) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run_qemu_observed(firmware, qemu, &mut |_| {})
+        let mut target = self.start_qemu(firmware, qemu)?;
+        self.run(&mut target)
     }
 
-    /// [`Plan::run_qemu`] with a progress observer (see [`Plan::run_observed`]).
-    pub fn run_qemu_observed(
+    /// [`Plan::run_qemu`] with a progress observer and each period to `sink` instead of
+    /// recorded (see [`Plan::run_into`]).
+    pub fn run_qemu_into(
         &self,
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
         progress: &mut dyn FnMut(usize),
-    ) -> Result<(RunReport, LockstepRun), PilError> {
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+    ) -> Result<(RunReport, LockstepSummary), PilError> {
+        let mut target = self.start_qemu(firmware, qemu)?;
+        self.run_into(&mut target, progress, sink)
+    }
+
+    /// QEMU started with `firmware` (built first if `None`).
+    fn start_qemu(
+        &self,
+        firmware: Option<PathBuf>,
+        qemu: &QemuConfig,
+    ) -> Result<QemuTarget, PilError> {
         let elf = match firmware {
             Some(elf) => elf,
             None => {
@@ -230,8 +290,7 @@ impl Plan {
                 )?
             }
         };
-        let mut target = QemuTarget::start(qemu, &elf)?;
-        self.run_observed(&mut target, progress)
+        QemuTarget::start(qemu, &elf)
     }
 
     /// The same run with a board on serial port `port` at `baud`.
@@ -241,44 +300,65 @@ impl Plan {
         baud: u32,
         timeouts: Timeouts,
     ) -> Result<(RunReport, LockstepRun), PilError> {
-        self.run_serial_observed(port, baud, timeouts, &mut |_| {})
+        let mut target = open_serial(port, baud, timeouts)?;
+        self.run(&mut target).map_err(|e| no_hello(e, port))
     }
 
-    /// [`Plan::run_serial`] with a progress observer (see [`Plan::run_observed`]).
-    pub fn run_serial_observed(
+    /// The run with the board behind `target` (from [`open_serial`] on `port`), with a
+    /// progress observer and each period to `sink` instead of recorded (see
+    /// [`Plan::run_into`]).
+    pub fn run_serial_into(
         &self,
+        target: &mut LinkTarget<Box<dyn serialport::SerialPort>>,
         port: &str,
-        baud: u32,
-        timeouts: Timeouts,
         progress: &mut dyn FnMut(usize),
-    ) -> Result<(RunReport, LockstepRun), PilError> {
-        let serial = serialport::new(port, baud)
-            .timeout(Duration::from_millis(100))
-            .open()
-            .map_err(|e| {
-                PilError::io(
-                    format!("opening serial port {port} at {baud} Bd"),
-                    std::io::Error::from(e),
-                )
-            })?;
-        let mut target = LinkTarget::new(serial, timeouts, false);
-        self.run_observed(&mut target, progress)
-            .map_err(|e| match e {
-                PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
-                    what: format!(
-                        "{what} on {port}: the board did not answer (check the port, the baud rate \
-                     and that the firmware was built with --features stm32f4,hil)"
-                    ),
-                    after,
-                },
-                other => other,
-            })
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+    ) -> Result<(RunReport, LockstepSummary), PilError> {
+        self.run_into(target, progress, sink)
+            .map_err(|e| no_hello(e, port))
+    }
+}
+
+/// The board on serial port `port` at `baud` as a lockstep target; the error says why the port
+/// did not open.
+pub fn open_serial(
+    port: &str,
+    baud: u32,
+    timeouts: Timeouts,
+) -> Result<LinkTarget<Box<dyn serialport::SerialPort>>, PilError> {
+    let serial = serialport::new(port, baud)
+        .timeout(Duration::from_millis(100))
+        .open()
+        .map_err(|e| {
+            PilError::io(
+                format!("opening serial port {port} at {baud} Bd"),
+                std::io::Error::from(e),
+            )
+        })?;
+    Ok(LinkTarget::new(serial, timeouts, false))
+}
+
+/// A missing `Hello` on a serial port, with what to check.
+fn no_hello(e: PilError, port: &str) -> PilError {
+    match e {
+        PilError::Timeout { what, after } if what.contains("Hello") => PilError::Timeout {
+            what: format!(
+                "{what} on {port}: the board did not answer (check the port, the baud rate \
+                 and that the firmware was built with --features stm32f4,hil)"
+            ),
+            after,
+        },
+        other => other,
     }
 }
 
 /// One line on the timing and the faults of a lockstep run, for stderr.
 pub fn summary(run: &LockstepRun) -> String {
-    let t = &run.timing;
+    summary_of(&run.timing, &FaultCounts::of(&run.answers))
+}
+
+/// [`summary`] from a run's timing and fault counts (a [`LockstepSummary`]'s).
+pub fn summary_of(t: &Timing, faults: &FaultCounts) -> String {
     let mut s = format!(
         "{} periods in {:.2} s wall; round trip mean {:.3} ms, p99 {:.3} ms, max {:.3} ms",
         thousands(t.exchanges),
@@ -287,7 +367,7 @@ pub fn summary(run: &LockstepRun) -> String {
         t.p99_round_trip_s * 1e3,
         t.max_round_trip_s * 1e3
     );
-    if let Some(flags) = flag_summary(&run.answers) {
+    if let Some(flags) = flags_text(faults) {
         s += "; firmware flags: ";
         s += &flags;
     }
@@ -297,7 +377,12 @@ pub fn summary(run: &LockstepRun) -> String {
 /// The fault flags of a run by name with their counts ("SATURATED on 10,883 periods, LINK on
 /// 1 periods"); `None` if no answer carried a flag.
 pub fn flag_summary(answers: &[Answer]) -> Option<String> {
-    let flags = fault_counts(answers);
+    flags_text(&FaultCounts::of(answers))
+}
+
+/// [`flag_summary`] from counted flags.
+pub fn flags_text(counts: &FaultCounts) -> Option<String> {
+    let flags = named_counts(counts);
     (!flags.is_empty()).then(|| {
         flags
             .iter()
@@ -310,10 +395,15 @@ pub fn flag_summary(answers: &[Answer]) -> Option<String> {
 /// How many answers carry each fault flag, by name, in bit order (flags that never occur left
 /// out; bits the host does not know are named by their value, e.g. `0x80`).
 pub fn fault_counts(answers: &[Answer]) -> Vec<(String, usize)> {
+    named_counts(&FaultCounts::of(answers))
+}
+
+/// [`fault_counts`] from counted flags.
+pub fn named_counts(counts: &FaultCounts) -> Vec<(String, usize)> {
     (0..8)
-        .map(|bit| Faults::from_bits(1 << bit))
-        .filter_map(|flag| {
-            let n = answers.iter().filter(|a| a.faults.contains(flag)).count();
+        .filter_map(|bit| {
+            let flag = Faults::from_bits(1 << bit);
+            let n = counts.per_bit[bit];
             let name = Faults::NAMED.iter().find(|(f, _)| *f == flag).map_or_else(
                 || format!("{:#04x}", flag.bits()),
                 |(_, name)| (*name).into(),
