@@ -233,8 +233,7 @@ fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
         return Ok(name.parse::<ControllerKind>()?.plant());
     }
     if let Some(path) = &args.params {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = TunedParams::read_text(path)?;
         return Ok(TunedParams::from_json(&text)?.controller.plant());
     }
     Ok(PlantKind::Trms)

@@ -166,8 +166,7 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
 /// rig over it with its comments kept ([`Rig::update_toml`]).
 pub fn original_text(plant: PlantKind, path: Option<&Path>) -> Result<String, String> {
     match path {
-        Some(path) => std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display())),
+        Some(path) => Rig::read_text(path).map_err(String::from),
         None => Ok(twinrotor_rig::paper_text(plant.into()).to_string()),
     }
 }

@@ -341,8 +341,7 @@ impl Setup {
                 ControllerSource::Builtin(kind, options.arith),
             ),
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                let text = TunedParams::read_text(path)?;
                 let tuned = TunedParams::from_json(&text)?.controller;
                 if options
                     .controller

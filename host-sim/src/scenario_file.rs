@@ -35,12 +35,14 @@ use crate::metrics::Window;
 use crate::scenario::{self, PlantKind, Scenario};
 use crate::signal::Signal;
 
-/// Largest scenario file, bytes.
-const MAX_FILE_BYTES: u64 = 1 << 20;
+/// Largest scenario file, bytes (checked while reading).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
 /// Most segments per axis and signal.
 const MAX_SEGMENTS: usize = 10_000;
-/// Most rows of a profile CSV.
-const MAX_PROFILE_ROWS: usize = 1_000_000;
+/// Most rows of a profile CSV (16 MB of points).
+pub const MAX_PROFILE_ROWS: usize = 1_000_000;
+/// Largest profile CSV, bytes (checked while reading; 67 bytes per row at the row limit).
+pub const MAX_PROFILE_BYTES: u64 = 64 << 20;
 /// Longest scenario, s (a day: runs are bounded by their number of periods anyway).
 const MAX_DURATION: f64 = 86_400.0;
 
@@ -62,15 +64,7 @@ pub fn resolve(
 /// description live as long as the program (a run loads one file).
 pub fn load(path: &Path) -> Result<Scenario, String> {
     let shown = path.display();
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("cannot read {shown}: {e}"))?
-        .len();
-    if size > MAX_FILE_BYTES {
-        return Err(format!(
-            "{shown}: {size} bytes; a scenario file has at most {MAX_FILE_BYTES}"
-        ));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
+    let text = twinrotor_rig::bounded::read_to_string(path, MAX_FILE_BYTES, "scenario file")?;
     let name = path.file_stem().map_or_else(
         || "scenario-file".into(),
         |s| s.to_string_lossy().into_owned(),
@@ -378,47 +372,40 @@ impl Segment {
 }
 
 /// A profile CSV: rows `time, value` (s and the signal's unit) of increasing time; a first
-/// row that does not parse as numbers is a header.
+/// row that does not parse as numbers is a header. Read row by row within
+/// [`MAX_PROFILE_BYTES`] and [`MAX_PROFILE_ROWS`].
 fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, String> {
     let shown = path.display();
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("{key}: cannot read {shown}: {e}"))?
-        .len();
-    if size > 64 * MAX_PROFILE_ROWS as u64 {
-        return Err(format!("{key}: {shown} is too large ({size} bytes)"));
-    }
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{key}: cannot read {shown}: {e}"))?;
+    let mut lines = twinrotor_rig::bounded::Lines::open(path, MAX_PROFILE_BYTES, "profile CSV")
+        .map_err(|e| format!("{key}: {e}"))?;
     let mut points: Vec<(f64, f64)> = Vec::new();
-    for (i, line) in text.lines().enumerate() {
+    while let Some((number, line)) = lines.next_line().map_err(|e| format!("{key}: {e}"))? {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let numbers: Option<Vec<f64>> = fields.iter().map(|f| f.parse().ok()).collect();
-        let (t, v) = match (numbers.as_deref(), points.is_empty() && i == 0) {
+        let (t, v) = match (numbers.as_deref(), points.is_empty() && number == 1) {
             (Some(&[t, v]), _) => (t, v),
             (None, true) => continue,
             _ => {
                 return Err(format!(
-                    "{key}: {shown} line {}: expected two numbers `time, value`",
-                    i + 1
+                    "{key}: {shown} line {number}: expected two numbers `time, value`"
                 ));
             }
         };
         if !(t.is_finite() && v.is_finite()) {
-            return Err(format!("{key}: {shown} line {}: non-finite value", i + 1));
+            return Err(format!("{key}: {shown} line {number}: non-finite value"));
         }
         if points.last().is_some_and(|&(last, _)| t <= last) {
             return Err(format!(
-                "{key}: {shown} line {}: time {t} s does not increase",
-                i + 1
+                "{key}: {shown} line {number}: time {t} s does not increase"
             ));
         }
         if points.len() == MAX_PROFILE_ROWS {
             return Err(format!(
-                "{key}: {shown} has more than {MAX_PROFILE_ROWS} rows"
+                "{key}: {shown} has more than {MAX_PROFILE_ROWS} rows, the limit of a profile CSV"
             ));
         }
         points.push((t, v));

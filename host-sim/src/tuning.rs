@@ -150,6 +150,20 @@ impl Parameter {
         }
     }
 
+    /// The values a tuned-parameter file may give (they need not lie inside the search
+    /// bounds, but must be of the same magnitude): on a linear scale `|v| <= 100 ·
+    /// max(|low|, |high|)`, on a log scale `[low / 100, high · 100]`. Beyond that a gain or
+    /// weight is no longer one of this controller on a lab rig (a CCPIDC gain of 1e30).
+    pub fn allowed(&self) -> (f64, f64) {
+        match self.scale {
+            Scale::Linear => {
+                let m = 100.0 * self.low.abs().max(self.high.abs());
+                (-m, m)
+            }
+            Scale::Log => (self.low / 100.0, self.high * 100.0),
+        }
+    }
+
     /// The value at a PSO position.
     pub fn value_at(&self, position: f64) -> f64 {
         match self.scale {
@@ -250,6 +264,23 @@ impl TunedConfig {
                     p.name,
                     crate::sim::readable(*v),
                     f32::MAX
+                ));
+            }
+            let (low, high) = p.allowed();
+            if !(low..=high).contains(v) {
+                return Err(format!(
+                    "parameter '{}' = {} is outside its allowed range [{}, {}] ({} the search \
+                     bounds [{}, {}])",
+                    p.name,
+                    crate::sim::readable(*v),
+                    crate::sim::readable(low),
+                    crate::sim::readable(high),
+                    match p.scale {
+                        Scale::Linear => "100 x",
+                        Scale::Log => "/ and x 100 beyond",
+                    },
+                    p.low,
+                    p.high
                 ));
             }
         }
@@ -889,6 +920,8 @@ impl TunedParams {
             .as_f64()
             .filter(|dt| dt.is_finite() && *dt > 0.0)
             .ok_or("'dt' must be a positive number")?;
+        // The period the parameters were tuned at follows the rig file's rule of a period.
+        twinrotor_rig::period_rule("'dt'", dt)?;
         let given = field("parameters")?
             .as_object()
             .ok_or("'parameters' must be an object")?;
@@ -937,10 +970,19 @@ impl TunedParams {
         })
     }
 
+    /// Largest tuned-parameter file, bytes (one written by `tune` after its 10,000 iterations
+    /// at most is about 200 KiB).
+    pub const MAX_FILE_BYTES: u64 = 1 << 20;
+
+    /// The text of the tuned-parameter file at `path`, at most [`Self::MAX_FILE_BYTES`]
+    /// bytes (checked while reading), not yet parsed.
+    pub fn read_text(path: &std::path::Path) -> Result<String, String> {
+        twinrotor_rig::bounded::read_to_string(path, Self::MAX_FILE_BYTES, "tuned-parameter file")
+    }
+
     /// Read and check a tuned-parameter file.
     pub fn read(path: &std::path::Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = Self::read_text(path)?;
         Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 

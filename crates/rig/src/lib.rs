@@ -41,6 +41,7 @@ mod validate;
 pub use convert::FirmwareConstants;
 pub use error::RigError;
 pub use schema::PlantKind;
+pub use validate::period_rule;
 
 use schema::{
     Actuator, Ccpid, Control, Dilqr, Encoder, Fuzzy, Lqr, PlausibilitySection, Profile, TrasPlant,

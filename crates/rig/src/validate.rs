@@ -59,6 +59,20 @@ fn anti_windup(table: &str, kind: AntiWindupKind, gain: Option<f64>) -> Result<(
     }
 }
 
+/// The rule of a control period (`[control] period_s`, and every other period the tools take
+/// from a file): > 0, a whole number of microseconds (the firmware's timer and the link count
+/// µs), at most 1 s. `key` names it in the error.
+pub fn period_rule(key: &str, period: f64) -> Result<(), RigError> {
+    positive(key, period)?;
+    let micros = period * 1e6;
+    if period > 1.0 || (micros - micros.round()).abs() > 1e-6 * micros {
+        return Err(RigError::new(format!(
+            "{key} = {period}: must be a whole number of microseconds, at most 1 s"
+        )));
+    }
+    Ok(())
+}
+
 /// All checks of a rig whose TOML parsed.
 pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
     if rig.name.trim().is_empty() {
@@ -127,14 +141,7 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
         "[encoder] rate_time_constant_s",
         rig.encoder.rate_time_constant_s,
     )?;
-    let period = rig.control.period_s;
-    positive("[control] period_s", period)?;
-    let micros = period * 1e6;
-    if period > 1.0 || (micros - micros.round()).abs() > 1e-6 * micros {
-        return Err(RigError::new(format!(
-            "[control] period_s = {period}: must be a whole number of microseconds, at most 1 s"
-        )));
-    }
+    period_rule("[control] period_s", rig.control.period_s)?;
     let p = &rig.plausibility;
     ranges("[plausibility] angle", &p.angle)?;
     ranges("[plausibility] reference_angle", &p.reference_angle)?;

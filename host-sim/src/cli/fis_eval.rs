@@ -6,38 +6,52 @@
 //! exactly as parsed (shortest round-trip decimal of the `f64` read) and `u` = u_N, the
 //! normalised output of the exact-centroid inference (computed in `f32`, printed round-trip).
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{Read, Write};
 use std::path::PathBuf;
 
 use twinrotor_core::fuzzy::TASKIN_FIS;
+use twinrotor_rig::bounded::Lines;
+
+/// Largest input, bytes (checked while reading; a row is at most about 75 bytes).
+pub const MAX_INPUT_BYTES: u64 = 1 << 30;
+/// Most data rows of the input (a 215³ grid; the output streams, so this bounds the time, not
+/// the memory).
+pub const MAX_ROWS: usize = 10_000_000;
 
 /// Arguments of `fis-eval`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// CSV file with the header `lambda,edot,e` (`-` reads standard input).
+    /// CSV file with the header `lambda,edot,e` (`-` reads standard input); at most 1 GiB and
+    /// 10,000,000 rows.
     #[arg(long)]
     pub input: PathBuf,
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
-    let reader: Box<dyn BufRead> = if args.input.as_os_str() == "-" {
-        Box::new(BufReader::new(std::io::stdin()))
-    } else {
-        let f = std::fs::File::open(&args.input)
-            .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
-        Box::new(BufReader::new(f))
-    };
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    evaluate_csv(reader, &mut out)
+    if args.input.as_os_str() == "-" {
+        let lines = Lines::new(
+            std::io::stdin().lock(),
+            "standard input",
+            MAX_INPUT_BYTES,
+            "fis-eval input",
+        );
+        evaluate_csv(lines, &mut out)
+    } else {
+        evaluate_csv(
+            Lines::open(&args.input, MAX_INPUT_BYTES, "fis-eval input")?,
+            &mut out,
+        )
+    }
 }
 
-/// Evaluate every row of `input` and write the result CSV to `out`.
-pub fn evaluate_csv(input: impl BufRead, mut out: impl Write) -> Result<(), String> {
-    let mut lines = input.lines().enumerate();
-    let header = match lines.next() {
-        Some((_, line)) => line.map_err(|e| e.to_string())?,
+/// Evaluate every row of `input` and write the result CSV to `out`; at most [`MAX_ROWS`]
+/// data rows.
+pub fn evaluate_csv<R: Read>(mut input: Lines<R>, mut out: impl Write) -> Result<(), String> {
+    let header = match input.next_line()? {
+        Some((_, line)) => line.to_string(),
         None => return Err("empty input: expected the header lambda,edot,e".into()),
     };
     let names: Vec<_> = header.split(',').map(str::trim).collect();
@@ -49,29 +63,31 @@ pub fn evaluate_csv(input: impl BufRead, mut out: impl Write) -> Result<(), Stri
     }
     let io = |e: std::io::Error| e.to_string();
     writeln!(out, "lambda,edot,e,u").map_err(io)?;
-    for (n, line) in lines {
-        let line = line.map_err(|e| e.to_string())?;
+    let mut rows = 0;
+    while let Some((n, line)) = input.next_line()? {
         if line.trim().is_empty() {
             continue;
         }
+        if rows == MAX_ROWS {
+            return Err(format!(
+                "{}: more than {MAX_ROWS} rows, the limit of a fis-eval input",
+                input.shown()
+            ));
+        }
+        rows += 1;
         let values: Vec<f64> = line
             .split(',')
             .map(|v| v.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|e| format!("line {}: {e}: '{}'", n + 1, line.trim()))?;
+            .map_err(|e| format!("line {n}: {e}: '{}'", line.trim()))?;
         if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
             return Err(format!(
-                "line {}: {bad} is not a finite number: '{}'",
-                n + 1,
+                "line {n}: {bad} is not a finite number: '{}'",
                 line.trim()
             ));
         }
         let [lambda, edot, e] = values[..] else {
-            return Err(format!(
-                "line {}: expected 3 values, got {}",
-                n + 1,
-                values.len()
-            ));
+            return Err(format!("line {n}: expected 3 values, got {}", values.len()));
         };
         let u = TASKIN_FIS.evaluate([lambda as f32, edot as f32, e as f32]);
         writeln!(out, "{lambda},{edot},{e},{u}").map_err(io)?;

@@ -59,8 +59,7 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
-    let rig_text = std::fs::read_to_string(&args.rig)
-        .map_err(|e| format!("cannot read {}: {e}", args.rig.display()))?;
+    let rig_text = Rig::read_text(&args.rig)?;
     let rig = Rig::from_toml_named(&rig_text, &args.rig.display().to_string())
         .map_err(|e| e.to_string())?;
     let (plant, start) = model_of(&rig)?;

@@ -7,7 +7,10 @@
 //! `meas_<axis>_rad` (the measured angle at that time, rad: `meas_pitch_rad`, `meas_yaw_rad`;
 //! `meas_horizontal_rad`, `meas_vertical_rad`). The experiment must start at rest.
 
+use std::io::Read;
 use std::path::Path;
+
+use twinrotor_rig::bounded::Lines;
 
 use crate::scenario::PlantKind;
 
@@ -16,8 +19,9 @@ use crate::scenario::PlantKind;
 pub const MAX_ROWS: usize = 500_000;
 /// Fewest rows that make an experiment.
 pub const MIN_ROWS: usize = 20;
-/// Largest log file, bytes.
-const MAX_BYTES: u64 = 256 << 20;
+/// Largest log file, bytes (checked while reading: the rows are parsed as they are read, and
+/// reading stops at the first bound reached).
+pub const MAX_BYTES: u64 = 256 << 20;
 
 /// A recorded experiment, sampled at a fixed period.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,29 +49,32 @@ impl ExperimentLog {
         self.len() == 0
     }
 
-    /// Read a log of a `plant` experiment from `path`.
+    /// Read a log of a `plant` experiment from `path`, row by row: at most [`MAX_BYTES`]
+    /// bytes and [`MAX_ROWS`] rows (reading stops at either).
     pub fn read(path: &Path, plant: PlantKind) -> Result<Self, String> {
-        let shown = path.display();
-        let size = std::fs::metadata(path)
-            .map_err(|e| format!("cannot read {shown}: {e}"))?
-            .len();
-        if size > MAX_BYTES {
-            return Err(format!(
-                "{shown}: {size} bytes is more than a log may have ({MAX_BYTES})"
-            ));
-        }
-        let text =
-            std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
-        Self::parse(&text, plant).map_err(|e| format!("{shown}: {e}"))
+        let mut lines = Lines::open(path, MAX_BYTES, "log")?;
+        Self::from_lines(&mut lines, plant)
     }
 
     /// Parse log text (see the module docs for the columns).
     pub fn parse(text: &str, plant: PlantKind) -> Result<Self, String> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-        let (_, header) = lines.next().ok_or("empty log")?;
+        Self::from_lines(&mut Lines::new(text.as_bytes(), "log", u64::MAX, "log"), plant)
+    }
+
+    /// Parse the lines of a log; every error names the source.
+    fn from_lines<R: Read>(lines: &mut Lines<R>, plant: PlantKind) -> Result<Self, String> {
+        let shown = lines.shown().to_string();
+        let at = |e: String| format!("{shown}: {e}");
+        // The next line that is neither blank nor a comment.
+        let next = |lines: &mut Lines<R>| -> Result<Option<(usize, String)>, String> {
+            while let Some((number, line)) = lines.next_line()? {
+                if !line.trim().is_empty() && !line.starts_with('#') {
+                    return Ok(Some((number, line.to_string())));
+                }
+            }
+            Ok(None)
+        };
+        let (_, header) = next(lines)?.ok_or_else(|| at("empty log".into()))?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
         let [a, b] = plant.axes();
         let unit = plant.input_unit();
@@ -81,35 +88,36 @@ impl ExperimentLog {
         let mut columns = [0usize; 5];
         for (slot, name) in columns.iter_mut().zip(&wanted) {
             *slot = names.iter().position(|n| n == name).ok_or_else(|| {
-                format!(
+                at(format!(
                     "no column {name} (a {} log needs {})",
                     plant.name(),
                     wanted.join(", ")
-                )
+                ))
             })?;
         }
         let mut t = Vec::new();
         let mut command = [Vec::new(), Vec::new()];
         let mut measured = [Vec::new(), Vec::new()];
-        for (index, line) in lines {
+        while let Some((number, line)) = next(lines)? {
             if t.len() == MAX_ROWS {
-                return Err(format!("more than {MAX_ROWS} rows"));
+                return Err(at(format!(
+                    "more than {MAX_ROWS} rows, the limit of a log"
+                )));
             }
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             let mut row = [0.0; 5];
             for (value, (&column, name)) in row.iter_mut().zip(columns.iter().zip(&wanted)) {
                 let field = fields.get(column).ok_or_else(|| {
-                    format!("line {}: {} fields, no {name}", index + 1, fields.len())
+                    at(format!("line {number}: {} fields, no {name}", fields.len()))
                 })?;
                 *value = field
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| {
-                        format!(
-                            "line {}: {name} = '{field}' is not a finite number",
-                            index + 1
-                        )
+                        at(format!(
+                            "line {number}: {name} = '{field}' is not a finite number"
+                        ))
                     })?;
             }
             t.push(row[0]);
@@ -118,6 +126,16 @@ impl ExperimentLog {
             measured[0].push(row[3]);
             measured[1].push(row[4]);
         }
+        Self::checked(plant, &t, command, measured).map_err(at)
+    }
+
+    /// The log of these rows, if they make an experiment: enough rows at a uniform period.
+    fn checked(
+        plant: PlantKind,
+        t: &[f64],
+        command: [Vec<f64>; 2],
+        measured: [Vec<f64>; 2],
+    ) -> Result<Self, String> {
         if t.len() < MIN_ROWS {
             return Err(format!(
                 "{} rows; an experiment needs at least {MIN_ROWS}",
