@@ -53,7 +53,8 @@ fn zero() -> Option<&'static str> {
 }
 
 fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("twinrotor-resources-{name}-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("twinrotor-resources-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
@@ -83,7 +84,10 @@ fn dev_zero_as_a_whole_file_is_one_line_naming_the_file_and_limit() {
             &["run", "--sensor", "encoder", "--scenario-file", zero],
             &scenario,
         ),
-        (&["pil", "--controller", "lqr", "--scenario-file", zero], &scenario),
+        (
+            &["pil", "--controller", "lqr", "--scenario-file", zero],
+            &scenario,
+        ),
         (&["run", "--rig", zero], &rig),
         (&["design", "lqr", "--rig", zero], &rig),
         (
@@ -183,5 +187,8 @@ fn an_encoder_run_of_a_million_periods_stays_within_the_memory_bound() {
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("one JSON object");
     assert_eq!(v["duration"], 1000.0);
     let peak = children_peak_kib();
-    assert!(peak <= MAX_RSS_KIB, "peak RSS {peak} KiB > {MAX_RSS_KIB} KiB");
+    assert!(
+        peak <= MAX_RSS_KIB,
+        "peak RSS {peak} KiB > {MAX_RSS_KIB} KiB"
+    );
 }

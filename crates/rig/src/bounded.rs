@@ -23,7 +23,10 @@ pub fn bytes_text(n: u64) -> String {
     UNITS
         .iter()
         .find(|(size, _)| n >= *size && n.is_multiple_of(*size))
-        .map_or_else(|| format!("{n} bytes"), |(size, unit)| format!("{} {unit}", n / size))
+        .map_or_else(
+            || format!("{n} bytes"),
+            |(size, unit)| format!("{} {unit}", n / size),
+        )
 }
 
 /// The one-line error of a file beyond its limit.
@@ -145,10 +148,17 @@ mod tests {
         let path = temp("exact", b"abcd");
         assert_eq!(read_to_string(&path, 4, "test file").unwrap(), "abcd");
         let e = read_to_string(&path, 3, "test file").unwrap_err();
-        assert!(e.ends_with("larger than 3 bytes, the limit of a test file"), "{e}");
+        assert!(
+            e.ends_with("larger than 3 bytes, the limit of a test file"),
+            "{e}"
+        );
         assert!(e.contains(&path.display().to_string()), "{e}");
         std::fs::remove_file(&path).unwrap();
-        assert!(read_to_string(&path, 3, "test file").unwrap_err().starts_with("cannot read"));
+        assert!(
+            read_to_string(&path, 3, "test file")
+                .unwrap_err()
+                .starts_with("cannot read")
+        );
     }
 
     /// A character device reports size 0 and never ends: the limit stops it.
@@ -159,7 +169,10 @@ mod tests {
             return;
         }
         let e = read_to_string(zero, 1 << 20, "scenario file").unwrap_err();
-        assert_eq!(e, "/dev/zero: larger than 1 MiB, the limit of a scenario file");
+        assert_eq!(
+            e,
+            "/dev/zero: larger than 1 MiB, the limit of a scenario file"
+        );
         let mut lines = Lines::open(zero, 1 << 30, "log").unwrap();
         let e = lines.next_line().unwrap_err();
         assert_eq!(
@@ -184,7 +197,10 @@ mod tests {
         assert_eq!(e, "x.csv: larger than 6 bytes, the limit of a CSV");
         let long = vec![b'1'; MAX_LINE_BYTES as usize];
         let mut exact = Lines::new(&long[..], "y", u64::MAX, "CSV");
-        assert_eq!(exact.next_line().unwrap().map(|(_, l)| l.len()), Some(long.len()));
+        assert_eq!(
+            exact.next_line().unwrap().map(|(_, l)| l.len()),
+            Some(long.len())
+        );
         let longer = [&long[..], b"2\n"].concat();
         let e = Lines::new(&longer[..], "y", u64::MAX, "CSV")
             .next_line()

@@ -188,6 +188,191 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
     if let Some(p) = &rig.profile {
         profile(p, &rig.plausibility.reference_angle)?;
     }
+    sanity(rig)
+}
+
+/// A number for a message: scientific notation where plain decimals would be long.
+fn shown(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `key = v` within `[lo, hi]` (in `unit`), the sanity range of a lab twin-rotor.
+fn within(key: &str, v: f64, (lo, hi, unit): Range) -> Result<(), RigError> {
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(RigError::new(format!(
+            "{key} = {}: outside the range of a lab twin-rotor, [{}, {}]{unit}",
+            shown(v),
+            shown(lo),
+            shown(hi)
+        )))
+    }
+}
+
+/// Each of `values` within the range.
+fn each_within(key: &str, values: &[f64], range: Range) -> Result<(), RigError> {
+    values
+        .iter()
+        .enumerate()
+        .try_for_each(|(i, v)| within(&format!("{key}[{i}]"), *v, range))
+}
+
+/// A sanity range: low, high, unit (with its leading space).
+type Range = (f64, f64, &'static str);
+
+/// Inertia of a beam about its axis: a palm-sized model to a 20 kg beam 2 m long.
+const INERTIA: Range = (1e-5, 100.0, " kg·m²");
+/// Viscous friction: 100 N·m·s/rad stops even the heaviest beam within a second.
+const DAMPING: Range = (0.0, 100.0, " N·m·s/rad");
+/// Torque per command unit (V, or the TRAS's normalised command): 100 N·m per unit is
+/// 2,400 N·m at 24 V, beyond any lab rotor.
+const TORQUE_GAIN: Range = (-100.0, 100.0, " N·m per command unit");
+/// An arm or centre-of-mass distance: no lab rig is 4 m across.
+const LENGTH: Range = (0.0, 2.0, " m");
+/// A torque (gravity): a 20 kg beam 0.5 m off its axis.
+const TORQUE: Range = (-100.0, 100.0, " N·m");
+/// Magnitude of a controller setting (gain, weight, scale factor, bound): finite values of
+/// these sizes are already far beyond a working design (the tuners search up to 10⁵).
+const SETTING: f64 = 1e9;
+/// Magnitude of a plausible angle, rad: 159 turns of a yaw slip ring.
+const ANGLE: Range = (-1000.0, 1000.0, " rad");
+/// A plausible rate, rad/s (about 10,000 rpm of the beam).
+const RATE: Range = (0.0, 1000.0, " rad/s");
+
+/// The physical sanity ranges of every number that has one (docs/rig-file.md §Sanity
+/// ranges): generous for any real lab twin-rotor, but no `j_p = 1e300` or command limit of
+/// 1e30 V. The sign rules above come first.
+fn sanity(rig: &Rig) -> Result<(), RigError> {
+    let plant = |key: &str| format!("[plant] {key}");
+    match &rig.plant {
+        Plant::Trms(p) => {
+            for (key, v, range) in [
+                ("j_p", p.j_p, INERTIA),
+                ("j_y", p.j_y, INERTIA),
+                ("b_p", p.b_p, DAMPING),
+                ("b_y", p.b_y, DAMPING),
+                ("k_pp", p.k_pp, TORQUE_GAIN),
+                ("k_py", p.k_py, TORQUE_GAIN),
+                ("k_yy", p.k_yy, TORQUE_GAIN),
+                ("k_yp", p.k_yp, TORQUE_GAIN),
+                ("l_cm", p.l_cm, LENGTH),
+                // A rotor beam of 10 g to 100 kg.
+                ("m", p.m, (0.01, 100.0, " kg")),
+                // The Earth's 9.78 to 9.83 m/s², with room for studies of other gravity (the
+                // Moon's 1.6) and for scaling it as a parameter.
+                ("g", p.g, (1.0, 100.0, " m/s²")),
+            ] {
+                within(&plant(key), v, range)?;
+            }
+        }
+        Plant::Tras(p) => {
+            for (key, v, range) in [
+                ("l_t", p.l_t, LENGTH),
+                ("l_m", p.l_m, LENGTH),
+                ("k_h", p.k_h, DAMPING),
+                ("k_v", p.k_v, DAMPING),
+                ("j_h", p.j_h, INERTIA),
+                ("j_v", p.j_v, INERTIA),
+                // A rotor and its motor: a gram-sized propeller to a 1 kg disc of 1.4 m.
+                ("i_h", p.i_h, (1e-8, 1.0, " kg·m²")),
+                ("i_v", p.i_v, (1e-8, 1.0, " kg·m²")),
+                // Rotor drag: 1 N·m·s²/rad² is 10⁴ N·m at 100 rad/s.
+                ("a1", p.a1, (0.0, 1.0, " N·m·s²/rad²")),
+                ("a2", p.a2, (0.0, 1.0, " N·m·s²/rad²")),
+                ("g_cos", p.g_cos, TORQUE),
+                ("g_sin", p.g_sin, TORQUE),
+                ("k_vh", p.k_vh, TORQUE_GAIN),
+                ("k_hv", p.k_hv, TORQUE_GAIN),
+                ("c_g", p.c_g, (-100.0, 100.0, " kg·m²")),
+            ] {
+                within(&plant(key), v, range)?;
+            }
+        }
+    }
+    // Lab amplifiers of rotor motors give at most 48 V; 100 V leaves room for any.
+    each_within(
+        "[actuator] limits",
+        &rig.actuator.limits,
+        (0.0, 100.0, " (V on a trms)"),
+    )?;
+    within(
+        "[encoder] rate_time_constant_s",
+        rig.encoder.rate_time_constant_s,
+        (0.0, 10.0, " s"),
+    )?;
+    let p = &rig.plausibility;
+    for (key, ranges) in [
+        ("[plausibility] angle", &p.angle),
+        ("[plausibility] reference_angle", &p.reference_angle),
+    ] {
+        for (i, r) in ranges.iter().enumerate() {
+            each_within(&format!("{key}[{i}]"), r, ANGLE)?;
+        }
+    }
+    each_within("[plausibility] rate", &p.rate, RATE)?;
+    each_within("[plausibility] reference_rate", &p.reference_rate, RATE)?;
+    each_within(
+        "[plausibility] max_angle_step",
+        &p.max_angle_step,
+        (0.0, 10.0, " rad"),
+    )?;
+    let setting = |key: &str, values: &[f64]| each_within(key, values, (-SETTING, SETTING, ""));
+    let tracking = |table: &str, gain: Option<f64>| {
+        gain.map_or(Ok(()), |g| setting(&format!("{table} tracking_gain"), &[g]))
+    };
+    if let Some(f) = &rig.fuzzy {
+        for (key, v) in [
+            ("sf_lambda", &f.sf_lambda),
+            ("sf_rate", &f.sf_rate),
+            ("sf_error", &f.sf_error),
+            ("sf_output", &f.sf_output),
+            ("alpha", &f.alpha),
+        ] {
+            setting(&format!("[fuzzy] {key}"), v)?;
+        }
+    }
+    if let Some(l) = &rig.lqr {
+        for (i, row) in l.k.iter().enumerate() {
+            setting(&format!("[lqr] k[{i}]"), row)?;
+        }
+        setting("[lqr] k_ff", &[l.k_ff])?;
+        tracking("[lqr]", l.tracking_gain)?;
+        setting("[lqr] integral_limits", &l.integral_limits)?;
+    }
+    if let Some(d) = &rig.dilqr {
+        tracking("[dilqr]", d.tracking_gain)?;
+        setting("[dilqr] integral_limits", &d.integral_limits)?;
+        for (name, plane) in [("horizontal", &d.horizontal), ("vertical", &d.vertical)] {
+            setting(&format!("[dilqr.{name}] q_diag"), &plane.q_diag)?;
+            setting(&format!("[dilqr.{name}] r"), &[plane.r])?;
+            setting(
+                &format!("[dilqr.{name}] observer_scale"),
+                &[plane.observer_scale],
+            )?;
+        }
+    }
+    if let Some(c) = &rig.ccpid {
+        for (key, v) in [
+            ("own_kp", &c.own_kp),
+            ("own_ki", &c.own_ki),
+            ("own_kd", &c.own_kd),
+            ("cross_kp", &c.cross_kp),
+            ("cross_ki", &c.cross_ki),
+            ("cross_kd", &c.cross_kd),
+            ("integral_limits", &c.integral_limits),
+        ] {
+            setting(&format!("[ccpid] {key}"), v)?;
+        }
+        // A derivative filter slower than 10 s filters the derivative away.
+        each_within("[ccpid] own_tf", &c.own_tf, (0.0, 10.0, " s"))?;
+        each_within("[ccpid] cross_tf", &c.cross_tf, (0.0, 10.0, " s"))?;
+        tracking("[ccpid]", c.tracking_gain)?;
+    }
     Ok(())
 }
 

@@ -68,7 +68,9 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
     let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
         .map_err(|e| e.to_string())?;
     let (report, summary) = plan
-        .run_into(&mut target, &mut |_| {}, &mut |tick, _| outputs.record(tick))
+        .run_into(&mut target, &mut |_| {}, &mut |tick, _| {
+            outputs.record(tick)
+        })
         .map_err(|e| e.to_string())?;
     if !run.run.json {
         eprintln!(

@@ -58,7 +58,10 @@ impl ExperimentLog {
 
     /// Parse log text (see the module docs for the columns).
     pub fn parse(text: &str, plant: PlantKind) -> Result<Self, String> {
-        Self::from_lines(&mut Lines::new(text.as_bytes(), "log", u64::MAX, "log"), plant)
+        Self::from_lines(
+            &mut Lines::new(text.as_bytes(), "log", u64::MAX, "log"),
+            plant,
+        )
     }
 
     /// Parse the lines of a log; every error names the source.
@@ -100,9 +103,7 @@ impl ExperimentLog {
         let mut measured = [Vec::new(), Vec::new()];
         while let Some((number, line)) = next(lines)? {
             if t.len() == MAX_ROWS {
-                return Err(at(format!(
-                    "more than {MAX_ROWS} rows, the limit of a log"
-                )));
+                return Err(at(format!("more than {MAX_ROWS} rows, the limit of a log")));
             }
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             let mut row = [0.0; 5];
