@@ -315,6 +315,7 @@ impl Setup {
         config.seed = options.seed;
         config.quantise = options.quantise;
         config.validate()?;
+        scenario.check_against(config.dt, &rig.plausibility.reference_angle)?;
         let open_loop = scenario.command.is_some();
         if open_loop && (options.controller.is_some() || options.params.is_some()) {
             return Err(format!(

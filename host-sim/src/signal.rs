@@ -393,6 +393,103 @@ impl Signal {
     }
 }
 
+/// Checks of a signal against a run: its range and its sampling.
+impl Signal {
+    /// Lowest and highest value on `[t0, t1]` (or bounds of them: a sine, square, PRBS or
+    /// chirp by its amplitude, a profile by all its points).
+    pub fn bounds(&self, t0: f64, t1: f64) -> (f64, f64) {
+        let span = |a: f64| (-a.abs(), a.abs());
+        match self {
+            Self::Constant(v) => (*v, *v),
+            Self::Square { amplitude, .. }
+            | Self::Sine { amplitude, .. }
+            | Self::Prbs { amplitude, .. }
+            | Self::Chirp { amplitude, .. } => span(*amplitude),
+            Self::Pulse { start, end, value } => {
+                let on = *start <= t1 && *end > t0;
+                let off = t0 < *start || t1 >= *end;
+                let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                for (seen, v) in [(on, *value), (off, 0.0)] {
+                    if seen {
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                }
+                (lo, hi)
+            }
+            Self::Ramp { start, from, slope } => {
+                let at = |t: f64| from + slope * (t - start);
+                (at(t0).min(at(t1)), at(t0).max(at(t1)))
+            }
+            Self::Table(points) => points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, v)| {
+                    (lo.min(v), hi.max(v))
+                }),
+            Self::Sum(parts) => parts.iter().fold((0.0, 0.0), |(lo, hi), p| {
+                let (l, h) = p.bounds(t0, t1);
+                (lo + l, hi + h)
+            }),
+            Self::Piecewise(pieces) => {
+                let mut lo = f64::INFINITY;
+                let mut hi = f64::NEG_INFINITY;
+                if pieces.first().is_none_or(|(start, _)| t0 < *start) {
+                    (lo, hi) = (0.0, 0.0);
+                }
+                for (i, (start, signal)) in pieces.iter().enumerate() {
+                    let end = pieces.get(i + 1).map_or(f64::INFINITY, |(next, _)| *next);
+                    let (a, b) = (start.max(t0), end.min(t1));
+                    if a <= b && a < end {
+                        let (l, h) = signal.bounds(a, b);
+                        lo = lo.min(l);
+                        hi = hi.max(h);
+                    }
+                }
+                (lo, hi)
+            }
+            Self::Sampled(s) => s.signal().bounds(t0, t1),
+        }
+    }
+
+    /// An error (starting with the segment and key, e.g. `[2].sine.frequency = ...`) if a
+    /// frequency is beyond the Nyquist frequency of period `dt` or a PRBS bit shorter than it.
+    pub fn check_sampling(&self, dt: f64) -> Result<(), String> {
+        let nyquist = 0.5 / dt;
+        let frequency = |key: &str, f: f64| {
+            if f > nyquist {
+                Err(format!(
+                    ".{key} = {} Hz: beyond the Nyquist frequency of the control period, \
+                     1/(2 dt) = {} Hz",
+                    crate::sim::readable(f),
+                    crate::sim::readable(nyquist)
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        match self {
+            Self::Sine { frequency: f, .. } => frequency("sine.frequency", *f),
+            Self::Square { frequency: f, .. } => frequency("square.frequency", *f),
+            Self::Chirp { f0, f1, .. } => {
+                frequency("chirp.f0", *f0)?;
+                frequency("chirp.f1", *f1)
+            }
+            Self::Prbs { bit_time, .. } if *bit_time < dt => Err(format!(
+                ".prbs.bit_time = {} s: shorter than the control period, dt = {} s",
+                crate::sim::readable(*bit_time),
+                crate::sim::readable(dt)
+            )),
+            Self::Sum(parts) => parts.iter().try_for_each(|p| p.check_sampling(dt)),
+            Self::Piecewise(pieces) => pieces
+                .iter()
+                .enumerate()
+                .try_for_each(|(i, (_, s))| s.check_sampling(dt).map_err(|e| format!("[{i}]{e}"))),
+            Self::Sampled(s) => s.signal().check_sampling(dt),
+            _ => Ok(()),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -67,7 +67,8 @@ pub fn period_rule(key: &str, period: f64) -> Result<(), RigError> {
     let micros = period * 1e6;
     if period > 1.0 || (micros - micros.round()).abs() > 1e-6 * micros {
         return Err(RigError::new(format!(
-            "{key} = {period}: must be a whole number of microseconds, at most 1 s"
+            "{key} = {}: must be a whole number of microseconds, at most 1 s",
+            shown(period)
         )));
     }
     Ok(())

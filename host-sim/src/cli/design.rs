@@ -560,10 +560,33 @@ impl PlaneDesign {
     }
 }
 
+/// Why a TRAS design without `--plane` stops: when the TRAS was only guessed from its options
+/// (no `--plant`, no rig file), the options are the mistake, not the missing plane.
+fn missing_plane(args: &LqrArgs) -> String {
+    let given: Vec<&str> = [
+        ("--model", args.model.is_some()),
+        ("--observer-scale", args.observer_scale.is_some()),
+        ("--dt", args.dt.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(flag, given)| given.then_some(flag))
+    .collect();
+    if args.plant.is_some() || args.rig.rig.is_some() || given.is_empty() {
+        return "the tras design needs --plane horizontal, vertical or both".into();
+    }
+    format!(
+        "{} {} to the tras design only, which needs --plane horizontal, vertical or both; the \
+         trms design (the default plant) takes no {}",
+        given.join(", "),
+        if given.len() == 1 { "applies" } else { "apply" },
+        given.join(", ")
+    )
+}
+
 fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
-    let plane = args
-        .plane
-        .ok_or("the tras design needs --plane horizontal, vertical or both")?;
+    let Some(plane) = args.plane else {
+        return Err(missing_plane(args));
+    };
     let dilqr = rig
         .dilqr
         .as_ref()

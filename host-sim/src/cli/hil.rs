@@ -81,7 +81,10 @@ pub(crate) fn plan(
     rig: Rig,
 ) -> Result<Plan, String> {
     let Some(path) = file else {
-        return Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string());
+        let plan = Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string())?;
+        plan.scenario
+            .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;
+        return Ok(plan);
     };
     if name.is_some() {
         return Err("give --scenario or --scenario-file, not both".into());
@@ -105,6 +108,8 @@ pub(crate) fn plan(
     let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)
         .map_err(|e| e.to_string())?;
     plan.scenario = scenario;
+    plan.scenario
+        .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;
     Ok(plan)
 }
 

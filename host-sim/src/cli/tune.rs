@@ -106,6 +106,9 @@ pub fn execute(args: &Args) -> Result<(), String> {
     }
     let rig = args.rig.load(plant)?;
     let dt = args.dt.unwrap_or(rig.control.period_s);
+    if dt.is_finite() && dt > 0.0 {
+        scenario.check_against(dt, &rig.plausibility.reference_angle)?;
+    }
     let mut problem =
         Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?.on_rig(rig)?;
     if args.robust.is_none() && (args.spread.is_some() || args.worst_case) {
