@@ -423,6 +423,45 @@ pub fn find(name: &str) -> Result<Scenario, String> {
     })
 }
 
+/// Checks of a scenario against the control period and the rig it runs on.
+impl Scenario {
+    /// An error, one line naming the signal and the allowed range, if the scenario asks for
+    /// what a run at control period `dt` on a rig whose `[plausibility] reference_angle` is
+    /// `reference_angle` cannot do: a reference outside that range (the controllers reject it),
+    /// a sine, square or chirp frequency beyond the Nyquist frequency `1/(2·dt)` of the control
+    /// period, or a PRBS bit shorter than the period (the run samples every signal once per
+    /// period, so neither exists in it).
+    pub fn check_against(&self, dt: f64, reference_angle: &[[f64; 2]; 2]) -> Result<(), String> {
+        let axes = self.plant.axes();
+        let sections = [
+            ("reference", Some(&self.reference)),
+            ("input_disturbance", Some(&self.input_disturbance)),
+            ("output_disturbance", Some(&self.output_disturbance)),
+            ("command", self.command.as_ref()),
+        ];
+        for (section, signals) in sections {
+            for (signal, axis) in signals.into_iter().flatten().zip(axes) {
+                signal
+                    .check_sampling(dt)
+                    .map_err(|e| format!("scenario '{}': {section}.{axis}{e}", self.name))?;
+            }
+        }
+        for (i, (signal, [lo, hi])) in self.reference.iter().zip(reference_angle).enumerate() {
+            let (low, high) = signal.bounds(0.0, self.duration);
+            if let Some(v) = [low, high].into_iter().find(|v| !(lo..=hi).contains(&v)) {
+                return Err(format!(
+                    "scenario '{}': reference.{} reaches {} rad, outside the rig's \
+                     [plausibility] reference_angle[{i}] = [{lo}, {hi}] rad",
+                    self.name,
+                    axes[i],
+                    crate::sim::readable(v)
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -536,44 +575,5 @@ mod tests {
         signals.input_disturbance_at(0.0);
         assert_eq!(signals.input.map(|d| d.until), [TASKIN_PULSE_FIRST; 2]);
         assert!(!TickSignals::new(&find("taskin-case2").unwrap()).shared_reference);
-    }
-}
-
-/// Checks of a scenario against the control period and the rig it runs on.
-impl Scenario {
-    /// An error, one line naming the signal and the allowed range, if the scenario asks for
-    /// what a run at control period `dt` on a rig whose `[plausibility] reference_angle` is
-    /// `reference_angle` cannot do: a reference outside that range (the controllers reject it),
-    /// a sine, square or chirp frequency beyond the Nyquist frequency `1/(2·dt)` of the control
-    /// period, or a PRBS bit shorter than the period (the run samples every signal once per
-    /// period, so neither exists in it).
-    pub fn check_against(&self, dt: f64, reference_angle: &[[f64; 2]; 2]) -> Result<(), String> {
-        let axes = self.plant.axes();
-        let sections = [
-            ("reference", Some(&self.reference)),
-            ("input_disturbance", Some(&self.input_disturbance)),
-            ("output_disturbance", Some(&self.output_disturbance)),
-            ("command", self.command.as_ref()),
-        ];
-        for (section, signals) in sections {
-            for (signal, axis) in signals.into_iter().flatten().zip(axes) {
-                signal
-                    .check_sampling(dt)
-                    .map_err(|e| format!("scenario '{}': {section}.{axis}{e}", self.name))?;
-            }
-        }
-        for (i, (signal, [lo, hi])) in self.reference.iter().zip(reference_angle).enumerate() {
-            let (low, high) = signal.bounds(0.0, self.duration);
-            if let Some(v) = [low, high].into_iter().find(|v| !(lo..=hi).contains(&v)) {
-                return Err(format!(
-                    "scenario '{}': reference.{} reaches {} rad, outside the rig's \
-                     [plausibility] reference_angle[{i}] = [{lo}, {hi}] rad",
-                    self.name,
-                    axes[i],
-                    crate::sim::readable(v)
-                ));
-            }
-        }
-        Ok(())
     }
 }

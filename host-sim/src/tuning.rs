@@ -66,7 +66,10 @@
 //! ```
 //!
 //! `parameters` must name exactly the controller's [`parameters`] (values finite; they need not
-//! lie inside the search bounds). `dt` is the control period the parameters were tuned at;
+//! lie inside the search bounds, but within [`Parameter::allowed`]: 100 × the bounds on a linear
+//! scale, a factor 100 beyond them on a log scale, e.g. a CCPIDC `kp_h` within ±1000). `dt` is
+//! the control period the parameters were tuned at (the rule of a rig's `[control] period_s`: a
+//! whole number of µs, at most 1 s); the file is at most [`TunedParams::MAX_FILE_BYTES`];
 //! `tuning` is provenance and optional when reading. [`controller_from_params`] turns such a
 //! file into a running controller.
 

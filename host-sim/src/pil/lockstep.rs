@@ -205,7 +205,7 @@ impl FaultCounts {
         }
         if !faults.is_empty() {
             self.flagged += 1;
-            self.all = self.all | faults;
+            self.all |= faults;
         }
     }
 }
