@@ -245,9 +245,9 @@ const ANGLE: Range = (-1000.0, 1000.0, " rad");
 /// A plausible rate, rad/s (about 10,000 rpm of the beam).
 const RATE: Range = (0.0, 1000.0, " rad/s");
 
-/// The physical sanity ranges of every number that has one (docs/rig-file.md §Sanity
-/// ranges): generous for any real lab twin-rotor, but no `j_p = 1e300` or command limit of
-/// 1e30 V. The sign rules above come first.
+/// The physical sanity ranges of every number that has one, generous for any real lab
+/// twin-rotor but no `j_p = 1e300` or command limit of 1e30 V (the table with units and
+/// reasons: docs/rig-file.md §Sanity ranges). The sign rules above come first.
 fn sanity(rig: &Rig) -> Result<(), RigError> {
     let plant = |key: &str| format!("[plant] {key}");
     match &rig.plant {
