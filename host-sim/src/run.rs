@@ -315,6 +315,7 @@ impl Setup {
         config.seed = options.seed;
         config.quantise = options.quantise;
         config.validate()?;
+        scenario.check_against(config.dt, &rig.plausibility.reference_angle)?;
         let open_loop = scenario.command.is_some();
         if open_loop && (options.controller.is_some() || options.params.is_some()) {
             return Err(format!(
@@ -341,8 +342,7 @@ impl Setup {
                 ControllerSource::Builtin(kind, options.arith),
             ),
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                let text = TunedParams::read_text(path)?;
                 let tuned = TunedParams::from_json(&text)?.controller;
                 if options
                     .controller
