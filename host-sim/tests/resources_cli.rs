@@ -48,8 +48,10 @@ fn rejected(args: &[&str], expected: &[&str]) {
     );
 }
 
-fn zero() -> Option<&'static str> {
-    Path::new("/dev/zero").exists().then_some("/dev/zero")
+/// `/dev/zero`, which every Linux machine has (a missing one fails the test, not skips it).
+fn zero() -> &'static str {
+    assert!(Path::new("/dev/zero").exists(), "no /dev/zero on this machine");
+    "/dev/zero"
 }
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -71,7 +73,7 @@ fn repo(path: &str) -> String {
 /// that reads them.
 #[test]
 fn dev_zero_as_a_whole_file_is_one_line_naming_the_file_and_limit() {
-    let Some(zero) = zero() else { return };
+    let zero = zero();
     let scenario = ["/dev/zero: larger than 1 MiB, the limit of a scenario file"];
     let rig = ["/dev/zero: larger than 1 MiB, the limit of a rig file"];
     let params = ["/dev/zero: larger than 1 MiB, the limit of a tuned-parameter file"];
@@ -107,7 +109,7 @@ fn dev_zero_as_a_whole_file_is_one_line_naming_the_file_and_limit() {
 /// The line readers: a profile CSV, the identification log, the fis-eval input.
 #[test]
 fn dev_zero_as_csv_stops_at_the_line_limit() {
-    let Some(zero) = zero() else { return };
+    let zero = zero();
     let dir = temp_dir("lines");
     let scenario = dir.join("zero-profile.toml");
     std::fs::write(
