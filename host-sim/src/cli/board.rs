@@ -13,11 +13,12 @@ use crate::controllers::{Arith, ControllerKind};
 use crate::pil::link::SignalSafeTty;
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
 use crate::pil::{
-    LinkTarget, PilError, Target, Timeouts, controller_kind, flag_summary, handshake, thousands,
+    LinkTarget, PilError, Target, Timeouts, controller_kind, flags_text, handshake, thousands,
 };
+use crate::plot::PlotRecorder;
 use crate::scenario::{PlantKind, Scenario};
 use crate::signal::Signal as ScenarioSignal;
-use crate::sim::Trajectory;
+use crate::sim::{Tick, TickSink};
 
 /// Arguments of `board`.
 #[derive(clap::Args, Debug)]
@@ -131,6 +132,29 @@ pub fn execute(args: &Args) -> Result<(), String> {
         );
     }
     let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
+    let plant = plan.controller.plant();
+    // The telemetry streams to the CSV and the plot recorder as it arrives (constant memory).
+    let mut csv = match csv {
+        Some((file, path)) => {
+            let mut out = BufWriter::new(file);
+            write_csv_header(plant, &mut out)
+                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+            Some((out, path))
+        }
+        None => None,
+    };
+    let mut recorder = args.plot.as_ref().map(|_| PlotRecorder::new());
+    let mut sink = |row: &Telemetry| -> Result<(), PilError> {
+        if let Some((out, path)) = csv.as_mut() {
+            write_csv_row(row, out).map_err(|e| {
+                PilError::Protocol(format!("writing {} failed: {e}", path.display()))
+            })?;
+        }
+        if let Some(recorder) = recorder.as_mut() {
+            recorder.record(&tick(row)).map_err(PilError::Protocol)?;
+        }
+        Ok(())
+    };
     let result = stream_references(
         &mut target,
         hello,
@@ -151,19 +175,16 @@ pub fn execute(args: &Args) -> Result<(), String> {
             bar.set_position(done as u64);
         },
         timeouts.frame,
+        &mut sink,
     );
     bar.finish_and_clear();
     let run = result.map_err(|e| e.to_string())?;
-    if let Some((file, path)) = csv {
-        write_csv(
-            &run.telemetry,
-            plan.controller.plant(),
-            BufWriter::new(file),
-        )
-        .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+    if let Some((mut out, path)) = csv {
+        out.flush()
+            .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
     }
-    if let Some(path) = args.plot.as_deref() {
-        plot(&run, &plan.scenario, plan.controller, path)?;
+    if let (Some(path), Some(recorder)) = (args.plot.as_deref(), recorder) {
+        plot(&recorder, &plan.scenario, plan.controller, path)?;
     }
     crate::outln!("{}", summary(&run, plan.config.dt));
     Ok(())
@@ -225,67 +246,67 @@ pub fn state_name(state: ArmState) -> &'static str {
     }
 }
 
-/// Write the telemetry as CSV: `t_s, period, r_<axis>_rad…, rdot_<axis>_rad_s…,
-/// meas_<axis>_rad…, u_<axis>_<unit>…, state, faults` (shortest round-trip decimals of the
-/// values as the board sent them; `meas_` is the angle as the board measured it, `faults` the
-/// flag names joined by `|`). `t_s`, `u_…` and `meas_…` are the log `identify` reads.
-pub fn write_csv(
-    telemetry: &[Telemetry],
-    plant: PlantKind,
-    mut out: impl Write,
-) -> std::io::Result<()> {
+/// The header of the telemetry CSV: `t_s, period, r_<axis>_rad…, rdot_<axis>_rad_s…,
+/// meas_<axis>_rad…, u_<axis>_<unit>…, state, faults`. `t_s`, `u_…` and `meas_…` are the log
+/// `identify` reads.
+pub fn write_csv_header(plant: PlantKind, mut out: impl Write) -> std::io::Result<()> {
     let ([a, b], u) = (plant.axes(), plant.input_unit());
     writeln!(
         out,
         "t_s,period,r_{a}_rad,r_{b}_rad,rdot_{a}_rad_s,rdot_{b}_rad_s,meas_{a}_rad,meas_{b}_rad,\
          u_{a}_{u},u_{b}_{u},state,faults"
-    )?;
-    for row in telemetry {
-        let [(r0, rd0), (r1, rd1)] = row.reference.map(|(r, rd)| (f64::from(r), f64::from(rd)));
-        let [m0, m1] = row.answer.angle.map(f64::from);
-        let [u0, u1] = row.answer.u.map(f64::from);
-        writeln!(
-            out,
-            "{},{},{r0},{r1},{rd0},{rd1},{m0},{m1},{u0},{u1},{},{}",
-            row.t,
-            row.period,
-            state_name(row.state()),
-            flag_names(row.answer.faults)
-        )?;
-    }
-    out.flush()
+    )
 }
 
-/// The telemetry as a trajectory for the plot (the measured angle as the angle; rates unknown).
-fn trajectory(telemetry: &[Telemetry]) -> Trajectory {
-    let mut run = Trajectory::with_capacity(telemetry.len());
-    for row in telemetry {
-        run.push(
-            row.t,
-            row.reference.map(|(r, rd)| (f64::from(r), f64::from(rd))),
-            row.answer.angle.map(f64::from),
-            [f64::NAN; 2],
-            row.answer.u.map(f64::from),
-        );
-    }
-    run
+/// One row of the telemetry CSV (shortest round-trip decimals of the values as the board sent
+/// them; `meas_` is the angle as the board measured it, `faults` the flag names joined by
+/// `|`).
+pub fn write_csv_row(row: &Telemetry, mut out: impl Write) -> std::io::Result<()> {
+    let [(r0, rd0), (r1, rd1)] = row.reference.map(|(r, rd)| (f64::from(r), f64::from(rd)));
+    let [m0, m1] = row.answer.angle.map(f64::from);
+    let [u0, u1] = row.answer.u.map(f64::from);
+    writeln!(
+        out,
+        "{},{},{r0},{r1},{rd0},{rd1},{m0},{m1},{u0},{u1},{},{}",
+        row.t,
+        row.period,
+        state_name(row.state()),
+        flag_names(row.answer.faults)
+    )
 }
 
-/// Draw the telemetry through the one plotting path (`plot::plot_run`).
+/// One answered period as a tick for the plot (the measured angle as the angle; rates
+/// unknown).
+fn tick(row: &Telemetry) -> Tick {
+    let angle = row.answer.angle.map(f64::from);
+    Tick {
+        t: row.t,
+        reference: row.reference.map(|(r, rd)| (f64::from(r), f64::from(rd))),
+        angle,
+        rate: [f64::NAN; 2],
+        command: row.answer.u.map(f64::from),
+        measured: angle,
+    }
+}
+
+/// Draw the recorded telemetry through the one plotting path (`plot::plot_run`).
 fn plot(
-    run: &BoardRun,
+    recorder: &PlotRecorder,
     scenario: &Scenario,
     controller: ControllerKind,
     path: &Path,
 ) -> Result<(), String> {
     let plant = controller.plant();
-    let title = format!(
+    let mut title = format!(
         "{} on the {} with {} (board telemetry)",
         scenario.name,
         plant.name(),
         controller.name()
     );
-    crate::plot::plot_run(path, plant, &trajectory(&run.telemetry), &title)
+    if recorder.every() > 1 {
+        title += &format!(" (every {}th period drawn)", recorder.every());
+    }
+    crate::plot::plot_run(path, plant, &recorder.trajectory, &title)
 }
 
 /// What the run did, in words: periods sent and answered, fault flags by name with counts,
@@ -302,7 +323,7 @@ pub fn summary(run: &BoardRun, dt: f64) -> String {
     s += &format!(
         " in {:.2} s wall, {} answered",
         run.wall_s,
-        thousands(run.telemetry.len())
+        thousands(run.answered)
     );
     if run.missing() > 0 {
         s += &format!(", {} not answered", thousands(run.missing()));
@@ -313,7 +334,7 @@ pub fn summary(run: &BoardRun, dt: f64) -> String {
     s += &format!("; latest send {:.2} ms late", run.max_late_s * 1e3);
     s += &format!(
         "\nfault flags: {}",
-        flag_summary(&run.answers()).unwrap_or_else(|| "none".into())
+        flags_text(&run.faults).unwrap_or_else(|| "none".into())
     );
     s += &format!(
         "\nafter Disarm the board is {} (motors off); Stop sent",

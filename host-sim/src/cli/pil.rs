@@ -3,9 +3,43 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
+use std::sync::mpsc::SyncSender;
+
 use crate::controllers::ControllerKind;
 use crate::pil::firmware::Board;
-use crate::pil::{HostRuntime, QemuConfig, QemuTransport, summary_of};
+use crate::pil::lockstep::{Answer, Comparison};
+use crate::pil::{HostRuntime, Plan, QemuConfig, QemuTransport, summary_of};
+
+/// Answers of the host's prediction handed over at a time, and batches in flight at most.
+const PREDICTION_BATCH: usize = 4096;
+const PREDICTION_BATCHES_IN_FLIGHT: usize = 4;
+
+/// The host's prediction of `plan` (the firmware runtime on the host), its answers sent to
+/// `to` in batches. A closed channel (the firmware run ended with an error) ends it quietly.
+fn predict(plan: &Plan, to: SyncSender<Vec<Answer>>) -> Result<(), String> {
+    let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
+        .map_err(|e| e.to_string())?;
+    let mut batch = Vec::with_capacity(PREDICTION_BATCH);
+    let mut closed = false;
+    let result = plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
+        batch.push(*answer);
+        if batch.len() == PREDICTION_BATCH {
+            let full = std::mem::replace(&mut batch, Vec::with_capacity(PREDICTION_BATCH));
+            if to.send(full).is_err() {
+                closed = true;
+                return Err("the firmware run stopped".into());
+            }
+        }
+        Ok(())
+    });
+    if closed {
+        return Ok(());
+    }
+    result.map_err(|e| e.to_string())?;
+    // The receiver may be gone already (the firmware run ended with an error).
+    let _ = to.send(batch);
+    Ok(())
+}
 
 /// `--transport` of `pil`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -96,46 +130,65 @@ pub fn execute(args: &Args) -> Result<(), String> {
         }
         (None, None) => None,
     };
-    // With --check the answers are kept (20 bytes per period) to compare with the host's.
-    let mut answers = Vec::new();
-    let result = plan.run_qemu_into(
-        firmware,
-        &qemu,
-        &mut |done| bar.set_position(done as u64),
-        &mut |tick, answer| {
-            if args.check {
-                answers.push(*answer);
+    // With --check the host's prediction runs alongside on another thread (started before
+    // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
+    // channel: each firmware answer is compared as it comes (constant memory).
+    let (report, run, comparison) = std::thread::scope(|scope| {
+        let (to_compare, prediction) =
+            std::sync::mpsc::sync_channel::<Vec<Answer>>(PREDICTION_BATCHES_IN_FLIGHT);
+        let host = args.check.then(|| {
+            let plan = &plan;
+            scope.spawn(move || predict(plan, to_compare))
+        });
+        let mut comparison = Comparison::default();
+        let mut predicted = Vec::new().into_iter();
+        let mut next_predicted = || -> Option<Answer> {
+            loop {
+                if let Some(answer) = predicted.next() {
+                    return Some(answer);
+                }
+                predicted = prediction.recv().ok()?.into_iter();
             }
-            outputs.record(tick)
-        },
-    );
-    bar.finish_and_clear();
-    let (report, run) = result.map_err(|e| e.to_string())?;
+        };
+        let result = plan.run_qemu_into(
+            firmware,
+            &qemu,
+            &mut |done| bar.set_position(done as u64),
+            &mut |tick, answer| {
+                if args.check {
+                    comparison.add(Some(*answer), next_predicted());
+                }
+                outputs.record(tick)
+            },
+        );
+        bar.finish_and_clear();
+        let (report, run) = result.map_err(|e| e.to_string())?;
+        if let Some(host) = host {
+            // Predicted periods beyond the firmware's.
+            while let Some(want) = next_predicted() {
+                comparison.add(None, Some(want));
+            }
+            host.join()
+                .map_err(|_| "the host's prediction panicked".to_string())??;
+        }
+        Ok::<_, String>((report, run, comparison))
+    })?;
     if !args.quiet {
         eprintln!("pil: {}", summary_of(&run.timing, &run.faults));
     }
     if args.check {
-        let mut reference = Vec::with_capacity(answers.len());
-        let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
-            .map_err(|e| e.to_string())?;
-        plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
-            reference.push(*answer);
-            Ok(())
-        })
-        .map_err(|e| e.to_string())?;
-        crate::pil::lockstep::first_difference(&answers, &reference).map_or(
-            Ok(()),
-            |(k, got, want)| {
+        comparison
+            .first_difference()
+            .map_or(Ok(()), |(k, got, want)| {
                 Err(format!(
                     "PIL differs from the firmware runtime on the host at period {k}: firmware \
-                     {got:?}, host {want:?}"
+                 {got:?}, host {want:?}"
                 ))
-            },
-        )?;
+            })?;
         if !args.quiet {
             eprintln!(
                 "pil: all {} commands bit-identical to the firmware runtime on the host",
-                answers.len()
+                comparison.compared()
             );
         }
     }

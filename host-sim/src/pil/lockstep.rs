@@ -372,19 +372,55 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     })
 }
 
+/// Where two answer sequences first differ: the period and both answers (`None` past the end
+/// of the shorter one).
+pub type Difference = (usize, Option<Answer>, Option<Answer>);
+
+/// Two answers equal in every bit.
+fn same(a: &Answer, b: &Answer) -> bool {
+    a.u.map(f32::to_bits) == b.u.map(f32::to_bits)
+        && a.faults == b.faults
+        && a.angle.map(f32::to_bits) == b.angle.map(f32::to_bits)
+}
+
 /// The first period where two answer sequences differ in any bit (or in length), with both
 /// answers (`None` past the end of the shorter one).
-pub fn first_difference(
-    got: &[Answer],
-    want: &[Answer],
-) -> Option<(usize, Option<Answer>, Option<Answer>)> {
-    let same = |a: &Answer, b: &Answer| {
-        a.u.map(f32::to_bits) == b.u.map(f32::to_bits)
-            && a.faults == b.faults
-            && a.angle.map(f32::to_bits) == b.angle.map(f32::to_bits)
-    };
-    (0..got.len().max(want.len())).find_map(|k| match (got.get(k), want.get(k)) {
-        (Some(a), Some(b)) if same(a, b) => None,
-        (a, b) => Some((k, a.copied(), b.copied())),
-    })
+pub fn first_difference(got: &[Answer], want: &[Answer]) -> Option<Difference> {
+    let mut comparison = Comparison::default();
+    for k in 0..got.len().max(want.len()) {
+        comparison.add(got.get(k).copied(), want.get(k).copied());
+    }
+    comparison.first_difference()
+}
+
+/// [`first_difference`] of two sequences that arrive period by period (constant memory).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Comparison {
+    compared: usize,
+    first: Option<Difference>,
+}
+
+impl Comparison {
+    /// The answers of the next period (`None`: that sequence has ended).
+    pub fn add(&mut self, got: Option<Answer>, want: Option<Answer>) {
+        let equal = match (&got, &want) {
+            (Some(a), Some(b)) => same(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        if !equal && self.first.is_none() {
+            self.first = Some((self.compared, got, want));
+        }
+        self.compared += 1;
+    }
+
+    /// Periods compared.
+    pub fn compared(&self) -> usize {
+        self.compared
+    }
+
+    /// The first difference, if any.
+    pub fn first_difference(&self) -> Option<Difference> {
+        self.first
+    }
 }

@@ -12,6 +12,10 @@
 //! round trip is about the length of a 1 ms period): measurements go out on the host's clock and
 //! answers are collected as they come; a period the board did not answer is missing from the
 //! telemetry and counted.
+//!
+//! Memory is constant for any run length: each answer goes to the caller's sink as it arrives
+//! (the CSV, the plot recorder), with its reference computed again from the scenario; the run
+//! keeps counts only.
 
 use std::time::{Duration, Instant};
 
@@ -20,7 +24,7 @@ use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
 use super::link::Port;
-use super::lockstep::{self, Answer, Hello, LockstepConfig, PROGRESS_EVERY, Status};
+use super::lockstep::{self, Answer, FaultCounts, Hello, LockstepConfig, PROGRESS_EVERY, Status};
 use super::target::LinkTarget;
 use crate::scenario::Scenario;
 
@@ -64,8 +68,10 @@ pub enum Ending {
 pub struct BoardRun {
     /// The board's `Hello`.
     pub hello: Hello,
-    /// Answered periods, in the order received.
-    pub telemetry: Vec<Telemetry>,
+    /// Periods answered.
+    pub answered: usize,
+    /// The fault flags of the answers.
+    pub faults: FaultCounts,
     /// Measurements sent.
     pub sent: usize,
     /// Frames from the board that were rejected (bad CRC, truncated, ...).
@@ -83,12 +89,7 @@ pub struct BoardRun {
 impl BoardRun {
     /// Periods sent but not answered.
     pub fn missing(&self) -> usize {
-        self.sent.saturating_sub(self.telemetry.len())
-    }
-
-    /// The answers, for the fault summary ([`super::flag_summary`]).
-    pub fn answers(&self) -> Vec<Answer> {
-        self.telemetry.iter().map(|t| t.answer).collect()
+        self.sent.saturating_sub(self.answered)
     }
 }
 
@@ -107,17 +108,26 @@ fn measurement(seq: u32, t: f64, scenario: &Scenario) -> (Message, [(f32, f32); 
     (message, reference)
 }
 
-/// What the streaming loop keeps.
-struct Stream {
+/// Where each answered period goes, as it arrives.
+pub type TelemetrySink<'a> = dyn FnMut(&Telemetry) -> Result<(), PilError> + 'a;
+
+/// What the streaming loop keeps: counts, not periods.
+struct Stream<'a, 's> {
     first_seq: u32,
     dt: f64,
-    references: Vec<[(f32, f32); 2]>,
-    telemetry: Vec<Telemetry>,
+    scenario: &'s Scenario,
+    /// Measurements sent.
+    sent: usize,
+    /// Answers taken, and the period of the last one.
+    answered: usize,
+    last_answered: Option<usize>,
+    faults: FaultCounts,
     bad_frames: usize,
     frame_timeout: Duration,
+    sink: &'a mut TelemetrySink<'a>,
 }
 
-impl Stream {
+impl Stream<'_, '_> {
     /// Take one message from the board during the stream: a `Command` of a period sent is
     /// telemetry; anything else ends the run.
     fn take(&mut self, msg: Message) -> Result<(), PilError> {
@@ -129,18 +139,23 @@ impl Stream {
                 angle,
             } => {
                 let period = seq.wrapping_sub(self.first_seq) as usize;
-                let Some(&reference) = self.references.get(period) else {
+                if period >= self.sent {
                     return Err(PilError::Protocol(format!(
                         "the board answered period {seq}, which was not sent"
                     )));
-                };
-                self.telemetry.push(Telemetry {
+                }
+                let t = period as f64 * self.dt;
+                // The reference sent for that period, computed again (the same f32 values).
+                let (_, reference) = measurement(seq, t, self.scenario);
+                self.answered += 1;
+                self.last_answered = Some(period);
+                self.faults.add(faults);
+                (self.sink)(&Telemetry {
                     period,
-                    t: period as f64 * self.dt,
+                    t,
                     reference,
                     answer: Answer { u, faults, angle },
-                });
-                Ok(())
+                })
             }
             Message::Stop { reason } => Err(PilError::StoppedByPeer {
                 reason,
@@ -178,9 +193,9 @@ impl Stream {
     /// After the last measurement: collect until the last period sent is answered, or one
     /// frame timeout.
     fn collect_last<P: Port>(&mut self, target: &mut LinkTarget<P>) -> Result<(), PilError> {
-        let last = self.references.len().saturating_sub(1);
+        let last = self.sent.saturating_sub(1);
         let deadline = Instant::now() + self.frame_timeout;
-        while self.telemetry.last().is_none_or(|t| t.period < last) {
+        while self.last_answered.is_none_or(|period| period < last) {
             let remaining = deadline.saturating_duration_since(Instant::now());
             match target
                 .link_mut()
@@ -197,7 +212,10 @@ impl Stream {
 }
 
 /// Send `Disarm` and wait for its `Status` (answers still in flight are kept as telemetry).
-fn disarm<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result<Status, PilError> {
+fn disarm<P: Port>(
+    target: &mut LinkTarget<P>,
+    stream: &mut Stream<'_, '_>,
+) -> Result<Status, PilError> {
     target
         .link_mut()
         .send(&Message::Disarm, "while sending Disarm")?;
@@ -227,7 +245,10 @@ fn disarm<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result<St
 /// Motors off on every way out: `Disarm`, then `Stop` (also if `Disarm` failed). Once the
 /// board has answered `Disarm` its motors are off; a failed `Stop` after that is not an
 /// error (a simulated board or QEMU may close the link as soon as it reads it).
-fn shut_down<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result<Status, PilError> {
+fn shut_down<P: Port>(
+    target: &mut LinkTarget<P>,
+    stream: &mut Stream<'_, '_>,
+) -> Result<Status, PilError> {
     let status = disarm(target, stream);
     let _ = target.link_mut().send(
         &Message::Stop {
@@ -242,9 +263,11 @@ fn shut_down<P: Port>(target: &mut LinkTarget<P>, stream: &mut Stream) -> Result
 /// (from [`super::Target::start`]), for `config.ticks()` periods on the host's clock, after
 /// the `Hello` check and arming with `handshake` (as `hil`);
 /// `interrupted` is asked once per period (Ctrl-C), `progress` gets 0 once the board is armed,
-/// then the periods sent every [`PROGRESS_EVERY`] periods and at the end. The board is disarmed and stopped on every way out once armed.
+/// then the periods sent every [`PROGRESS_EVERY`] periods and at the end; `sink` gets each
+/// answered period as it arrives, in the order received (an error from it ends the run). The
+/// board is disarmed and stopped on every way out once armed.
 #[allow(clippy::too_many_arguments)]
-pub fn stream_references<P: Port>(
+pub fn stream_references<'a, P: Port>(
     target: &mut LinkTarget<P>,
     hello: Hello,
     scenario: &Scenario,
@@ -253,6 +276,7 @@ pub fn stream_references<P: Port>(
     interrupted: &mut dyn FnMut() -> bool,
     progress: &mut dyn FnMut(usize),
     frame_timeout: Duration,
+    sink: &'a mut TelemetrySink<'a>,
 ) -> Result<BoardRun, PilError> {
     lockstep::check_hello(&hello, handshake.controller, config.dt)?;
     let armed = lockstep::arm(target, handshake, |seq| measurement(seq, 0.0, scenario).0);
@@ -260,10 +284,14 @@ pub fn stream_references<P: Port>(
     let mut stream = Stream {
         first_seq: *armed.as_ref().unwrap_or(&0),
         dt: config.dt,
-        references: Vec::with_capacity(n),
-        telemetry: Vec::with_capacity(n),
+        scenario,
+        sent: 0,
+        answered: 0,
+        last_answered: None,
+        faults: FaultCounts::default(),
         bad_frames: 0,
         frame_timeout,
+        sink,
     };
     let first_seq = match armed {
         Ok(seq) => seq,
@@ -288,8 +316,8 @@ pub fn stream_references<P: Port>(
             stream.collect_until(target, due)?;
             max_late = max_late.max(Instant::now().saturating_duration_since(due));
             let t = k as f64 * config.dt;
-            let (msg, reference) = measurement(first_seq.wrapping_add(k as u32), t, scenario);
-            stream.references.push(reference);
+            let (msg, _) = measurement(first_seq.wrapping_add(k as u32), t, scenario);
+            stream.sent += 1;
             target.link_mut().send(
                 &msg,
                 &format!("while sending the measurement of period {k}"),
@@ -327,8 +355,9 @@ pub fn stream_references<P: Port>(
     };
     Ok(BoardRun {
         hello,
-        sent: stream.references.len(),
-        telemetry: stream.telemetry,
+        sent: stream.sent,
+        answered: stream.answered,
+        faults: stream.faults,
         bad_frames: stream.bad_frames,
         max_late_s: max_late.as_secs_f64(),
         wall_s,

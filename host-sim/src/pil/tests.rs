@@ -241,3 +241,36 @@ fn fault_flags_are_reported_by_name_with_counts() {
     assert_eq!(thousands(1_000_000), "1,000,000");
     assert_eq!(thousands(0), "0");
 }
+
+#[test]
+fn answers_are_compared_bit_by_bit_and_in_length() {
+    let answer = |u: f32, faults: u8| Answer {
+        u: [u, 0.0],
+        faults: Faults::from_bits(faults),
+        angle: [0.5, -0.5],
+    };
+    let a = [answer(1.0, 0), answer(2.0, 0), answer(3.0, 0)];
+    assert_eq!(lockstep::first_difference(&a, &a), None);
+    // -0.0 and 0.0 compare equal as floats, not as bits; a flag alone is a difference.
+    let mut b = a;
+    b[1] = answer(2.0, 0x02);
+    assert_eq!(
+        lockstep::first_difference(&a, &b),
+        Some((1, Some(a[1]), Some(b[1])))
+    );
+    let zero = [answer(0.0, 0)];
+    let negative_zero = [answer(-0.0, 0)];
+    assert!(lockstep::first_difference(&zero, &negative_zero).is_some());
+    // A shorter sequence differs where it ends.
+    assert_eq!(
+        lockstep::first_difference(&a[..2], &a),
+        Some((2, None, Some(a[2])))
+    );
+    // Streamed, the same answer; only the first difference is kept.
+    let mut c = lockstep::Comparison::default();
+    c.add(Some(a[0]), Some(a[0]));
+    c.add(Some(a[1]), Some(b[1]));
+    c.add(Some(a[2]), None);
+    assert_eq!(c.compared(), 3);
+    assert_eq!(c.first_difference(), Some((1, Some(a[1]), Some(b[1]))));
+}
