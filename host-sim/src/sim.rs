@@ -510,16 +510,28 @@ mod tests {
         assert_eq!(traj.t.len(), 80_001);
         assert_eq!(c.calls, 80_001);
         assert!((traj.t[80_000] - 80.0).abs() < 1e-9);
-        // Steady state at θ = ψ = 1 rad, solved by hand from Eq. 1–2 with the PD law:
-        // K_pp u_p + K_py u_y = m g l cos 1 and K_yp u_p + K_yy u_y = 0, u_y = kp·e_y,
-        // u_p = ff cos 1 + kp·e_p (e = r − y). The pitch motor's torque on yaw leaves a yaw offset.
+        // Steady state of the first step (θ, ψ → 1 rad), solved from Eq. 1–2 with the PD law:
+        // K_pp u_p + K_py u_y = m g l cos θ and K_yp u_p + K_yy u_y = 0, u_y = kp·e_y,
+        // u_p = ff cos 1 + kp·e_p (e = r − y), θ = 1 − e_p. The pitch motor's torque on yaw
+        // leaves a yaw offset; gravity is taken at the settled θ, not at the reference (a
+        // fixed point of e_p, converged in a few iterations).
         let p = TrmsParams::default();
-        let u_p = p.m * p.g * p.l_cm * 1f64.cos() / (p.k_pp - p.k_py * p.k_yp / p.k_yy);
-        let u_y = -p.k_yp * u_p / p.k_yy;
-        let e_p = (u_p - p.gravity_voltage(0.0) * 1f64.cos()) / 40.0;
-        let e_y = u_y / 40.0;
-        assert!((1.0 - traj.angle[0][19_999] - e_p).abs() < 2e-3, "pitch");
-        assert!((1.0 - traj.angle[1][19_999] - e_y).abs() < 2e-3, "yaw");
+        let mut e_p = 0.0f64;
+        for _ in 0..20 {
+            let u_p = p.m * p.g * p.l_cm * (1.0 - e_p).cos() / (p.k_pp - p.k_py * p.k_yp / p.k_yy);
+            e_p = (u_p - p.gravity_voltage(0.0) * 1f64.cos()) / 40.0;
+        }
+        let u_p = p.gravity_voltage(0.0) * 1f64.cos() + 40.0 * e_p;
+        let e_y = -p.k_yp * u_p / p.k_yy / 40.0;
+        // Offsets of 2.3 mrad and 52 mrad; the loop settles on them to within 1e-6 rad (f32
+        // commands and readings).
+        assert!(e_p > 2e-3 && e_y < -0.05, "{e_p} {e_y}");
+        let [pitch, yaw] = [0, 1].map(|i| 1.0 - traj.angle[i][19_999]);
+        assert!(
+            (pitch - e_p).abs() < 1e-6,
+            "pitch offset {pitch}, solved {e_p}"
+        );
+        assert!((yaw - e_y).abs() < 1e-6, "yaw offset {yaw}, solved {e_y}");
         assert_eq!(traj.reference[0][20_000], -1.0);
         // The sine part's rate is the analytic derivative.
         let w = std::f64::consts::TAU * 0.025;

@@ -50,7 +50,10 @@ fn rejected(args: &[&str], expected: &[&str]) {
 
 /// `/dev/zero`, which every Linux machine has (a missing one fails the test, not skips it).
 fn zero() -> &'static str {
-    assert!(Path::new("/dev/zero").exists(), "no /dev/zero on this machine");
+    assert!(
+        Path::new("/dev/zero").exists(),
+        "no /dev/zero on this machine"
+    );
     "/dev/zero"
 }
 

@@ -91,7 +91,13 @@ fn fuzzy_settles_faster_than_lqr_as_the_paper_claims() {
         .unwrap()
         .0;
     for i in 0..2 {
-        assert!(fuzzy.axes[i].settling_time_5 < lqr.axes[i].settling_time_5);
+        // Both must settle: `None < Some(_)` would let a fuzzy run that never settles pass.
+        let settling = |run: &twinrotor_sim::report::RunReport, name: &str| {
+            run.axes[i]
+                .settling_time_5
+                .unwrap_or_else(|| panic!("{name} does not settle on axis {i}"))
+        };
+        assert!(settling(&fuzzy, "fuzzy") < settling(&lqr, "lqr"));
         assert!(fuzzy.axes[i].mse < lqr.axes[i].mse);
     }
 }

@@ -623,9 +623,28 @@ fn controller_steps_fit_the_instruction_budgets() {
     require_qemu();
     let out = run_icount(&build_qemu_bench().unwrap_or_else(|e| panic!("{e}")));
     eprintln!("{out}");
-    // The budgets, both axes per step.
-    assert!(instructions(&out, "fuzzy") <= 1_500, "{out}");
-    assert!(instructions(&out, "dilqr") <= 400, "{out}");
+    // The budgets, both axes per step: fuzzy 1,500 and DILQRC 400 (the goals the controllers
+    // were written to), FF+LQR+PID and CCPIDC 300 (20 % above what they take).
+    for (name, budget) in [
+        ("fuzzy", 1_500),
+        ("lqr", 300),
+        ("dilqr", 400),
+        ("ccpid", 300),
+    ] {
+        assert!(
+            instructions(&out, name) <= budget,
+            "{name} over {budget}: {out}"
+        );
+    }
+    // The figures docs/toolchain.md quotes (§Instruction counts), within 5 %: code placement
+    // moves them by a few instructions (253 → 254, 295 → 298), a change of the code by more.
+    for (name, documented) in [("fuzzy", 998), ("lqr", 257), ("dilqr", 298), ("ccpid", 239)] {
+        let got = instructions(&out, name);
+        assert!(
+            got.abs_diff(documented) * 20 <= documented,
+            "{name}: {got} instructions per step, docs/toolchain.md says {documented}: {out}"
+        );
+    }
     // Calibration of the method against an independent figure: libm's cosf works in soft
     // f64 and takes ~1,200 instructions on the M4F (docs/toolchain.md §Instruction counts).
     let libm = instructions(&out, "libm cos");

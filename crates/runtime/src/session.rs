@@ -47,6 +47,8 @@ pub enum Exit {
     Idle,
     /// The controller's configuration was rejected at start-up: exit code 6.
     Config,
+    /// A bench or self-check build measured a figure outside its bound: exit code 7.
+    Check,
     /// A panic: exit code 101.
     Panic,
 }
@@ -61,6 +63,7 @@ impl Exit {
             Self::Link => 4,
             Self::Idle => 5,
             Self::Config => 6,
+            Self::Check => 7,
             Self::Panic => 101,
         }
     }
@@ -71,7 +74,7 @@ impl Exit {
             Self::Done | Self::StoppedByHost => None,
             Self::Protocol | Self::Link => Some(StopReason::PROTOCOL),
             Self::Idle => Some(StopReason::TIMEOUT),
-            Self::Config | Self::Panic => Some(StopReason::FAULT),
+            Self::Config | Self::Check | Self::Panic => Some(StopReason::FAULT),
         }
     }
 }

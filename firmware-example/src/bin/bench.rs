@@ -101,19 +101,23 @@ impl Clock {
 }
 
 /// Mean instructions per step over the batch (loop overhead removed) and the largest single
-/// step (±40, the tick), of `step`.
-fn measure(
+/// step (±40, the tick), of `step` on `state`; `before_pass` runs (untimed) before each of the
+/// two passes over the inputs, so that both time the same steps from the same state.
+fn measure<T>(
     inputs: &Inputs,
-    mut step: impl FnMut(&Reference, &Measurement) -> [f32; 2],
+    state: &mut T,
+    mut before_pass: impl FnMut(&mut T),
+    mut step: impl FnMut(&mut T, &Reference, &Measurement) -> [f32; 2],
 ) -> (u32, u32) {
     // Baseline: the same loop, the inputs loaded and "used", no step.
     let t0 = Clock::now();
     for (r, m) in inputs {
         black_box((black_box(r), black_box(m)));
     }
+    before_pass(state);
     let t1 = Clock::now();
     for (r, m) in inputs {
-        black_box(step(black_box(r), black_box(m)));
+        black_box(step(state, black_box(r), black_box(m)));
     }
     let t2 = Clock::now();
     let batch = Clock::ticks(t1, t2).saturating_sub(Clock::ticks(t0, t1));
@@ -124,14 +128,29 @@ fn measure(
         let b = Clock::now();
         Clock::ticks(a, b)
     };
+    before_pass(state);
     let mut max = 0;
     for (r, m) in inputs {
         let a = Clock::now();
-        black_box(step(black_box(r), black_box(m)));
+        black_box(step(state, black_box(r), black_box(m)));
         let b = Clock::now();
         max = max.max(Clock::ticks(a, b).saturating_sub(empty));
     }
     (mean, max * INSTRUCTIONS_PER_TICK)
+}
+
+/// [`measure`] of a controller's step, reset before each pass (without it the second pass
+/// would start with a jump from the first pass' last angle and time rejected steps).
+fn measure_controller<C: Controller>(inputs: &Inputs, c: &mut C) -> (u32, u32) {
+    measure(inputs, c, |c| c.reset(), |c, r, m| c.step(r, m).u)
+}
+
+/// [`measure`] of a function without state.
+fn measure_fn(
+    inputs: &Inputs,
+    mut f: impl FnMut(&Reference, &Measurement) -> [f32; 2],
+) -> (u32, u32) {
+    measure(inputs, &mut (), |_| {}, |_, r, m| f(r, m))
 }
 
 fn report(name: &str, (mean, max): (u32, u32), budget: Option<u32>) {
@@ -158,10 +177,6 @@ fn report(name: &str, (mean, max): (u32, u32), budget: Option<u32>) {
     }
 }
 
-fn step_of<C: Controller>(c: &mut C) -> impl FnMut(&Reference, &Measurement) -> [f32; 2] + '_ {
-    move |r, m| c.step(r, m).u
-}
-
 #[entry]
 fn main() -> ! {
     let Some(peripherals) = cortex_m::Peripherals::take() else {
@@ -180,25 +195,25 @@ fn main() -> ! {
     let mut fuzzy = controllers::fuzzy();
     report(
         "fuzzy",
-        measure(&trms, step_of(&mut fuzzy)),
+        measure_controller(&trms, &mut fuzzy),
         Some(FUZZY_BUDGET),
     );
     let Ok(mut lqr) = controllers::lqr() else {
         exit(Exit::Config)
     };
-    report("lqr", measure(&trms, step_of(&mut lqr)), None);
+    report("lqr", measure_controller(&trms, &mut lqr), None);
     let Ok(mut dilqr) = controllers::dilqr() else {
         exit(Exit::Config)
     };
     report(
         "dilqr",
-        measure(&tras, step_of(&mut dilqr)),
+        measure_controller(&tras, &mut dilqr),
         Some(DILQR_BUDGET),
     );
     let Ok(mut ccpid) = controllers::ccpid() else {
         exit(Exit::Config)
     };
-    report("ccpid", measure(&tras, step_of(&mut ccpid)), None);
+    report("ccpid", measure_controller(&tras, &mut ccpid), None);
 
     // RAM of the control state (all of it lives on the stack of `main` in the firmware).
     type Session<C> =
@@ -218,12 +233,12 @@ fn main() -> ! {
     // The feed-forward's cosine, fast and libm, alone.
     report(
         "cos_fast",
-        measure(&trms, |r, _| [math::cos_fast(r.angle[0]), 0.0]),
+        measure_fn(&trms, |r, _| [math::cos_fast(r.angle[0]), 0.0]),
         None,
     );
     report(
         "libm cos",
-        measure(&trms, |r, _| [math::cos(r.angle[0]), 0.0]),
+        measure_fn(&trms, |r, _| [math::cos(r.angle[0]), 0.0]),
         None,
     );
 
@@ -233,7 +248,7 @@ fn main() -> ! {
         use fast_math::*;
         use twinrotor_core::scalar::{Q12_20, Scalar};
         for (name, f) in F32_COSINES {
-            let (mean, _) = measure(&trms, |r, _| [f(r.angle[0]), 0.0]);
+            let (mean, _) = measure_fn(&trms, |r, _| [f(r.angle[0]), 0.0]);
             hprintln!(
                 "fast math f32 cos {:<10} {:>5} instructions/call, max error {} e-9",
                 name,
@@ -242,10 +257,11 @@ fn main() -> ! {
             );
         }
         for (name, f) in Q12_20_COSINES {
-            let (mean, _) = measure(&trms, |r, _| {
+            let (mean, _) = measure_fn(&trms, |r, _| {
                 [f(Q12_20::from_f32(r.angle[0])).to_f32(), 0.0]
             });
-            let (convert, _) = measure(&trms, |r, _| [Q12_20::from_f32(r.angle[0]).to_f32(), 0.0]);
+            let (convert, _) =
+                measure_fn(&trms, |r, _| [Q12_20::from_f32(r.angle[0]).to_f32(), 0.0]);
             hprintln!(
                 "fast math Q12.20 cos {:<7} {:>5} instructions/call ({} with the f32 conversions), max error {} e-9",
                 name,

@@ -91,6 +91,37 @@ fn measure(inputs: &Inputs, mut step: impl FnMut(&Reference, &Measurement) -> [f
     ticks(t1, t2).saturating_sub(ticks(t0, t1)) * INSTRUCTIONS_PER_TICK / STEPS as u32
 }
 
+/// The figures docs/fixed-point.md quotes (§Cost on a Cortex-M0), instructions per step: a
+/// measured step more than 5 % away from its figure fails the bench (code placement moves them
+/// by a few instructions, a change of the code by more). Fuzzy, FF+LQR+PID, DILQRC, CCPIDC;
+/// soft-float `f32` and fixed point.
+const DOCUMENTED: [(&str, u32, u32); 4] = [
+    ("fuzzy", 20_399, 2_614),
+    ("lqr", 7_497, 1_620),
+    ("dilqr", 10_160, 2_396),
+    ("ccpid", 5_851, 1_672),
+];
+
+/// Print `got` against the documented figure of `name` and `arith`; `false` if more than 5 %
+/// off.
+fn within_documented(name: &str, fixed: bool, got: u32) -> bool {
+    let Some(&(_, soft, fix)) = DOCUMENTED.iter().find(|(n, ..)| *n == name) else {
+        return false;
+    };
+    let documented = if fixed { fix } else { soft };
+    let ok = got.abs_diff(documented) * 20 <= documented;
+    if !ok {
+        hprintln!(
+            "bench_m0 FAILED: {} {} {} instructions/step, docs/fixed-point.md says {} (±5 %)",
+            name,
+            if fixed { "fixed" } else { "soft-float" },
+            got,
+            documented
+        );
+    }
+    ok
+}
+
 fn step_of<C: Controller>(c: &mut C) -> impl FnMut(&Reference, &Measurement) -> [f32; 2] + '_ {
     move |r, m| c.step(r, m).u
 }
@@ -113,55 +144,53 @@ fn main() -> ! {
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
     hprintln!("bench_m0 fuzzy fixed      {} instructions/step", fixed);
+    let mut ok = within_documented("fuzzy", false, soft) & within_documented("fuzzy", true, fixed);
     // The state-space and PID controllers: the same code in soft-float `f32` and fixed point,
-    // with the rig file's settings (the firmware's constructors).
+    // with the rig file's settings (the firmware's constructors). A constructor that fails is
+    // a failed bench, not a skipped one.
     let tras = inputs(1.0, 2.0, 2);
-    if let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
+    let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
         twinrotor_firmware::controllers::lqr(),
         twinrotor_firmware::controllers::dilqr(),
         twinrotor_firmware::controllers::ccpid(),
-    ) {
-        hprintln!(
-            "bench_m0 lqr soft-float {} instructions/step",
-            measure(&trms, step_of(&mut lqr))
-        );
-        hprintln!(
-            "bench_m0 dilqr soft-float {} instructions/step",
-            measure(&tras, step_of(&mut dilqr))
-        );
-        hprintln!(
-            "bench_m0 ccpid soft-float {} instructions/step",
-            measure(&tras, step_of(&mut ccpid))
-        );
+    ) else {
+        hprintln!("bench_m0 FAILED: a controller's configuration was rejected");
+        exit(Exit::Config)
+    };
+    for (name, got) in [
+        ("lqr", measure(&trms, step_of(&mut lqr))),
+        ("dilqr", measure(&tras, step_of(&mut dilqr))),
+        ("ccpid", measure(&tras, step_of(&mut ccpid))),
+    ] {
+        hprintln!("bench_m0 {} soft-float {} instructions/step", name, got);
+        ok &= within_documented(name, false, got);
     }
     use twinrotor_firmware::config::{CCPID, DILQR, LQR, TRAS, TRMS};
-    if let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
+    let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
         LqrPid::new_fixed(TRMS.period_s, LQR),
         Dilqr::new_fixed(TRAS.period_s, DILQR),
         CrossCoupledPid::new_fixed(TRAS.period_s, CCPID),
-    ) {
-        hprintln!(
-            "bench_m0 lqr fixed      {} instructions/step",
-            measure(&trms, step_of(&mut lqr))
-        );
-        hprintln!(
-            "bench_m0 dilqr fixed      {} instructions/step",
-            measure(&tras, step_of(&mut dilqr))
-        );
-        hprintln!(
-            "bench_m0 ccpid fixed      {} instructions/step",
-            measure(&tras, step_of(&mut ccpid))
-        );
-        hprintln!(
-            "bench_m0 state bytes: lqr f32 {}, fixed {}; dilqr f32 {}, fixed {}; ccpid f32 {}, fixed {}",
-            size_of::<LqrPid>(),
-            size_of_val(&lqr),
-            size_of::<Dilqr>(),
-            size_of_val(&dilqr),
-            size_of::<CrossCoupledPid>(),
-            size_of_val(&ccpid)
-        );
+    ) else {
+        hprintln!("bench_m0 FAILED: a fixed-point controller's configuration was rejected");
+        exit(Exit::Config)
+    };
+    for (name, got) in [
+        ("lqr", measure(&trms, step_of(&mut lqr))),
+        ("dilqr", measure(&tras, step_of(&mut dilqr))),
+        ("ccpid", measure(&tras, step_of(&mut ccpid))),
+    ] {
+        hprintln!("bench_m0 {} fixed      {} instructions/step", name, got);
+        ok &= within_documented(name, true, got);
     }
+    hprintln!(
+        "bench_m0 state bytes: lqr f32 {}, fixed {}; dilqr f32 {}, fixed {}; ccpid f32 {}, fixed {}",
+        size_of::<LqrPid>(),
+        size_of_val(&lqr),
+        size_of::<Dilqr>(),
+        size_of_val(&dilqr),
+        size_of::<CrossCoupledPid>(),
+        size_of_val(&ccpid)
+    );
     // The controller around a system that costs nothing: input checks, scaling, saturation.
     #[derive(Clone, Copy)]
     struct Zero;
@@ -300,5 +329,9 @@ fn main() -> ! {
         size_of::<FuzzyController>(),
         size_of::<FuzzyController<twinrotor_core::fuzzy::TaskinFixed>>()
     );
+    if !ok {
+        // A figure moved: the docs no longer say what the code costs.
+        exit(Exit::Check)
+    }
     exit(Exit::Done)
 }
