@@ -51,9 +51,10 @@
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };
-use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
+use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Finer, Q6_26, Q12_20, Scalar};
+use crate::signals::{Command, Measurement, Reference};
 
 /// Default bound of each plane's integral action `K_e x_a`, output units: ±250. The integral
 /// action does not only supply the steady input: it also cancels `K x̂`, whose rotor-momentum

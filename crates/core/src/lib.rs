@@ -34,11 +34,13 @@ pub mod math;
 pub mod pid;
 pub mod plausibility;
 pub mod scalar;
+pub mod signals;
 
 #[cfg(test)]
 mod test_support;
 
-pub use controller::{Command, Controller, Measurement, Reference};
+pub use controller::Controller;
 pub use plausibility::{
     AngleSlew, DEFAULT_HOLD_S, Implausible, Inputs, Plausibility, Quantity, Rejection,
 };
+pub use signals::{Command, Measurement, Reference};

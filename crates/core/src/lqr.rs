@@ -42,9 +42,10 @@
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };
-use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
+use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q12_20, Scalar};
+use crate::signals::{Command, Measurement, Reference};
 
 /// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
 ///

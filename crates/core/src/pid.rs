@@ -49,9 +49,10 @@
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
 };
-use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
+use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q8_24, Scalar};
+use crate::signals::{Command, Measurement, Reference};
 
 /// Default bound of each integral term, output units: ±2.5, 2.5 times the normalised input
 /// range (with back-calculation the integral settles at `ū − P + ki e T_t` under saturation,

@@ -34,7 +34,7 @@
 //! assert_eq!(rejection.kind.as_str(), "out of range");
 //! ```
 
-use crate::controller::{Measurement, Reference};
+use crate::signals::{Measurement, Reference};
 
 /// Which input of a control step a value belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,9 +6,10 @@ use super::fixed::TaskinFixed;
 use super::format::{FixedAxis, Float, Format};
 use super::select::clamp;
 use super::taskin::TASKIN_FIS;
-use crate::controller::{Command, Controller, InputGuard, Measurement, Reference};
+use crate::controller::{Controller, InputGuard};
 use crate::lqr::TRMS_LIMITS;
 use crate::plausibility::{Inputs, Plausibility, Rejection};
+use crate::signals::{Command, Measurement, Reference};
 
 /// Scaling of one axis (Taskin 2014, Eq. 4–7, Table 3) and its actuator limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
