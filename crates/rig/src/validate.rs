@@ -313,6 +313,20 @@ fn sanity(rig: &Rig) -> Result<(), RigError> {
         rig.encoder.rate_time_constant_s,
         (0.0, 10.0, " s"),
     )?;
+    // An encoder of 4 counts (one quadrature cycle) to 2²⁴ counts per turn: the firmware turns
+    // counts into angles in `f32`, whose 24-bit significand holds every count of a turn
+    // exactly up to there.
+    let counts: Vec<f64> = rig
+        .encoder
+        .counts_per_rev
+        .iter()
+        .map(|&c| f64::from(c))
+        .collect();
+    each_within(
+        "[encoder] counts_per_rev",
+        &counts,
+        (4.0, 16_777_216.0, " counts per revolution"),
+    )?;
     let p = &rig.plausibility;
     for (key, ranges) in [
         ("[plausibility] angle", &p.angle),

@@ -44,6 +44,12 @@ fn nonsense_is_rejected_naming_the_key_and_range() {
         ),
         (
             PlantKind::Trms,
+            "counts_per_rev",
+            "[4096, 4294967295]",
+            "[encoder] counts_per_rev[1] = 4.294967295e9: outside the range of a lab twin-rotor, [4, 1.6777216e7] counts per revolution",
+        ),
+        (
+            PlantKind::Trms,
             "rate_time_constant_s",
             "100.0",
             "[encoder] rate_time_constant_s = 100: outside the range of a lab twin-rotor, [0, 10] s",
