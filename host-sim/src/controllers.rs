@@ -122,7 +122,7 @@ pub fn build_arith(
     rig: &Rig,
     dt: f64,
 ) -> Result<Box<dyn Controller>, String> {
-    let plant: PlantKind = rig.kind().into();
+    let plant: PlantKind = rig.kind();
     if kind.plant() != plant {
         return Err(format!(
             "controller '{}' is designed for the {}, not the {}",

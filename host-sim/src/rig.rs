@@ -25,7 +25,7 @@ impl RigArg {
     pub fn kind(&self) -> Result<Option<PlantKind>, String> {
         self.rig
             .as_deref()
-            .map(|path| Ok(read(path)?.kind().into()))
+            .map(|path| Ok(read(path)?.kind()))
             .transpose()
     }
 
@@ -53,7 +53,7 @@ pub fn load(plant: PlantKind, path: Option<&Path>) -> Result<Rig, String> {
 
 /// An error unless `rig` describes `plant` (`what` names the rig in the message).
 pub fn check_kind(rig: &Rig, plant: PlantKind, what: &str) -> Result<(), String> {
-    let kind: PlantKind = rig.kind().into();
+    let kind: PlantKind = rig.kind();
     if kind == plant {
         Ok(())
     } else {
@@ -68,7 +68,7 @@ pub fn check_kind(rig: &Rig, plant: PlantKind, what: &str) -> Result<(), String>
 
 /// The paper's rig of `plant`.
 pub fn paper(plant: PlantKind) -> Rig {
-    Rig::paper(plant.into())
+    Rig::paper(plant)
 }
 
 /// The TRMS model of a TRMS rig.
@@ -89,30 +89,12 @@ pub fn tras(rig: &Rig, decoupled: bool) -> Result<Tras, String> {
     Ok(Tras::new(params))
 }
 
-impl From<twinrotor_rig::PlantKind> for PlantKind {
-    fn from(kind: twinrotor_rig::PlantKind) -> Self {
-        match kind {
-            twinrotor_rig::PlantKind::Trms => Self::Trms,
-            twinrotor_rig::PlantKind::Tras => Self::Tras,
-        }
-    }
-}
-
-impl From<PlantKind> for twinrotor_rig::PlantKind {
-    fn from(kind: PlantKind) -> Self {
-        match kind {
-            PlantKind::Trms => Self::Trms,
-            PlantKind::Tras => Self::Tras,
-        }
-    }
-}
-
 /// `rig` with the tuned values of `params` written into its controller table (`[fuzzy]`,
 /// `[lqr]`, `[dilqr]` or `[ccpid]`), as `export` writes it: what is not tuned stays the rig's.
 /// `f32` settings are stored as the shortest decimal that reads back to the same `f32`
 /// (`twinrotor_rig::codegen::f32_in_file`), so the firmware compiles exactly the tuned values.
 pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
-    let plant: PlantKind = rig.kind().into();
+    let plant: PlantKind = rig.kind();
     check_kind(
         rig,
         params.controller.plant(),
@@ -158,7 +140,7 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
     }
     // Through the file format once more: the result is validated like any rig file.
     let checked = Rig::from_toml(&out.to_toml()).map_err(String::from)?;
-    debug_assert_eq!(checked.kind(), plant.into());
+    debug_assert_eq!(checked.kind(), plant);
     Ok(checked)
 }
 
@@ -167,6 +149,6 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
 pub fn original_text(plant: PlantKind, path: Option<&Path>) -> Result<String, String> {
     match path {
         Some(path) => Rig::read_text(path).map_err(String::from),
-        None => Ok(twinrotor_rig::paper_text(plant.into()).to_string()),
+        None => Ok(twinrotor_rig::paper_text(plant).to_string()),
     }
 }

@@ -180,7 +180,7 @@ impl PlantModel {
 
     /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
     pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
-        Ok(match rig.kind().into() {
+        Ok(match rig.kind() {
             PlantKind::Trms if decoupled => {
                 return Err("--decoupled applies to the tras only".into());
             }

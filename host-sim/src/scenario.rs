@@ -2,75 +2,42 @@
 
 use crate::signal::Signal;
 
-/// Which plant model a scenario runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlantKind {
-    /// TRMS / 2-DOF helicopter (Taskin 2014), inputs in volts, default period 1 ms.
-    Trms,
-    /// INTECO TRAS (Al-Haddad & Wahid), inputs normalised, default period 10 ms.
-    Tras,
-}
+pub use twinrotor_rig::PlantKind;
 
-impl PlantKind {
-    /// Command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Trms => "trms",
-            Self::Tras => "tras",
-        }
-    }
-
-    /// Axis names in input order (as in the JSON output).
-    pub fn axes(self) -> [&'static str; 2] {
-        match self {
-            Self::Trms => ["pitch", "yaw"],
-            Self::Tras => ["horizontal", "vertical"],
-        }
-    }
-
-    /// Unit of the plant's inputs (commands, disturbances, IAC and TV): volts on the TRMS,
-    /// normalised `[-1, 1]` on the TRAS (±24 V on the rig).
-    pub fn input_unit(self) -> &'static str {
-        match self {
-            Self::Trms => "V",
-            Self::Tras => "normalised",
-        }
-    }
-
+/// What the simulator chooses per plant kind when the user does not: the control period, its
+/// upper bound and the scenario.
+pub trait PlantDefaults {
     /// Default control period: the paper's rig's `[control] period_s` (1 ms for the TRMS,
     /// Taskin; 10 ms for the TRAS, the paper's fixed step).
-    pub fn default_dt(self) -> f64 {
-        crate::rig::paper(self).control.period_s
-    }
+    fn default_dt(self) -> f64;
 
     /// Longest meaningful control period, s: half the plant's fastest open-loop time
     /// constant, beyond which its dynamics change more within one period than a sampled
     /// controller can act on (and one RK4 step per period stops resolving them). TRMS: pitch
     /// `(J_p + m l²)/B_p ≈ 0.108 s` → 0.05 s. TRAS: the tail rotor, `1/5.68 ≈ 0.176 s`
     /// (Eq. 11's `A33`) → 0.08 s.
-    pub fn max_dt(self) -> f64 {
+    fn max_dt(self) -> f64;
+
+    /// The scenario run when none is named.
+    fn default_scenario(self) -> &'static str;
+}
+
+impl PlantDefaults for PlantKind {
+    fn default_dt(self) -> f64 {
+        crate::rig::paper(self).control.period_s
+    }
+
+    fn max_dt(self) -> f64 {
         match self {
             Self::Trms => 0.05,
             Self::Tras => 0.08,
         }
     }
 
-    /// The scenario run when none is named.
-    pub fn default_scenario(self) -> &'static str {
+    fn default_scenario(self) -> &'static str {
         match self {
             Self::Trms => "taskin-case1",
             Self::Tras => "tras-step",
-        }
-    }
-}
-
-impl std::str::FromStr for PlantKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "trms" => Ok(Self::Trms),
-            "tras" => Ok(Self::Tras),
-            _ => Err(format!("unknown plant '{s}' (expected trms or tras)")),
         }
     }
 }

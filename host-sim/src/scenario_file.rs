@@ -32,6 +32,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::metrics::Window;
+use crate::scenario::PlantDefaults as _;
 use crate::scenario::{self, PlantKind, Scenario};
 use crate::signal::Signal;
 

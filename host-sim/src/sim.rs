@@ -17,6 +17,7 @@ use twinrotor_plant::{Plant, step_zoh};
 
 use crate::faults::Injector;
 use crate::metrics::AxisSeries;
+use crate::scenario::PlantDefaults as _;
 use crate::scenario::{PlantKind, Scenario, TickSignals};
 
 /// Most control ticks of one run (10⁸: about a day of the TRMS at 1 kHz; at ≈ 0.3 µs per tick

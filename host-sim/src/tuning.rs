@@ -1027,7 +1027,7 @@ pub fn controller_from_params_on(
     dt: Option<f64>,
 ) -> Result<Box<dyn Controller>, String> {
     let params = TunedParams::from_json(text)?;
-    let plant: PlantKind = rig.kind().into();
+    let plant: PlantKind = rig.kind();
     if params.controller.plant() != plant {
         return Err(format!(
             "the tuned controller '{}' is for the {}, not the {}",

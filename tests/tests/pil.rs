@@ -25,7 +25,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use twinrotor_link::{ArmState, Faults, MAX_FRAME_LEN, Message, StatusReason, StopReason, encode};
-use twinrotor_rig::{PlantKind as RigKind, Rig, paper_text};
+use twinrotor_rig::{PlantKind, Rig, paper_text};
 use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::pil::firmware::{
     Board, build_qemu_bench, build_qemu_firmware, build_qemu_firmware_from, build_qemu_firmware_on,
@@ -44,7 +44,7 @@ fn elf(kind: ControllerKind) -> PathBuf {
 
 /// The closed-loop scenarios of `plant`: the papers' and the closed-loop identification
 /// experiments.
-fn closed_loop(plant: twinrotor_sim::scenario::PlantKind) -> Vec<scenario::Scenario> {
+fn closed_loop(plant: PlantKind) -> Vec<scenario::Scenario> {
     let scenarios: Vec<_> = scenario::all()
         .into_iter()
         .filter(|s| s.plant == plant && s.command.is_none())
@@ -716,12 +716,12 @@ fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, file: &
 fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
     // A user's TRMS: 8 % heavier, coarser pitch encoder, tighter amplifier limit and a slower
     // rate filter, written over the paper's file as `identify`/`export` write rigs.
-    let mut rig = Rig::paper(RigKind::Trms).with_plant("m", 1.5).unwrap();
+    let mut rig = Rig::paper(PlantKind::Trms).with_plant("m", 1.5).unwrap();
     rig.encoder.counts_per_rev = [2048, 4096];
     rig.encoder.rate_time_constant_s = 0.03;
     rig.actuator.limits = [20.0, 15.0];
     let file = scratch("heavier-trms.toml");
-    std::fs::write(&file, rig.update_toml(paper_text(RigKind::Trms)).unwrap()).unwrap();
+    std::fs::write(&file, rig.update_toml(paper_text(PlantKind::Trms)).unwrap()).unwrap();
     let rig = Rig::read(&file).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(rig.plant_get("m"), Ok(1.5));
     // The suite's copy of that file is the one built (by build-all.sh) and run.
@@ -740,7 +740,7 @@ fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
 fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
     // A user's TRAS (stronger coupling, heavier beam, DILQRC designed on its linearised model)
     // and tuned weights, through `export` into the rig file the firmware build reads.
-    let start = Rig::paper(RigKind::Tras)
+    let start = Rig::paper(PlantKind::Tras)
         .with_plant_scaled("k_vh", 1.2)
         .and_then(|r| r.with_plant_scaled("j_v", 1.1))
         .unwrap();
@@ -751,7 +751,7 @@ fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
     let start_file = scratch("start-tras.toml");
     std::fs::write(
         &start_file,
-        start.update_toml(paper_text(RigKind::Tras)).unwrap(),
+        start.update_toml(paper_text(PlantKind::Tras)).unwrap(),
     )
     .unwrap();
     let tuned = scratch("tuned-dilqr.json");

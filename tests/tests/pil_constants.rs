@@ -5,8 +5,9 @@
 //! (`tests/tests/pil.rs`) then run the built firmware against the host bit for bit.
 
 use twinrotor_plant::Plant;
-use twinrotor_rig::{PlantKind as RigKind, Rig, codegen};
+use twinrotor_rig::{Rig, codegen};
 use twinrotor_sim::pil::{firmware_rig, runtime_rig};
+use twinrotor_sim::scenario::PlantDefaults as _;
 use twinrotor_sim::scenario::PlantKind;
 
 #[test]
@@ -41,7 +42,7 @@ fn firmware_rig_constants_fit_the_host_plants() {
 fn generated_rig_constants_hold_the_rig_files_values() {
     // A rig unlike the papers': every constant changed, so a value taken from anywhere but the
     // file would show.
-    let text = twinrotor_rig::paper_text(RigKind::Trms)
+    let text = twinrotor_rig::paper_text(PlantKind::Trms)
         .replace("period_s = 0.001", "period_s = 0.002")
         .replace(
             "counts_per_rev = [4096, 8192]",

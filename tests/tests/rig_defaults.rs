@@ -7,14 +7,14 @@ use twinrotor_design::DilqrTuning;
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::{PlantKind, Rig};
 use twinrotor_sim::pil::firmware_rig;
-use twinrotor_sim::scenario::PlantKind as HostPlant;
+use twinrotor_sim::scenario::PlantDefaults as _;
 
 #[test]
 fn the_runtime_constants_equal_the_paper_rig_files() {
     // `twinrotor_runtime::{TRMS, TRAS}` serve the runtime's own unit tests; the firmware
     // compiles the constants its build script generates from the rig files.
-    assert_eq!(firmware_rig(HostPlant::Trms), twinrotor_runtime::TRMS);
-    assert_eq!(firmware_rig(HostPlant::Tras), twinrotor_runtime::TRAS);
+    assert_eq!(firmware_rig(PlantKind::Trms), twinrotor_runtime::TRMS);
+    assert_eq!(firmware_rig(PlantKind::Tras), twinrotor_runtime::TRAS);
 }
 
 #[test]
@@ -33,10 +33,9 @@ fn the_design_crates_table2_equals_the_tras_rig_file() {
 
 #[test]
 fn the_host_default_periods_are_the_rig_files() {
-    assert_eq!(HostPlant::Trms.default_dt(), 0.001);
-    assert_eq!(HostPlant::Tras.default_dt(), 0.01);
+    assert_eq!(PlantKind::Trms.default_dt(), 0.001);
+    assert_eq!(PlantKind::Tras.default_dt(), 0.01);
     for kind in PlantKind::ALL {
-        let host: HostPlant = kind.into();
-        assert_eq!(host.default_dt(), Rig::paper(kind).control.period_s);
+        assert_eq!(kind.default_dt(), Rig::paper(kind).control.period_s);
     }
 }

@@ -21,11 +21,39 @@ impl PlantKind {
     /// Both kinds.
     pub const ALL: [Self; 2] = [Self::Trms, Self::Tras];
 
-    /// The name in a rig file: `"trms"` or `"tras"`.
+    /// The name in a rig file and on the command line: `"trms"` or `"tras"`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Trms => "trms",
             Self::Tras => "tras",
+        }
+    }
+
+    /// Axis names in input order (as in the simulator's JSON output).
+    pub fn axes(self) -> [&'static str; 2] {
+        match self {
+            Self::Trms => ["pitch", "yaw"],
+            Self::Tras => ["horizontal", "vertical"],
+        }
+    }
+
+    /// Unit of the plant's inputs (commands, disturbances, IAC and TV): volts on the TRMS,
+    /// normalised `[-1, 1]` on the TRAS (±24 V on the rig).
+    pub fn input_unit(self) -> &'static str {
+        match self {
+            Self::Trms => "V",
+            Self::Tras => "normalised",
+        }
+    }
+}
+
+impl std::str::FromStr for PlantKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "trms" => Ok(Self::Trms),
+            "tras" => Ok(Self::Tras),
+            _ => Err(format!("unknown plant '{s}' (expected trms or tras)")),
         }
     }
 }

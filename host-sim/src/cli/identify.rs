@@ -142,7 +142,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
 
 /// The plant kind and model of a rig.
 fn model_of(rig: &Rig) -> Result<(PlantKind, PlantModel), String> {
-    Ok((rig.kind().into(), PlantModel::of_rig(rig, false)?))
+    Ok((rig.kind(), PlantModel::of_rig(rig, false)?))
 }
 
 /// The start value of a key as printed: the number of a scalar, `curve` for a rotor curve.

@@ -12,6 +12,7 @@ use std::path::Path;
 
 use twinrotor_rig::bounded::Lines;
 
+use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
 /// Most rows of a log (500 s at the TRMS's 1 kHz): the fit keeps a Jacobian of 2 × rows ×

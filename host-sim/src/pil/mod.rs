@@ -32,6 +32,7 @@ pub mod target;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use crate::scenario::PlantDefaults as _;
 use twinrotor_link::Faults;
 use twinrotor_rig::Rig;
 

@@ -18,6 +18,7 @@ use twinrotor_runtime::{
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::{self, Arith, ControllerKind};
+use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
 /// The firmware's constants of a plant's paper rig (what the firmware compiles when no

@@ -18,6 +18,7 @@ use crate::metrics::{AxisSeries, Window, axis_metrics};
 use crate::report::axis_metrics_of;
 use crate::run::{RunOptions, run};
 use crate::scenario;
+use crate::scenario::PlantDefaults as _;
 use crate::sim::{SimConfig, Trajectory, simulate};
 
 /// Everything the reasons quote.
