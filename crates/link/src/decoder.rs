@@ -6,6 +6,18 @@ use heapless::Vec;
 use crate::{LinkError, MAX_DECODED_LEN, Message, frame::parse_decoded};
 
 /// A decoder that accepts every message of this protocol.
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, MAX_FRAME_LEN, Message, encode};
+///
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&Message::Disarm, &mut buf)?;
+/// let mut decoder = FrameDecoder::new();
+/// let (last, rest) = frame.split_last().unwrap();
+/// assert!(rest.iter().all(|&b| decoder.push(b).is_none()));
+/// assert_eq!(decoder.push(*last), Some(Ok(Message::Disarm)));
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 pub type FrameDecoder = Decoder<MAX_DECODED_LEN>;
 
 /// Streaming decoder for a byte stream of frames.
@@ -18,6 +30,18 @@ pub type FrameDecoder = Decoder<MAX_DECODED_LEN>;
 /// Empty frames (two delimiters in a row) produce nothing, so a sender may emit a delimiter
 /// first to flush a partial frame at the receiver. Whatever happens, decoding resumes with
 /// the frame after the next delimiter.
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, LinkError, MAX_FRAME_LEN, Message, encode};
+///
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let mut stream = encode(&Message::Disarm, &mut buf)?.to_vec();
+/// stream[1] ^= 0x04; // a bit flipped in transit
+/// stream.extend_from_slice(encode(&Message::Disarm, &mut buf)?);
+/// let results: Vec<_> = FrameDecoder::new().push_slice(&stream).collect();
+/// assert_eq!(results, [Err(LinkError::BadCrc), Ok(Message::Disarm)]);
+/// # Ok::<(), LinkError>(())
+/// ```
 #[derive(Debug)]
 pub struct Decoder<const N: usize> {
     cobs: DecoderState,
@@ -93,6 +117,19 @@ impl<const N: usize> Decoder<N> {
 }
 
 /// Iterator over the frame results of a slice, from [`Decoder::push_slice`].
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, MAX_FRAME_LEN, Message, encode};
+///
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&Message::Disarm, &mut buf)?;
+/// let stream = [frame, frame].concat();
+/// let mut decoder = FrameDecoder::new();
+/// let mut frames = decoder.push_slice(&stream);
+/// assert_eq!(frames.next(), Some(Ok(Message::Disarm)));
+/// assert_eq!(frames.remainder(), frame); // the second frame is not pushed yet
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 #[derive(Debug)]
 pub struct Frames<'d, 'b, const N: usize> {
     decoder: &'d mut Decoder<N>,

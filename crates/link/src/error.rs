@@ -1,6 +1,16 @@
 //! Everything that can go wrong on the link, one variant per cause.
 
 /// Why a frame was not encoded or not accepted.
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, LinkError};
+///
+/// // A lone byte and a delimiter: too short to hold a tag and the CRC.
+/// let result = FrameDecoder::new().push_slice(&[0x02, 0x07, 0x00]).next();
+/// assert_eq!(result, Some(Err(LinkError::Truncated)));
+/// let gap = LinkError::SequenceGap { expected: 5, received: 9 };
+/// assert_eq!(gap.to_string(), "sequence gap: expected 5, received 9");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum LinkError {

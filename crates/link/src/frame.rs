@@ -3,6 +3,15 @@
 use crate::{LinkError, MAX_PAYLOAD_LEN, Message, message::MESSAGE_KINDS};
 
 /// The frame delimiter. COBS guarantees it appears nowhere else in a frame.
+///
+/// ```
+/// use twinrotor_link::{DELIMITER, MAX_FRAME_LEN, Message, encode};
+///
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&Message::Disarm, &mut buf)?;
+/// assert_eq!(frame.iter().position(|&b| b == DELIMITER), Some(frame.len() - 1));
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 pub const DELIMITER: u8 = 0x00;
 
 /// CRC-16/IBM-3740 (a.k.a. CRC-16/CCITT-FALSE): poly 0x1021, init 0xFFFF, not reflected,
@@ -14,13 +23,33 @@ pub const DELIMITER: u8 = 0x00;
 const CRC: crc::Crc<u16> = crc::Crc::<u16>::new(&crc::CRC_16_IBM_3740);
 
 /// Bytes of CRC at the end of a decoded frame.
+///
+/// ```
+/// use twinrotor_link::{CRC_LEN, MAX_DECODED_LEN, MAX_PAYLOAD_LEN};
+/// assert_eq!(MAX_DECODED_LEN, MAX_PAYLOAD_LEN + CRC_LEN);
+/// ```
 pub const CRC_LEN: usize = 2;
 
 /// Longest decoded frame (postcard payload + CRC): the decoder capacity that accepts every
 /// message, see [`crate::FrameDecoder`].
 pub const MAX_DECODED_LEN: usize = MAX_PAYLOAD_LEN + CRC_LEN;
 
-/// Longest frame on the wire, delimiter included: the buffer size for [`encode`].
+/// Longest frame on the wire, bytes, delimiter included: the buffer size for [`encode`].
+///
+/// ```
+/// use twinrotor_link::{MAX_FRAME_LEN, Message, encode};
+///
+/// let longest = Message::Measurement {
+///     seq: u32::MAX,
+///     time_us: u64::MAX,
+///     counts: [i32::MIN; 2],
+///     reference: [0.0; 2],
+///     reference_rate: [0.0; 2],
+/// };
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// assert_eq!(encode(&longest, &mut buf)?.len(), MAX_FRAME_LEN);
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 pub const MAX_FRAME_LEN: usize = cobs::max_encoding_length(MAX_DECODED_LEN) + 1;
 
 /// Encode `msg` as one frame into `out`; returns the frame, delimiter included.
@@ -28,6 +57,16 @@ pub const MAX_FRAME_LEN: usize = cobs::max_encoding_length(MAX_DECODED_LEN) + 1;
 /// # Errors
 /// [`LinkError::BufferTooSmall`] if `out` is shorter than the frame; an `out` of
 /// [`MAX_FRAME_LEN`] bytes always suffices.
+///
+/// ```
+/// use twinrotor_link::{LinkError, Message, StopReason, encode};
+///
+/// let stop = Message::Stop { reason: StopReason::DONE };
+/// let mut buf = [0u8; 6];
+/// assert_eq!(encode(&stop, &mut buf)?.len(), 6);
+/// assert_eq!(encode(&stop, &mut buf[..5]), Err(LinkError::BufferTooSmall));
+/// # Ok::<(), LinkError>(())
+/// ```
 pub fn encode<'a>(msg: &Message, out: &'a mut [u8]) -> Result<&'a [u8], LinkError> {
     // MAX_DECODED_LEN fits every message, so these `BufferTooSmall`s cannot happen.
     let mut decoded = [0u8; MAX_DECODED_LEN];

@@ -7,9 +7,32 @@
 use serde::{Deserialize, Serialize};
 
 /// Version of this protocol, sent in [`Message::Hello`]. Bump it on any change of [`Message`].
+///
+/// ```
+/// use twinrotor_link::PROTOCOL_VERSION;
+/// // Version 3 added the measured angles to `Command`.
+/// assert_eq!(PROTOCOL_VERSION, 3);
+/// ```
 pub const PROTOCOL_VERSION: u16 = 3;
 
 /// One message between firmware and host plant.
+///
+/// ```
+/// use twinrotor_link::{Faults, FrameDecoder, MAX_FRAME_LEN, Message, encode};
+///
+/// let command = Message::Command {
+///     seq: 7,
+///     u: [12.4, -0.5],
+///     faults: Faults::SATURATED,
+///     angle: [0.1, 0.0],
+/// };
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&command, &mut buf)?;
+/// let decoded = FrameDecoder::new().push_slice(frame).next();
+/// assert_eq!(decoded, Some(Ok(command)));
+/// assert_eq!(command.seq(), Some(7));
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Message {
@@ -86,6 +109,11 @@ pub enum Message {
 
 impl Message {
     /// The sequence number of a [`Message::Measurement`] or [`Message::Command`].
+    ///
+    /// ```
+    /// use twinrotor_link::Message;
+    /// assert_eq!(Message::Disarm.seq(), None);
+    /// ```
     pub const fn seq(&self) -> Option<u32> {
         match self {
             Self::Measurement { seq, .. } | Self::Command { seq, .. } => Some(*seq),
@@ -103,6 +131,22 @@ impl Message {
 pub(crate) const MESSAGE_KINDS: u32 = 7;
 
 /// The controller running on the firmware. Wire: varint variant index in declaration order.
+///
+/// ```
+/// use twinrotor_link::{ControllerId, FrameDecoder, MAX_FRAME_LEN, Message, encode};
+///
+/// let hello = Message::Hello {
+///     protocol_version: 3,
+///     controller: ControllerId::Dilqr,
+///     period_us: 10_000,
+/// };
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&hello, &mut buf)?;
+/// let Some(Ok(Message::Hello { controller, .. })) = FrameDecoder::new().push_slice(frame).next()
+/// else { panic!("not a Hello") };
+/// assert_eq!(controller, ControllerId::Dilqr);
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ControllerId {
@@ -119,6 +163,16 @@ pub enum ControllerId {
 /// Fault flags of a [`Message::Command`] (one byte on the wire).
 ///
 /// Unknown bits are kept as received, so a host can report flags from a newer firmware.
+///
+/// ```
+/// use twinrotor_link::Faults;
+///
+/// let mut faults = Faults::SATURATED | Faults::SEQUENCE;
+/// assert_eq!(faults.bits(), 0b1010);
+/// assert!(faults.contains(Faults::SEQUENCE) && !faults.contains(Faults::LINK));
+/// faults |= Faults::from_bits(0x80); // a newer firmware's flag is kept
+/// assert_eq!(faults.bits(), 0x8A);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[serde(transparent)]
@@ -200,6 +254,13 @@ impl core::ops::BitOrAssign for Faults {
 }
 
 /// Why a run ended, carried by [`Message::Stop`] (one byte on the wire; unknown codes kept).
+///
+/// ```
+/// use twinrotor_link::StopReason;
+///
+/// assert_eq!(StopReason::from_code(2), StopReason::TIMEOUT);
+/// assert_eq!(StopReason::from_code(200).code(), 200);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[serde(transparent)]
@@ -229,6 +290,21 @@ impl StopReason {
 }
 
 /// The firmware's arming state (see the runtime's arming state machine).
+///
+/// ```
+/// use twinrotor_link::{ArmState, FrameDecoder, MAX_FRAME_LEN, Message, StatusReason, encode};
+///
+/// let status = Message::Status {
+///     state: ArmState::Failsafe,
+///     reason: StatusReason::LINK_LOST,
+///     valid_readings: 0,
+/// };
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let frame = encode(&status, &mut buf)?;
+/// assert_eq!(frame.len(), 8);
+/// assert_eq!(FrameDecoder::new().push_slice(frame).next(), Some(Ok(status)));
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ArmState {
@@ -241,6 +317,14 @@ pub enum ArmState {
 }
 
 /// Why the firmware is in its [`ArmState`] (one byte on the wire; unknown codes kept).
+///
+/// ```
+/// use twinrotor_link::StatusReason;
+///
+/// assert_eq!(StatusReason::from_code(4), StatusReason::CHECKSUM_MISMATCH);
+/// assert_eq!(StatusReason::CHECKSUM_MISMATCH.as_str(), "rig/gains checksum mismatch");
+/// assert_eq!(StatusReason::from_code(99).as_str(), "unknown");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[serde(transparent)]
@@ -315,7 +399,16 @@ const fn max(a: usize, b: usize) -> usize {
     if a > b { a } else { b }
 }
 
-/// Longest postcard encoding of any [`Message`] (a `Measurement` with maximal varints).
+/// Longest postcard encoding of any [`Message`], bytes (a `Measurement` with maximal
+/// varints).
+///
+/// ```
+/// use twinrotor_link::{CRC_LEN, MAX_FRAME_LEN, MAX_PAYLOAD_LEN};
+///
+/// assert_eq!(MAX_PAYLOAD_LEN, 42);
+/// // One COBS code byte and the delimiter on top of payload and CRC.
+/// assert_eq!(MAX_FRAME_LEN, MAX_PAYLOAD_LEN + CRC_LEN + 2);
+/// ```
 pub const MAX_PAYLOAD_LEN: usize = max(
     max(max(HELLO_MAX, MEASUREMENT_MAX), max(COMMAND_MAX, STOP_MAX)),
     max(max(ARM_MAX, TAG), STATUS_MAX),

@@ -7,6 +7,16 @@ use crate::LinkError;
 ///
 /// The first number is accepted as it comes. After a gap the check resynchronises on the
 /// number received, so one burst of lost frames is reported once.
+///
+/// ```
+/// use twinrotor_link::{LinkError, SequenceCheck};
+///
+/// let mut check = SequenceCheck::new();
+/// assert_eq!(check.check(u32::MAX), Ok(()));
+/// assert_eq!(check.check(0), Ok(())); // wraps
+/// assert_eq!(check.check(3), Err(LinkError::SequenceGap { expected: 1, received: 3 }));
+/// assert_eq!(check.check(4), Ok(())); // resynchronised on 3
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct SequenceCheck {
