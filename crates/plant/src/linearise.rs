@@ -3,6 +3,15 @@
 use crate::model::Plant;
 
 /// Jacobians of a plant at an operating point.
+///
+/// ```
+/// use twinrotor_plant::{Tras, TrasParams, linearise};
+///
+/// // TRAS at rest: gravity pulls the beam back (`∂ẋ5/∂x4 = g_sin < 0`), a stable pendulum.
+/// let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+/// let g_sin = TrasParams::default().gravity[1];
+/// assert!(g_sin < 0.0 && (lin.a[4][3] - g_sin).abs() < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Linearisation<const N: usize> {
     /// `A[i][j] = ∂f_i/∂x_j`.
@@ -11,13 +20,20 @@ pub struct Linearisation<const N: usize> {
     pub b: [[f64; 2]; N],
 }
 
-/// Jacobians of `plant` at `(x0, u0)` (zero disturbance) by central differences.
+/// Jacobians of `plant` at `(x0, u0)` (zero disturbance) by central differences with step
+/// `1e-6 · max(1, |v|)` per variable (the step and its error: `docs/architecture.md`
+/// §Numerics).
 ///
-/// The step for each variable is `1e-6 · max(1, |v|)`: the truncation error of a central
-/// difference is `O(h²)` (≈1e-12 relative here) and the rounding error `O(ε/h)` (≈1e-10).
-/// Central differences need the derivative to be smooth at the point; the `|ω|` friction terms
-/// of the TRAS are not differentiable at `ω = 0` but are multiplied by `Ω = 0` there, so the
-/// symmetric quotient is exact.
+/// ```
+/// use twinrotor_plant::{Trms, TrmsParams, linearise};
+///
+/// // Hover at θ = 0: pitch damping −B_p/(J_p + m l²) (appendix (a.5)), 1/s.
+/// let p = TrmsParams::default();
+/// let lin = linearise(&Trms::new(p), &[0.0; 4], &[0.0; 2]);
+/// let j_pitch = p.inertias(0.0)[0];
+/// assert!((lin.a[2][2] + p.b_p / j_pitch).abs() < 1e-6);
+/// assert!((lin.b[2][0] - p.k_pp / j_pitch).abs() < 1e-6);
+/// ```
 pub fn linearise<const N: usize, P: Plant<N>>(
     plant: &P,
     x0: &[f64; N],

@@ -6,6 +6,17 @@ use core::f64::consts::TAU;
 ///
 /// Inputs are in the rig's units (TRMS: volts, TRAS: normalised `[-1, 1]`); the plant applies its
 /// own actuator limits, so `derivative` is defined for any finite input.
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms};
+///
+/// let trms = Trms::default();
+/// // ±24 V / ±15 V amplifiers; a NaN command drives 0 V.
+/// assert_eq!(trms.actuator(&[30.0, f64::NAN], &[0.0; 2]), [24.0, 0.0]);
+/// // A quarter turn of pitch on the 4096-count encoder.
+/// let x = [core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+/// assert_eq!(trms.encoder_counts(&x), [1024, 0]);
+/// ```
 pub trait Plant<const N: usize> {
     /// Names of the two controlled axes, in input order (TRMS `pitch`, `yaw`).
     const AXES: [&'static str; 2];

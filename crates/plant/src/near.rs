@@ -8,9 +8,27 @@
 /// The largest offset from the anchor served by the series, rad: there the first omitted terms
 /// (`δ⁹/9!` of `sin δ`, `δ¹⁰/10!` of `cos δ`) are below `3·10⁻¹⁸` relative to `sin δ` and
 /// `10⁻²¹` absolute, far below an `f64` ulp of the result. Further offsets go to `libm`.
+///
+/// ```
+/// use twinrotor_plant::near::{SERIES_REACH, SinCosNear};
+///
+/// // Beyond the reach, the values are `libm`'s bit for bit.
+/// let far = 0.3 + 2.0 * SERIES_REACH;
+/// assert_eq!(SinCosNear::new(0.3).at(far), libm::sincos(far));
+/// ```
 pub const SERIES_REACH: f64 = 1.0 / 32.0;
 
 /// An anchor angle `θ₀` with its sine and cosine.
+///
+/// ```
+/// use twinrotor_plant::near::SinCosNear;
+///
+/// let near = SinCosNear::new(0.7);
+/// let (s, c) = near.at(0.703); // 3 mrad on: the series, not libm
+/// let (s_ref, c_ref) = libm::sincos(0.703);
+/// assert!((s - s_ref).abs() <= 2.0 * f64::EPSILON && (c - c_ref).abs() <= 2.0 * f64::EPSILON);
+/// assert_eq!(near.anchor(), libm::sincos(0.7));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SinCosNear {
     theta: f64,

@@ -4,6 +4,16 @@ use crate::model::Plant;
 
 /// One classical RK4 step of length `h` with the input held constant over the step
 /// ([`Plant::rk4_step`]: the plant's own, which may share work between the four stages).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms, TrmsParams, rk4_step};
+///
+/// // Held at the gravity voltage, the beam at θ = 0 stays (1 ms step).
+/// let trms = Trms::default();
+/// let u = [TrmsParams::default().gravity_voltage(0.0), 0.0];
+/// let x = rk4_step(&trms, &[0.0; 4], &u, &[0.0; 2], 1e-3);
+/// assert!(x[0].abs() < 1e-12 && trms.rates(&x)[0].abs() < 1e-9);
+/// ```
 pub fn rk4_step<const N: usize, P: Plant<N>>(
     plant: &P,
     x: &[f64; N],
@@ -16,6 +26,20 @@ pub fn rk4_step<const N: usize, P: Plant<N>>(
 
 /// The right-hand side `ẋ = f(x)` of one RK4 step, with whatever the step holds fixed (the
 /// input, values shared by its stages) inside.
+///
+/// ```
+/// use twinrotor_plant::rk4::{Stages, rk4};
+///
+/// struct Decay; // ẋ = −x
+/// impl Stages<1> for Decay {
+///     fn derivative(&self, x: &[f64; 1]) -> [f64; 1] {
+///         [-x[0]]
+///     }
+/// }
+/// // One step of 0.1 s: RK4's local error is about h⁵/120.
+/// let x = rk4(&[1.0], 0.1, &Decay);
+/// assert!((x[0] - (-0.1f64).exp()).abs() < 1e-7);
+/// ```
 pub trait Stages<const N: usize> {
     /// `f(x)` at one stage.
     fn derivative(&self, x: &[f64; N]) -> [f64; N];
@@ -29,7 +53,7 @@ pub trait Stages<const N: usize> {
 }
 
 /// One classical RK4 step of length `h` of `ẋ = f(x)` from `x`: `f` is evaluated at the four
-/// stages in order (at `x` itself first).
+/// stages in order (at `x` itself first). Example: [`Stages`].
 #[inline(always)]
 pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: &impl Stages<N>) -> [f64; N] {
     let shifted = |k: &[f64; N], s: f64| -> [f64; N] { core::array::from_fn(|i| x[i] + s * k[i]) };
@@ -42,6 +66,16 @@ pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: &impl Stages<N>) -> [f64; N]
 
 /// A [`Plant`]'s [`derivative`](Plant::derivative) with the input `u` and disturbance `d` of
 /// one step: the stages of the default [`Plant::rk4_step`].
+///
+/// ```
+/// use twinrotor_plant::rk4::{HeldInput, rk4};
+/// use twinrotor_plant::{Plant, Tras};
+///
+/// // The TRAS keeps the default RK4 step: the same bits.
+/// let (tras, x, u, d) = (Tras::default(), [0.1, 0.0, 0.0, -0.2, 0.0, 0.0], [0.3, 0.5], [0.0; 2]);
+/// let held = HeldInput { plant: &tras, u: &u, d: &d };
+/// assert_eq!(rk4(&x, 0.01, &held), tras.rk4_step(&x, &u, &d, 0.01));
+/// ```
 pub struct HeldInput<'a, P> {
     /// The plant.
     pub plant: &'a P,
@@ -60,6 +94,19 @@ impl<const N: usize, P: Plant<N>> Stages<N> for HeldInput<'_, P> {
 
 /// Advance the plant over one control period `dt` with the input held (zero-order hold),
 /// in `substeps` equal RK4 steps (`substeps = 0` is treated as 1).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms, step_zoh};
+///
+/// // 10 ms at +5 V on the pitch motor, in 10 steps of 1 ms: the beam starts to fall
+/// // (5 V is less than the gravity voltage) and the motor's torque on yaw (K_yp) turns it.
+/// let (trms, u, d) = (Trms::default(), [5.0, 0.0], [0.0; 2]);
+/// let x = step_zoh(&trms, &[0.0; 4], &u, &d, 0.01, 10);
+/// let [pitch_rate, yaw_rate] = trms.rates(&x);
+/// assert!(pitch_rate < 0.0 && yaw_rate > 0.0);
+/// // No substeps is one step.
+/// assert_eq!(step_zoh(&trms, &x, &u, &d, 0.01, 0), step_zoh(&trms, &x, &u, &d, 0.01, 1));
+/// ```
 pub fn step_zoh<const N: usize, P: Plant<N>>(
     plant: &P,
     x: &[f64; N],

@@ -14,18 +14,12 @@
 //! x6' = u_v − H_v(ω_v)
 //! ```
 //!
-//! Readings (see `docs/tras.md` §Deviations), each a deliberate choice:
-//! - Rotor state is the momentum `I ω` (Eq. 3/8 divide `u(x)` by `I`): this reproduces Eq. 11
-//!   entry by entry with `B = [0 0 1]ᵀ`.
-//! - The friction terms are dissipative (Eq. 2 prints `+a1`), and Eq. 7's `a2 k_v` is read `a2`.
-//! - Gravity is the INTECO `G(α) = −0.050058 cos α − 0.093601 sin α`, not Eq. 7's
-//!   `g((A−B) cos + C sin)`, which needs more negative thrust than Eq. 9 can give and has the
-//!   wrong sign for Eq. 12's `A21 = −0.10`.
-//! - Eq. 10 as printed is non-monotone (max ≈ 0.322 near ω ≈ 2077), so any sustained
-//!   `u_v > 0.322` lets the main rotor run away. We use its linear part
-//!   `H_v(ω) = 0.00021664 ω − 0.003139`; Eq. 4, 5 and 9 are used as printed.
-//! - The coupling terms (`J_h(α_v)`, the `cos α_v` factors, `k_vh`, `k_hv`, `c_g`) are the
-//!   INTECO model's; [`TrasCoupling::NONE`] gives the paper's decoupled Eq. 1–10.
+//! Readings of the paper, each with its reason in `docs/tras.md` §Deviations (items 1–4, 6):
+//! the rotor state is the momentum `I ω`; the friction terms are dissipative; gravity is the
+//! INTECO `G(α)`; the main-rotor curve `H_v` is the linear part of Eq. 10
+//! ([`EQ10_AS_PRINTED`] keeps the printed one); the coupling terms (`J_h(α_v)`, the `cos α_v`
+//! factors, `k_vh`, `k_hv`, `c_g`) are the INTECO model's, and [`TrasCoupling::NONE`] gives the
+//! paper's decoupled Eq. 1–10.
 
 use crate::linearise::Linearisation;
 use crate::model::Plant;
@@ -36,6 +30,16 @@ fn poly5(c: &[f64; 6], x: f64) -> f64 {
 }
 
 /// Physical parameters (Table 1) and the rotor curves (Eq. 4, 5, 9, 10).
+///
+/// ```
+/// use twinrotor_plant::TrasParams;
+///
+/// // A robustness sample: every rotor curve 10 % weaker, as a whole.
+/// let mut p = TrasParams::default();
+/// p.scale_physical(|name| if name.starts_with("f_") { 0.9 } else { 1.0 });
+/// assert_eq!(p.f_v[4], 0.9 * TrasParams::default().f_v[4]);
+/// assert_eq!(p.counts_per_rev, [4096, 4096]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrasParams {
     /// Tail-rotor arm `l_t`, m.
@@ -77,7 +81,17 @@ pub struct TrasParams {
     pub thrust_gain: [f64; 2],
 }
 
-/// Eq. 10 exactly as printed: non-monotone, kept for the record and for its test.
+/// Eq. 10 exactly as printed: non-monotone, kept for the record and for its test
+/// (`docs/tras.md` §Deviations, item 4).
+///
+/// ```
+/// use twinrotor_plant::tras::EQ10_AS_PRINTED;
+///
+/// let h = |w: f64| EQ10_AS_PRINTED.iter().fold(0.0, |acc, &c| acc * w + c);
+/// // It peaks near 0.322 at ω ≈ 2077 rad/s and falls beyond: a larger u_v has no steady state.
+/// assert!((h(2077.0) - 0.322).abs() < 1e-3);
+/// assert!(h(3000.0) < h(2077.0));
+/// ```
 pub const EQ10_AS_PRINTED: [f64; 6] = [
     -1.1e-18, 1.522e-16, -8.796e-12, -1.46e-9, 0.00021664, -0.003139,
 ];
@@ -159,6 +173,17 @@ impl TrasParams {
 }
 
 /// The INTECO cross-coupling terms between the two planes.
+///
+/// ```
+/// use twinrotor_plant::{Plant, Tras, TrasCoupling, TrasParams};
+///
+/// // Without coupling the azimuth does not see the main rotor's command u_v.
+/// let plain = Tras::new(TrasParams { coupling: TrasCoupling::NONE, ..TrasParams::default() });
+/// let x = [0.0, 0.0, 0.0, 0.2, 0.0, 0.0];
+/// let f = |p: &Tras, u_v| p.derivative(&x, &[0.0, u_v], &[0.0; 2])[1];
+/// assert_eq!(f(&plain, 0.0), f(&plain, 0.8));
+/// assert_ne!(f(&Tras::default(), 0.0), f(&Tras::default(), 0.8));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrasCoupling {
     /// Whether `J_h` varies with the pitch angle and the horizontal forces carry `cos α_v`.
@@ -193,6 +218,17 @@ impl TrasCoupling {
 }
 
 /// The two planes of the TRAS, each a 3-state single-input subsystem.
+///
+/// ```
+/// use twinrotor_plant::{Tras, TrasPlane, linearise};
+///
+/// // Eq. 11 as printed and the model's own block: B = [0 0 1]ᵀ, a stable rotor pole (1/s).
+/// let (a, b) = TrasPlane::Horizontal.printed();
+/// assert_eq!((a[2][2], b), (-5.68, [0.0, 0.0, 1.0]));
+/// let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+/// let (a, b) = TrasPlane::Horizontal.block(&lin);
+/// assert!(a[2][2] < 0.0 && (b[2] - 1.0).abs() < 1e-9);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TrasPlane {
     /// Azimuth: states `x1..x3`, input `u_h`.
@@ -234,7 +270,18 @@ impl TrasPlane {
     }
 }
 
-/// The TRAS model.
+/// The TRAS model (Al-Haddad & Wahid Eq. 1–10 with the INTECO coupling).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Tras};
+///
+/// // Gravity `G(α_v)`, N·m, vanishes below the horizontal: the unpowered beam's rest angle.
+/// let tras = Tras::default();
+/// let [g_cos, g_sin] = tras.params.gravity;
+/// let rest = (-g_cos / g_sin).atan();
+/// assert!(rest < 0.0 && tras.gravity(rest).abs() < 1e-12);
+/// assert_eq!(tras.input_limits(), [1.0, 1.0]);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Tras {
     /// Its parameters.

@@ -18,6 +18,16 @@ use crate::near::SinCosNear;
 use crate::rk4::{Stages, rk4};
 
 /// Physical parameters (Taskin Table 1) and rig limits.
+///
+/// ```
+/// use twinrotor_plant::TrmsParams;
+///
+/// let p = TrmsParams::default();
+/// // J_p + m l² at any pitch; the yaw inertia shrinks with cos² θ, kg·m².
+/// let [j_pitch, j_yaw] = p.inertias(0.5);
+/// assert_eq!(j_pitch, p.inertias(0.0)[0]);
+/// assert!(j_yaw < p.inertias(0.0)[1]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrmsParams {
     /// Pitch moment of inertia `J_p`, kg·m².
@@ -99,6 +109,13 @@ impl TrmsParams {
 
     /// Voltage that holds the pitch axis at angle `theta` against gravity with no yaw input:
     /// `m g l cos θ / K_pp` (the feed-forward of (a.12), ≈ 12.38 V at θ = 0).
+    ///
+    /// ```
+    /// use twinrotor_plant::TrmsParams;
+    ///
+    /// let u_ff = TrmsParams::default().gravity_voltage(0.0);
+    /// assert!((u_ff - 12.38).abs() < 0.01, "{u_ff} V");
+    /// ```
     pub fn gravity_voltage(&self, theta: f64) -> f64 {
         self.m * self.g * self.l_cm * libm::cos(theta) / self.k_pp
     }
@@ -107,6 +124,15 @@ impl TrmsParams {
     /// order with the field's name: `j_p, j_y, b_p, b_y, k_pp, k_py, k_yy, k_yp, l_cm, m` (for
     /// robustness studies). `g`, the amplifier limits and the encoders are not the rig's
     /// uncertain physics and stay.
+    ///
+    /// ```
+    /// use twinrotor_plant::TrmsParams;
+    ///
+    /// let mut p = TrmsParams::default();
+    /// p.scale_physical(|name| if name == "m" { 1.1 } else { 1.0 });
+    /// assert_eq!(p.m, 1.1 * TrmsParams::default().m);
+    /// assert_eq!(p.g, 9.81);
+    /// ```
     pub fn scale_physical(&mut self, mut factor: impl FnMut(&'static str) -> f64) {
         for (name, value) in [
             ("j_p", &mut self.j_p),
@@ -125,7 +151,20 @@ impl TrmsParams {
     }
 }
 
-/// The TRMS / 2-DOF helicopter model.
+/// The TRMS / 2-DOF helicopter model (Taskin Eq. 1–2 with the (a.5) inertias).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms};
+///
+/// // At the gravity voltage the beam hovers at θ = 0: no pitch acceleration (rad/s²).
+/// let trms = Trms::default();
+/// let u = [trms.params.gravity_voltage(0.0), 0.0];
+/// let [_, _, theta_ddot, _] = trms.derivative(&[0.0; 4], &u, &[0.0; 2]);
+/// assert!(theta_ddot.abs() < 1e-12);
+/// // Half the pitch rotor's thrust: the beam falls.
+/// let weak = trms.with_thrust_gain([0.5, 1.0]);
+/// assert!(weak.derivative(&[0.0; 4], &u, &[0.0; 2])[2] < 0.0);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Trms {
     /// Its parameters.
