@@ -18,6 +18,15 @@
 use twinrotor_link::{ArmState, ControllerId, Message, PROTOCOL_VERSION, StatusReason};
 
 /// How strict arming and the link watchdog are.
+///
+/// ```
+/// use twinrotor_runtime::{ArmingConfig, TRMS};
+///
+/// let config = ArmingConfig::default();
+/// assert_eq!(config, ArmingConfig::DEFAULT);
+/// // 50 periods of 1 ms: failsafe after 50 ms without a measurement on the TRMS.
+/// assert_eq!(config.link_loss_periods * TRMS.period_us, 50_000);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct ArmingConfig {
@@ -45,6 +54,17 @@ impl Default for ArmingConfig {
 }
 
 /// What both ends must agree on before the motors may run: the fields of `Message::Arm`.
+///
+/// ```
+/// use twinrotor_link::{ControllerId, Message, StatusReason};
+/// use twinrotor_runtime::Handshake;
+///
+/// let own = Handshake::new(ControllerId::Dilqr, 10_000, 0xC0FF_EE00);
+/// let host = Handshake { config_checksum: 1, ..own }; // other gains
+/// assert_eq!(own.mismatch(&host), Some(StatusReason::CHECKSUM_MISMATCH));
+/// assert_eq!(own.mismatch(&own), None);
+/// assert!(matches!(own.arm_request(), Message::Arm { period_us: 10_000, .. }));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Handshake {
@@ -96,7 +116,27 @@ impl Handshake {
     }
 }
 
-/// The arming state, its reason and the counters behind it.
+/// The arming state, its reason and the counters behind it (transitions:
+/// `docs/arming.md` §Transitions).
+///
+/// ```
+/// use twinrotor_link::{ArmState, ControllerId, StatusReason};
+/// use twinrotor_runtime::{Arming, ArmingConfig, Handshake};
+///
+/// let own = Handshake::new(ControllerId::Lqr, 1_000, 7);
+/// let config = ArmingConfig { readings_to_arm: 2, link_loss_periods: 50 };
+/// let mut arming = Arming::new(own, config);
+/// arming.reading(true);
+/// assert!(!arming.arm(&own, false));
+/// assert_eq!(arming.reason(), StatusReason::NOT_ENOUGH_READINGS);
+/// arming.reading(true);
+/// assert!(arming.arm(&own, false) && arming.motors_enabled());
+/// arming.periods_lost(51); // one period more than tolerated
+/// assert_eq!((arming.state(), arming.reason()), (ArmState::Failsafe, StatusReason::LINK_LOST));
+/// assert!(!arming.arm(&own, false)); // only a disarm leaves the failsafe
+/// arming.disarm();
+/// assert_eq!((arming.state(), arming.valid_readings()), (ArmState::Disarmed, 0));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Arming {

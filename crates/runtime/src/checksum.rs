@@ -10,6 +10,13 @@ use crate::rig::Rig;
 /// The number format the controller computes in. Both formats run the same rig and gains but
 /// command differently (`docs/fixed-point.md`), so a host predicting one must not arm a
 /// firmware built for the other: the format is part of the checksum.
+///
+/// ```
+/// use twinrotor_runtime::{Arithmetic, TRMS, config_checksum};
+///
+/// assert_eq!(Arithmetic::Fixed.word().to_le_bytes(), *b"fixd");
+/// assert_ne!(config_checksum(&TRMS, Arithmetic::F32), config_checksum(&TRMS, Arithmetic::Fixed));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Arithmetic {
     /// IEEE `f32`.
@@ -29,6 +36,14 @@ impl Arithmetic {
 }
 
 /// FNV-1a over 32-bit words, little-endian bytes.
+///
+/// ```
+/// use twinrotor_runtime::checksum::Checksum;
+///
+/// // FNV-1a 32 of the bytes "a\0\0\0".
+/// assert_eq!(Checksum::new().word(0x61).finish(), 0xF5E1_D3E4);
+/// assert_eq!(Checksum::new().floats(&[1.0]), Checksum::new().word(1.0f32.to_bits()));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Checksum(u32);
 
@@ -105,11 +120,33 @@ impl Checksum {
 
 /// The checksum of `rig` and the number format (controllers whose gains are `twinrotor-core`
 /// constants, the same code on both ends).
+///
+/// ```
+/// use twinrotor_runtime::{Arithmetic, TRAS, TRMS, config_checksum};
+///
+/// let trms = config_checksum(&TRMS, Arithmetic::F32);
+/// assert_ne!(trms, config_checksum(&TRAS, Arithmetic::F32));
+/// let wider = twinrotor_runtime::Rig { limits: [24.0, 15.000_001], ..TRMS };
+/// assert_ne!(trms, config_checksum(&wider, Arithmetic::F32));
+/// ```
 pub fn config_checksum(rig: &Rig, arithmetic: Arithmetic) -> u32 {
     Checksum::new().rig(rig).arithmetic(arithmetic).finish()
 }
 
 /// The checksum of `rig`, exported DILQRC gains and the number format.
+///
+/// ```
+/// use twinrotor_core::dilqr::PlaneGains;
+/// use twinrotor_runtime::{Arithmetic, TRAS, config_checksum, dilqr_config_checksum};
+///
+/// let zero = [0.0; 3];
+/// let gains = PlaneGains { a_d: [zero; 3], b_d: zero, l: zero, k: zero, k_e: 0.0 };
+/// let mut other = gains;
+/// other.k_e = -0.1;
+/// let base = dilqr_config_checksum(&TRAS, &[gains; 2], Arithmetic::F32);
+/// assert_ne!(base, dilqr_config_checksum(&TRAS, &[gains, other], Arithmetic::F32));
+/// assert_ne!(base, config_checksum(&TRAS, Arithmetic::F32));
+/// ```
 pub fn dilqr_config_checksum(rig: &Rig, planes: &[PlaneGains; 2], arithmetic: Arithmetic) -> u32 {
     Checksum::new()
         .rig(rig)

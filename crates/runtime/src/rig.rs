@@ -7,6 +7,16 @@ use twinrotor_core::Plausibility;
 use twinrotor_core::hw::{EncoderAngle, EncoderConfig, EncoderPair, QuadratureCounter, RateFilter};
 
 /// The constants of one rig.
+///
+/// ```
+/// use twinrotor_runtime::{Latch, Rig, TRMS};
+///
+/// assert!(TRMS.rate_filter().is_some());
+/// // A negative time constant is no filter, so no encoders either.
+/// let broken = Rig { rate_time_constant_s: -0.02, ..TRMS };
+/// assert!(broken.rate_filter().is_none());
+/// assert!(broken.encoders(Latch::default(), Latch::default()).is_none());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rig {
     /// Control period, s.
@@ -36,16 +46,19 @@ const fn cpr(n: u32) -> NonZeroU32 {
 
 /// TRMS / Quanser 2-DOF helicopter (Taskin 2014): 1 ms, pitch 4096 and yaw 8192 counts/rev,
 /// ±24 V / ±15 V.
+///
+/// ```
+/// use twinrotor_runtime::TRMS;
+///
+/// assert_eq!((TRMS.period_us, TRMS.limits), (1_000, [24.0, 15.0]));
+/// assert_eq!(TRMS.counts_per_rev.map(|c| c.get()), [4096, 8192]);
+/// ```
 pub const TRMS: Rig = Rig {
     period_s: 0.001,
     period_us: 1_000,
     counts_per_rev: [cpr(4096), cpr(8192)],
-    // 20 ms. One count per period at 4096 counts/rev is a 1.53 rad/s step of the raw
-    // difference, which the derivative gains turn into command chatter. Encoder runs of Taskin
-    // case 1, total variation of the pitch command, τ = 0 / 5 / 20 / 50 ms: FF+LQR+PID
-    // 76 165 / 5 675 / 1 204 / 463 V at an unchanged MSE (0.029 → 0.028); fuzzy
-    // 232 326 / 108 627 / 59 688 / 27 459 V, MSE 0.027 / 0.016 / 0.015 / 0.016. 20 ms lags far
-    // less than the closed-loop time constants (~1 s).
+    // 20 ms: smooths the one-count steps of the raw difference without lagging the loop
+    // (measured: docs/rig-file.md §The other tables).
     rate_time_constant_s: 0.02,
     plausibility: Plausibility::TRMS,
     // 0.1 rad per 1 ms = 100 rad/s, far above any motion of the rig.
@@ -54,6 +67,14 @@ pub const TRMS: Rig = Rig {
 };
 
 /// INTECO TRAS (Al-Haddad & Wahid): 10 ms, 4096 counts/rev on both planes, normalised `[-1, 1]`.
+///
+/// ```
+/// use twinrotor_runtime::TRAS;
+///
+/// assert_eq!((TRAS.period_us, TRAS.limits), (10_000, [1.0, 1.0]));
+/// // 0.5 rad per 10 ms: the largest plausible angle step, 50 rad/s.
+/// assert_eq!(TRAS.max_angle_step, [0.5, 0.5]);
+/// ```
 pub const TRAS: Rig = Rig {
     period_s: 0.01,
     period_us: 10_000,

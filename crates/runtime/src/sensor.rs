@@ -14,6 +14,17 @@ use twinrotor_core::hw::{AngleSensor, EncoderPair, QuadratureCounter};
 use crate::rig::Rig;
 
 /// A 16-bit counter register that holds the last count latched into it.
+///
+/// ```
+/// use twinrotor_core::hw::QuadratureCounter;
+/// use twinrotor_runtime::Latch;
+///
+/// let mut latch = Latch::default();
+/// latch.set(70_000); // the low 16 bits, as a 16-bit timer shows it
+/// assert_eq!(latch.count(), Ok(4_464)); // 70 000 − 65 536
+/// latch.set(-1);
+/// assert_eq!(latch.count(), Ok(u16::MAX));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Latch(u16);
@@ -36,12 +47,40 @@ impl QuadratureCounter for Latch {
 
 /// A sensor whose counts come from the link: the session latches each measurement's counts
 /// into it before the tick reads it.
+///
+/// ```
+/// use twinrotor_core::hw::AngleSensor;
+/// use twinrotor_runtime::{LatchCounts, LinkSensor, TRAS};
+///
+/// let mut sensor = LinkSensor::new(&TRAS).unwrap();
+/// sensor.latch([0, 0]); // the first read zeroes the angles
+/// sensor.read()?;
+/// sensor.latch([-1024, 2048]); // a quarter turn back, half a turn on
+/// let angle = sensor.read()?.angle;
+/// assert!((angle[0] + core::f32::consts::FRAC_PI_2).abs() < 1e-6);
+/// assert!((angle[1] - core::f32::consts::PI).abs() < 1e-6);
+/// # Ok::<(), core::convert::Infallible>(())
+/// ```
 pub trait LatchCounts {
     /// Hold `counts` (axis order of the measurement) for the next read.
     fn latch(&mut self, counts: [i32; 2]);
 }
 
 /// The angle sensor of the link boards (QEMU, HIL, the host's prediction of both).
+///
+/// ```
+/// use twinrotor_core::hw::AngleSensor;
+/// use twinrotor_runtime::{LatchCounts, LinkSensor, TRMS};
+///
+/// let mut sensor = LinkSensor::new(&TRMS).unwrap();
+/// // Zeroed just below the 16-bit wrap, then 200 counts on across it: +200, not −65 336.
+/// sensor.latch([65_500, 0]);
+/// sensor.read()?;
+/// sensor.latch([65_700, 0]);
+/// let pitch = sensor.read()?.angle[0];
+/// assert!((pitch - 200.0 * core::f32::consts::TAU / 4096.0).abs() < 1e-6, "{pitch} rad");
+/// # Ok::<(), core::convert::Infallible>(())
+/// ```
 #[derive(Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct LinkSensor(EncoderPair<Latch, Latch>);

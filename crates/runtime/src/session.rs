@@ -31,6 +31,15 @@ use crate::rig::Rig;
 use crate::sensor::LatchCounts;
 
 /// Why the firmware ends a run; on QEMU it becomes the process exit code (semihosting).
+///
+/// ```
+/// use twinrotor_link::StopReason;
+/// use twinrotor_runtime::Exit;
+///
+/// assert_eq!(Exit::Link.code(), 4);
+/// assert_eq!(Exit::Link.stop_reason(), Some(StopReason::PROTOCOL));
+/// assert_eq!(Exit::Done.stop_reason(), None); // the host said Stop: no Stop back
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Exit {
@@ -80,9 +89,55 @@ impl Exit {
 }
 
 /// Bad frames in a row after which the firmware gives up ([`Exit::Link`]).
+///
+/// ```
+/// use twinrotor_link::LinkError;
+/// use twinrotor_runtime::Exit;
+/// use twinrotor_runtime::session::MAX_CONSECUTIVE_BAD_FRAMES;
+/// # use twinrotor_core::{Command, Controller, Measurement, Reference};
+/// # struct Hold; // commands 0.5 on both motors
+/// # impl Controller for Hold {
+/// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
+/// #         Command { u: [0.5; 2] }
+/// #     }
+/// #     fn reset(&mut self) {}
+/// #     fn period(&self) -> f32 {
+/// #         0.01
+/// #     }
+/// # }
+/// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let mut session = twinrotor_runtime::Session::new(
+/// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
+/// #     &twinrotor_runtime::TRAS, 42, config,
+/// # );
+/// for _ in 1..MAX_CONSECUTIVE_BAD_FRAMES {
+///     assert_eq!(session.on_frame(Err(LinkError::BadCrc)), Ok(None));
+/// }
+/// assert_eq!(session.on_frame(Err(LinkError::BadCrc)), Err(Exit::Link));
+/// ```
 pub const MAX_CONSECUTIVE_BAD_FRAMES: u8 = 8;
 
 /// A byte stream to the host.
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, Message};
+/// use twinrotor_runtime::{Exit, Serial, send};
+///
+/// struct Out(Vec<u8>); // sends into a buffer, never receives
+/// impl Serial for Out {
+///     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
+///         Err(Exit::Idle)
+///     }
+///     fn write_all(&mut self, bytes: &[u8]) {
+///         self.0.extend_from_slice(bytes)
+///     }
+/// }
+/// let mut out = Out(Vec::new());
+/// send(&mut out, &Message::Disarm);
+/// assert_eq!(FrameDecoder::new().push_slice(&out.0).next(), Some(Ok(Message::Disarm)));
+/// assert_eq!(out.quiet_interval_us(), 0);
+/// ```
 pub trait Serial {
     /// The next byte from the host; `Ok(None)` if none came within the board's quiet interval
     /// (a fraction of a second: the session repeats its `Hello` meanwhile), or the [`Exit`]
@@ -99,7 +154,7 @@ pub trait Serial {
     }
 }
 
-/// Encode `msg` and send it.
+/// Encode `msg` and send it (example: [`Serial`]).
 pub fn send(serial: &mut impl Serial, msg: &Message) {
     let mut buf = [0u8; MAX_FRAME_LEN];
     // `MAX_FRAME_LEN` fits every message: encoding cannot fail.
@@ -109,6 +164,14 @@ pub fn send(serial: &mut impl Serial, msg: &Message) {
 }
 
 /// Motors that are not there (QEMU, the host's prediction): every write succeeds.
+///
+/// ```
+/// use twinrotor_core::{Command, hw::Actuators};
+/// use twinrotor_runtime::NoMotors;
+///
+/// assert_eq!(NoMotors.apply(&Command { u: [24.0, -15.0] }), Ok(()));
+/// assert_eq!(NoMotors.stop(), Ok(()));
+/// ```
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoMotors;
 
@@ -126,6 +189,28 @@ impl Actuators for NoMotors {
 
 /// The actuators behind the arming state: commands pass only while open; closed, every write
 /// is a stop.
+///
+/// ```
+/// use core::convert::Infallible;
+/// use twinrotor_core::{Command, hw::Actuators};
+/// use twinrotor_runtime::Gate;
+///
+/// struct Last(Option<[f32; 2]>); // the last command, `None` after a stop
+/// impl Actuators for Last {
+///     type Error = Infallible;
+///     fn apply(&mut self, command: &Command) -> Result<(), Infallible> {
+///         Ok(self.0 = Some(command.u))
+///     }
+///     fn stop(&mut self) -> Result<(), Infallible> {
+///         Ok(self.0 = None)
+///     }
+/// }
+/// let mut gate = Gate::new(Last(Some([1.0; 2])));
+/// assert!(!gate.is_open()); // a session opens it only while armed
+/// gate.apply(&Command { u: [12.0, 3.0] })?;
+/// assert_eq!(gate.inner_mut().0, None);
+/// # Ok::<(), Infallible>(())
+/// ```
 #[derive(Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Gate<A> {
@@ -167,6 +252,42 @@ impl<A: Actuators> Actuators for Gate<A> {
 }
 
 /// What a received frame asks the firmware to do.
+///
+/// ```
+/// use twinrotor_link::{LinkError, Message, StopReason};
+/// use twinrotor_runtime::{Exit, Received};
+/// # use twinrotor_core::{Command, Controller, Measurement, Reference};
+/// # struct Hold; // commands 0.5 on both motors
+/// # impl Controller for Hold {
+/// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
+/// #         Command { u: [0.5; 2] }
+/// #     }
+/// #     fn reset(&mut self) {}
+/// #     fn period(&self) -> f32 {
+/// #         0.01
+/// #     }
+/// # }
+/// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let mut session = twinrotor_runtime::Session::new(
+/// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
+/// #     &twinrotor_runtime::TRAS, 42, config,
+/// # );
+/// let measurement = Message::Measurement {
+///     seq: 9,
+///     time_us: 90_000,
+///     counts: [12, -3],
+///     reference: [0.5, 0.0],
+///     reference_rate: [0.0; 2],
+/// };
+/// let Received::Measurement { seq, counts, reference } = session.receive(Ok(measurement)) else {
+///     panic!("not a measurement")
+/// };
+/// assert_eq!((seq, counts, reference.angle), (9, [12, -3], [0.5, 0.0]));
+/// assert_eq!(session.receive(Err(LinkError::BadCrc)), Received::Nothing);
+/// let stop = Message::Stop { reason: StopReason::DONE };
+/// assert_eq!(session.receive(Ok(stop)), Received::Exit(Exit::Done));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Received {
     /// Run one tick: latch `counts`, then call [`Session::tick`] with `seq` and `reference`.
@@ -187,6 +308,48 @@ pub enum Received {
 }
 
 /// The protocol state and the control loop of one run.
+///
+/// ```
+/// use twinrotor_link::{ArmState, ControllerId, Message, StatusReason};
+/// use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Session, TRAS};
+/// # use twinrotor_core::{Command, Controller, Measurement, Reference};
+/// # struct Hold; // commands 0.5 on both motors
+/// # impl Controller for Hold {
+/// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
+/// #         Command { u: [0.5; 2] }
+/// #     }
+/// #     fn reset(&mut self) {}
+/// #     fn period(&self) -> f32 {
+/// #         0.01
+/// #     }
+/// # }
+/// let config = ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
+/// let sensor = LinkSensor::new(&TRAS).unwrap();
+/// let mut session = Session::new(sensor, Hold, NoMotors, ControllerId::Ccpid, &TRAS, 42, config);
+/// let arm = Handshake::new(ControllerId::Ccpid, TRAS.period_us, 42).arm_request();
+/// let measurement = |seq| Message::Measurement {
+///     seq,
+///     time_us: 0,
+///     counts: [0; 2],
+///     reference: [0.0; 2],
+///     reference_rate: [0.0; 2],
+/// };
+/// let status = |reply| match reply {
+///     Ok(Some(Message::Status { state, reason, .. })) => (state, reason),
+///     other => panic!("{other:?}"),
+/// };
+/// // Too early: the firmware has not seen two valid readings yet.
+/// let refused = (ArmState::Disarmed, StatusReason::NOT_ENOUGH_READINGS);
+/// assert_eq!(status(session.on_frame(Ok(arm))), refused);
+/// for seq in 0..2 {
+///     session.on_frame(Ok(measurement(seq)))?;
+/// }
+/// assert_eq!(status(session.on_frame(Ok(arm))), (ArmState::Armed, StatusReason::NONE));
+/// // Armed: the controller's command goes out with the measurement's seq.
+/// let reply = session.on_frame(Ok(measurement(2)))?;
+/// assert!(matches!(reply, Some(Message::Command { seq: 2, u: [0.5, 0.5], .. })), "{reply:?}");
+/// # Ok::<(), Exit>(())
+/// ```
 #[derive(Debug)]
 pub struct Session<S, C, A> {
     control: ControlLoop<S, C, Gate<A>>,
@@ -458,6 +621,18 @@ impl<S: AngleSensor + LatchCounts, C: Controller, A: Actuators> Session<S, C, A>
 }
 
 /// The first message of a run of `id` on `rig`.
+///
+/// ```
+/// use twinrotor_link::{ControllerId, Message, PROTOCOL_VERSION};
+/// use twinrotor_runtime::{TRMS, session::hello};
+///
+/// let expected = Message::Hello {
+///     protocol_version: PROTOCOL_VERSION,
+///     controller: ControllerId::Fuzzy,
+///     period_us: 1_000,
+/// };
+/// assert_eq!(hello(ControllerId::Fuzzy, &TRMS), expected);
+/// ```
 pub fn hello(id: ControllerId, rig: &Rig) -> Message {
     Message::Hello {
         protocol_version: PROTOCOL_VERSION,
@@ -471,6 +646,51 @@ pub fn hello(id: ControllerId, rig: &Rig) -> Message {
 /// so).
 ///
 /// The actuators get every command too (the motors of a HIL board; [`NoMotors`] on QEMU).
+///
+/// ```
+/// use twinrotor_link::{FrameDecoder, MAX_FRAME_LEN, Message, StopReason, encode};
+/// use twinrotor_runtime::{Exit, Serial, run_link};
+/// # use twinrotor_core::{Command, Controller, Measurement, Reference};
+/// # struct Hold; // commands 0.5 on both motors
+/// # impl Controller for Hold {
+/// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
+/// #         Command { u: [0.5; 2] }
+/// #     }
+/// #     fn reset(&mut self) {}
+/// #     fn period(&self) -> f32 {
+/// #         0.01
+/// #     }
+/// # }
+/// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let mut session = twinrotor_runtime::Session::new(
+/// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
+/// #     &twinrotor_runtime::TRAS, 42, config,
+/// # );
+/// struct Pipe {
+///     from_host: Vec<u8>,
+///     to_host: Vec<u8>,
+/// }
+/// impl Serial for Pipe {
+///     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
+///         match self.from_host.is_empty() {
+///             true => Err(Exit::Idle), // the host closed the link
+///             false => Ok(Some(self.from_host.remove(0))),
+///         }
+///     }
+///     fn write_all(&mut self, bytes: &[u8]) {
+///         self.to_host.extend_from_slice(bytes)
+///     }
+/// }
+/// let mut buf = [0u8; MAX_FRAME_LEN];
+/// let stop = encode(&Message::Stop { reason: StopReason::DONE }, &mut buf)?;
+/// let mut pipe = Pipe { from_host: stop.to_vec(), to_host: Vec::new() };
+/// assert_eq!(run_link(&mut pipe, &mut session), Exit::Done);
+/// // The firmware said Hello first, and nothing after the host's Stop.
+/// let sent: Vec<_> = FrameDecoder::new().push_slice(&pipe.to_host).collect();
+/// assert_eq!(sent, [Ok(session.hello())]);
+/// # Ok::<(), twinrotor_link::LinkError>(())
+/// ```
 pub fn run_link<S, C, A>(serial: &mut impl Serial, session: &mut Session<S, C, A>) -> Exit
 where
     S: AngleSensor + LatchCounts,
