@@ -15,9 +15,24 @@ use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
 /// Longest line [`Lines`] accepts, bytes (a CSV row of the tools is at most a few hundred).
+///
+/// ```
+/// use twinrotor_rig::bounded::{Lines, MAX_LINE_BYTES};
+///
+/// let long = vec![b'1'; MAX_LINE_BYTES as usize + 1];
+/// let err = Lines::new(&long[..], "log.csv", u64::MAX, "log").next_line().unwrap_err();
+/// assert_eq!(err, "log.csv line 1: longer than 64 KiB, the limit of a line of a log");
+/// ```
 pub const MAX_LINE_BYTES: u64 = 64 * 1024;
 
 /// `n` bytes, readable: `1 MiB`, `256 MiB`, `64 KiB`, else the number of bytes.
+///
+/// ```
+/// use twinrotor_rig::bounded::bytes_text;
+///
+/// assert_eq!(bytes_text(256 << 20), "256 MiB");
+/// assert_eq!(bytes_text(1000), "1000 bytes");
+/// ```
 pub fn bytes_text(n: u64) -> String {
     const UNITS: [(u64, &str); 3] = [(1 << 30, "GiB"), (1 << 20, "MiB"), (1 << 10, "KiB")];
     UNITS
@@ -40,6 +55,18 @@ fn too_large(shown: &str, what: &str, max_bytes: u64) -> String {
 /// The text of the file at `path`, a `what` (e.g. "rig file") of at most `max_bytes` bytes of
 /// UTF-8. Reads at most `max_bytes + 1` bytes whatever the file is; the error is one line
 /// naming the file and the limit.
+///
+/// ```
+/// use twinrotor_rig::bounded::read_to_string;
+///
+/// let path = std::env::temp_dir().join(format!("bounded-doc-{}.txt", std::process::id()));
+/// std::fs::write(&path, "abcd")?;
+/// assert_eq!(read_to_string(&path, 4, "note")?, "abcd");
+/// let err = read_to_string(&path, 3, "note").unwrap_err();
+/// assert!(err.ends_with("larger than 3 bytes, the limit of a note"), "{err}");
+/// std::fs::remove_file(&path)?;
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn read_to_string(path: &Path, max_bytes: u64, what: &str) -> Result<String, String> {
     let shown = path.display().to_string();
     let file = std::fs::File::open(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
@@ -60,6 +87,19 @@ pub fn read_to_string(path: &Path, max_bytes: u64, what: &str) -> Result<String,
 
 /// A text source read line by line within limits: at most `max_bytes` bytes in all and
 /// [`MAX_LINE_BYTES`] per line. Each error is one line naming the source and the limit.
+///
+/// ```
+/// use twinrotor_rig::bounded::Lines;
+///
+/// let mut lines = Lines::new(&b"t_s,u\r\n0.0,1.5\n"[..], "run.csv", 1 << 20, "CSV");
+/// assert_eq!(lines.next_line()?, Some((1, "t_s,u"))); // line end dropped, CR too
+/// assert_eq!(lines.next_line()?, Some((2, "0.0,1.5")));
+/// assert_eq!(lines.next_line()?, None);
+/// let mut small = Lines::new(&b"t_s,u\n0.0,1.5\n"[..], "run.csv", 8, "CSV");
+/// small.next_line()?;
+/// assert_eq!(small.next_line().unwrap_err(), "run.csv: larger than 8 bytes, the limit of a CSV");
+/// # Ok::<(), String>(())
+/// ```
 pub struct Lines<R> {
     reader: BufReader<R>,
     shown: String,

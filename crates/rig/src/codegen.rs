@@ -16,6 +16,15 @@ use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
 use crate::FirmwareConstants;
 
 /// An `f32` literal that parses back to exactly `v` (non-finite values as `f32::` consts).
+///
+/// ```
+/// use twinrotor_rig::codegen::f32_literal;
+///
+/// assert_eq!(f32_literal(1.0), "1.0");
+/// assert_eq!(f32_literal(f32::NEG_INFINITY), "f32::NEG_INFINITY");
+/// let third = 1.0f32 / 3.0;
+/// assert_eq!(f32_literal(third).parse::<f32>().map(f32::to_bits), Ok(third.to_bits()));
+/// ```
 pub fn f32_literal(v: f32) -> String {
     if v.is_nan() {
         "f32::NAN".into()
@@ -30,6 +39,10 @@ pub fn f32_literal(v: f32) -> String {
 }
 
 /// `[a, b, c]`.
+///
+/// ```
+/// assert_eq!(twinrotor_rig::codegen::vector(&[1.0, -0.5]), "[1.0, -0.5]");
+/// ```
 pub fn vector(v: &[f32]) -> String {
     let items: Vec<String> = v.iter().map(|x| f32_literal(*x)).collect();
     format!("[{}]", items.join(", "))
@@ -42,6 +55,14 @@ pub fn matrix<const C: usize>(rows: &[[f32; C]]) -> String {
 }
 
 /// `twinrotor_core::antiwindup::Limits` expression.
+///
+/// ```
+/// use twinrotor_core::antiwindup::Limits;
+/// use twinrotor_rig::codegen::limits;
+///
+/// let expr = limits(&Limits::symmetric(24.0));
+/// assert_eq!(expr, "twinrotor_core::antiwindup::Limits::symmetric(24.0)");
+/// ```
 pub fn limits(l: &Limits) -> String {
     const PATH: &str = "twinrotor_core::antiwindup::Limits";
     if l.lo() == f32::NEG_INFINITY && l.hi() == f32::INFINITY {
@@ -180,6 +201,13 @@ pub fn lqr_config(c: &LqrPidConfig) -> String {
 
 /// A `Rig { .. }` literal of the firmware's rig constants (`Rig` must be in scope: the
 /// firmware's `config::Rig`).
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig, codegen::firmware_rig};
+///
+/// let text = firmware_rig(&Rig::paper(PlantKind::Tras).firmware_constants());
+/// assert!(text.starts_with("Rig {\n    period_s: 0.01,\n    period_us: 10000,"), "{text}");
+/// ```
 pub fn firmware_rig(c: &FirmwareConstants) -> String {
     let count = |n: u32| {
         // A valid rig has no zero counts; the `MIN` arm keeps the expression `const`.
@@ -201,6 +229,13 @@ pub fn firmware_rig(c: &FirmwareConstants) -> String {
 }
 
 /// `/// doc` + `pub const NAME: TYPE = EXPR;` (one item of a generated file).
+///
+/// ```
+/// use twinrotor_rig::codegen::item;
+///
+/// let text = item("Control period, s.", "PERIOD_S", "f32", "0.001");
+/// assert_eq!(text, "/// Control period, s.\npub const PERIOD_S: f32 = 0.001;\n");
+/// ```
 pub fn item(doc: &str, name: &str, ty: &str, expr: &str) -> String {
     let doc: String = doc.lines().map(|l| format!("/// {l}\n")).collect();
     format!("{doc}pub const {name}: {ty} = {expr};\n")
@@ -208,6 +243,13 @@ pub fn item(doc: &str, name: &str, ty: &str, expr: &str) -> String {
 
 /// The shortest decimal of `v` as the `f64` a rig file stores: read back and rounded to
 /// `f32` it is `v` again (`1.1804125` rather than `1.1804125308990479`).
+///
+/// ```
+/// use twinrotor_rig::codegen::f32_in_file;
+///
+/// assert_eq!(f32_in_file(1.1804125), 1.1804125);
+/// assert_ne!(f64::from(1.1804125f32), 1.1804125); // the widened f32 is not
+/// ```
 pub fn f32_in_file(v: f32) -> f64 {
     let short: f64 = format!("{v:?}").parse().unwrap_or(f64::from(v));
     if short as f32 == v {

@@ -15,6 +15,14 @@ use crate::{Plant, Rig};
 
 /// The rig constants the firmware compiles (`firmware-example`'s `config::Rig`) and the host's
 /// replay of the firmware data path uses.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// let constants = Rig::paper(PlantKind::Trms).firmware_constants();
+/// assert_eq!((constants.period_us, constants.period_s), (1_000, 0.001));
+/// assert_eq!(constants.counts_per_rev, [4096, 8192]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FirmwareConstants {
     /// Control period, s.

@@ -1,6 +1,14 @@
 //! The one error type of the crate: a one-line message that names the key.
 
 /// Why a rig file was rejected: one line, naming the file (if known) and the key.
+///
+/// ```
+/// use twinrotor_rig::Rig;
+///
+/// let err = Rig::from_toml_named("kind = \"quad\"", "my.toml").unwrap_err();
+/// assert_eq!(err.to_string(), "my.toml: kind = \"quad\": expected \"trms\" or \"tras\"");
+/// assert_eq!(String::from(err.clone()), err.message());
+/// ```
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct RigError {
     message: String,

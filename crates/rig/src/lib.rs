@@ -49,6 +49,15 @@ use schema::{
 };
 
 /// The `[plant]` table of either kind.
+///
+/// ```
+/// use twinrotor_rig::{Plant, PlantKind, Rig};
+///
+/// let Plant::Tras(plant) = Rig::paper(PlantKind::Tras).plant else {
+///     panic!("the TRAS paper rig has a TRAS plant")
+/// };
+/// assert!(plant.geometric && plant.j_h_fixed < plant.j_h);
+/// ```
 // One per rig, never in a collection: boxing the larger variant would buy nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +70,15 @@ pub enum Plant {
 
 /// A validated rig (see the crate docs). Fields are public for reading; change a rig through
 /// [`Rig::with_plant`] or build a new one with [`Rig::from_toml`], which validate.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// let rig = Rig::paper(PlantKind::Tras);
+/// assert!(rig.fuzzy.is_none() && rig.dilqr.is_some()); // the TRAS's controllers
+/// assert_eq!(rig.firmware_constants().period_us, 10_000);
+/// assert_eq!(Rig::controller_tables(PlantKind::Tras), ["dilqr", "ccpid"]);
+/// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Rig {
     /// Free-text name (`name`).
@@ -89,6 +107,13 @@ pub struct Rig {
 
 /// The text of the paper's rig of `kind`: `rigs/taskin-quanser-2dof.toml` (TRMS) or
 /// `rigs/inteco-tras.toml` (TRAS), embedded at compile time.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, paper_path, paper_text};
+///
+/// assert!(paper_text(PlantKind::Tras).contains("kind = \"tras\""));
+/// assert_eq!(paper_path(PlantKind::Trms), "rigs/taskin-quanser-2dof.toml");
+/// ```
 pub fn paper_text(kind: PlantKind) -> &'static str {
     match kind {
         PlantKind::Trms => include_str!("../../../rigs/taskin-quanser-2dof.toml"),
@@ -126,6 +151,20 @@ impl Rig {
     }
 
     /// Parse and validate a rig file's text.
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig, paper_text};
+    ///
+    /// let text = paper_text(PlantKind::Trms);
+    /// let rig = Rig::from_toml(text)?;
+    /// assert_eq!((rig.kind(), rig.control.period_s), (PlantKind::Trms, 0.001));
+    /// let odd = text.replace("period_s = 0.001", "period_s = 0.0000015");
+    /// assert_eq!(
+    ///     Rig::from_toml(&odd).unwrap_err().message(),
+    ///     "[control] period_s = 1.5e-6: must be a whole number of microseconds, at most 1 s"
+    /// );
+    /// # Ok::<(), twinrotor_rig::RigError>(())
+    /// ```
     pub fn from_toml(text: &str) -> Result<Self, RigError> {
         load::parse(text, None)
     }
@@ -146,6 +185,17 @@ impl Rig {
     }
 
     /// Read, parse and validate the rig file at `path` (at most [`Self::MAX_FILE_BYTES`]).
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig, paper_text};
+    ///
+    /// let path = std::env::temp_dir().join(format!("rig-doc-{}.toml", std::process::id()));
+    /// std::fs::write(&path, paper_text(PlantKind::Tras))?;
+    /// assert_eq!(Rig::read(&path)?, Rig::paper(PlantKind::Tras));
+    /// std::fs::remove_file(&path)?;
+    /// assert!(Rig::read(&path).unwrap_err().message().starts_with("cannot read"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn read(path: &std::path::Path) -> Result<Self, RigError> {
         let text = Self::read_text(path)?;
         Self::from_toml_named(&text, &path.display().to_string())
@@ -161,6 +211,13 @@ impl Rig {
 
     /// The numeric `[plant]` keys of `kind`, in file order: the scalars first, then (TRAS) the
     /// rotor curves `f_h, h_h, f_v, h_v` (6-element arrays).
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig};
+    ///
+    /// assert_eq!(Rig::plant_keys(PlantKind::Trms).len(), 11);
+    /// assert_eq!(Rig::plant_keys(PlantKind::Tras).last(), Some(&"h_v"));
+    /// ```
     pub fn plant_keys(kind: PlantKind) -> &'static [&'static str] {
         edit::plant_keys(kind)
     }
@@ -177,11 +234,30 @@ impl Rig {
 
     /// This rig with `[plant]` key `key` (a scalar, or a rotor curve as a whole) multiplied
     /// by `factor`, validated.
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig};
+    ///
+    /// let rig = Rig::paper(PlantKind::Tras);
+    /// let weaker = rig.with_plant_scaled("f_v", 0.9)?; // the main rotor's whole thrust curve
+    /// let (old, new) = (rig.tras_params().unwrap(), weaker.tras_params().unwrap());
+    /// assert_eq!(new.f_v[4], 0.9 * old.f_v[4]);
+    /// assert!(weaker.plant_get("f_v").unwrap_err().message().contains("is a curve"));
+    /// # Ok::<(), twinrotor_rig::RigError>(())
+    /// ```
     pub fn with_plant_scaled(&self, key: &str, factor: f64) -> Result<Self, RigError> {
         edit::plant_set(self, key, edit::Change::Scale(factor))
     }
 
     /// The rig as a complete TOML file (no comments).
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig};
+    ///
+    /// let rig = Rig::paper(PlantKind::Trms);
+    /// assert_eq!(Rig::from_toml(&rig.to_toml())?, rig);
+    /// # Ok::<(), twinrotor_rig::RigError>(())
+    /// ```
     pub fn to_toml(&self) -> String {
         edit::to_toml(self)
     }
@@ -189,6 +265,17 @@ impl Rig {
     /// The rig written over `original` (the text of the file it came from): every value of
     /// `original` that this rig changed is replaced in place, with its comments and layout;
     /// tables and keys this rig lacks are removed and those it adds are appended.
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig, paper_text};
+    ///
+    /// let original = paper_text(PlantKind::Trms);
+    /// let rig = Rig::paper(PlantKind::Trms).with_plant_scaled("b_p", 2.0)?;
+    /// let updated = rig.update_toml(original)?;
+    /// assert!(updated.contains("# pitch viscous damping B_p")); // the comment stays
+    /// assert_eq!(Rig::from_toml(&updated)?, rig);
+    /// # Ok::<(), twinrotor_rig::RigError>(())
+    /// ```
     pub fn update_toml(&self, original: &str) -> Result<String, RigError> {
         edit::update_toml(self, original)
     }

@@ -8,6 +8,12 @@
 use serde::{Deserialize, Serialize};
 
 /// The plant model a rig file describes (`kind`).
+///
+/// ```
+/// use twinrotor_rig::PlantKind;
+///
+/// assert_eq!(PlantKind::ALL.map(PlantKind::name), ["trms", "tras"]);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
@@ -31,6 +37,16 @@ impl PlantKind {
 }
 
 /// `[plant]` of a `trms` rig: the fields of `twinrotor_plant::TrmsParams`.
+///
+/// ```
+/// use twinrotor_rig::{Plant, PlantKind, Rig};
+///
+/// let rig = Rig::paper(PlantKind::Trms);
+/// let Plant::Trms(plant) = &rig.plant else { panic!("a TRMS rig") };
+/// let params = rig.trms_params().unwrap();
+/// assert_eq!((params.j_p, params.point_mass_inertia), (plant.j_p, plant.point_mass_inertia));
+/// assert_eq!(params.voltage_limit, rig.actuator.limits); // from [actuator]
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrmsPlant {
@@ -62,6 +78,18 @@ pub struct TrmsPlant {
 
 /// `[plant]` of a `tras` rig: the fields of `twinrotor_plant::TrasParams`, with the gravity
 /// and coupling terms flattened.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// // The part of J_h that does not turn with the beam must be less than J_h.
+/// let rig = Rig::paper(PlantKind::Tras);
+/// let j_h = rig.plant_get("j_h")?;
+/// let err = rig.with_plant("j_h_fixed", j_h).unwrap_err();
+/// assert!(err.message().starts_with("[plant] j_h_fixed = "), "{err}");
+/// assert_eq!(rig.tras_params().unwrap().gravity[0], rig.plant_get("g_cos")?);
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrasPlant {
@@ -110,6 +138,15 @@ pub struct TrasPlant {
 }
 
 /// `[actuator]`.
+///
+/// ```
+/// use twinrotor_rig::schema::Actuator;
+///
+/// let actuator: Actuator = toml::from_str("limits = [24.0, 15.0]")?;
+/// assert_eq!(actuator.limits, [24.0, 15.0]);
+/// assert!(toml::from_str::<Actuator>("limits = [1.0, 1.0]\nlimit = 2.0").is_err()); // unknown key
+/// # Ok::<(), toml::de::Error>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Actuator {
@@ -119,6 +156,17 @@ pub struct Actuator {
 }
 
 /// `[encoder]`.
+///
+/// ```
+/// use twinrotor_rig::schema::Encoder;
+///
+/// let text = "counts_per_rev = [4096, 8192]\nrate_time_constant_s = 0.02";
+/// let encoder: Encoder = toml::from_str(text)?;
+/// assert_eq!(encoder.counts_per_rev, [4096, 8192]);
+/// // Counts are integers in a rig file.
+/// assert!(toml::from_str::<Encoder>(&text.replace("4096", "4096.0")).is_err());
+/// # Ok::<(), toml::de::Error>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Encoder {
@@ -130,6 +178,18 @@ pub struct Encoder {
 }
 
 /// `[control]`.
+///
+/// ```
+/// use twinrotor_rig::schema::Control;
+/// use twinrotor_rig::{PlantKind, Rig, paper_text};
+///
+/// let control: Control = toml::from_str("period_s = 0.01")?;
+/// assert_eq!(control.period_s, 0.01);
+/// let text = paper_text(PlantKind::Trms).replace("period_s = 0.001", "period_s = 0.0");
+/// let err = Rig::from_toml(&text).unwrap_err();
+/// assert_eq!(err.message(), "[control] period_s = 0: must be > 0");
+/// # Ok::<(), toml::de::Error>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Control {
@@ -139,6 +199,18 @@ pub struct Control {
 
 /// `[plausibility]`: what the rig can physically produce; other inputs are rejected by the
 /// controllers and latch a fault in the firmware's control loop.
+///
+/// ```
+/// use twinrotor_rig::schema::PlausibilitySection;
+///
+/// let text = "angle = [[-2.0, 2.0], [-25.0, 25.0]]\nrate = [50.0, 50.0]\n\
+///             reference_angle = [[-2.0, 2.0], [-25.0, 25.0]]\nreference_rate = [50.0, 50.0]\n\
+///             max_angle_step = [0.1, 0.1]";
+/// let section: PlausibilitySection = toml::from_str(text)?;
+/// assert_eq!(section.hold_s, 0.1); // optional: the default hold, s
+/// assert_eq!(section.hold_s as f32, twinrotor_core::DEFAULT_HOLD_S);
+/// # Ok::<(), toml::de::Error>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlausibilitySection {
@@ -176,6 +248,17 @@ fn default_hold_s() -> f64 {
 /// `[profile]` (optional): the built-in reference profile of the NUCLEO's standalone mode
 /// (button-armed, no host): reference steps, each held until the next; the run ends (the board
 /// disarms) at `end_s`.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig, paper_text};
+///
+/// let rig = Rig::paper(PlantKind::Trms);
+/// let profile = rig.profile.as_ref().unwrap();
+/// assert_eq!(profile.step_times_s.len(), profile.step_angles.len());
+/// let early = paper_text(PlantKind::Trms).replace("end_s = 35.0", "end_s = 20.0");
+/// let err = Rig::from_toml(&early).unwrap_err();
+/// assert_eq!(err.message(), "[profile] end_s = 20: must be after the last step's time 25");
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Profile {
@@ -195,6 +278,18 @@ impl Profile {
 }
 
 /// Anti-windup of a controller's integrators (`anti_windup` key).
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig, paper_text};
+/// use twinrotor_rig::schema::AntiWindupKind;
+///
+/// assert_eq!(Rig::paper(PlantKind::Trms).lqr.unwrap().anti_windup, AntiWindupKind::None);
+/// // Back-calculation needs its gain.
+/// let none = "anti_windup = \"none\"";
+/// let text = paper_text(PlantKind::Trms).replace(none, "anti_windup = \"back_calculation\"");
+/// let err = Rig::from_toml(&text).unwrap_err();
+/// assert!(err.message().starts_with("[lqr]: missing key `tracking_gain`"), "{err}");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AntiWindupKind {
@@ -208,6 +303,15 @@ pub enum AntiWindupKind {
 
 /// `[fuzzy]` (TRMS): Taskin's fuzzy controller, per axis `[pitch, yaw]`; its command limits
 /// are `[actuator] limits`.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// let config = Rig::paper(PlantKind::Trms).fuzzy_config()?;
+/// assert_eq!(config.axes.map(|a| a.limits), [[-24.0, 24.0], [-15.0, 15.0]]);
+/// assert!(Rig::paper(PlantKind::Tras).fuzzy_config().is_err()); // no [fuzzy] on a TRAS
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fuzzy {
@@ -224,6 +328,18 @@ pub struct Fuzzy {
 }
 
 /// `[lqr]` (TRMS): FF+LQR+PID; command limits are `[actuator] limits`.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// // The feed-forward, V: K_ff m g l_cm / K_pp from [plant] ((a.12)).
+/// let rig = Rig::paper(PlantKind::Trms);
+/// let config = rig.lqr_config()?;
+/// let k_ff = rig.lqr.as_ref().unwrap().k_ff;
+/// let u_ff = k_ff * rig.trms_params().unwrap().gravity_voltage(0.0);
+/// assert_eq!(config.ff_gain, u_ff as f32);
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Lqr {
@@ -243,6 +359,17 @@ pub struct Lqr {
 }
 
 /// The LQR weights of one DILQRC plane (`[dilqr.horizontal]`, `[dilqr.vertical]`).
+///
+/// ```
+/// use twinrotor_plant::TrasPlane;
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// let weights = Rig::paper(PlantKind::Tras).dilqr_weights(TrasPlane::Vertical)?.clone();
+/// // Q weighs the angle and the integral state alike (docs/tras.md §Deviations, item 5).
+/// assert_eq!(weights.q_diag[0], weights.q_diag[3]);
+/// assert!(weights.r > 0.0);
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct DilqrPlane {
@@ -255,6 +382,17 @@ pub struct DilqrPlane {
 }
 
 /// Which `(A, B)` the DILQRC is designed on (`[dilqr] model`).
+///
+/// ```
+/// use twinrotor_plant::TrasPlane;
+/// use twinrotor_rig::{PlantKind, Rig};
+/// use twinrotor_rig::schema::DilqrModel;
+///
+/// let rig = Rig::paper(PlantKind::Tras);
+/// assert_eq!(rig.dilqr.as_ref().unwrap().model, DilqrModel::Printed);
+/// assert_eq!(rig.dilqr_plane_model(TrasPlane::Vertical)?, TrasPlane::Vertical.printed());
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DilqrModel {
@@ -266,6 +404,19 @@ pub enum DilqrModel {
 
 /// `[dilqr]` (TRAS): decoupled integral LQR with observers, designed on the host at the
 /// control period; command limits are `[actuator] limits`.
+///
+/// ```
+/// use twinrotor_core::dilqr::PlaneGains;
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// // The plane gains come from the design on the host; the rest from the rig.
+/// let rig = Rig::paper(PlantKind::Tras);
+/// let zero = [0.0; 3];
+/// let gains = PlaneGains { a_d: [zero; 3], b_d: zero, l: zero, k: zero, k_e: 0.0 };
+/// let config = rig.dilqr_config([gains; 2])?;
+/// assert_eq!(config.limits, rig.limits());
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Dilqr {
@@ -286,6 +437,17 @@ pub struct Dilqr {
 
 /// `[ccpid]` (TRAS): cross-coupled PID, per output `[horizontal, vertical]`; command limits
 /// are `[actuator] limits`.
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig};
+///
+/// let rig = Rig::paper(PlantKind::Tras);
+/// let config = rig.ccpid_config()?;
+/// let file = rig.ccpid.unwrap();
+/// assert_eq!(config.own[1].kp, file.own_kp[1] as f32);
+/// assert_eq!(config.cross[0].tf, file.cross_tf[0] as f32);
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Ccpid {

@@ -62,6 +62,17 @@ fn anti_windup(table: &str, kind: AntiWindupKind, gain: Option<f64>) -> Result<(
 /// The rule of a control period (`[control] period_s`, and every other period the tools take
 /// from a file): > 0, a whole number of microseconds (the firmware's timer and the link count
 /// µs), at most 1 s. `key` names it in the error.
+///
+/// ```
+/// use twinrotor_rig::period_rule;
+///
+/// assert!(period_rule("--dt", 0.004).is_ok());
+/// assert_eq!(period_rule("--dt", -0.001).unwrap_err().message(), "--dt = -0.001: must be > 0");
+/// assert_eq!(
+///     period_rule("--dt", 2.0).unwrap_err().message(),
+///     "--dt = 2: must be a whole number of microseconds, at most 1 s"
+/// );
+/// ```
 pub fn period_rule(key: &str, period: f64) -> Result<(), RigError> {
     positive(key, period)?;
     let micros = period * 1e6;
