@@ -61,8 +61,8 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), String> {
-    let csv = super::hil::create_csv(args.csv.as_deref())?;
-    super::hil::create_plot(args.plot.as_deref())?;
+    let csv = super::outputs::create_csv(args.csv.as_deref())?;
+    super::outputs::create_plot(args.plot.as_deref())?;
     let wanted: Option<ControllerKind> = args.controller.as_deref().map(str::parse).transpose()?;
     // From here on Ctrl-C (and SIGTERM) is read from a signalfd, so that the run ends with
     // Disarm and Stop rather than with the board armed. Blocked before any thread starts (the
@@ -115,7 +115,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         None => controller_kind(hello.controller),
     };
     let rig = args.rig.load(kind.plant())?;
-    let plan = super::hil::plan(
+    let plan = super::shared::plan(
         kind,
         args.scenario.name(),
         args.scenario.file(),
@@ -131,7 +131,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             plan.scenario.name
         );
     }
-    let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
+    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
     let plant = plan.controller.plant();
     // The telemetry streams to the CSV and the plot recorder as it arrives (constant memory).
     let mut csv = match csv {

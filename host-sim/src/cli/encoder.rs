@@ -64,7 +64,11 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
     }
     let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
     let plan = run.run.plan(kind, rig)?;
-    let mut outputs = super::hil::Outputs::create(&run.run, run.plant)?;
+    let mut outputs = super::outputs::Outputs::create(
+        run.run.csv.as_deref(),
+        run.run.plot.as_deref(),
+        run.plant,
+    )?;
     let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
         .map_err(|e| e.to_string())?;
     let (report, summary) = plan

@@ -11,6 +11,7 @@ pub mod export;
 pub mod fis_eval;
 pub mod hil;
 pub mod identify;
+pub mod outputs;
 pub mod pil;
 pub mod reproduce;
 pub mod robust;

@@ -110,8 +110,12 @@ pub fn execute(args: &Args) -> Result<(), String> {
         ..QemuConfig::default()
     };
     qemu.timeouts.frame = Duration::from_millis(args.timeout_ms.max(1));
-    let mut outputs = super::hil::Outputs::create(&args.run, kind.plant())?;
-    let bar = super::hil::progress_bar(plan.config.ticks(), args.quiet);
+    let mut outputs = super::outputs::Outputs::create(
+        args.run.csv.as_deref(),
+        args.run.plot.as_deref(),
+        kind.plant(),
+    )?;
+    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
     // From `--rig FILE` the firmware is built from that file itself (as `TWINROTOR_RIG=FILE
     // cargo build` builds it, and `build-all.sh` for the test suite's rigs).
     let firmware = match (&args.firmware, &args.rig.rig) {

@@ -82,7 +82,7 @@ impl LockstepArgs {
     /// The plan of the run of `kind` on `rig` in the chosen number format; checks the plot
     /// file can be written before anything runs.
     pub fn plan(&self, kind: ControllerKind, rig: Rig) -> Result<Plan, String> {
-        let plan = super::hil::plan(
+        let plan = plan(
             kind,
             self.scenario.name(),
             self.scenario.file(),
@@ -91,7 +91,49 @@ impl LockstepArgs {
         )?
         .with_arith(self.arith)
         .map_err(|e| e.to_string())?;
-        super::hil::create_plot(self.plot.as_deref())?;
+        super::outputs::create_plot(self.plot.as_deref())?;
         Ok(plan)
     }
+}
+
+/// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file
+/// (closed loop, for the controller's plant; run length: `duration`, else the file's).
+pub(crate) fn plan(
+    kind: ControllerKind,
+    name: Option<&str>,
+    file: Option<&Path>,
+    duration: Option<f64>,
+    rig: Rig,
+) -> Result<Plan, String> {
+    let Some(path) = file else {
+        let plan = Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string())?;
+        plan.scenario
+            .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;
+        return Ok(plan);
+    };
+    if name.is_some() {
+        return Err("give --scenario or --scenario-file, not both".into());
+    }
+    let scenario = crate::scenario_file::load(path)?;
+    if scenario.plant != kind.plant() {
+        return Err(format!(
+            "{}: the scenario is for the {}, but controller '{}' for the {}",
+            path.display(),
+            scenario.plant.name(),
+            kind.name(),
+            kind.plant().name()
+        ));
+    }
+    if scenario.command.is_some() {
+        return Err(format!(
+            "{}: an open-loop scenario runs no controller: use `run`",
+            path.display()
+        ));
+    }
+    let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)
+        .map_err(|e| e.to_string())?;
+    plan.scenario = scenario;
+    plan.scenario
+        .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;
+    Ok(plan)
 }
