@@ -50,7 +50,8 @@ use serde_json::{Value, json};
 use twinrotor_core::{Measurement, Rejection};
 
 use crate::scenario::Scenario;
-use crate::sim::{MAX_TICKS, SimConfig, Tick, TickSink, readable};
+use crate::text::readable;
+use crate::tick::{MAX_TICKS, SimConfig, Tick, TickSink};
 
 /// What goes wrong.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,11 +3,11 @@
 
 pub mod cli;
 pub mod controllers;
-pub mod excitation;
 pub mod faults;
 pub mod identify;
 pub mod metrics;
 pub mod pil;
+pub mod plant;
 pub mod plot;
 pub mod report;
 pub mod reproduce;
@@ -18,4 +18,6 @@ pub mod scenario;
 pub mod scenario_file;
 pub mod signal;
 pub mod sim;
+pub mod text;
+pub mod tick;
 pub mod tuning;

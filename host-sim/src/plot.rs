@@ -13,7 +13,7 @@ use plotters::style::RGBColor;
 
 use crate::reproduce::figures::{Figure, Panel, Series, write_figure};
 use crate::scenario::PlantKind;
-use crate::sim::{Tick, TickSink, Trajectory};
+use crate::tick::{Tick, TickSink, Trajectory};
 
 /// Most ticks a plot records (200 s at 1 kHz; 17.6 MB).
 pub const MAX_PLOTTED_TICKS: usize = 200_000;

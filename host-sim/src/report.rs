@@ -4,7 +4,7 @@ use serde_json::{Value, json};
 
 use crate::metrics::{AxisAccumulator, AxisMetrics, AxisSample, Target};
 use crate::scenario::{PlantKind, Scenario};
-use crate::sim::{SimConfig, Tick, TickSink, Trajectory};
+use crate::tick::{SimConfig, Tick, TickSink, Trajectory};
 
 /// The metrics of one run.
 #[derive(Clone, Debug, PartialEq)]

@@ -6,10 +6,8 @@ use std::path::{Path, PathBuf};
 
 use twinrotor_plant::{Tras, TrasCoupling, Trms};
 use twinrotor_rig::Rig;
-use twinrotor_rig::codegen::f32_in_file;
 
-use crate::scenario::PlantKind;
-use crate::tuning::{TunedConfig, TunedParams};
+use twinrotor_rig::PlantKind;
 
 /// `--rig FILE`, shared by every command that runs or designs for a rig.
 #[derive(clap::Args, Clone, Debug, Default, PartialEq)]
@@ -87,61 +85,6 @@ pub fn tras(rig: &Rig, decoupled: bool) -> Result<Tras, String> {
         params.coupling = TrasCoupling::NONE;
     }
     Ok(Tras::new(params))
-}
-
-/// `rig` with the tuned values of `params` written into its controller table (`[fuzzy]`,
-/// `[lqr]`, `[dilqr]` or `[ccpid]`), as `export` writes it: what is not tuned stays the rig's.
-/// `f32` settings are stored as the shortest decimal that reads back to the same `f32`
-/// (`twinrotor_rig::codegen::f32_in_file`), so the firmware compiles exactly the tuned values.
-pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
-    let plant: PlantKind = rig.kind();
-    check_kind(
-        rig,
-        params.controller.plant(),
-        &format!("rig \"{}\"", rig.name),
-    )?;
-    // The configuration the simulator runs (it checks the values and runs the LQR design).
-    let config = params.config_on(rig.control.period_s, rig)?;
-    let file = |v: f32| f32_in_file(v);
-    let missing = |table: &str| format!("rig \"{}\" has no [{table}] table", rig.name);
-    let mut out = rig.clone();
-    match config {
-        TunedConfig::Fuzzy(c) => {
-            let f = out.fuzzy.as_mut().ok_or_else(|| missing("fuzzy"))?;
-            f.sf_lambda = c.axes.map(|a| file(a.sf_lambda));
-            f.sf_rate = c.axes.map(|a| file(a.sf_rate));
-            f.sf_error = c.axes.map(|a| file(a.sf_error));
-            f.sf_output = c.axes.map(|a| file(a.sf_output));
-            f.alpha = c.axes.map(|a| file(a.alpha));
-        }
-        TunedConfig::Lqr(c) => {
-            let l = out.lqr.as_mut().ok_or_else(|| missing("lqr"))?;
-            l.k = c.k.map(|row| row.map(file));
-        }
-        TunedConfig::Ccpid(c) => {
-            let p = out.ccpid.as_mut().ok_or_else(|| missing("ccpid"))?;
-            p.own_kp = c.own.map(|g| file(g.kp));
-            p.own_ki = c.own.map(|g| file(g.ki));
-            p.own_kd = c.own.map(|g| file(g.kd));
-            p.cross_kp = c.cross.map(|g| file(g.kp));
-            p.cross_ki = c.cross.map(|g| file(g.ki));
-            p.cross_kd = c.cross.map(|g| file(g.kd));
-        }
-        TunedConfig::Dilqr(_) => {
-            // The DILQRC is tuned by its weights (`q_h, r_h, q_v, r_v`, `Q = diag(q, 0, 0, q)`);
-            // the firmware's build script designs the gains from them at the rig's period.
-            let d = out.dilqr.as_mut().ok_or_else(|| missing("dilqr"))?;
-            let v = &params.values;
-            d.horizontal.q_diag = [v[0], 0.0, 0.0, v[0]];
-            d.horizontal.r = v[1];
-            d.vertical.q_diag = [v[2], 0.0, 0.0, v[2]];
-            d.vertical.r = v[3];
-        }
-    }
-    // Through the file format once more: the result is validated like any rig file.
-    let checked = Rig::from_toml(&out.to_toml()).map_err(String::from)?;
-    debug_assert_eq!(checked.kind(), plant);
-    Ok(checked)
 }
 
 /// The text of the rig file `path` (or of the paper's rig of `plant`), for writing a changed

@@ -30,8 +30,9 @@ use serde_json::{Map, Value, json};
 use crate::metrics::AxisMetrics;
 use twinrotor_core::Plausibility;
 
-use crate::run::{PlantModel, Setup};
-use crate::sim::{Tick, TickSink};
+use crate::plant::PlantModel;
+use crate::run::Setup;
+use crate::tick::{Tick, TickSink};
 use crate::tuning::st_plus_ov;
 
 /// Most samples of one sweep.
@@ -66,7 +67,7 @@ impl SweepConfig {
         if !(self.spread.is_finite() && (0.0..1.0).contains(&self.spread)) {
             return Err(format!(
                 "spread must be in [0, 1) (a parameter may not reach 0 or change sign), got {}",
-                crate::sim::readable(self.spread)
+                crate::text::readable(self.spread)
             ));
         }
         let total = self.samples as f64 * ticks as f64;

@@ -4,16 +4,16 @@ use std::path::PathBuf;
 use std::sync::mpsc::sync_channel;
 
 use twinrotor_core::Controller;
-use twinrotor_plant::{Tras, TrasCoupling, Trms};
 use twinrotor_rig::Rig;
 
 use crate::controllers::{self, Arith, ControllerKind};
-use crate::excitation::OpenLoop;
 use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
 use crate::metrics::AxisMetrics;
+pub use crate::plant::PlantModel;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
+use crate::scenario::excitation::OpenLoop;
 use crate::scenario::{PlantKind, Scenario};
-use crate::sim::{SimConfig, TickSink, Trajectory, simulate_with_faults};
+use crate::tick::{SimConfig, TickSink, Trajectory};
 use crate::tuning::{TunedParams, controller_from_params_on};
 
 /// What to run. `None` fields take the plant's / scenario's defaults.
@@ -150,100 +150,6 @@ pub fn run_with_faults(
         };
         Ok((setup.report(axes), Some(outcome)))
     })
-}
-
-/// A plant model with its parameters (held by value: copied once per run, never per tick).
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[allow(clippy::large_enum_variant)]
-pub enum PlantModel {
-    /// The TRMS.
-    Trms(Trms),
-    /// The TRAS.
-    Tras(Tras),
-}
-
-impl PlantModel {
-    /// The paper's model of `kind` (`decoupled`: the TRAS without its coupling terms).
-    pub fn nominal(kind: PlantKind, decoupled: bool) -> Self {
-        let rig = crate::rig::paper(kind);
-        match kind {
-            PlantKind::Trms => Self::Trms(Trms::new(rig.trms_params().unwrap_or_default())),
-            PlantKind::Tras => {
-                let mut params = rig.tras_params().unwrap_or_default();
-                if decoupled {
-                    params.coupling = TrasCoupling::NONE;
-                }
-                Self::Tras(Tras::new(params))
-            }
-        }
-    }
-
-    /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
-    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
-        Ok(match rig.kind() {
-            PlantKind::Trms if decoupled => {
-                return Err("--decoupled applies to the tras only".into());
-            }
-            PlantKind::Trms => Self::Trms(crate::rig::trms(rig)?),
-            PlantKind::Tras => Self::Tras(crate::rig::tras(rig, decoupled)?),
-        })
-    }
-
-    /// Which plant.
-    pub fn kind(&self) -> PlantKind {
-        match self {
-            Self::Trms(_) => PlantKind::Trms,
-            Self::Tras(_) => PlantKind::Tras,
-        }
-    }
-
-    /// Multiply each physical parameter by `factor(name)` (the plant's `scale_physical`).
-    pub fn scale_physical(&mut self, factor: impl FnMut(&'static str) -> f64) {
-        match self {
-            Self::Trms(p) => p.params.scale_physical(factor),
-            Self::Tras(p) => p.params.scale_physical(factor),
-        }
-    }
-
-    /// The names of the physical parameters, in [`Self::scale_physical`] order.
-    pub fn physical_names(&self) -> Vec<&'static str> {
-        let mut names = Vec::new();
-        self.clone().scale_physical(|name| {
-            names.push(name);
-            1.0
-        });
-        names
-    }
-
-    /// Run `controller` on this plant from rest through `scenario`, ticks to `sink`.
-    pub fn simulate_into(
-        &self,
-        controller: &mut dyn Controller,
-        scenario: &Scenario,
-        config: &SimConfig,
-        sink: &mut impl TickSink,
-    ) -> Result<(), String> {
-        self.simulate_with_faults(controller, scenario, config, &mut Injector::none(), sink)
-    }
-
-    /// [`Self::simulate_into`] with `faults` injected.
-    pub fn simulate_with_faults(
-        &self,
-        controller: &mut dyn Controller,
-        scenario: &Scenario,
-        config: &SimConfig,
-        faults: &mut Injector,
-        sink: &mut impl TickSink,
-    ) -> Result<(), String> {
-        match self {
-            Self::Trms(p) => {
-                simulate_with_faults(p, [0.0; 4], controller, scenario, config, faults, sink)
-            }
-            Self::Tras(p) => {
-                simulate_with_faults(p, [0.0; 6], controller, scenario, config, faults, sink)
-            }
-        }
-    }
 }
 
 /// Everything a run needs, checked: scenario, settings, the plant and how to build the

@@ -460,8 +460,8 @@ impl Signal {
                 Err(format!(
                     ".{key} = {} Hz: beyond the Nyquist frequency of the control period, \
                      1/(2 dt) = {} Hz",
-                    crate::sim::readable(f),
-                    crate::sim::readable(nyquist)
+                    crate::text::readable(f),
+                    crate::text::readable(nyquist)
                 ))
             } else {
                 Ok(())
@@ -476,8 +476,8 @@ impl Signal {
             }
             Self::Prbs { bit_time, .. } if *bit_time < dt => Err(format!(
                 ".prbs.bit_time = {} s: shorter than the control period, dt = {} s",
-                crate::sim::readable(*bit_time),
-                crate::sim::readable(dt)
+                crate::text::readable(*bit_time),
+                crate::text::readable(dt)
             )),
             Self::Sum(parts) => parts.iter().try_for_each(|p| p.check_sampling(dt)),
             Self::Piecewise(pieces) => pieces

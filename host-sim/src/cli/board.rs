@@ -18,7 +18,7 @@ use crate::pil::{
 use crate::plot::PlotRecorder;
 use crate::scenario::{PlantKind, Scenario};
 use crate::signal::Signal as ScenarioSignal;
-use crate::sim::{Tick, TickSink};
+use crate::tick::{Tick, TickSink};
 
 /// Arguments of `board`.
 #[derive(clap::Args, Debug)]

@@ -8,8 +8,9 @@
 
 use std::path::PathBuf;
 
-use crate::rig::{RigArg, original_text, with_tuned};
+use crate::rig::{RigArg, original_text};
 use crate::tuning::TunedParams;
+use crate::tuning::with_tuned;
 
 /// Arguments of `export`.
 #[derive(clap::Args, Debug)]

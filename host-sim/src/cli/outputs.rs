@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::plot::PlotRecorder;
 use crate::report::RunReport;
-use crate::sim::{CsvWriter, Tick, TickSink};
+use crate::tick::{CsvWriter, Tick, TickSink};
 
 /// Check before a run that the plot file can be written.
 pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), String> {

@@ -22,7 +22,7 @@ use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
 use crate::scenario::Scenario;
-use crate::sim::{Tick, Trajectory};
+use crate::tick::{Tick, Trajectory};
 
 /// What the firmware announces in `Hello`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -51,7 +51,7 @@ pub use target::{LinkTarget, Timeouts};
 use crate::controllers::{self, Arith, ControllerKind};
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
-use crate::sim::{Tick, TickSink, Trajectory};
+use crate::tick::{Tick, TickSink, Trajectory};
 
 /// A scenario resolved for a controller: the scenario and the lockstep timing.
 #[derive(Clone, Debug, PartialEq)]

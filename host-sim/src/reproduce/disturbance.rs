@@ -17,7 +17,8 @@ use crate::controllers::{self, ControllerKind};
 use crate::metrics::{Window, axis_metrics};
 use crate::scenario::{self, PlantKind};
 use crate::signal::Signal;
-use crate::sim::{SimConfig, Trajectory, simulate};
+use crate::sim::simulate;
+use crate::tick::{SimConfig, Trajectory};
 
 /// A reading of the paper's unspecified disturbance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

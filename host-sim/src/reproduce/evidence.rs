@@ -19,7 +19,8 @@ use crate::report::axis_metrics_of;
 use crate::run::{RunOptions, run};
 use crate::scenario;
 use crate::scenario::PlantDefaults as _;
-use crate::sim::{SimConfig, Trajectory, simulate};
+use crate::sim::simulate;
+use crate::tick::{SimConfig, Trajectory};
 
 /// Everything the reasons quote.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -20,7 +20,7 @@ use super::paper::{Case, Paper, controller_label};
 use super::runs::Runs;
 use crate::controllers::ControllerKind;
 use crate::scenario;
-use crate::sim::Trajectory;
+use crate::tick::Trajectory;
 
 /// Time buckets per drawn series (each contributes its minimum and maximum sample).
 pub const BUCKETS: usize = 1200;

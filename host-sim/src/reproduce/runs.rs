@@ -8,7 +8,7 @@ use super::paper::{Case, Paper};
 use crate::controllers::ControllerKind;
 use crate::report::RunReport;
 use crate::run::{RunOptions, run};
-use crate::sim::Trajectory;
+use crate::tick::Trajectory;
 
 /// Which run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

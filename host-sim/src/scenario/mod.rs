@@ -1,5 +1,7 @@
 //! Built-in scenarios: the papers' reference trajectories and disturbances.
 
+pub mod excitation;
+
 use crate::signal::Signal;
 
 pub use twinrotor_rig::PlantKind;
@@ -372,10 +374,10 @@ pub fn builtin() -> Vec<Scenario> {
 }
 
 /// Every built-in scenario: the papers' ([`builtin`]) and the identification experiments
-/// ([`crate::excitation::scenarios`]); what `--scenario` names and `scenarios` lists.
+/// ([`excitation::scenarios`]); what `--scenario` names and `scenarios` lists.
 pub fn all() -> Vec<Scenario> {
     let mut all = builtin();
-    all.extend(crate::excitation::scenarios());
+    all.extend(excitation::scenarios());
     all
 }
 
@@ -421,7 +423,7 @@ impl Scenario {
                      [plausibility] reference_angle[{i}] = [{lo}, {hi}] rad",
                     self.name,
                     axes[i],
-                    crate::sim::readable(v)
+                    crate::text::readable(v)
                 ));
             }
         }

@@ -1,0 +1,105 @@
+//! The plant adapter: a TRMS or TRAS model, built from a rig, that runs any controller through
+//! a scenario (the closed loop of [`crate::sim`]).
+
+use twinrotor_core::Controller;
+use twinrotor_plant::{Tras, TrasCoupling, Trms};
+use twinrotor_rig::Rig;
+
+use crate::faults::Injector;
+use crate::scenario::{PlantKind, Scenario};
+use crate::sim::simulate_with_faults;
+use crate::tick::{SimConfig, TickSink};
+
+/// A plant model with its parameters (held by value: copied once per run, never per tick).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[allow(clippy::large_enum_variant)]
+pub enum PlantModel {
+    /// The TRMS.
+    Trms(Trms),
+    /// The TRAS.
+    Tras(Tras),
+}
+
+impl PlantModel {
+    /// The paper's model of `kind` (`decoupled`: the TRAS without its coupling terms).
+    pub fn nominal(kind: PlantKind, decoupled: bool) -> Self {
+        let rig = crate::rig::paper(kind);
+        match kind {
+            PlantKind::Trms => Self::Trms(Trms::new(rig.trms_params().unwrap_or_default())),
+            PlantKind::Tras => {
+                let mut params = rig.tras_params().unwrap_or_default();
+                if decoupled {
+                    params.coupling = TrasCoupling::NONE;
+                }
+                Self::Tras(Tras::new(params))
+            }
+        }
+    }
+
+    /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
+    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
+        Ok(match rig.kind() {
+            PlantKind::Trms if decoupled => {
+                return Err("--decoupled applies to the tras only".into());
+            }
+            PlantKind::Trms => Self::Trms(crate::rig::trms(rig)?),
+            PlantKind::Tras => Self::Tras(crate::rig::tras(rig, decoupled)?),
+        })
+    }
+
+    /// Which plant.
+    pub fn kind(&self) -> PlantKind {
+        match self {
+            Self::Trms(_) => PlantKind::Trms,
+            Self::Tras(_) => PlantKind::Tras,
+        }
+    }
+
+    /// Multiply each physical parameter by `factor(name)` (the plant's `scale_physical`).
+    pub fn scale_physical(&mut self, factor: impl FnMut(&'static str) -> f64) {
+        match self {
+            Self::Trms(p) => p.params.scale_physical(factor),
+            Self::Tras(p) => p.params.scale_physical(factor),
+        }
+    }
+
+    /// The names of the physical parameters, in [`Self::scale_physical`] order.
+    pub fn physical_names(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        self.clone().scale_physical(|name| {
+            names.push(name);
+            1.0
+        });
+        names
+    }
+
+    /// Run `controller` on this plant from rest through `scenario`, ticks to `sink`.
+    pub fn simulate_into(
+        &self,
+        controller: &mut dyn Controller,
+        scenario: &Scenario,
+        config: &SimConfig,
+        sink: &mut impl TickSink,
+    ) -> Result<(), String> {
+        self.simulate_with_faults(controller, scenario, config, &mut Injector::none(), sink)
+    }
+
+    /// [`Self::simulate_into`] with `faults` injected.
+    pub fn simulate_with_faults(
+        &self,
+        controller: &mut dyn Controller,
+        scenario: &Scenario,
+        config: &SimConfig,
+        faults: &mut Injector,
+        sink: &mut impl TickSink,
+    ) -> Result<(), String> {
+        match self {
+            Self::Trms(p) => {
+                simulate_with_faults(p, [0.0; 4], controller, scenario, config, faults, sink)
+            }
+            Self::Tras(p) => {
+                simulate_with_faults(p, [0.0; 6], controller, scenario, config, faults, sink)
+            }
+        }
+    }
+}
