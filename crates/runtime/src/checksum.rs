@@ -92,6 +92,7 @@ impl Checksum {
             .fold(self, |c, range| c.floats(range))
             .floats(&p.rate)
             .floats(&p.reference_rate)
+            .floats(&[p.hold_s])
     }
 
     /// Add the controller's number format.
@@ -128,6 +129,10 @@ impl Checksum {
 /// assert_ne!(trms, config_checksum(&TRAS, Arithmetic::F32));
 /// let wider = twinrotor_runtime::Rig { limits: [24.0, 15.000_001], ..TRMS };
 /// assert_ne!(trms, config_checksum(&wider, Arithmetic::F32));
+/// // The controllers' hold is part of what the board flies.
+/// let plausibility = twinrotor_core::Plausibility { hold_s: 0.2, ..TRMS.plausibility };
+/// let longer = twinrotor_runtime::Rig { plausibility, ..TRMS };
+/// assert_ne!(trms, config_checksum(&longer, Arithmetic::F32));
 /// ```
 pub fn config_checksum(rig: &Rig, arithmetic: Arithmetic) -> u32 {
     Checksum::new().rig(rig).arithmetic(arithmetic).finish()
