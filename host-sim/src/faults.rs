@@ -44,11 +44,11 @@
 //!   after the fault.
 
 use std::str::FromStr;
-use std::sync::mpsc::{Receiver, SyncSender};
 
 use serde_json::{Value, json};
 use twinrotor_core::{Measurement, Rejection};
 
+use crate::batch::{BatchReceiver, BatchSender, Closed};
 use crate::scenario::Scenario;
 use crate::text::readable;
 use crate::tick::{MAX_TICKS, SimConfig, Tick, TickSink};
@@ -122,7 +122,7 @@ pub const MAX_FAULTS: usize = 100;
 /// not a fault of this one.
 pub const MAX_THRUST_GAIN: f64 = 2.0;
 
-/// Longest glitch burst, periods (the longest run, 10⁷ ticks).
+/// Longest glitch burst, periods (10⁷: 2.8 hours at 1 kHz, beyond any experiment).
 pub const MAX_BURST_PERIODS: usize = 10_000_000;
 
 const SPECS: &str = "glitch:T:AXIS:VALUE[:N], stuck:T:AXIS[:D], dropout:T:D, bias:T:AXIS:VALUE \
@@ -488,49 +488,31 @@ pub fn reaction_text(rejection: Option<Rejection>) -> String {
     }
 }
 
-/// Ticks of the twin run handed over at a time (a few batches in flight: bounded memory).
-const TWIN_BATCH: usize = 4096;
-
-/// Batches of the twin run in flight at most.
-pub const TWIN_BATCHES_IN_FLIGHT: usize = 4;
-
-/// Sends the controlled angles of the fault-free twin run to [`Recovery`], in batches.
+/// Sends the controlled angles of the fault-free twin run to [`Recovery`] (in batches,
+/// [`crate::batch`]).
 #[derive(Debug)]
-pub struct TwinSender {
-    to: SyncSender<Vec<[f64; 2]>>,
-    batch: Vec<[f64; 2]>,
-}
+pub struct TwinSender(BatchSender<[f64; 2]>);
 
 impl TwinSender {
     /// Angles go to `to` (the other end is [`Recovery::new`]'s).
-    pub fn new(to: SyncSender<Vec<[f64; 2]>>) -> Self {
-        Self {
-            to,
-            batch: Vec::with_capacity(TWIN_BATCH),
-        }
-    }
-
-    fn send(&mut self) -> Result<(), String> {
-        let batch = std::mem::replace(&mut self.batch, Vec::with_capacity(TWIN_BATCH));
-        // The receiver is gone only when the faulted run stopped (its error is the one reported).
-        self.to
-            .send(batch)
-            .map_err(|_| "the faulted run stopped".to_string())
+    pub fn new(to: BatchSender<[f64; 2]>) -> Self {
+        Self(to)
     }
 
     /// Send what is left.
-    pub fn finish(mut self) -> Result<(), String> {
-        self.send()
+    pub fn finish(self) -> Result<(), String> {
+        self.0.finish().map_err(stopped)
     }
+}
+
+/// The receiver is gone only when the faulted run stopped (its error is the one reported).
+fn stopped(_: Closed) -> String {
+    "the faulted run stopped".to_string()
 }
 
 impl TickSink for TwinSender {
     fn record(&mut self, tick: &Tick) -> Result<(), String> {
-        self.batch.push(tick.angle);
-        if self.batch.len() == TWIN_BATCH {
-            self.send()?;
-        }
-        Ok(())
+        self.0.push(tick.angle).map_err(stopped)
     }
 }
 
@@ -546,8 +528,7 @@ pub struct Recovery {
     left: [bool; 2],
     /// Whether any sample at or after `from` was seen (not if the last fault outlasts the run).
     seen: bool,
-    twin: Receiver<Vec<[f64; 2]>>,
-    twin_batch: std::vec::IntoIter<[f64; 2]>,
+    twin: BatchReceiver<[f64; 2]>,
 }
 
 impl Recovery {
@@ -557,7 +538,7 @@ impl Recovery {
         from: f64,
         scenario: &Scenario,
         config: &SimConfig,
-        twin: Receiver<Vec<[f64; 2]>>,
+        twin: BatchReceiver<[f64; 2]>,
     ) -> Self {
         let tolerance = core::array::from_fn(|i| {
             let scale = scenario.windows[i].scale.unwrap_or_else(|| {
@@ -574,22 +555,14 @@ impl Recovery {
             left: [false; 2],
             seen: false,
             twin,
-            twin_batch: Vec::new().into_iter(),
         }
     }
 
     /// The twin's angles at the tick being recorded.
     fn twin_angle(&mut self) -> Result<[f64; 2], String> {
-        loop {
-            if let Some(angle) = self.twin_batch.next() {
-                return Ok(angle);
-            }
-            self.twin_batch = self
-                .twin
-                .recv()
-                .map_err(|_| "the fault-free twin run stopped early".to_string())?
-                .into_iter();
-        }
+        self.twin
+            .next()
+            .ok_or_else(|| "the fault-free twin run stopped early".to_string())
     }
 
     /// Seconds from the end of the last fault until each axis is back in its band for good.

@@ -1,6 +1,7 @@
 //! The host side of twinrotor: closed-loop simulation of the nonlinear plants with the
 //! `twinrotor-core` controllers, scenarios, metrics and reports.
 
+pub mod batch;
 pub mod cli;
 pub mod controllers;
 pub mod faults;

@@ -1,13 +1,12 @@
 //! One closed-loop run from names and options: what the `run` command and the tests call.
 
 use std::path::PathBuf;
-use std::sync::mpsc::sync_channel;
 
 use twinrotor_core::Controller;
 use twinrotor_rig::Rig;
 
 use crate::controllers::{self, Arith, ControllerKind};
-use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TWIN_BATCHES_IN_FLIGHT, TwinSender};
+use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TwinSender};
 use crate::metrics::AxisMetrics;
 pub use crate::plant::PlantModel;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
@@ -106,7 +105,7 @@ pub fn run_with_faults(
         return Ok((setup.report(axes), None));
     }
     let mut injector = Injector::new(&options.faults, &setup.config)?;
-    let (to_recovery, twin) = sync_channel(TWIN_BATCHES_IN_FLIGHT);
+    let (to_recovery, twin) = crate::batch::channel();
     let setup = &setup;
     std::thread::scope(|scope| {
         // The same run without faults, which the recovery band is around (module docs of

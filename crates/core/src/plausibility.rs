@@ -643,8 +643,7 @@ pub struct AngleSlew {
     /// Rejected steps since the last accepted one.
     rejected_in_a_row: u32,
     /// The reading of each axis in the last rejected step, if it was usable (finite, in
-    /// range): what an angle far from the last accepted one must agree with. After an accepted
-    /// step the accepted angles take its place.
+    /// range): what an angle in the widened reach must agree with.
     previous: [Option<f32>; 2],
 }
 
@@ -801,13 +800,8 @@ impl AngleSlew {
         let Some(last) = self.last else {
             return [Reach::In; 2];
         };
-        // The reading the angle must agree with: the last accepted one if the previous step
-        // was accepted.
-        let previous = if self.rejected_in_a_row == 0 {
-            last.map(Some)
-        } else {
-            self.previous
-        };
+        // `previous` is consulted only in the widened reach, i.e. after a rejected step, when it
+        // holds that step's readings (right after an accepted one the reach is one period).
         let mut out = [Reach::In; 2];
         for (((((out, now), before), [lo, hi]), (step, periods)), (one, previous)) in out
             .iter_mut()
@@ -815,7 +809,7 @@ impl AngleSlew {
             .zip(last)
             .zip(plausibility.angle)
             .zip(self.max_step.iter().zip(self.reach_periods))
-            .zip(self.reach_one.iter().zip(previous))
+            .zip(self.reach_one.iter().zip(self.previous))
         {
             let in_range = lo <= *now && *now <= hi;
             let reach = step * periods as f32 + SLEW_MARGIN;

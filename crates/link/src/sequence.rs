@@ -45,6 +45,26 @@ impl SequenceCheck {
         }
     }
 
+    /// Whether `seq` is at or behind the last number seen (a repeated or reordered frame, not
+    /// a later one): `false` before the first number. Wrapping: of two numbers, the one less
+    /// than 2³¹ steps ahead of the other is the later.
+    ///
+    /// ```
+    /// use twinrotor_link::SequenceCheck;
+    ///
+    /// let mut check = SequenceCheck::new();
+    /// assert!(!check.is_behind(7));
+    /// let _ = check.check(10);
+    /// assert!(check.is_behind(10) && check.is_behind(0));
+    /// assert!(!check.is_behind(11) && !check.is_behind(40));
+    /// let _ = check.check(u32::MAX);
+    /// assert!(!check.is_behind(0)); // wraps
+    /// ```
+    pub fn is_behind(&self, seq: u32) -> bool {
+        self.expected
+            .is_some_and(|next| next.wrapping_sub(seq.wrapping_add(1)) < 1 << 31)
+    }
+
     /// The number the next [`SequenceCheck::check`] accepts, if one was seen.
     pub const fn expected(&self) -> Option<u32> {
         self.expected

@@ -424,11 +424,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 self.bad_frames = 0;
                 // At or behind the last measurement (repeated, reordered): not this period's
                 // reading. Rejected, counted and flagged; the sequence stays where it was.
-                let behind = self
-                    .sequence
-                    .expected()
-                    .is_some_and(|next| next.wrapping_sub(seq.wrapping_add(1)) < 1 << 31);
-                if behind {
+                if self.sequence.is_behind(seq) {
                     self.pending |= Faults::SEQUENCE;
                     self.stale = self.stale.saturating_add(1);
                     return Received::Nothing;

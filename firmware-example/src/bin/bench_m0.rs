@@ -122,6 +122,30 @@ fn within_documented(name: &str, fixed: bool, got: u32) -> bool {
     ok
 }
 
+/// Time the FF+LQR+PID (on the TRMS inputs), DILQRC and CCPIDC (on the TRAS inputs) steps in
+/// one number format, print them and check them against their figures; `false` if one is off.
+fn state_space_steps(
+    fixed: bool,
+    (trms, tras): (&Inputs, &Inputs),
+    (lqr, dilqr, ccpid): (
+        &mut impl Controller,
+        &mut impl Controller,
+        &mut impl Controller,
+    ),
+) -> bool {
+    let format = if fixed { "fixed     " } else { "soft-float" };
+    let mut ok = true;
+    for (name, got) in [
+        ("lqr", measure(trms, step_of(lqr))),
+        ("dilqr", measure(tras, step_of(dilqr))),
+        ("ccpid", measure(tras, step_of(ccpid))),
+    ] {
+        hprintln!("bench_m0 {} {} {} instructions/step", name, format, got);
+        ok &= within_documented(name, fixed, got);
+    }
+    ok
+}
+
 fn step_of<C: Controller>(c: &mut C) -> impl FnMut(&Reference, &Measurement) -> [f32; 2] + '_ {
     move |r, m| c.step(r, m).u
 }
@@ -157,14 +181,7 @@ fn main() -> ! {
         hprintln!("bench_m0 FAILED: a controller's configuration was rejected");
         exit(Exit::Config)
     };
-    for (name, got) in [
-        ("lqr", measure(&trms, step_of(&mut lqr))),
-        ("dilqr", measure(&tras, step_of(&mut dilqr))),
-        ("ccpid", measure(&tras, step_of(&mut ccpid))),
-    ] {
-        hprintln!("bench_m0 {} soft-float {} instructions/step", name, got);
-        ok &= within_documented(name, false, got);
-    }
+    ok &= state_space_steps(false, (&trms, &tras), (&mut lqr, &mut dilqr, &mut ccpid));
     use twinrotor_firmware::config::{CCPID, DILQR, LQR, TRAS, TRMS};
     let (Ok(mut lqr), Ok(mut dilqr), Ok(mut ccpid)) = (
         LqrPid::new_fixed(TRMS.period_s, LQR),
@@ -174,14 +191,7 @@ fn main() -> ! {
         hprintln!("bench_m0 FAILED: a fixed-point controller's configuration was rejected");
         exit(Exit::Config)
     };
-    for (name, got) in [
-        ("lqr", measure(&trms, step_of(&mut lqr))),
-        ("dilqr", measure(&tras, step_of(&mut dilqr))),
-        ("ccpid", measure(&tras, step_of(&mut ccpid))),
-    ] {
-        hprintln!("bench_m0 {} fixed      {} instructions/step", name, got);
-        ok &= within_documented(name, true, got);
-    }
+    ok &= state_space_steps(true, (&trms, &tras), (&mut lqr, &mut dilqr, &mut ccpid));
     hprintln!(
         "bench_m0 state bytes: lqr f32 {}, fixed {}; dilqr f32 {}, fixed {}; ccpid f32 {}, fixed {}",
         size_of::<LqrPid>(),

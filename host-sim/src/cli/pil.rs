@@ -3,41 +3,30 @@
 use std::path::PathBuf;
 use std::time::Duration;
 
-use std::sync::mpsc::SyncSender;
-
+use crate::batch::{BatchSender, Closed};
 use crate::controllers::ControllerKind;
 use crate::pil::firmware::Board;
 use crate::pil::lockstep::{Answer, Comparison};
 use crate::pil::{HostRuntime, Plan, QemuConfig, QemuTransport, summary_of};
 
-/// Answers of the host's prediction handed over at a time, and batches in flight at most.
-const PREDICTION_BATCH: usize = 4096;
-const PREDICTION_BATCHES_IN_FLIGHT: usize = 4;
-
 /// The host's prediction of `plan` (the firmware runtime on the host), its answers sent to
-/// `to` in batches. A closed channel (the firmware run ended with an error) ends it quietly.
-fn predict(plan: &Plan, to: SyncSender<Vec<Answer>>) -> Result<(), String> {
+/// `to`. A closed channel (the firmware run ended with an error) ends it quietly.
+fn predict(plan: &Plan, mut to: BatchSender<Answer>) -> Result<(), String> {
     let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
         .map_err(|e| e.to_string())?;
-    let mut batch = Vec::with_capacity(PREDICTION_BATCH);
     let mut closed = false;
     let result = plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
-        batch.push(*answer);
-        if batch.len() == PREDICTION_BATCH {
-            let full = std::mem::replace(&mut batch, Vec::with_capacity(PREDICTION_BATCH));
-            if to.send(full).is_err() {
-                closed = true;
-                return Err("the firmware run stopped".into());
-            }
-        }
-        Ok(())
+        to.push(*answer).map_err(|Closed| {
+            closed = true;
+            "the firmware run stopped".to_string()
+        })
     });
     if closed {
         return Ok(());
     }
     result.map_err(|e| e.to_string())?;
     // The receiver may be gone already (the firmware run ended with an error).
-    let _ = to.send(batch);
+    let _ = to.finish();
     Ok(())
 }
 
@@ -138,29 +127,19 @@ pub fn execute(args: &Args) -> Result<(), String> {
     // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
     // channel: each firmware answer is compared as it comes (constant memory).
     let (report, run, comparison) = std::thread::scope(|scope| {
-        let (to_compare, prediction) =
-            std::sync::mpsc::sync_channel::<Vec<Answer>>(PREDICTION_BATCHES_IN_FLIGHT);
+        let (to_compare, mut prediction) = crate::batch::channel::<Answer>();
         let host = args.check.then(|| {
             let plan = &plan;
             scope.spawn(move || predict(plan, to_compare))
         });
         let mut comparison = Comparison::default();
-        let mut predicted = Vec::new().into_iter();
-        let mut next_predicted = || -> Option<Answer> {
-            loop {
-                if let Some(answer) = predicted.next() {
-                    return Some(answer);
-                }
-                predicted = prediction.recv().ok()?.into_iter();
-            }
-        };
         let result = plan.run_qemu_into(
             firmware,
             &qemu,
             &mut |done| bar.set_position(done as u64),
             &mut |tick, answer| {
                 if args.check {
-                    comparison.add(Some(*answer), next_predicted());
+                    comparison.add(Some(*answer), prediction.next());
                 }
                 outputs.record(tick)
             },
@@ -169,7 +148,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         let (report, run) = result.map_err(|e| e.to_string())?;
         if let Some(host) = host {
             // Predicted periods beyond the firmware's.
-            while let Some(want) = next_predicted() {
+            for want in prediction {
                 comparison.add(None, Some(want));
             }
             host.join()

@@ -95,17 +95,22 @@ impl BoardRun {
 
 /// The measurement of period `k` at `t`: the reference; counts 0 (a rig-mode board ignores
 /// them).
-fn measurement(seq: u32, t: f64, scenario: &Scenario) -> (Message, [(f32, f32); 2]) {
-    let r = scenario.reference_at(t);
-    let reference = r.map(|(angle, rate)| (angle as f32, rate as f32));
-    let message = Message::Measurement {
+fn measurement(seq: u32, t: f64, scenario: &Scenario) -> Message {
+    let reference = reference(t, scenario);
+    Message::Measurement {
         seq,
         time_us: (t * 1e6).round() as u64,
         counts: [0; 2],
         reference: reference.map(|(angle, _)| angle),
         reference_rate: reference.map(|(_, rate)| rate),
-    };
-    (message, reference)
+    }
+}
+
+/// The reference angle and rate of `scenario` at `t`, as sent (`f32`).
+fn reference(t: f64, scenario: &Scenario) -> [(f32, f32); 2] {
+    scenario
+        .reference_at(t)
+        .map(|(angle, rate)| (angle as f32, rate as f32))
 }
 
 /// Where each answered period goes, as it arrives.
@@ -146,7 +151,7 @@ impl Stream<'_, '_> {
                 }
                 let t = period as f64 * self.dt;
                 // The reference sent for that period, computed again (the same f32 values).
-                let (_, reference) = measurement(seq, t, self.scenario);
+                let reference = reference(t, self.scenario);
                 self.answered += 1;
                 self.last_answered = Some(period);
                 self.faults.add(faults);
@@ -279,7 +284,7 @@ pub fn stream_references<'a, P: Port>(
     sink: &'a mut TelemetrySink<'a>,
 ) -> Result<BoardRun, PilError> {
     lockstep::check_hello(&hello, handshake.controller, config.dt)?;
-    let armed = lockstep::arm(target, handshake, |seq| measurement(seq, 0.0, scenario).0);
+    let armed = lockstep::arm(target, handshake, |seq| measurement(seq, 0.0, scenario));
     let n = config.ticks();
     let mut stream = Stream {
         first_seq: *armed.as_ref().unwrap_or(&0),
@@ -316,7 +321,7 @@ pub fn stream_references<'a, P: Port>(
             stream.collect_until(target, due)?;
             max_late = max_late.max(Instant::now().saturating_duration_since(due));
             let t = k as f64 * config.dt;
-            let (msg, _) = measurement(first_seq.wrapping_add(k as u32), t, scenario);
+            let msg = measurement(first_seq.wrapping_add(k as u32), t, scenario);
             stream.sent += 1;
             target.link_mut().send(
                 &msg,
