@@ -50,8 +50,8 @@ use twinrotor_core::{Measurement, Rejection};
 
 use crate::batch::{BatchReceiver, BatchSender, Closed};
 use crate::scenario::Scenario;
-use crate::text::readable;
 use crate::tick::{MAX_TICKS, SimConfig, Tick, TickSink};
+use twinrotor_rig::readable;
 
 /// What goes wrong.
 #[derive(Clone, Copy, Debug, PartialEq)]

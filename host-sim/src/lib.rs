@@ -19,6 +19,5 @@ pub mod scenario;
 pub mod scenario_file;
 pub mod signal;
 pub mod sim;
-pub mod text;
 pub mod tick;
 pub mod tuning;

@@ -67,7 +67,7 @@ impl SweepConfig {
         if !(self.spread.is_finite() && (0.0..1.0).contains(&self.spread)) {
             return Err(format!(
                 "spread must be in [0, 1) (a parameter may not reach 0 or change sign), got {}",
-                crate::text::readable(self.spread)
+                twinrotor_rig::readable(self.spread)
             ));
         }
         let total = self.samples as f64 * ticks as f64;

@@ -460,8 +460,8 @@ impl Signal {
                 Err(format!(
                     ".{key} = {} Hz: beyond the Nyquist frequency of the control period, \
                      1/(2 dt) = {} Hz",
-                    crate::text::readable(f),
-                    crate::text::readable(nyquist)
+                    twinrotor_rig::readable(f),
+                    twinrotor_rig::readable(nyquist)
                 ))
             } else {
                 Ok(())
@@ -476,8 +476,8 @@ impl Signal {
             }
             Self::Prbs { bit_time, .. } if *bit_time < dt => Err(format!(
                 ".prbs.bit_time = {} s: shorter than the control period, dt = {} s",
-                crate::text::readable(*bit_time),
-                crate::text::readable(dt)
+                twinrotor_rig::readable(*bit_time),
+                twinrotor_rig::readable(dt)
             )),
             Self::Sum(parts) => parts.iter().try_for_each(|p| p.check_sampling(dt)),
             Self::Piecewise(pieces) => pieces

@@ -6,7 +6,7 @@ use std::io::Write;
 use crate::metrics::AxisSeries;
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::{PlantKind, Scenario};
-use crate::text::readable;
+use twinrotor_rig::readable;
 
 /// Most control ticks of one run (10⁸: about a day of the TRMS at 1 kHz; at ≈ 0.3 µs per tick
 /// half a minute of CPU, and 8.8 GB if it were recorded).

@@ -265,7 +265,7 @@ impl TunedConfig {
                 return Err(format!(
                     "parameter '{}' = {} is not a finite f32 (|value| <= {:e})",
                     p.name,
-                    crate::text::readable(*v),
+                    twinrotor_rig::readable(*v),
                     f32::MAX
                 ));
             }
@@ -275,9 +275,9 @@ impl TunedConfig {
                     "parameter '{}' = {} is outside its allowed range [{}, {}] ({} the search \
                      bounds [{}, {}])",
                     p.name,
-                    crate::text::readable(*v),
-                    crate::text::readable(low),
-                    crate::text::readable(high),
+                    twinrotor_rig::readable(*v),
+                    twinrotor_rig::readable(low),
+                    twinrotor_rig::readable(high),
                     match p.scale {
                         Scale::Linear => "100 x",
                         Scale::Log => "/ and x 100 beyond",

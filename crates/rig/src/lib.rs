@@ -36,11 +36,13 @@ mod edit;
 mod error;
 mod load;
 pub mod schema;
+mod text;
 mod validate;
 
 pub use convert::FirmwareConstants;
 pub use error::RigError;
 pub use schema::PlantKind;
+pub use text::readable;
 pub use validate::period_rule;
 
 use schema::{

@@ -79,7 +79,7 @@ pub fn period_rule(key: &str, period: f64) -> Result<(), RigError> {
     if period > 1.0 || (micros - micros.round()).abs() > 1e-6 * micros {
         return Err(RigError::new(format!(
             "{key} = {}: must be a whole number of microseconds, at most 1 s",
-            shown(period)
+            crate::readable(period)
         )));
     }
     Ok(())
@@ -210,15 +210,6 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
     sanity(rig)
 }
 
-/// A number for a message: scientific notation where plain decimals would be long.
-fn shown(v: f64) -> String {
-    if v != 0.0 && !(1e-4..1e6).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// `key = v` within `[lo, hi]` (in `unit`), the sanity range of a lab twin-rotor.
 fn within(key: &str, v: f64, (lo, hi, unit): Range) -> Result<(), RigError> {
     if (lo..=hi).contains(&v) {
@@ -226,9 +217,9 @@ fn within(key: &str, v: f64, (lo, hi, unit): Range) -> Result<(), RigError> {
     } else {
         Err(RigError::new(format!(
             "{key} = {}: outside the range of a lab twin-rotor, [{}, {}]{unit}",
-            shown(v),
-            shown(lo),
-            shown(hi)
+            crate::readable(v),
+            crate::readable(lo),
+            crate::readable(hi)
         )))
     }
 }

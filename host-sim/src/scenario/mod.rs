@@ -423,7 +423,7 @@ impl Scenario {
                      [plausibility] reference_angle[{i}] = [{lo}, {hi}] rad",
                     self.name,
                     axes[i],
-                    crate::text::readable(v)
+                    twinrotor_rig::readable(v)
                 ));
             }
         }

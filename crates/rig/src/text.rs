@@ -1,9 +1,10 @@
-//! Numbers in messages.
+//! Numbers in messages, the same form in every one-line error of the rig crate and the
+//! simulator.
 
 /// A number for an error message: scientific notation when plain decimals would be long.
 ///
 /// ```
-/// use twinrotor_sim::text::readable;
+/// use twinrotor_rig::readable;
 ///
 /// assert_eq!(readable(0.25), "0.25");
 /// assert_eq!(readable(1e-300), "1e-300");
