@@ -283,12 +283,12 @@ impl Board {
     #[cfg(feature = "standalone")]
     fn standalone_tick(&mut self) {
         use crate::config::PROFILE;
-        let period_us = SELECTED_RIG.period_us.max(1);
+        let period_us = SELECTED_RIG.period_us().max(1);
         if self.standalone.button.sample(self.standalone.pin.is_low()) {
             let request = match self.session.arming().state() {
                 ArmState::Disarmed => twinrotor_runtime::Handshake::new(
                     SELECTED_ID,
-                    SELECTED_RIG.period_us,
+                    SELECTED_RIG.period_us(),
                     selected_checksum(),
                 )
                 .arm_request(),
@@ -563,7 +563,7 @@ pub fn run() -> ! {
 
     // Loop / watchdog timer at the control period.
     let mut tick_timer = dp.TIM5.counter_hz(&mut rcc);
-    let rate = (1_000_000 / rig.period_us.max(1)).Hz();
+    let rate = (1_000_000 / rig.period_us().max(1)).Hz();
     if tick_timer.start(rate).is_err() {
         panic!("TIM5 period");
     }
@@ -586,7 +586,7 @@ pub fn run() -> ! {
         standalone: Standalone {
             pin: dp.GPIOC.split(&mut rcc).pc13.into_pull_up_input(),
             button: crate::standalone::Button::new(
-                (DEBOUNCE_MS * 1_000 / rig.period_us.max(1)).clamp(1, u32::from(u16::MAX)) as u16,
+                (DEBOUNCE_MS * 1_000 / rig.period_us().max(1)).clamp(1, u32::from(u16::MAX)) as u16,
             ),
             ticks: 0,
             uptime: 0,
@@ -599,7 +599,7 @@ pub fn run() -> ! {
     defmt::info!(
         "twinrotor firmware: {} at {} us, link on USART2 at {} Bd",
         SELECTED_ID,
-        rig.period_us,
+        rig.period_us(),
         BAUD
     );
     // USART2 above TIM5 (lower number, higher priority; the F401 uses the upper 4 bits): a

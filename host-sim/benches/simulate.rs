@@ -59,7 +59,7 @@ fn tick_parts(c: &mut Criterion) {
     use twinrotor_core::fuzzy::FuzzyController;
     use twinrotor_core::{Controller, Measurement, Reference};
     use twinrotor_plant::Plant;
-    use twinrotor_plant::trms::{Trms, TrmsParams};
+    use twinrotor_plant::trms::Trms;
 
     let mut group = c.benchmark_group("tick-parts");
     let inputs: Vec<[f64; 4]> = (0..1000)
@@ -74,7 +74,11 @@ fn tick_parts(c: &mut Criterion) {
             ]
         })
         .collect();
-    let mut fuzzy = FuzzyController::taskin(1e-3);
+    let mut fuzzy = FuzzyController::new(
+        1e-3,
+        twinrotor_core::fuzzy::Taskin,
+        twinrotor_rig::papers::taskin_fuzzy(),
+    );
     let reference = Reference {
         angle: [0.2, 0.8],
         rate: [0.0; 2],
@@ -91,7 +95,7 @@ fn tick_parts(c: &mut Criterion) {
             black_box(fuzzy.step(black_box(&reference), black_box(&measurement)))
         })
     });
-    let plant = Trms::new(TrmsParams::default());
+    let plant = Trms::new(twinrotor_rig::papers::taskin_plant());
     group.bench_function("trms-rk4-step", |b| {
         b.iter(|| {
             i = (i + 1) % inputs.len();

@@ -23,11 +23,10 @@ pub enum PlantModel {
 impl PlantModel {
     /// The paper's model of `kind` (`decoupled`: the TRAS without its coupling terms).
     pub fn nominal(kind: PlantKind, decoupled: bool) -> Self {
-        let rig = crate::rig::paper(kind);
         match kind {
-            PlantKind::Trms => Self::Trms(Trms::new(rig.trms_params().unwrap_or_default())),
+            PlantKind::Trms => Self::Trms(twinrotor_rig::papers::taskin_trms()),
             PlantKind::Tras => {
-                let mut params = rig.tras_params().unwrap_or_default();
+                let mut params = twinrotor_rig::papers::inteco_plant();
                 if decoupled {
                     params.coupling = TrasCoupling::NONE;
                 }

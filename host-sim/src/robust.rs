@@ -8,7 +8,7 @@
 //!   the sweep's seed, so a sweep is reproducible and sample `i` is the same plant whatever the
 //!   number of threads), run from rest through the scenario with a fresh controller.
 //! - **Diverged**: an angle became non-finite or left the rig's plausible range (the
-//!   controllers' own input check, the rig file's `[plausibility]` (default `Plausibility::TRMS` / `TRAS`): e.g. the TRMS pitch beyond
+//!   controllers' own input check, the rig file's `[plausibility]` (default `twinrotor_rig::papers::taskin().plausibility()` / `TRAS`): e.g. the TRMS pitch beyond
 //!   ±(π/2 + 0.5) rad, the TRAS azimuth beyond ±2π): the loop has lost the axis. The run stops
 //!   there.
 //! - **Settled**: not diverged, and every axis that takes a step over its metric window is

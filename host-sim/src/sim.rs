@@ -133,7 +133,6 @@ mod tests {
     use crate::scenario::PlantKind;
     use crate::scenario::find;
     use twinrotor_core::Command;
-    use twinrotor_plant::{Trms, TrmsParams};
 
     /// A plain PD with gravity feed-forward, standing in for the real controllers.
     struct Pd {
@@ -164,7 +163,7 @@ mod tests {
         Pd {
             kp: 40.0,
             kd: 10.0,
-            ff: TrmsParams::default().gravity_voltage(0.0) as f32,
+            ff: twinrotor_rig::papers::taskin_plant().gravity_voltage(0.0) as f32,
             calls: 0,
         }
     }
@@ -174,7 +173,14 @@ mod tests {
         let scenario = find("taskin-case1").unwrap();
         let cfg = SimConfig::for_scenario(&scenario);
         let mut c = pd();
-        let traj = simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &cfg).unwrap();
+        let traj = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut c,
+            &scenario,
+            &cfg,
+        )
+        .unwrap();
         assert_eq!(traj.t.len(), 80_001);
         assert_eq!(c.calls, 80_001);
         assert!((traj.t[80_000] - 80.0).abs() < 1e-9);
@@ -183,7 +189,7 @@ mod tests {
         // u_p = ff cos 1 + kp·e_p (e = r − y), θ = 1 − e_p. The pitch motor's torque on yaw
         // leaves a yaw offset; gravity is taken at the settled θ, not at the reference (a
         // fixed point of e_p, converged in a few iterations).
-        let p = TrmsParams::default();
+        let p = twinrotor_rig::papers::taskin_plant();
         let mut e_p = 0.0f64;
         for _ in 0..20 {
             let u_p = p.m * p.g * p.l_cm * (1.0 - e_p).cos() / (p.k_pp - p.k_py * p.k_yp / p.k_yy);
@@ -211,9 +217,23 @@ mod tests {
         let scenario = find("taskin-case2").unwrap();
         let mut cfg = SimConfig::for_scenario(&scenario);
         cfg.duration = 5.0;
-        let one = simulate(&Trms::default(), [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let one = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut pd(),
+            &scenario,
+            &cfg,
+        )
+        .unwrap();
         cfg.substeps = 4;
-        let four = simulate(&Trms::default(), [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let four = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut pd(),
+            &scenario,
+            &cfg,
+        )
+        .unwrap();
         let worst = one.angle[0]
             .iter()
             .zip(&four.angle[0])
@@ -239,7 +259,7 @@ mod tests {
                 0.01
             }
         }
-        let plant = twinrotor_plant::Tras::default();
+        let plant = twinrotor_rig::papers::inteco_tras();
         let run = |cfg: &SimConfig| {
             let mut e = Echo(Vec::new());
             let traj = simulate(&plant, [0.0; 6], &mut e, &scenario, cfg).unwrap();
@@ -304,13 +324,20 @@ mod tests {
         let scenario = find("taskin-case2").unwrap();
         let mut cfg = SimConfig::for_scenario(&scenario);
         cfg.duration = 25.0;
-        let traj = simulate(&Trms::default(), [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let traj = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut pd(),
+            &scenario,
+            &cfg,
+        )
+        .unwrap();
         let mut sinks = (
             ScenarioMetrics::new(&scenario),
             CsvWriter::new(Vec::new(), PlantKind::Trms).unwrap(),
         );
         simulate_into(
-            &Trms::default(),
+            &twinrotor_rig::papers::taskin_trms(),
             [0.0; 4],
             &mut pd(),
             &scenario,
@@ -333,7 +360,14 @@ mod tests {
         let scenario = find("taskin-case3").unwrap();
         let mut cfg = SimConfig::for_scenario(&scenario);
         cfg.duration = 0.01;
-        let traj = simulate(&Trms::default(), [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let traj = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut pd(),
+            &scenario,
+            &cfg,
+        )
+        .unwrap();
         let mut buf = Vec::new();
         traj.write_csv(PlantKind::Trms, &mut buf).unwrap();
         let text = String::from_utf8(buf).unwrap();

@@ -30,7 +30,7 @@
 //!   main rotor, `cross[1]`); `T_f = 50 ms`, `T_t = 1 s` and the cross `ki`, `kd` fixed (0):
 //!   the own integrators already remove the steady-state error, a cross integral would only
 //!   move it between motors. Linear bounds: `kp ∈ [0, 10]`, `ki ∈ [0, 5]`, `kd ∈ [0, 5]` per own
-//!   path (normalised output per rad; `CrossCoupledPidConfig::TRAS` lies inside), cross
+//!   path (normalised output per rad; `twinrotor_rig::papers::inteco_ccpid()` lies inside), cross
 //!   `kp ∈ [−2, 2]` (either sign can help). Observed: a cost on the plain step (`tras-step`)
 //!   drives the horizontal `ki` to 0 (the azimuth is already type 1, and integral action only
 //!   adds overshoot there), which leaves a steady offset from the main rotor's reaction torque
@@ -1102,7 +1102,6 @@ mod tests {
     use crate::robust::sample_plants;
     use crate::scenario::find;
     use crate::sim::simulate;
-    use twinrotor_plant::Tras;
 
     /// A trajectory of `scenario` with the given angle (and reference) per axis at 10 ms.
     fn synthetic(scenario: &Scenario, t_end: f64, y: [&dyn Fn(f64) -> f64; 2]) -> Trajectory {
@@ -1242,7 +1241,7 @@ mod tests {
             TunedConfig::Dilqr(dilqr_paper_config(0.01).unwrap())
         );
         // The defaults of the other controllers are inside their search boxes.
-        let ccpid = CrossCoupledPidConfig::TRAS;
+        let ccpid = twinrotor_rig::papers::inteco_ccpid();
         let defaults = [
             ccpid.own[0].kp,
             ccpid.own[0].ki,
@@ -1278,7 +1277,7 @@ mod tests {
         let mut controller =
             controllers::build(ControllerKind::Dilqr, PlantKind::Tras, 0.01).unwrap();
         let traj = simulate(
-            &Tras::default(),
+            &twinrotor_rig::papers::inteco_tras(),
             [0.0; 6],
             controller.as_mut(),
             &scenario,

@@ -4,9 +4,8 @@
 //! is the reproduction's (`twinrotor-sim reproduce`).
 
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_design::papers::TASKIN_A14_K;
 use twinrotor_design::taskin_lqr;
-use twinrotor_plant::{Tras, TrasPlane, Trms, linearise};
+use twinrotor_plant::{TrasPlane, linearise};
 use twinrotor_sim::report::axis_metrics_of;
 use twinrotor_sim::reproduce::evidence::linear_step_on;
 use twinrotor_sim::run::{RunOptions, run};
@@ -55,10 +54,17 @@ fn lqr_steady_state_errors(k: [[f64; 6]; 2]) -> [f64; 2] {
     config.duration = 20.0;
     let lqr = LqrPidConfig {
         k: k.map(|row| row.map(|v| v as f32)),
-        ..LqrPidConfig::TASKIN
+        ..twinrotor_rig::papers::taskin_lqr()
     };
     let mut c = LqrPid::new(config.dt as f32, lqr).unwrap();
-    let traj = simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config).unwrap();
+    let traj = simulate(
+        &twinrotor_rig::papers::taskin_trms(),
+        [0.0; 4],
+        &mut c,
+        &scenario,
+        &config,
+    )
+    .unwrap();
     axis_metrics_of(&traj, &scenario).map(|m| m.steady_state_error_pct.unwrap())
 }
 
@@ -74,10 +80,12 @@ fn lqr_steady_state_error_is_the_unrounded_designs() {
     // it moves the slowest pole by 0.6 % and these errors by 6-11 %. Snapshot of our own
     // output, within 1 %.
     assert_eq!(
-        LqrPidConfig::TASKIN.k.map(|r| r.map(f64::from)),
-        TASKIN_A14_K.map(|r| r.map(|v| v as f32 as f64))
+        twinrotor_rig::papers::taskin_lqr()
+            .k
+            .map(|r| r.map(f64::from)),
+        twinrotor_rig::papers::taskin_lqr_gain().map(|r| r.map(|v| v as f32 as f64))
     );
-    let [p, y] = lqr_steady_state_errors(TASKIN_A14_K);
+    let [p, y] = lqr_steady_state_errors(twinrotor_rig::papers::taskin_lqr_gain());
     assert!((p - 0.04816).abs() <= 0.01 * 0.04816, "pitch {p} %");
     assert!((y - 0.003881).abs() <= 0.01 * 0.003881, "yaw {y} %");
 }
@@ -120,7 +128,7 @@ fn fuzzy_settles_faster_than_lqr_as_the_paper_claims() {
 fn dilqr_step_follows_its_linear_design() {
     let (r, _) = run(&RunOptions::new(PlantKind::Tras).with("dilqr", "tras-step")).unwrap();
     let design = |plane: TrasPlane| linear_step_on(plane, plane.printed()).unwrap();
-    let rest = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+    let rest = linearise(&twinrotor_rig::papers::inteco_tras(), &[0.0; 6], &[0.0; 2]);
     let [h, v] = r.axes;
     let lin_h = design(TrasPlane::Horizontal);
     let plant_h =

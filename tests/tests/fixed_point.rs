@@ -3,7 +3,6 @@
 //! `--nocapture`), within 1 % except where a metric is ill-conditioned (see [`tolerance`]).
 
 use twinrotor_core::fuzzy::FuzzyController;
-use twinrotor_plant::Trms;
 use twinrotor_sim::controllers::Arith;
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
@@ -15,23 +14,43 @@ fn metrics(case: &str, fixed: bool) -> [AxisMetrics; 2] {
     axis_metrics_of(&trajectory(case, fixed), &find(case).unwrap())
 }
 
-/// The closed loop of `case` with `FuzzyController::taskin_fixed` (`fixed`) or `taskin`.
+/// The closed loop of `case` with Taskin's fuzzy controller in fixed point (`fixed`) or `f32`.
 fn trajectory(case: &str, fixed: bool) -> Trajectory {
     let scenario = find(case).unwrap();
     let config = SimConfig::for_scenario(&scenario);
     let dt = config.dt as f32;
     if fixed {
-        let mut c = FuzzyController::taskin_fixed(dt);
-        simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config)
+        let mut c = FuzzyController::new(
+            dt,
+            twinrotor_core::fuzzy::TaskinFixed,
+            twinrotor_rig::papers::taskin_fuzzy(),
+        );
+        simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut c,
+            &scenario,
+            &config,
+        )
     } else {
-        let mut c = FuzzyController::taskin(dt);
-        simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config)
+        let mut c = FuzzyController::new(
+            dt,
+            twinrotor_core::fuzzy::Taskin,
+            twinrotor_rig::papers::taskin_fuzzy(),
+        );
+        simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut c,
+            &scenario,
+            &config,
+        )
     }
     .unwrap()
 }
 
 /// `run --arith fixed` (the simulator's `run`, the controller built from the paper's rig file)
-/// is the closed loop through `FuzzyController::taskin_fixed`, tick for tick; `--arith f32`
+/// is the closed loop through `FuzzyController<TaskinFixed>`, tick for tick; `--arith f32`
 /// is the one through `taskin`, and the two differ.
 #[test]
 fn run_arith_fixed_is_the_taskin_fixed_closed_loop() {
@@ -143,10 +162,17 @@ fn fuzzy_metrics_move_by_more_than_1_percent_at_the_formats_resolution() {
     let mut rounded = FuzzyController::new(
         config.dt as f32,
         RoundedTaskin,
-        twinrotor_core::fuzzy::FuzzyConfig::TASKIN,
+        twinrotor_rig::papers::taskin_fuzzy(),
     );
     let rounded = axis_metrics_of(
-        &simulate(&Trms::default(), [0.0; 4], &mut rounded, &scenario, &config).unwrap(),
+        &simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut rounded,
+            &scenario,
+            &config,
+        )
+        .unwrap(),
         &scenario,
     );
     let float = metrics(case, false);
@@ -194,12 +220,23 @@ impl twinrotor_core::fuzzy::FuzzySystem for LoggedTaskin {
 /// [`FixedFis::evaluate_with_bound`]: twinrotor_core::fuzzy::FixedFis::evaluate_with_bound
 #[test]
 fn fixed_system_is_within_its_bound_along_the_closed_loop() {
-    use twinrotor_core::fuzzy::{FuzzyConfig, TASKIN_FIS, TASKIN_FIS_FIXED};
+    use twinrotor_core::fuzzy::{TASKIN_FIS, TASKIN_FIS_FIXED};
     let scenario = find("taskin-case1").unwrap();
     let config = SimConfig::for_scenario(&scenario);
     LOGGED.lock().unwrap().clear();
-    let mut c = FuzzyController::new(config.dt as f32, LoggedTaskin, FuzzyConfig::TASKIN);
-    simulate(&Trms::default(), [0.0; 4], &mut c, &scenario, &config).unwrap();
+    let mut c = FuzzyController::new(
+        config.dt as f32,
+        LoggedTaskin,
+        twinrotor_rig::papers::taskin_fuzzy(),
+    );
+    simulate(
+        &twinrotor_rig::papers::taskin_trms(),
+        [0.0; 4],
+        &mut c,
+        &scenario,
+        &config,
+    )
+    .unwrap();
     let inputs = LOGGED.lock().unwrap().clone();
     let (mut squares, mut largest, mut inside) = (0f64, 0f64, 0usize);
     for (i, x) in inputs.iter().enumerate() {

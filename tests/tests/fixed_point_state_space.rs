@@ -5,9 +5,8 @@
 
 use twinrotor_core::Controller;
 use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
-use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
-use twinrotor_plant::{Tras, Trms};
+use twinrotor_core::lqr::LqrPid;
+use twinrotor_core::pid::CrossCoupledPid;
 use twinrotor_sim::controllers::{Arith, dilqr_paper_config};
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
@@ -20,8 +19,20 @@ fn trajectory(case: &str, controller: &mut dyn Controller) -> Trajectory {
     let scenario = find(case).unwrap();
     let config = SimConfig::for_scenario(&scenario);
     match scenario.plant {
-        PlantKind::Trms => simulate(&Trms::default(), [0.0; 4], controller, &scenario, &config),
-        PlantKind::Tras => simulate(&Tras::default(), [0.0; 6], controller, &scenario, &config),
+        PlantKind::Trms => simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            controller,
+            &scenario,
+            &config,
+        ),
+        PlantKind::Tras => simulate(
+            &twinrotor_rig::papers::inteco_tras(),
+            [0.0; 6],
+            controller,
+            &scenario,
+            &config,
+        ),
     }
     .unwrap()
 }
@@ -110,8 +121,8 @@ fn fixed_lqr_matches_f32_on_taskin_cases_1_to_3() {
     let mut misses = Vec::new();
     for case in ["taskin-case1", "taskin-case2", "taskin-case3"] {
         let dt = period(case);
-        let mut float = LqrPid::new(dt, LqrPidConfig::TASKIN).unwrap();
-        let mut fixed = LqrPid::taskin_fixed(dt).unwrap();
+        let mut float = LqrPid::new(dt, twinrotor_rig::papers::taskin_lqr()).unwrap();
+        let mut fixed = LqrPid::new_fixed(dt, twinrotor_rig::papers::taskin_lqr()).unwrap();
         misses.extend(compare("lqr", case, &mut float, &mut fixed));
     }
     assert!(misses.is_empty(), "{misses:#?}");
@@ -159,8 +170,8 @@ fn dilqr_tv_difference_is_the_settled_loops() {
 #[test]
 fn fixed_ccpid_matches_f32_on_the_tras_step() {
     let dt = period("tras-step");
-    let mut float = CrossCoupledPid::new(dt, CrossCoupledPidConfig::TRAS).unwrap();
-    let mut fixed = CrossCoupledPid::tras_fixed(dt).unwrap();
+    let mut float = CrossCoupledPid::new(dt, twinrotor_rig::papers::inteco_ccpid()).unwrap();
+    let mut fixed = CrossCoupledPid::new_fixed(dt, twinrotor_rig::papers::inteco_ccpid()).unwrap();
     let misses = compare("ccpid", "tras-step", &mut float, &mut fixed);
     assert!(misses.is_empty(), "{misses:#?}");
 }
@@ -187,8 +198,13 @@ fn run_arith_fixed_is_the_fixed_point_closed_loop() {
         (
             "lqr",
             "taskin-case1",
-            Box::new(LqrPid::taskin_fixed(period("taskin-case1")).unwrap()),
-            Box::new(LqrPid::new(period("taskin-case1"), LqrPidConfig::TASKIN).unwrap()),
+            Box::new(
+                LqrPid::new_fixed(period("taskin-case1"), twinrotor_rig::papers::taskin_lqr())
+                    .unwrap(),
+            ),
+            Box::new(
+                LqrPid::new(period("taskin-case1"), twinrotor_rig::papers::taskin_lqr()).unwrap(),
+            ),
         ),
         (
             "dilqr",
@@ -199,8 +215,10 @@ fn run_arith_fixed_is_the_fixed_point_closed_loop() {
         (
             "ccpid",
             "tras-step",
-            Box::new(CrossCoupledPid::tras_fixed(dt).unwrap()),
-            Box::new(CrossCoupledPid::new(dt, CrossCoupledPidConfig::TRAS).unwrap()),
+            Box::new(
+                CrossCoupledPid::new_fixed(dt, twinrotor_rig::papers::inteco_ccpid()).unwrap(),
+            ),
+            Box::new(CrossCoupledPid::new(dt, twinrotor_rig::papers::inteco_ccpid()).unwrap()),
         ),
     ];
     for (controller, case, mut fixed, mut float) in cases {

@@ -5,11 +5,10 @@
 //! them (the reproduction tests check the tables themselves).
 
 use twinrotor_core::antiwindup::Limits;
-use twinrotor_core::dilqr::{self, Dilqr};
-use twinrotor_core::lqr::{self, LqrPid, LqrPidConfig};
-use twinrotor_core::pid::{self, CrossCoupledPid, CrossCoupledPidConfig};
+use twinrotor_core::dilqr::Dilqr;
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
 use twinrotor_core::{Command, Controller, Measurement, Reference};
-use twinrotor_plant::{Tras, Trms};
 use twinrotor_sim::controllers::dilqr_paper_config;
 use twinrotor_sim::scenario::{PlantKind, Scenario, builtin};
 use twinrotor_sim::sim::{SimConfig, simulate};
@@ -42,8 +41,20 @@ impl<C: Controller> Controller for Probe<C> {
 fn largest<C: Controller>(mut probe: Probe<C>, scenario: &Scenario) -> [f32; 2] {
     let config = SimConfig::for_scenario(scenario);
     match scenario.plant {
-        PlantKind::Trms => simulate(&Trms::default(), [0.0; 4], &mut probe, scenario, &config),
-        PlantKind::Tras => simulate(&Tras::default(), [0.0; 6], &mut probe, scenario, &config),
+        PlantKind::Trms => simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut probe,
+            scenario,
+            &config,
+        ),
+        PlantKind::Tras => simulate(
+            &twinrotor_rig::papers::inteco_tras(),
+            [0.0; 6],
+            &mut probe,
+            scenario,
+            &config,
+        ),
     }
     .expect("scenario runs");
     probe.largest
@@ -73,7 +84,7 @@ fn default_integrator_bounds_never_bind_in_the_papers_runs() {
             PlantKind::Trms => {
                 let config = LqrPidConfig {
                     integral_limits: [Limits::NONE; 2],
-                    ..LqrPidConfig::TASKIN
+                    ..twinrotor_rig::papers::taskin_lqr()
                 };
                 let probe = Probe {
                     inner: LqrPid::new(0.001, config).unwrap(),
@@ -81,12 +92,17 @@ fn default_integrator_bounds_never_bind_in_the_papers_runs() {
                     largest: [0.0; 2],
                 };
                 let got = largest(probe, &scenario);
-                assert_inside("lqr", scenario.name, got, lqr::TASKIN_INTEGRAL_LIMITS);
+                assert_inside(
+                    "lqr",
+                    scenario.name,
+                    got,
+                    twinrotor_rig::papers::taskin_lqr().integral_limits,
+                );
             }
             PlantKind::Tras => {
                 let config = CrossCoupledPidConfig {
                     integral_limits: [Limits::NONE; 2],
-                    ..CrossCoupledPidConfig::TRAS
+                    ..twinrotor_rig::papers::inteco_ccpid()
                 };
                 let probe = Probe {
                     inner: CrossCoupledPid::new(0.01, config).unwrap(),
@@ -94,7 +110,12 @@ fn default_integrator_bounds_never_bind_in_the_papers_runs() {
                     largest: [0.0; 2],
                 };
                 let got = largest(probe, &scenario);
-                assert_inside("ccpid", scenario.name, got, pid::TRAS_INTEGRAL_LIMITS);
+                assert_inside(
+                    "ccpid",
+                    scenario.name,
+                    got,
+                    twinrotor_rig::papers::inteco_ccpid().integral_limits,
+                );
 
                 let mut config = dilqr_paper_config(0.01).unwrap();
                 config.integral_limits = [Limits::NONE; 2];
@@ -106,7 +127,12 @@ fn default_integrator_bounds_never_bind_in_the_papers_runs() {
                 };
                 let got = largest(probe, &scenario);
                 assert!(k_e.iter().all(|k| *k > 0.0));
-                assert_inside("dilqr", scenario.name, got, dilqr::TRAS_INTEGRAL_LIMITS);
+                assert_inside(
+                    "dilqr",
+                    scenario.name,
+                    got,
+                    dilqr_paper_config(0.01).unwrap().integral_limits,
+                );
             }
         }
         runs += 1;

@@ -40,10 +40,10 @@ use std::fmt::Write as _;
 use rayon::prelude::*;
 use twinrotor_core::dilqr::Dilqr;
 use twinrotor_core::fuzzy::FuzzyController;
-use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
+use twinrotor_core::lqr::LqrPid;
+use twinrotor_core::pid::CrossCoupledPid;
 use twinrotor_core::{Command, Controller, Measurement, Plausibility, Quantity, Reference};
-use twinrotor_plant::{Plant, Tras, Trms, step_zoh};
+use twinrotor_plant::{Plant, step_zoh};
 use twinrotor_sim::controllers::dilqr_paper_config;
 
 /// Burst lengths, periods.
@@ -463,18 +463,18 @@ fn render(cells: &[Cell], controllers: &[&str]) -> String {
 #[test]
 fn every_burst_recovers_or_latches_within_the_hold() {
     let trms = |controller| Loop {
-        plant: Trms::default(),
+        plant: twinrotor_rig::papers::taskin_trms(),
         x: [0.0; 4],
         controller,
-        plausibility: Plausibility::TRMS,
+        plausibility: twinrotor_rig::papers::taskin().plausibility(),
         reference: [1.0, 1.0],
         dt: 0.001,
     };
     let tras = |controller| Loop {
-        plant: Tras::default(),
+        plant: twinrotor_rig::papers::inteco_tras(),
         x: [0.0; 6],
         controller,
-        plausibility: Plausibility::TRAS,
+        plausibility: twinrotor_rig::papers::inteco().plausibility(),
         reference: [0.8, 0.3],
         dt: 0.01,
     };
@@ -484,10 +484,19 @@ fn every_burst_recovers_or_latches_within_the_hold() {
         "DILQRC (TRAS)",
         "CCPIDC (TRAS)",
     ];
-    let mut cells = column(names[0], trms(Any::Fuzzy(FuzzyController::taskin(0.001))));
+    let mut cells = column(
+        names[0],
+        trms(Any::Fuzzy(FuzzyController::new(
+            0.001,
+            twinrotor_core::fuzzy::Taskin,
+            twinrotor_rig::papers::taskin_fuzzy(),
+        ))),
+    );
     cells.extend(column(
         names[1],
-        trms(Any::Lqr(LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap())),
+        trms(Any::Lqr(
+            LqrPid::new(0.001, twinrotor_rig::papers::taskin_lqr()).unwrap(),
+        )),
     ));
     cells.extend(column(
         names[2],
@@ -498,7 +507,7 @@ fn every_burst_recovers_or_latches_within_the_hold() {
     cells.extend(column(
         names[3],
         tras(Any::Ccpid(
-            CrossCoupledPid::new(0.01, CrossCoupledPidConfig::TRAS).unwrap(),
+            CrossCoupledPid::new(0.01, twinrotor_rig::papers::inteco_ccpid()).unwrap(),
         )),
     ));
     let table = render(&cells, &names);
@@ -578,10 +587,10 @@ fn the_default_hold_moves_the_rigs_little_under_the_worst_command() {
     }
     let trms = worst(
         Loop {
-            plant: Trms::default(),
+            plant: twinrotor_rig::papers::taskin_trms(),
             x: [0.0; 4],
-            controller: Any::Lqr(LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap()),
-            plausibility: Plausibility::TRMS,
+            controller: Any::Lqr(LqrPid::new(0.001, twinrotor_rig::papers::taskin_lqr()).unwrap()),
+            plausibility: twinrotor_rig::papers::taskin().plausibility(),
             reference: [1.0, 1.0],
             dt: 0.001,
         },
@@ -590,12 +599,12 @@ fn the_default_hold_moves_the_rigs_little_under_the_worst_command() {
     );
     let tras = worst(
         Loop {
-            plant: Tras::default(),
+            plant: twinrotor_rig::papers::inteco_tras(),
             x: [0.0; 6],
             controller: Any::Ccpid(
-                CrossCoupledPid::new(0.01, CrossCoupledPidConfig::TRAS).unwrap(),
+                CrossCoupledPid::new(0.01, twinrotor_rig::papers::inteco_ccpid()).unwrap(),
             ),
-            plausibility: Plausibility::TRAS,
+            plausibility: twinrotor_rig::papers::inteco().plausibility(),
             reference: [0.8, 0.3],
             dt: 0.01,
         },

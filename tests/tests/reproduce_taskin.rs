@@ -15,7 +15,6 @@ mod common;
 
 use std::sync::OnceLock;
 
-use twinrotor_plant::TrmsParams;
 use twinrotor_sim::controllers::ControllerKind::{self, Fuzzy, Lqr};
 use twinrotor_sim::reproduce::disturbance::{LOAD_FROM, Measure, Reading, load_torque};
 use twinrotor_sim::reproduce::paper::{Case, Paper, Printed, Quantity, Reason};
@@ -338,7 +337,7 @@ fn under_a_load_torque_the_fuzzy_rejects_better_but_the_lqr_barely_degrades() {
     // it starts, on the constant -1 rad reference, the FF+LQR+PID's integrators have nearly
     // taken it over and the beam is almost at rest, so Eq. 1-2's torques balance with the load
     // in: K_pp u_p + K_py u_y - m g l cos θ + τ_p - B_p θ̇ = J θ̈ ≈ 0, and likewise on yaw.
-    let p = TrmsParams::default();
+    let p = twinrotor_rig::papers::taskin_plant();
     let tau = load_torque();
     let loaded = &d.load_runs[1];
     let plain = &taskin()

@@ -38,7 +38,7 @@ type Snap = (u32, &'static str, &'static str, f64);
 
 // ---------------------------------------------------------------------------------------------
 // CCPIDC SNAPSHOT: our own cross-coupled PID with its default gains
-// (`twinrotor_core::pid::CrossCoupledPidConfig::TRAS`, PSO-tuned). Whenever those gains change,
+// (`twinrotor_core::pid::twinrotor_rig::papers::inteco_ccpid()`, PSO-tuned). Whenever those gains change,
 // regenerate this table with the `print_snapshot` test (see the module docs).
 // ---------------------------------------------------------------------------------------------
 const CCPIDC_SNAPSHOT: &[Snap] = &[

@@ -44,7 +44,11 @@ fn fis_evaluate(c: &mut Criterion) {
 
 fn controller_step(c: &mut Criterion) {
     let points = points();
-    let mut controller = FuzzyController::taskin(1e-3);
+    let mut controller = FuzzyController::new(
+        1e-3,
+        twinrotor_core::fuzzy::Taskin,
+        twinrotor_rig::papers::taskin_fuzzy(),
+    );
     let mut i = 0;
     c.bench_function("fuzzy/controller_step", |b| {
         b.iter(|| {

@@ -37,10 +37,10 @@
 //!   ringing; a smaller `k_t` (≤ 1/(dt·K_e)) avoids that.
 //! - [`Measurement::rate`] and [`Reference::rate`] are ignored (only angles are measured).
 //! - The integral action `K_e x_a` is clamped to [`DilqrConfig::integral_limits`] (output
-//!   units) after every update; the default [`TRAS_INTEGRAL_LIMITS`] never binds in the
+//!   units) after every update; the INTECO rig's `[dilqr] integral_limits` never bind in the
 //!   paper's runs.
-//! - Inputs are checked against [`DilqrConfig::plausibility`] (default [`Plausibility::TRAS`]):
-//!   see [`Dilqr`] for a rejected step.
+//! - Inputs are checked against [`DilqrConfig::plausibility`]: see [`Dilqr`] for a rejected
+//!   step.
 
 //!
 //! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
@@ -55,14 +55,6 @@ use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Finer, Q6_26, Q12_20, Scalar};
 use crate::signals::{Command, Measurement, Reference};
-
-/// Default bound of each plane's integral action `K_e x_a`, output units: ±250. The integral
-/// action does not only supply the steady input: it also cancels `K x̂`, whose rotor-momentum
-/// part is large at the operating point, so `K_e x_a` itself is far outside the input range
-/// `[−1, 1]`. With the paper's design it reaches 85 (horizontal) and 104 (vertical) in the
-/// step, square-wave and disturbance runs (`tests/tests/integral_bounds.rs`); the bound sits at
-/// more than twice that, where it never binds, and keeps `x_a` finite whatever the inputs.
-pub const TRAS_INTEGRAL_LIMITS: [Limits; 2] = [Limits::symmetric(250.0); 2];
 
 /// The gains of one plane's sub-controller (all produced by `twinrotor-design`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,21 +96,6 @@ pub struct DilqrConfig {
     pub integral_limits: [Limits; 2],
     /// The inputs the rig can produce; others are rejected. Only angles are used and checked.
     pub plausibility: Plausibility,
-}
-
-impl DilqrConfig {
-    /// The paper's structure around the given gains: saturation to `[−1, 1]`, back-calculation
-    /// with `k_t = 1` (Eq. 30–31), integral action within [`TRAS_INTEGRAL_LIMITS`], inputs
-    /// checked against [`Plausibility::TRAS`].
-    pub const fn tras(planes: [PlaneGains; 2]) -> Self {
-        Self {
-            planes,
-            limits: [Limits::UNIT; 2],
-            anti_windup: AntiWindup::BackCalculation { gain: 1.0 },
-            integral_limits: TRAS_INTEGRAL_LIMITS,
-            plausibility: Plausibility::TRAS,
-        }
-    }
 }
 
 /// [`PlaneGains`] in the controller's number type.
@@ -187,8 +164,9 @@ fn predict<S: Finer<X>, X: Scalar>(
 /// it is finite.
 ///
 /// ```
+/// use twinrotor_core::antiwindup::{AntiWindup, Limits};
 /// use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
-/// use twinrotor_core::{Controller, Measurement, Reference};
+/// use twinrotor_core::{Controller, Measurement, Plausibility, Reference};
 ///
 /// // One plane's gains as `twinrotor-design` exports them (here a toy double integrator).
 /// let plane = PlaneGains {
@@ -198,7 +176,14 @@ fn predict<S: Finer<X>, X: Scalar>(
 ///     k: [2.0, 1.5, 0.5],
 ///     k_e: 1.0,
 /// };
-/// let mut dilqr = Dilqr::new(0.01, DilqrConfig::tras([plane; 2]))?;
+/// let config = DilqrConfig {
+///     planes: [plane; 2],
+///     limits: [Limits::UNIT; 2],
+///     anti_windup: AntiWindup::BackCalculation { gain: 1.0 },
+///     integral_limits: [Limits::symmetric(10.0); 2],
+///     plausibility: Plausibility::FINITE,
+/// };
+/// let mut dilqr = Dilqr::new(0.01, config)?;
 /// let target = Reference { angle: [0.3, 0.0], rate: [0.0; 2] };
 /// // Zero estimate and integral at the first tick: u = −K x̂ + K_e x_a = 0 ...
 /// assert_eq!(dilqr.step(&target, &Measurement::default()).u, [0.0; 2]);
@@ -251,12 +236,6 @@ impl Dilqr {
     /// [`new`](Dilqr::new) in fixed point: [`DilqrFixed`].
     pub fn new_fixed(dt: f32, config: DilqrConfig) -> Result<DilqrFixed, ConfigError> {
         DilqrFixed::with_arithmetic(dt, config)
-    }
-
-    /// The paper's structure around `planes` ([`DilqrConfig::tras`]) in fixed point, period
-    /// `dt` (s).
-    pub fn tras_fixed(dt: f32, planes: [PlaneGains; 2]) -> Result<DilqrFixed, ConfigError> {
-        Self::new_fixed(dt, DilqrConfig::tras(planes))
     }
 }
 
@@ -490,7 +469,7 @@ mod tests {
         DilqrConfig {
             anti_windup,
             integral_limits: [Limits::NONE; 2],
-            ..DilqrConfig::tras([gains(&design(0)), gains(&design(1))])
+            ..crate::test_papers::tras_dilqr([gains(&design(0)), gains(&design(1))])
         }
     }
 
@@ -821,7 +800,7 @@ mod tests {
         // Blocked plant, no anti-windup: x_a grows at e = 0.5/s until K_e x_a reaches ±250.
         let cfg = DilqrConfig {
             anti_windup: AntiWindup::None,
-            ..DilqrConfig::tras([gains(&design(0)), gains(&design(1))])
+            ..crate::test_papers::tras_dilqr([gains(&design(0)), gains(&design(1))])
         };
         let mut c = Dilqr::new(DT as f32, cfg).unwrap();
         let r = Reference {

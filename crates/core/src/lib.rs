@@ -4,11 +4,14 @@
 //! plain struct implementing [`Controller`]; its `step()` never allocates, never panics and costs
 //! the same on every call. Gains are data produced offline by `twinrotor-design`. For cores
 //! without an FPU every controller also runs in fixed point
-//! ([`FuzzyController::taskin_fixed`](fuzzy::FuzzyController::taskin_fixed),
-//! [`LqrPid::taskin_fixed`](lqr::LqrPid::taskin_fixed),
-//! [`Dilqr::tras_fixed`](dilqr::Dilqr::tras_fixed),
-//! [`CrossCoupledPid::tras_fixed`](pid::CrossCoupledPid::tras_fixed): the same controllers over
+//! ([`TaskinFixed`](fuzzy::TaskinFixed) in a [`FuzzyController`](fuzzy::FuzzyController),
+//! [`LqrPid::new_fixed`](lqr::LqrPid::new_fixed),
+//! [`Dilqr::new_fixed`](dilqr::Dilqr::new_fixed),
+//! [`CrossCoupledPid::new_fixed`](pid::CrossCoupledPid::new_fixed): the same controllers over
 //! another [`scalar::Scalar`], `docs/fixed-point.md`).
+//!
+//! No configuration here has a `Default`: the papers' rigs are presets of the rig crate
+//! (`twinrotor_rig::papers`), read from the repository's `rigs/` files.
 //!
 //! Axis order everywhere is `[first, second]` = the axis driven by the first motor input:
 //! TRMS `[pitch, yaw]`, TRAS `[horizontal, vertical]`.
@@ -36,6 +39,8 @@ pub mod plausibility;
 pub mod scalar;
 pub mod signals;
 
+#[cfg(test)]
+mod test_papers;
 #[cfg(test)]
 mod test_support;
 

@@ -27,10 +27,9 @@
 //! - The paper has no anti-windup: the default is [`AntiWindup::None`], which reproduces Table 4.
 //!   Back-calculation or clamping (per output, in volts) are optional.
 //! - Whatever the anti-windup, each `V_i` is clamped to [`LqrPidConfig::integral_limits`]
-//!   (default [`TASKIN_INTEGRAL_LIMITS`], wide enough never to bind in the paper's runs), so no
-//!   input sequence can wind it up without bound.
-//! - Inputs are checked against [`LqrPidConfig::plausibility`] (default
-//!   [`Plausibility::TRMS`]); a rejected measurement leaves the state untouched and holds
+//!   (the Taskin rig's `[lqr] integral_limits` are wide enough never to bind in the paper's
+//!   runs), so no input sequence can wind it up without bound.
+//! - Inputs are checked against [`LqrPidConfig::plausibility`]; a rejected measurement leaves the state untouched and holds
 //!   the last command, a rejected reference angle is replaced by its last plausible value
 //!   (see [`Controller::rejection`]).
 
@@ -46,32 +45,6 @@ use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q12_20, Scalar};
 use crate::signals::{Command, Measurement, Reference};
-
-/// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
-///
-/// Columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`, V per rad (or rad/s, rad·s).
-pub const TASKIN_K: [[f32; 6]; 2] = [
-    [18.9, 1.98, 7.49, 1.53, 7.03, 0.77],
-    [-2.22, 19.4, -0.45, 11.9, -0.77, 7.03],
-];
-
-/// Gravity feed-forward gain of (a.12), V: `K_ff m g l_cm / K_pp` with Taskin Table 1
-/// (`m = 1.3872 kg`, `g = 9.81 m/s²`, `l_cm = 0.1857 m`, `K_pp = 0.2041 N·m/V`, `K_ff = 1`):
-/// `1.3872·9.81·0.1857/0.2041 ≈ 12.3816 V`, computed in `f64` as the plant model does
-/// (`TrmsParams::gravity_voltage(0)`), then rounded once to `f32`. Configuration data because
-/// `core` does not depend on the plant crate; the rig crate's tests prove it equals the
-/// Taskin rig file's.
-pub const TASKIN_FF_GAIN: f32 = (1.3872f64 * 9.81 * 0.1857 / 0.2041) as f32;
-
-/// Quanser amplifier limits, V: pitch ±24, yaw ±15 (`[actuator] limits` of the TRMS rig file;
-/// the rig crate's tests prove the two equal).
-pub const TRMS_LIMITS: [Limits; 2] = [Limits::symmetric(24.0), Limits::symmetric(15.0)];
-
-/// Default bound of the integral control `V_i`, V: ±48 (pitch), ±30 (yaw), twice each
-/// amplifier's range. A `V_i` beyond the range only keeps the motor saturated; in the paper's
-/// runs (Taskin cases 1–3 and the disturbance run) `|V_i|` reaches 6.5 V (pitch) and 13.9 V
-/// (yaw) (`tests/tests/integral_bounds.rs`), so the bound never binds there.
-pub const TASKIN_INTEGRAL_LIMITS: [Limits; 2] = [Limits::symmetric(48.0), Limits::symmetric(30.0)];
 
 /// Configuration of [`LqrPid`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,26 +64,6 @@ pub struct LqrPidConfig {
     pub plausibility: Plausibility,
 }
 
-impl LqrPidConfig {
-    /// The paper's controller: (a.14), the (a.12) feed-forward, ±24/±15 V, no anti-windup,
-    /// integrators within [`TASKIN_INTEGRAL_LIMITS`], inputs checked against
-    /// [`Plausibility::TRMS`].
-    pub const TASKIN: Self = Self {
-        k: TASKIN_K,
-        ff_gain: TASKIN_FF_GAIN,
-        limits: TRMS_LIMITS,
-        anti_windup: AntiWindup::None,
-        integral_limits: TASKIN_INTEGRAL_LIMITS,
-        plausibility: Plausibility::TRMS,
-    };
-}
-
-impl Default for LqrPidConfig {
-    fn default() -> Self {
-        Self::TASKIN
-    }
-}
-
 /// The FF+LQR+PID controller (Taskin appendix).
 ///
 /// Implausible input (a reference angle, measured angle or rate outside
@@ -121,18 +74,20 @@ impl Default for LqrPidConfig {
 /// [`Controller::rejection`]. [`Reference::rate`] is not used and so never rejected.
 ///
 /// ```
-/// use twinrotor_core::lqr::{LqrPid, LqrPidConfig, TASKIN_FF_GAIN};
+/// use twinrotor_core::lqr::LqrPid;
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut lqr = LqrPid::new(0.001, LqrPidConfig::TASKIN)?;
+/// // Taskin's rig: K of (a.14), u_ff = m g l_cm / K_pp ≈ 12.38 V.
+/// let config = twinrotor_rig::papers::taskin_lqr();
+/// let mut lqr = LqrPid::new(0.001, config)?;
 /// // On target at θ = ψ = 0: only the gravity feed-forward of (a.12) on the pitch motor.
 /// let at_rest = Measurement::default();
 /// let u = lqr.step(&Reference::default(), &at_rest).u;
-/// assert!((u[0] - TASKIN_FF_GAIN).abs() < 1e-5 && u[1] == 0.0);
+/// assert!((u[0] - config.ff_gain).abs() < 1e-5 && u[1] == 0.0);
 /// // 0.1 rad below a 0.1 rad pitch target: + K[0][0]·0.1 = 1.89 V more.
 /// let target = Reference { angle: [0.1, 0.0], rate: [0.0; 2] };
 /// let u = lqr.step(&target, &at_rest).u;
-/// assert!((u[0] - (TASKIN_FF_GAIN * 0.1f32.cos() + 1.89)).abs() < 1e-4);
+/// assert!((u[0] - (config.ff_gain * 0.1f32.cos() + 1.89)).abs() < 1e-4);
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
@@ -170,11 +125,6 @@ impl LqrPid {
     /// [`new`](LqrPid::new) in fixed point: [`LqrPidFixed`].
     pub fn new_fixed(dt: f32, config: LqrPidConfig) -> Result<LqrPidFixed, ConfigError> {
         LqrPidFixed::with_arithmetic(dt, config)
-    }
-
-    /// The paper's controller ([`LqrPidConfig::TASKIN`]) in fixed point, period `dt` (s).
-    pub fn taskin_fixed(dt: f32) -> Result<LqrPidFixed, ConfigError> {
-        Self::new_fixed(dt, LqrPidConfig::TASKIN)
     }
 }
 
@@ -333,14 +283,14 @@ mod tests {
     }
 
     fn paper_k() -> SMatrix<f64, 2, 6> {
-        SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(TASKIN_K[i][j]))
+        SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(crate::test_papers::TASKIN_K[i][j]))
     }
 
     fn no_ff() -> LqrPidConfig {
         LqrPidConfig {
             ff_gain: 0.0,
             limits: [Limits::NONE; 2],
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         }
     }
 
@@ -405,10 +355,10 @@ mod tests {
     #[test]
     fn feed_forward_is_the_gravity_voltage_of_table_1() {
         let expected = M * 9.81 * L_CM / K_PP;
-        assert!((f64::from(TASKIN_FF_GAIN) - expected).abs() < 1e-4);
+        assert!((f64::from(crate::test_papers::TASKIN_FF_GAIN) - expected).abs() < 1e-4);
         assert!((expected - 12.38).abs() < 0.005);
         // At rest on target with θ_d = 0.5: only u_ff = ff_gain·cos(0.5) on pitch.
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [0.5, 0.0],
             rate: [3.0, -2.0], // ignored: desired rates are 0 (a.6)
@@ -439,8 +389,8 @@ mod tests {
     fn nonlinear_trms_step_reproduces_table_4_case_1() {
         // Case 1: both axes step to 1 rad, 20 s, RK4 at 1 ms, controller at 1 ms
         // (docs/taskin-trms.md §Scenarios).
-        let trms = Trms::default();
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let trms = Trms::new(crate::test_papers::taskin_plant());
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [1.0; 2],
             rate: [0.0; 2],
@@ -485,7 +435,7 @@ mod tests {
     fn blocked_integral(anti_windup: AntiWindup, steps: usize) -> [f32; 2] {
         let config = LqrPidConfig {
             anti_windup,
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         };
         let mut c = LqrPid::new(0.001, config).unwrap();
         let r = Reference {
@@ -509,7 +459,7 @@ mod tests {
         // with u_ff = ff_gain·cos(1 rad).
         let t_t = 0.1;
         let bc = blocked_integral(AntiWindup::tracking_time(t_t), 10_000);
-        let expected = 24.0 - 18.9 - TASKIN_FF_GAIN * 1.0f32.cos() + 7.03 * t_t;
+        let expected = 24.0 - 18.9 - crate::test_papers::TASKIN_FF_GAIN * 1.0f32.cos() + 7.03 * t_t;
         assert!((bc[0] - expected).abs() < 1e-2, "{bc:?} vs {expected}");
         // Clamping: u_p = 18.9 + 12.38·cos 1 = 25.6 > 24 from the first sample, so V_i never moves.
         let cl = blocked_integral(AntiWindup::Clamping, 10_000);
@@ -518,7 +468,7 @@ mod tests {
 
     #[test]
     fn implausible_input_holds_the_command_and_keeps_state() {
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let mut twin = c.clone();
         let r = Reference {
             angle: [0.3, -0.2],
@@ -567,7 +517,7 @@ mod tests {
             assert_eq!(c.step(&r, &m), twin.step(&r, &m));
         }
         // Before any accepted step the held command is zero.
-        let mut fresh = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut fresh = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let bad = Measurement {
             angle: [f32::NAN, 0.0],
             ..m
@@ -577,7 +527,7 @@ mod tests {
 
     #[test]
     fn the_command_is_held_for_the_hold_time_then_latched_at_zero() {
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [0.5, 0.2],
             rate: [0.0; 2],
@@ -590,7 +540,7 @@ mod tests {
             ..good
         };
         // 0.1 s at 1 ms: 100 periods held, the 101st latches.
-        assert_eq!(LqrPidConfig::TASKIN.plausibility.hold_s, 0.1);
+        assert_eq!(crate::test_papers::TASKIN_LQR.plausibility.hold_s, 0.1);
         for _ in 0..100 {
             assert_eq!(c.step(&r, &dead), held);
             assert_eq!(c.latched(), None);
@@ -609,10 +559,10 @@ mod tests {
         // A reset does: control starts afresh.
         c.reset();
         assert_eq!(c.latched(), None);
-        let mut twin = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut twin = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         assert_eq!(c.step(&r, &good), twin.step(&r, &good));
         // The hold is in seconds: at 10 ms, 0.1 s is 10 periods.
-        let mut slow = LqrPid::new(0.01, LqrPidConfig::TASKIN).unwrap();
+        let mut slow = LqrPid::new(0.01, crate::test_papers::TASKIN_LQR).unwrap();
         let held = slow.step(&r, &good);
         for _ in 0..10 {
             assert_eq!(slow.step(&r, &dead), held);
@@ -629,7 +579,7 @@ mod tests {
         assert!((v[0] - 48.0).abs() < 1e-3, "{v:?}");
         let narrow = LqrPidConfig {
             integral_limits: [Limits::symmetric(2.0), Limits::symmetric(1.0)],
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         };
         let mut c = LqrPid::new(0.001, narrow).unwrap();
         let r = Reference {
@@ -644,7 +594,7 @@ mod tests {
 
     #[test]
     fn reset_restores_the_initial_behaviour() {
-        let mut fresh = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut fresh = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let mut used = fresh.clone();
         let r = Reference {
             angle: [1.0, 1.0],
@@ -666,7 +616,7 @@ mod tests {
 
     #[test]
     fn invalid_configuration_is_rejected() {
-        let c = LqrPidConfig::TASKIN;
+        let c = crate::test_papers::TASKIN_LQR;
         assert_eq!(LqrPid::new(0.0, c).err(), Some(ConfigError::Period));
         assert_eq!(LqrPid::new(f32::NAN, c).err(), Some(ConfigError::Period));
         let mut bad = c;

@@ -28,13 +28,12 @@
 //!   ([`AntiWindup::Clamping`]); [`AntiWindup::None`] for comparison.
 //! - Proportional action on the error with set-point weight 1.
 //! - Each integrator is clamped to [`CrossCoupledPidConfig::integral_limits`] after every
-//!   update (default [`TRAS_INTEGRAL_LIMITS`], which never binds in the paper's runs). Back-
+//!   update (the INTECO rig's `[ccpid] integral_limits` never bind in the paper's runs). Back-
 //!   calculation pulls the integrator by the whole saturation excess, so a P or D spike (a
 //!   glitching encoder) drives it the other way; the clamp bounds what such a spike can leave
 //!   in it, whatever the anti-windup.
-//! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`] (default
-//!   [`Plausibility::TRAS`]). A rejected measurement leaves the state untouched and holds the
-//!   last command; a rejected reference angle is replaced by its last plausible value (see
+//! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`]. A rejected
+//!   measurement leaves the state untouched and holds the last command; a rejected reference angle is replaced by its last plausible value (see
 //!   [`Controller::rejection`]). Like every controller it also rejects an angle
 //!   that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)): a glitch inside the
 //!   angle range would otherwise kick the derivative (and, through the back-calculation, the
@@ -53,13 +52,6 @@ use crate::controller::{Controller, InputGuard};
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q8_24, Scalar};
 use crate::signals::{Command, Measurement, Reference};
-
-/// Default bound of each integral term, output units: ±2.5, 2.5 times the normalised input
-/// range (with back-calculation the integral settles at `ū − P + ki e T_t` under saturation,
-/// which may lie beyond the range). In the paper's runs (step, square wave, disturbance) with
-/// [`CrossCoupledPidConfig::TRAS`] the integral terms reach 0.93 (horizontal) and 1.24
-/// (vertical) (`tests/tests/integral_bounds.rs`), so the bound never binds there.
-pub const TRAS_INTEGRAL_LIMITS: [Limits; 2] = [Limits::symmetric(2.5); 2];
 
 /// Gains of one PID path.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -99,73 +91,6 @@ pub struct CrossCoupledPidConfig {
     pub integral_limits: [Limits; 2],
     /// The inputs the rig can produce; others are rejected. Only angles are used and checked.
     pub plausibility: Plausibility,
-}
-
-impl CrossCoupledPidConfig {
-    /// Gains for the TRAS at a 10 ms period, normalised output `[−1, 1]`, back-calculation
-    /// with `T_t = 1 s`, `T_f = 50 ms` on every path, integrals within
-    /// [`TRAS_INTEGRAL_LIMITS`], inputs checked against [`Plausibility::TRAS`]. Axis order
-    /// `[horizontal, vertical]`.
-    ///
-    /// Tuned with the project's PSO (30 particles × 100 iterations, seed 1) on the nonlinear
-    /// coupled TRAS of `twinrotor-plant`, robustly over 16 plants with every physical
-    /// parameter within ±20 %:
-    /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae --scenario tras-square
-    /// --duration 80 --particles 30 --iterations 100 --seed 1 --robust 16 --spread 0.2`
-    /// (best cost 11.31, the mean IAE of both axes over the 16 plants; about 6 min of CPU).
-    /// The square waves move each axis while the other one holds still, so the cost sees what
-    /// one axis' move does to the other: tuned on the step from rest (`tras-step`,
-    /// `tras-disturbance`), where both axes move together, the PSO leans on a strong cross
-    /// path (horizontal error → main rotor ≈ 0.9) that helps there but swings the vertical by
-    /// ≈ 0.5 rad when the horizontal reference alone moves (back in band only after 14.6 s).
-    /// Their constant stretches keep integral action in both planes (on the plain step every
-    /// cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque as an
-    /// offset). Cross paths: proportional only. On 1,000 other plants
-    /// (`robust --plant tras --controller ccpid --samples 1000 --spread 0.2 --seed 2`) all
-    /// 1,000 settle on `tras-step` (988 with the step-tuned gains). This is **our** baseline,
-    /// not the paper's (unpublished) manufacturer gains.
-    pub const TRAS: Self = Self {
-        own: [
-            PidGains {
-                kp: 3.4593735,
-                ki: 1.1804125,
-                kd: 1.5561491,
-                tf: 0.05,
-            },
-            PidGains {
-                kp: 0.62598854,
-                ki: 0.56328017,
-                kd: 0.7059341,
-                tf: 0.05,
-            },
-        ],
-        cross: [
-            // Vertical error → tail rotor.
-            PidGains {
-                kp: 0.015817152,
-                ki: 0.0,
-                kd: 0.0,
-                tf: 0.05,
-            },
-            // Horizontal error → main rotor.
-            PidGains {
-                kp: 0.15054698,
-                ki: 0.0,
-                kd: 0.0,
-                tf: 0.05,
-            },
-        ],
-        limits: [Limits::UNIT; 2],
-        anti_windup: AntiWindup::tracking_time(1.0),
-        integral_limits: TRAS_INTEGRAL_LIMITS,
-        plausibility: Plausibility::TRAS,
-    };
-}
-
-impl Default for CrossCoupledPidConfig {
-    fn default() -> Self {
-        Self::TRAS
-    }
 }
 
 /// Backward-difference filtered derivative `−kd·s/(1 + s T_f)` of a measured angle.
@@ -243,11 +168,11 @@ impl<S: Scalar> PathGains<S> {
 /// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut pid = CrossCoupledPid::new(0.01, CrossCoupledPidConfig::TRAS)?;
+/// let mut pid = CrossCoupledPid::new(0.01, twinrotor_rig::papers::inteco_ccpid())?;
 /// let target = Reference { angle: [0.05, 0.0], rate: [0.0; 2] };
 /// // First sample: P only (kp·e, no derivative kick, integral still 0).
 /// let u = pid.step(&target, &Measurement::default()).u;
-/// let c = CrossCoupledPidConfig::TRAS;
+/// let c = twinrotor_rig::papers::inteco_ccpid();
 /// assert!((u[0] - c.own[0].kp * 0.05).abs() < 1e-6);
 /// assert!((u[1] - c.cross[1].kp * 0.05).abs() < 1e-6); // horizontal error → main rotor
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
@@ -287,11 +212,6 @@ impl CrossCoupledPid {
         config: CrossCoupledPidConfig,
     ) -> Result<CrossCoupledPidFixed, ConfigError> {
         CrossCoupledPidFixed::with_arithmetic(dt, config)
-    }
-
-    /// [`CrossCoupledPidConfig::TRAS`] in fixed point, period `dt` (s).
-    pub fn tras_fixed(dt: f32) -> Result<CrossCoupledPidFixed, ConfigError> {
-        Self::new_fixed(dt, CrossCoupledPidConfig::TRAS)
     }
 }
 
@@ -448,7 +368,7 @@ mod tests {
             anti_windup: aw,
             // The anti-windup alone, without the bound.
             integral_limits: [Limits::NONE; 2],
-            plausibility: Plausibility::TRAS,
+            plausibility: crate::test_papers::TRAS_PLAUSIBILITY,
         };
         CrossCoupledPid::new(DT, config).unwrap()
     }
@@ -516,7 +436,7 @@ mod tests {
             own: [g(1.0), g(2.0)],
             cross: [g(0.5), g(-0.25)],
             limits: [Limits::NONE; 2],
-            ..CrossCoupledPidConfig::TRAS
+            ..crate::test_papers::TRAS_CCPID
         };
         let mut c = CrossCoupledPid::new(DT, config).unwrap();
         // e = [0.2, −0.4]: u0 = 1·0.2 + 0.5·(−0.4), u1 = 2·(−0.4) − 0.25·0.2.
@@ -583,7 +503,7 @@ mod tests {
             DT,
             CrossCoupledPidConfig {
                 anti_windup: aw,
-                ..CrossCoupledPidConfig::TRAS
+                ..crate::test_papers::TRAS_CCPID
             },
         )
         .unwrap();
@@ -621,7 +541,7 @@ mod tests {
     /// Nonlinear coupled TRAS, 10 ms control period, paper step (0.8 rad h, 0.3 rad v) from
     /// rest at 0; returns the angle histories.
     fn tras_step(config: CrossCoupledPidConfig, seconds: usize) -> (Vec<f64>, Vec<f64>) {
-        let tras = Tras::default();
+        let tras = Tras::new(crate::test_papers::inteco_plant());
         let mut c = CrossCoupledPid::new(DT, config).unwrap();
         let r = to([0.8, 0.3]);
         let mut x = [0.0f64; 6];
@@ -647,7 +567,7 @@ mod tests {
 
     #[test]
     fn default_gains_stabilise_the_nonlinear_tras() {
-        let (h, v) = tras_step(CrossCoupledPidConfig::TRAS, 50);
+        let (h, v) = tras_step(crate::test_papers::TRAS_CCPID, 50);
         let tail = |y: &[f64], r: f64| y[4000..].iter().map(|a| (a - r).abs()).fold(0.0, f64::max);
         // Settled to the references in the last 10 s of a 50 s run, with integral action.
         assert!(
@@ -671,7 +591,7 @@ mod tests {
 
     #[test]
     fn implausible_input_holds_the_command_and_keeps_state() {
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let mut twin = c.clone();
         let r = to([0.5, 0.2]);
         let ms = [[0.1, 0.05], [0.12, 0.06], [0.15, 0.05]];
@@ -749,7 +669,7 @@ mod tests {
         }
         assert_eq!(c.integral()[0], 0.3);
         // A one-sample jump faster than the rig's rate bound is rejected, not differentiated.
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let last = c.step(&to([0.8, 0.3]), &at([0.8, 0.3]));
         assert_eq!(c.step(&to([0.8, 0.3]), &at([0.8, 0.0])), last);
         let rejection = c.rejection().unwrap();
@@ -765,7 +685,7 @@ mod tests {
         assert_eq!(c.rejection(), None);
         // A derivative spike (one sample 0.9 rad off, inside the plausible range) cannot move
         // the default-bounded integrator beyond its bound.
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         for k in 0..200 {
             let y = if k == 100 { [-0.1, 0.0] } else { [0.8, 0.3] };
             c.step(&to([0.8, 0.3]), &at(y));
@@ -775,7 +695,7 @@ mod tests {
 
     #[test]
     fn reset_restores_the_initial_behaviour() {
-        let mut fresh = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut fresh = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let mut used = fresh.clone();
         for k in 0..300 {
             used.step(&to([0.8, 0.3]), &at([0.001 * k as f32, -0.1]));
@@ -792,7 +712,7 @@ mod tests {
 
     #[test]
     fn invalid_configuration_is_rejected() {
-        let good = CrossCoupledPidConfig::TRAS;
+        let good = crate::test_papers::TRAS_CCPID;
         assert_eq!(
             CrossCoupledPid::new(0.0, good).err(),
             Some(ConfigError::Period)

@@ -21,7 +21,7 @@
 //! ```
 //! use twinrotor_core::{Implausible, Measurement, Plausibility, Quantity, Reference};
 //!
-//! let rig = Plausibility::TRMS;
+//! let rig = twinrotor_rig::papers::taskin().plausibility();
 //! let reference = Reference { angle: [1.0, 1.0], rate: [0.0; 2] };
 //! let mut m = Measurement { angle: [0.9, 1.1], rate: [0.5, -0.2] };
 //! assert_eq!(rig.check(&reference, &m), Ok(()));
@@ -192,43 +192,7 @@ pub struct Plausibility {
 /// falls faster needs less.
 pub const DEFAULT_HOLD_S: f32 = 0.1;
 
-/// `π/2 + 0.5` rad: a beam that pivots between hanging straight down and standing straight up,
-/// with half a radian of margin for encoder offset and overshoot.
-const BEAM_HALF_RANGE: f32 = core::f32::consts::FRAC_PI_2 + 0.5;
-
-/// A generous bound on any angular rate of the TRMS, rad/s: full amplifier voltage against the
-/// Taskin model's damping ends at ≈ 9 rad/s (pitch) and ≈ 5 rad/s (yaw).
-const TRMS_MAX_RATE: f32 = 50.0;
-
-/// A generous bound on any angular rate of the TRAS, rad/s: full thrust against friction ends
-/// at ≈ 4–5 rad/s in either plane; five times that. A 0.2 rad step of the measured output in
-/// one 10 ms period (the paper's output disturbance, 20 rad/s) stays inside.
-const TRAS_MAX_RATE: f32 = 25.0;
-
 impl Plausibility {
-    /// The TRMS / 2-DOF helicopter, `[pitch, yaw]`.
-    ///
-    /// Pitch: the beam pivots between hanging down (−π/2, where gravity leaves it with no
-    /// thrust) and straight up (+π/2): `±(π/2 + 0.5)` rad. Yaw: the slip ring allows continuous
-    /// rotation, so the range is a count of turns, not a stop: ±4 turns (`±8π` rad), far beyond
-    /// any reference. Rates ±50 rad/s: full voltage against the model's damping ends at ≈ 9
-    /// rad/s (pitch) and ≈ 5 rad/s (yaw). The same ranges for the reference.
-    pub const TRMS: Self = Self::symmetric(
-        [BEAM_HALF_RANGE, 8.0 * core::f32::consts::PI],
-        [TRMS_MAX_RATE; 2],
-    );
-
-    /// The INTECO TRAS, `[horizontal, vertical]`.
-    ///
-    /// Horizontal: the beam turns less than a revolution either way on its cable; ±2π rad.
-    /// Vertical: the beam pivots between down and up like the TRMS pitch: `±(π/2 + 0.5)` rad.
-    /// Rates ±25 rad/s, five times what full thrust reaches against friction. The same ranges
-    /// for the reference.
-    pub const TRAS: Self = Self::symmetric(
-        [2.0 * core::f32::consts::PI, BEAM_HALF_RANGE],
-        [TRAS_MAX_RATE; 2],
-    );
-
     /// Accepts every finite value (checks finiteness only).
     pub const FINITE: Self = Self::symmetric([f32::INFINITY; 2], [f32::INFINITY; 2]);
 
@@ -253,9 +217,9 @@ impl Plausibility {
     /// ```
     /// use twinrotor_core::Plausibility;
     ///
-    /// assert_eq!(Plausibility::TRMS.hold_periods(0.001), 100); // 0.1 s at 1 kHz
-    /// assert_eq!(Plausibility::TRAS.hold_periods(0.01), 10); // 0.1 s at 100 Hz
-    /// let never = Plausibility { hold_s: f32::NAN, ..Plausibility::TRMS };
+    /// assert_eq!(twinrotor_rig::papers::taskin().plausibility().hold_periods(0.001), 100); // 0.1 s at 1 kHz
+    /// assert_eq!(twinrotor_rig::papers::inteco().plausibility().hold_periods(0.01), 10); // 0.1 s at 100 Hz
+    /// let never = Plausibility { hold_s: f32::NAN, ..twinrotor_rig::papers::taskin().plausibility() };
     /// assert_eq!(never.hold_periods(0.001), 0);
     /// ```
     pub const fn hold_periods(&self, dt: f32) -> u32 {
@@ -603,7 +567,7 @@ pub const SLEW_MARGIN: f32 = 0.02;
 /// ```
 /// use twinrotor_core::{AngleSlew, Implausible, Inputs, Measurement, Plausibility, Reference};
 ///
-/// let rig = Plausibility::TRMS; // 50 rad/s: 0.05 rad per 1 ms period
+/// let rig = twinrotor_rig::papers::taskin().plausibility(); // 50 rad/s: 0.05 rad per 1 ms period
 /// let mut slew = AngleSlew::new(rig.rate, 0.001);
 /// let r = Reference::default();
 /// let at = |pitch| Measurement { angle: [pitch, 0.0], rate: [0.0; 2] };
@@ -851,7 +815,7 @@ mod tests {
 
     #[test]
     fn every_input_and_axis_is_checked_and_named() {
-        let p = Plausibility::TRAS;
+        let p = crate::test_papers::TRAS_PLAUSIBILITY;
         let good = [0.5, -0.3];
         let (r, m) = inputs(good, good, good, good);
         assert_eq!(p.check(&r, &m), Ok(()));
@@ -886,7 +850,7 @@ mod tests {
 
     #[test]
     fn ranges_are_the_rigs_and_inclusive() {
-        let p = Plausibility::TRMS;
+        let p = crate::test_papers::TRMS_PLAUSIBILITY;
         let at = |pitch: f32, yaw: f32| inputs([pitch, yaw], [0.0; 2], [0.0; 2], [0.0; 2]);
         let half = core::f32::consts::FRAC_PI_2 + 0.5;
         let (r, m) = at(half, 8.0 * core::f32::consts::PI);
@@ -984,7 +948,7 @@ mod tests {
                     );
                 }
                 // Realistic bounds too (random bounds mostly reject).
-                let rig = Plausibility::TRMS;
+                let rig = crate::test_papers::TRMS_PLAUSIBILITY;
                 proptest::prop_assert_eq!(
                     PlausibleBits::new(&rig).all_plausible(&r, &m, Inputs::ALL),
                     rig.all_plausible(&r, &m, Inputs::ALL)
@@ -1061,7 +1025,7 @@ mod tests {
     #[test]
     fn slew_reach_grows_only_over_periods_without_a_usable_reading() {
         // TRAS at 100 Hz: 25 rad/s is 0.25 rad per period, plus the 0.02 rad margin.
-        let rig = Plausibility::TRAS;
+        let rig = crate::test_papers::TRAS_PLAUSIBILITY;
         let mut slew = AngleSlew::new(rig.rate, 0.01);
         let r = Reference::default();
         let at = |h: f32, v: f32| Measurement {
@@ -1115,7 +1079,7 @@ mod tests {
             speed in -0.9f32..0.9,
             noise in proptest::array::uniform2(-0.005f32..0.005),
         ) {
-            let rig = Plausibility::TRMS;
+            let rig = crate::test_papers::TRMS_PLAUSIBILITY;
             let dt = 0.001;
             let mut slew = AngleSlew::new(rig.rate, dt);
             let r = Reference::default();
@@ -1144,7 +1108,7 @@ mod tests {
 
     #[test]
     fn slew_starts_afresh_after_a_reset_only() {
-        let rig = Plausibility::TRMS;
+        let rig = crate::test_papers::TRMS_PLAUSIBILITY;
         let mut slew = AngleSlew::new(rig.rate, 0.001);
         let r = Reference::default();
         let at = |pitch: f32| Measurement {

@@ -94,8 +94,8 @@ pub fn any_inputs()
 pub fn any_plausibility() -> impl proptest::strategy::Strategy<Value = crate::Plausibility> {
     use proptest::prelude::*;
     prop_oneof![
-        Just(crate::Plausibility::TRMS),
-        Just(crate::Plausibility::TRAS),
+        Just(crate::test_papers::TRMS_PLAUSIBILITY),
+        Just(crate::test_papers::TRAS_PLAUSIBILITY),
         Just(crate::Plausibility::FINITE),
         (
             prop::array::uniform2(0.0f32..100.0),

@@ -34,7 +34,7 @@ pub use lqr::{LqrDesign, dlqr, lqr};
 pub use nalgebra::Complex;
 pub use observer::{discrete_observer_gain, observer_gain};
 pub use papers::{
-    DilqrPlaneDesign, DilqrTuning, TaskinDesign, dilqr_plane, dilqr_printed, taskin_lqr,
+    DilqrPlaneDesign, TaskinDesign, dilqr_plane, dilqr_printed, table2, taskin_lqr,
     trms_integral_lqr,
 };
 pub use pso::{PsoConfig, PsoResult, pso_minimise};

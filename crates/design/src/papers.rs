@@ -1,8 +1,12 @@
 //! The two papers' designs: Taskin's FF+LQR+PID gain (appendix, (a.7)–(a.14)) and the TRAS
-//! per-plane DILQRC (Al-Haddad & Wahid, Eq. 11–12, 18–20, 25–28, Table 2).
+//! per-plane DILQRC (Al-Haddad & Wahid, Eq. 11–12, 18–20, 25–28, Table 2). The papers' weights
+//! are the rig files' (`[lqr] q_diag`, `r_diag`; `[dilqr.horizontal]`, `[dilqr.vertical]`),
+//! read through `twinrotor_rig::papers`.
 
 use nalgebra::{Complex, DVector};
 use twinrotor_plant::{TrasPlane, Trms, linearise};
+use twinrotor_rig::papers;
+use twinrotor_rig::schema::DilqrPlane;
 
 use crate::DesignError;
 use crate::augment::{IntegralGains, augment_error_integral, augment_output_integral};
@@ -26,16 +30,6 @@ impl DilqrPlaneDesign {
     }
 }
 
-/// Taskin (a.13): `Q = diag(200, 150, 100, 200, 50, 50)` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`.
-pub const TASKIN_Q_DIAG: [f64; 6] = [200.0, 150.0, 100.0, 200.0, 50.0, 50.0];
-/// Taskin (a.13): `R = I₂`.
-pub const TASKIN_R_DIAG: [f64; 2] = [1.0, 1.0];
-/// Taskin (a.14), the gain printed in the paper (3 significant digits).
-pub const TASKIN_A14_K: [[f64; 6]; 2] = [
-    [18.9, 1.98, 7.49, 1.53, 7.03, 0.77],
-    [-2.22, 19.4, -0.45, 11.9, -0.77, 7.03],
-];
-
 /// The integral LQR of a TRMS: (a.7)–(a.10).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TaskinDesign {
@@ -58,10 +52,14 @@ impl TaskinDesign {
     }
 }
 
-/// Taskin's design: (a.13) weights on the TRMS model linearised at 0 ((a.5), from
-/// `twinrotor_plant::Trms::default()`), integral of `+θ`, `+ψ` as in (a.7).
+/// Taskin's design: the (a.13) weights (the Taskin rig's `[lqr] q_diag`, `r_diag`) on its TRMS
+/// model linearised at 0 ((a.5)), integral of `+θ`, `+ψ` as in (a.7).
 pub fn taskin_lqr() -> Result<TaskinDesign, DesignError> {
-    trms_integral_lqr(&Trms::default(), TASKIN_Q_DIAG, TASKIN_R_DIAG)
+    let weights = papers::taskin().lqr.and_then(|l| l.q_diag.zip(l.r_diag));
+    let (q, r) = weights.ok_or(DesignError::InvalidArgument {
+        what: "the Taskin rig has no [lqr] q_diag and r_diag",
+    })?;
+    trms_integral_lqr(&papers::taskin_trms(), q, r)
 }
 
 /// Integral LQR of any TRMS model: linearised at `θ = ψ = 0`, rates 0, with the hover input
@@ -86,46 +84,6 @@ pub fn trms_integral_lqr(
         k,
         closed_loop_poles: design.closed_loop_poles,
     })
-}
-
-/// The weights and observer speed of one TRAS plane.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DilqrTuning {
-    /// Diagonal of `Q` on `[x₁, x₂, x₃, x_a]` (angle, momentum, rotor, integral).
-    pub q_diag: [f64; 4],
-    /// `R` (scalar input).
-    pub r: f64,
-    /// Observer poles = this × the eigenvalues of `A − B K`.
-    pub observer_scale: f64,
-}
-
-impl DilqrTuning {
-    /// Table 2, horizontal: `q = 538.93`, `R = 0.94`; observer 5× faster (Section 5).
-    ///
-    /// Reading: Table 2 prints `Q` as 3×3 `diag(q, 0, 0)` for a 4-state design. With
-    /// `diag(q, 0, 0, 0)` the integral state is unweighted and LQR gives `K_e = 0` (no
-    /// tracking), so `q` is put on the angle *and* on the integral state: `diag(q, 0, 0, q)`.
-    pub const TABLE2_HORIZONTAL: Self = Self {
-        q_diag: [538.93, 0.0, 0.0, 538.93],
-        r: 0.94,
-        observer_scale: 5.0,
-    };
-
-    /// Table 2, vertical: `q = 6097.30`, `R = 0.16`; observer 4× slower (Section 5). Same
-    /// reading of `Q` as [`Self::TABLE2_HORIZONTAL`].
-    pub const TABLE2_VERTICAL: Self = Self {
-        q_diag: [6097.30, 0.0, 0.0, 6097.30],
-        r: 0.16,
-        observer_scale: 0.25,
-    };
-
-    /// Table 2's tuning of `plane`.
-    pub fn table2(plane: TrasPlane) -> Self {
-        match plane {
-            TrasPlane::Horizontal => Self::TABLE2_HORIZONTAL,
-            TrasPlane::Vertical => Self::TABLE2_VERTICAL,
-        }
-    }
 }
 
 /// One TRAS plane's DILQRC data: continuous design and the discrete data the firmware runs.
@@ -211,11 +169,27 @@ pub fn dilqr_plane(
     })
 }
 
-/// [`dilqr_plane`] on the paper's printed Eq. 11 / Eq. 12 matrices with Table 2's tuning.
+/// [`dilqr_plane`] on the paper's printed Eq. 11 / Eq. 12 matrices with Table 2's tuning (the
+/// INTECO rig's `[dilqr.horizontal]`, `[dilqr.vertical]`).
 pub fn dilqr_printed(plane: TrasPlane, dt: f64) -> Result<DilqrPlaneDesign, DesignError> {
     let (a, b) = plane.printed();
-    let t = DilqrTuning::table2(plane);
+    let t = table2(plane)?;
     dilqr_plane(&a, &b, t.q_diag, t.r, t.observer_scale, dt)
+}
+
+/// Table 2's tuning of `plane`: the INTECO rig's `[dilqr.horizontal]` / `[dilqr.vertical]`.
+///
+/// Reading: Table 2 prints `Q` as 3×3 `diag(q, 0, 0)` for a 4-state design. With
+/// `diag(q, 0, 0, 0)` the integral state is unweighted and LQR gives `K_e = 0` (no tracking),
+/// so the rig file puts `q` on the angle *and* on the integral state: `diag(q, 0, 0, q)`.
+pub fn table2(plane: TrasPlane) -> Result<DilqrPlane, DesignError> {
+    let rig = papers::inteco();
+    let weights = rig
+        .dilqr_weights(plane)
+        .map_err(|_| DesignError::InvalidArgument {
+            what: "the INTECO rig has no [dilqr] weights",
+        })?;
+    Ok(weights.clone())
 }
 
 fn diagonal(d: &[f64]) -> Mat {

@@ -13,6 +13,9 @@ pub mod rk4;
 pub mod tras;
 pub mod trms;
 
+#[cfg(test)]
+mod test_papers;
+
 pub use linearise::{Linearisation, linearise};
 pub use model::Plant;
 pub use rk4::{rk4_step, step_zoh};

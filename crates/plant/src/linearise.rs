@@ -8,8 +8,8 @@ use crate::model::Plant;
 /// use twinrotor_plant::{Tras, TrasParams, linearise};
 ///
 /// // TRAS at rest: gravity pulls the beam back (`∂ẋ5/∂x4 = g_sin < 0`), a stable pendulum.
-/// let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
-/// let g_sin = TrasParams::default().gravity[1];
+/// let lin = linearise(&twinrotor_rig::papers::inteco_tras(), &[0.0; 6], &[0.0; 2]);
+/// let g_sin = twinrotor_rig::papers::inteco_plant().gravity[1];
 /// assert!(g_sin < 0.0 && (lin.a[4][3] - g_sin).abs() < 1e-9);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,7 +28,7 @@ pub struct Linearisation<const N: usize> {
 /// use twinrotor_plant::{Trms, TrmsParams, linearise};
 ///
 /// // Hover at θ = 0: pitch damping −B_p/(J_p + m l²) (appendix (a.5)), 1/s.
-/// let p = TrmsParams::default();
+/// let p = twinrotor_rig::papers::taskin_plant();
 /// let lin = linearise(&Trms::new(p), &[0.0; 4], &[0.0; 2]);
 /// let j_pitch = p.inertias(0.0)[0];
 /// assert!((lin.a[2][2] + p.b_p / j_pitch).abs() < 1e-6);

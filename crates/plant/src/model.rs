@@ -10,7 +10,7 @@ use core::f64::consts::TAU;
 /// ```
 /// use twinrotor_plant::{Plant, Trms};
 ///
-/// let trms = Trms::default();
+/// let trms = twinrotor_rig::papers::taskin_trms();
 /// // ±24 V / ±15 V amplifiers; a NaN command drives 0 V.
 /// assert_eq!(trms.actuator(&[30.0, f64::NAN], &[0.0; 2]), [24.0, 0.0]);
 /// // A quarter turn of pitch on the 4096-count encoder.

@@ -9,8 +9,8 @@ use crate::model::Plant;
 /// use twinrotor_plant::{Plant, Trms, TrmsParams, rk4_step};
 ///
 /// // Held at the gravity voltage, the beam at θ = 0 stays (1 ms step).
-/// let trms = Trms::default();
-/// let u = [TrmsParams::default().gravity_voltage(0.0), 0.0];
+/// let trms = twinrotor_rig::papers::taskin_trms();
+/// let u = [twinrotor_rig::papers::taskin_plant().gravity_voltage(0.0), 0.0];
 /// let x = rk4_step(&trms, &[0.0; 4], &u, &[0.0; 2], 1e-3);
 /// assert!(x[0].abs() < 1e-12 && trms.rates(&x)[0].abs() < 1e-9);
 /// ```
@@ -72,7 +72,7 @@ pub fn rk4<const N: usize>(x: &[f64; N], h: f64, f: &impl Stages<N>) -> [f64; N]
 /// use twinrotor_plant::{Plant, Tras};
 ///
 /// // The TRAS keeps the default RK4 step: the same bits.
-/// let (tras, x, u, d) = (Tras::default(), [0.1, 0.0, 0.0, -0.2, 0.0, 0.0], [0.3, 0.5], [0.0; 2]);
+/// let (tras, x, u, d) = (twinrotor_rig::papers::inteco_tras(), [0.1, 0.0, 0.0, -0.2, 0.0, 0.0], [0.3, 0.5], [0.0; 2]);
 /// let held = HeldInput { plant: &tras, u: &u, d: &d };
 /// assert_eq!(rk4(&x, 0.01, &held), tras.rk4_step(&x, &u, &d, 0.01));
 /// ```
@@ -100,7 +100,7 @@ impl<const N: usize, P: Plant<N>> Stages<N> for HeldInput<'_, P> {
 ///
 /// // 10 ms at +5 V on the pitch motor, in 10 steps of 1 ms: the beam starts to fall
 /// // (5 V is less than the gravity voltage) and the motor's torque on yaw (K_yp) turns it.
-/// let (trms, u, d) = (Trms::default(), [5.0, 0.0], [0.0; 2]);
+/// let (trms, u, d) = (twinrotor_rig::papers::taskin_trms(), [5.0, 0.0], [0.0; 2]);
 /// let x = step_zoh(&trms, &[0.0; 4], &u, &d, 0.01, 10);
 /// let [pitch_rate, yaw_rate] = trms.rates(&x);
 /// assert!(pitch_rate < 0.0 && yaw_rate > 0.0);

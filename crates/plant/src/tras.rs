@@ -35,9 +35,9 @@ fn poly5(c: &[f64; 6], x: f64) -> f64 {
 /// use twinrotor_plant::TrasParams;
 ///
 /// // A robustness sample: every rotor curve 10 % weaker, as a whole.
-/// let mut p = TrasParams::default();
+/// let mut p = twinrotor_rig::papers::inteco_plant();
 /// p.scale_physical(|name| if name.starts_with("f_") { 0.9 } else { 1.0 });
-/// assert_eq!(p.f_v[4], 0.9 * TrasParams::default().f_v[4]);
+/// assert_eq!(p.f_v[4], 0.9 * twinrotor_rig::papers::inteco_plant().f_v[4]);
 /// assert_eq!(p.counts_per_rev, [4096, 4096]);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,37 +96,6 @@ pub const EQ10_AS_PRINTED: [f64; 6] = [
     -1.1e-18, 1.522e-16, -8.796e-12, -1.46e-9, 0.00021664, -0.003139,
 ];
 
-impl Default for TrasParams {
-    fn default() -> Self {
-        Self {
-            l_t: 0.216,
-            l_m: 0.202,
-            k_h: 0.00589,
-            k_v: 0.01271,
-            j_h: 0.02683,
-            j_v: 0.0300571,
-            i_h: 2.7027e-5,
-            i_v: 1.64e-4,
-            a1: 3.3e-6,
-            a2: 9.28e-6,
-            f_h: [
-                -4.869e-20, -5.035e-17, 4.64e-12, 7.562e-9, 2.435e-5, -0.003716,
-            ],
-            h_h: [
-                -1.08e-20, 5.25e-18, 1.43e-12, -8.13e-10, 0.0001534, 0.002067,
-            ],
-            f_v: [
-                -1.345e-18, -5.221e-16, 3.513e-11, 2.17e-18, 0.0002012, -0.01453,
-            ],
-            h_v: [0.0, 0.0, 0.0, 0.0, 0.00021664, -0.003139],
-            gravity: [-0.050058, -0.093601],
-            coupling: TrasCoupling::INTECO,
-            counts_per_rev: [4096, 4096],
-            thrust_gain: [1.0, 1.0],
-        }
-    }
-}
-
 impl TrasParams {
     /// Multiply each physical parameter by `factor(name)`, called once per parameter in a fixed
     /// order: `l_t, l_m, k_h, k_v, j_h, j_v, i_h, i_v, a1, a2`, the rotor curves `f_h, h_h, f_v,
@@ -178,11 +147,11 @@ impl TrasParams {
 /// use twinrotor_plant::{Plant, Tras, TrasCoupling, TrasParams};
 ///
 /// // Without coupling the azimuth does not see the main rotor's command u_v.
-/// let plain = Tras::new(TrasParams { coupling: TrasCoupling::NONE, ..TrasParams::default() });
+/// let plain = Tras::new(TrasParams { coupling: TrasCoupling::NONE, ..twinrotor_rig::papers::inteco_plant() });
 /// let x = [0.0, 0.0, 0.0, 0.2, 0.0, 0.0];
 /// let f = |p: &Tras, u_v| p.derivative(&x, &[0.0, u_v], &[0.0; 2])[1];
 /// assert_eq!(f(&plain, 0.0), f(&plain, 0.8));
-/// assert_ne!(f(&Tras::default(), 0.0), f(&Tras::default(), 0.8));
+/// assert_ne!(f(&twinrotor_rig::papers::inteco_tras(), 0.0), f(&twinrotor_rig::papers::inteco_tras(), 0.8));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrasCoupling {
@@ -199,14 +168,6 @@ pub struct TrasCoupling {
 }
 
 impl TrasCoupling {
-    /// The INTECO model's coupling (P. Petkov's TRAS model; Table 1 matches it to 3–4 digits).
-    pub const INTECO: Self = Self {
-        geometric: true,
-        j_h_fixed: 0.0030096,
-        k_vh: 0.0178200,
-        k_hv: 0.0041750,
-        c_g: 0.0212483,
-    };
     /// No coupling: the paper's decoupled Eq. 1–10.
     pub const NONE: Self = Self {
         geometric: false,
@@ -225,7 +186,7 @@ impl TrasCoupling {
 /// // Eq. 11 as printed and the model's own block: B = [0 0 1]ᵀ, a stable rotor pole (1/s).
 /// let (a, b) = TrasPlane::Horizontal.printed();
 /// assert_eq!((a[2][2], b), (-5.68, [0.0, 0.0, 1.0]));
-/// let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+/// let lin = linearise(&twinrotor_rig::papers::inteco_tras(), &[0.0; 6], &[0.0; 2]);
 /// let (a, b) = TrasPlane::Horizontal.block(&lin);
 /// assert!(a[2][2] < 0.0 && (b[2] - 1.0).abs() < 1e-9);
 /// ```
@@ -276,13 +237,13 @@ impl TrasPlane {
 /// use twinrotor_plant::{Plant, Tras};
 ///
 /// // Gravity `G(α_v)`, N·m, vanishes below the horizontal: the unpowered beam's rest angle.
-/// let tras = Tras::default();
+/// let tras = twinrotor_rig::papers::inteco_tras();
 /// let [g_cos, g_sin] = tras.params.gravity;
 /// let rest = (-g_cos / g_sin).atan();
 /// assert!(rest < 0.0 && tras.gravity(rest).abs() < 1e-12);
 /// assert_eq!(tras.input_limits(), [1.0, 1.0]);
 /// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tras {
     /// Its parameters.
     pub params: TrasParams,
@@ -294,11 +255,12 @@ impl Tras {
         Self { params }
     }
 
-    /// The paper's decoupled model (coupling off, everything else as [`TrasParams::default`]).
-    pub fn decoupled() -> Self {
+    /// The same model with the coupling between the planes off: the paper's decoupled
+    /// Eq. 1–10.
+    pub fn decoupled(self) -> Self {
         Self::new(TrasParams {
             coupling: TrasCoupling::NONE,
-            ..TrasParams::default()
+            ..self.params
         })
     }
 
@@ -399,7 +361,10 @@ mod tests {
 
     #[test]
     fn horizontal_linearisation_reproduces_eq11() {
-        for tras in [Tras::default(), Tras::decoupled()] {
+        for tras in [
+            Tras::new(crate::test_papers::inteco_plant()),
+            Tras::new(crate::test_papers::inteco_plant()).decoupled(),
+        ] {
             let lin = linearise(&tras, &[0.0; 6], &[0.0; 2]);
             let (a, b) = TrasPlane::Horizontal.block(&lin);
             let (pa, pb) = TrasPlane::Horizontal.printed();
@@ -419,7 +384,11 @@ mod tests {
 
     #[test]
     fn vertical_linearisation_reproduces_eq12_but_two_entries() {
-        let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+        let lin = linearise(
+            &Tras::new(crate::test_papers::inteco_plant()),
+            &[0.0; 6],
+            &[0.0; 2],
+        );
         let (a, b) = TrasPlane::Vertical.block(&lin);
         let (pa, pb) = TrasPlane::Vertical.printed();
         for i in 0..3 {
@@ -462,7 +431,7 @@ mod tests {
 
     #[test]
     fn scale_physical_reaches_every_parameter() {
-        let nominal = TrasParams::default();
+        let nominal = crate::test_papers::inteco_plant();
         let mut p = nominal;
         let mut n = 0;
         p.scale_physical(|_| {
@@ -491,10 +460,10 @@ mod tests {
     #[test]
     fn thrust_gain_scales_the_rotor_curve() {
         let x = [0.1, 0.002, 0.01, 0.2, 0.001, 0.05];
-        let weak = Tras::default().with_thrust_gain([1.0, 0.0]);
+        let weak = Tras::new(crate::test_papers::inteco_plant()).with_thrust_gain([1.0, 0.0]);
         let no_main = TrasParams {
             f_v: [0.0; 6],
-            ..TrasParams::default()
+            ..crate::test_papers::inteco_plant()
         };
         assert_eq!(
             weak.derivative(&x, &[0.3, 0.4], &[0.0; 2]),
@@ -520,12 +489,16 @@ mod tests {
     fn coupling_switches_off_cleanly() {
         let x = [0.1, 0.002, 0.01, 0.3, 0.001, 0.05];
         let u = [0.4, 0.6];
-        let coupled = Tras::default().derivative(&x, &u, &[0.0; 2]);
-        let decoupled = Tras::decoupled().derivative(&x, &u, &[0.0; 2]);
+        let coupled = Tras::new(crate::test_papers::inteco_plant()).derivative(&x, &u, &[0.0; 2]);
+        let decoupled = Tras::new(crate::test_papers::inteco_plant())
+            .decoupled()
+            .derivative(&x, &u, &[0.0; 2]);
         assert_ne!(coupled[1], decoupled[1]);
         assert_ne!(coupled[4], decoupled[4]);
         // Decoupled: the horizontal plane does not see u_v and vice versa.
-        let dec_other = Tras::decoupled().derivative(&x, &[0.4, -0.6], &[0.0; 2]);
+        let dec_other = Tras::new(crate::test_papers::inteco_plant())
+            .decoupled()
+            .derivative(&x, &[0.4, -0.6], &[0.0; 2]);
         assert_eq!(decoupled[1], dec_other[1]);
         // ...and the rotors' own equations do not depend on coupling at all.
         assert_eq!(coupled[2], decoupled[2]);
@@ -536,7 +509,7 @@ mod tests {
     fn beam_falls_to_the_gravity_rest_angle_with_rotors_off() {
         // G(α) = 0 at tan α = −0.050058/0.093601, α ≈ −0.4915 rad: the unpowered beam hangs
         // below the horizontal (the rotors' residual thrust moves the rest angle a little).
-        let tras = Tras::default();
+        let tras = Tras::new(crate::test_papers::inteco_plant());
         let rest = libm::atan(-0.050058 / 0.093601);
         assert!(tras.gravity(rest).abs() < 1e-12);
         // Integrate 60 s with u = 0: the pitch ends near a rest angle below 0, the state stays finite.

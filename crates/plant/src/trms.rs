@@ -22,7 +22,7 @@ use crate::rk4::{Stages, rk4};
 /// ```
 /// use twinrotor_plant::TrmsParams;
 ///
-/// let p = TrmsParams::default();
+/// let p = twinrotor_rig::papers::taskin_plant();
 /// // J_p + m l² at any pitch; the yaw inertia shrinks with cos² θ, kg·m².
 /// let [j_pitch, j_yaw] = p.inertias(0.5);
 /// assert_eq!(j_pitch, p.inertias(0.0)[0]);
@@ -64,30 +64,6 @@ pub struct TrmsParams {
     pub thrust_gain: [f64; 2],
 }
 
-impl Default for TrmsParams {
-    // Table 1's B_y = 0.318 is a measured damping, not 1/π.
-    #[allow(clippy::approx_constant)]
-    fn default() -> Self {
-        Self {
-            j_p: 0.0384,
-            j_y: 0.0432,
-            b_p: 0.8,
-            b_y: 0.318,
-            k_pp: 0.2041,
-            k_py: 0.0068,
-            k_yy: 0.072,
-            k_yp: 0.0219,
-            l_cm: 0.1857,
-            m: 1.3872,
-            g: 9.81,
-            point_mass_inertia: true,
-            voltage_limit: [24.0, 15.0],
-            counts_per_rev: [4096, 8192],
-            thrust_gain: [1.0, 1.0],
-        }
-    }
-}
-
 impl TrmsParams {
     /// The inertias `[J_pitch, J_yaw]` at pitch `theta`, kg·m²: `J_p + m l²`, `J_y + m l² cos² θ`
     /// with [`Self::point_mass_inertia`], else the bare `J_p`, `J_y`.
@@ -113,7 +89,7 @@ impl TrmsParams {
     /// ```
     /// use twinrotor_plant::TrmsParams;
     ///
-    /// let u_ff = TrmsParams::default().gravity_voltage(0.0);
+    /// let u_ff = twinrotor_rig::papers::taskin_plant().gravity_voltage(0.0);
     /// assert!((u_ff - 12.38).abs() < 0.01, "{u_ff} V");
     /// ```
     pub fn gravity_voltage(&self, theta: f64) -> f64 {
@@ -128,9 +104,9 @@ impl TrmsParams {
     /// ```
     /// use twinrotor_plant::TrmsParams;
     ///
-    /// let mut p = TrmsParams::default();
+    /// let mut p = twinrotor_rig::papers::taskin_plant();
     /// p.scale_physical(|name| if name == "m" { 1.1 } else { 1.0 });
-    /// assert_eq!(p.m, 1.1 * TrmsParams::default().m);
+    /// assert_eq!(p.m, 1.1 * twinrotor_rig::papers::taskin_plant().m);
     /// assert_eq!(p.g, 9.81);
     /// ```
     pub fn scale_physical(&mut self, mut factor: impl FnMut(&'static str) -> f64) {
@@ -157,7 +133,7 @@ impl TrmsParams {
 /// use twinrotor_plant::{Plant, Trms};
 ///
 /// // At the gravity voltage the beam hovers at θ = 0: no pitch acceleration (rad/s²).
-/// let trms = Trms::default();
+/// let trms = twinrotor_rig::papers::taskin_trms();
 /// let u = [trms.params.gravity_voltage(0.0), 0.0];
 /// let [_, _, theta_ddot, _] = trms.derivative(&[0.0; 4], &u, &[0.0; 2]);
 /// assert!(theta_ddot.abs() < 1e-12);
@@ -165,7 +141,7 @@ impl TrmsParams {
 /// let weak = trms.with_thrust_gain([0.5, 1.0]);
 /// assert!(weak.derivative(&[0.0; 4], &u, &[0.0; 2])[2] < 0.0);
 /// ```
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Trms {
     /// Its parameters.
     pub params: TrmsParams,
@@ -279,7 +255,7 @@ mod tests {
 
     /// (a.5) of the Taskin appendix, computed from Table 1 by hand.
     fn a5() -> ([[f64; 4]; 4], [[f64; 2]; 4]) {
-        let p = TrmsParams::default();
+        let p = crate::test_papers::taskin_plant();
         let ml2 = p.m * p.l_cm * p.l_cm;
         let (jp, jy) = (p.j_p + ml2, p.j_y + ml2);
         let a = [
@@ -303,7 +279,11 @@ mod tests {
 
     #[test]
     fn linearisation_at_zero_reproduces_a5() {
-        let lin = linearise(&Trms::default(), &[0.0; 4], &[0.0; 2]);
+        let lin = linearise(
+            &Trms::new(crate::test_papers::taskin_plant()),
+            &[0.0; 4],
+            &[0.0; 2],
+        );
         let (a, b) = a5();
         for i in 0..4 {
             for j in 0..4 {
@@ -343,7 +323,7 @@ mod tests {
 
     #[test]
     fn gravity_voltage_holds_pitch() {
-        let trms = Trms::default();
+        let trms = Trms::new(crate::test_papers::taskin_plant());
         let u_ff = trms.params.gravity_voltage(0.0);
         assert!((u_ff - 12.38).abs() < 0.01, "u_ff = {u_ff}");
         let f = trms.derivative(&[0.0; 4], &[u_ff, 0.0], &[0.0; 2]);
@@ -352,7 +332,7 @@ mod tests {
 
     #[test]
     fn saturation_and_disturbance_enter_before_the_plant() {
-        let trms = Trms::default();
+        let trms = Trms::new(crate::test_papers::taskin_plant());
         let big = trms.derivative(&[0.0; 4], &[1e3, 1e3], &[0.0; 2]);
         let lim = trms.derivative(&[0.0; 4], &[24.0, 15.0], &[0.0; 2]);
         assert_eq!(big, lim);
@@ -367,7 +347,7 @@ mod tests {
     fn literal_inertia_reading_is_selectable() {
         let p = TrmsParams {
             point_mass_inertia: false,
-            ..TrmsParams::default()
+            ..crate::test_papers::taskin_plant()
         };
         let lin = linearise(&Trms::new(p), &[0.0; 4], &[0.0; 2]);
         assert!(close(lin.a[2][2], -p.b_p / p.j_p, 1e-6));
@@ -376,7 +356,7 @@ mod tests {
 
     #[test]
     fn scale_physical_scales_each_named_field_once() {
-        let mut p = TrmsParams::default();
+        let mut p = crate::test_papers::taskin_plant();
         let mut names = [""; 10];
         let mut n = 0;
         p.scale_physical(|name| {
@@ -386,34 +366,34 @@ mod tests {
         });
         assert_eq!(n, 10);
         assert_eq!(names[0], "j_p");
-        assert_eq!(p.m, 2.0 * TrmsParams::default().m);
+        assert_eq!(p.m, 2.0 * crate::test_papers::taskin_plant().m);
         assert_eq!(
             TrmsParams {
-                m: TrmsParams::default().m,
+                m: crate::test_papers::taskin_plant().m,
                 ..p
             },
-            TrmsParams::default()
+            crate::test_papers::taskin_plant()
         );
     }
 
     #[test]
     fn thrust_gain_scales_that_motor_after_saturation() {
-        let weak = Trms::default().with_thrust_gain([0.5, 1.0]);
+        let weak = Trms::new(crate::test_papers::taskin_plant()).with_thrust_gain([0.5, 1.0]);
         let x = [0.2, 0.1, 0.3, -0.4];
         // Half the pitch motor's thrust = half its (saturated) voltage.
         assert_eq!(
             weak.derivative(&x, &[10.0, 3.0], &[0.0; 2]),
-            Trms::default().derivative(&x, &[5.0, 3.0], &[0.0; 2])
+            Trms::new(crate::test_papers::taskin_plant()).derivative(&x, &[5.0, 3.0], &[0.0; 2])
         );
         assert_eq!(
             weak.derivative(&x, &[100.0, 3.0], &[0.0; 2]),
-            Trms::default().derivative(&x, &[12.0, 3.0], &[0.0; 2])
+            Trms::new(crate::test_papers::taskin_plant()).derivative(&x, &[12.0, 3.0], &[0.0; 2])
         );
     }
 
     #[test]
     fn encoder_counts_at_rig_resolution() {
-        let trms = Trms::default();
+        let trms = Trms::new(crate::test_papers::taskin_plant());
         let x = [
             core::f64::consts::PI / 2.0,
             -core::f64::consts::PI,

@@ -13,7 +13,7 @@ use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig};
 use twinrotor_core::lqr::LqrPidConfig;
 use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
 
-use crate::FirmwareConstants;
+use twinrotor_runtime::Rig;
 
 /// An `f32` literal that parses back to exactly `v` (non-finite values as `f32::` consts).
 ///
@@ -206,9 +206,9 @@ pub fn lqr_config(c: &LqrPidConfig) -> String {
 /// use twinrotor_rig::{PlantKind, Rig, codegen::firmware_rig};
 ///
 /// let text = firmware_rig(&Rig::paper(PlantKind::Tras).firmware_constants());
-/// assert!(text.starts_with("Rig {\n    period_s: 0.01,\n    period_us: 10000,"), "{text}");
+/// assert!(text.starts_with("Rig {\n    period_s: 0.01,\n    counts_per_rev: ["), "{text}");
 /// ```
-pub fn firmware_rig(c: &FirmwareConstants) -> String {
+pub fn firmware_rig(c: &Rig) -> String {
     let count = |n: u32| {
         // A valid rig has no zero counts; the `MIN` arm keeps the expression `const`.
         format!(
@@ -216,11 +216,10 @@ pub fn firmware_rig(c: &FirmwareConstants) -> String {
         )
     };
     format!(
-        "Rig {{\n    period_s: {},\n    period_us: {},\n    counts_per_rev: [\n        {},\n        {},\n    ],\n    rate_time_constant_s: {},\n    plausibility: {},\n    max_angle_step: {},\n    limits: {},\n}}",
+        "Rig {{\n    period_s: {},\n    counts_per_rev: [\n        {},\n        {},\n    ],\n    rate_time_constant_s: {},\n    plausibility: {},\n    max_angle_step: {},\n    limits: {},\n}}",
         f32_literal(c.period_s),
-        c.period_us,
-        count(c.counts_per_rev[0]),
-        count(c.counts_per_rev[1]),
+        count(c.counts_per_rev[0].get()),
+        count(c.counts_per_rev[1].get()),
         f32_literal(c.rate_time_constant_s),
         plausibility(&c.plausibility),
         vector(&c.max_angle_step),

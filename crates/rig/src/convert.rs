@@ -1,6 +1,8 @@
 //! What a rig becomes: the plant models' parameters (`f64`), the controllers' configurations
 //! and the firmware's rig constants (`f32`, as the controllers run).
 
+use std::num::NonZeroU32;
+
 use twinrotor_core::Plausibility;
 use twinrotor_core::antiwindup::{AntiWindup, Limits};
 use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
@@ -12,34 +14,6 @@ use twinrotor_plant::{Tras, TrasCoupling, TrasParams, TrasPlane, TrmsParams, lin
 use crate::error::RigError;
 use crate::schema::{AntiWindupKind, DilqrModel, DilqrPlane, PlantKind};
 use crate::{Plant, Rig};
-
-/// The rig constants the firmware compiles (`firmware-example`'s `config::Rig`) and the host's
-/// replay of the firmware data path uses.
-///
-/// ```
-/// use twinrotor_rig::{PlantKind, Rig};
-///
-/// let constants = Rig::paper(PlantKind::Trms).firmware_constants();
-/// assert_eq!((constants.period_us, constants.period_s), (1_000, 0.001));
-/// assert_eq!(constants.counts_per_rev, [4096, 8192]);
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FirmwareConstants {
-    /// Control period, s.
-    pub period_s: f32,
-    /// The same period in µs (announced in the link's `Hello`).
-    pub period_us: u32,
-    /// Encoder counts per revolution per axis (> 0).
-    pub counts_per_rev: [u32; 2],
-    /// Rate filter time constant, s.
-    pub rate_time_constant_s: f32,
-    /// Plausibility ranges of the control loop.
-    pub plausibility: Plausibility,
-    /// Largest plausible angle change per period, rad.
-    pub max_angle_step: [f32; 2],
-    /// Actuator limits, command units.
-    pub limits: [f32; 2],
-}
 
 fn f32s<const N: usize>(v: &[f64; N]) -> [f32; N] {
     v.map(|x| x as f32)
@@ -143,13 +117,25 @@ impl Rig {
         symmetric(&self.actuator.limits)
     }
 
-    /// The firmware's rig constants.
-    pub fn firmware_constants(&self) -> FirmwareConstants {
-        FirmwareConstants {
+    /// The firmware's rig constants (what its build script generates, and the host's replay of
+    /// the firmware data path uses).
+    ///
+    /// ```
+    /// use twinrotor_rig::{PlantKind, Rig};
+    ///
+    /// let constants = Rig::paper(PlantKind::Trms).firmware_constants();
+    /// assert_eq!((constants.period_us(), constants.period_s), (1_000, 0.001));
+    /// assert_eq!(constants.counts_per_rev.map(|n| n.get()), [4096, 8192]);
+    /// ```
+    pub fn firmware_constants(&self) -> twinrotor_runtime::Rig {
+        // A valid rig file has no zero counts; `MIN` only keeps the type honest.
+        let counts = self
+            .encoder
+            .counts_per_rev
+            .map(|n| NonZeroU32::new(n).unwrap_or(NonZeroU32::MIN));
+        twinrotor_runtime::Rig {
             period_s: self.control.period_s as f32,
-            // Validation: a whole number of µs, at most 1 s.
-            period_us: (self.control.period_s * 1e6).round() as u32,
-            counts_per_rev: self.encoder.counts_per_rev,
+            counts_per_rev: counts,
             rate_time_constant_s: self.encoder.rate_time_constant_s as f32,
             plausibility: self.plausibility(),
             max_angle_step: f32s(&self.plausibility.max_angle_step),

@@ -13,8 +13,9 @@
 //! counts, ...) or a controller table of the other plant kind is a [`RigError`] whose one-line
 //! message names the key. A [`Rig`] that exists is valid.
 //!
-//! The papers' rigs are embedded ([`Rig::paper`], texts in [`paper_text`]): they are the
-//! defaults of every tool, and the repository's `rigs/` files are their only copy.
+//! The papers' rigs are embedded ([`Rig::paper`], texts in [`paper_text`], named presets in
+//! [`papers`]): they are the defaults of every tool, and the repository's `rigs/` files are
+//! their only copy.
 //!
 //! ```
 //! use twinrotor_rig::{PlantKind, Rig};
@@ -35,11 +36,11 @@ mod convert;
 mod edit;
 mod error;
 mod load;
+pub mod papers;
 pub mod schema;
 mod text;
 mod validate;
 
-pub use convert::FirmwareConstants;
 pub use error::RigError;
 pub use schema::PlantKind;
 pub use text::readable;
@@ -78,7 +79,7 @@ pub enum Plant {
 ///
 /// let rig = Rig::paper(PlantKind::Tras);
 /// assert!(rig.fuzzy.is_none() && rig.dilqr.is_some()); // the TRAS's controllers
-/// assert_eq!(rig.firmware_constants().period_us, 10_000);
+/// assert_eq!(rig.firmware_constants().period_us(), 10_000);
 /// assert_eq!(Rig::controller_tables(PlantKind::Tras), ["dilqr", "ccpid"]);
 /// ```
 #[derive(Clone, Debug, PartialEq)]

@@ -384,6 +384,13 @@ pub struct Lqr {
     pub tracking_gain: Option<f64>,
     /// Symmetric bound of each integral action `V_i`, V (> 0).
     pub integral_limits: [f64; 2],
+    /// Diagonal of the design weight `Q` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (≥ 0) that `k` was designed
+    /// with, if stated: the default of `design lqr` on this rig.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_diag: Option<[f64; 6]>,
+    /// Diagonal of the design weight `R` on `[u_p, u_y]` (> 0), if stated, as `q_diag`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r_diag: Option<[f64; 2]>,
 }
 
 /// The LQR weights of one DILQRC plane (`[dilqr.horizontal]`, `[dilqr.vertical]`).

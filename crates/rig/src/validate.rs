@@ -181,6 +181,12 @@ pub(crate) fn check(rig: &Rig) -> Result<(), RigError> {
     if let Some(l) = &rig.lqr {
         anti_windup("[lqr]", l.anti_windup, l.tracking_gain)?;
         each("[lqr] integral_limits", &l.integral_limits, positive)?;
+        if let Some(q) = &l.q_diag {
+            each("[lqr] q_diag", q, non_negative)?;
+        }
+        if let Some(r) = &l.r_diag {
+            each("[lqr] r_diag", r, positive)?;
+        }
     }
     if let Some(d) = &rig.dilqr {
         anti_windup("[dilqr]", d.anti_windup, d.tracking_gain)?;

@@ -20,12 +20,14 @@ use twinrotor_link::{ArmState, ControllerId, Message, PROTOCOL_VERSION, StatusRe
 /// How strict arming and the link watchdog are.
 ///
 /// ```
-/// use twinrotor_runtime::{ArmingConfig, TRMS};
+/// use twinrotor_runtime::ArmingConfig;
+///
+/// let trms = twinrotor_rig::papers::taskin().firmware_constants();
 ///
 /// let config = ArmingConfig::default();
 /// assert_eq!(config, ArmingConfig::DEFAULT);
 /// // 50 periods of 1 ms: failsafe after 50 ms without a measurement on the TRMS.
-/// assert_eq!(config.link_loss_periods * TRMS.period_us, 50_000);
+/// assert_eq!(config.link_loss_periods * trms.period_us(), 50_000);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]

@@ -12,10 +12,12 @@ use crate::rig::Rig;
 /// firmware built for the other: the format is part of the checksum.
 ///
 /// ```
-/// use twinrotor_runtime::{Arithmetic, TRMS, config_checksum};
+/// use twinrotor_runtime::{Arithmetic, config_checksum};
+///
+/// let trms = twinrotor_rig::papers::taskin().firmware_constants();
 ///
 /// assert_eq!(Arithmetic::Fixed.word().to_le_bytes(), *b"fixd");
-/// assert_ne!(config_checksum(&TRMS, Arithmetic::F32), config_checksum(&TRMS, Arithmetic::Fixed));
+/// assert_ne!(config_checksum(&trms, Arithmetic::F32), config_checksum(&trms, Arithmetic::Fixed));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Arithmetic {
@@ -76,7 +78,7 @@ impl Checksum {
     pub fn rig(self, rig: &Rig) -> Self {
         let [c0, c1] = rig.counts_per_rev;
         self.floats(&[rig.period_s])
-            .word(rig.period_us)
+            .word(rig.period_us())
             .word(c0.get())
             .word(c1.get())
             .floats(&[rig.rate_time_constant_s])
@@ -123,16 +125,19 @@ impl Checksum {
 /// constants, the same code on both ends).
 ///
 /// ```
-/// use twinrotor_runtime::{Arithmetic, TRAS, TRMS, config_checksum};
+/// use twinrotor_runtime::{Arithmetic, config_checksum};
 ///
-/// let trms = config_checksum(&TRMS, Arithmetic::F32);
-/// assert_ne!(trms, config_checksum(&TRAS, Arithmetic::F32));
-/// let wider = twinrotor_runtime::Rig { limits: [24.0, 15.000_001], ..TRMS };
-/// assert_ne!(trms, config_checksum(&wider, Arithmetic::F32));
+/// let trms = twinrotor_rig::papers::taskin().firmware_constants();
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
+///
+/// let base = config_checksum(&trms, Arithmetic::F32);
+/// assert_ne!(base, config_checksum(&tras, Arithmetic::F32));
+/// let wider = twinrotor_runtime::Rig { limits: [24.0, 15.000_001], ..trms };
+/// assert_ne!(base, config_checksum(&wider, Arithmetic::F32));
 /// // The controllers' hold is part of what the board flies.
-/// let plausibility = twinrotor_core::Plausibility { hold_s: 0.2, ..TRMS.plausibility };
-/// let longer = twinrotor_runtime::Rig { plausibility, ..TRMS };
-/// assert_ne!(trms, config_checksum(&longer, Arithmetic::F32));
+/// let plausibility = twinrotor_core::Plausibility { hold_s: 0.2, ..trms.plausibility };
+/// let longer = twinrotor_runtime::Rig { plausibility, ..trms };
+/// assert_ne!(base, config_checksum(&longer, Arithmetic::F32));
 /// ```
 pub fn config_checksum(rig: &Rig, arithmetic: Arithmetic) -> u32 {
     Checksum::new().rig(rig).arithmetic(arithmetic).finish()
@@ -142,15 +147,17 @@ pub fn config_checksum(rig: &Rig, arithmetic: Arithmetic) -> u32 {
 ///
 /// ```
 /// use twinrotor_core::dilqr::PlaneGains;
-/// use twinrotor_runtime::{Arithmetic, TRAS, config_checksum, dilqr_config_checksum};
+/// use twinrotor_runtime::{Arithmetic, config_checksum, dilqr_config_checksum};
+///
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
 ///
 /// let zero = [0.0; 3];
 /// let gains = PlaneGains { a_d: [zero; 3], b_d: zero, l: zero, k: zero, k_e: 0.0 };
 /// let mut other = gains;
 /// other.k_e = -0.1;
-/// let base = dilqr_config_checksum(&TRAS, &[gains; 2], Arithmetic::F32);
-/// assert_ne!(base, dilqr_config_checksum(&TRAS, &[gains, other], Arithmetic::F32));
-/// assert_ne!(base, config_checksum(&TRAS, Arithmetic::F32));
+/// let base = dilqr_config_checksum(&tras, &[gains; 2], Arithmetic::F32);
+/// assert_ne!(base, dilqr_config_checksum(&tras, &[gains, other], Arithmetic::F32));
+/// assert_ne!(base, config_checksum(&tras, Arithmetic::F32));
 /// ```
 pub fn dilqr_config_checksum(rig: &Rig, planes: &[PlaneGains; 2], arithmetic: Arithmetic) -> u32 {
     Checksum::new()

@@ -39,6 +39,6 @@ mod tests;
 
 pub use arming::{Arming, ArmingConfig, Handshake};
 pub use checksum::{Arithmetic, config_checksum, dilqr_config_checksum};
-pub use rig::{Rig, TRAS, TRMS};
+pub use rig::Rig;
 pub use sensor::{Latch, LatchCounts, LinkSensor};
 pub use session::{Exit, Gate, NoMotors, Received, Serial, Session, run_link, send};

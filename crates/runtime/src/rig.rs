@@ -6,23 +6,24 @@ use core::num::NonZeroU32;
 use twinrotor_core::Plausibility;
 use twinrotor_core::hw::{EncoderAngle, EncoderConfig, EncoderPair, QuadratureCounter, RateFilter};
 
-/// The constants of one rig.
+/// The constants of one rig, as the firmware's build script generates them from a rig file
+/// (`twinrotor_rig::Rig::firmware_constants`).
 ///
 /// ```
-/// use twinrotor_runtime::{Latch, Rig, TRMS};
+/// use twinrotor_runtime::{Latch, Rig};
 ///
-/// assert!(TRMS.rate_filter().is_some());
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
+/// assert_eq!((tras.period_s, tras.period_us()), (0.01, 10_000));
+/// assert!(tras.rate_filter().is_some());
 /// // A negative time constant is no filter, so no encoders either.
-/// let broken = Rig { rate_time_constant_s: -0.02, ..TRMS };
+/// let broken = Rig { rate_time_constant_s: -0.02, ..tras };
 /// assert!(broken.rate_filter().is_none());
 /// assert!(broken.encoders(Latch::default(), Latch::default()).is_none());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rig {
-    /// Control period, s.
+    /// Control period, s (a whole number of µs, at most 1 s: the rig file's rule).
     pub period_s: f32,
-    /// The same period in µs, as announced in `Hello`.
-    pub period_us: u32,
     /// Encoder counts per revolution (after ×4 decoding), axis order of the controller.
     pub counts_per_rev: [NonZeroU32; 2],
     /// Time constant of the encoder rate filter, s (see [`RateFilter`]).
@@ -35,59 +36,13 @@ pub struct Rig {
     pub limits: [f32; 2],
 }
 
-// Only called in the constants below: a zero is a compile error, never a run-time panic.
-#[expect(clippy::panic, reason = "evaluated at compile time only")]
-const fn cpr(n: u32) -> NonZeroU32 {
-    match NonZeroU32::new(n) {
-        Some(n) => n,
-        None => panic!("counts per revolution must be positive"),
-    }
-}
-
-/// TRMS / Quanser 2-DOF helicopter (Taskin 2014): 1 ms, pitch 4096 and yaw 8192 counts/rev,
-/// ±24 V / ±15 V.
-///
-/// ```
-/// use twinrotor_runtime::TRMS;
-///
-/// assert_eq!((TRMS.period_us, TRMS.limits), (1_000, [24.0, 15.0]));
-/// assert_eq!(TRMS.counts_per_rev.map(|c| c.get()), [4096, 8192]);
-/// ```
-pub const TRMS: Rig = Rig {
-    period_s: 0.001,
-    period_us: 1_000,
-    counts_per_rev: [cpr(4096), cpr(8192)],
-    // 20 ms: smooths the one-count steps of the raw difference without lagging the loop
-    // (measured: docs/rig-file.md §The other tables).
-    rate_time_constant_s: 0.02,
-    plausibility: Plausibility::TRMS,
-    // 0.1 rad per 1 ms = 100 rad/s, far above any motion of the rig.
-    max_angle_step: [0.1, 0.1],
-    limits: [24.0, 15.0],
-};
-
-/// INTECO TRAS (Al-Haddad & Wahid): 10 ms, 4096 counts/rev on both planes, normalised `[-1, 1]`.
-///
-/// ```
-/// use twinrotor_runtime::TRAS;
-///
-/// assert_eq!((TRAS.period_us, TRAS.limits), (10_000, [1.0, 1.0]));
-/// // 0.5 rad per 10 ms: the largest plausible angle step, 50 rad/s.
-/// assert_eq!(TRAS.max_angle_step, [0.5, 0.5]);
-/// ```
-pub const TRAS: Rig = Rig {
-    period_s: 0.01,
-    period_us: 10_000,
-    counts_per_rev: [cpr(4096), cpr(4096)],
-    // The DILQRC ignores measured rates (its observers estimate them); the CCPIDC uses them.
-    rate_time_constant_s: 0.02,
-    plausibility: Plausibility::TRAS,
-    // 0.5 rad per 10 ms = 50 rad/s; the 0.2 rad output-disturbance step still passes.
-    max_angle_step: [0.5, 0.5],
-    limits: [1.0, 1.0],
-};
-
 impl Rig {
+    /// The control period in whole µs, as announced in `Hello` (exact for every whole-µs
+    /// period up to 1 s: the `f32` period is within 0.06 µs of it).
+    pub const fn period_us(&self) -> u32 {
+        (self.period_s * 1e6 + 0.5) as u32
+    }
+
     /// The rate filter of this rig, `None` if its period or time constant is invalid (see
     /// [`RateFilter::new`]).
     pub const fn rate_filter(&self) -> Option<RateFilter> {
@@ -111,8 +66,64 @@ impl Rig {
     }
 }
 
-/// Compile-time check of both rigs' rate filter parameters.
-const _: () = {
-    assert!(TRMS.rate_filter().is_some());
-    assert!(TRAS.rate_filter().is_some());
-};
+#[cfg(test)]
+pub(crate) use fixtures::{TRAS, TRMS};
+
+/// The papers' rigs for this crate's unit tests, typed here because unit tests cannot link the
+/// rig crate that reads `rigs/` (it depends on this one). Doctests and every other program take
+/// them from the files (`twinrotor_rig::papers::taskin().firmware_constants()`).
+#[cfg(test)]
+mod fixtures {
+    use super::{NonZeroU32, Plausibility, Rig};
+
+    const fn cpr(n: u32) -> NonZeroU32 {
+        match NonZeroU32::new(n) {
+            Some(n) => n,
+            None => NonZeroU32::MIN,
+        }
+    }
+
+    const BEAM_HALF_RANGE: f32 = core::f32::consts::FRAC_PI_2 + 0.5;
+
+    /// The Taskin rig's constants.
+    pub(crate) const TRMS: Rig = Rig {
+        period_s: 0.001,
+        counts_per_rev: [cpr(4096), cpr(8192)],
+        rate_time_constant_s: 0.02,
+        plausibility: Plausibility::symmetric(
+            [BEAM_HALF_RANGE, 8.0 * core::f32::consts::PI],
+            [50.0; 2],
+        ),
+        max_angle_step: [0.1, 0.1],
+        limits: [24.0, 15.0],
+    };
+
+    /// The INTECO rig's constants.
+    pub(crate) const TRAS: Rig = Rig {
+        period_s: 0.01,
+        counts_per_rev: [cpr(4096), cpr(4096)],
+        rate_time_constant_s: 0.02,
+        plausibility: Plausibility::symmetric(
+            [2.0 * core::f32::consts::PI, BEAM_HALF_RANGE],
+            [25.0; 2],
+        ),
+        max_angle_step: [0.5, 0.5],
+        limits: [1.0, 1.0],
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_period_in_us_is_exact_for_every_whole_us_period() {
+        for us in 1..=1_000_000u32 {
+            let rig = Rig {
+                period_s: (f64::from(us) * 1e-6) as f32,
+                ..TRMS
+            };
+            assert_eq!(rig.period_us(), us);
+        }
+    }
+}

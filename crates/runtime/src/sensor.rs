@@ -50,9 +50,11 @@ impl QuadratureCounter for Latch {
 ///
 /// ```
 /// use twinrotor_core::hw::AngleSensor;
-/// use twinrotor_runtime::{LatchCounts, LinkSensor, TRAS};
+/// use twinrotor_runtime::{LatchCounts, LinkSensor};
 ///
-/// let mut sensor = LinkSensor::new(&TRAS).unwrap();
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
+///
+/// let mut sensor = LinkSensor::new(&tras).unwrap();
 /// sensor.latch([0, 0]); // the first read zeroes the angles
 /// sensor.read()?;
 /// sensor.latch([-1024, 2048]); // a quarter turn back, half a turn on
@@ -70,9 +72,11 @@ pub trait LatchCounts {
 ///
 /// ```
 /// use twinrotor_core::hw::AngleSensor;
-/// use twinrotor_runtime::{LatchCounts, LinkSensor, TRMS};
+/// use twinrotor_runtime::{LatchCounts, LinkSensor};
 ///
-/// let mut sensor = LinkSensor::new(&TRMS).unwrap();
+/// let trms = twinrotor_rig::papers::taskin().firmware_constants();
+///
+/// let mut sensor = LinkSensor::new(&trms).unwrap();
 /// // Zeroed just below the 16-bit wrap, then 200 counts on across it: +200, not −65 336.
 /// sensor.latch([65_500, 0]);
 /// sensor.read()?;

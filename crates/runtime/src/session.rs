@@ -106,10 +106,10 @@ impl Exit {
 /// #     }
 /// # }
 /// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_rig::papers::inteco().firmware_constants()).unwrap();
 /// # let mut session = twinrotor_runtime::Session::new(
 /// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
-/// #     &twinrotor_runtime::TRAS, 42, config,
+/// #     &twinrotor_rig::papers::inteco().firmware_constants(), 42, config,
 /// # );
 /// for _ in 1..MAX_CONSECUTIVE_BAD_FRAMES {
 ///     assert_eq!(session.on_frame(Err(LinkError::BadCrc)), Ok(None));
@@ -268,10 +268,10 @@ impl<A: Actuators> Actuators for Gate<A> {
 /// #     }
 /// # }
 /// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_rig::papers::inteco().firmware_constants()).unwrap();
 /// # let mut session = twinrotor_runtime::Session::new(
 /// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
-/// #     &twinrotor_runtime::TRAS, 42, config,
+/// #     &twinrotor_rig::papers::inteco().firmware_constants(), 42, config,
 /// # );
 /// let measurement = Message::Measurement {
 ///     seq: 9,
@@ -311,8 +311,10 @@ pub enum Received {
 ///
 /// ```
 /// use twinrotor_link::{ArmState, ControllerId, Message, StatusReason};
-/// use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Session, TRAS};
+/// use twinrotor_runtime::{ArmingConfig, Exit, Handshake, LinkSensor, NoMotors, Session};
 /// # use twinrotor_core::{Command, Controller, Measurement, Reference};
+///
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
 /// # struct Hold; // commands 0.5 on both motors
 /// # impl Controller for Hold {
 /// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
@@ -324,9 +326,9 @@ pub enum Received {
 /// #     }
 /// # }
 /// let config = ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// let sensor = LinkSensor::new(&TRAS).unwrap();
-/// let mut session = Session::new(sensor, Hold, NoMotors, ControllerId::Ccpid, &TRAS, 42, config);
-/// let arm = Handshake::new(ControllerId::Ccpid, TRAS.period_us, 42).arm_request();
+/// let sensor = LinkSensor::new(&tras).unwrap();
+/// let mut session = Session::new(sensor, Hold, NoMotors, ControllerId::Ccpid, &tras, 42, config);
+/// let arm = Handshake::new(ControllerId::Ccpid, tras.period_us(), 42).arm_request();
 /// let measurement = |seq| Message::Measurement {
 ///     seq,
 ///     time_us: 0,
@@ -387,7 +389,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 rig.plausibility,
                 rig.max_angle_step,
             ),
-            arming: Arming::new(Handshake::new(id, rig.period_us, config_checksum), arming),
+            arming: Arming::new(Handshake::new(id, rig.period_us(), config_checksum), arming),
             hello: hello(id, rig),
             limits: rig.limits,
             sequence: SequenceCheck::new(),
@@ -620,20 +622,22 @@ impl<S: AngleSensor + LatchCounts, C: Controller, A: Actuators> Session<S, C, A>
 ///
 /// ```
 /// use twinrotor_link::{ControllerId, Message, PROTOCOL_VERSION};
-/// use twinrotor_runtime::{TRMS, session::hello};
+/// use twinrotor_runtime::{session::hello};
+///
+/// let trms = twinrotor_rig::papers::taskin().firmware_constants();
 ///
 /// let expected = Message::Hello {
 ///     protocol_version: PROTOCOL_VERSION,
 ///     controller: ControllerId::Fuzzy,
 ///     period_us: 1_000,
 /// };
-/// assert_eq!(hello(ControllerId::Fuzzy, &TRMS), expected);
+/// assert_eq!(hello(ControllerId::Fuzzy, &trms), expected);
 /// ```
 pub fn hello(id: ControllerId, rig: &Rig) -> Message {
     Message::Hello {
         protocol_version: PROTOCOL_VERSION,
         controller: id,
-        period_us: rig.period_us,
+        period_us: rig.period_us(),
     }
 }
 
@@ -658,10 +662,10 @@ pub fn hello(id: ControllerId, rig: &Rig) -> Message {
 /// #     }
 /// # }
 /// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_rig::papers::inteco().firmware_constants()).unwrap();
 /// # let mut session = twinrotor_runtime::Session::new(
 /// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
-/// #     &twinrotor_runtime::TRAS, 42, config,
+/// #     &twinrotor_rig::papers::inteco().firmware_constants(), 42, config,
 /// # );
 /// struct Pipe {
 ///     from_host: Vec<u8>,

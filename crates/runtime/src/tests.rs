@@ -97,7 +97,7 @@ impl Rig1 {
     }
 
     fn handshake() -> Handshake {
-        Handshake::new(ControllerId::Ccpid, RIG.period_us, CHECKSUM)
+        Handshake::new(ControllerId::Ccpid, RIG.period_us(), CHECKSUM)
     }
 
     fn send(&mut self, msg: Message) -> Option<Message> {

@@ -162,8 +162,9 @@ fn main() -> ! {
     syst.enable_counter();
 
     let trms = inputs(1.2, 3.0, 1);
-    let mut float = FuzzyController::taskin(1e-3);
-    let mut fixed = FuzzyController::taskin_fixed(1e-3);
+    // Taskin's controller with the rig file's settings (the firmware's constructors).
+    let mut float = twinrotor_firmware::controllers::fuzzy();
+    let mut fixed = twinrotor_firmware::controllers::fuzzy_fixed();
     let soft = measure(&trms, step_of(&mut float));
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
@@ -210,7 +211,7 @@ fn main() -> ! {
             black_box(inputs)[0]
         }
     }
-    let mut shell = FuzzyController::new(1e-3, Zero, twinrotor_core::fuzzy::FuzzyConfig::TASKIN);
+    let mut shell = FuzzyController::new(TRMS.period_s, Zero, twinrotor_firmware::config::FUZZY);
     hprintln!(
         "bench_m0 fuzzy shell {} instructions/step",
         measure(&trms, step_of(&mut shell))

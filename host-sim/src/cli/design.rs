@@ -28,7 +28,6 @@ use std::path::PathBuf;
 use clap::ValueEnum;
 use serde_json::{Value, json};
 use twinrotor_design::observer::sampled_poles;
-use twinrotor_design::papers::{TASKIN_Q_DIAG, TASKIN_R_DIAG};
 use twinrotor_design::{
     Complex, IntegralGains, Mat, augment_error_integral, column, discrete_observer_gain,
     eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
@@ -277,6 +276,14 @@ fn list(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
 }
 
+/// The default LQR weights on `rig`: its `[lqr] q_diag`, `r_diag`, else the Taskin rig's ((a.13)).
+fn lqr_weights(rig: &Rig) -> ([f64; 6], [f64; 2]) {
+    let of = |rig: &Rig| rig.lqr.as_ref().and_then(|l| l.q_diag.zip(l.r_diag));
+    of(rig)
+        .or_else(|| of(&twinrotor_rig::papers::taskin()))
+        .unwrap_or(([1.0; 6], [1.0; 2]))
+}
+
 fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
     if args.plane.is_some()
         || args.model.is_some()
@@ -289,13 +296,14 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
     if args.out_rig.is_some() && !args.integral {
         return Err("--out-rig writes the FF+LQR+PID gain: add --integral".into());
     }
+    let (q_rig, r_rig) = lqr_weights(rig);
     let (states, q_default): (&str, &[f64]) = if args.integral {
-        ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &TASKIN_Q_DIAG)
+        ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &q_rig)
     } else {
-        ("θ, ψ, θ̇, ψ̇", &TASKIN_Q_DIAG[..4])
+        ("θ, ψ, θ̇, ψ̇", &q_rig[..4])
     };
     let q = weights(args.q.as_ref(), q_default, "--q", states, false)?;
-    let r = weights(args.r.as_ref(), &TASKIN_R_DIAG, "--r", "u_p, u_y", true)?;
+    let r = weights(args.r.as_ref(), &r_rig, "--r", "u_p, u_y", true)?;
     let failed = |e: twinrotor_design::DesignError| format!("LQR design failed: {e}");
     let (k, poles): (Mat, Vec<Complex<f64>>) = if args.integral {
         let q6: [f64; 6] = core::array::from_fn(|i| q[i]);

@@ -6,8 +6,6 @@
 //! and steps the controller (built as the firmware builds it), and the session derives the
 //! fault flags. Only the transport is missing: messages are handed over in memory.
 
-use std::num::NonZeroU32;
-
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
 use twinrotor_runtime::{
@@ -29,20 +27,7 @@ pub fn firmware_rig(plant: PlantKind) -> Rig {
 
 /// The firmware's constants of `rig`, as its build script generates them.
 pub fn runtime_rig(rig: &twinrotor_rig::Rig) -> Rig {
-    let c = rig.firmware_constants();
-    // A valid rig file has no zero counts; `MIN` only keeps the type honest.
-    let counts = c
-        .counts_per_rev
-        .map(|n| NonZeroU32::new(n).unwrap_or(NonZeroU32::MIN));
-    Rig {
-        period_s: c.period_s,
-        period_us: c.period_us,
-        counts_per_rev: counts,
-        rate_time_constant_s: c.rate_time_constant_s,
-        plausibility: c.plausibility,
-        max_angle_step: c.max_angle_step,
-        limits: c.limits,
-    }
+    rig.firmware_constants()
 }
 
 /// The link's name of a controller.
@@ -116,7 +101,7 @@ pub fn handshake(
 ) -> Result<Handshake, PilError> {
     Ok(Handshake::new(
         controller_id(kind),
-        runtime_rig(rig).period_us,
+        runtime_rig(rig).period_us(),
         config_checksum(kind, arith, rig)?,
     ))
 }

@@ -64,7 +64,7 @@ impl Reading {
 /// gives on each motor (`K_pp·3 V` = 0.612, `K_yy·3 V` = 0.216 N·m with Table 1), so that the two
 /// readings are of the same size; negative on pitch (the weight pulls the beam down).
 pub fn load_torque() -> [f64; 2] {
-    let p = Trms::default().params;
+    let p = twinrotor_rig::papers::taskin_trms().params;
     let v = scenario::TASKIN_PULSE_VOLTS;
     [-p.k_pp * v, p.k_yy * v]
 }
@@ -130,7 +130,7 @@ fn load_run(controller: ControllerKind) -> Result<Trajectory, String> {
     let config = SimConfig::for_scenario(&scenario);
     let mut c = controllers::build(controller, PlantKind::Trms, config.dt)?;
     simulate(
-        &LoadedTrms(Trms::default()),
+        &LoadedTrms(twinrotor_rig::papers::taskin_trms()),
         [0.0; 4],
         c.as_mut(),
         &scenario,

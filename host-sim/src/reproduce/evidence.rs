@@ -5,11 +5,10 @@
 //! typed in; a reason renders its numbers from these values.
 
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
-use twinrotor_design::papers::TASKIN_A14_K;
 use twinrotor_design::{
     DilqrPlaneDesign, augment_output_integral, dilqr_printed, eigenvalues, matrix, taskin_lqr,
 };
-use twinrotor_plant::{Tras, TrasPlane, Trms, linearise};
+use twinrotor_plant::{TrasPlane, linearise};
 
 use super::paper::{self, Case, Paper, Quantity, Table};
 use super::runs::Runs;
@@ -145,7 +144,7 @@ fn taskin(runs: &Runs) -> Result<TaskinEvidence, String> {
     let k32 = design.k.map(|row| row.map(|v| v as f32));
     let config = LqrPidConfig {
         k: k32,
-        ..LqrPidConfig::TASKIN
+        ..twinrotor_rig::papers::taskin_lqr()
     };
     let mut unrounded_sse = [[None; 2]; 3];
     for (slot, case) in unrounded_sse
@@ -157,7 +156,13 @@ fn taskin(runs: &Runs) -> Result<TaskinEvidence, String> {
         // Table 4's window is the first 20 s.
         sim.duration = 20.0;
         let mut controller = LqrPid::new(sim.dt as f32, config).map_err(|e| format!("{e:?}"))?;
-        let traj = simulate(&Trms::default(), [0.0; 4], &mut controller, &scenario, &sim)?;
+        let traj = simulate(
+            &twinrotor_rig::papers::taskin_trms(),
+            [0.0; 4],
+            &mut controller,
+            &scenario,
+            &sim,
+        )?;
         let m = axis_metrics_of(&traj, &scenario);
         *slot = [m[0].steady_state_error_pct, m[1].steady_state_error_pct];
     }
@@ -216,13 +221,13 @@ fn slowest(re: impl Iterator<Item = f64>) -> f64 {
 
 /// The slowest closed-loop pole of the linearised TRMS with (a.14)'s printed gain.
 fn printed_gain_slowest_pole() -> Result<f64, String> {
-    let trms = Trms::default();
+    let trms = twinrotor_rig::papers::taskin_trms();
     let hover = [trms.params.gravity_voltage(0.0), 0.0];
     let lin = linearise(&trms, &[0.0; 4], &hover);
     let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
     let (a, b) =
         augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c).map_err(design_err)?;
-    let k = matrix(&TASKIN_A14_K);
+    let k = matrix(&twinrotor_rig::papers::taskin_lqr_gain());
     let poles = eigenvalues(&(&a - &b * &k)).map_err(design_err)?;
     Ok(slowest(poles.iter().map(|p| p.re)))
 }
@@ -232,7 +237,7 @@ fn tras(runs: &Runs) -> Result<TrasEvidence, String> {
         linear_step(TrasPlane::Horizontal)?,
         linear_step(TrasPlane::Vertical)?,
     ];
-    let lin = linearise(&Tras::default(), &[0.0; 6], &[0.0; 2]);
+    let lin = linearise(&twinrotor_rig::papers::inteco_tras(), &[0.0; 6], &[0.0; 2]);
     let (a, _) = TrasPlane::Vertical.block(&lin);
     let (pa, _) = TrasPlane::Vertical.printed();
     let dilqr = |case| {

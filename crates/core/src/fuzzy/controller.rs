@@ -2,12 +2,10 @@
 //! axis, fed `λ = ė + α e`, `ė` and `e`.
 
 use super::fis::Fis;
-use super::fixed::TaskinFixed;
 use super::format::{FixedAxis, Float, Format};
 use super::select::clamp;
 use super::taskin::TASKIN_FIS;
 use crate::controller::{Controller, InputGuard};
-use crate::lqr::TRMS_LIMITS;
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::signals::{Command, Measurement, Reference};
 
@@ -29,20 +27,6 @@ pub struct AxisConfig {
     pub limits: [f32; 2],
 }
 
-impl AxisConfig {
-    /// Table 3 (the same for pitch and yaw) with symmetric limits `±limit` V.
-    pub const fn taskin(limit: f32) -> Self {
-        Self {
-            sf_lambda: 1.0 / 3.0,
-            sf_rate: 1.0 / 40.0,
-            sf_error: 9.0 / 10.0,
-            sf_output: 4000.0,
-            alpha: 2.0,
-            limits: [-limit, limit],
-        }
-    }
-}
-
 /// Per-axis configuration, axis order `[pitch, yaw]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -52,19 +36,6 @@ pub struct FuzzyConfig {
     /// The inputs the rig can produce; others are rejected. All four inputs are used and
     /// checked.
     pub plausibility: Plausibility,
-}
-
-impl FuzzyConfig {
-    /// Table 3 on the Quanser rig's amplifier limits ([`TRMS_LIMITS`]: pitch ±24 V, yaw ±15 V,
-    /// the one copy in this crate of the TRMS rig file's `[actuator] limits`); inputs checked
-    /// against [`Plausibility::TRMS`].
-    pub const TASKIN: Self = Self {
-        axes: [
-            AxisConfig::taskin(TRMS_LIMITS[0].hi()),
-            AxisConfig::taskin(TRMS_LIMITS[1].hi()),
-        ],
-        plausibility: Plausibility::TRMS,
-    };
 }
 
 /// 0 saturated into one axis' limits (`const`: [`FuzzyController::new`] is).
@@ -136,7 +107,7 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
 /// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,000
+/// one `FuzzyController<Taskin>` step (both axes, input checks included) is ≈ 1,000
 /// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
 /// ≈ 2,460 (measured before the input checks) for the same system
 /// behind a `&'static Fis`.
@@ -224,10 +195,11 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 /// [`axis_command`]: FuzzyController::axis_command
 ///
 /// ```
-/// use twinrotor_core::fuzzy::FuzzyController;
+/// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut fuzzy = FuzzyController::taskin(0.001);
+/// // Taskin's rule base with the Taskin rig's scalings (Table 3) and limits (±24 V, ±15 V).
+/// let mut fuzzy = FuzzyController::new(0.001, Taskin, twinrotor_rig::papers::taskin_fuzzy());
 /// let target = Reference { angle: [1.0, 0.0], rate: [0.0; 2] };
 /// // Pitch 1 rad below its target, at rest: the rule base pushes up hard, to the 24 V limit.
 /// let u = fuzzy.step(&target, &Measurement::default()).u;
@@ -247,22 +219,6 @@ pub struct FuzzyController<S = Taskin> {
     period: f32,
     /// The input check (all four inputs) and the command of a rejected step.
     guard: InputGuard,
-}
-
-impl FuzzyController {
-    /// Taskin's controller: [`TASKIN_FIS`] with [`FuzzyConfig::TASKIN`], control period `dt` s.
-    pub const fn taskin(dt: f32) -> Self {
-        Self::new(dt, Taskin, FuzzyConfig::TASKIN)
-    }
-}
-
-impl FuzzyController<TaskinFixed> {
-    /// [`taskin`](FuzzyController::taskin) with the fuzzy system evaluated in fixed point
-    /// ([`TASKIN_FIS_FIXED`](super::TASKIN_FIS_FIXED)): the same scaling, input checks and
-    /// limits, for cores without a floating-point unit.
-    pub const fn taskin_fixed(dt: f32) -> Self {
-        Self::new(dt, TaskinFixed, FuzzyConfig::TASKIN)
-    }
 }
 
 impl<S: FuzzySystem> FuzzyController<S> {

@@ -5,7 +5,7 @@
 //! the centroid then run in integer arithmetic: 16 × 16 → 32-bit products only (one `MULS` on a
 //! Cortex-M0), exact 32-bit sums and one division. [`FixedFis`] implements
 //! [`FuzzySystem`], so [`FuzzyController`](super::FuzzyController) runs it unchanged
-//! ([`FuzzyController::taskin_fixed`](super::FuzzyController::taskin_fixed)).
+//! (`FuzzyController<TaskinFixed>`).
 //!
 //! Q formats (signal, range, format; `docs/fixed-point.md §Q formats and ranges`):
 //! - every variable is first mapped onto `[−1, 1]` (`x' = (x − mid) / half` of its universe);

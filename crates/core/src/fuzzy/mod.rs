@@ -8,7 +8,7 @@
 //! - [`FuzzyController`]: the two independent per-axis controllers with Table 3's scaling,
 //!   implementing [`Controller`](crate::Controller).
 //! - [`FixedFis`]: the same system in fixed point (`fixed` crate) for cores without an FPU;
-//!   [`FuzzyController::taskin_fixed`] runs Taskin's controller on it.
+//!   `FuzzyController<TaskinFixed>` runs Taskin's controller on it.
 
 mod centroid;
 mod const_slice;

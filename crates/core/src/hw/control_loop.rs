@@ -134,12 +134,12 @@ pub struct TickReport {
 ///     fn stop(&mut self) -> Result<(), ()> { self.0 = None; Ok(()) }
 /// }
 ///
-/// let controller = LqrPid::new(0.001, LqrPidConfig::TASKIN)?;
+/// let controller = LqrPid::new(0.001, twinrotor_rig::papers::taskin_lqr())?;
 /// let mut lp = ControlLoop::new(
 ///     Fixed(Measurement::default()),
 ///     controller,
 ///     Motors(None),
-///     Plausibility::TRMS,
+///     twinrotor_rig::papers::taskin().plausibility(),
 ///     [0.1, 0.1], // rad per 1 ms tick: 100 rad/s
 /// );
 /// let hold = Reference::default();
@@ -176,7 +176,7 @@ pub struct ControlLoop<S, C, A> {
 
 impl<S: AngleSensor, C: Controller, A: Actuators> ControlLoop<S, C, A> {
     /// A loop that accepts readings and references within `plausibility` (the rig's ranges,
-    /// e.g. [`Plausibility::TRMS`]) and angle changes up to `max_angle_step` (rad per tick, per
+    /// a rig file's `[plausibility]`) and angle changes up to `max_angle_step` (rad per tick, per
     /// axis): choose it above the fastest physical motion per period (e.g. 2 × max rate ×
     /// period) and below an encoder glitch. An infinite limit disables the jump check for that
     /// axis; a NaN or negative one trips it on every tick after the first.
@@ -845,7 +845,7 @@ mod tests {
             sensor,
             Integrator::default(),
             motors,
-            Plausibility::TRMS,
+            crate::test_papers::TRMS_PLAUSIBILITY,
             [0.05; 2],
         );
 

@@ -2,7 +2,7 @@
 //! (symmetric root locus, Kalman's return-difference inequality, Taylor series).
 
 use nalgebra::{Complex, DMatrix};
-use twinrotor_plant::{Tras, TrasPlane, linearise};
+use twinrotor_plant::{TrasPlane, linearise};
 
 use super::*;
 use crate::linalg::pole_set_distance;
@@ -11,8 +11,10 @@ use crate::linalg::pole_set_distance;
 #[test]
 fn taskin_gain_matches_a14() {
     let design = taskin_lqr().unwrap();
+    // (a.14) as printed: the Taskin rig's `[lqr] k`.
+    let a14 = papers::taskin().lqr.unwrap().k;
     let mut max_relative: f64 = 0.0;
-    for (ours, paper) in design.k.iter().flatten().zip(TASKIN_A14_K.iter().flatten()) {
+    for (ours, paper) in design.k.iter().flatten().zip(a14.iter().flatten()) {
         let relative = (ours - paper).abs() / paper.abs();
         max_relative = max_relative.max(relative);
         assert!(
@@ -75,7 +77,7 @@ fn mirrored(p: &[f64]) -> Vec<f64> {
 /// `Δ = s Δ_p`, `N₁ = N s`, `N_a = −N`. With `Q = diag(q₁, 0, 0, q_a)` the right side is
 /// `Δ(s)Δ(−s) + (N²/r)(q_a − q₁ s²)`, an even polynomial: its roots in `λ = s²` give the
 /// poles `s = −√λ`.
-fn chang_letov_poles(a: &[[f64; 3]; 3], tuning: &DilqrTuning) -> Vec<Complex<f64>> {
+fn chang_letov_poles(a: &[[f64; 3]; 3], tuning: &DilqrPlane) -> Vec<Complex<f64>> {
     let [[a11, a12, a13], [a21, a22, a23], [a31, a32, a33]] = *a;
     assert_eq!(
         [a11, a13, a31, a32],
@@ -150,7 +152,7 @@ fn tras_dilqr_on_printed_matrices() {
     let dt = 0.01;
     for plane in [TrasPlane::Horizontal, TrasPlane::Vertical] {
         let (a, b) = plane.printed();
-        let tuning = DilqrTuning::table2(plane);
+        let tuning = table2(plane).unwrap();
         let d = dilqr_printed(plane, dt).unwrap();
         print_design(&format!("{plane:?}"), &d);
 
@@ -236,10 +238,10 @@ fn table2_q_read_literally_has_no_stabilising_design() {
 /// §Linear models).
 #[test]
 fn tras_dilqr_on_linearised_model() {
-    let lin = linearise(&Tras::decoupled(), &[0.0; 6], &[0.0; 2]);
+    let lin = linearise(&papers::inteco_tras().decoupled(), &[0.0; 6], &[0.0; 2]);
     for plane in [TrasPlane::Horizontal, TrasPlane::Vertical] {
         let (a, b) = plane.block(&lin);
-        let t = DilqrTuning::table2(plane);
+        let t = table2(plane).unwrap();
         let d = dilqr_plane(&a, &b, t.q_diag, t.r, t.observer_scale, 0.01).unwrap();
         print_design(&format!("{plane:?} (linearised Table 1 model)"), &d);
         assert!(d.closed_loop_poles.iter().all(|p| p.re < 0.0));
@@ -251,7 +253,7 @@ fn tras_dilqr_on_linearised_model() {
 #[test]
 fn invalid_dilqr_arguments_are_errors() {
     let (a, b) = TrasPlane::Vertical.printed();
-    let t = DilqrTuning::TABLE2_VERTICAL;
+    let t = table2(TrasPlane::Vertical).unwrap();
     assert!(matches!(
         dilqr_plane(&a, &b, t.q_diag, 0.0, t.observer_scale, 0.01),
         Err(DesignError::NotPositiveDefinite { .. })

@@ -22,7 +22,7 @@ fn fresh(c: &mut FuzzyController) -> &mut FuzzyController {
 
 #[test]
 fn pushes_towards_the_reference() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     // Below the reference (e = y − r < 0), at rest: positive voltage on both axes.
     let u = fresh(&mut c).step(
         &reference([0.5, 0.5], [0.0; 2]),
@@ -45,7 +45,7 @@ fn pushes_towards_the_reference() {
 
 #[test]
 fn saturates_at_the_rig_limits() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     let u = fresh(&mut c).step(
         &reference([1.0, 1.0], [0.0; 2]),
         &measurement([0.0; 2], [0.0; 2]),
@@ -62,7 +62,7 @@ fn saturates_at_the_rig_limits() {
 /// u = 4000 u_N. Small errors keep `u` inside the limits.
 #[test]
 fn scales_by_eq_4_to_7() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     let mut rng = Rng(21);
     let mut unsaturated = 0;
     for _ in 0..500 {
@@ -98,7 +98,7 @@ fn scales_by_eq_4_to_7() {
 
 #[test]
 fn error_rate_is_measured_minus_reference_rate() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     for v in [-2.0, -0.01, 0.003, 0.5, 30.0] {
         let a = fresh(&mut c).step(
             &reference([0.1, -0.1], [v, -v]),
@@ -120,7 +120,7 @@ fn error_rate_is_measured_minus_reference_rate() {
 
 #[test]
 fn axes_are_independent() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     let mut rng = Rng(4);
     for _ in 0..200 {
         let mut p = || rng.uniform(-0.3, 0.3) as f32;
@@ -142,7 +142,7 @@ fn axes_are_independent() {
 /// error acts as a zero error (documented reading of `axis_command`).
 #[test]
 fn bad_measurements_give_bounded_commands() {
-    let mut c = FuzzyController::taskin(1e-3);
+    let mut c = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     let values = [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 0.25];
     for code in 0..values.len().pow(8) {
         let field = |i: u32| values[code / values.len().pow(i) % values.len()];
@@ -178,7 +178,7 @@ fn bad_measurements_give_bounded_commands() {
 
 #[test]
 fn is_stateless() {
-    let mut c = FuzzyController::taskin(2e-3);
+    let mut c = FuzzyController::new(2e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     assert_eq!(c.period(), 2e-3);
     let (r, m) = (
         reference([0.1, 0.2], [0.0; 2]),
@@ -202,10 +202,14 @@ fn is_stateless() {
 /// (within 20 %).
 #[test]
 fn closed_loop_reproduces_table_4_case_1() {
-    use twinrotor_plant::{Plant, Trms, TrmsParams, step_zoh};
-    let plant = Trms::new(TrmsParams::default());
+    use twinrotor_plant::{Plant, Trms, step_zoh};
+    let plant = Trms::new(crate::test_papers::taskin_plant());
     let dt = 1e-3;
-    let mut c = FuzzyController::taskin(dt as f32);
+    let mut c = FuzzyController::new(
+        dt as f32,
+        crate::fuzzy::Taskin,
+        crate::test_papers::TASKIN_FUZZY,
+    );
     let mut x = [0.0f64; 4];
     let (mut rise, mut settle, mut peak) = ([None::<f64>; 2], [0.0f64; 2], [0.0f64; 2]);
     let steps = 20_000;

@@ -106,8 +106,8 @@ proptest::proptest! {
     fn fuzz_fixed_controller(
         inputs in proptest::collection::vec(crate::test_support::any_inputs(), 1..12),
     ) {
-        let mut c = FuzzyController::taskin_fixed(1e-3);
-        let mut float = FuzzyController::taskin(1e-3);
+        let mut c = FuzzyController::new(1e-3, crate::fuzzy::TaskinFixed, crate::test_papers::TASKIN_FUZZY);
+        let mut float = FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
         let limits = c.config().axes.map(|a| a.limits);
         let mut last = Command { u: [0.0; 2] };
         for (r, m) in &inputs {
@@ -136,8 +136,13 @@ proptest::proptest! {
 #[test]
 fn fixed_controller_follows_the_f32_one() {
     let mut rng = Rng(7);
-    let mut fixed = FuzzyController::taskin_fixed(1e-3);
-    let mut float = FuzzyController::taskin(1e-3);
+    let mut fixed = FuzzyController::new(
+        1e-3,
+        crate::fuzzy::TaskinFixed,
+        crate::test_papers::TASKIN_FUZZY,
+    );
+    let mut float =
+        FuzzyController::new(1e-3, crate::fuzzy::Taskin, crate::test_papers::TASKIN_FUZZY);
     for _ in 0..2000 {
         let r = crate::Reference {
             angle: [rng.uniform(-0.5, 0.5) as f32, rng.uniform(-1.0, 1.0) as f32],
@@ -162,8 +167,8 @@ fn fixed_controller_follows_the_f32_one() {
 /// Taskin case 1 (both references step to 1 rad, nonlinear TRMS model, 1 ms, 20 s): time to
 /// 90 %, 5 % settling time, peak and final error, of `c`.
 fn case_1(mut c: impl Controller) -> [[f64; 4]; 2] {
-    use twinrotor_plant::{Plant, Trms, TrmsParams, step_zoh};
-    let plant = Trms::new(TrmsParams::default());
+    use twinrotor_plant::{Plant, Trms, step_zoh};
+    let plant = Trms::new(crate::test_papers::taskin_plant());
     let dt = 1e-3;
     let mut x = [0.0f64; 4];
     let (mut rise, mut settle, mut peak) = ([f64::NAN; 2], [0.0f64; 2], [0.0f64; 2]);
@@ -203,8 +208,16 @@ fn case_1(mut c: impl Controller) -> [[f64; 4]; 2] {
 /// I2F14, `2⁻¹⁴ / SF₃` rad), about 2 % of it here.
 #[test]
 fn closed_loop_case_1_fixed_matches_f32() {
-    let float = case_1(FuzzyController::taskin(1e-3));
-    let fixed = case_1(FuzzyController::taskin_fixed(1e-3));
+    let float = case_1(FuzzyController::new(
+        1e-3,
+        crate::fuzzy::Taskin,
+        crate::test_papers::TASKIN_FUZZY,
+    ));
+    let fixed = case_1(FuzzyController::new(
+        1e-3,
+        crate::fuzzy::TaskinFixed,
+        crate::test_papers::TASKIN_FUZZY,
+    ));
     std::println!("f32   [rise, settle, peak, final error] {float:?}");
     std::println!("fixed [rise, settle, peak, final error] {fixed:?}");
     for (f, q) in float.iter().zip(&fixed) {
@@ -214,7 +227,8 @@ fn closed_loop_case_1_fixed_matches_f32() {
                 "metric {metric}: f32 {a}, fixed {b}"
             );
         }
-        let input_step = 1.0 / 16384.0 / f64::from(AxisConfig::taskin(1.0).sf_error);
+        let input_step =
+            1.0 / 16384.0 / f64::from(crate::test_papers::TASKIN_FUZZY.axes[0].sf_error);
         assert!(
             (f[3] - q[3]).abs() <= input_step,
             "final error: f32 {}, fixed {}",

@@ -1,42 +1,11 @@
-//! The firmware's constants come from the rig files, and so do the host's: the host's
-//! prediction of the firmware (`twinrotor_sim::pil::firmware_rig`) is the rig file's
-//! constants (the runtime crate's own copies: `tests/tests/rig_defaults.rs`), and the source
-//! the firmware's build script generates from a rig holds exactly its values. The PIL tests
-//! (`tests/tests/pil.rs`) then run the built firmware against the host bit for bit.
+//! The firmware's constants are generated from the rig file, and the host's prediction of the
+//! firmware (`twinrotor_sim::pil::runtime_rig`) reads the same file: both hold exactly its
+//! values. The PIL tests (`tests/tests/pil.rs`) then run the built firmware against the host
+//! bit for bit.
 
-use twinrotor_plant::Plant;
 use twinrotor_rig::{Rig, codegen};
-use twinrotor_sim::pil::{firmware_rig, runtime_rig};
-use twinrotor_sim::scenario::PlantDefaults as _;
+use twinrotor_sim::pil::runtime_rig;
 use twinrotor_sim::scenario::PlantKind;
-
-#[test]
-fn firmware_rig_constants_fit_the_host_plants() {
-    for (plant, counts_per_rev) in [
-        (
-            PlantKind::Trms,
-            twinrotor_plant::Trms::default().counts_per_rev(),
-        ),
-        (
-            PlantKind::Tras,
-            twinrotor_plant::Tras::default().counts_per_rev(),
-        ),
-    ] {
-        let rig = firmware_rig(plant);
-        let name = plant.name();
-        assert_eq!(rig.period_s, plant.default_dt() as f32, "{name}");
-        assert_eq!(
-            f64::from(rig.period_us),
-            (plant.default_dt() * 1e6).round(),
-            "{name}"
-        );
-        assert_eq!(
-            rig.counts_per_rev.map(|c| c.get()),
-            counts_per_rev,
-            "{name}"
-        );
-    }
-}
 
 #[test]
 fn generated_rig_constants_hold_the_rig_files_values() {
@@ -60,7 +29,6 @@ fn generated_rig_constants_hold_the_rig_files_values() {
     let source = codegen::firmware_rig(&rig.firmware_constants());
     for expected in [
         "period_s: 0.002,",
-        "period_us: 2000,",
         "NonZeroU32::new(2000)",
         "NonZeroU32::new(1024)",
         "rate_time_constant_s: 0.015,",
@@ -73,7 +41,7 @@ fn generated_rig_constants_hold_the_rig_files_values() {
     }
     // The host's prediction of that firmware uses the same constants.
     let host = runtime_rig(&rig);
-    assert_eq!((host.period_s, host.period_us), (0.002, 2000));
+    assert_eq!((host.period_s, host.period_us()), (0.002, 2000));
     assert_eq!(host.counts_per_rev.map(|n| n.get()), [2000, 1024]);
     assert_eq!(host.rate_time_constant_s, 0.015);
     assert_eq!(host.plausibility.rate, [40.0, 30.0]);
