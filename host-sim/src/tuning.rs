@@ -16,7 +16,7 @@
 //!   printed Eq. 11/12 — the paper's PSO over Table 2's entries, read as docs/tras.md
 //!   §Deviations (5) says.
 //!   The observers stay at 5× / 0.25× the controller poles, back-calculation `k_t = 1`.
-//!   `q ∈ [1, 10⁵]`, `r ∈ [10⁻², 10]` (log): Table 2 (538.93, 0.94; 6097.30, 0.16) lies well
+//!   `q ∈ [1, 10⁵]`, `r ∈ [10⁻², 10]` (log): Table 2 (the INTECO rig's `[dilqr.*]`) lies well
 //!   inside. Note that an LQR gain depends on `Q/R` only, so each plane has one effective degree
 //!   of freedom (`q/r`); the PSO's cost is flat along `q/r = const`, which costs it nothing but
 //!   search effort. A failed design (or a tracking-unstable anti-windup) costs `+∞`.
@@ -58,7 +58,7 @@
 //!   "controller": "dilqr",
 //!   "plant": "tras",
 //!   "dt": 0.01,
-//!   "parameters": { "q_h": 538.93, "r_h": 0.94, "q_v": 6097.3, "r_v": 0.16 },
+//!   "parameters": { "q_h": 500.0, "r_h": 1.0, "q_v": 6000.0, "r_v": 0.2 },
 //!   "tuning": { "cost": "st+ov", "best_cost": 12.3, "scenario": "tras-step",
 //!               "duration": 20.0, "particles": 30, "iterations": 100, "seed": 1,
 //!               "history": [20.1, 15.0, 12.3] }

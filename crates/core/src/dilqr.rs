@@ -32,9 +32,9 @@
 //!   LQR of Eq. 18–19 (for comparison), [`AntiWindup::Clamping`] is an alternative.
 //!   While saturated, the discrete update contracts `x_a` by `1 − dt·k_t·K_e` per period, so it
 //!   needs `dt·k_t·K_e < 2` ([`Dilqr::new`] rejects the rest with
-//!   [`ConfigError::TrackingUnstable`]) and is oscillatory above 1. A vertical design from
-//!   Table 2 (`q = 6097.3, R = 0.16`) has `K_e ≈ 174` at 10 ms, i.e. `dt·K_e ≈ 1.7`: stable but
-//!   ringing; a smaller `k_t` (≤ 1/(dt·K_e)) avoids that.
+//!   [`ConfigError::TrackingUnstable`]) and is oscillatory above 1 (the paper's vertical plane
+//!   at 10 ms is stable but ringing, `docs/tras.md`); a smaller `k_t` (≤ 1/(dt·K_e)) avoids
+//!   that.
 //! - [`Measurement::rate`] and [`Reference::rate`] are ignored (only angles are measured).
 //! - The integral action `K_e x_a` is clamped to [`DilqrConfig::integral_limits`] (output
 //!   units) after every update; the INTECO rig's `[dilqr] integral_limits` never bind in the

@@ -250,35 +250,23 @@ mod tests {
 
     type M6 = SMatrix<f64, 6, 6>;
 
-    /// Taskin Table 1.
-    const J_P: f64 = 0.0384;
-    const J_Y: f64 = 0.0432;
-    const B_P: f64 = 0.8;
-    #[allow(clippy::approx_constant)] // Table 1's damping, not 1/π
-    const B_Y: f64 = 0.318;
-    const K_PP: f64 = 0.2041;
-    const K_PY: f64 = 0.0068;
-    const K_YY: f64 = 0.072;
-    const K_YP: f64 = 0.0219;
-    const L_CM: f64 = 0.1857;
-    const M: f64 = 1.3872;
-
     /// (a.5) augmented with `∫θ' = θ`, `∫ψ' = ψ` (a.7): `(A_aug, B_aug)`.
     fn augmented_model() -> (M6, SMatrix<f64, 6, 2>) {
-        let jp = J_P + M * L_CM * L_CM;
-        let jy = J_Y + M * L_CM * L_CM;
+        let p = crate::test_papers::taskin_plant();
+        let jp = p.j_p + p.m * p.l_cm * p.l_cm;
+        let jy = p.j_y + p.m * p.l_cm * p.l_cm;
         let mut a = M6::zeros();
         a[(0, 2)] = 1.0;
         a[(1, 3)] = 1.0;
-        a[(2, 2)] = -B_P / jp;
-        a[(3, 3)] = -B_Y / jy;
+        a[(2, 2)] = -p.b_p / jp;
+        a[(3, 3)] = -p.b_y / jy;
         a[(4, 0)] = 1.0;
         a[(5, 1)] = 1.0;
         let mut b = SMatrix::<f64, 6, 2>::zeros();
-        b[(2, 0)] = K_PP / jp;
-        b[(2, 1)] = K_PY / jp;
-        b[(3, 0)] = K_YP / jy;
-        b[(3, 1)] = K_YY / jy;
+        b[(2, 0)] = p.k_pp / jp;
+        b[(2, 1)] = p.k_py / jp;
+        b[(3, 0)] = p.k_yp / jy;
+        b[(3, 1)] = p.k_yy / jy;
         (a, b)
     }
 
@@ -354,7 +342,8 @@ mod tests {
 
     #[test]
     fn feed_forward_is_the_gravity_voltage_of_table_1() {
-        let expected = M * 9.81 * L_CM / K_PP;
+        let p = crate::test_papers::taskin_plant();
+        let expected = p.m * p.g * p.l_cm / p.k_pp;
         assert!((f64::from(crate::test_papers::TASKIN_FF_GAIN) - expected).abs() < 1e-4);
         assert!((expected - 12.38).abs() < 0.005);
         // At rest on target with θ_d = 0.5: only u_ff = ff_gain·cos(0.5) on pitch.

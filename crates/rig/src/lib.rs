@@ -21,9 +21,9 @@
 //! use twinrotor_rig::{PlantKind, Rig};
 //!
 //! let rig = Rig::paper(PlantKind::Trms);
-//! assert_eq!(rig.plant_get("m")?, 1.3872);
-//! let heavier = rig.with_plant("m", 1.5)?;
-//! assert_eq!(heavier.trms_params().map(|p| p.m), Some(1.5));
+//! let m = rig.plant_get("m")?;
+//! let heavier = rig.with_plant("m", 1.1 * m)?;
+//! assert_eq!(heavier.trms_params().map(|p| p.m), Some(1.1 * m));
 //! // A mass cannot be negative: the error names the key.
 //! let err = rig.with_plant("m", -1.0).unwrap_err();
 //! assert!(err.to_string().contains("[plant] m"), "{err}");

@@ -4,13 +4,16 @@
 //! that wants Taskin's rig asks for it here by name.
 //!
 //! ```
+//! use twinrotor_core::lqr::LqrPid;
 //! use twinrotor_rig::papers;
 //!
-//! // Taskin Table 1's moving mass, and the FF+LQR+PID the appendix prints.
-//! assert_eq!(papers::taskin_plant().m, 1.3872);
-//! assert_eq!(papers::taskin_lqr().k[0][0], 18.9);
-//! // The TRAS planes' control period of Al-Haddad & Wahid.
-//! assert_eq!(papers::inteco().control.period_s, 0.01);
+//! // Taskin's FF+LQR+PID at the Taskin rig's period, on its plant model.
+//! let rig = papers::taskin();
+//! let lqr = LqrPid::new(rig.control.period_s as f32, papers::taskin_lqr())?;
+//! let hover = papers::taskin_plant().gravity_voltage(0.0);
+//! assert!((f64::from(papers::taskin_lqr().ff_gain) - hover).abs() < 1e-5);
+//! # let _ = lqr;
+//! # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 //! ```
 //!
 //! # Panics
