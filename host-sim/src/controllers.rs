@@ -6,9 +6,9 @@ use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
 use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
 use twinrotor_core::lqr::LqrPid;
 use twinrotor_core::pid::CrossCoupledPid;
-use twinrotor_design::{DilqrPlaneDesign, dilqr_plane};
+use twinrotor_design::{DesignError, DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
-use twinrotor_rig::Rig;
+use twinrotor_rig::{Rig, RigError};
 
 use crate::rig;
 use crate::scenario::PlantKind;
@@ -58,15 +58,48 @@ impl ControllerKind {
 }
 
 impl std::str::FromStr for ControllerKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ControllerError;
+    fn from_str(s: &str) -> Result<Self, ControllerError> {
         Self::ALL
             .into_iter()
             .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                format!("unknown controller '{s}' (expected fuzzy, lqr, dilqr or ccpid)")
-            })
+            .ok_or_else(|| ControllerError::Unknown(s.to_string()))
     }
+}
+
+/// Why a controller could not be named or built: one line naming it.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    /// No controller has this name.
+    #[error("unknown controller '{0}' (expected fuzzy, lqr, dilqr or ccpid)")]
+    Unknown(String),
+    /// The controller is designed for another plant than the rig's.
+    #[error("controller '{}' is designed for the {}, not the {}", .controller.name(), .controller.plant().name(), .plant.name())]
+    WrongPlant {
+        /// The controller.
+        controller: ControllerKind,
+        /// The rig's plant.
+        plant: PlantKind,
+    },
+    /// The rig's controller settings are missing or rejected.
+    #[error(transparent)]
+    Rig(#[from] RigError),
+    /// The controller rejected its configuration.
+    #[error("{}: {error:?}", .controller.name())]
+    Config {
+        /// The controller.
+        controller: ControllerKind,
+        /// Its reason.
+        error: twinrotor_core::antiwindup::ConfigError,
+    },
+    /// The DILQRC design of a plane failed.
+    #[error("DILQRC design failed for the {plane:?} plane: {source}")]
+    DilqrDesign {
+        /// The plane.
+        plane: TrasPlane,
+        /// The design's reason.
+        source: DesignError,
+    },
 }
 
 /// The number format a controller computes in (`run --arith`, `pil --arith`).
@@ -104,13 +137,17 @@ pub fn build(
     kind: ControllerKind,
     plant: PlantKind,
     dt: f64,
-) -> Result<Box<dyn Controller>, String> {
+) -> Result<Box<dyn Controller>, ControllerError> {
     build_on(kind, &rig::paper(plant), dt)
 }
 
 /// Build `kind` with the settings of `rig` (its controller table, limits and plausibility) at
 /// control period `dt` (s).
-pub fn build_on(kind: ControllerKind, rig: &Rig, dt: f64) -> Result<Box<dyn Controller>, String> {
+pub fn build_on(
+    kind: ControllerKind,
+    rig: &Rig,
+    dt: f64,
+) -> Result<Box<dyn Controller>, ControllerError> {
     build_arith(kind, Arith::F32, rig, dt)
 }
 
@@ -121,18 +158,19 @@ pub fn build_arith(
     arith: Arith,
     rig: &Rig,
     dt: f64,
-) -> Result<Box<dyn Controller>, String> {
+) -> Result<Box<dyn Controller>, ControllerError> {
     let plant: PlantKind = rig.kind();
     if kind.plant() != plant {
-        return Err(format!(
-            "controller '{}' is designed for the {}, not the {}",
-            kind.name(),
-            kind.plant().name(),
-            plant.name()
-        ));
+        return Err(ControllerError::WrongPlant {
+            controller: kind,
+            plant,
+        });
     }
     let dt32 = dt as f32;
-    let bad = |e: twinrotor_core::antiwindup::ConfigError| format!("{}: {e:?}", kind.name());
+    let bad = |error| ControllerError::Config {
+        controller: kind,
+        error,
+    };
     // One arm per controller and format: a new fixed-point controller is one arm here.
     Ok(match (kind, arith) {
         (ControllerKind::Fuzzy, Arith::F32) => {
@@ -165,14 +203,14 @@ pub fn build_arith(
 /// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights
 /// (read as `diag(q, 0, 0, q)`), observers at 5× / 0.25× the controller poles, discretised
 /// (ZOH) at the control period `dt` (all from the paper's rig file).
-pub fn dilqr_paper_config(dt: f64) -> Result<DilqrConfig, String> {
+pub fn dilqr_paper_config(dt: f64) -> Result<DilqrConfig, ControllerError> {
     dilqr_config(&rig::paper(PlantKind::Tras), dt)
 }
 
 /// The DILQRC of `rig`: per plane, LQR with the `[dilqr.horizontal]` / `[dilqr.vertical]`
 /// weights on the `[dilqr] model` matrices, observers at `observer_scale` × the controller
 /// poles, discretised (ZOH) at `dt`.
-pub fn dilqr_config(rig: &Rig, dt: f64) -> Result<DilqrConfig, String> {
+pub fn dilqr_config(rig: &Rig, dt: f64) -> Result<DilqrConfig, ControllerError> {
     dilqr_config_with(rig, dt, |plane| {
         let w = rig.dilqr_weights(plane)?;
         Ok((w.q_diag, w.r))
@@ -183,15 +221,15 @@ pub fn dilqr_config(rig: &Rig, dt: f64) -> Result<DilqrConfig, String> {
 pub fn dilqr_config_with(
     rig: &Rig,
     dt: f64,
-    weights: impl Fn(TrasPlane) -> Result<([f64; 4], f64), String>,
-) -> Result<DilqrConfig, String> {
-    let plane = |p: TrasPlane| -> Result<PlaneGains, String> {
+    weights: impl Fn(TrasPlane) -> Result<([f64; 4], f64), ControllerError>,
+) -> Result<DilqrConfig, ControllerError> {
+    let plane = |p: TrasPlane| -> Result<PlaneGains, ControllerError> {
         let (a, b) = rig.dilqr_plane_model(p)?;
         let scale = rig.dilqr_weights(p)?.observer_scale;
         let (q, r) = weights(p)?;
         dilqr_plane(&a, &b, q, r, scale, dt)
             .map(|d| d.plane_gains())
-            .map_err(|e| format!("DILQRC design failed for the {p:?} plane: {e}"))
+            .map_err(|source| ControllerError::DilqrDesign { plane: p, source })
     };
     Ok(rig.dilqr_config([plane(TrasPlane::Horizontal)?, plane(TrasPlane::Vertical)?])?)
 }

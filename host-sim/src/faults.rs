@@ -50,7 +50,7 @@ use twinrotor_core::{Measurement, Rejection};
 
 use crate::batch::{BatchReceiver, BatchSender, Closed};
 use crate::scenario::Scenario;
-use crate::tick::{MAX_TICKS, SimConfig, Tick, TickSink};
+use crate::tick::{MAX_TICKS, SimConfig, SinkError, Tick, TickSink};
 use twinrotor_rig::readable;
 
 /// What goes wrong.
@@ -128,17 +128,46 @@ pub const MAX_BURST_PERIODS: usize = 10_000_000;
 const SPECS: &str = "glitch:T:AXIS:VALUE[:N], stuck:T:AXIS[:D], dropout:T:D, bias:T:AXIS:VALUE \
                      or thrust:T:AXIS:GAIN";
 
+/// Why a fault was rejected: one line naming it.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum FaultError {
+    /// An `--inject` spec that does not parse (the spec and why).
+    #[error("--inject '{spec}': {why} (expected {SPECS})")]
+    Spec {
+        /// The spec as given.
+        spec: String,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// More than [`MAX_FAULTS`] faults (the number given).
+    #[error("{0} faults injected, at most {MAX_FAULTS}")]
+    TooMany(usize),
+    /// A fault after the end of the run.
+    #[error("--inject {kind} at {} s is after the end of the run ({} s)", readable(*time), readable(*duration))]
+    AfterEnd {
+        /// The fault's kind name.
+        kind: &'static str,
+        /// Its time, s.
+        time: f64,
+        /// The run's length, s.
+        duration: f64,
+    },
+}
+
 impl FromStr for Fault {
-    type Err = String;
-    fn from_str(spec: &str) -> Result<Self, String> {
-        let bad = |why: String| format!("--inject '{spec}': {why} (expected {SPECS})");
+    type Err = FaultError;
+    fn from_str(spec: &str) -> Result<Self, FaultError> {
+        let bad = |why: String| FaultError::Spec {
+            spec: spec.to_string(),
+            why,
+        };
         let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
-        let number = |i: usize, what: &str| -> Result<f64, String> {
+        let number = |i: usize, what: &str| -> Result<f64, FaultError> {
             let text = parts.get(i).copied().unwrap_or_default();
             text.parse::<f64>()
                 .map_err(|_| bad(format!("{what} '{text}' is not a number")))
         };
-        let axis = |i: usize| -> Result<usize, String> {
+        let axis = |i: usize| -> Result<usize, FaultError> {
             match parts.get(i).copied() {
                 Some("0") => Ok(0),
                 Some("1") => Ok(1),
@@ -170,7 +199,7 @@ impl FromStr for Fault {
                 "{name} takes {count} fields after the name, got {fields}"
             )));
         }
-        let duration = |i: usize| -> Result<f64, String> {
+        let duration = |i: usize| -> Result<f64, FaultError> {
             let duration = number(i, "duration")?;
             if duration.is_finite() && duration > 0.0 {
                 Ok(duration)
@@ -297,20 +326,16 @@ pub struct Injector {
 
 impl Injector {
     /// The faults of a run with control period `dt`, checked against the run's length.
-    pub fn new(faults: &[Fault], config: &SimConfig) -> Result<Self, String> {
+    pub fn new(faults: &[Fault], config: &SimConfig) -> Result<Self, FaultError> {
         if faults.len() > MAX_FAULTS {
-            return Err(format!(
-                "{} faults injected, at most {MAX_FAULTS}",
-                faults.len()
-            ));
+            return Err(FaultError::TooMany(faults.len()));
         }
         if let Some(f) = faults.iter().find(|f| f.time > config.duration) {
-            return Err(format!(
-                "--inject {} at {} s is after the end of the run ({} s)",
-                f.kind.name(),
-                readable(f.time),
-                readable(config.duration)
-            ));
+            return Err(FaultError::AfterEnd {
+                kind: f.kind.name(),
+                time: f.time,
+                duration: config.duration,
+            });
         }
         Ok(Self {
             faults: faults.to_vec(),
@@ -500,18 +525,18 @@ impl TwinSender {
     }
 
     /// Send what is left.
-    pub fn finish(self) -> Result<(), String> {
+    pub fn finish(self) -> Result<(), SinkError> {
         self.0.finish().map_err(stopped)
     }
 }
 
 /// The receiver is gone only when the faulted run stopped (its error is the one reported).
-fn stopped(_: Closed) -> String {
-    "the faulted run stopped".to_string()
+fn stopped(_: Closed) -> SinkError {
+    SinkError::Stopped("the faulted run stopped")
 }
 
 impl TickSink for TwinSender {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         self.0.push(tick.angle).map_err(stopped)
     }
 }
@@ -559,10 +584,10 @@ impl Recovery {
     }
 
     /// The twin's angles at the tick being recorded.
-    fn twin_angle(&mut self) -> Result<[f64; 2], String> {
+    fn twin_angle(&mut self) -> Result<[f64; 2], SinkError> {
         self.twin
             .next()
-            .ok_or_else(|| "the fault-free twin run stopped early".to_string())
+            .ok_or(SinkError::Stopped("the fault-free twin run stopped early"))
     }
 
     /// Seconds from the end of the last fault until each axis is back in its band for good.
@@ -580,7 +605,7 @@ impl Recovery {
 }
 
 impl TickSink for Recovery {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         // Every tick, to stay in step with the twin.
         let twin = self.twin_angle()?;
         // A tick "at" the end (within rounding) belongs after it.

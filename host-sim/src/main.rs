@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use twinrotor_sim::cli;
+use twinrotor_sim::cli::{self, CliError};
 use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::plot::{PlotRecorder, plot_run};
 use twinrotor_sim::rig::RigArg;
@@ -203,7 +203,7 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => fail(&msg),
+        Err(e) => fail(&e.to_string()),
     }
 }
 
@@ -216,9 +216,9 @@ fn fail(msg: &str) -> ExitCode {
 /// The plant of a `run`: `--plant` if given, else the rig file's, else the one that the
 /// scenario or the controller (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
 /// left for [`run`] to reject with its one-line reason.
-fn resolve_plant(args: &RunArgs) -> Result<PlantKind, String> {
+fn resolve_plant(args: &RunArgs) -> Result<PlantKind, CliError> {
     if let Some(name) = &args.plant {
-        return name.parse();
+        return Ok(name.parse()?);
     }
     if let Some(kind) = args.rig.kind()? {
         return Ok(kind);
@@ -267,7 +267,7 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
     }
 }
 
-fn run_command(args: &RunArgs) -> Result<(), String> {
+fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let plant = resolve_plant(args)?;
     if args.sensor == cli::encoder::SensorModel::Encoder {
         return cli::encoder::execute(&encoder_run(args, plant));

@@ -6,9 +6,21 @@ use twinrotor_plant::{Tras, TrasCoupling, Trms};
 use twinrotor_rig::Rig;
 
 use crate::faults::Injector;
+use crate::rig::RigChoiceError;
 use crate::scenario::{PlantKind, Scenario};
-use crate::sim::simulate_with_faults;
+use crate::sim::{SimError, simulate_with_faults};
 use crate::tick::{SimConfig, TickSink};
+
+/// Why a rig's plant model could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum PlantModelError {
+    /// `--decoupled` on a TRMS rig.
+    #[error("--decoupled applies to the tras only")]
+    DecoupledTrms,
+    /// The rig is not of the plant asked for.
+    #[error(transparent)]
+    Rig(#[from] RigChoiceError),
+}
 
 /// A plant model with its parameters (held by value: copied once per run, never per tick).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,10 +49,10 @@ impl PlantModel {
     }
 
     /// The model of `rig` (`decoupled`: a TRAS without its coupling terms).
-    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, String> {
+    pub fn of_rig(rig: &Rig, decoupled: bool) -> Result<Self, PlantModelError> {
         Ok(match rig.kind() {
             PlantKind::Trms if decoupled => {
-                return Err("--decoupled applies to the tras only".into());
+                return Err(PlantModelError::DecoupledTrms);
             }
             PlantKind::Trms => Self::Trms(crate::rig::trms(rig)?),
             PlantKind::Tras => Self::Tras(crate::rig::tras(rig, decoupled)?),
@@ -80,7 +92,7 @@ impl PlantModel {
         scenario: &Scenario,
         config: &SimConfig,
         sink: &mut impl TickSink,
-    ) -> Result<(), String> {
+    ) -> Result<(), SimError> {
         self.simulate_with_faults(controller, scenario, config, &mut Injector::none(), sink)
     }
 
@@ -92,7 +104,7 @@ impl PlantModel {
         config: &SimConfig,
         faults: &mut Injector,
         sink: &mut impl TickSink,
-    ) -> Result<(), String> {
+    ) -> Result<(), SimError> {
         match self {
             Self::Trms(p) => {
                 simulate_with_faults(p, [0.0; 4], controller, scenario, config, faults, sink)

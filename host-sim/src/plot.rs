@@ -11,9 +11,9 @@ use std::path::Path;
 
 use plotters::style::RGBColor;
 
-use crate::reproduce::figures::{Figure, Panel, Series, write_figure};
+use crate::reproduce::figures::{DrawError, Figure, Panel, Series, write_figure};
 use crate::scenario::PlantKind;
-use crate::tick::{Tick, TickSink, Trajectory};
+use crate::tick::{SinkError, Tick, TickSink, Trajectory};
 
 /// Most ticks a plot records (200 s at 1 kHz; 17.6 MB).
 pub const MAX_PLOTTED_TICKS: usize = 200_000;
@@ -76,7 +76,7 @@ impl PlotRecorder {
 }
 
 impl TickSink for PlotRecorder {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         if self.seen.is_multiple_of(self.every) {
             if self.trajectory.len() == MAX_PLOTTED_TICKS {
                 self.halve();
@@ -97,7 +97,7 @@ pub fn plot_run(
     plant: PlantKind,
     run: &Trajectory,
     title: &str,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     const REFERENCE: RGBColor = RGBColor(0, 0, 0);
     const ANGLE: RGBColor = RGBColor(31, 119, 180);
     const COMMAND: RGBColor = RGBColor(214, 39, 40);

@@ -4,7 +4,7 @@ use serde_json::{Value, json};
 
 use crate::metrics::{AxisAccumulator, AxisMetrics, AxisSample, Target};
 use crate::scenario::{PlantKind, Scenario};
-use crate::tick::{SimConfig, Tick, TickSink, Trajectory};
+use crate::tick::{SimConfig, SinkError, Tick, TickSink, Trajectory};
 
 /// The metrics of one run.
 #[derive(Clone, Debug, PartialEq)]
@@ -180,7 +180,7 @@ impl ScenarioMetrics {
 }
 
 impl TickSink for ScenarioMetrics {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         for (i, axis) in self.axes.iter_mut().enumerate() {
             axis.push(&AxisSample {
                 t: tick.t,

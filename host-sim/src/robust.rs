@@ -31,8 +31,8 @@ use crate::metrics::AxisMetrics;
 use twinrotor_core::Plausibility;
 
 use crate::plant::PlantModel;
-use crate::run::Setup;
-use crate::tick::{Tick, TickSink};
+use crate::run::{RunError, Setup};
+use crate::tick::{SinkError, Tick, TickSink};
 use crate::tuning::st_plus_ov;
 
 /// Most samples of one sweep.
@@ -43,6 +43,17 @@ pub const MAX_SAMPLES: usize = 100_000;
 pub const MAX_SWEEP_TICKS: f64 = 1e10;
 /// How many of the worst plants a sweep reports.
 pub const WORST_REPORTED: usize = 5;
+
+/// Why a robustness sweep could not run: one line naming the setting, or the run's error.
+#[derive(Debug, thiserror::Error)]
+pub enum RobustError {
+    /// A setting was rejected: the one-line reason naming it.
+    #[error("{0}")]
+    Invalid(String),
+    /// A sample's run failed.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
 
 /// The settings of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,25 +68,25 @@ pub struct SweepConfig {
 
 impl SweepConfig {
     /// Check the settings against a run of `ticks` control ticks per sample.
-    pub fn validate(&self, ticks: usize) -> Result<(), String> {
+    pub fn validate(&self, ticks: usize) -> Result<(), RobustError> {
         if !(1..=MAX_SAMPLES).contains(&self.samples) {
-            return Err(format!(
+            return Err(RobustError::Invalid(format!(
                 "samples must be between 1 and {MAX_SAMPLES}, got {}",
                 self.samples
-            ));
+            )));
         }
         if !(self.spread.is_finite() && (0.0..1.0).contains(&self.spread)) {
-            return Err(format!(
+            return Err(RobustError::Invalid(format!(
                 "spread must be in [0, 1) (a parameter may not reach 0 or change sign), got {}",
                 twinrotor_rig::readable(self.spread)
-            ));
+            )));
         }
         let total = self.samples as f64 * ticks as f64;
         if total > MAX_SWEEP_TICKS {
-            return Err(format!(
+            return Err(RobustError::Invalid(format!(
                 "{total:.3e} simulated control periods (samples x duration/dt) exceed the \
                  maximum {MAX_SWEEP_TICKS:e}: fewer samples or a shorter run"
-            ));
+            )));
         }
         Ok(())
     }
@@ -163,15 +174,15 @@ impl DivergenceWatch {
     }
 }
 
-/// The error [`DivergenceWatch`] stops a run with.
+/// The reason [`DivergenceWatch`] stops a run with.
 const DIVERGED: &str = "diverged";
 
 impl TickSink for DivergenceWatch {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         let inside = |a: f64, [lo, hi]: [f64; 2]| a.is_finite() && lo <= a && a <= hi;
         if !(inside(tick.angle[0], self.range[0]) && inside(tick.angle[1], self.range[1])) {
             self.diverged = true;
-            return Err(DIVERGED.into());
+            return Err(SinkError::Stopped(DIVERGED));
         }
         Ok(())
     }
@@ -221,7 +232,7 @@ impl Envelope {
 }
 
 impl TickSink for Envelope {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         let n = self.low[0].len();
         let k = ((tick.t / self.width) as usize).min(n - 1);
         for i in 0..2 {
@@ -245,12 +256,12 @@ pub fn run_sample(
     index: usize,
     sample: &SampledPlant,
     envelope: Option<&mut Envelope>,
-) -> Result<SampleResult, String> {
+) -> Result<SampleResult, RobustError> {
     let mut sinks = (DivergenceWatch::new(setup.rig.plausibility()), envelope);
     let metrics = match setup.metrics(&sample.plant, &mut sinks) {
         Ok(m) => Some(m),
         Err(_) if sinks.0.diverged => None,
-        Err(e) => return Err(e),
+        Err(e) => return Err(e.into()),
     };
     let steps = step_axes(setup);
     let (outcome, metrics, cost) = match metrics {
@@ -325,13 +336,13 @@ pub fn sweep(
     config: &SweepConfig,
     envelope_buckets: Option<usize>,
     progress: impl Fn() + Sync,
-) -> Result<Sweep, String> {
+) -> Result<Sweep, RobustError> {
     config.validate(setup.config.ticks())?;
     if !step_axes(setup).contains(&true) {
-        return Err(format!(
+        return Err(RobustError::Invalid(format!(
             "scenario '{}' has no step: settling (and so the sweep's counts) is defined on steps",
             setup.scenario.name
-        ));
+        )));
     }
     let plants = sample_plants(&setup.plant, config.spread, config.seed, config.samples);
     // Every sample runs the same scenario: its moving reference is computed once.
@@ -351,7 +362,7 @@ pub fn sweep(
                 let r = run_sample(setup, index, sample, envelope.as_mut())?;
                 progress();
                 results.push(r);
-                Ok::<_, String>((results, envelope))
+                Ok::<_, RobustError>((results, envelope))
             },
         )
         .try_reduce(

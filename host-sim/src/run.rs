@@ -5,15 +5,58 @@ use std::path::PathBuf;
 use twinrotor_core::Controller;
 use twinrotor_rig::Rig;
 
-use crate::controllers::{self, Arith, ControllerKind};
-use crate::faults::{Fault, FaultOutcome, Injector, Recovery, TwinSender};
+use crate::controllers::{self, Arith, ControllerError, ControllerKind};
+use crate::faults::{Fault, FaultError, FaultOutcome, Injector, Recovery, TwinSender};
 use crate::metrics::AxisMetrics;
 pub use crate::plant::PlantModel;
+use crate::plant::PlantModelError;
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
+use crate::rig::RigChoiceError;
 use crate::scenario::excitation::OpenLoop;
-use crate::scenario::{PlantKind, Scenario};
-use crate::tick::{SimConfig, TickSink, Trajectory};
-use crate::tuning::{TunedParams, controller_from_params_on};
+use crate::scenario::{PlantKind, Scenario, ScenarioError};
+use crate::scenario_file::ScenarioFileError;
+use crate::sim::SimError;
+use crate::tick::{ConfigError, SimConfig, TickSink, Trajectory};
+use crate::tuning::{TunedParams, TuningError, controller_from_params_on};
+
+/// Why a run could not start or stopped: one line naming the option, with the cause where there
+/// is one.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The options do not fit together: the one-line reason naming them.
+    #[error("{0}")]
+    Invalid(String),
+    /// The scenario could not be chosen or read.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioFileError),
+    /// The scenario cannot run at this period on this rig.
+    #[error(transparent)]
+    ScenarioCheck(#[from] ScenarioError),
+    /// The rig is of another plant.
+    #[error(transparent)]
+    Rig(#[from] RigChoiceError),
+    /// The plant model could not be built.
+    #[error(transparent)]
+    Plant(#[from] PlantModelError),
+    /// The controller could not be named or built.
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
+    /// The tuned-parameter file was rejected.
+    #[error(transparent)]
+    Tuned(#[from] TuningError),
+    /// The run's settings are unusable.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// An injected fault was rejected.
+    #[error(transparent)]
+    Fault(#[from] FaultError),
+    /// The closed loop stopped early.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The fault-free twin of a faulted run panicked.
+    #[error("the fault-free twin run panicked")]
+    TwinPanicked,
+}
 
 /// What to run. `None` fields take the plant's / scenario's defaults.
 #[derive(Clone, Debug, PartialEq)]
@@ -81,7 +124,7 @@ impl RunOptions {
 }
 
 /// Run a scenario, compute its metrics and record its trajectory (what figures need).
-pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), String> {
+pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), RunError> {
     let mut trajectory = Trajectory::default();
     let report = run_into(options, &mut trajectory)?;
     Ok((report, trajectory))
@@ -90,7 +133,7 @@ pub fn run(options: &RunOptions) -> Result<(RunReport, Trajectory), String> {
 /// Run a scenario and compute its metrics while it runs, handing every tick to `sink` too (a
 /// [`crate::sim::CsvWriter`], a [`Trajectory`], or `None::<Trajectory>` for nothing): memory
 /// stays constant unless the sink keeps the ticks.
-pub fn run_into(options: &RunOptions, sink: &mut impl TickSink) -> Result<RunReport, String> {
+pub fn run_into(options: &RunOptions, sink: &mut impl TickSink) -> Result<RunReport, RunError> {
     Ok(run_with_faults(options, sink)?.0)
 }
 
@@ -98,7 +141,7 @@ pub fn run_into(options: &RunOptions, sink: &mut impl TickSink) -> Result<RunRep
 pub fn run_with_faults(
     options: &RunOptions,
     sink: &mut impl TickSink,
-) -> Result<(RunReport, Option<FaultOutcome>), String> {
+) -> Result<(RunReport, Option<FaultOutcome>), RunError> {
     let setup = Setup::new(options)?;
     if options.faults.is_empty() {
         let axes = setup.metrics(&setup.plant, sink)?;
@@ -110,7 +153,7 @@ pub fn run_with_faults(
     std::thread::scope(|scope| {
         // The same run without faults, which the recovery band is around (module docs of
         // `faults`): same plant, seed and noise, so it matches tick for tick until a fault.
-        let twin_run = scope.spawn(move || -> Result<(), String> {
+        let twin_run = scope.spawn(move || -> Result<(), RunError> {
             let mut sender = TwinSender::new(to_recovery);
             let mut controller = setup.controller()?;
             setup.plant.simulate_into(
@@ -119,11 +162,11 @@ pub fn run_with_faults(
                 &setup.config,
                 &mut sender,
             )?;
-            sender.finish()
+            Ok(sender.finish().map_err(SimError::from)?)
         });
         // `recovery` (the twin's receiver) is dropped when this returns, so a stopped faulted
         // run never leaves the twin blocked.
-        let faulted = || -> Result<_, String> {
+        let faulted = || -> Result<_, RunError> {
             let mut recovery =
                 Recovery::new(injector.last_end(), &setup.scenario, &setup.config, twin);
             let mut controller = setup.controller()?;
@@ -138,9 +181,7 @@ pub fn run_with_faults(
             Ok((sinks.0.finish(), recovery.times()))
         };
         let faulted = faulted();
-        let twin_result = twin_run
-            .join()
-            .map_err(|_| "the fault-free twin run panicked".to_string())?;
+        let twin_result = twin_run.join().map_err(|_| RunError::TwinPanicked)?;
         let (axes, recovery_time) = faulted?;
         twin_result?;
         let outcome = FaultOutcome {
@@ -183,7 +224,7 @@ enum ControllerSource {
 
 impl Setup {
     /// Check `options` and resolve every default.
-    pub fn new(options: &RunOptions) -> Result<Self, String> {
+    pub fn new(options: &RunOptions) -> Result<Self, RunError> {
         let plant = options.plant;
         let scenario = crate::scenario_file::resolve(
             options.scenario.as_deref(),
@@ -191,19 +232,19 @@ impl Setup {
             plant,
         )?;
         if scenario.plant != plant {
-            return Err(format!(
+            return Err(RunError::Invalid(format!(
                 "scenario '{}' is for the {}, not the {}",
                 scenario.name,
                 scenario.plant.name(),
                 plant.name()
-            ));
+            )));
         }
         let kind = match options.controller.as_deref() {
             Some(name) => name.parse::<ControllerKind>()?,
             None => ControllerKind::default_for(plant),
         };
         if options.decoupled && plant != PlantKind::Tras {
-            return Err("--decoupled applies to the tras only".into());
+            return Err(PlantModelError::DecoupledTrms.into());
         }
         let rig = match &options.rig {
             Some(rig) => {
@@ -223,14 +264,14 @@ impl Setup {
         scenario.check_against(config.dt, &rig.plausibility.reference_angle)?;
         let open_loop = scenario.command.is_some();
         if open_loop && (options.controller.is_some() || options.params.is_some()) {
-            return Err(format!(
+            return Err(RunError::Invalid(format!(
                 "scenario '{}' is open loop (it gives the motor commands): no controller or \
                  tuned parameters apply",
                 scenario.name
-            ));
+            )));
         }
         if options.arith != Arith::F32 && (open_loop || options.params.is_some()) {
-            return Err(format!(
+            return Err(RunError::Invalid(format!(
                 "--arith {} applies to the built-in controllers, not to {}",
                 options.arith.name(),
                 if open_loop {
@@ -238,7 +279,7 @@ impl Setup {
                 } else {
                     "a tuned-parameter file"
                 }
-            ));
+            )));
         }
         let (controller_name, controller) = match &options.params {
             None if open_loop => ("open loop".to_string(), ControllerSource::OpenLoop),
@@ -254,12 +295,12 @@ impl Setup {
                     .as_deref()
                     .is_some_and(|c| c != tuned.name())
                 {
-                    return Err(format!(
+                    return Err(RunError::Invalid(format!(
                         "{} holds {} parameters, not {}",
                         path.display(),
                         tuned.name(),
                         kind.name()
-                    ));
+                    )));
                 }
                 (
                     format!("{} (tuned: {})", tuned.name(), path.display()),
@@ -281,17 +322,25 @@ impl Setup {
     }
 
     /// A fresh controller.
-    pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
+    pub fn controller(&self) -> Result<Box<dyn Controller>, RunError> {
         match &self.controller {
-            ControllerSource::Builtin(kind, arith) => {
-                controllers::build_arith(*kind, *arith, &self.rig, self.config.dt)
-            }
-            ControllerSource::Tuned(text) => {
-                controller_from_params_on(text, &self.rig, Some(self.config.dt))
-            }
+            ControllerSource::Builtin(kind, arith) => Ok(controllers::build_arith(
+                *kind,
+                *arith,
+                &self.rig,
+                self.config.dt,
+            )?),
+            ControllerSource::Tuned(text) => Ok(controller_from_params_on(
+                text,
+                &self.rig,
+                Some(self.config.dt),
+            )?),
             ControllerSource::OpenLoop => match &self.scenario.command {
                 Some(command) => Ok(Box::new(OpenLoop::new(command.clone(), self.config.dt))),
-                None => Err(format!("scenario '{}' has no commands", self.scenario.name)),
+                None => Err(RunError::Invalid(format!(
+                    "scenario '{}' has no commands",
+                    self.scenario.name
+                ))),
             },
         }
     }
@@ -301,7 +350,7 @@ impl Setup {
         &self,
         plant: &PlantModel,
         sink: &mut impl TickSink,
-    ) -> Result<[AxisMetrics; 2], String> {
+    ) -> Result<[AxisMetrics; 2], RunError> {
         let mut controller = self.controller()?;
         let mut sinks = (ScenarioMetrics::new(&self.scenario), sink);
         plant.simulate_into(

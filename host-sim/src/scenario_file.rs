@@ -30,10 +30,12 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::Deserialize;
+use twinrotor_rig::UnknownPlant;
+use twinrotor_rig::bounded::ReadError;
 
 use crate::metrics::Window;
 use crate::scenario::PlantDefaults as _;
-use crate::scenario::{self, PlantKind, Scenario};
+use crate::scenario::{self, PlantKind, Scenario, ScenarioError};
 use crate::signal::Signal;
 
 /// Largest scenario file, bytes (checked while reading).
@@ -47,44 +49,85 @@ pub const MAX_PROFILE_BYTES: u64 = 64 << 20;
 /// Longest scenario, s (a day: runs are bounded by their number of periods anyway).
 const MAX_DURATION: f64 = 86_400.0;
 
+/// Why a scenario could not be chosen or a scenario file was rejected: one line naming the file
+/// and the key.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioFileError {
+    /// Both `--scenario` and `--scenario-file` were given.
+    #[error("give --scenario or --scenario-file, not both")]
+    Both,
+    /// The named built-in scenario does not exist.
+    #[error(transparent)]
+    Builtin(#[from] ScenarioError),
+    /// The file could not be read.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// The file's text was rejected (the file name in front).
+    #[error("{shown}: {source}")]
+    InFile {
+        /// The file as given.
+        shown: String,
+        /// Why.
+        source: Box<ScenarioFileError>,
+    },
+    /// `plant` is not a plant name.
+    #[error("plant: {0}")]
+    Plant(#[source] UnknownPlant),
+    /// A profile CSV could not be read (the key that names it in front).
+    #[error("{key}: {source}")]
+    Profile {
+        /// The key of the profile.
+        key: String,
+        /// Why.
+        source: ReadError,
+    },
+    /// A key or value was rejected: the one-line reason naming it.
+    #[error("{0}")]
+    Invalid(String),
+}
+
 /// The scenario of a run: the named built-in, the file, or the plant's default; one line
 /// when both or neither make sense.
 pub fn resolve(
     name: Option<&str>,
     file: Option<&Path>,
     plant: PlantKind,
-) -> Result<Scenario, String> {
+) -> Result<Scenario, ScenarioFileError> {
     match (name, file) {
-        (Some(_), Some(_)) => Err("give --scenario or --scenario-file, not both".into()),
+        (Some(_), Some(_)) => Err(ScenarioFileError::Both),
         (None, Some(path)) => load(path),
-        (name, None) => scenario::find(name.unwrap_or(plant.default_scenario())),
+        (name, None) => Ok(scenario::find(name.unwrap_or(plant.default_scenario()))?),
     }
 }
 
 /// Read and check a scenario file. Its name is the file's stem; the scenario's name and
 /// description live as long as the program (a run loads one file).
-pub fn load(path: &Path) -> Result<Scenario, String> {
+pub fn load(path: &Path) -> Result<Scenario, ScenarioFileError> {
     let shown = path.display();
     let text = twinrotor_rig::bounded::read_to_string(path, MAX_FILE_BYTES, "scenario file")?;
     let name = path.file_stem().map_or_else(
         || "scenario-file".into(),
         |s| s.to_string_lossy().into_owned(),
     );
-    parse(&text, &name, path.parent().unwrap_or(Path::new(".")))
-        .map_err(|e| format!("{shown}: {e}"))
+    parse(&text, &name, path.parent().unwrap_or(Path::new("."))).map_err(|e| {
+        ScenarioFileError::InFile {
+            shown: shown.to_string(),
+            source: Box::new(e),
+        }
+    })
 }
 
 /// Parse scenario-file text: `name` is the scenario's name, `dir` where profile CSVs are.
-pub fn parse(text: &str, name: &str, dir: &Path) -> Result<Scenario, String> {
+pub fn parse(text: &str, name: &str, dir: &Path) -> Result<Scenario, ScenarioFileError> {
     let file: File = toml::from_str(text).map_err(|e| {
         let line = e
             .span()
             .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
         let message = e.message().replace('\n', " ");
-        match line {
+        ScenarioFileError::Invalid(match line {
             Some(l) => format!("line {l}: {message}"),
             None => message,
-        }
+        })
     })?;
     file.into_scenario(name, dir)
 }
@@ -159,34 +202,35 @@ struct Chirp {
 }
 
 /// `key` must be finite.
-fn finite(key: &str, v: f64) -> Result<f64, String> {
+fn finite(key: &str, v: f64) -> Result<f64, ScenarioFileError> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(format!("{key} must be a finite number, got {v}"))
+        Err(ScenarioFileError::Invalid(format!(
+            "{key} must be a finite number, got {v}"
+        )))
     }
 }
 
 /// `key` must be finite and positive.
-fn positive(key: &str, v: f64) -> Result<f64, String> {
+fn positive(key: &str, v: f64) -> Result<f64, ScenarioFileError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("{key} must be a positive finite number, got {v}"))
+        Err(ScenarioFileError::Invalid(format!(
+            "{key} must be a positive finite number, got {v}"
+        )))
     }
 }
 
 impl File {
-    fn into_scenario(self, name: &str, dir: &Path) -> Result<Scenario, String> {
-        let plant: PlantKind = self
-            .plant
-            .parse()
-            .map_err(|e: String| format!("plant: {e}"))?;
+    fn into_scenario(self, name: &str, dir: &Path) -> Result<Scenario, ScenarioFileError> {
+        let plant: PlantKind = self.plant.parse().map_err(ScenarioFileError::Plant)?;
         let duration = positive("duration", self.duration)?;
         if duration > MAX_DURATION {
-            return Err(format!(
+            return Err(ScenarioFileError::Invalid(format!(
                 "duration: {duration} s is longer than the longest scenario ({MAX_DURATION} s)"
-            ));
+            )));
         }
         let window = match &self.metrics {
             None => Window {
@@ -198,9 +242,9 @@ impl File {
                 let start = finite("metrics.start", m.start.unwrap_or(0.0))?;
                 let end = finite("metrics.end", m.end.unwrap_or(duration))?;
                 if end <= start {
-                    return Err(format!(
+                    return Err(ScenarioFileError::Invalid(format!(
                         "metrics.end ({end} s) must be after metrics.start ({start} s)"
-                    ));
+                    )));
                 }
                 let scale = m.scale.map(|s| positive("metrics.scale", s)).transpose()?;
                 Window { start, end, scale }
@@ -215,10 +259,10 @@ impl File {
             .map(|c| axes("command", c))
             .transpose()?;
         if command.is_some() && !self.reference.is_empty() {
-            return Err(
+            return Err(ScenarioFileError::Invalid(
                 "reference: an open-loop scenario ([command]) has no reference; give one of the two"
                     .into(),
-            );
+            ));
         }
         let description = self
             .description
@@ -244,15 +288,15 @@ fn axis_signals(
     map: &BTreeMap<String, Vec<Segment>>,
     plant: PlantKind,
     dir: &Path,
-) -> Result<[Signal; 2], String> {
+) -> Result<[Signal; 2], ScenarioFileError> {
     let axes = plant.axes();
     if let Some(unknown) = map.keys().find(|k| !axes.contains(&k.as_str())) {
-        return Err(format!(
+        return Err(ScenarioFileError::Invalid(format!(
             "{section}.{unknown}: unknown axis for the {} (expected {} or {})",
             plant.name(),
             axes[0],
             axes[1]
-        ));
+        )));
     }
     let signal = |axis: &str| match map.get(axis) {
         None => Ok(Signal::Constant(0.0)),
@@ -263,15 +307,21 @@ fn axis_signals(
 
 /// One axis' segments as a signal: the segment's own signal when it is one from t = 0, else a
 /// [`Signal::Piecewise`].
-fn segments_signal(key: &str, segments: &[Segment], dir: &Path) -> Result<Signal, String> {
+fn segments_signal(
+    key: &str,
+    segments: &[Segment],
+    dir: &Path,
+) -> Result<Signal, ScenarioFileError> {
     if segments.is_empty() {
-        return Err(format!("{key}: no segments (leave the axis out for 0)"));
+        return Err(ScenarioFileError::Invalid(format!(
+            "{key}: no segments (leave the axis out for 0)"
+        )));
     }
     if segments.len() > MAX_SEGMENTS {
-        return Err(format!(
+        return Err(ScenarioFileError::Invalid(format!(
             "{key}: {} segments, at most {MAX_SEGMENTS}",
             segments.len()
-        ));
+        )));
     }
     let mut pieces = Vec::with_capacity(segments.len());
     let mut last_at = f64::NEG_INFINITY;
@@ -279,9 +329,9 @@ fn segments_signal(key: &str, segments: &[Segment], dir: &Path) -> Result<Signal
         let key = format!("{key}[{i}]");
         let at = finite(&format!("{key}.at"), segment.at)?;
         if at < 0.0 || at <= last_at {
-            return Err(format!(
+            return Err(ScenarioFileError::Invalid(format!(
                 "{key}.at: {at} s must be >= 0 and after the previous segment's"
-            ));
+            )));
         }
         last_at = at;
         pieces.push((at, segment.signal(&key, dir)?));
@@ -293,7 +343,7 @@ fn segments_signal(key: &str, segments: &[Segment], dir: &Path) -> Result<Signal
 }
 
 impl Segment {
-    fn signal(&self, key: &str, dir: &Path) -> Result<Signal, String> {
+    fn signal(&self, key: &str, dir: &Path) -> Result<Signal, ScenarioFileError> {
         let kinds = [
             self.step.is_some(),
             self.square.is_some(),
@@ -304,12 +354,12 @@ impl Segment {
             self.profile.is_some(),
         ];
         if kinds.iter().filter(|&&k| k).count() != 1 {
-            return Err(format!(
+            return Err(ScenarioFileError::Invalid(format!(
                 "{key}: give exactly one of step, square, sine, ramp, prbs, chirp, profile"
-            ));
+            )));
         }
         let k = |field: &str| format!("{key}.{field}");
-        let periodic = |kind: &str, p: &Periodic| -> Result<(f64, f64), String> {
+        let periodic = |kind: &str, p: &Periodic| -> Result<(f64, f64), ScenarioFileError> {
             Ok((
                 finite(&k(&format!("{kind}.amplitude")), p.amplitude)?,
                 positive(&k(&format!("{kind}.frequency")), p.frequency)?,
@@ -345,10 +395,10 @@ impl Segment {
             let frequency = |field: &str, v: f64| {
                 let v = finite(&k(&format!("chirp.{field}")), v)?;
                 if v < 0.0 {
-                    return Err(format!(
+                    return Err(ScenarioFileError::Invalid(format!(
                         "{}: must be >= 0 Hz, got {v}",
                         k(&format!("chirp.{field}"))
-                    ));
+                    )));
                 }
                 Ok(v)
             };
@@ -375,12 +425,22 @@ impl Segment {
 /// A profile CSV: rows `time, value` (s and the signal's unit) of increasing time; a first
 /// row that does not parse as numbers is a header. Read row by row within
 /// [`MAX_PROFILE_BYTES`] and [`MAX_PROFILE_ROWS`].
-fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, String> {
+fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, ScenarioFileError> {
     let shown = path.display();
     let mut lines = twinrotor_rig::bounded::Lines::open(path, MAX_PROFILE_BYTES, "profile CSV")
-        .map_err(|e| format!("{key}: {e}"))?;
+        .map_err(|source| ScenarioFileError::Profile {
+            key: key.to_string(),
+            source,
+        })?;
     let mut points: Vec<(f64, f64)> = Vec::new();
-    while let Some((number, line)) = lines.next_line().map_err(|e| format!("{key}: {e}"))? {
+    while let Some((number, line)) =
+        lines
+            .next_line()
+            .map_err(|source| ScenarioFileError::Profile {
+                key: key.to_string(),
+                source,
+            })?
+    {
         let line = line.trim();
         if line.is_empty() || line.starts_with('#') {
             continue;
@@ -391,28 +451,32 @@ fn read_profile(key: &str, path: &Path) -> Result<Vec<(f64, f64)>, String> {
             (Some(&[t, v]), _) => (t, v),
             (None, true) => continue,
             _ => {
-                return Err(format!(
+                return Err(ScenarioFileError::Invalid(format!(
                     "{key}: {shown} line {number}: expected two numbers `time, value`"
-                ));
+                )));
             }
         };
         if !(t.is_finite() && v.is_finite()) {
-            return Err(format!("{key}: {shown} line {number}: non-finite value"));
+            return Err(ScenarioFileError::Invalid(format!(
+                "{key}: {shown} line {number}: non-finite value"
+            )));
         }
         if points.last().is_some_and(|&(last, _)| t <= last) {
-            return Err(format!(
+            return Err(ScenarioFileError::Invalid(format!(
                 "{key}: {shown} line {number}: time {t} s does not increase"
-            ));
+            )));
         }
         if points.len() == MAX_PROFILE_ROWS {
-            return Err(format!(
+            return Err(ScenarioFileError::Invalid(format!(
                 "{key}: {shown} has more than {MAX_PROFILE_ROWS} rows, the limit of a profile CSV"
-            ));
+            )));
         }
         points.push((t, v));
     }
     if points.is_empty() {
-        return Err(format!("{key}: {shown} has no rows"));
+        return Err(ScenarioFileError::Invalid(format!(
+            "{key}: {shown} has no rows"
+        )));
     }
     Ok(points)
 }

@@ -2,6 +2,7 @@
 
 use std::f64::consts::TAU;
 use std::sync::Arc;
+use twinrotor_rig::readable;
 
 /// A scalar signal of time.
 #[derive(Clone, Debug, PartialEq)]
@@ -453,16 +454,16 @@ impl Signal {
 
     /// An error (starting with the segment and key, e.g. `[2].sine.frequency = ...`) if a
     /// frequency is beyond the Nyquist frequency of period `dt` or a PRBS bit shorter than it.
-    pub fn check_sampling(&self, dt: f64) -> Result<(), String> {
+    pub fn check_sampling(&self, dt: f64) -> Result<(), SamplingError> {
         let nyquist = 0.5 / dt;
-        let frequency = |key: &str, f: f64| {
-            if f > nyquist {
-                Err(format!(
-                    ".{key} = {} Hz: beyond the Nyquist frequency of the control period, \
-                     1/(2 dt) = {} Hz",
-                    twinrotor_rig::readable(f),
-                    twinrotor_rig::readable(nyquist)
-                ))
+        let frequency = |key: &'static str, hz: f64| {
+            if hz > nyquist {
+                Err(SamplingError::AboveNyquist {
+                    at: String::new(),
+                    key,
+                    hz,
+                    nyquist,
+                })
             } else {
                 Ok(())
             }
@@ -474,19 +475,64 @@ impl Signal {
                 frequency("chirp.f0", *f0)?;
                 frequency("chirp.f1", *f1)
             }
-            Self::Prbs { bit_time, .. } if *bit_time < dt => Err(format!(
-                ".prbs.bit_time = {} s: shorter than the control period, dt = {} s",
-                twinrotor_rig::readable(*bit_time),
-                twinrotor_rig::readable(dt)
-            )),
+            Self::Prbs { bit_time, .. } if *bit_time < dt => Err(SamplingError::ShortBit {
+                at: String::new(),
+                bit_time: *bit_time,
+                dt,
+            }),
             Self::Sum(parts) => parts.iter().try_for_each(|p| p.check_sampling(dt)),
             Self::Piecewise(pieces) => pieces
                 .iter()
                 .enumerate()
-                .try_for_each(|(i, (_, s))| s.check_sampling(dt).map_err(|e| format!("[{i}]{e}"))),
+                .try_for_each(|(i, (_, s))| s.check_sampling(dt).map_err(|e| e.in_segment(i))),
             Self::Sampled(s) => s.signal().check_sampling(dt),
             _ => Ok(()),
         }
+    }
+}
+
+/// A signal that a run sampled once per control period cannot follow. `at` is the path of
+/// segments down to it (`[2]`, `[0][1]`, or empty), printed before the key.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SamplingError {
+    /// A frequency beyond the Nyquist frequency of the control period.
+    #[error(
+        "{at}.{key} = {} Hz: beyond the Nyquist frequency of the control period, 1/(2 dt) = {} Hz",
+        readable(*hz),
+        readable(*nyquist)
+    )]
+    AboveNyquist {
+        /// The segments down to the signal.
+        at: String,
+        /// The key of the frequency (`sine.frequency`, `chirp.f0`, ...).
+        key: &'static str,
+        /// The frequency, Hz.
+        hz: f64,
+        /// `1/(2 dt)`, Hz.
+        nyquist: f64,
+    },
+    /// A PRBS bit shorter than the control period.
+    #[error(
+        "{at}.prbs.bit_time = {} s: shorter than the control period, dt = {} s",
+        readable(*bit_time),
+        readable(*dt)
+    )]
+    ShortBit {
+        /// The segments down to the signal.
+        at: String,
+        /// The bit time, s.
+        bit_time: f64,
+        /// The control period, s.
+        dt: f64,
+    },
+}
+
+impl SamplingError {
+    /// The same error, inside segment `i` of a piecewise signal.
+    fn in_segment(mut self, i: usize) -> Self {
+        let (Self::AboveNyquist { at, .. } | Self::ShortBit { at, .. }) = &mut self;
+        *at = format!("[{i}]{at}");
+        self
     }
 }
 

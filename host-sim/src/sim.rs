@@ -16,9 +16,23 @@ use twinrotor_plant::{Plant, step_zoh};
 use crate::faults::Injector;
 use crate::scenario::{Scenario, TickSignals};
 pub use crate::tick::{
-    CsvWriter, MAX_NOISE_STD, MAX_RK4_STEPS, MAX_SUBSTEPS, MAX_TICKS, SimConfig, Tick, TickSink,
-    Trajectory,
+    ConfigError, CsvWriter, MAX_NOISE_STD, MAX_RK4_STEPS, MAX_SUBSTEPS, MAX_TICKS, SimConfig,
+    SinkError, Tick, TickSink, Trajectory,
 };
+
+/// Why a closed-loop run could not start or stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The run's settings are unusable.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A recorder stopped the run.
+    #[error(transparent)]
+    Sink(#[from] SinkError),
+    /// The measurement noise could not be set up.
+    #[error("{0}")]
+    Noise(#[from] rand_distr::NormalError),
+}
 
 /// Run `controller` on `plant` from state `x0` through `scenario`, recording every tick.
 ///
@@ -30,7 +44,7 @@ pub fn simulate<const N: usize, P: Plant<N>>(
     controller: &mut dyn Controller,
     scenario: &Scenario,
     config: &SimConfig,
-) -> Result<Trajectory, String> {
+) -> Result<Trajectory, SimError> {
     config.validate()?;
     let mut trajectory = Trajectory::with_capacity(config.ticks());
     simulate_into(plant, x0, controller, scenario, config, &mut trajectory)?;
@@ -46,7 +60,7 @@ pub fn simulate_into<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
     scenario: &Scenario,
     config: &SimConfig,
     sink: &mut S,
-) -> Result<(), String> {
+) -> Result<(), SimError> {
     let mut none = Injector::none();
     simulate_with_faults(plant, x0, controller, scenario, config, &mut none, sink)
 }
@@ -62,11 +76,11 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
     config: &SimConfig,
     faults: &mut Injector,
     sink: &mut S,
-) -> Result<(), String> {
+) -> Result<(), SimError> {
     config.validate()?;
     let n = config.ticks();
     let mut rng = StdRng::seed_from_u64(config.seed);
-    let noise = Normal::new(0.0, config.noise_std).map_err(|e| e.to_string())?;
+    let noise = Normal::new(0.0, config.noise_std)?;
     let counts = plant.counts_per_rev();
     let quantise = |angle: f64, cpr: u32| {
         let step = std::f64::consts::TAU / f64::from(cpr);

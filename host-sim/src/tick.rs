@@ -21,6 +21,73 @@ pub const MAX_RK4_STEPS: f64 = 1e9;
 /// drowns the whole range and no longer describes a sensor.
 pub const MAX_NOISE_STD: f64 = 1.0;
 
+/// Why a [`SimConfig`] cannot run: one line naming the setting and its allowed range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ConfigError {
+    /// The control period or the duration is not a positive finite number.
+    #[error("{what} must be a positive finite number, got {}", readable(*value))]
+    NotPositive {
+        /// Which setting.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The control period is longer than the plant's dynamics allow.
+    #[error("control period {} s is beyond the plant's dynamics (at most {max_dt} s)", readable(*dt))]
+    BeyondDynamics {
+        /// The control period, s.
+        dt: f64,
+        /// The longest the plant allows, s.
+        max_dt: f64,
+    },
+    /// The control period is longer than the run.
+    #[error("control period {} s is longer than the run ({} s)", readable(*dt), readable(*duration))]
+    LongerThanRun {
+        /// The control period, s.
+        dt: f64,
+        /// The run's length, s.
+        duration: f64,
+    },
+    /// More control periods than [`MAX_TICKS`] (the number of them).
+    #[error(
+        "{0:.3e} control periods (duration / dt) exceed the maximum {MAX_TICKS:e}: use a \
+         longer period or a shorter run"
+    )]
+    TooManyTicks(f64),
+    /// RK4 steps per period outside `1..=MAX_SUBSTEPS` (the number given).
+    #[error("substeps must be between 1 and {MAX_SUBSTEPS}, got {0}")]
+    Substeps(u32),
+    /// More RK4 steps than [`MAX_RK4_STEPS`] (the number of them).
+    #[error(
+        "{0:.3e} RK4 steps (duration / dt x substeps) exceed the maximum {MAX_RK4_STEPS:e}: \
+         use fewer substeps or a shorter run"
+    )]
+    TooManySteps(f64),
+    /// Noise outside `[0, MAX_NOISE_STD]` rad (the value given).
+    #[error("noise must be between 0 and {MAX_NOISE_STD} rad, got {}", readable(*.0))]
+    Noise(f64),
+}
+
+/// Why a [`TickSink`] stopped a run.
+#[derive(Debug, thiserror::Error)]
+pub enum SinkError {
+    /// Writing a CSV row failed.
+    #[error("writing the CSV failed: {0}")]
+    Csv(#[source] std::io::Error),
+    /// Writing a named file failed.
+    #[error("writing {shown} failed: {source}")]
+    File {
+        /// The file as given.
+        shown: String,
+        /// The operating system's reason.
+        source: std::io::Error,
+    },
+    /// The sink ended the run on purpose (a run left its plausible range, the other end of a
+    /// twin run stopped): why.
+    #[error("{0}")]
+    Stopped(&'static str),
+}
+
 /// How to run a scenario.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -56,58 +123,41 @@ impl SimConfig {
     }
 
     /// Check the configuration, with a one-line reason when it is unusable.
-    pub fn validate(&self) -> Result<(), String> {
-        let positive = |v: f64, what: &str| {
-            if v.is_finite() && v > 0.0 {
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let positive = |value: f64, what: &'static str| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(format!(
-                    "{what} must be a positive finite number, got {}",
-                    readable(v)
-                ))
+                Err(ConfigError::NotPositive { what, value })
             }
         };
         positive(self.dt, "control period (dt)")?;
         positive(self.duration, "duration")?;
         if self.dt > self.max_dt {
-            return Err(format!(
-                "control period {} s is beyond the plant's dynamics (at most {} s)",
-                readable(self.dt),
-                self.max_dt
-            ));
+            return Err(ConfigError::BeyondDynamics {
+                dt: self.dt,
+                max_dt: self.max_dt,
+            });
         }
         if self.dt > self.duration {
-            return Err(format!(
-                "control period {} s is longer than the run ({} s)",
-                readable(self.dt),
-                readable(self.duration)
-            ));
+            return Err(ConfigError::LongerThanRun {
+                dt: self.dt,
+                duration: self.duration,
+            });
         }
         let ticks = self.duration / self.dt;
         if ticks > MAX_TICKS {
-            return Err(format!(
-                "{ticks:.3e} control periods (duration / dt) exceed the maximum {MAX_TICKS:e}: \
-                 use a longer period or a shorter run"
-            ));
+            return Err(ConfigError::TooManyTicks(ticks));
         }
         if !(1..=MAX_SUBSTEPS).contains(&self.substeps) {
-            return Err(format!(
-                "substeps must be between 1 and {MAX_SUBSTEPS}, got {}",
-                self.substeps
-            ));
+            return Err(ConfigError::Substeps(self.substeps));
         }
         let steps = ticks * f64::from(self.substeps);
         if steps > MAX_RK4_STEPS {
-            return Err(format!(
-                "{steps:.3e} RK4 steps (duration / dt x substeps) exceed the maximum \
-                 {MAX_RK4_STEPS:e}: use fewer substeps or a shorter run"
-            ));
+            return Err(ConfigError::TooManySteps(steps));
         }
         if !(self.noise_std.is_finite() && (0.0..=MAX_NOISE_STD).contains(&self.noise_std)) {
-            return Err(format!(
-                "noise must be between 0 and {MAX_NOISE_STD} rad, got {}",
-                readable(self.noise_std)
-            ));
+            return Err(ConfigError::Noise(self.noise_std));
         }
         Ok(())
     }
@@ -139,24 +189,24 @@ pub struct Tick {
 /// Whatever consumes a run tick by tick.
 pub trait TickSink {
     /// Take the next tick; an error stops the run.
-    fn record(&mut self, tick: &Tick) -> Result<(), String>;
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError>;
 }
 
 impl<S: TickSink + ?Sized> TickSink for &mut S {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         (**self).record(tick)
     }
 }
 
 impl<A: TickSink, B: TickSink> TickSink for (A, B) {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         self.0.record(tick)?;
         self.1.record(tick)
     }
 }
 
 impl<S: TickSink> TickSink for Option<S> {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         self.as_mut().map_or(Ok(()), |s| s.record(tick))
     }
 }
@@ -246,7 +296,7 @@ impl Trajectory {
     }
 
     /// Feed the recorded ticks to `sink`, as if the run happened again.
-    pub fn replay(&self, sink: &mut impl TickSink) -> Result<(), String> {
+    pub fn replay(&self, sink: &mut impl TickSink) -> Result<(), SinkError> {
         self.ticks().try_for_each(|tick| sink.record(&tick))
     }
 
@@ -271,7 +321,7 @@ impl Trajectory {
 }
 
 impl TickSink for Trajectory {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         self.push(tick.t, tick.reference, tick.angle, tick.rate, tick.command);
         for (recorded, &m) in self.measured.iter_mut().zip(&tick.measured) {
             if let Some(last) = recorded.last_mut() {
@@ -333,8 +383,7 @@ impl<W: Write> CsvWriter<W> {
 }
 
 impl<W: Write> TickSink for CsvWriter<W> {
-    fn record(&mut self, tick: &Tick) -> Result<(), String> {
-        self.write(tick)
-            .map_err(|e| format!("writing the CSV failed: {e}"))
+    fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
+        self.write(tick).map_err(SinkError::Csv)
     }
 }

@@ -82,16 +82,19 @@ use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
 use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig, FuzzyController, Taskin};
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
-use twinrotor_design::{PsoConfig, pso_minimise, trms_integral_lqr};
+use twinrotor_design::{DesignError, PsoConfig, pso_minimise, trms_integral_lqr};
 use twinrotor_plant::TrasPlane;
-use twinrotor_rig::Rig;
+use twinrotor_rig::bounded::ReadError;
+use twinrotor_rig::{Rig, RigError};
 
-use crate::controllers::{ControllerKind, dilqr_config_with};
+use crate::controllers::{ControllerError, ControllerKind, dilqr_config_with};
 use crate::metrics::{AxisSeries, Window};
-use crate::plant::PlantModel;
+use crate::plant::{PlantModel, PlantModelError};
 use crate::report::axis_metrics_of;
+use crate::rig::RigChoiceError;
 use crate::scenario::{MetricWindow, PlantKind, Scenario};
-use crate::tick::{SimConfig, Trajectory};
+use crate::sim::SimError;
+use crate::tick::{ConfigError, SimConfig, Trajectory};
 
 /// The `format` tag of a tuned-parameter file.
 pub const FORMAT: &str = "twinrotor-tuned/1";
@@ -221,6 +224,61 @@ pub fn parameters(kind: ControllerKind) -> &'static [Parameter] {
     }
 }
 
+/// Why a tuning problem, a tuned configuration or a tuned-parameter file was rejected: one
+/// line naming the value, with the cause where there is one.
+#[derive(Debug, thiserror::Error)]
+pub enum TuningError {
+    /// A value was rejected: the one-line reason naming it.
+    #[error("{0}")]
+    Invalid(String),
+    /// The rig's settings are missing or rejected.
+    #[error(transparent)]
+    Rig(#[from] RigError),
+    /// The rig is of another plant.
+    #[error(transparent)]
+    RigChoice(#[from] RigChoiceError),
+    /// The plant model could not be built.
+    #[error(transparent)]
+    Plant(#[from] PlantModelError),
+    /// The controller could not be named or built.
+    #[error(transparent)]
+    Controller(#[from] ControllerError),
+    /// The controller rejected its tuned configuration.
+    #[error("{} configuration rejected: {error:?}", .controller.name())]
+    Rejected {
+        /// The controller.
+        controller: ControllerKind,
+        /// Its reason.
+        error: twinrotor_core::antiwindup::ConfigError,
+    },
+    /// The LQR design of a parameter set failed.
+    #[error("LQR design failed: {0}")]
+    Lqr(#[source] DesignError),
+    /// The particle swarm could not run.
+    #[error("PSO: {0}")]
+    Pso(#[source] DesignError),
+    /// The run's settings are unusable.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    /// A run stopped early.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A tuned-parameter file is not JSON.
+    #[error("not a JSON object: {0}")]
+    Json(#[source] serde_json::Error),
+    /// A tuned-parameter file could not be read.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// A tuned-parameter file was rejected (its path in front).
+    #[error("{shown}: {source}")]
+    InFile {
+        /// The file as given.
+        shown: String,
+        /// Why.
+        source: Box<TuningError>,
+    },
+}
+
 /// A controller's complete configuration, built from a parameter vector.
 #[derive(Clone, Debug, PartialEq)]
 pub enum TunedConfig {
@@ -237,7 +295,7 @@ pub enum TunedConfig {
 impl TunedConfig {
     /// The configuration of `kind` with the parameter `values` (in [`parameters`] order) at
     /// control period `dt` (the DILQRC's discrete gains depend on it), on the paper's rig.
-    pub fn new(kind: ControllerKind, values: &[f64], dt: f64) -> Result<Self, String> {
+    pub fn new(kind: ControllerKind, values: &[f64], dt: f64) -> Result<Self, TuningError> {
         Self::on_rig(kind, values, dt, &crate::rig::paper(kind.plant()))
     }
 
@@ -249,29 +307,29 @@ impl TunedConfig {
         values: &[f64],
         dt: f64,
         rig: &Rig,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TuningError> {
         let expected = parameters(kind).len();
         if values.len() != expected {
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "{} takes {expected} parameters, got {}",
                 kind.name(),
                 values.len()
-            ));
+            )));
         }
         crate::rig::check_kind(rig, kind.plant(), &format!("rig \"{}\"", rig.name))?;
         // The controllers run in f32: a value beyond its range would become ±∞ there.
         for (p, v) in parameters(kind).iter().zip(values) {
             if !(v.is_finite() && v.abs() <= f64::from(f32::MAX)) {
-                return Err(format!(
+                return Err(TuningError::Invalid(format!(
                     "parameter '{}' = {} is not a finite f32 (|value| <= {:e})",
                     p.name,
                     twinrotor_rig::readable(*v),
                     f32::MAX
-                ));
+                )));
             }
             let (low, high) = p.allowed();
             if !(low..=high).contains(v) {
-                return Err(format!(
+                return Err(TuningError::Invalid(format!(
                     "parameter '{}' = {} is outside its allowed range [{}, {}] ({} the search \
                      bounds [{}, {}])",
                     p.name,
@@ -284,7 +342,7 @@ impl TunedConfig {
                     },
                     p.low,
                     p.high
-                ));
+                )));
             }
         }
         let f = |v: f64| v as f32;
@@ -338,7 +396,7 @@ impl TunedConfig {
             ControllerKind::Lqr => {
                 let q: [f64; 6] = core::array::from_fn(|i| values[i]);
                 let design = trms_integral_lqr(&crate::rig::trms(rig)?, q, [1.0, 1.0])
-                    .map_err(|e| format!("LQR design failed: {e}"))?;
+                    .map_err(TuningError::Lqr)?;
                 Self::Lqr(LqrPidConfig {
                     k: design.k.map(|row| row.map(f)),
                     ..rig.lqr_config()?
@@ -346,10 +404,10 @@ impl TunedConfig {
             }
         };
         if !config.gains_finite() {
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "the {} gains designed from these parameters are not finite in f32",
                 kind.name()
-            ));
+            )));
         }
         Ok(config)
     }
@@ -382,10 +440,11 @@ impl TunedConfig {
 
     /// The controller, running at period `dt` (for the DILQRC: the period the configuration
     /// was built for).
-    pub fn build(&self, dt: f64) -> Result<Box<dyn Controller>, String> {
+    pub fn build(&self, dt: f64) -> Result<Box<dyn Controller>, TuningError> {
         let dt = dt as f32;
-        let bad = |e: twinrotor_core::antiwindup::ConfigError| {
-            format!("{} configuration rejected: {e:?}", self.kind().name())
+        let bad = |error| TuningError::Rejected {
+            controller: self.kind(),
+            error,
         };
         Ok(match self {
             Self::Fuzzy(c) => Box::new(FuzzyController::new(dt, Taskin, *c)),
@@ -424,12 +483,14 @@ impl CostTerm {
 }
 
 impl FromStr for CostTerm {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = TuningError;
+    fn from_str(s: &str) -> Result<Self, TuningError> {
         [Self::SettlingPlusOvershoot, Self::Iae, Self::Itae]
             .into_iter()
             .find(|t| t.name() == s)
-            .ok_or_else(|| format!("unknown cost '{s}' (expected st+ov, iae or itae)"))
+            .ok_or_else(|| {
+                TuningError::Invalid(format!("unknown cost '{s}' (expected st+ov, iae or itae)"))
+            })
     }
 }
 
@@ -486,28 +547,32 @@ impl Cost {
 }
 
 impl FromStr for Cost {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = TuningError;
+    fn from_str(s: &str) -> Result<Self, TuningError> {
         let mut terms = Vec::new();
         for part in s.split(',') {
             let (name, weight) = match part.split_once(':') {
                 Some((name, w)) => {
-                    let w: f64 = w
-                        .trim()
-                        .parse()
-                        .map_err(|_| format!("cost weight '{w}' of '{name}' is not a number"))?;
+                    let w: f64 = w.trim().parse().map_err(|_| {
+                        TuningError::Invalid(format!(
+                            "cost weight '{w}' of '{name}' is not a number"
+                        ))
+                    })?;
                     (name, w)
                 }
                 None => (part, 1.0),
             };
             if !(weight.is_finite() && weight >= 0.0) {
-                return Err(format!(
+                return Err(TuningError::Invalid(format!(
                     "cost weights must be finite and >= 0, got {weight}"
-                ));
+                )));
             }
             let term: CostTerm = name.trim().parse()?;
             if terms.iter().any(|(t, _)| *t == term) {
-                return Err(format!("cost term '{}' given twice", term.name()));
+                return Err(TuningError::Invalid(format!(
+                    "cost term '{}' given twice",
+                    term.name()
+                )));
             }
             terms.push((term, weight));
         }
@@ -625,15 +690,15 @@ impl Problem {
         dt: f64,
         duration: f64,
         cost: Cost,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, TuningError> {
         if scenario.plant != kind.plant() {
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "scenario '{}' is for the {}, controller '{}' for the {}",
                 scenario.name,
                 scenario.plant.name(),
                 kind.name(),
                 kind.plant().name()
-            ));
+            )));
         }
         let sim = SimConfig {
             dt,
@@ -645,16 +710,19 @@ impl Problem {
             let windows: &[MetricWindow; 2] = &scenario.windows;
             for (i, (r, w)) in scenario.reference.iter().zip(windows).enumerate() {
                 if !r.is_constant_on(w.start, w.end.min(duration + dt)) {
-                    return Err(format!(
+                    return Err(TuningError::Invalid(format!(
                         "cost st+ov needs step references, but axis {} of '{}' is not constant \
                          over its metric window",
                         scenario.plant.axes()[i],
                         scenario.name
-                    ));
+                    )));
                 }
             }
             if !(0..2).any(|i| has_step(&scenario, i)) {
-                return Err(format!("cost st+ov: '{}' has no step", scenario.name));
+                return Err(TuningError::Invalid(format!(
+                    "cost st+ov: '{}' has no step",
+                    scenario.name
+                )));
             }
         }
         Ok(Self {
@@ -671,7 +739,7 @@ impl Problem {
 
     /// The same problem on `rig` (its nominal plant and untuned settings); call before
     /// [`Self::robust`].
-    pub fn on_rig(mut self, rig: Rig) -> Result<Self, String> {
+    pub fn on_rig(mut self, rig: Rig) -> Result<Self, TuningError> {
         crate::rig::check_kind(&rig, self.kind.plant(), &format!("rig \"{}\"", rig.name))?;
         self.plants = vec![PlantModel::of_rig(&rig, false)?];
         self.rig = rig;
@@ -685,16 +753,22 @@ impl Problem {
 
     /// The same problem with its cost taken over `plants` (the same set for every parameter
     /// vector), combined by `aggregate`: robust tuning.
-    pub fn robust(mut self, plants: Vec<PlantModel>, aggregate: Aggregate) -> Result<Self, String> {
+    pub fn robust(
+        mut self,
+        plants: Vec<PlantModel>,
+        aggregate: Aggregate,
+    ) -> Result<Self, TuningError> {
         if plants.is_empty() {
-            return Err("robust tuning needs at least one plant".into());
+            return Err(TuningError::Invalid(
+                "robust tuning needs at least one plant".into(),
+            ));
         }
         if let Some(p) = plants.iter().find(|p| p.kind() != self.kind.plant()) {
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "a {} plant cannot run the {} controller",
                 p.kind().name(),
                 self.kind.name()
-            ));
+            )));
         }
         self.plants = plants;
         self.aggregate = aggregate;
@@ -732,13 +806,17 @@ impl Problem {
     }
 
     /// The closed-loop run with parameter `values` on the nominal plant.
-    pub fn simulate(&self, values: &[f64]) -> Result<Trajectory, String> {
+    pub fn simulate(&self, values: &[f64]) -> Result<Trajectory, TuningError> {
         let nominal = PlantModel::of_rig(&self.rig, false)?;
         self.simulate_on(values, &nominal)
     }
 
     /// The closed-loop run with parameter `values` on `plant`.
-    pub fn simulate_on(&self, values: &[f64], plant: &PlantModel) -> Result<Trajectory, String> {
+    pub fn simulate_on(
+        &self,
+        values: &[f64],
+        plant: &PlantModel,
+    ) -> Result<Trajectory, TuningError> {
         let mut controller =
             TunedConfig::on_rig(self.kind, values, self.sim.dt, &self.rig)?.build(self.sim.dt)?;
         let mut trajectory = Trajectory::with_capacity(self.sim.ticks());
@@ -781,23 +859,23 @@ pub fn check_budget(
     iterations: usize,
     plants: usize,
     ticks_per_run: usize,
-) -> Result<(), String> {
+) -> Result<(), TuningError> {
     if !(1..=MAX_PARTICLES).contains(&particles) {
-        return Err(format!(
+        return Err(TuningError::Invalid(format!(
             "particles must be between 1 and {MAX_PARTICLES}, got {particles}"
-        ));
+        )));
     }
     if !(1..=MAX_ITERATIONS).contains(&iterations) {
-        return Err(format!(
+        return Err(TuningError::Invalid(format!(
             "iterations must be between 1 and {MAX_ITERATIONS}, got {iterations}"
-        ));
+        )));
     }
     let ticks = particles as f64 * iterations as f64 * plants as f64 * ticks_per_run as f64;
     if ticks > MAX_TUNING_TICKS {
-        return Err(format!(
+        return Err(TuningError::Invalid(format!(
             "{ticks:.3e} simulated control periods (particles x iterations x plants x \
              duration/dt) exceed the maximum {MAX_TUNING_TICKS:e}: shrink one of them"
-        ));
+        )));
     }
     Ok(())
 }
@@ -820,13 +898,13 @@ pub fn tune(
     problem: &Problem,
     pso: &PsoConfig,
     progress: impl FnMut(usize, f64),
-) -> Result<Tuned, String> {
+) -> Result<Tuned, TuningError> {
     let params = parameters(problem.kind);
     let bounds: Vec<(f64, f64)> = params.iter().map(Parameter::position_bounds).collect();
     let values =
         |x: &[f64]| -> Vec<f64> { params.iter().zip(x).map(|(p, &x)| p.value_at(x)).collect() };
     let result = pso_minimise(|x| problem.cost_of(&values(x)), &bounds, pso, progress)
-        .map_err(|e| format!("PSO: {e}"))?;
+        .map_err(TuningError::Pso)?;
     Ok(Tuned {
         values: values(&result.best_position),
         cost: result.best_cost,
@@ -899,43 +977,48 @@ impl TunedParams {
     }
 
     /// Parse and check a tuned-parameter file.
-    pub fn from_json(text: &str) -> Result<Self, String> {
-        let v: Value = serde_json::from_str(text).map_err(|e| format!("not a JSON object: {e}"))?;
-        let field = |key: &str| v.get(key).ok_or_else(|| format!("missing field '{key}'"));
+    pub fn from_json(text: &str) -> Result<Self, TuningError> {
+        let v: Value = serde_json::from_str(text).map_err(TuningError::Json)?;
+        let field = |key: &str| {
+            v.get(key)
+                .ok_or_else(|| TuningError::Invalid(format!("missing field '{key}'")))
+        };
         let format = field("format")?.as_str().unwrap_or_default();
         if format != FORMAT {
-            return Err(format!("unknown format '{format}' (expected '{FORMAT}')"));
+            return Err(TuningError::Invalid(format!(
+                "unknown format '{format}' (expected '{FORMAT}')"
+            )));
         }
         let controller: ControllerKind = field("controller")?
             .as_str()
-            .ok_or("'controller' must be a string")?
+            .ok_or_else(|| TuningError::Invalid("'controller' must be a string".into()))?
             .parse()?;
         if let Some(plant) = v.get("plant").and_then(Value::as_str)
             && plant != controller.plant().name()
         {
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "plant '{plant}' does not match controller '{}' (a {} controller)",
                 controller.name(),
                 controller.plant().name()
-            ));
+            )));
         }
         let dt = field("dt")?
             .as_f64()
             .filter(|dt| dt.is_finite() && *dt > 0.0)
-            .ok_or("'dt' must be a positive number")?;
+            .ok_or_else(|| TuningError::Invalid("'dt' must be a positive number".into()))?;
         // The period the parameters were tuned at follows the rig file's rule of a period.
         twinrotor_rig::period_rule("'dt'", dt)?;
         let given = field("parameters")?
             .as_object()
-            .ok_or("'parameters' must be an object")?;
+            .ok_or_else(|| TuningError::Invalid("'parameters' must be an object".into()))?;
         let expected = parameters(controller);
         if let Some(unknown) = given.keys().find(|k| expected.iter().all(|p| p.name != *k)) {
             let names: Vec<_> = expected.iter().map(|p| p.name).collect();
-            return Err(format!(
+            return Err(TuningError::Invalid(format!(
                 "unknown parameter '{unknown}' for {} (expected {})",
                 controller.name(),
                 names.join(", ")
-            ));
+            )));
         }
         let values = expected
             .iter()
@@ -944,7 +1027,12 @@ impl TunedParams {
                     .get(p.name)
                     .and_then(Value::as_f64)
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("parameter '{}' missing or not a finite number", p.name))
+                    .ok_or_else(|| {
+                        TuningError::Invalid(format!(
+                            "parameter '{}' missing or not a finite number",
+                            p.name
+                        ))
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let tuning = v.get("tuning").and_then(|t| {
@@ -979,23 +1067,30 @@ impl TunedParams {
 
     /// The text of the tuned-parameter file at `path`, at most [`Self::MAX_FILE_BYTES`]
     /// bytes (checked while reading), not yet parsed.
-    pub fn read_text(path: &std::path::Path) -> Result<String, String> {
-        twinrotor_rig::bounded::read_to_string(path, Self::MAX_FILE_BYTES, "tuned-parameter file")
+    pub fn read_text(path: &std::path::Path) -> Result<String, TuningError> {
+        Ok(twinrotor_rig::bounded::read_to_string(
+            path,
+            Self::MAX_FILE_BYTES,
+            "tuned-parameter file",
+        )?)
     }
 
     /// Read and check a tuned-parameter file.
-    pub fn read(path: &std::path::Path) -> Result<Self, String> {
+    pub fn read(path: &std::path::Path) -> Result<Self, TuningError> {
         let text = Self::read_text(path)?;
-        Self::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))
+        Self::from_json(&text).map_err(|e| TuningError::InFile {
+            shown: path.display().to_string(),
+            source: Box::new(e),
+        })
     }
 
     /// The configuration at control period `dt`, on the paper's rig.
-    pub fn config(&self, dt: f64) -> Result<TunedConfig, String> {
+    pub fn config(&self, dt: f64) -> Result<TunedConfig, TuningError> {
         TunedConfig::new(self.controller, &self.values, dt)
     }
 
     /// The configuration at control period `dt` on `rig`.
-    pub fn config_on(&self, dt: f64, rig: &Rig) -> Result<TunedConfig, String> {
+    pub fn config_on(&self, dt: f64, rig: &Rig) -> Result<TunedConfig, TuningError> {
         TunedConfig::on_rig(self.controller, &self.values, dt, rig)
     }
 }
@@ -1006,15 +1101,15 @@ pub fn controller_from_params(
     text: &str,
     plant: PlantKind,
     dt: Option<f64>,
-) -> Result<Box<dyn Controller>, String> {
+) -> Result<Box<dyn Controller>, TuningError> {
     let params = TunedParams::from_json(text)?;
     if params.controller.plant() != plant {
-        return Err(format!(
+        return Err(TuningError::Invalid(format!(
             "the tuned controller '{}' is for the {}, not the {}",
             params.controller.name(),
             params.controller.plant().name(),
             plant.name()
-        ));
+        )));
     }
     let dt = dt.unwrap_or(params.dt);
     params.config(dt)?.build(dt)
@@ -1025,16 +1120,16 @@ pub fn controller_from_params_on(
     text: &str,
     rig: &Rig,
     dt: Option<f64>,
-) -> Result<Box<dyn Controller>, String> {
+) -> Result<Box<dyn Controller>, TuningError> {
     let params = TunedParams::from_json(text)?;
     let plant: PlantKind = rig.kind();
     if params.controller.plant() != plant {
-        return Err(format!(
+        return Err(TuningError::Invalid(format!(
             "the tuned controller '{}' is for the {}, not the {}",
             params.controller.name(),
             params.controller.plant().name(),
             plant.name()
-        ));
+        )));
     }
     let dt = dt.unwrap_or(params.dt);
     params.config_on(dt, rig)?.build(dt)
@@ -1044,7 +1139,7 @@ pub fn controller_from_params_on(
 /// `[lqr]`, `[dilqr]` or `[ccpid]`), as `export` writes it: what is not tuned stays the rig's.
 /// `f32` settings are stored as the shortest decimal that reads back to the same `f32`
 /// (`twinrotor_rig::codegen::f32_in_file`), so the firmware compiles exactly the tuned values.
-pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
+pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, TuningError> {
     let plant: PlantKind = rig.kind();
     crate::rig::check_kind(
         rig,
@@ -1054,7 +1149,8 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
     // The configuration the simulator runs (it checks the values and runs the LQR design).
     let config = params.config_on(rig.control.period_s, rig)?;
     let file = |v: f32| twinrotor_rig::codegen::f32_in_file(v);
-    let missing = |table: &str| format!("rig \"{}\" has no [{table}] table", rig.name);
+    let missing =
+        |table: &str| TuningError::Invalid(format!("rig \"{}\" has no [{table}] table", rig.name));
     let mut out = rig.clone();
     match config {
         TunedConfig::Fuzzy(c) => {
@@ -1090,7 +1186,7 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, String> {
         }
     }
     // Through the file format once more: the result is validated like any rig file.
-    let checked = Rig::from_toml(&out.to_toml()).map_err(String::from)?;
+    let checked = Rig::from_toml(&out.to_toml())?;
     debug_assert_eq!(checked.kind(), plant);
     Ok(checked)
 }

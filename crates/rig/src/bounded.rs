@@ -21,7 +21,7 @@ use std::path::Path;
 ///
 /// let long = vec![b'1'; MAX_LINE_BYTES as usize + 1];
 /// let err = Lines::new(&long[..], "log.csv", u64::MAX, "log").next_line().unwrap_err();
-/// assert_eq!(err, "log.csv line 1: longer than 64 KiB, the limit of a line of a log");
+/// assert_eq!(err.to_string(), "log.csv line 1: longer than 64 KiB, the limit of a line of a log");
 /// ```
 pub const MAX_LINE_BYTES: u64 = 64 * 1024;
 
@@ -44,12 +44,74 @@ pub fn bytes_text(n: u64) -> String {
         )
 }
 
-/// The one-line error of a file beyond its limit.
-fn too_large(shown: &str, what: &str, max_bytes: u64) -> String {
-    format!(
-        "{shown}: larger than {}, the limit of a {what}",
-        bytes_text(max_bytes)
-    )
+/// Why a bounded read failed: one line naming the file and, where one was passed, the limit.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file could not be opened or read.
+    #[error("cannot read {shown}: {source}")]
+    Io {
+        /// The file as given.
+        shown: String,
+        /// The operating system's reason.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file holds more than its limit.
+    #[error("{shown}: larger than {}, the limit of a {what}", bytes_text(*max_bytes))]
+    TooLarge {
+        /// The file as given.
+        shown: String,
+        /// What the file is (e.g. "rig file").
+        what: String,
+        /// The limit, bytes.
+        max_bytes: u64,
+    },
+    /// The file is not UTF-8 text.
+    #[error("{shown}: not UTF-8 text (invalid byte at offset {offset})")]
+    NotUtf8 {
+        /// The file as given.
+        shown: String,
+        /// Offset of the first invalid byte.
+        offset: usize,
+    },
+    /// A line is longer than [`MAX_LINE_BYTES`].
+    #[error(
+        "{shown} line {line}: longer than {}, the limit of a line of a {what}",
+        bytes_text(MAX_LINE_BYTES)
+    )]
+    LineTooLong {
+        /// The file as given.
+        shown: String,
+        /// The line's 1-based number.
+        line: usize,
+        /// What the file is (e.g. "log").
+        what: String,
+    },
+    /// A line is not UTF-8 text.
+    #[error("{shown} line {line}: not UTF-8 text")]
+    LineNotUtf8 {
+        /// The file as given.
+        shown: String,
+        /// The line's 1-based number.
+        line: usize,
+    },
+}
+
+impl ReadError {
+    fn io(shown: &str, source: std::io::Error) -> Self {
+        Self::Io {
+            shown: shown.to_string(),
+            source,
+        }
+    }
+
+    fn too_large(shown: &str, what: &str, max_bytes: u64) -> Self {
+        Self::TooLarge {
+            shown: shown.to_string(),
+            what: what.to_string(),
+            max_bytes,
+        }
+    }
 }
 
 /// The text of the file at `path`, a `what` (e.g. "rig file") of at most `max_bytes` bytes of
@@ -62,26 +124,24 @@ fn too_large(shown: &str, what: &str, max_bytes: u64) -> String {
 /// let path = std::env::temp_dir().join(format!("bounded-doc-{}.txt", std::process::id()));
 /// std::fs::write(&path, "abcd")?;
 /// assert_eq!(read_to_string(&path, 4, "note")?, "abcd");
-/// let err = read_to_string(&path, 3, "note").unwrap_err();
+/// let err = read_to_string(&path, 3, "note").unwrap_err().to_string();
 /// assert!(err.ends_with("larger than 3 bytes, the limit of a note"), "{err}");
 /// std::fs::remove_file(&path)?;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn read_to_string(path: &Path, max_bytes: u64, what: &str) -> Result<String, String> {
+pub fn read_to_string(path: &Path, max_bytes: u64, what: &str) -> Result<String, ReadError> {
     let shown = path.display().to_string();
-    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
+    let file = std::fs::File::open(path).map_err(|e| ReadError::io(&shown, e))?;
     let mut bytes = Vec::new();
     file.take(max_bytes.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(|e| format!("cannot read {shown}: {e}"))?;
+        .map_err(|e| ReadError::io(&shown, e))?;
     if bytes.len() as u64 > max_bytes {
-        return Err(too_large(&shown, what, max_bytes));
+        return Err(ReadError::too_large(&shown, what, max_bytes));
     }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "{shown}: not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        )
+    String::from_utf8(bytes).map_err(|e| ReadError::NotUtf8 {
+        offset: e.utf8_error().valid_up_to(),
+        shown,
     })
 }
 
@@ -97,8 +157,8 @@ pub fn read_to_string(path: &Path, max_bytes: u64, what: &str) -> Result<String,
 /// assert_eq!(lines.next_line()?, None);
 /// let mut small = Lines::new(&b"t_s,u\n0.0,1.5\n"[..], "run.csv", 8, "CSV");
 /// small.next_line()?;
-/// assert_eq!(small.next_line().unwrap_err(), "run.csv: larger than 8 bytes, the limit of a CSV");
-/// # Ok::<(), String>(())
+/// assert_eq!(small.next_line().unwrap_err().to_string(), "run.csv: larger than 8 bytes, the limit of a CSV");
+/// # Ok::<(), twinrotor_rig::bounded::ReadError>(())
 /// ```
 pub struct Lines<R> {
     reader: BufReader<R>,
@@ -112,9 +172,9 @@ pub struct Lines<R> {
 
 impl Lines<std::fs::File> {
     /// Open the file at `path`, a `what` (e.g. "profile CSV") of at most `max_bytes` bytes.
-    pub fn open(path: &Path, max_bytes: u64, what: &str) -> Result<Self, String> {
+    pub fn open(path: &Path, max_bytes: u64, what: &str) -> Result<Self, ReadError> {
         let shown = path.display().to_string();
-        let file = std::fs::File::open(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
+        let file = std::fs::File::open(path).map_err(|e| ReadError::io(&shown, e))?;
         Ok(Self::new(file, &shown, max_bytes, what))
     }
 }
@@ -139,19 +199,23 @@ impl<R: Read> Lines<R> {
     }
 
     /// The next line (1-based number, text without the line end), `None` at the end.
-    pub fn next_line(&mut self) -> Result<Option<(usize, &str)>, String> {
+    pub fn next_line(&mut self) -> Result<Option<(usize, &str)>, ReadError> {
         self.line.clear();
         let n = (&mut self.reader)
             .take(MAX_LINE_BYTES + 1)
             .read_until(b'\n', &mut self.line)
-            .map_err(|e| format!("cannot read {}: {e}", self.shown))?;
+            .map_err(|e| ReadError::io(&self.shown, e))?;
         if n == 0 {
             return Ok(None);
         }
         self.number += 1;
         self.read += n as u64;
         if self.read > self.max_bytes {
-            return Err(too_large(&self.shown, &self.what, self.max_bytes));
+            return Err(ReadError::too_large(
+                &self.shown,
+                &self.what,
+                self.max_bytes,
+            ));
         }
         if self.line.last() == Some(&b'\n') {
             self.line.pop();
@@ -159,16 +223,16 @@ impl<R: Read> Lines<R> {
                 self.line.pop();
             }
         } else if n as u64 > MAX_LINE_BYTES {
-            return Err(format!(
-                "{} line {}: longer than {}, the limit of a line of a {}",
-                self.shown,
-                self.number,
-                bytes_text(MAX_LINE_BYTES),
-                self.what
-            ));
+            return Err(ReadError::LineTooLong {
+                shown: self.shown.clone(),
+                line: self.number,
+                what: self.what.clone(),
+            });
         }
-        let text = std::str::from_utf8(&self.line)
-            .map_err(|_| format!("{} line {}: not UTF-8 text", self.shown, self.number))?;
+        let text = std::str::from_utf8(&self.line).map_err(|_| ReadError::LineNotUtf8 {
+            shown: self.shown.clone(),
+            line: self.number,
+        })?;
         Ok(Some((self.number, text)))
     }
 }
@@ -187,7 +251,9 @@ mod tests {
     fn a_file_at_the_limit_reads_one_byte_more_does_not() {
         let path = temp("exact", b"abcd");
         assert_eq!(read_to_string(&path, 4, "test file").unwrap(), "abcd");
-        let e = read_to_string(&path, 3, "test file").unwrap_err();
+        let e = read_to_string(&path, 3, "test file")
+            .unwrap_err()
+            .to_string();
         assert!(
             e.ends_with("larger than 3 bytes, the limit of a test file"),
             "{e}"
@@ -197,6 +263,7 @@ mod tests {
         assert!(
             read_to_string(&path, 3, "test file")
                 .unwrap_err()
+                .to_string()
                 .starts_with("cannot read")
         );
     }
@@ -208,13 +275,15 @@ mod tests {
         if !zero.exists() {
             return;
         }
-        let e = read_to_string(zero, 1 << 20, "scenario file").unwrap_err();
+        let e = read_to_string(zero, 1 << 20, "scenario file")
+            .unwrap_err()
+            .to_string();
         assert_eq!(
             e,
             "/dev/zero: larger than 1 MiB, the limit of a scenario file"
         );
         let mut lines = Lines::open(zero, 1 << 30, "log").unwrap();
-        let e = lines.next_line().unwrap_err();
+        let e = lines.next_line().unwrap_err().to_string();
         assert_eq!(
             e,
             "/dev/zero line 1: longer than 64 KiB, the limit of a line of a log"
@@ -233,7 +302,7 @@ mod tests {
         assert_eq!(got, expected.map(|(n, l)| (n, l.to_string())));
         let mut short = Lines::new(&text[..], "x.csv", 6, "CSV");
         assert!(short.next_line().unwrap().is_some());
-        let e = short.next_line().unwrap_err();
+        let e = short.next_line().unwrap_err().to_string();
         assert_eq!(e, "x.csv: larger than 6 bytes, the limit of a CSV");
         let long = vec![b'1'; MAX_LINE_BYTES as usize];
         let mut exact = Lines::new(&long[..], "y", u64::MAX, "CSV");
@@ -244,7 +313,8 @@ mod tests {
         let longer = [&long[..], b"2\n"].concat();
         let e = Lines::new(&longer[..], "y", u64::MAX, "CSV")
             .next_line()
-            .unwrap_err();
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("y line 1: longer than 64 KiB"), "{e}");
     }
 

@@ -1,4 +1,7 @@
-//! The one error type of the crate: a one-line message that names the key.
+//! The one error type of the crate: a one-line message that names the key, or the file that
+//! could not be read.
+
+use crate::bounded::ReadError;
 
 /// Why a rig file was rejected: one line, naming the file (if known) and the key.
 ///
@@ -7,11 +10,16 @@
 ///
 /// let err = Rig::from_toml_named("kind = \"quad\"", "my.toml").unwrap_err();
 /// assert_eq!(err.to_string(), "my.toml: kind = \"quad\": expected \"trms\" or \"tras\"");
-/// assert_eq!(String::from(err.clone()), err.message());
+/// assert_eq!(err.message(), err.to_string());
 /// ```
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct RigError {
-    message: String,
+#[derive(Debug, thiserror::Error)]
+pub enum RigError {
+    /// A key or value was rejected: the one-line reason, naming the file (if known) and the key.
+    #[error("{0}")]
+    Invalid(String),
+    /// The file could not be read (missing, larger than its limit, not UTF-8).
+    #[error(transparent)]
+    Read(#[from] ReadError),
 }
 
 impl RigError {
@@ -19,34 +27,19 @@ impl RigError {
     pub(crate) fn new(message: impl Into<String>) -> Self {
         // One line, whatever the source said.
         let message: String = message.into();
-        let message = message.split_whitespace().collect::<Vec<_>>().join(" ");
-        Self { message }
+        Self::Invalid(message.split_whitespace().collect::<Vec<_>>().join(" "))
     }
 
-    /// The same error with `origin: ` in front.
+    /// The same error with `origin: ` in front (a read error names its file already).
     pub(crate) fn at(self, origin: Option<&str>) -> Self {
-        match origin {
-            Some(o) => Self::new(format!("{o}: {}", self.message)),
-            None => self,
+        match (self, origin) {
+            (Self::Invalid(message), Some(o)) => Self::new(format!("{o}: {message}")),
+            (other, _) => other,
         }
     }
 
     /// The message (also the `Display` text).
-    pub fn message(&self) -> &str {
-        &self.message
-    }
-}
-
-impl std::fmt::Display for RigError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for RigError {}
-
-impl From<RigError> for String {
-    fn from(e: RigError) -> Self {
-        e.message
+    pub fn message(&self) -> String {
+        self.to_string()
     }
 }

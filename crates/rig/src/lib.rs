@@ -41,7 +41,7 @@ mod validate;
 
 pub use convert::FirmwareConstants;
 pub use error::RigError;
-pub use schema::PlantKind;
+pub use schema::{PlantKind, UnknownPlant};
 pub use text::readable;
 pub use validate::period_rule;
 
@@ -183,7 +183,11 @@ impl Rig {
     /// The text of the rig file at `path`, at most [`Self::MAX_FILE_BYTES`] bytes (checked
     /// while reading: [`bounded::read_to_string`]), not yet parsed.
     pub fn read_text(path: &std::path::Path) -> Result<String, RigError> {
-        bounded::read_to_string(path, Self::MAX_FILE_BYTES, "rig file").map_err(RigError::new)
+        Ok(bounded::read_to_string(
+            path,
+            Self::MAX_FILE_BYTES,
+            "rig file",
+        )?)
     }
 
     /// Read, parse and validate the rig file at `path` (at most [`Self::MAX_FILE_BYTES`]).

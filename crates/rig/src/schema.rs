@@ -53,13 +53,25 @@ impl PlantKind {
     }
 }
 
+/// A plant name that is neither `trms` nor `tras`.
+///
+/// ```
+/// use twinrotor_rig::PlantKind;
+///
+/// let err = "heli".parse::<PlantKind>().unwrap_err();
+/// assert_eq!(err.to_string(), "unknown plant 'heli' (expected trms or tras)");
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown plant '{0}' (expected trms or tras)")]
+pub struct UnknownPlant(pub String);
+
 impl std::str::FromStr for PlantKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownPlant;
+    fn from_str(s: &str) -> Result<Self, UnknownPlant> {
         match s {
             "trms" => Ok(Self::Trms),
             "tras" => Ok(Self::Tras),
-            _ => Err(format!("unknown plant '{s}' (expected trms or tras)")),
+            _ => Err(UnknownPlant(s.to_string())),
         }
     }
 }

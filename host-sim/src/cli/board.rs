@@ -1,6 +1,7 @@
 //! `twinrotor-sim board`: stream a scenario's references to a board driving a real rig (the
 //! NUCLEO's rig build) and record its telemetry.
 
+use crate::cli::CliError;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -60,7 +61,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let csv = super::outputs::create_csv(args.csv.as_deref())?;
     super::outputs::create_plot(args.plot.as_deref())?;
     let wanted: Option<ControllerKind> = args.controller.as_deref().map(str::parse).transpose()?;
@@ -99,15 +100,15 @@ pub fn execute(args: &Args) -> Result<(), String> {
         match target.start() {
             Err(PilError::Timeout { .. }) if waiting.elapsed() < hello_timeout => {}
             Err(PilError::Timeout { .. }) => {
-                return Err(format!(
+                return Err(CliError::from(format!(
                     "timed out after {:.1} s waiting for the board's Hello on {}: the board did \
                      not answer (check the port, the baud rate and that the firmware was built \
                      for the rig: --features stm32f4,<controller>)",
                     hello_timeout.as_secs_f64(),
                     args.serial.port
-                ));
+                )));
             }
-            other => break other.map_err(|e| e.to_string())?,
+            other => break other?,
         }
     };
     let kind = match wanted {
@@ -122,9 +123,8 @@ pub fn execute(args: &Args) -> Result<(), String> {
         args.duration,
         rig,
     )?
-    .with_arith(args.arith)
-    .map_err(|e| e.to_string())?;
-    let handshake = handshake(kind, plan.arith, &plan.rig).map_err(|e| e.to_string())?;
+    .with_arith(args.arith)?;
+    let handshake = handshake(kind, plan.arith, &plan.rig)?;
     if !args.quiet && has_disturbance(&plan.scenario) {
         eprintln!(
             "board: scenario '{}' has disturbances; only its references are sent to the board",
@@ -151,7 +151,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             })?;
         }
         if let Some(recorder) = recorder.as_mut() {
-            recorder.record(&tick(row)).map_err(PilError::Protocol)?;
+            recorder.record(&tick(row))?;
         }
         Ok(())
     };
@@ -178,7 +178,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         &mut sink,
     );
     bar.finish_and_clear();
-    let run = result.map_err(|e| e.to_string())?;
+    let run = result?;
     if let Some((mut out, path)) = csv {
         out.flush()
             .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
@@ -206,14 +206,14 @@ fn has_disturbance(scenario: &Scenario) -> bool {
 struct CtrlC(SignalFd);
 
 impl CtrlC {
-    fn block() -> Result<Self, String> {
+    fn block() -> Result<Self, CliError> {
         let mut mask = SigSet::empty();
         mask.add(Signal::SIGINT);
         mask.add(Signal::SIGTERM);
         mask.thread_block()
             .and_then(|()| SignalFd::with_flags(&mask, SfdFlags::SFD_NONBLOCK))
             .map(Self)
-            .map_err(|e| format!("cannot catch Ctrl-C: {e}"))
+            .map_err(|e| format!("cannot catch Ctrl-C: {e}").into())
     }
 
     /// A signal arrived since the last call.
@@ -295,7 +295,7 @@ fn plot(
     scenario: &Scenario,
     controller: ControllerKind,
     path: &Path,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let plant = controller.plant();
     let mut title = format!(
         "{} on the {} with {} (board telemetry)",
@@ -306,7 +306,12 @@ fn plot(
     if recorder.every() > 1 {
         title += &format!(" (every {}th period drawn)", recorder.every());
     }
-    crate::plot::plot_run(path, plant, &recorder.trajectory, &title)
+    Ok(crate::plot::plot_run(
+        path,
+        plant,
+        &recorder.trajectory,
+        &title,
+    )?)
 }
 
 /// What the run did, in words: periods sent and answered, fault flags by name with counts,

@@ -23,6 +23,7 @@
 //! k`; TRAS: the `[dilqr]` weights and model, from which the firmware's build script designs
 //! the gains at the rig's period), the file the firmware build reads.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use clap::ValueEnum;
@@ -162,7 +163,7 @@ impl LqrArgs {
 }
 
 /// The plant of a design: `--plant`, else the rig file's, else [`LqrArgs::plant`]'s guess.
-fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, String> {
+fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, CliError> {
     match (a.plant, a.rig.kind()?) {
         (Some(p), _) | (None, Some(p)) => Ok(p),
         (None, None) => Ok(a.plant()),
@@ -170,7 +171,7 @@ fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, String> {
 }
 
 /// Write `rig` over the start rig's text to `--out-rig`.
-fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Result<(), String> {
+fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Result<(), CliError> {
     let original = original_text(plant, args.rig.rig.as_deref())?;
     let text = format!(
         "# Designed by `{}`.\n{}",
@@ -181,7 +182,7 @@ fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Resu
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     match &args.command {
         DesignCommand::Lqr(a) => {
             let plant = resolve_plant(a)?;
@@ -201,32 +202,34 @@ fn weights(
     flag: &str,
     states: &str,
     strictly_positive: bool,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<f64>, CliError> {
     let Some(v) = given else {
         return Ok(default.to_vec());
     };
     if v.len() != default.len() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{flag} needs {} entries ({states}), got {}",
             default.len(),
             v.len()
-        ));
+        )));
     }
     let ok = |x: &f64| x.is_finite() && (*x > 0.0 || (!strictly_positive && *x == 0.0));
     if let Some(bad) = v.iter().find(|x| !ok(x)) {
         let rule = if strictly_positive { "> 0" } else { ">= 0" };
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{flag} entries must be finite and {rule}, got {bad}"
-        ));
+        )));
     }
     Ok(v.clone())
 }
 
-fn positive(v: f64, flag: &str) -> Result<f64, String> {
+fn positive(v: f64, flag: &str) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("{flag} must be a positive number, got {v}"))
+        Err(CliError::from(format!(
+            "{flag} must be a positive number, got {v}"
+        )))
     }
 }
 
@@ -277,7 +280,7 @@ fn list(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
 }
 
-fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
+fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     if args.plane.is_some()
         || args.model.is_some()
         || args.observer_scale.is_some()
@@ -409,7 +412,7 @@ fn design_plane(
     r: f64,
     observer_scale: Option<f64>,
     dt: Option<f64>,
-) -> Result<PlaneDesign, String> {
+) -> Result<PlaneDesign, CliError> {
     let (a, b) = match model {
         ModelArg::Printed => plane.printed(),
         ModelArg::Linearised => plane.block(&linearise(
@@ -428,7 +431,7 @@ fn design_plane(
     let gains = IntegralGains::from_error_integral(&design.k, 3).map_err(failed)?;
     let controller_poles = eigenvalues(&(&am - &bm * &gains.k)).map_err(failed)?;
     let observer = observer_scale
-        .map(|scale| -> Result<Observer, String> {
+        .map(|scale| -> Result<Observer, CliError> {
             positive(scale, "--observer-scale")?;
             let poles: Vec<Complex<f64>> = controller_poles.iter().map(|p| p * scale).collect();
             let l = observer_gain(&am, &c, &poles).map_err(failed)?;
@@ -440,7 +443,7 @@ fn design_plane(
         })
         .transpose()?;
     let discrete = dt
-        .map(|dt| -> Result<Discrete, String> {
+        .map(|dt| -> Result<Discrete, CliError> {
             positive(dt, "--dt")?;
             let (a_d, b_d) = zoh(&am, &bm, dt).map_err(failed)?;
             let observer = match &observer {
@@ -583,9 +586,9 @@ fn missing_plane(args: &LqrArgs) -> String {
     )
 }
 
-fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
+fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let Some(plane) = args.plane else {
-        return Err(missing_plane(args));
+        return Err(missing_plane(args).into());
     };
     let dilqr = rig
         .dilqr
@@ -661,7 +664,7 @@ fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
                 }
             }
         }
-        let checked = Rig::from_toml(&designed.to_toml()).map_err(String::from)?;
+        let checked = Rig::from_toml(&designed.to_toml())?;
         write_rig(args, PlantKind::Tras, &checked, out)?;
     }
     Ok(())

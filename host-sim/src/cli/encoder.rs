@@ -7,6 +7,7 @@
 //! does (16-bit counters, the rate filter) and steps the controller through its `ControlLoop`:
 //! the prediction of what the firmware will do on the rig.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use clap::ValueEnum;
@@ -42,25 +43,25 @@ pub struct EncoderRun {
 }
 
 /// Run it and print the report like `pil`.
-pub fn execute(run: &EncoderRun) -> Result<(), String> {
+pub fn execute(run: &EncoderRun) -> Result<(), CliError> {
     if let Some(flag) = run.fixed_by_runtime.first() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "--{flag} cannot be combined with --sensor encoder (the firmware runtime fixes the \
              period, the encoder resolution and the controller; noise, faults and model \
              variants are --sensor ideal options)"
-        ));
+        )));
     }
     let kind = match &run.controller {
         Some(name) => name.parse()?,
         None => ControllerKind::default_for(run.plant),
     };
     if kind.plant() != run.plant {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "controller '{}' is for the {}, not the {}",
             kind.name(),
             kind.plant().name(),
             run.plant.name()
-        ));
+        )));
     }
     let rig = crate::rig::load(run.plant, run.rig.as_deref())?;
     let plan = run.run.plan(kind, rig)?;
@@ -69,13 +70,10 @@ pub fn execute(run: &EncoderRun) -> Result<(), String> {
         run.run.plot.as_deref(),
         run.plant,
     )?;
-    let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
-        .map_err(|e| e.to_string())?;
-    let (report, summary) = plan
-        .run_into(&mut target, &mut |_| {}, &mut |tick, _| {
-            outputs.record(tick)
-        })
-        .map_err(|e| e.to_string())?;
+    let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)?;
+    let (report, summary) = plan.run_into(&mut target, &mut |_| {}, &mut |tick, _| {
+        outputs.record(tick)
+    })?;
     if !run.run.json {
         eprintln!(
             "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",

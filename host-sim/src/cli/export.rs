@@ -6,6 +6,7 @@
 //! included, stays as it was. A header comment records the command and the tuning's
 //! provenance.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use crate::rig::{RigArg, original_text};
@@ -27,7 +28,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let params = TunedParams::read(&args.from)?;
     let plant = params.controller.plant();
     let rig = args.rig.load(plant)?;
@@ -63,11 +64,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
 }
 
 /// Print to stdout or write to `out`.
-pub fn write_output(text: &str, out: Option<&PathBuf>) -> Result<(), String> {
+pub fn write_output(text: &str, out: Option<&PathBuf>) -> Result<(), CliError> {
     match out {
-        Some(path) => {
-            std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
-        }
+        Some(path) => std::fs::write(path, text)
+            .map_err(|e| CliError::from(format!("cannot write {}: {e}", path.display()))),
         None => {
             crate::out!("{text}");
             Ok(())

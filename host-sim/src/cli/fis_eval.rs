@@ -6,6 +6,7 @@
 //! exactly as parsed (shortest round-trip decimal of the `f64` read) and `u` = u_N, the
 //! normalised output of the exact-centroid inference (computed in `f32`, printed round-trip).
 
+use crate::cli::CliError;
 use std::io::{Read, Write};
 use std::path::PathBuf;
 
@@ -28,7 +29,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.input.as_os_str() == "-" {
@@ -49,17 +50,17 @@ pub fn execute(args: &Args) -> Result<(), String> {
 
 /// Evaluate every row of `input` and write the result CSV to `out`; at most [`MAX_ROWS`]
 /// data rows.
-pub fn evaluate_csv<R: Read>(mut input: Lines<R>, mut out: impl Write) -> Result<(), String> {
+pub fn evaluate_csv<R: Read>(mut input: Lines<R>, mut out: impl Write) -> Result<(), CliError> {
     let header = match input.next_line()? {
         Some((_, line)) => line.to_string(),
         None => return Err("empty input: expected the header lambda,edot,e".into()),
     };
     let names: Vec<_> = header.split(',').map(str::trim).collect();
     if names != ["lambda", "edot", "e"] {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "expected the header lambda,edot,e, got '{}'",
             header.trim()
-        ));
+        )));
     }
     let io = |e: std::io::Error| e.to_string();
     writeln!(out, "lambda,edot,e,u").map_err(io)?;
@@ -69,10 +70,10 @@ pub fn evaluate_csv<R: Read>(mut input: Lines<R>, mut out: impl Write) -> Result
             continue;
         }
         if rows == MAX_ROWS {
-            return Err(format!(
+            return Err(CliError::from(format!(
                 "{}: more than {MAX_ROWS} rows, the limit of a fis-eval input",
                 input.shown()
-            ));
+            )));
         }
         rows += 1;
         let values: Vec<f64> = line
@@ -81,16 +82,20 @@ pub fn evaluate_csv<R: Read>(mut input: Lines<R>, mut out: impl Write) -> Result
             .collect::<Result<_, _>>()
             .map_err(|e| format!("line {n}: {e}: '{}'", line.trim()))?;
         if let Some(bad) = values.iter().find(|v| !v.is_finite()) {
-            return Err(format!(
+            return Err(CliError::from(format!(
                 "line {n}: {bad} is not a finite number: '{}'",
                 line.trim()
-            ));
+            )));
         }
         let [lambda, edot, e] = values[..] else {
-            return Err(format!("line {n}: expected 3 values, got {}", values.len()));
+            return Err(CliError::from(format!(
+                "line {n}: expected 3 values, got {}",
+                values.len()
+            )));
         };
         let u = TASKIN_FIS.evaluate([lambda as f32, edot as f32, e as f32]);
         writeln!(out, "{lambda},{edot},{e},{u}").map_err(io)?;
     }
-    out.flush().map_err(io)
+    out.flush().map_err(io)?;
+    Ok(())
 }

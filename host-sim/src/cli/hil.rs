@@ -1,5 +1,6 @@
 //! `twinrotor-sim hil`: hardware in the loop, a board on a serial port against the host plant.
 
+use crate::cli::CliError;
 use std::time::Duration;
 
 use super::outputs::{Outputs, progress_bar};
@@ -31,7 +32,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let kind: ControllerKind = args.controller.parse()?;
     let rig = args.rig.load(kind.plant())?;
     let plan = args.run.plan(kind, rig)?;
@@ -46,8 +47,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         kind.plant(),
     )?;
     // The port first: a port that does not open is the one line printed.
-    let mut target =
-        open_serial(&args.serial.port, args.serial.baud, timeouts).map_err(|e| e.to_string())?;
+    let mut target = open_serial(&args.serial.port, args.serial.baud, timeouts)?;
     if !args.quiet {
         eprintln!("hil: waiting for the board's Hello on {}", args.serial.port);
     }
@@ -59,7 +59,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
         &mut |tick, _| outputs.record(tick),
     );
     bar.finish_and_clear();
-    let (report, run) = result.map_err(|e| e.to_string())?;
+    let (report, run) = result?;
     if !args.quiet {
         eprintln!("hil: {}", summary_of(&run.timing, &run.faults));
     }

@@ -2,6 +2,7 @@
 //! write the rig with the fitted values (method: [`crate::identify`]; workflow:
 //! `docs/identification.md`).
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -58,16 +59,15 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let rig_text = Rig::read_text(&args.rig)?;
-    let rig = Rig::from_toml_named(&rig_text, &args.rig.display().to_string())
-        .map_err(|e| e.to_string())?;
+    let rig = Rig::from_toml_named(&rig_text, &args.rig.display().to_string())?;
     let (plant, start) = model_of(&rig)?;
     if args.iterations == 0 || args.iterations > MAX_ITERATIONS {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "--iterations must be between 1 and {MAX_ITERATIONS}, got {}",
             args.iterations
-        ));
+        )));
     }
     let log = ExperimentLog::read(&args.log, plant)?;
     let keys = match &args.fit {
@@ -88,11 +88,11 @@ pub fn execute(args: &Args) -> Result<(), String> {
             _ => Path::new("."),
         };
         if !dir.is_dir() {
-            return Err(format!(
+            return Err(CliError::from(format!(
                 "cannot write {}: {} is not a directory",
                 path.display(),
                 dir.display()
-            ));
+            )));
         }
     }
     let options = FitOptions {
@@ -109,7 +109,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             .with_plant_scaled(&p.key, p.factor)
             .map_err(|e| format!("the fitted {} is not a valid rig value: {e}", p.key))?;
     }
-    let text = fitted.update_toml(&rig_text).map_err(|e| e.to_string())?;
+    let text = fitted.update_toml(&rig_text)?;
     std::fs::write(&args.out, text)
         .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
     if let Some(path) = &args.plot {
@@ -141,7 +141,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
 }
 
 /// The plant kind and model of a rig.
-fn model_of(rig: &Rig) -> Result<(PlantKind, PlantModel), String> {
+fn model_of(rig: &Rig) -> Result<(PlantKind, PlantModel), CliError> {
     Ok((rig.kind(), PlantModel::of_rig(rig, false)?))
 }
 
@@ -248,7 +248,7 @@ fn plot(
     start: &PlantModel,
     fit: &Fit,
     substeps: u32,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let t = log.times();
     // A diverging start model is drawn up to where it stays finite.
     let finite = |y: &[f64]| -> (Vec<f64>, Vec<f64>) {
@@ -315,5 +315,5 @@ fn plot(
         ),
         panels,
     };
-    write_figure(&figure, path)
+    Ok(write_figure(&figure, path)?)
 }

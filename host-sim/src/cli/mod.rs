@@ -1,6 +1,6 @@
 //! The subcommands of `twinrotor-sim` beyond `run`, one module each. Every subcommand has a
-//! clap `Args` struct and an `execute(&Args) -> Result<(), String>` whose error is printed as
-//! one line by `main`.
+//! clap `Args` struct and an `execute(&Args) -> Result<(), CliError>` whose error is printed as
+//! one line by `main`: the CLI edge, where the library's typed errors become text.
 
 use std::io::Write;
 
@@ -18,6 +18,10 @@ pub mod robust;
 pub mod shared;
 pub mod sim_board;
 pub mod tune;
+
+/// The error of a subcommand: any library error, or a message of the command line itself;
+/// `main` prints its text as one `error:` line.
+pub type CliError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Write `args` (and a newline if `newline`) to standard output. A closed pipe (`… | head`) ends
 /// the program quietly with status 0, as a Unix filter would; any other write error ends it with

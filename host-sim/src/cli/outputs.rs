@@ -2,6 +2,7 @@
 //! report, and its progress bar: files are created before the run so that a bad path fails
 //! fast, and rows stream to them as the run goes.
 
+use crate::cli::CliError;
 use std::fs::File;
 use std::io::BufWriter;
 use std::io::IsTerminal;
@@ -11,14 +12,14 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::plot::PlotRecorder;
 use crate::report::RunReport;
-use crate::tick::{CsvWriter, Tick, TickSink};
+use crate::tick::{CsvWriter, SinkError, Tick, TickSink};
 
 /// Check before a run that the plot file can be written.
-pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), String> {
+pub(crate) fn create_plot(path: Option<&Path>) -> Result<(), CliError> {
     path.map_or(Ok(()), |p| {
         File::create(p)
             .map(|_| ())
-            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+            .map_err(|e| format!("cannot write {}: {e}", p.display()).into())
     })
 }
 
@@ -39,11 +40,11 @@ pub(crate) fn progress_bar(periods: usize, quiet: bool) -> ProgressBar {
 }
 
 /// Open the CSV file before a run, so that a bad path fails fast.
-pub(crate) fn create_csv(path: Option<&Path>) -> Result<Option<(File, PathBuf)>, String> {
+pub(crate) fn create_csv(path: Option<&Path>) -> Result<Option<(File, PathBuf)>, CliError> {
     path.map(|p| {
         File::create(p)
             .map(|f| (f, p.to_path_buf()))
-            .map_err(|e| format!("cannot write {}: {e}", p.display()))
+            .map_err(|e| CliError::from(format!("cannot write {}: {e}", p.display())))
     })
     .transpose()
 }
@@ -65,7 +66,7 @@ impl Outputs {
         csv: Option<&Path>,
         plot: Option<&Path>,
         plant: crate::scenario::PlantKind,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, CliError> {
         let csv = match csv {
             None => None,
             Some(path) => {
@@ -81,10 +82,12 @@ impl Outputs {
     }
 
     /// Take one period of the run.
-    pub(crate) fn record(&mut self, tick: &Tick) -> Result<(), String> {
+    pub(crate) fn record(&mut self, tick: &Tick) -> Result<(), SinkError> {
         if let Some((csv, path)) = &mut self.csv {
-            csv.write(tick)
-                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+            csv.write(tick).map_err(|source| SinkError::File {
+                shown: path.display().to_string(),
+                source,
+            })?;
         }
         if let Some((plot, _)) = &mut self.plot {
             plot.record(tick)?;
@@ -94,7 +97,7 @@ impl Outputs {
 
     /// After the run: flush the CSV, print the report like `run` does (table or JSON), draw
     /// the plot.
-    pub(crate) fn finish(self, report: &RunReport, json: bool) -> Result<(), String> {
+    pub(crate) fn finish(self, report: &RunReport, json: bool) -> Result<(), CliError> {
         if let Some((csv, path)) = self.csv {
             csv.finish()
                 .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
@@ -116,6 +119,11 @@ impl Outputs {
         if recorder.every() > 1 {
             title += &format!(" (every {}th period drawn)", recorder.every());
         }
-        crate::plot::plot_run(&path, self.plant, &recorder.trajectory, &title)
+        Ok(crate::plot::plot_run(
+            &path,
+            self.plant,
+            &recorder.trajectory,
+            &title,
+        )?)
     }
 }

@@ -1,5 +1,6 @@
 //! `twinrotor-sim pil`: processor in the loop, the firmware in QEMU against the host plant.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -8,23 +9,23 @@ use crate::controllers::ControllerKind;
 use crate::pil::firmware::Board;
 use crate::pil::lockstep::{Answer, Comparison};
 use crate::pil::{HostRuntime, Plan, QemuConfig, QemuTransport, summary_of};
+use crate::tick::SinkError;
 
 /// The host's prediction of `plan` (the firmware runtime on the host), its answers sent to
 /// `to`. A closed channel (the firmware run ended with an error) ends it quietly.
-fn predict(plan: &Plan, mut to: BatchSender<Answer>) -> Result<(), String> {
-    let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)
-        .map_err(|e| e.to_string())?;
+fn predict(plan: &Plan, mut to: BatchSender<Answer>) -> Result<(), CliError> {
+    let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)?;
     let mut closed = false;
     let result = plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
         to.push(*answer).map_err(|Closed| {
             closed = true;
-            "the firmware run stopped".to_string()
+            SinkError::Stopped("the firmware run stopped")
         })
     });
     if closed {
         return Ok(());
     }
-    result.map_err(|e| e.to_string())?;
+    result?;
     // The receiver may be gone already (the firmware run ended with an error).
     let _ = to.finish();
     Ok(())
@@ -84,7 +85,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let kind: ControllerKind = args.controller.parse()?;
     let rig = args.rig.load(kind.plant())?;
     let plan = args.run.plan(kind, rig)?;
@@ -110,16 +111,13 @@ pub fn execute(args: &Args) -> Result<(), String> {
     let firmware = match (&args.firmware, &args.rig.rig) {
         (Some(elf), _) => Some(elf.clone()),
         (None, Some(file)) => {
-            crate::pil::qemu::probe(&qemu.program).map_err(|e| e.to_string())?;
-            Some(
-                crate::pil::firmware::build_qemu_firmware_from(
-                    kind,
-                    args.run.arith,
-                    args.board,
-                    file,
-                )
-                .map_err(|e| e.to_string())?,
-            )
+            crate::pil::qemu::probe(&qemu.program)?;
+            Some(crate::pil::firmware::build_qemu_firmware_from(
+                kind,
+                args.run.arith,
+                args.board,
+                file,
+            )?)
         }
         (None, None) => None,
     };
@@ -145,7 +143,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             },
         );
         bar.finish_and_clear();
-        let (report, run) = result.map_err(|e| e.to_string())?;
+        let (report, run) = result?;
         if let Some(host) = host {
             // Predicted periods beyond the firmware's.
             for want in prediction {
@@ -154,7 +152,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             host.join()
                 .map_err(|_| "the host's prediction panicked".to_string())??;
         }
-        Ok::<_, String>((report, run, comparison))
+        Ok::<_, CliError>((report, run, comparison))
     })?;
     if !args.quiet {
         eprintln!("pil: {}", summary_of(&run.timing, &run.faults));
@@ -163,10 +161,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
         comparison
             .first_difference()
             .map_or(Ok(()), |(k, got, want)| {
-                Err(format!(
+                Err(CliError::from(format!(
                     "PIL differs from the firmware runtime on the host at period {k}: firmware \
                  {got:?}, host {want:?}"
-                ))
+                )))
             })?;
         if !args.quiet {
             eprintln!(

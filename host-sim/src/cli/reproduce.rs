@@ -4,6 +4,7 @@
 //! CSV, the figures as SVG and a README with the readings used and the reason for every cell
 //! off by more than 5 %; prints a summary, or with `--json` all table rows as one JSON array.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use crate::reproduce::{self, paper::Paper};
@@ -48,7 +49,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let rep = reproduce::reproduce(args.which.papers())?;
     let written = rep.write(&args.out)?;
     if args.json {

@@ -4,6 +4,7 @@
 //! Standard output is deterministic for a given seed (the samples run in parallel, each on
 //! its own plant); the progress bar and the wall time go to standard error.
 
+use crate::cli::CliError;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -60,7 +61,7 @@ pub struct Args {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let plant = match args.plant {
         Some(plant) => plant,
         None => args.rig.kind()?.unwrap_or(PlantKind::Trms),
@@ -130,7 +131,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
 
 /// The envelope figure: per axis, the lowest and highest angle of any sample over time, with
 /// the reference.
-fn plot(path: &Path, setup: &Setup, sweep: &Sweep, envelope: &Envelope) -> Result<(), String> {
+fn plot(path: &Path, setup: &Setup, sweep: &Sweep, envelope: &Envelope) -> Result<(), CliError> {
     let times = envelope.times();
     let finite = |values: &[f64]| -> (Vec<f64>, Vec<f64>) {
         times
@@ -199,5 +200,6 @@ fn plot(path: &Path, setup: &Setup, sweep: &Sweep, envelope: &Envelope) -> Resul
         ),
         panels,
     };
-    write_all(&[figure], dir).map(|_| ())
+    write_all(&[figure], dir)?;
+    Ok(())
 }

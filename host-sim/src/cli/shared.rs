@@ -1,6 +1,7 @@
 //! Options several subcommands share, declared once so that their names, help texts and
 //! defaults cannot drift apart.
 
+use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 
 use crate::controllers::{Arith, ControllerKind};
@@ -33,8 +34,12 @@ impl ScenarioArgs {
 
     /// The scenario: the file, the named one, or `plant`'s default; one line if both are
     /// given or either cannot be read.
-    pub fn resolve(&self, plant: PlantKind) -> Result<Scenario, String> {
-        crate::scenario_file::resolve(self.name(), self.file(), plant)
+    pub fn resolve(&self, plant: PlantKind) -> Result<Scenario, CliError> {
+        Ok(crate::scenario_file::resolve(
+            self.name(),
+            self.file(),
+            plant,
+        )?)
     }
 }
 
@@ -81,7 +86,7 @@ pub struct LockstepArgs {
 impl LockstepArgs {
     /// The plan of the run of `kind` on `rig` in the chosen number format; checks the plot
     /// file can be written before anything runs.
-    pub fn plan(&self, kind: ControllerKind, rig: Rig) -> Result<Plan, String> {
+    pub fn plan(&self, kind: ControllerKind, rig: Rig) -> Result<Plan, CliError> {
         let plan = plan(
             kind,
             self.scenario.name(),
@@ -89,8 +94,7 @@ impl LockstepArgs {
             self.duration,
             rig,
         )?
-        .with_arith(self.arith)
-        .map_err(|e| e.to_string())?;
+        .with_arith(self.arith)?;
         super::outputs::create_plot(self.plot.as_deref())?;
         Ok(plan)
     }
@@ -104,9 +108,9 @@ pub(crate) fn plan(
     file: Option<&Path>,
     duration: Option<f64>,
     rig: Rig,
-) -> Result<Plan, String> {
+) -> Result<Plan, CliError> {
     let Some(path) = file else {
-        let plan = Plan::on_rig(kind, name, duration, rig).map_err(|e| e.to_string())?;
+        let plan = Plan::on_rig(kind, name, duration, rig)?;
         plan.scenario
             .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;
         return Ok(plan);
@@ -116,22 +120,21 @@ pub(crate) fn plan(
     }
     let scenario = crate::scenario_file::load(path)?;
     if scenario.plant != kind.plant() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{}: the scenario is for the {}, but controller '{}' for the {}",
             path.display(),
             scenario.plant.name(),
             kind.name(),
             kind.plant().name()
-        ));
+        )));
     }
     if scenario.command.is_some() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{}: an open-loop scenario runs no controller: use `run`",
             path.display()
-        ));
+        )));
     }
-    let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)
-        .map_err(|e| e.to_string())?;
+    let mut plan = Plan::on_rig(kind, None, duration.or(Some(scenario.duration)), rig)?;
     plan.scenario = scenario;
     plan.scenario
         .check_against(plan.config.dt, &plan.rig.plausibility.reference_angle)?;

@@ -6,6 +6,7 @@
 //! one control period per measurement; see `pil::sim_board` for what it shares with the board
 //! and what it does not.
 
+use crate::cli::CliError;
 use std::io::Write;
 use std::time::Duration;
 
@@ -35,14 +36,16 @@ pub struct Args {
 
 /// Run the subcommand: print the pseudo-terminal's path on its own line on stdout, then serve
 /// one session on it.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let kind: ControllerKind = args.controller.parse()?;
     let rig = args.rig.load(kind.plant())?;
     if !(args.idle_s.is_finite() && args.idle_s > 0.0) {
-        return Err(format!("--idle-s must be > 0, got {}", args.idle_s));
+        return Err(CliError::from(format!(
+            "--idle-s must be > 0, got {}",
+            args.idle_s
+        )));
     }
-    let mut runtime =
-        HostRuntime::for_rig_arith(kind, args.arith, &rig).map_err(|e| e.to_string())?;
+    let mut runtime = HostRuntime::for_rig_arith(kind, args.arith, &rig)?;
     let (master, slave) =
         TTYPort::pair().map_err(|e| format!("cannot open a pseudo-terminal: {e}"))?;
     let path = slave
@@ -64,8 +67,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
             let plant = crate::rig::tras(&rig, false)?;
             sim_board::serve(port, &mut runtime, &plant, [0.0; 6], dt, 1, idle)
         }
-    }
-    .map_err(|e| e.to_string())?;
+    }?;
     drop(slave);
     eprintln!(
         "sim-board: {} measurements answered; session ended: {:?}",

@@ -4,6 +4,7 @@
 //! Standard output is deterministic for a given seed (the swarm is evaluated in parallel but
 //! updated in a fixed order); the progress bar and the wall time go to standard error.
 
+use crate::cli::CliError;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -86,23 +87,23 @@ struct Robustness {
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     let kind = args.controller;
     let plant = args.plant.unwrap_or(kind.plant());
     if plant != kind.plant() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "controller '{}' is for the {}, not the {}",
             kind.name(),
             kind.plant().name(),
             plant.name()
-        ));
+        )));
     }
     let scenario = args.scenario.resolve(plant)?;
     if scenario.command.is_some() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "scenario '{}' is open loop: there is no controller to tune",
             scenario.name
-        ));
+        )));
     }
     let rig = args.rig.load(plant)?;
     let dt = args.dt.unwrap_or(rig.control.period_s);
@@ -115,10 +116,10 @@ pub fn execute(args: &Args) -> Result<(), String> {
         return Err("--spread and --worst-case apply to robust tuning: add --robust N".into());
     }
     if args.robust == Some(0) {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "--robust takes the number of plants, 1 to {}",
             crate::robust::MAX_SAMPLES
-        ));
+        )));
     }
     let robustness = args.robust.map(|plants| Robustness {
         plants,
@@ -208,7 +209,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
                 "aggregate": r.aggregate.name(),
             });
         }
-        let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+        let text = serde_json::to_string_pretty(&json)?;
         std::fs::write(path, text + "\n")
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
@@ -219,7 +220,7 @@ pub fn execute(args: &Args) -> Result<(), String> {
 }
 
 /// The report on standard output: settings, best cost and parameters, the best run's metrics.
-fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result<String, String> {
+fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result<String, CliError> {
     let kind = problem.kind();
     let scenario = problem.scenario();
     let sim = problem.sim();

@@ -10,10 +10,26 @@
 use std::io::Read;
 use std::path::Path;
 
-use twinrotor_rig::bounded::Lines;
+use twinrotor_rig::bounded::{Lines, ReadError};
 
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
+
+/// Why a log was rejected: one line naming the source.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// The log could not be read.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// The log's content does not make an experiment (the source in front).
+    #[error("{shown}: {why}")]
+    Rejected {
+        /// The source as named.
+        shown: String,
+        /// What is wrong.
+        why: String,
+    },
+}
 
 /// Most rows of a log (500 s at the TRMS's 1 kHz): the fit keeps a Jacobian of 2 × rows ×
 /// parameters numbers (≈ 100 MB at this bound with 12 parameters).
@@ -52,13 +68,13 @@ impl ExperimentLog {
 
     /// Read a log of a `plant` experiment from `path`, row by row: at most [`MAX_BYTES`]
     /// bytes and [`MAX_ROWS`] rows (reading stops at either).
-    pub fn read(path: &Path, plant: PlantKind) -> Result<Self, String> {
+    pub fn read(path: &Path, plant: PlantKind) -> Result<Self, LogError> {
         let mut lines = Lines::open(path, MAX_BYTES, "log")?;
         Self::from_lines(&mut lines, plant)
     }
 
     /// Parse log text (see the module docs for the columns).
-    pub fn parse(text: &str, plant: PlantKind) -> Result<Self, String> {
+    pub fn parse(text: &str, plant: PlantKind) -> Result<Self, LogError> {
         Self::from_lines(
             &mut Lines::new(text.as_bytes(), "log", u64::MAX, "log"),
             plant,
@@ -66,11 +82,14 @@ impl ExperimentLog {
     }
 
     /// Parse the lines of a log; every error names the source.
-    fn from_lines<R: Read>(lines: &mut Lines<R>, plant: PlantKind) -> Result<Self, String> {
+    fn from_lines<R: Read>(lines: &mut Lines<R>, plant: PlantKind) -> Result<Self, LogError> {
         let shown = lines.shown().to_string();
-        let at = |e: String| format!("{shown}: {e}");
+        let at = |why: String| LogError::Rejected {
+            shown: shown.clone(),
+            why,
+        };
         // The next line that is neither blank nor a comment.
-        let next = |lines: &mut Lines<R>| -> Result<Option<(usize, String)>, String> {
+        let next = |lines: &mut Lines<R>| -> Result<Option<(usize, String)>, LogError> {
             while let Some((number, line)) = lines.next_line()? {
                 if !line.trim().is_empty() && !line.starts_with('#') {
                     return Ok(Some((number, line.to_string())));
@@ -128,7 +147,7 @@ impl ExperimentLog {
             measured[0].push(row[3]);
             measured[1].push(row[4]);
         }
-        Self::checked(plant, &t, command, measured).map_err(at)
+        Self::checked(plant, &t, command, measured, &shown)
     }
 
     /// The log of these rows, if they make an experiment: enough rows at a uniform period.
@@ -137,30 +156,35 @@ impl ExperimentLog {
         t: &[f64],
         command: [Vec<f64>; 2],
         measured: [Vec<f64>; 2],
-    ) -> Result<Self, String> {
+        shown: &str,
+    ) -> Result<Self, LogError> {
+        let at = |why: String| LogError::Rejected {
+            shown: shown.to_string(),
+            why,
+        };
         if t.len() < MIN_ROWS {
-            return Err(format!(
+            return Err(at(format!(
                 "{} rows; an experiment needs at least {MIN_ROWS}",
                 t.len()
-            ));
+            )));
         }
         let (t0, last) = (t[0], t[t.len() - 1]);
         let dt = (last - t0) / (t.len() - 1) as f64;
         if !(dt > 0.0 && dt <= plant.max_dt()) {
-            return Err(format!(
+            return Err(at(format!(
                 "sampling period {dt} s: it must be positive and at most {} s for the {}",
                 plant.max_dt(),
                 plant.name()
-            ));
+            )));
         }
         // The model holds each command for one period: the rows must be evenly spaced.
         if let Some(k) = (0..t.len()).find(|&k| (t[k] - (t0 + k as f64 * dt)).abs() > 0.01 * dt) {
-            return Err(format!(
+            return Err(at(format!(
                 "row {}: t_s = {} s is off the uniform {dt} s grid (the log must be sampled \
                  at a fixed period)",
                 k + 1,
                 t[k]
-            ));
+            )));
         }
         Ok(Self {
             plant,

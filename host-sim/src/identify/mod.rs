@@ -24,7 +24,7 @@
 
 mod log;
 
-pub use log::{ExperimentLog, MAX_ROWS, MIN_ROWS};
+pub use log::{ExperimentLog, LogError, MAX_ROWS, MIN_ROWS};
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -89,18 +89,26 @@ pub struct Fit {
     pub model: PlantModel,
 }
 
+/// Why a fit could not start or gave no answer: the one-line reason, naming the parameters.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum IdentifyError {
+    /// The options, the log or the fit's outcome was rejected.
+    #[error("{0}")]
+    Invalid(String),
+}
+
 /// Fit `options.keys` of `start` to `log`.
 pub fn identify(
     start: &PlantModel,
     log: &ExperimentLog,
     options: &FitOptions,
-) -> Result<Fit, String> {
+) -> Result<Fit, IdentifyError> {
     if start.kind() != log.plant {
-        return Err(format!(
+        return Err(IdentifyError::Invalid(format!(
             "the log is of the {}, the rig of the {}",
             log.plant.name(),
             start.kind().name()
-        ));
+        )));
     }
     check_keys(start, &options.keys)?;
     let rows = log.len();
@@ -112,23 +120,23 @@ pub fn identify(
             .any(|v| v.len() != rows)
         || !(log.dt.is_finite() && log.dt > 0.0)
     {
-        return Err(format!(
+        return Err(IdentifyError::Invalid(format!(
             "the log needs at least {MIN_ROWS} rows, as many commands as angles and a positive \
              period"
-        ));
+        )));
     }
     if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
-        return Err(format!(
+        return Err(IdentifyError::Invalid(format!(
             "iterations must be between 1 and {MAX_ITERATIONS}, got {}",
             options.max_iterations
-        ));
+        )));
     }
     if !(1..=crate::sim::MAX_SUBSTEPS).contains(&options.substeps) {
-        return Err(format!(
+        return Err(IdentifyError::Invalid(format!(
             "substeps must be between 1 and {}, got {}",
             crate::sim::MAX_SUBSTEPS,
             options.substeps
-        ));
+        )));
     }
     let n = options.keys.len();
     // Each iteration simulates the log once per unknown (the Jacobian) and about once more.
@@ -137,11 +145,11 @@ pub fn identify(
         * options.max_iterations as f64
         * (n + 3) as f64;
     if steps > crate::sim::MAX_RK4_STEPS {
-        return Err(format!(
+        return Err(IdentifyError::Invalid(format!(
             "{steps:.3e} RK4 steps (rows x substeps x iterations x (parameters + 3)) exceed the \
              maximum {:e}: use fewer iterations, substeps or parameters, or a shorter log",
             crate::sim::MAX_RK4_STEPS
-        ));
+        )));
     }
     let weights = log.measured.each_ref().map(|m| 1.0 / std_dev(m).max(1e-3));
     let mut x0 = vec![0.0; n + 2];
@@ -176,25 +184,25 @@ pub fn identify(
     let best = problem.best.1.clone();
     problem.set_params(&best);
     if problem.residuals.iter().any(|&r| r.abs() >= PENALTY) {
-        return Err(
+        return Err(IdentifyError::Invalid(
             "the fit left the range of a sensible model (a factor beyond x/÷ 20 of its start or \
              a diverging simulation): start from a closer rig or fit fewer parameters"
                 .into(),
-        );
+        ));
     }
-    let jacobian = problem
-        .jacobian_here()
-        .ok_or("the Jacobian at the optimum is not finite")?;
+    let jacobian = problem.jacobian_here().ok_or_else(|| {
+        IdentifyError::Invalid("the Jacobian at the optimum is not finite".into())
+    })?;
     let m = problem.residuals.len();
     let dof = m.saturating_sub(n + 2).max(1) as f64;
     let sigma2 = problem.residuals.norm_squared() / dof;
     check_identifiable(&jacobian, &options.keys)?;
     let jtj = jacobian.transpose() * &jacobian;
     let inverse = jtj.cholesky().map(|c| c.inverse()).ok_or_else(|| {
-        format!(
+        IdentifyError::Invalid(format!(
             "JᵀJ is singular: {} cannot all be told apart from this log (see `identify --help`)",
             options.keys.join(", ")
-        )
+        ))
     })?;
     let parameters = options
         .keys
@@ -280,21 +288,21 @@ fn run_log<const N: usize, P: Plant<N>>(
 }
 
 /// The keys must be physical parameters of the plant, each once.
-fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), String> {
+fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), IdentifyError> {
     let names = start.physical_names();
     if keys.is_empty() {
-        return Err("no parameter to fit".into());
+        return Err(IdentifyError::Invalid("no parameter to fit".into()));
     }
     for (i, key) in keys.iter().enumerate() {
         if !names.contains(&key.as_str()) {
-            return Err(format!(
+            return Err(IdentifyError::Invalid(format!(
                 "cannot fit '{key}': the {}'s [plant] parameters are {}",
                 start.kind().name(),
                 names.join(", ")
-            ));
+            )));
         }
         if keys[..i].contains(key) {
-            return Err(format!("'{key}' is listed twice"));
+            return Err(IdentifyError::Invalid(format!("'{key}' is listed twice")));
         }
     }
     // A log factor cannot move a parameter whose start value is 0.
@@ -302,9 +310,9 @@ fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), String> {
         let mut doubled = *start;
         doubled.scale_physical(|name| if name == key { 2.0 } else { 1.0 });
         if doubled == *start {
-            return Err(format!(
+            return Err(IdentifyError::Invalid(format!(
                 "cannot fit '{key}': its start value is 0 (the fit scales the start value)"
-            ));
+            )));
         }
     }
     Ok(())
@@ -316,7 +324,7 @@ fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), String> {
 const MIN_SINGULAR_RATIO: f64 = 1e-6;
 
 /// One line naming the parameters that only a combination of is seen, if there are such.
-fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), String> {
+fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), IdentifyError> {
     let mut normalised = jacobian.clone();
     let mut norms = Vec::with_capacity(jacobian.ncols());
     for mut column in normalised.column_iter_mut() {
@@ -331,7 +339,9 @@ fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), St
         svd.v_t,
         svd.singular_values.iter().copied().reduce(f64::max),
     ) else {
-        return Err("the singular value decomposition of the Jacobian failed".into());
+        return Err(IdentifyError::Invalid(
+            "the singular value decomposition of the Jacobian failed".into(),
+        ));
     };
     let Some((weakest, &min)) = svd
         .singular_values
@@ -361,10 +371,10 @@ fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), St
     } else {
         involved.join(", ")
     };
-    Err(format!(
+    Err(IdentifyError::Invalid(format!(
         "not identifiable from this log: {involved} change the angles only together (singular \
          values {min:.1e} vs {max:.1e}); fix one of them at a measured value or excite the rig more"
-    ))
+    )))
 }
 
 fn std_dev(v: &[f64]) -> f64 {

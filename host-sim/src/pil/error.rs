@@ -5,6 +5,11 @@ use std::time::Duration;
 
 use twinrotor_link::{LinkError, StopReason};
 
+use crate::controllers::ControllerError;
+use crate::rig::RigChoiceError;
+use crate::scenario::ScenarioError;
+use crate::tick::SinkError;
+
 /// Why a processor/hardware-in-the-loop run failed.
 #[derive(Debug)]
 pub enum PilError {
@@ -64,6 +69,14 @@ pub enum PilError {
     Build(String),
     /// Bad options (unknown controller or scenario, mismatched plant...).
     Config(String),
+    /// The rig is of another plant than the controller's.
+    Rig(RigChoiceError),
+    /// The controller could not be built from the rig.
+    Controller(ControllerError),
+    /// The scenario is unknown or does not fit the run.
+    Scenario(ScenarioError),
+    /// A recorder of the run failed (writing the CSV, ...).
+    Sink(SinkError),
     /// A board run failed after the board was armed; it was then sent `Disarm` and `Stop`.
     WhileArmed {
         /// What went wrong.
@@ -148,6 +161,10 @@ impl fmt::Display for PilError {
             ),
             Self::Build(msg) => write!(f, "building the firmware failed: {msg}"),
             Self::Config(msg) => f.write_str(msg),
+            Self::Rig(e) => e.fmt(f),
+            Self::Controller(e) => e.fmt(f),
+            Self::Scenario(e) => e.fmt(f),
+            Self::Sink(e) => e.fmt(f),
             Self::WhileArmed { error, shutdown } => match shutdown {
                 None => write!(f, "{error}; the board was disarmed and stopped"),
                 Some(e) => write!(
@@ -159,7 +176,44 @@ impl fmt::Display for PilError {
     }
 }
 
-impl std::error::Error for PilError {}
+impl std::error::Error for PilError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Io { error, .. } => Some(error),
+            Self::Frame { error, .. } => Some(error),
+            Self::Rig(e) => e.source(),
+            Self::Controller(e) => e.source(),
+            Self::Scenario(e) => e.source(),
+            Self::Sink(e) => e.source(),
+            Self::WhileArmed { error, .. } => Some(error.as_ref()),
+            _ => None,
+        }
+    }
+}
+
+impl From<RigChoiceError> for PilError {
+    fn from(e: RigChoiceError) -> Self {
+        Self::Rig(e)
+    }
+}
+
+impl From<ControllerError> for PilError {
+    fn from(e: ControllerError) -> Self {
+        Self::Controller(e)
+    }
+}
+
+impl From<ScenarioError> for PilError {
+    fn from(e: ScenarioError) -> Self {
+        Self::Scenario(e)
+    }
+}
+
+impl From<SinkError> for PilError {
+    fn from(e: SinkError) -> Self {
+        Self::Sink(e)
+    }
+}
 
 impl PilError {
     /// An I/O error with what was being done.

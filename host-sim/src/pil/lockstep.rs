@@ -22,7 +22,7 @@ use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
 use crate::scenario::Scenario;
-use crate::tick::{Tick, Trajectory};
+use crate::tick::{SinkError, Tick, Trajectory};
 
 /// What the firmware announces in `Hello`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -312,7 +312,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     handshake: &Handshake,
     target: &mut dyn Target,
     progress: &mut dyn FnMut(usize),
-    sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+    sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
 ) -> Result<LockstepSummary, PilError> {
     let hello = target.start()?;
     check_hello(&hello, handshake.controller, config.dt)?;
@@ -354,7 +354,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
             command: u,
             measured: angle,
         };
-        sink(&tick, &answer).map_err(PilError::Config)?;
+        sink(&tick, &answer)?;
         let d = scenario.input_disturbance_at(t);
         x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
         if (k + 1) % PROGRESS_EVERY == 0 {

@@ -51,7 +51,7 @@ pub use target::{LinkTarget, Timeouts};
 use crate::controllers::{self, Arith, ControllerKind};
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
-use crate::tick::{Tick, TickSink, Trajectory};
+use crate::tick::{SinkError, Tick, TickSink, Trajectory};
 
 /// A scenario resolved for a controller: the scenario and the lockstep timing.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,10 +93,8 @@ impl Plan {
         rig: Rig,
     ) -> Result<Self, PilError> {
         let plant = controller.plant();
-        crate::rig::check_kind(&rig, plant, &format!("rig \"{}\"", rig.name))
-            .map_err(PilError::Config)?;
-        let scenario =
-            scenario::find(name.unwrap_or(plant.default_scenario())).map_err(PilError::Config)?;
+        crate::rig::check_kind(&rig, plant, &format!("rig \"{}\"", rig.name))?;
+        let scenario = scenario::find(name.unwrap_or(plant.default_scenario()))?;
         if scenario.command.is_some() {
             return Err(PilError::Config(format!(
                 "scenario '{}' is open loop (it gives the motor commands): use `run`",
@@ -143,8 +141,7 @@ impl Plan {
     /// The same plan with the controller in number format `arith`; an error if the controller
     /// cannot be built from the plan's rig in that format.
     pub fn with_arith(mut self, arith: Arith) -> Result<Self, PilError> {
-        controllers::build_arith(self.controller, arith, &self.rig, self.rig.control.period_s)
-            .map_err(PilError::Config)?;
+        controllers::build_arith(self.controller, arith, &self.rig, self.rig.control.period_s)?;
         self.arith = arith;
         Ok(self)
     }
@@ -187,7 +184,7 @@ impl Plan {
         &self,
         target: &mut dyn Target,
         progress: &mut dyn FnMut(usize),
-        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
         let handshake = handshake(self.controller, self.arith, &self.rig)?;
         let plant = self.controller.plant();
@@ -198,7 +195,7 @@ impl Plan {
         };
         let summary = match plant {
             PlantKind::Trms => lockstep::run_lockstep_into(
-                &crate::rig::trms(&self.rig).map_err(PilError::Config)?,
+                &crate::rig::trms(&self.rig)?,
                 [0.0; 4],
                 &self.scenario,
                 &self.config,
@@ -208,7 +205,7 @@ impl Plan {
                 &mut both,
             )?,
             PlantKind::Tras => lockstep::run_lockstep_into(
-                &crate::rig::tras(&self.rig, false).map_err(PilError::Config)?,
+                &crate::rig::tras(&self.rig, false)?,
                 [0.0; 6],
                 &self.scenario,
                 &self.config,
@@ -266,7 +263,7 @@ impl Plan {
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
         progress: &mut dyn FnMut(usize),
-        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
         let mut target = self.start_qemu(firmware, qemu)?;
         self.run_into(&mut target, progress, sink)
@@ -313,7 +310,7 @@ impl Plan {
         target: &mut LinkTarget<Box<dyn serialport::SerialPort>>,
         port: &str,
         progress: &mut dyn FnMut(usize),
-        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), String>,
+        sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
         self.run_into(target, progress, sink)
             .map_err(|e| no_hello(e, port))

@@ -17,7 +17,7 @@ use twinrotor_runtime::{
 
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
-use crate::controllers::{self, Arith, ControllerKind};
+use crate::controllers::{self, Arith, ControllerError, ControllerKind};
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
@@ -92,15 +92,11 @@ fn checksum_of(
     kind: ControllerKind,
     arith: Arith,
     rig: &Rig,
-    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], String>,
+    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], ControllerError>,
 ) -> Result<u32, PilError> {
     let arith = arithmetic(arith);
     Ok(match kind {
-        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(
-            rig,
-            &planes().map_err(PilError::Config)?,
-            arith,
-        ),
+        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(rig, &planes()?, arith),
         ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
             twinrotor_runtime::config_checksum(rig, arith)
         }
@@ -168,8 +164,7 @@ impl HostRuntime {
     ) -> Result<Self, PilError> {
         // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
         // on it, and the build script designs at the same.
-        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)
-            .map_err(PilError::Config)?;
+        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)?;
         let checksum = config_checksum(kind, arith, rig)?;
         Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
     }
@@ -178,8 +173,7 @@ impl HostRuntime {
     /// PIL only matches with the firmware's own, [`firmware_rig`]).
     pub fn with_rig(kind: ControllerKind, rig: &Rig) -> Result<Self, PilError> {
         let plant = kind.plant();
-        let controller =
-            controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
+        let controller = controllers::build(kind, plant, plant.default_dt())?;
         let checksum = checksum_of(kind, Arith::F32, rig, || {
             controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
         })?;

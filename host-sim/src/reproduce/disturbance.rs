@@ -10,6 +10,7 @@ use std::fmt::Write as _;
 use twinrotor_plant::rk4::{HeldInput, rk4};
 use twinrotor_plant::{Plant, Trms};
 
+use super::error::ReproduceError;
 use super::paper::{Case, controller_label};
 use super::runs::Runs;
 use super::tables::significant4;
@@ -120,7 +121,7 @@ impl Plant<4> for LoadedTrms {
 }
 
 /// Case 1 of `controller` under the load torque.
-fn load_run(controller: ControllerKind) -> Result<Trajectory, String> {
+fn load_run(controller: ControllerKind) -> Result<Trajectory, ReproduceError> {
     let mut scenario = scenario::find(Case::Case1.scenario())?;
     scenario.input_disturbance = load_torque().map(|value| Signal::Pulse {
         start: LOAD_FROM,
@@ -129,13 +130,13 @@ fn load_run(controller: ControllerKind) -> Result<Trajectory, String> {
     });
     let config = SimConfig::for_scenario(&scenario);
     let mut c = controllers::build(controller, PlantKind::Trms, config.dt)?;
-    simulate(
+    Ok(simulate(
         &LoadedTrms(Trms::default()),
         [0.0; 4],
         c.as_mut(),
         &scenario,
         &config,
-    )
+    )?)
 }
 
 /// Largest change of the IAE over the run that still counts as "tracking nearly unchanged", %.
@@ -222,8 +223,8 @@ const CONTROLLERS: [ControllerKind; 2] = [ControllerKind::Fuzzy, ControllerKind:
 impl DisturbanceComparison {
     /// Compare case 1 with and without each disturbance: the pulses from `runs`, the load
     /// torque simulated here.
-    pub fn from_runs(runs: &Runs) -> Result<Self, String> {
-        let missing = || "the Taskin case 1 runs are missing".to_string();
+    pub fn from_runs(runs: &Runs) -> Result<Self, ReproduceError> {
+        let missing = || ReproduceError::Missing("the Taskin case 1 runs are missing".into());
         let mut rows = Vec::new();
         let mut load_runs = [Trajectory::default(), Trajectory::default()];
         for (controller, load_slot) in CONTROLLERS.into_iter().zip(&mut load_runs) {

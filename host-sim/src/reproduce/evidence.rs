@@ -11,6 +11,7 @@ use twinrotor_design::{
 };
 use twinrotor_plant::{Tras, TrasPlane, Trms, linearise};
 
+use super::error::ReproduceError;
 use super::paper::{self, Case, Paper, Quantity, Table};
 use super::runs::Runs;
 use crate::controllers::ControllerKind;
@@ -120,7 +121,7 @@ pub const TRAS_DISTURBANCE_AT: f64 = 25.0;
 
 impl Evidence {
     /// Compute what `papers` need from the finished `runs`.
-    pub fn compute(papers: &[Paper], runs: &Runs) -> Result<Self, String> {
+    pub fn compute(papers: &[Paper], runs: &Runs) -> Result<Self, ReproduceError> {
         Ok(Self {
             taskin: if papers.contains(&Paper::Taskin) {
                 Some(taskin(runs)?)
@@ -136,12 +137,8 @@ impl Evidence {
     }
 }
 
-fn design_err(e: impl std::fmt::Display) -> String {
-    format!("design for the reasons: {e}")
-}
-
-fn taskin(runs: &Runs) -> Result<TaskinEvidence, String> {
-    let design = taskin_lqr().map_err(design_err)?;
+fn taskin(runs: &Runs) -> Result<TaskinEvidence, ReproduceError> {
+    let design = taskin_lqr().map_err(ReproduceError::Design)?;
     let k32 = design.k.map(|row| row.map(|v| v as f32));
     let config = LqrPidConfig {
         k: k32,
@@ -156,7 +153,8 @@ fn taskin(runs: &Runs) -> Result<TaskinEvidence, String> {
         let mut sim = SimConfig::for_scenario(&scenario);
         // Table 4's window is the first 20 s.
         sim.duration = 20.0;
-        let mut controller = LqrPid::new(sim.dt as f32, config).map_err(|e| format!("{e:?}"))?;
+        let mut controller =
+            LqrPid::new(sim.dt as f32, config).map_err(ReproduceError::LqrConfig)?;
         let traj = simulate(&Trms::default(), [0.0; 4], &mut controller, &scenario, &sim)?;
         let m = axis_metrics_of(&traj, &scenario);
         *slot = [m[0].steady_state_error_pct, m[1].steady_state_error_pct];
@@ -168,7 +166,7 @@ fn taskin(runs: &Runs) -> Result<TaskinEvidence, String> {
         chatter: {
             let run = runs
                 .get(ControllerKind::Fuzzy, Case::Case1)
-                .ok_or("the fuzzy case 1 run is missing")?;
+                .ok_or_else(|| ReproduceError::Missing("the fuzzy case 1 run is missing".into()))?;
             [0, 1].map(|axis| chatter(run, axis))
         },
     })
@@ -215,19 +213,19 @@ fn slowest(re: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// The slowest closed-loop pole of the linearised TRMS with (a.14)'s printed gain.
-fn printed_gain_slowest_pole() -> Result<f64, String> {
+fn printed_gain_slowest_pole() -> Result<f64, ReproduceError> {
     let trms = Trms::default();
     let hover = [trms.params.gravity_voltage(0.0), 0.0];
     let lin = linearise(&trms, &[0.0; 4], &hover);
     let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
-    let (a, b) =
-        augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c).map_err(design_err)?;
+    let (a, b) = augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c)
+        .map_err(ReproduceError::Design)?;
     let k = matrix(&TASKIN_A14_K);
-    let poles = eigenvalues(&(&a - &b * &k)).map_err(design_err)?;
+    let poles = eigenvalues(&(&a - &b * &k)).map_err(ReproduceError::Design)?;
     Ok(slowest(poles.iter().map(|p| p.re)))
 }
 
-fn tras(runs: &Runs) -> Result<TrasEvidence, String> {
+fn tras(runs: &Runs) -> Result<TrasEvidence, ReproduceError> {
     let linear = [
         linear_step(TrasPlane::Horizontal)?,
         linear_step(TrasPlane::Vertical)?,
@@ -238,7 +236,9 @@ fn tras(runs: &Runs) -> Result<TrasEvidence, String> {
     let dilqr = |case| {
         runs.get(ControllerKind::Dilqr, case)
             .map(|r| &r.trajectory)
-            .ok_or_else(|| format!("the DILQRC {} run is missing", case.id()))
+            .ok_or_else(|| {
+                ReproduceError::Missing(format!("the DILQRC {} run is missing", case.id()))
+            })
     };
     let step = dilqr(Case::Step)?;
     let square = dilqr(Case::Square)?;
@@ -270,7 +270,7 @@ fn tras(runs: &Runs) -> Result<TrasEvidence, String> {
 
 /// The DILQRC plane's design (as the runs use it) on its own design model: `ẋ = A x + B u`,
 /// `u = −K x + K_e x_a`, `ẋ_a = r − x₁`, unit step, RK4 at 1 ms for 50 s.
-fn linear_step(plane: TrasPlane) -> Result<LinearStep, String> {
+fn linear_step(plane: TrasPlane) -> Result<LinearStep, ReproduceError> {
     linear_step_on(plane, plane.printed())
 }
 
@@ -279,9 +279,9 @@ fn linear_step(plane: TrasPlane) -> Result<LinearStep, String> {
 pub fn linear_step_on(
     plane: TrasPlane,
     (a, b): ([[f64; 3]; 3], [f64; 3]),
-) -> Result<LinearStep, String> {
-    let d: DilqrPlaneDesign =
-        dilqr_printed(plane, scenario::PlantKind::Tras.default_dt()).map_err(design_err)?;
+) -> Result<LinearStep, ReproduceError> {
+    let d: DilqrPlaneDesign = dilqr_printed(plane, scenario::PlantKind::Tras.default_dt())
+        .map_err(ReproduceError::Design)?;
     let f = |z: &[f64; 4]| -> [f64; 4] {
         let u = -(d.k[0] * z[0] + d.k[1] * z[1] + d.k[2] * z[2]) + d.k_e * z[3];
         let row = |i: usize| a[i][0] * z[0] + a[i][1] * z[1] + a[i][2] * z[2] + b[i] * u;
@@ -310,7 +310,11 @@ pub fn linear_step_on(
         command: &u,
     };
     let m = axis_metrics(&series, &Window::new(0.0, f64::INFINITY));
-    let missing = || format!("the linear {plane:?} DILQRC step does not settle in 50 s");
+    let missing = || {
+        ReproduceError::Missing(format!(
+            "the linear {plane:?} DILQRC step does not settle in 50 s"
+        ))
+    };
     Ok(LinearStep {
         rise_time: m.rise_time.ok_or_else(missing)?,
         settling_time: m.settling_time_5.ok_or_else(missing)?,
@@ -354,8 +358,8 @@ pub fn time_at_limits(traj: &Trajectory, axis: usize, from: f64) -> f64 {
 
 /// The DILQRC on the square waves for [`LONG_SQUARE`] s: when do our cumulative IAE and IAC
 /// enter and leave the ±5 % band around Table 5's values?
-fn square_reach() -> Result<[[Band; 2]; 2], String> {
-    let table5_dilqrc = |axis: usize| -> Result<[f64; 2], String> {
+fn square_reach() -> Result<[[Band; 2]; 2], ReproduceError> {
+    let table5_dilqrc = |axis: usize| -> Result<[f64; 2], ReproduceError> {
         let value = |q: Quantity| {
             paper::cells(Table::Tras5)
                 .into_iter()
@@ -363,7 +367,9 @@ fn square_reach() -> Result<[[Band; 2]; 2], String> {
                     c.controller == ControllerKind::Dilqr && c.axis == axis && c.quantity == q
                 })
                 .and_then(|c| c.cell.printed.value())
-                .ok_or_else(|| format!("Table 5 has no DILQRC {q:?} for plane {axis}"))
+                .ok_or_else(|| {
+                    ReproduceError::Missing(format!("Table 5 has no DILQRC {q:?} for plane {axis}"))
+                })
         };
         Ok([value(Quantity::Iae)?, value(Quantity::Iac)?])
     };

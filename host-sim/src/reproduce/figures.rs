@@ -127,21 +127,34 @@ pub fn taskin_disturbance_samples(runs: &Runs) -> Vec<f64> {
         .unwrap_or_default()
 }
 
+/// Why a figure could not be drawn: the file and the plotting library's reason.
+#[derive(Debug, thiserror::Error)]
+#[error("drawing {shown}: {source}")]
+pub struct DrawError {
+    /// The file being drawn.
+    shown: String,
+    /// The plotting library's reason.
+    source: DrawingAreaErrorKind<std::io::Error>,
+}
+
 /// Draw every figure into `dir` (in parallel); the paths written.
-pub fn write_all(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_all(figures: &[Figure], dir: &Path) -> Result<Vec<PathBuf>, DrawError> {
     figures
         .par_iter()
         .map(|f| {
             let path = dir.join(&f.file);
-            draw(f, &path).map_err(|e| format!("drawing {}: {e}", path.display()))?;
+            write_figure(f, &path)?;
             Ok(path)
         })
         .collect()
 }
 
 /// Draw one figure to `path` (any directory; the figure's `file` is not used).
-pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), String> {
-    draw(figure, path).map_err(|e| format!("drawing {}: {e}", path.display()))
+pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), DrawError> {
+    draw(figure, path).map_err(|source| DrawError {
+        shown: path.display().to_string(),
+        source,
+    })
 }
 
 /// Taskin Fig. 6–8 and 10: pitch (a) and yaw (b) of both controllers against the reference.
@@ -423,20 +436,21 @@ fn legend_label(label: &str) -> String {
     s
 }
 
-fn draw(figure: &Figure, path: &Path) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+/// What drawing on the SVG backend can fail with.
+type DrawFailure = DrawingAreaErrorKind<std::io::Error>;
+
+fn draw(figure: &Figure, path: &Path) -> Result<(), DrawFailure> {
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let root = root.titled(&figure.title, (FONT, 20)).map_err(err)?;
+    root.fill(&WHITE)?;
+    let root = root.titled(&figure.title, (FONT, 20))?;
     let areas = root.split_evenly((figure.panels.len().max(1), 1));
     for (area, panel) in areas.iter().zip(&figure.panels) {
         draw_panel(area, panel)?;
     }
-    root.present().map_err(err)
+    root.present()
 }
 
-fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<_>| e.to_string();
+fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<(), DrawFailure> {
     let t_start = panel
         .series
         .iter()
@@ -467,8 +481,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
         .margin(12)
         .x_label_area_size(42)
         .y_label_area_size(72)
-        .build_cartesian_2d(t_start..t_end, y0..y1)
-        .map_err(err)?;
+        .build_cartesian_2d(t_start..t_end, y0..y1)?;
     chart
         .configure_mesh()
         .x_desc("time t (s)")
@@ -477,8 +490,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
         .label_style((FONT, 13))
         .y_label_formatter(&tick)
         .light_line_style(RGBColor(235, 235, 235))
-        .draw()
-        .map_err(err)?;
+        .draw()?;
     for s in &panel.series {
         let style = ShapeStyle {
             color: s.color.to_rgba(),
@@ -489,8 +501,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
         let label = legend_label(&s.label);
         if s.dashed {
             chart
-                .draw_series(DashedLineSeries::new(points, DASH.0, DASH.1, style))
-                .map_err(err)?
+                .draw_series(DashedLineSeries::new(points, DASH.0, DASH.1, style))?
                 .label(label)
                 .legend(move |(x, y)| {
                     // The same dashes as the line: 6 on, 4 off, over 24 px.
@@ -501,8 +512,7 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
                 });
         } else {
             chart
-                .draw_series(LineSeries::new(points, style))
-                .map_err(err)?
+                .draw_series(LineSeries::new(points, style))?
                 .label(label)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
         }
@@ -514,7 +524,6 @@ fn draw_panel(area: &DrawingArea<SVGBackend, Shift>, panel: &Panel) -> Result<()
         .border_style(BLACK)
         .label_font((FONT, 14))
         .draw()
-        .map_err(err)
 }
 
 #[cfg(test)]

@@ -14,6 +14,7 @@
 //! [`reproduce`] computes everything, [`Reproduction::write`] writes it.
 
 pub mod disturbance;
+pub mod error;
 pub mod evidence;
 pub mod figures;
 pub mod paper;
@@ -27,6 +28,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use disturbance::DisturbanceComparison;
+pub use error::ReproduceError;
 use evidence::Evidence;
 use paper::Paper;
 use reasons::{Facts, Quoted, explain};
@@ -62,7 +64,7 @@ pub struct Counts {
 }
 
 /// Run everything `papers` need and compare with the papers' tables.
-pub fn reproduce(papers: &[Paper]) -> Result<Reproduction, String> {
+pub fn reproduce(papers: &[Paper]) -> Result<Reproduction, ReproduceError> {
     let runs = Runs::execute(&Runs::keys(papers))?;
     let mut rows = tables::all_rows(papers, &runs);
     let evidence = Evidence::compute(papers, &runs)?;
@@ -153,13 +155,14 @@ impl Reproduction {
 
     /// Write the tables (Markdown + CSV), the figures (SVG) and `README.md` into `dir`
     /// (created if needed); the paths written, README last.
-    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, String> {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-        let put = |name: &str, text: &str| -> Result<PathBuf, String> {
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ReproduceError> {
+        std::fs::create_dir_all(dir).map_err(|source| ReproduceError::Create {
+            shown: dir.display().to_string(),
+            source,
+        })?;
+        let put = |name: &str, text: &str| -> Result<PathBuf, ReproduceError> {
             let path = dir.join(name);
-            std::fs::write(&path, text)
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            std::fs::write(&path, text).map_err(|e| ReproduceError::write(&path, e))?;
             Ok(path)
         };
         let mut written = Vec::new();

@@ -4,6 +4,7 @@
 
 use rayon::prelude::*;
 
+use super::error::ReproduceError;
 use super::paper::{Case, Paper};
 use crate::controllers::ControllerKind;
 use crate::report::RunReport;
@@ -50,17 +51,21 @@ impl Runs {
     }
 
     /// Run every key (in parallel; each run is deterministic).
-    pub fn execute(keys: &[RunKey]) -> Result<Self, String> {
+    pub fn execute(keys: &[RunKey]) -> Result<Self, ReproduceError> {
         let results = keys
             .par_iter()
             .map(|&key| {
                 let options = RunOptions::new(key.case.paper().plant())
                     .with(key.controller.name(), key.case.scenario());
-                let (report, trajectory) = run(&options)
-                    .map_err(|e| format!("{} on {}: {e}", key.controller.name(), key.case.id()))?;
+                let (report, trajectory) =
+                    run(&options).map_err(|source| ReproduceError::RunOf {
+                        controller: key.controller,
+                        case: key.case,
+                        source,
+                    })?;
                 Ok((key, RunResult { report, trajectory }))
             })
-            .collect::<Result<Vec<_>, String>>()?;
+            .collect::<Result<Vec<_>, ReproduceError>>()?;
         Ok(Self { results })
     }
 

@@ -382,14 +382,59 @@ pub fn all() -> Vec<Scenario> {
 }
 
 /// Look a built-in scenario ([`all`]) up by name.
-pub fn find(name: &str) -> Result<Scenario, String> {
-    all().into_iter().find(|s| s.name == name).ok_or_else(|| {
-        let names: Vec<_> = all().iter().map(|s| s.name).collect();
-        format!(
-            "unknown scenario '{name}' (expected one of {})",
-            names.join(", ")
-        )
-    })
+pub fn find(name: &str) -> Result<Scenario, ScenarioError> {
+    all()
+        .into_iter()
+        .find(|s| s.name == name)
+        .ok_or_else(|| ScenarioError::Unknown {
+            name: name.to_string(),
+            names: all().iter().map(|s| s.name).collect::<Vec<_>>().join(", "),
+        })
+}
+
+/// Why a scenario was not found or cannot run: one line naming it and the signal.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScenarioError {
+    /// No built-in scenario has this name.
+    #[error("unknown scenario '{name}' (expected one of {names})")]
+    Unknown {
+        /// The name asked for.
+        name: String,
+        /// The built-in names, comma-separated.
+        names: String,
+    },
+    /// A signal the run cannot sample ([`Signal::check_sampling`]).
+    #[error("scenario '{scenario}': {section}.{axis}{source}")]
+    Sampling {
+        /// The scenario's name.
+        scenario: String,
+        /// `reference`, `input_disturbance`, `output_disturbance` or `command`.
+        section: &'static str,
+        /// The axis name.
+        axis: &'static str,
+        /// What the signal asks for.
+        source: crate::signal::SamplingError,
+    },
+    /// A reference beyond the rig's plausible reference range.
+    #[error(
+        "scenario '{scenario}': reference.{axis} reaches {} rad, outside the rig's \
+         [plausibility] reference_angle[{index}] = [{lo}, {hi}] rad",
+        twinrotor_rig::readable(*value)
+    )]
+    ReferenceOutside {
+        /// The scenario's name.
+        scenario: String,
+        /// The axis name.
+        axis: &'static str,
+        /// The axis index.
+        index: usize,
+        /// The value reached, rad.
+        value: f64,
+        /// The lower end of the range, rad.
+        lo: f64,
+        /// The upper end of the range, rad.
+        hi: f64,
+    },
 }
 
 /// Checks of a scenario against the control period and the rig it runs on.
@@ -400,7 +445,11 @@ impl Scenario {
     /// a sine, square or chirp frequency beyond the Nyquist frequency `1/(2·dt)` of the control
     /// period, or a PRBS bit shorter than the period (the run samples every signal once per
     /// period, so neither exists in it).
-    pub fn check_against(&self, dt: f64, reference_angle: &[[f64; 2]; 2]) -> Result<(), String> {
+    pub fn check_against(
+        &self,
+        dt: f64,
+        reference_angle: &[[f64; 2]; 2],
+    ) -> Result<(), ScenarioError> {
         let axes = self.plant.axes();
         let sections = [
             ("reference", Some(&self.reference)),
@@ -412,19 +461,25 @@ impl Scenario {
             for (signal, axis) in signals.into_iter().flatten().zip(axes) {
                 signal
                     .check_sampling(dt)
-                    .map_err(|e| format!("scenario '{}': {section}.{axis}{e}", self.name))?;
+                    .map_err(|source| ScenarioError::Sampling {
+                        scenario: self.name.to_string(),
+                        section,
+                        axis,
+                        source,
+                    })?;
             }
         }
-        for (i, (signal, [lo, hi])) in self.reference.iter().zip(reference_angle).enumerate() {
+        for (index, (signal, &[lo, hi])) in self.reference.iter().zip(reference_angle).enumerate() {
             let (low, high) = signal.bounds(0.0, self.duration);
-            if let Some(v) = [low, high].into_iter().find(|v| !(lo..=hi).contains(&v)) {
-                return Err(format!(
-                    "scenario '{}': reference.{} reaches {} rad, outside the rig's \
-                     [plausibility] reference_angle[{i}] = [{lo}, {hi}] rad",
-                    self.name,
-                    axes[i],
-                    twinrotor_rig::readable(v)
-                ));
+            if let Some(value) = [low, high].into_iter().find(|v| !(lo..=hi).contains(v)) {
+                return Err(ScenarioError::ReferenceOutside {
+                    scenario: self.name.to_string(),
+                    axis: axes[index],
+                    index,
+                    value,
+                    lo,
+                    hi,
+                });
             }
         }
         Ok(())
