@@ -739,7 +739,7 @@ mod tests {
             ("thrust:1:0:1e9", "gain must be between 0 and 2"),
             ("bias:1:0:nan", "bias must be finite"),
         ] {
-            let err = bad.parse::<Fault>().unwrap_err();
+            let err = bad.parse::<Fault>().unwrap_err().to_string();
             assert!(err.contains(why), "{bad}: {err}");
         }
     }

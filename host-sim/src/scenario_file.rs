@@ -578,7 +578,9 @@ mod tests {
     fn mistakes_are_one_line_naming_the_key() {
         let base = "plant = \"trms\"\nduration = 10.0\n";
         let err = |extra: &str| {
-            let e = parse(&format!("{base}{extra}"), "x", Path::new(".")).unwrap_err();
+            let e = parse(&format!("{base}{extra}"), "x", Path::new("."))
+                .unwrap_err()
+                .to_string();
             assert!(!e.contains('\n'), "{e}");
             e
         };
@@ -605,11 +607,17 @@ mod tests {
             err("[reference]\npitch = [{ at = 0.0, profile = \"missing.csv\" }]\n")
                 .contains("reference.pitch[0].profile")
         );
-        let e = parse("plant = \"trms\"\n", "x", Path::new(".")).unwrap_err();
+        let e = parse("plant = \"trms\"\n", "x", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("duration"), "{e}");
-        let e = parse("plant = \"heli\"\nduration = 1.0\n", "x", Path::new(".")).unwrap_err();
+        let e = parse("plant = \"heli\"\nduration = 1.0\n", "x", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("plant: unknown plant 'heli'"), "{e}");
-        let e = parse(&base.replace("10.0", "nan"), "x", Path::new(".")).unwrap_err();
+        let e = parse(&base.replace("10.0", "nan"), "x", Path::new("."))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("duration"), "{e}");
     }
 }

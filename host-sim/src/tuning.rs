@@ -1300,7 +1300,7 @@ mod tests {
             20.0,
             "st+ov".parse().unwrap(),
         );
-        assert!(problem.unwrap_err().contains("step"));
+        assert!(problem.unwrap_err().to_string().contains("step"));
     }
 
     #[test]

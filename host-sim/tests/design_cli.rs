@@ -381,7 +381,10 @@ fn export_of_table2_is_the_paper_rig_line_for_line() {
     let rig = Rig::read(&out).unwrap();
     assert_eq!(rig, Rig::paper(PlantKind::Tras));
     // The simulator's DILQRC from the exported rig is the paper's, bit for bit.
-    assert_eq!(dilqr_config(&rig, 0.01), dilqr_paper_config(0.01));
+    assert_eq!(
+        dilqr_config(&rig, 0.01).unwrap(),
+        dilqr_paper_config(0.01).unwrap()
+    );
     let _ = std::fs::remove_file(file);
     let _ = std::fs::remove_file(out);
 }

@@ -129,7 +129,9 @@ fn a_bad_output_directory_is_an_error_not_a_panic() {
         out: file.join("sub"),
         json: false,
     };
-    let err = execute(&args).expect_err("cannot write under a file");
+    let err = execute(&args)
+        .expect_err("cannot write under a file")
+        .to_string();
     assert!(err.contains("cannot create"), "{err}");
     std::fs::remove_file(&file).ok();
 }

@@ -43,3 +43,19 @@ impl RigError {
         self.to_string()
     }
 }
+
+/// Two errors are equal when they say the same: the message is what a rig error is (the
+/// operating system's error inside a read error has no equality of its own).
+impl PartialEq for RigError {
+    fn eq(&self, other: &Self) -> bool {
+        self.message() == other.message()
+    }
+}
+
+impl Eq for RigError {}
+
+impl From<RigError> for String {
+    fn from(e: RigError) -> Self {
+        e.message()
+    }
+}

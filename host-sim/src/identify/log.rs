@@ -226,7 +226,7 @@ mod tests {
 
     #[test]
     fn rejects_nonsense_with_one_line() {
-        let bad = |text: &str, plant| ExperimentLog::parse(text, plant).unwrap_err();
+        let bad = |text: &str, plant| ExperimentLog::parse(text, plant).unwrap_err().to_string();
         assert!(bad(&log(30), PlantKind::Tras).contains("no column u_horizontal_normalised"));
         assert!(bad(&log(5), PlantKind::Trms).contains("at least 20"));
         let nan = log(30).replace("0.7,0", "NaN,0");
