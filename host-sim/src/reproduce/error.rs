@@ -1,11 +1,11 @@
 //! Why a reproduction failed: one error type for every step (runs, evidence, figures, files).
+//! It imports nothing of `reproduce`, so that every file of it can use it.
 
 use std::path::Path;
 
 use twinrotor_design::DesignError;
 
 use crate::controllers::{ControllerError, ControllerKind};
-use crate::reproduce::paper::Case;
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
 use crate::sim::SimError;
@@ -35,18 +35,18 @@ pub enum ReproduceError {
     #[error(transparent)]
     Run(#[from] RunError),
     /// A run of the tables failed (the controller and the case in front).
-    #[error("{} on {}: {source}", .controller.name(), .case.id())]
+    #[error("{} on {case}: {source}", .controller.name())]
     RunOf {
         /// The controller.
         controller: ControllerKind,
-        /// The case.
-        case: Case,
+        /// The case's id.
+        case: &'static str,
         /// Why.
-        source: RunError,
+        source: Box<RunError>,
     },
     /// A figure could not be drawn.
     #[error(transparent)]
-    Draw(#[from] crate::reproduce::figures::DrawError),
+    Draw(#[from] DrawError),
     /// The output directory could not be created.
     #[error("cannot create {shown}: {source}")]
     Create {
@@ -63,6 +63,19 @@ pub enum ReproduceError {
         /// The operating system's reason.
         source: std::io::Error,
     },
+}
+
+/// What drawing on the SVG backend can fail with.
+pub type DrawFailure = plotters::drawing::DrawingAreaErrorKind<std::io::Error>;
+
+/// Why a figure could not be drawn: the file and the plotting library's reason.
+#[derive(Debug, thiserror::Error)]
+#[error("drawing {shown}: {source}")]
+pub struct DrawError {
+    /// The file being drawn.
+    pub shown: String,
+    /// The plotting library's reason.
+    pub source: DrawFailure,
 }
 
 impl ReproduceError {

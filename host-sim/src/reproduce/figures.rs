@@ -15,6 +15,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use rayon::prelude::*;
 
+pub use super::error::DrawError;
 use super::evidence::{CHATTER_AT, CHATTER_WINDOW};
 use super::paper::{Case, Paper, controller_label};
 use super::runs::Runs;
@@ -125,16 +126,6 @@ pub fn taskin_disturbance_samples(runs: &Runs) -> Vec<f64> {
     runs.get(ControllerKind::Fuzzy, Case::Case1Disturbance)
         .map(|r| r.trajectory.t.iter().map(|&t| d.value(t)).collect())
         .unwrap_or_default()
-}
-
-/// Why a figure could not be drawn: the file and the plotting library's reason.
-#[derive(Debug, thiserror::Error)]
-#[error("drawing {shown}: {source}")]
-pub struct DrawError {
-    /// The file being drawn.
-    shown: String,
-    /// The plotting library's reason.
-    source: DrawingAreaErrorKind<std::io::Error>,
 }
 
 /// Draw every figure into `dir` (in parallel); the paths written.
@@ -436,8 +427,7 @@ fn legend_label(label: &str) -> String {
     s
 }
 
-/// What drawing on the SVG backend can fail with.
-type DrawFailure = DrawingAreaErrorKind<std::io::Error>;
+use super::error::DrawFailure;
 
 fn draw(figure: &Figure, path: &Path) -> Result<(), DrawFailure> {
     let root = SVGBackend::new(path, SIZE).into_drawing_area();

@@ -60,8 +60,8 @@ impl Runs {
                 let (report, trajectory) =
                     run(&options).map_err(|source| ReproduceError::RunOf {
                         controller: key.controller,
-                        case: key.case,
-                        source,
+                        case: key.case.id(),
+                        source: Box::new(source),
                     })?;
                 Ok((key, RunResult { report, trajectory }))
             })
