@@ -20,6 +20,17 @@ use crate::scalar::Scalar;
 /// Closed output interval `[lo, hi]`, in the controller's output units (V or normalised).
 ///
 /// Always valid: `lo <= hi`, neither is NaN (either may be infinite).
+///
+/// ```
+/// use twinrotor_core::antiwindup::Limits;
+///
+/// let volts = Limits::symmetric(-12.0); // the sign of `max` does not matter
+/// assert_eq!((volts.lo(), volts.hi()), (-12.0, 12.0));
+/// assert_eq!(volts.apply(30.0), 12.0);
+/// assert_eq!(volts.apply(f32::NAN), 0.0); // a NaN never reaches a motor
+/// assert!(volts.confine(f32::NAN).is_nan()); // ... but an integrator's NaN stays visible
+/// assert_eq!(Limits::new(1.0, -1.0), None);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Limits {
@@ -126,6 +137,19 @@ pub(crate) fn zero_within(limits: &[Limits; 2]) -> crate::Command {
 }
 
 /// How an integrator reacts to output saturation.
+///
+/// ```
+/// use twinrotor_core::antiwindup::AntiWindup;
+///
+/// // Tracking time T_t = 0.1 s: back-calculation gain 1/T_t = 10 per second.
+/// let aw = AntiWindup::tracking_time(0.1);
+/// assert_eq!(aw, AntiWindup::BackCalculation { gain: 10.0 });
+/// // 0.5 output units beyond the limit, no error: the integrator is pulled back at 10 · 0.5 /s.
+/// assert_eq!(aw.rate(0.0, 0.5, 1.0), -5.0);
+/// // Clamping holds an integrand that would push further into saturation, not one leaving it.
+/// assert_eq!(AntiWindup::Clamping.rate(1.0, 0.5, 1.0), 0.0);
+/// assert_eq!(AntiWindup::Clamping.rate(-1.0, 0.5, 1.0), -1.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum AntiWindup {
@@ -242,6 +266,19 @@ pub fn conditional_integration<S: Scalar>(integrand: S, excess: S, effect: S) ->
 }
 
 /// Why a controller configuration was rejected at construction.
+///
+/// ```
+/// use twinrotor_core::antiwindup::{AntiWindup, ConfigError};
+/// use twinrotor_core::lqr::LqrPid;
+///
+/// // dt·gain·|effect| = 0.01 s · 300 /s · 1 = 3 ≥ 2: the discrete integrator would diverge.
+/// let fast = AntiWindup::BackCalculation { gain: 300.0 };
+/// assert_eq!(fast.check(0.01, 1.0), Err(ConfigError::TrackingUnstable));
+/// assert_eq!(fast.check(0.001, 1.0), Ok(()));
+/// // A control period must be finite and positive.
+/// let err = LqrPid::new(0.0, twinrotor_rig::papers::taskin_lqr()).unwrap_err();
+/// assert_eq!(err, ConfigError::Period);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum ConfigError {

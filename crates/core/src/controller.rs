@@ -236,6 +236,25 @@ impl InputGuard {
 ///
 /// Implementations are constructed with their control period and must make `step()`
 /// allocation-free, panic-free and of constant cost.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+/// use twinrotor_core::{Controller, Measurement, Reference, lqr::LqrPid, pid::CrossCoupledPid};
+/// use twinrotor_rig::papers;
+///
+/// // Every controller holds its last command over a rejected measurement, and says why.
+/// fn holds_over_a_nan(c: &mut impl Controller) -> bool {
+///     let r = Reference { angle: [0.1, 0.0], rate: [0.0; 2] };
+///     let good = c.step(&r, &Measurement::default());
+///     let bad = c.step(&r, &Measurement { angle: [f32::NAN, 0.0], rate: [0.0; 2] });
+///     bad == good && c.rejection().is_some()
+/// }
+/// let (trms, tras) = (papers::taskin().control.period_s as f32, papers::inteco().control.period_s as f32);
+/// assert!(holds_over_a_nan(&mut LqrPid::new(trms, papers::taskin_lqr())?));
+/// assert!(holds_over_a_nan(&mut FuzzyController::new(trms, Taskin, papers::taskin_fuzzy())));
+/// assert!(holds_over_a_nan(&mut CrossCoupledPid::new(tras, papers::inteco_ccpid())?));
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub trait Controller {
     /// One control tick: compute the (saturated) motor command from the reference and the
     /// measurement taken at this tick, and advance the internal state by one period.

@@ -57,6 +57,34 @@ use crate::scalar::{Finer, Q6_26, Q12_20, Scalar};
 use crate::signals::{Command, Measurement, Reference};
 
 /// The gains of one plane's sub-controller (all produced by `twinrotor-design`).
+///
+/// ```
+/// use twinrotor_core::antiwindup::{AntiWindup, Limits};
+/// use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
+/// use twinrotor_core::{Controller, Measurement, Plausibility, Reference};
+///
+/// // A toy triple integrator at dt = 10 ms (`twinrotor-design` exports the real planes).
+/// let plane = PlaneGains {
+///     a_d: [[1.0, 0.01, 0.0], [0.0, 1.0, 0.01], [0.0, 0.0, 1.0]],
+///     b_d: [0.0, 0.0, 0.01],
+///     l: [0.5, 5.0, 10.0],
+///     k: [2.0, 1.5, 0.5],
+///     k_e: 1.0,
+/// };
+/// # let config = DilqrConfig {
+/// #     planes: [plane; 2],
+/// #     limits: [Limits::UNIT; 2],
+/// #     anti_windup: AntiWindup::None,
+/// #     integral_limits: [Limits::NONE; 2],
+/// #     plausibility: Plausibility::FINITE,
+/// # };
+/// let mut dilqr = Dilqr::new(0.01, config)?;
+/// // From x̂ = 0 and ū = 0, a first reading y = 0.1 rad moves the prediction by L·(y − C x̂).
+/// let y = Measurement { angle: [0.1, 0.0], rate: [0.0; 2] };
+/// dilqr.step(&Reference::default(), &y);
+/// assert_eq!(dilqr.estimates()[0], plane.l.map(|l| l * 0.1));
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlaneGains {
     /// ZOH state matrix `A_d = e^{A dt}` of the plane at the control period.
@@ -84,6 +112,31 @@ impl PlaneGains {
 }
 
 /// Configuration of [`Dilqr`].
+///
+/// ```
+/// use twinrotor_core::antiwindup::{AntiWindup, ConfigError, Limits};
+/// use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
+/// use twinrotor_core::Plausibility;
+///
+/// # let plane = PlaneGains {
+/// #     a_d: [[1.0, 0.01, 0.0], [0.0, 1.0, 0.01], [0.0, 0.0, 1.0]],
+/// #     b_d: [0.0, 0.0, 0.01],
+/// #     l: [0.5, 5.0, 10.0],
+/// #     k: [2.0, 1.5, 0.5],
+/// #     k_e: 1.0,
+/// # };
+/// let config = DilqrConfig {
+///     planes: [plane; 2],
+///     limits: [Limits::UNIT; 2],
+///     anti_windup: AntiWindup::BackCalculation { gain: 1.0 }, // k_t = 1 (Eq. 30–31)
+///     integral_limits: [Limits::symmetric(10.0); 2],
+///     plausibility: Plausibility::FINITE,
+/// };
+/// assert!(Dilqr::new(0.01, config).is_ok());
+/// // Saturated, x_a contracts by 1 − dt·k_t·K_e per period: K_e = 250 at 10 ms makes it −1.5.
+/// let stiff = DilqrConfig { planes: [plane, PlaneGains { k_e: 250.0, ..plane }], ..config };
+/// assert_eq!(Dilqr::new(0.01, stiff).unwrap_err(), ConfigError::TrackingUnstable);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DilqrConfig {
     /// Sub-controller gains: `[horizontal, vertical]`.
@@ -217,6 +270,37 @@ where
 
 /// The DILQRC in fixed point ([`Q12_20`], the estimates in [`Q6_26`], `docs/fixed-point.md`),
 /// for cores without an FPU.
+///
+/// ```
+/// use twinrotor_core::antiwindup::{AntiWindup, Limits};
+/// use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
+/// use twinrotor_core::{Controller, Measurement, Plausibility, Reference};
+///
+/// # let plane = PlaneGains {
+/// #     a_d: [[1.0, 0.01, 0.0], [0.0, 1.0, 0.01], [0.0, 0.0, 1.0]],
+/// #     b_d: [0.0, 0.0, 0.01],
+/// #     l: [0.5, 5.0, 10.0],
+/// #     k: [2.0, 1.5, 0.5],
+/// #     k_e: 1.0,
+/// # };
+/// # let config = DilqrConfig {
+/// #     planes: [plane; 2],
+/// #     limits: [Limits::UNIT; 2],
+/// #     anti_windup: AntiWindup::BackCalculation { gain: 1.0 },
+/// #     integral_limits: [Limits::symmetric(10.0); 2],
+/// #     plausibility: Plausibility::FINITE,
+/// # };
+/// // The toy plane of `PlaneGains` in f32 and in Q12.20 (resolution 2⁻²⁰ ≈ 9.5e-7 per step):
+/// // over one second (100 periods) the commands agree to 1e-4.
+/// let (mut float, mut fixed) = (Dilqr::new(0.01, config)?, Dilqr::new_fixed(0.01, config)?);
+/// let target = Reference { angle: [0.3, -0.2], rate: [0.0; 2] };
+/// let y = Measurement { angle: [0.05, 0.1], rate: [0.0; 2] };
+/// for _ in 0..100 {
+///     let (a, b) = (float.step(&target, &y).u, fixed.step(&target, &y).u);
+///     assert!((a[0] - b[0]).abs() < 1e-4 && (a[1] - b[1]).abs() < 1e-4, "{a:?} {b:?}");
+/// }
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub type DilqrFixed = Dilqr<Q12_20, Q6_26>;
 
 /// The bounds of `x_a` that keep `K_e x_a` within `limits` (none if `K_e = 0`: then `x_a` has no

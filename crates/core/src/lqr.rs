@@ -47,6 +47,20 @@ use crate::scalar::{Q12_20, Scalar};
 use crate::signals::{Command, Measurement, Reference};
 
 /// Configuration of [`LqrPid`].
+///
+/// ```
+/// use twinrotor_core::lqr::LqrPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let config = twinrotor_rig::papers::taskin_lqr();
+/// let mut lqr = LqrPid::new(twinrotor_rig::papers::taskin().control.period_s as f32, config)?;
+/// // A yaw target 0.1 rad ahead: the ψ column of K (a.10) on both motors, plus the feed-forward
+/// // u_ff = ff_gain·cos θ_d (a.12) with θ_d = 0 on the pitch motor (V).
+/// let u = lqr.step(&Reference { angle: [0.0, 0.1], rate: [0.0; 2] }, &Measurement::default()).u;
+/// assert!((u[0] - (config.ff_gain + config.k[0][1] * 0.1)).abs() < 1e-4);
+/// assert!((u[1] - config.k[1][1] * 0.1).abs() < 1e-5);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LqrPidConfig {
     /// LQR gain `K` (a.10): columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`.
@@ -103,6 +117,23 @@ pub struct LqrPid<S: Scalar = f32> {
 }
 
 /// The FF+LQR+PID in fixed point ([`Q12_20`], `docs/fixed-point.md`), for cores without an FPU.
+///
+/// ```
+/// use twinrotor_core::lqr::LqrPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_lqr());
+/// let dt = rig.control.period_s as f32;
+/// let (mut float, mut fixed) = (LqrPid::new(dt, config)?, LqrPid::new_fixed(dt, config)?);
+/// let target = Reference { angle: [0.2, -0.3], rate: [0.0; 2] };
+/// let y = Measurement { angle: [0.1, -0.25], rate: [0.5, -0.2] };
+/// // Q12.20 (resolution 9.5e-7 V) against f32, over a second of steps.
+/// for _ in 0..(1.0 / dt) as usize {
+///     let (a, b) = (float.step(&target, &y).u, fixed.step(&target, &y).u);
+///     assert!((a[0] - b[0]).abs() < 1e-3 && (a[1] - b[1]).abs() < 1e-3, "{a:?} {b:?}");
+/// }
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub type LqrPidFixed = LqrPid<Q12_20>;
 
 /// [`LqrPidConfig`] without the input check, in the controller's number type.

@@ -54,6 +54,28 @@ use crate::scalar::{Q8_24, Scalar};
 use crate::signals::{Command, Measurement, Reference};
 
 /// Gains of one PID path.
+///
+/// ```
+/// use twinrotor_core::antiwindup::ConfigError;
+/// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let dt = twinrotor_rig::papers::inteco().control.period_s as f32;
+/// let p_only = PidGains { kp: 0.5, ..PidGains::ZERO };
+/// let config = CrossCoupledPidConfig {
+///     own: [p_only; 2],
+///     cross: [PidGains::ZERO; 2],
+///     ..twinrotor_rig::papers::inteco_ccpid()
+/// };
+/// let mut pid = CrossCoupledPid::new(dt, config)?;
+/// let target = Reference { angle: [0.2, -0.1], rate: [0.0; 2] };
+/// let u = pid.step(&target, &Measurement::default()).u;
+/// assert!((u[0] - 0.1).abs() < 1e-7 && (u[1] + 0.05).abs() < 1e-7); // kp·e per axis
+/// // A negative derivative filter time constant is rejected.
+/// let bad = CrossCoupledPidConfig { own: [PidGains { tf: -0.01, ..p_only }, p_only], ..config };
+/// assert_eq!(CrossCoupledPid::new(dt, bad).unwrap_err(), ConfigError::NonFinite);
+/// # Ok::<(), ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PidGains {
     /// Proportional gain (output units per rad).
@@ -77,6 +99,28 @@ impl PidGains {
 }
 
 /// Configuration of [`CrossCoupledPid`].
+///
+/// ```
+/// use twinrotor_core::antiwindup::Limits;
+/// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let dt = twinrotor_rig::papers::inteco().control.period_s as f32;
+/// let config = CrossCoupledPidConfig {
+///     own: [PidGains { ki: 10.0, ..PidGains::ZERO }; 2],
+///     cross: [PidGains::ZERO; 2],
+///     integral_limits: [Limits::symmetric(0.05); 2],
+///     ..twinrotor_rig::papers::inteco_ccpid()
+/// };
+/// let mut pid = CrossCoupledPid::new(dt, config)?;
+/// let target = Reference { angle: [0.2, 0.0], rate: [0.0; 2] };
+/// // ki·e = 2 per second would reach 2 in 1 s; the integral term stops at its bound.
+/// for _ in 0..(1.0 / dt) as usize {
+///     pid.step(&target, &Measurement::default());
+/// }
+/// assert!((pid.step(&target, &Measurement::default()).u[0] - 0.05).abs() < 1e-7);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrossCoupledPidConfig {
     /// `own[i]`: from the error and angle of axis `i` to output `i`.
@@ -198,6 +242,23 @@ pub struct CrossCoupledPid<S: Scalar = f32> {
 }
 
 /// The CCPIDC in fixed point ([`Q8_24`], `docs/fixed-point.md`), for cores without an FPU.
+///
+/// ```
+/// use twinrotor_core::pid::CrossCoupledPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let (rig, config) = (twinrotor_rig::papers::inteco(), twinrotor_rig::papers::inteco_ccpid());
+/// let dt = rig.control.period_s as f32;
+/// let (mut float, mut fixed) = (CrossCoupledPid::new(dt, config)?, CrossCoupledPid::new_fixed(dt, config)?);
+/// let target = Reference { angle: [0.05, -0.05], rate: [0.0; 2] };
+/// let y = Measurement { angle: [0.01, 0.02], rate: [0.0; 2] };
+/// // Q8.24 (resolution 6e-8) against f32, over a second of steps.
+/// for _ in 0..(1.0 / dt) as usize {
+///     let (a, b) = (float.step(&target, &y).u, fixed.step(&target, &y).u);
+///     assert!((a[0] - b[0]).abs() < 1e-5 && (a[1] - b[1]).abs() < 1e-5, "{a:?} {b:?}");
+/// }
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub type CrossCoupledPidFixed = CrossCoupledPid<Q8_24>;
 
 impl CrossCoupledPid {

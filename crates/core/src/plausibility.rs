@@ -37,6 +37,18 @@
 use crate::signals::{Measurement, Reference};
 
 /// Which input of a control step a value belongs to.
+///
+/// ```
+/// use twinrotor_core::{Measurement, Quantity, Reference};
+///
+/// // Both the measured yaw and the reference pitch are bad: the measurement is named, because
+/// // it is checked first (the order of `Quantity::ALL`).
+/// let rig = twinrotor_rig::papers::taskin().plausibility();
+/// let r = Reference { angle: [f32::NAN, 0.0], rate: [0.0; 2] };
+/// let m = Measurement { angle: [0.0, f32::INFINITY], rate: [0.0; 2] };
+/// assert_eq!(rig.check(&r, &m).unwrap_err().quantity, Quantity::Angle);
+/// assert_eq!(Quantity::ALL[2].as_str(), "reference angle");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Quantity {
@@ -71,6 +83,20 @@ impl Quantity {
 }
 
 /// Why a value was rejected.
+///
+/// ```
+/// use twinrotor_core::{Implausible, Measurement, Reference};
+///
+/// let rig = twinrotor_rig::papers::inteco().plausibility();
+/// let kind = |horizontal| {
+///     let m = Measurement { angle: [horizontal, 0.0], rate: [0.0; 2] };
+///     rig.check(&Reference::default(), &m).unwrap_err().kind
+/// };
+/// assert_eq!(kind(f32::NAN), Implausible::NonFinite);
+/// assert_eq!(kind(f32::NEG_INFINITY), Implausible::NonFinite);
+/// assert_eq!(kind(1e30), Implausible::OutOfRange);
+/// assert_eq!(Implausible::Unconfirmed.as_str(), "unconfirmed");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Implausible {
@@ -100,6 +126,16 @@ impl Implausible {
 }
 
 /// The first implausible input of a step: which one, on which axis, its value and why.
+///
+/// ```
+/// use twinrotor_core::{Implausible, Measurement, Quantity, Reference, Rejection};
+///
+/// let rig = twinrotor_rig::papers::taskin().plausibility();
+/// let m = Measurement { angle: [0.0; 2], rate: [0.0, -1e6] }; // no yaw turns at 1e6 rad/s
+/// let rejection = rig.check(&Reference::default(), &m).unwrap_err();
+/// let kind = Implausible::OutOfRange;
+/// assert_eq!(rejection, Rejection { quantity: Quantity::Rate, axis: 1, value: -1e6, kind });
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Rejection {
@@ -115,6 +151,17 @@ pub struct Rejection {
 
 /// Which of the four inputs a check looks at: a controller checks only what it uses, so that
 /// a NaN in an input it ignores (e.g. the rates, for the DILQRC) does not stop it.
+///
+/// ```
+/// use twinrotor_core::{Inputs, Measurement, Reference};
+///
+/// // A controller that ignores the rates (the DILQRC) is not stopped by a NaN rate.
+/// let rig = twinrotor_rig::papers::inteco().plausibility();
+/// let m = Measurement { angle: [0.1, 0.2], rate: [f32::NAN, 0.0] };
+/// let r = Reference::default();
+/// assert_eq!(rig.check_inputs(&r, &m, Inputs::ANGLES), Ok(()));
+/// assert!(rig.check_inputs(&r, &m, Inputs::ALL).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Inputs {
@@ -166,6 +213,18 @@ impl Inputs {
 /// A value `v` is plausible if it is finite and `lo ≤ v ≤ hi` for its range (angles) or
 /// `|v| ≤ max` (rates). A NaN bound makes every value of that input implausible (fail safe); an
 /// infinite bound accepts every finite value.
+///
+/// ```
+/// use twinrotor_core::{DEFAULT_HOLD_S, Measurement, Plausibility, Reference};
+///
+/// let p = Plausibility::symmetric([1.0, 3.0], [10.0, 10.0]);
+/// assert_eq!(p.reference_angle, [[-1.0, 1.0], [-3.0, 3.0]]); // the reference's ranges too
+/// assert_eq!(p.hold_s, DEFAULT_HOLD_S);
+/// let on_bound = Measurement { angle: [1.0, -3.0], rate: [-10.0, 10.0] };
+/// assert_eq!(p.check(&Reference::default(), &on_bound), Ok(())); // bounds are inclusive
+/// let far = Measurement { angle: [1e30, 0.0], rate: [0.0; 2] };
+/// assert!(Plausibility::FINITE.check(&Reference::default(), &far).is_ok());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Plausibility {

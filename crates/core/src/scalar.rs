@@ -46,6 +46,19 @@ use fixed::types::extra::{LeEqU32, U20, U24, U26};
 /// Everything a step needs beyond `+ − ×` and the comparisons: the conversion from and to the
 /// `f32` of the [`Controller`](crate::Controller) interface, saturation, the finiteness check
 /// of a new state, the feed-forward cosine and `1/n` (the CCPIDC's increment per period).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar};
+///
+/// // One expression, two number types.
+/// fn gain_times<S: Scalar>(k: f32, x: f32) -> f32 {
+///     (S::from_f32(k) * S::from_f32(x)).to_f32()
+/// }
+/// assert_eq!(gain_times::<f32>(1.5, 0.25), 0.375);
+/// assert_eq!(gain_times::<Q12_20>(1.5, 0.25), 0.375); // exact: multiples of 2⁻²⁰
+/// // Fixed point saturates where f32 would grow: 5000 is beyond Q12.20's ±2048.
+/// assert_eq!(Q12_20::from_f32(5000.0).to_bits(), i32::MAX);
+/// ```
 pub trait Scalar:
     Copy
     + fmt::Debug
@@ -183,14 +196,51 @@ impl Scalar for f32 {
 }
 
 /// A saturating 32-bit fixed-point number with `Frac` fractional bits (see the module docs).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q8_24, Scalar};
+///
+/// let half = Q8_24::from_f32(0.5);
+/// assert_eq!((Q8_24::FRAC_BITS, half.to_bits()), (24, 1 << 23)); // value = bits · 2⁻²⁴
+/// // Saturating, never wrapping: 100 + 100 is beyond ±128 and stays at the top of the range.
+/// let big = Q8_24::from_f32(100.0);
+/// assert_eq!((big + big).to_bits(), i32::MAX);
+/// assert_eq!(Q8_24::from_f32(f32::NAN), Q8_24::ZERO); // NaN reads as 0
+/// ```
 pub struct Q32<Frac>(FixedI32<Frac>);
 
 /// `Q32` with 20 fractional bits: range ±2048, resolution 9.5 × 10⁻⁷ (FF+LQR+PID).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar};
+///
+/// assert_eq!(Q12_20::from_bits(1).to_f64(), 2f64.powi(-20)); // ≈ 9.5e-7
+/// assert_eq!(Q12_20::from_f32(-3000.0).to_f64(), -2048.0); // saturated at the range's end
+/// ```
 pub type Q12_20 = Q32<U20>;
 /// `Q32` with 24 fractional bits: range ±128, resolution 6.0 × 10⁻⁸ (CCPIDC).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q8_24, Scalar};
+///
+/// // An upper limit is rounded down (0.1 is no multiple of 2⁻²⁴), so a value saturated to it
+/// // stays within the f32 limit.
+/// let limit = Q8_24::floor_from_f32(0.1).to_f64();
+/// assert!(limit <= f64::from(0.1f32) && f64::from(0.1f32) - limit < 2f64.powi(-24));
+/// assert_eq!(Q8_24::from_f32(200.0).to_bits(), i32::MAX); // beyond ±128
+/// ```
 pub type Q8_24 = Q32<U24>;
 /// `Q32` with 26 fractional bits: range ±32, resolution 1.5 × 10⁻⁸ (the DILQRC's observer
 /// states, [`Finer`]).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q6_26, Q12_20, Scalar};
+///
+/// // 64 times finer than Q12.20, over ±32.
+/// assert_eq!(Q6_26::from_bits(64).to_f64(), Q12_20::from_bits(1).to_f64());
+/// assert_eq!(Q6_26::from_f32(31.5).to_f64(), 31.5);
+/// assert!(Q6_26::from_f32(40.0).to_f64() < 32.0);
+/// ```
 pub type Q6_26 = Q32<U26>;
 
 impl<Frac: LeEqU32> Q32<Frac> {
@@ -312,6 +362,20 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
 /// Also the integrator state of [`Q32`] ([`Scalar::Integral`]): the exact sum of the increments
 /// `dt · rate` with twice the fraction bits of the `Q32`. The field order (`hi` first, `lo`
 /// unsigned) makes the derived ordering the ordering of the 64-bit values.
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar, Wide};
+///
+/// // dt·e = 1 ms · 1e-4 rad = 1e-7 rad·s, a tenth of one Q12.20 step: a Q12.20 product is 0 ...
+/// let (dt, e) = (Q12_20::from_f32(0.001), Q12_20::from_f32(1e-4));
+/// assert_eq!((dt * e).to_bits(), 0);
+/// // ... but the exact sum of a thousand of them is 1e-4 (to the rounding of dt and e).
+/// let mut acc: Wide = Q12_20::ZERO_INTEGRAL;
+/// for _ in 0..1000 {
+///     acc = Q12_20::integrate(acc, dt, e);
+/// }
+/// assert!((Q12_20::integral_value(acc).to_f64() - 1e-4).abs() < 2e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Wide {
     hi: i32,
@@ -736,6 +800,17 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 /// `f32` is its own finer format (every operation is the [`Scalar`] one). For fixed point the
 /// dot products are [`Scalar::dot`]'s exact sum of exact products, rounded once into the
 /// format asked for.
+///
+/// ```
+/// use twinrotor_core::scalar::{Finer, Q6_26, Q12_20, Scalar};
+///
+/// let gain = Q12_20::from_f32(3.0);
+/// let x = Q6_26::from_f32(1e-6); // 67 steps of Q6.26, about one of Q12.20
+/// // The product stays in the finer format, exact: 3 · 67 steps.
+/// assert_eq!(Q12_20::dot_finer(&[gain], &[x]).to_bits(), 3 * x.to_bits());
+/// assert_eq!(<Q12_20 as Finer<Q6_26>>::finer(gain).to_f64(), 3.0);
+/// assert_eq!(<Q12_20 as Finer<Q6_26>>::coarser(x).to_bits(), 1); // rounded to nearest
+/// ```
 pub trait Finer<X: Scalar>: Scalar {
     /// `self` in `X`: exact, saturated at the ends of `X` if it is beyond them.
     fn finer(self) -> X;

@@ -10,6 +10,16 @@ use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::signals::{Command, Measurement, Reference};
 
 /// Scaling of one axis (Taskin 2014, Eq. 4–7, Table 3) and its actuator limits.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FixedAxis, Float, Format};
+///
+/// // λ = ė + α e (1/s): moving back towards the target at α·e rad/s makes λ vanish.
+/// let axis = twinrotor_rig::papers::taskin_fuzzy().axes[0];
+/// let e = 0.1;
+/// let [lambda, ..] = Float::inputs(&axis, &FixedAxis::new(&axis), e, 0.0, -axis.alpha * e, 0.0);
+/// assert!(lambda.abs() < 1e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct AxisConfig {
@@ -28,6 +38,18 @@ pub struct AxisConfig {
 }
 
 /// Per-axis configuration, axis order `[pitch, yaw]`.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+/// use twinrotor_core::{Controller, Measurement, Quantity, Reference};
+///
+/// // The fuzzy law uses all four inputs, so it checks the reference rate too (the LQR does not).
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let mut fuzzy = FuzzyController::new(dt, Taskin, twinrotor_rig::papers::taskin_fuzzy());
+/// let r = Reference { angle: [0.0; 2], rate: [0.0, f32::NAN] };
+/// fuzzy.step(&r, &Measurement::default());
+/// assert_eq!(fuzzy.rejection().map(|r| (r.quantity, r.axis)), Some((Quantity::ReferenceRate, 1)));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FuzzyConfig {
@@ -65,6 +87,26 @@ const fn fixed_axes(axes: &[AxisConfig; 2]) -> [FixedAxis; 2] {
 }
 
 /// The normalised fuzzy system a [`FuzzyController`] runs: `u_N = evaluate([λ_N, ė_N, e_N])`.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Float, FuzzyController, FuzzySystem};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// /// Not fuzzy at all: u_N = −e_N.
+/// struct Proportional;
+/// impl FuzzySystem for Proportional {
+///     type Format = Float;
+///     fn evaluate(&self, [_, _, e_n]: [f32; 3]) -> f32 {
+///         (-e_n).clamp(-1.0, 1.0)
+///     }
+/// }
+/// let config = twinrotor_rig::papers::taskin_fuzzy();
+/// let mut c = FuzzyController::new(0.001, Proportional, config);
+/// // 1 mrad below the pitch target: u = SF₄ · SF₃ · 1e-3 (Eq. 6–7), V.
+/// let u = c.step(&Reference { angle: [1e-3, 0.0], rate: [0.0; 2] }, &Measurement::default()).u;
+/// let [pitch, _] = config.axes;
+/// assert!((u[0] - pitch.sf_output * pitch.sf_error * 1e-3).abs() < 1e-3);
+/// ```
 pub trait FuzzySystem {
     /// The number format the controller scales in and the system takes its inputs in
     /// ([`Float`](super::Float) or [`Fixed`](super::Fixed)).
@@ -111,6 +153,14 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 /// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
 /// ≈ 2,460 (measured before the input checks) for the same system
 /// behind a `&'static Fis`.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzySystem, TASKIN_FIS, Taskin};
+///
+/// // The rule base as a type: no bytes to store, the same numbers as the table.
+/// assert_eq!(size_of::<Taskin>(), 0);
+/// assert_eq!(Taskin.evaluate([0.3, -0.2, 0.5]), TASKIN_FIS.evaluate([0.3, -0.2, 0.5]));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Taskin;
 

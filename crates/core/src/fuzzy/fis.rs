@@ -8,6 +8,15 @@ use super::membership::{FastTri, Tri, Universe};
 use super::select::{max, min};
 
 /// An input variable: its universe (inputs are clamped to it) and its `T` terms.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{TASKIN_FIS, TASKIN_INPUT, input_term};
+///
+/// // Inputs beyond the universe are clamped into it: λ_N = 5 reads as 1, fully "positive".
+/// assert_eq!(TASKIN_INPUT.universe.clamp(5.0), 1.0);
+/// assert_eq!(TASKIN_INPUT.terms[usize::from(input_term::P)].membership(1.0), 1.0);
+/// assert_eq!(TASKIN_FIS.evaluate([5.0, 5.0, 5.0]), TASKIN_FIS.evaluate([1.0; 3]));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InputVar<const T: usize> {
     /// Inputs outside it are clamped into it; NaN is read as 0.
@@ -17,6 +26,16 @@ pub struct InputVar<const T: usize> {
 }
 
 /// The output variable: the universe the centroid is taken over and its `O` terms.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{TASKIN_FIS, TASKIN_OUTPUT, output_term};
+///
+/// // All inputs "positive" fire only "→ NB", fully. NB peaks at the universe's lower end, which
+/// // cuts it: the centroid of what is left, a right triangle on [−1, −0.5], is −1 + 0.5/3 = −5/6.
+/// let nb = TASKIN_OUTPUT.terms[usize::from(output_term::NB)];
+/// assert_eq!((nb.b, nb.c, TASKIN_OUTPUT.universe.lo), (-1.0, -0.5, -1.0));
+/// assert!((TASKIN_FIS.evaluate([1.0; 3]) + 5.0 / 6.0).abs() < 1e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OutputVar<const O: usize> {
     /// Defuzzification range; parts of terms outside it are ignored.
@@ -26,6 +45,15 @@ pub struct OutputVar<const O: usize> {
 }
 
 /// `IF x₁ is X₁ and … and x_n is X_n THEN u is U` (Taskin 2014, Eq. 3), by term indices.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Rule, TASKIN_FIS, TASKIN_RULES, input_term as x, output_term as u};
+///
+/// // Table 2's first row, and the table's symmetry: negated inputs give the negated output.
+/// assert_eq!(TASKIN_RULES[0], Rule::new([x::P, x::P, x::P], u::NB));
+/// let (a, b) = (TASKIN_FIS.evaluate([0.3, -0.2, 0.5]), TASKIN_FIS.evaluate([-0.3, 0.2, -0.5]));
+/// assert!(a != 0.0 && (a + b).abs() < 1e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Rule<const N: usize> {
     /// Index of the input term per input (into [`InputVar::terms`]).
@@ -45,6 +73,20 @@ impl<const N: usize> Rule<N> {
 }
 
 /// Why a fuzzy system was rejected by [`Fis::new`].
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Fis, FisError, InputVar, OutputVar, Rule, Tri, Universe};
+///
+/// let input = InputVar {
+///     universe: Universe::NORMALISED,
+///     terms: [Tri::new(-3.0, -1.0, 1.0), Tri::new(-1.0, 1.0, 3.0)],
+/// };
+/// let output = OutputVar { universe: Universe::NORMALISED, terms: [Tri::new(-2.0, -1.0, 0.0)] };
+/// // Rule 1 concludes output term 1 of a one-term output.
+/// let err = Fis::new([input], output, [Rule::new([0], 0), Rule::new([1], 1)]).unwrap_err();
+/// assert_eq!(err, FisError::RuleOutOfRange { rule: 1 });
+/// assert_eq!(err.to_string(), "rule 1 names a missing term");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum FisError {

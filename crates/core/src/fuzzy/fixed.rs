@@ -39,6 +39,17 @@ use super::select::{clamp, max, min};
 use super::taskin::TASKIN_FIS;
 
 /// Why a [`Fis`] has no fixed-point form.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Fis, FixedFis, FixedRangeError, InputVar, OutputVar, Rule, Tri, Universe};
+///
+/// // A term a tenth of its universe wide: edge slope 10, beyond the I4F12 range (< 8).
+/// let input = InputVar { universe: Universe::NORMALISED, terms: [Tri::new(-0.1, 0.0, 0.1)] };
+/// let output = OutputVar { universe: Universe::NORMALISED, terms: [Tri::new(-1.0, 0.0, 1.0)] };
+/// let fis = Fis::new([input], output, [Rule::new([0], 0)])?;
+/// assert_eq!(FixedFis::new(&fis).unwrap_err(), FixedRangeError::SlopeOutOfRange);
+/// # Ok::<(), twinrotor_core::fuzzy::FisError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum FixedRangeError {
@@ -596,6 +607,15 @@ pub const TASKIN_FIS_FIXED: FixedFis<3, 3, 5, 13> = match FixedFis::new(&TASKIN_
 
 /// [`TASKIN_FIS_FIXED`] as a zero-sized type (the tables fold into the code, as for
 /// [`Taskin`](super::Taskin)).
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzySystem, Taskin, TaskinFixed};
+///
+/// // Integer tables, Taskin's centroid to within 1e-3 of the f32 system (output universe [−1, 1]).
+/// for x in [[0.3, -0.2, 0.5], [1.0; 3], [-0.7, 0.1, 0.0], [0.05, 0.9, -0.4]] {
+///     assert!((TaskinFixed.evaluate(x) - Taskin.evaluate(x)).abs() < 1e-3);
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct TaskinFixed;
 

@@ -22,6 +22,19 @@ use crate::scalar::{bits_from_f32, bits_to_f32};
 
 /// How a fuzzy controller computes its normalised inputs and its command: implemented by
 /// [`Float`] and [`Fixed`] only (the methods take the controller's precomputed scaling).
+///
+/// ```
+/// use fixed::types::I17F15;
+/// use twinrotor_core::fuzzy::{Fixed, FixedAxis, Float, Format};
+///
+/// // u_N = 1 asks for SF₄ volts, more than the yaw motor takes: both formats saturate (Eq. 7).
+/// let axis = twinrotor_rig::papers::taskin_fuzzy().axes[1];
+/// let q = FixedAxis::new(&axis);
+/// assert!(axis.sf_output > axis.limits[1]);
+/// assert_eq!(Float::command(&axis, &q, 1.0), axis.limits[1]);
+/// let fixed = Fixed::command(&axis, &q, I17F15::from_num(1));
+/// assert!(fixed <= axis.limits[1] && axis.limits[1] - fixed < 1.0 / 32768.0);
+/// ```
 pub trait Format {
     /// A normalised input `λ_N`, `ė_N` or `e_N` as the fuzzy system takes it.
     type Input: Copy + Default;
@@ -50,6 +63,17 @@ pub trait Format {
 }
 
 /// `f32` arithmetic (the controller as on a core with an FPU).
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FixedAxis, Float, Format};
+///
+/// // 0.1 rad above the target, at rest: e_N = SF₃ e, ė_N = 0, λ_N = SF₁ α e (Eq. 4–6).
+/// let axis = twinrotor_rig::papers::taskin_fuzzy().axes[0];
+/// let [lambda, rate, error] = Float::inputs(&axis, &FixedAxis::new(&axis), 0.6, 0.5, 0.0, 0.0);
+/// assert!((error - axis.sf_error * 0.1).abs() < 1e-6);
+/// assert!((lambda - axis.sf_lambda * axis.alpha * 0.1).abs() < 1e-6);
+/// assert_eq!(rate, 0.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Float {}
 
@@ -97,6 +121,19 @@ impl Format for Float {
 ///   system, whose universes are `[−1, 1]`);
 /// - `u_N`: [`I17F15`] (Q15, `[−1, 1]`); `u = SF₄ u_N` in Q15 saturates at `±65536` V and is
 ///   clamped to the axis limits rounded inwards to Q15.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Fixed, FixedAxis, Float, Format};
+///
+/// // The inputs of `Float`'s example in fixed point: I2F14 on [−1, 1] (resolution 2⁻¹⁴).
+/// let axis = twinrotor_rig::papers::taskin_fuzzy().axes[0];
+/// let q = FixedAxis::new(&axis);
+/// let float = Float::inputs(&axis, &q, 0.6, 0.5, 0.0, 0.0);
+/// let fixed = Fixed::inputs(&axis, &q, 0.6, 0.5, 0.0, 0.0);
+/// for (f, x) in float.iter().zip(fixed) {
+///     assert!((f - x.to_num::<f32>()).abs() < 1e-4, "{f} {x}");
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Fixed {}
 
@@ -166,6 +203,16 @@ fn unit(x: I12F20) -> I2F14 {
 /// `c` is tiny or huge: relative rounding error at most 2⁻¹⁵), applied to 32-bit fixed-point
 /// values as an exact 48-bit product (two 16 × 16-bit multiplications) shifted back and
 /// saturated to 32 bits.
+///
+/// ```
+/// use twinrotor_core::fuzzy::Coefficient;
+///
+/// // A 16-bit mantissa: relative rounding error at most 2⁻¹⁵.
+/// let c = f64::from(0.1f32);
+/// assert!((Coefficient::new(0.1).value() - c).abs() <= c * 2f64.powi(-15));
+/// assert_eq!(Coefficient::new(f32::NAN).value(), 0.0);
+/// assert_eq!(Coefficient::new(1e6).value(), 32767.0); // saturated
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Coefficient {
     mantissa: i16,
@@ -281,6 +328,16 @@ impl Bits for i32 {
 
 /// One axis' scaling ([`AxisConfig`]) in fixed point, computed once when the controller is
 /// built.
+///
+/// ```
+/// use fixed::types::I17F15;
+/// use twinrotor_core::fuzzy::{AxisConfig, Fixed, FixedAxis, Format};
+///
+/// // A limit that is no Q15 value is rounded inwards: the fixed-point command never exceeds it.
+/// let axis = AxisConfig { limits: [-0.1, 0.1], ..twinrotor_rig::papers::taskin_fuzzy().axes[0] };
+/// let u = Fixed::command(&axis, &FixedAxis::new(&axis), I17F15::from_num(1));
+/// assert!(u <= 0.1 && 0.1 - u < 1.0 / 32768.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FixedAxis {
     sf_lambda: Coefficient,

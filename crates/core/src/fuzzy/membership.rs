@@ -8,6 +8,16 @@ use super::select::{clamp, min};
 ///
 /// A [`Fis`](super::Fis) only accepts finite points with `a < b < c` (checked when it is
 /// built); [`Tri::new`] itself does not check, so that tables can be written as `const` data.
+///
+/// ```
+/// use twinrotor_core::fuzzy::Tri;
+///
+/// let z = Tri::new(-1.0, 0.0, 1.0);
+/// assert_eq!(z.membership(0.0), 1.0); // the peak
+/// assert_eq!(z.membership(0.25), 0.75); // on the falling edge
+/// assert_eq!(z.membership(-2.0), 0.0); // outside the feet
+/// assert!(!Tri::new(0.0, 0.0, 1.0).is_valid()); // a Fis wants a < b < c
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Tri {
@@ -43,6 +53,14 @@ impl Tri {
 }
 
 /// A closed interval `[lo, hi]` of a variable (its universe of discourse).
+///
+/// ```
+/// use twinrotor_core::fuzzy::Universe;
+///
+/// let u = Universe::new(-2.0, 6.0);
+/// assert_eq!((u.midpoint(), u.clamp(10.0), u.clamp(f32::NAN)), (2.0, 6.0, 0.0));
+/// assert!(Universe::NORMALISED.is_valid() && !Universe::new(1.0, 1.0).is_valid());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Universe {

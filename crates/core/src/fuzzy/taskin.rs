@@ -33,6 +33,17 @@ pub mod output_term {
 }
 
 /// The type of Taskin's system: 3 inputs × 3 terms, 5 output terms, 13 rules.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Fis, TASKIN_FIS, TASKIN_INPUT, TASKIN_OUTPUT, TASKIN_RULES, TaskinFis};
+///
+/// // Table 2 over the N, Z, P input and NB … PB output terms is the crate's `TASKIN_FIS`.
+/// let fis: TaskinFis = Fis::new([TASKIN_INPUT; 3], TASKIN_OUTPUT, TASKIN_RULES)?;
+/// assert_eq!(fis, TASKIN_FIS);
+/// // On target and at rest only "Z Z Z → Z" fires: no action.
+/// assert!(fis.evaluate([0.0; 3]).abs() < 1e-6);
+/// # Ok::<(), twinrotor_core::fuzzy::FisError>(())
+/// ```
 pub type TaskinFis = Fis<3, 3, 5, 13>;
 
 /// The input terms N, Z, P (shared by `λ_N`, `ė_N`, `e_N`).

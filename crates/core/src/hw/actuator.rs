@@ -11,6 +11,31 @@ use crate::math::saturate;
 ///
 /// Implemented by [`HBridgePair`] on the firmware, and by the host over the simulated plant or
 /// the serial link.
+///
+/// ```
+/// use core::convert::Infallible;
+/// use twinrotor_core::Command;
+/// use twinrotor_core::antiwindup::Limits;
+/// use twinrotor_core::hw::Actuators;
+///
+/// /// A host's motors: the voltages a simulated plant is driven with, ±12 V.
+/// struct Simulated([f32; 2]);
+/// impl Actuators for Simulated {
+///     type Error = Infallible;
+///     fn apply(&mut self, c: &Command) -> Result<(), Infallible> {
+///         self.0 = c.u.map(|u| Limits::symmetric(12.0).apply(u));
+///         Ok(())
+///     }
+///     fn stop(&mut self) -> Result<(), Infallible> {
+///         self.0 = [0.0; 2];
+///         Ok(())
+///     }
+/// }
+/// let mut motors = Simulated([0.0; 2]);
+/// motors.apply(&Command { u: [30.0, f32::NAN] })?;
+/// assert_eq!(motors.0, [12.0, 0.0]); // clamped to the limits; NaN drives 0
+/// # Ok::<(), Infallible>(())
+/// ```
 pub trait Actuators {
     /// Write error.
     type Error;
@@ -27,6 +52,16 @@ pub trait Actuators {
 
 /// The command magnitude that maps to full duty, in command units (volts, or 1 for normalised
 /// commands): finite and positive by construction.
+///
+/// ```
+/// use twinrotor_core::hw::CommandLimit;
+///
+/// assert_eq!(CommandLimit::new(12.0).map(CommandLimit::get), Some(12.0)); // a 12 V drive
+/// assert_eq!(CommandLimit::NORMALISED.get(), 1.0);
+/// for bad in [0.0, -12.0, f32::NAN, f32::INFINITY] {
+///     assert_eq!(CommandLimit::new(bad), None);
+/// }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct CommandLimit(f32);
@@ -51,6 +86,24 @@ impl CommandLimit {
 }
 
 /// Why a write to one H-bridge failed (the HAL's portable error kinds).
+///
+/// ```
+/// use embedded_hal::digital::PinState;
+/// use embedded_hal_mock::eh1::MockError;
+/// use embedded_hal_mock::eh1::digital::{Mock as Pin, State, Transaction as PinT};
+/// use embedded_hal_mock::eh1::pwm::{Mock as Pwm, Transaction as PwmT};
+/// use twinrotor_core::hw::{CommandLimit, HBridge, HBridgeError};
+///
+/// // The direction pin cannot be written: the duty goes to 0 instead of driving the wrong way.
+/// let fail = MockError::Io(std::io::ErrorKind::NotConnected);
+/// let pin = Pin::new(&[PinT::set(State::Low).with_error(fail)]);
+/// let pwm = Pwm::new(&[PwmT::max_duty_cycle(100), PwmT::set_duty_cycle(0)]);
+/// let mut motor = HBridge::new(pwm, pin, CommandLimit::NORMALISED, PinState::High);
+/// assert!(matches!(motor.set(-1.0), Err(HBridgeError::Direction(_))));
+/// # let (mut pwm, mut pin) = motor.release();
+/// # pwm.done();
+/// # pin.done();
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum HBridgeError {
@@ -73,6 +126,23 @@ pub enum HBridgeError {
 /// `M` is read from the PWM once, in [`new`](Self::new): build a new `HBridge` if the timer's
 /// period changes. Every [`set`](Self::set) writes the direction pin and then the duty; if the
 /// pin write fails the duty is set to 0 instead, so a new duty never drives the wrong way.
+///
+/// ```
+/// use embedded_hal::digital::PinState;
+/// use embedded_hal_mock::eh1::digital::Mock as Pin;
+/// use embedded_hal_mock::eh1::pwm::{Mock as Pwm, Transaction as PwmT};
+/// use twinrotor_core::hw::{CommandLimit, HBridge};
+///
+/// // A 12 V drive on a timer with 1000 duty steps: 12 mV per step.
+/// let pwm = Pwm::new(&[PwmT::max_duty_cycle(1000)]);
+/// let motor = HBridge::new(pwm, Pin::new(&[]), CommandLimit::new(12.0).unwrap(), PinState::High);
+/// assert_eq!(motor.output_for(-3.0), (PinState::Low, 250)); // a quarter of full duty, reversed
+/// assert_eq!(motor.output_for(40.0), (PinState::High, 1000)); // clamped to the limit
+/// assert_eq!(motor.output_for(0.005), (PinState::High, 0)); // under half a step
+/// # let (mut pwm, mut pin) = motor.release();
+/// # pwm.done();
+/// # pin.done();
+/// ```
 #[derive(Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct HBridge<P, D> {
@@ -138,6 +208,26 @@ impl<P: SetDutyCycle, D: OutputPin> HBridge<P, D> {
 }
 
 /// The two motors of a rig, in the axis order of [`Command::u`].
+///
+/// ```
+/// use embedded_hal::digital::PinState;
+/// use embedded_hal_mock::eh1::digital::{Mock as Pin, State, Transaction as PinT};
+/// use embedded_hal_mock::eh1::pwm::{Mock as Pwm, Transaction as PwmT};
+/// use twinrotor_core::Command;
+/// use twinrotor_core::hw::{Actuators, CommandLimit, HBridge, HBridgePair};
+///
+/// // The second motor is wired the other way round: its positive commands drive the pin low.
+/// let first = HBridge::new(
+///     Pwm::new(&[PwmT::max_duty_cycle(100), PwmT::set_duty_cycle(50)]),
+///     Pin::new(&[PinT::set(State::High)]), CommandLimit::NORMALISED, PinState::High);
+/// let second = HBridge::new(
+///     Pwm::new(&[PwmT::max_duty_cycle(100), PwmT::set_duty_cycle(100)]),
+///     Pin::new(&[PinT::set(State::Low)]), CommandLimit::NORMALISED, PinState::Low);
+/// let mut pair = HBridgePair { first, second };
+/// assert_eq!(pair.apply(&Command { u: [0.5, 2.0] }), Ok(())); // half duty; full duty, clamped
+/// # for (mut pwm, mut pin) in [pair.first.release()] { pwm.done(); pin.done(); }
+/// # for (mut pwm, mut pin) in [pair.second.release()] { pwm.done(); pin.done(); }
+/// ```
 #[derive(Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct HBridgePair<P0, D0, P1, D1> {

@@ -18,6 +18,32 @@ use crate::{Command, Controller, Inputs, Measurement, Plausibility, Reference, R
 
 /// Why the loop stopped driving the motors, with what tripped it. The first fault latches
 /// (see [`ControlLoop`]).
+///
+/// ```
+/// use twinrotor_core::hw::{Actuators, AngleSensor, Axis, ControlLoop, Fault};
+/// use twinrotor_core::{Command, Measurement, Reference, lqr::LqrPid};
+///
+/// # struct Fixed(Measurement);
+/// # impl AngleSensor for Fixed {
+/// #     type Error = ();
+/// #     fn read(&mut self) -> Result<Measurement, ()> { Ok(self.0) }
+/// # }
+/// # struct Off;
+/// # impl Actuators for Off {
+/// #     type Error = ();
+/// #     fn apply(&mut self, _: &Command) -> Result<(), ()> { Ok(()) }
+/// #     fn stop(&mut self) -> Result<(), ()> { Ok(()) }
+/// # }
+/// # let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_lqr());
+/// # let lqr = LqrPid::new(rig.control.period_s as f32, config)?;
+/// let mut lp = ControlLoop::new(Fixed(Measurement::default()), lqr, Off, rig.plausibility(), [0.1; 2]);
+/// lp.tick(&Reference::default());
+/// lp.sensor_mut().0.angle[1] = 0.5; // 0.5 rad of yaw in one tick, 0.1 rad allowed
+/// let fault = lp.tick(&Reference::default()).fault;
+/// assert_eq!(fault, Some(Fault::AngleJump { axis: Axis::Second, from: 0.0, to: 0.5 }));
+/// assert_eq!(fault.map(|f| f.as_str()), Some("angle jump"));
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Fault {
@@ -69,6 +95,32 @@ impl Fault {
 const AXES: [Axis; 2] = [Axis::First, Axis::Second];
 
 /// What one [`ControlLoop::tick`] did.
+///
+/// ```
+/// use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop, Fault};
+/// use twinrotor_core::{Command, Measurement, Reference, lqr::LqrPid};
+///
+/// # struct Fixed(Measurement);
+/// # impl AngleSensor for Fixed {
+/// #     type Error = ();
+/// #     fn read(&mut self) -> Result<Measurement, ()> { Ok(self.0) }
+/// # }
+/// /// A drive that refuses every command but can still be stopped.
+/// struct Refusing;
+/// impl Actuators for Refusing {
+///     type Error = ();
+///     fn apply(&mut self, _: &Command) -> Result<(), ()> { Err(()) }
+///     fn stop(&mut self) -> Result<(), ()> { Ok(()) }
+/// }
+/// # let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_lqr());
+/// # let lqr = LqrPid::new(rig.control.period_s as f32, config)?;
+/// let mut lp = ControlLoop::new(Fixed(Measurement::default()), lqr, Refusing, rig.plausibility(), [0.1; 2]);
+/// let report = lp.tick(&Reference::default());
+/// // Stopped in the same tick, and the stop was confirmed.
+/// assert_eq!((report.fault, report.command, report.actuated), (Some(Fault::Actuator), Command::ZERO, true));
+/// assert_eq!(report.measurement, Some(Measurement::default()));
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct TickReport {

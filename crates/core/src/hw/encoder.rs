@@ -20,6 +20,26 @@ use crate::Measurement;
 ///   most `-32768..=32767` counts (see [`EncoderAngle`]). At a 1 ms period and 4096 counts/rev
 ///   that is 8 revolutions per millisecond, far beyond any rig, but a loop that stops reading for
 ///   long while the shaft turns loses track.
+///
+/// ```
+/// use core::convert::Infallible;
+/// use core::num::NonZeroU32;
+/// use twinrotor_core::hw::{EncoderAngle, EncoderConfig, QuadratureCounter};
+///
+/// /// A 32-bit timer: its low 16 bits wrap like a 16-bit counter.
+/// struct Timer32(u32);
+/// impl QuadratureCounter for Timer32 {
+///     type Error = Infallible;
+///     fn count(&mut self) -> Result<u16, Infallible> {
+///         Ok(self.0 as u16)
+///     }
+/// }
+/// let mut encoder = EncoderAngle::new(Timer32(3), EncoderConfig::new(NonZeroU32::new(4096).unwrap()));
+/// encoder.update()?; // the zeroing read
+/// encoder.counter_mut().0 = u32::MAX - 2; // 6 counts back, across the 32-bit wrap
+/// assert_eq!(encoder.update()?, -6);
+/// # Ok::<(), Infallible>(())
+/// ```
 pub trait QuadratureCounter {
     /// Read error (use [`core::convert::Infallible`] for a plain register read).
     type Error;
@@ -37,6 +57,24 @@ impl<T: QuadratureCounter + ?Sized> QuadratureCounter for &mut T {
 }
 
 /// Scaling and sign of one encoder.
+///
+/// ```
+/// use core::convert::Infallible;
+/// use core::f32::consts::TAU;
+/// use core::num::NonZeroU32;
+/// use twinrotor_core::hw::{EncoderAngle, EncoderConfig, QuadratureCounter};
+///
+/// # struct Still;
+/// # impl QuadratureCounter for Still {
+/// #     type Error = Infallible;
+/// #     fn count(&mut self) -> Result<u16, Infallible> { Ok(0) }
+/// # }
+/// let counts = NonZeroU32::new(2000).unwrap(); // 500 lines, ×4 quadrature decoding
+/// let mirrored = EncoderConfig { reversed: true, ..EncoderConfig::new(counts) };
+/// // Radians per count: a whole turn over the counts, negative for a mounted-backwards encoder.
+/// let encoder = EncoderAngle::new(Still, mirrored);
+/// assert_eq!(encoder.rad_per_count(), -TAU / 2000.0);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EncoderConfig {
@@ -78,6 +116,30 @@ impl EncoderConfig {
 /// Zeroing: the first successful read after [`new`](Self::new) or [`rezero`](Self::rezero)
 /// defines the zero, where the angle is [`EncoderConfig::angle_at_zero`]. Construct the sensor
 /// while the rig rests in its reference position, or call `rezero` there.
+///
+/// ```
+/// use core::cell::Cell;
+/// use core::convert::Infallible;
+/// use core::f32::consts::FRAC_PI_2;
+/// use core::num::NonZeroU32;
+/// use twinrotor_core::hw::{EncoderAngle, EncoderConfig, QuadratureCounter};
+///
+/// # struct Timer<'a>(&'a Cell<u16>);
+/// # impl QuadratureCounter for Timer<'_> {
+/// #     type Error = Infallible;
+/// #     fn count(&mut self) -> Result<u16, Infallible> { Ok(self.0.get()) }
+/// # }
+/// // A pitch beam resting at −0.5 rad when the encoder is zeroed.
+/// let count = Cell::new(65_535);
+/// let config = EncoderConfig { angle_at_zero: -0.5, ..EncoderConfig::new(NonZeroU32::new(4096).unwrap()) };
+/// let mut pitch = EncoderAngle::new(Timer(&count), config);
+/// pitch.update()?;
+/// count.set(1023); // a quarter turn (1024 counts) up, across the counter's wrap
+/// pitch.update()?;
+/// assert_eq!(pitch.counts(), 1024);
+/// assert!((pitch.angle() - (FRAC_PI_2 - 0.5)).abs() < 1e-6);
+/// # Ok::<(), Infallible>(())
+/// ```
 #[derive(Debug)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct EncoderAngle<Q> {
@@ -154,6 +216,33 @@ impl<Q: QuadratureCounter> EncoderAngle<Q> {
 /// Implemented by [`EncoderPair`] on the firmware, and by the host over the simulated plant or
 /// the serial link. Angles must be continuous (not wrapped into `(-π, π]`): the control loop
 /// treats a large change between ticks as a fault.
+///
+/// ```
+/// use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop, Fault};
+/// use twinrotor_core::{Command, Measurement, Reference, lqr::LqrPid};
+///
+/// /// An encoder cable pulled out.
+/// struct Unplugged;
+/// impl AngleSensor for Unplugged {
+///     type Error = &'static str;
+///     fn read(&mut self) -> Result<Measurement, &'static str> {
+///         Err("no encoder")
+///     }
+/// }
+/// # struct Off;
+/// # impl Actuators for Off {
+/// #     type Error = ();
+/// #     fn apply(&mut self, _: &Command) -> Result<(), ()> { Ok(()) }
+/// #     fn stop(&mut self) -> Result<(), ()> { Ok(()) }
+/// # }
+/// # let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_lqr());
+/// # let lqr = LqrPid::new(rig.control.period_s as f32, config)?;
+/// let mut lp = ControlLoop::new(Unplugged, lqr, Off, rig.plausibility(), [0.1; 2]);
+/// // A sensor error is a fault: no reading, motors stopped.
+/// let report = lp.tick(&Reference::default());
+/// assert_eq!((report.fault, report.measurement, report.command), (Some(Fault::Sensor), None, Command::ZERO));
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub trait AngleSensor {
     /// Read error.
     type Error;
@@ -172,6 +261,16 @@ pub trait AngleSensor {
 /// approaches it as `1 − (1 − α)^k` (≈ `1 − e^{−kT/τ}` for `T ≪ τ`). `τ = 0` gives the raw
 /// difference. Why filter: one count per period is a coarse rate step (4096 counts/rev at 1 ms:
 /// 1.53 rad/s), and the estimate lags the true rate by about `τ`.
+///
+/// ```
+/// use twinrotor_core::hw::RateFilter;
+///
+/// // T = 1 ms, τ = 9 ms: α = T/(τ + T) = 0.1, about 1 − e⁻¹ of a rate step after τ.
+/// let filter = RateFilter::new(0.001, 0.009).unwrap();
+/// assert!((filter.alpha() - 0.1).abs() < 1e-7);
+/// assert_eq!(RateFilter::new(0.001, 0.0).map(|f| f.alpha()), Some(1.0)); // the raw difference
+/// assert!(RateFilter::new(0.0, 0.01).is_none() && RateFilter::new(0.001, -1.0).is_none());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct RateFilter {

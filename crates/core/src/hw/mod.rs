@@ -27,6 +27,28 @@ pub use encoder::{
 
 /// One of the two axes, in the crate's axis order (TRMS `[pitch, yaw]`, TRAS
 /// `[horizontal, vertical]`); names which half of a pair a fault or error came from.
+///
+/// ```
+/// use embedded_hal::digital::PinState;
+/// use embedded_hal::pwm::ErrorKind;
+/// use embedded_hal_mock::eh1::MockError;
+/// use embedded_hal_mock::eh1::digital::{Mock as Pin, State, Transaction as PinT};
+/// use embedded_hal_mock::eh1::pwm::{Mock as Pwm, Transaction as PwmT};
+/// use twinrotor_core::Command;
+/// use twinrotor_core::hw::{Actuators, Axis, CommandLimit, HBridge, HBridgeError, HBridgePair};
+///
+/// let fail = MockError::Io(std::io::ErrorKind::NotConnected);
+/// let motor = |pwm| HBridge::new(Pwm::new(pwm), Pin::new(&[PinT::set(State::High)]), CommandLimit::NORMALISED, PinState::High);
+/// let mut pair = HBridgePair {
+///     first: motor(&[PwmT::max_duty_cycle(100), PwmT::set_duty_cycle(50)]),
+///     second: motor(&[PwmT::max_duty_cycle(100), PwmT::set_duty_cycle(50).with_error(fail)]),
+/// };
+/// // The second motor's PWM failed: the error names that half of the pair.
+/// let error = (Axis::Second, HBridgeError::Pwm(ErrorKind::Other));
+/// assert_eq!(pair.apply(&Command { u: [0.5, 0.5] }), Err(error));
+/// # let (HBridgePair { first, second }) = pair;
+/// # for bridge in [first, second] { let (mut pwm, mut pin) = bridge.release(); pwm.done(); pin.done(); }
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Axis {
