@@ -2,7 +2,8 @@
 //! (Al-Haddad & Wahid, Sections 3, 5, 6, Eq. 18–35).
 //!
 //! One independent sub-controller per plane (horizontal, vertical), each for a 3-state,
-//! single-input plant whose output is its first state, the angle (`C = [1 0 0]`, Eq. 11–12):
+//! single-input plant whose output is its first state, the angle (`C = [1 0 0]`, Eq. 11–12;
+//! angles in rad, command normalised to `[−1, 1]`):
 //!
 //! ```text
 //! u[k]     = −K x̂[k] + K_e x_a[k]                                (Eq. 26)
@@ -11,41 +12,13 @@
 //! x_a[k+1] = x_a[k] + dt·(e[k] + k_t (ū[k] − u[k])),  e = r − y   (Eq. 30–31, k_t = 1)
 //! ```
 //!
-//! Readings and choices:
-//! - Discrete time on target (docs/architecture.md §Data flow: no Euler steps in `core`).
-//!   `A_d`, `B_d` are the ZOH
-//!   discretisation of the plane's `(A, B)` at the control period, and `L` a discrete observer
-//!   gain; all are computed on the host by `twinrotor-design` and are plain data here.
-//! - The observer is the *prediction* estimator: `x̂[k] = x̂[k|k−1]`, the estimate of the state
-//!   at tick `k` from the measurements up to `k − 1`. It is what is available at the start of
-//!   the tick, so `u[k]` costs only a dot product after the sample, and its error dynamics are
-//!   exactly `x̃[k+1] = (A_d − L C) x̃[k]` independent of the control (the separation principle
-//!   as used for Eq. 29): `L` must be designed so that `eig(A_d − L C)` are the observer poles.
-//!   (A "current" estimator `x̂[k|k]` would need `eig(A_d − L C A_d)` instead.)
-//! - The observer is fed the saturated `ū` (Section 6, after Eq. 35), so it stays consistent
-//!   with what the plant receives.
-//! - The integrator, like the observer, uses the error of tick `k` from tick `k + 1` on: the
-//!   exact integral of the error and the saturation excess held over the period. With this
-//!   and the prediction estimator the controller has no direct feed-through from `y[k]`.
-//! - The back-calculation gain `k_t` (1 as printed in Eq. 30–31) is
-//!   [`AntiWindup::BackCalculation`]'s `gain`; [`AntiWindup::None`] gives the plain integral
-//!   LQR of Eq. 18–19 (for comparison), [`AntiWindup::Clamping`] is an alternative.
-//!   While saturated, the discrete update contracts `x_a` by `1 − dt·k_t·K_e` per period, so it
-//!   needs `dt·k_t·K_e < 2` ([`Dilqr::new`] rejects the rest with
-//!   [`ConfigError::TrackingUnstable`]) and is oscillatory above 1 (the paper's vertical plane
-//!   at 10 ms is stable but ringing, `docs/tras.md`); a smaller `k_t` (≤ 1/(dt·K_e)) avoids
-//!   that.
-//! - [`Measurement::rate`] and [`Reference::rate`] are ignored (only angles are measured).
-//! - The integral action `K_e x_a` is clamped to [`DilqrConfig::integral_limits`] (output
-//!   units) after every update; the INTECO rig's `[dilqr] integral_limits` never bind in the
-//!   paper's runs.
-//! - Inputs are checked against [`DilqrConfig::plausibility`]: see [`Dilqr`] for a rejected
-//!   step.
-
-//!
-//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`DilqrFixed`]: [`Q12_20`], the estimates in [`Q6_26`]) for cores without an FPU,
-//! the same code
+//! `A_d`, `B_d` (the ZOH discretisation at the control period) and the gain `L` of the
+//! prediction estimator `x̂[k|k−1]` are computed by `twinrotor-design` and are plain data here;
+//! `k_t` is [`AntiWindup::BackCalculation`]'s `gain` ([`Dilqr::new`] rejects
+//! `dt·k_t·K_e ≥ 2` as [`ConfigError::TrackingUnstable`]). Only angles are used; inputs are
+//! checked against [`DilqrConfig::plausibility`] (see [`Dilqr`]). Why each of these readings:
+//! `docs/tras.md §DILQRC`. Generic over its number type ([`Scalar`]): `f32`, or fixed point
+//! ([`DilqrFixed`]: [`Q12_20`], the estimates in [`Q6_26`]) for cores without an FPU
 //! (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{

@@ -2,7 +2,7 @@
 //! Eq. (a.7)–(a.14); Quanser 2-DOF Helicopter laboratory manual).
 //!
 //! Augmented state `x_i = [θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (a.7), LQR gain `K` 2×6 (a.10), control law
-//! (a.11)–(a.12):
+//! (a.11)–(a.12), in V:
 //!
 //! ```text
 //! u   = K_PD (x_d − x) + V_i + [u_ff, 0]ᵀ,      K_PD = K[:, 0..4],  x_d = [θ_d, ψ_d, 0, 0]
@@ -10,33 +10,13 @@
 //! u_ff = ff_gain · cos θ_d,                      ff_gain = K_ff m g l_cm / K_pp  (K_ff = 1)
 //! ```
 //!
-//! `cos θ_d` is [`crate::math::cos_fast`] (abs. error < 1e-7, i.e. < 1.3 µV of
-//! feed-forward), not libm's `cosf`, which costs ~40× more on the Cortex-M4F.
-//!
-//! then saturated to the amplifier limits (pitch ±24 V, yaw ±15 V).
-//!
-//! Readings and choices:
-//! - The desired rates are 0 as in (a.6), even when [`Reference::rate`] is not (the sine part of
-//!   the paper's trajectory): [`Reference::rate`] is ignored.
-//! - The integrator state is `V_i` itself (volts, one per output) rather than `∫(x_d − x)`:
-//!   since `K_I` is constant the two are the same, and anti-windup then acts per motor in the
-//!   units of the command.
-//! - Discretisation: `u[k]` uses `V_i[k]`, then `V_i[k+1] = V_i[k] + dt·K_I e[k]` (the exact
-//!   integral of the error held over the period; the command therefore has no direct
-//!   feed-through from the integrator of the current sample).
-//! - The paper has no anti-windup: the default is [`AntiWindup::None`], which reproduces Table 4.
-//!   Back-calculation or clamping (per output, in volts) are optional.
-//! - Whatever the anti-windup, each `V_i` is clamped to [`LqrPidConfig::integral_limits`]
-//!   (the Taskin rig's `[lqr] integral_limits` are wide enough never to bind in the paper's
-//!   runs), so no input sequence can wind it up without bound.
-//! - Inputs are checked against [`LqrPidConfig::plausibility`]; a rejected measurement leaves the state untouched and holds
-//!   the last command, a rejected reference angle is replaced by its last plausible value
-//!   (see [`Controller::rejection`]).
-
-//!
-//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`LqrPidFixed`], [`Q12_20`]) for cores without an FPU, the same code
-//! (`docs/fixed-point.md §State-space and PID controllers`).
+//! then saturated to the amplifier limits ([`LqrPidConfig::limits`]). [`Reference::rate`] is
+//! ignored (the desired rates are 0, (a.6)); the integrator state is `V_i` itself (V), clamped to
+//! [`LqrPidConfig::integral_limits`]; the paper has no anti-windup ([`AntiWindup::None`]
+//! reproduces Table 4); inputs are checked against [`LqrPidConfig::plausibility`] (see
+//! [`Controller::rejection`]). Why each reading: `docs/taskin-trms.md §FF+LQR+PID`. Generic over
+//! its number type ([`Scalar`]): `f32`, or fixed point ([`LqrPidFixed`], [`Q12_20`]) for cores
+//! without an FPU (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
@@ -91,17 +71,17 @@ pub struct LqrPidConfig {
 /// use twinrotor_core::lqr::LqrPid;
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// // Taskin's rig: K of (a.14), u_ff = m g l_cm / K_pp ≈ 12.38 V.
+/// // Taskin's rig: K of (a.14), u_ff = m g l_cm / K_pp (V).
 /// let config = twinrotor_rig::papers::taskin_lqr();
-/// let mut lqr = LqrPid::new(0.001, config)?;
+/// let mut lqr = LqrPid::new(twinrotor_rig::papers::taskin().control.period_s as f32, config)?;
 /// // On target at θ = ψ = 0: only the gravity feed-forward of (a.12) on the pitch motor.
 /// let at_rest = Measurement::default();
 /// let u = lqr.step(&Reference::default(), &at_rest).u;
 /// assert!((u[0] - config.ff_gain).abs() < 1e-5 && u[1] == 0.0);
-/// // 0.1 rad below a 0.1 rad pitch target: + K[0][0]·0.1 = 1.89 V more.
+/// // 0.1 rad below a 0.1 rad pitch target: K[0][0]·0.1 V more, on u_ff·cos 0.1.
 /// let target = Reference { angle: [0.1, 0.0], rate: [0.0; 2] };
 /// let u = lqr.step(&target, &at_rest).u;
-/// assert!((u[0] - (config.ff_gain * 0.1f32.cos() + 1.89)).abs() < 1e-4);
+/// assert!((u[0] - (config.ff_gain * 0.1f32.cos() + config.k[0][0] * 0.1)).abs() < 1e-4);
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]

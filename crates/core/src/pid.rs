@@ -1,48 +1,18 @@
-//! Cross-coupled PID controller: the CCPIDC baseline of the TRAS comparison.
-//!
-//! The paper compares its DILQRC with INTECO's cross-coupled PID, whose structure and gains are
-//! not published (docs/tras.md §CCPIDC). This is **our own** baseline of that kind, to be
-//! tuned with the
-//! project's optimiser and labelled as such. Per output `i` (with `j` the other axis):
+//! Cross-coupled PID controller: the CCPIDC baseline of the TRAS comparison, **our own**
+//! (INTECO's structure and gains are not published; `docs/tras.md §CCPIDC`). Per output `i`,
+//! with `j` the other axis (angles in rad, output in the rig's command units):
 //!
 //! ```text
 //! u_i = PID_own_i(e_i, y_i) + PID_cross_i(e_j, y_j),      e = r − y
 //! PID(e, y) = kp·e + ki ∫ e dt − kd · s/(1 + s T_f) · y
 //! ```
 //!
-//! Choices (each deliberate):
-//! - **Derivative on measurement**, from the measured angles differentiated here (never
-//!   [`Measurement::rate`]), so a reference step does not kick the output; first-order filter
-//!   with time constant `T_f`, discretised by the **backward difference**
-//!   `s ≈ (1 − z⁻¹)/dt`:
-//!   `D[k] = T_f/(T_f + dt)·D[k−1] − kd/(T_f + dt)·(y[k] − y[k−1])`. Its pole
-//!   `T_f/(T_f + dt)` lies in `[0, 1)` for every `T_f ≥ 0` (no ringing, unlike Tustin for
-//!   small `T_f/dt`), and `T_f = 0` is the plain backward difference. After construction or
-//!   [`Controller::reset`] the first sample only initialises `y[k−1]` (no derivative kick).
-//! - **One integrator per output** holding the sum of the own and cross integral terms, in
-//!   output units: `I_i[k+1] = I_i[k] + dt·(ki_own e_i + ki_cross e_j)` (exact for the error held
-//!   over the period; `u[k]` uses `I[k]`). Both terms act on the same output, so one state is
-//!   enough and the anti-windup sees the output it protects.
-//! - **Anti-windup** per output: back-calculation with tracking time constant `T_t`
-//!   ([`AntiWindup::tracking_time`], `I' = ki e + (ū − u)/T_t`) or clamping
-//!   ([`AntiWindup::Clamping`]); [`AntiWindup::None`] for comparison.
-//! - Proportional action on the error with set-point weight 1.
-//! - Each integrator is clamped to [`CrossCoupledPidConfig::integral_limits`] after every
-//!   update (the INTECO rig's `[ccpid] integral_limits` never bind in the paper's runs). Back-
-//!   calculation pulls the integrator by the whole saturation excess, so a P or D spike (a
-//!   glitching encoder) drives it the other way; the clamp bounds what such a spike can leave
-//!   in it, whatever the anti-windup.
-//! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`]. A rejected
-//!   measurement leaves the state untouched and holds the last command; a rejected reference angle is replaced by its last plausible value (see
-//!   [`Controller::rejection`]). Like every controller it also rejects an angle
-//!   that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)): a glitch inside the
-//!   angle range would otherwise kick the derivative (and, through the back-calculation, the
-//!   integrator). The next accepted sample's derivative divides its increment by the periods
-//!   since the last accepted one, so a gap does not kick it either.
-
-//!
-//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`CrossCoupledPidFixed`], [`Q8_24`]) for cores without an FPU, the same code
+//! Derivative on the measured angles (never [`Measurement::rate`]) through a backward-difference
+//! filter; one integrator per output for the own and cross integral terms, with
+//! [`AntiWindup`] and clamped to [`CrossCoupledPidConfig::integral_limits`]; inputs checked
+//! against [`CrossCoupledPidConfig::plausibility`] (see [`Controller::rejection`]). Why each
+//! choice: `docs/tras.md §CCPIDC`. Generic over its number type ([`Scalar`]): `f32`, or fixed
+//! point ([`CrossCoupledPidFixed`], [`Q8_24`]) for cores without an FPU
 //! (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{

@@ -60,7 +60,8 @@ pub struct Reference {
 ///
 /// // Far below both targets: each motor's command is already at its limit (V on the TRMS).
 /// let config = twinrotor_rig::papers::taskin_fuzzy();
-/// let mut fuzzy = FuzzyController::new(0.001, Taskin, config);
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let mut fuzzy = FuzzyController::new(dt, Taskin, config);
 /// let target = Reference { angle: [1.0, 1.0], rate: [0.0; 2] };
 /// let Command { u } = fuzzy.step(&target, &Measurement::default());
 /// assert_eq!(u, config.axes.map(|axis| axis.limits[1]));

@@ -11,8 +11,9 @@ use core::f64::consts::TAU;
 /// use twinrotor_plant::{Plant, Trms};
 ///
 /// let trms = twinrotor_rig::papers::taskin_trms();
-/// // ±24 V / ±15 V amplifiers; a NaN command drives 0 V.
-/// assert_eq!(trms.actuator(&[30.0, f64::NAN], &[0.0; 2]), [24.0, 0.0]);
+/// // Beyond the pitch amplifier's limit (V): saturated; a NaN command drives 0 V.
+/// let [pitch_limit, _] = twinrotor_rig::papers::taskin().actuator.limits;
+/// assert_eq!(trms.actuator(&[2.0 * pitch_limit, f64::NAN], &[0.0; 2]), [pitch_limit, 0.0]);
 /// // A quarter turn of pitch on the 4096-count encoder.
 /// let x = [core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
 /// assert_eq!(trms.encoder_counts(&x), [1024, 0]);

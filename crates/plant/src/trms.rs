@@ -84,13 +84,14 @@ impl TrmsParams {
     }
 
     /// Voltage that holds the pitch axis at angle `theta` against gravity with no yaw input:
-    /// `m g l cos θ / K_pp` (the feed-forward of (a.12), ≈ 12.38 V at θ = 0).
+    /// `m g l cos θ / K_pp`, V (the feed-forward of (a.12)).
     ///
     /// ```
-    /// use twinrotor_plant::TrmsParams;
-    ///
-    /// let u_ff = twinrotor_rig::papers::taskin_plant().gravity_voltage(0.0);
-    /// assert!((u_ff - 12.38).abs() < 0.01, "{u_ff} V");
+    /// let p = twinrotor_rig::papers::taskin_plant();
+    /// let hover = p.gravity_voltage(0.0);
+    /// assert!((hover - p.m * p.g * p.l_cm / p.k_pp).abs() < 1e-12);
+    /// // cos 60° = ½: half that voltage holds the beam 60° up.
+    /// assert!((p.gravity_voltage(core::f64::consts::FRAC_PI_3) - hover / 2.0).abs() < 1e-12);
     /// ```
     pub fn gravity_voltage(&self, theta: f64) -> f64 {
         self.m * self.g * self.l_cm * libm::cos(theta) / self.k_pp

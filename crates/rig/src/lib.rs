@@ -51,6 +51,8 @@ use schema::{
     TrmsPlant,
 };
 
+// One per rig, never in a collection: boxing the larger variant would buy nothing
+// (`clippy::large_enum_variant` is allowed below).
 /// The `[plant]` table of either kind.
 ///
 /// ```
@@ -61,7 +63,6 @@ use schema::{
 /// };
 /// assert!(plant.geometric && plant.j_h_fixed < plant.j_h);
 /// ```
-// One per rig, never in a collection: boxing the larger variant would buy nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Plant {

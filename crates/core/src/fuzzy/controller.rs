@@ -101,7 +101,8 @@ const fn fixed_axes(axes: &[AxisConfig; 2]) -> [FixedAxis; 2] {
 ///     }
 /// }
 /// let config = twinrotor_rig::papers::taskin_fuzzy();
-/// let mut c = FuzzyController::new(0.001, Proportional, config);
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let mut c = FuzzyController::new(dt, Proportional, config);
 /// // 1 mrad below the pitch target: u = SF₄ · SF₃ · 1e-3 (Eq. 6–7), V.
 /// let u = c.step(&Reference { angle: [1e-3, 0.0], rate: [0.0; 2] }, &Measurement::default()).u;
 /// let [pitch, _] = config.axes;
@@ -248,12 +249,13 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 /// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// // Taskin's rule base with the Taskin rig's scalings (Table 3) and limits (±24 V, ±15 V).
-/// let mut fuzzy = FuzzyController::new(0.001, Taskin, twinrotor_rig::papers::taskin_fuzzy());
+/// // Taskin's rule base with the Taskin rig's scalings (Table 3) and amplifier limits (V).
+/// let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_fuzzy());
+/// let mut fuzzy = FuzzyController::new(rig.control.period_s as f32, Taskin, config);
 /// let target = Reference { angle: [1.0, 0.0], rate: [0.0; 2] };
-/// // Pitch 1 rad below its target, at rest: the rule base pushes up hard, to the 24 V limit.
+/// // Pitch 1 rad below its target, at rest: the rule base pushes up hard, to the pitch limit.
 /// let u = fuzzy.step(&target, &Measurement::default()).u;
-/// assert_eq!(u, [24.0, 0.0]);
+/// assert_eq!(u, [config.axes[0].limits[1], 0.0]);
 /// // On target and at rest: no action (after a reset: 1 rad in 1 ms would be a jump).
 /// let on_target = Measurement { angle: [1.0, 0.0], rate: [0.0; 2] };
 /// fuzzy.reset();

@@ -186,7 +186,8 @@ pub struct TickReport {
 ///     fn stop(&mut self) -> Result<(), ()> { self.0 = None; Ok(()) }
 /// }
 ///
-/// let controller = LqrPid::new(0.001, twinrotor_rig::papers::taskin_lqr())?;
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let controller = LqrPid::new(dt, twinrotor_rig::papers::taskin_lqr())?;
 /// let mut lp = ControlLoop::new(
 ///     Fixed(Measurement::default()),
 ///     controller,
