@@ -243,12 +243,9 @@ pub struct Plausibility {
     pub hold_s: f32,
 }
 
-/// The default of [`Plausibility::hold_s`], s. The worst command a controller can hold (every
-/// combination of the actuator limits, from the settled step) moves the Taskin TRMS pitch by
-/// at most 0.28 rad in 0.1 s (−24 V, gravity helping; yaw 0.12 rad), under a third of the way
-/// from the step to the pitch's plausible bound; the TRAS planes by 0.006 rad at most (checked
-/// by the workspace tests). PX4 fails safe after 0.5 s without its radio link; a rig that
-/// falls faster needs less.
+/// The default of [`Plausibility::hold_s`], s: short against both papers' rigs, which the worst
+/// held command moves little in that time (the figures and the test that checks them:
+/// `docs/arming.md §The controllers' hold`). A rig that falls faster needs less.
 pub const DEFAULT_HOLD_S: f32 = 0.1;
 
 impl Plausibility {
@@ -579,14 +576,10 @@ fn surely_in_reach(y: f32, last: f32, reach: f32) -> bool {
     d <= n
 }
 
-/// Noise and quantisation allowance of [`AngleSlew`], rad, added once to the reach. The
-/// fastest measured motion in the built-in scenarios is 3.8 rad/s on the TRMS (4 mrad per 1 ms
-/// period, against the 50 mrad of the rate bound) and, on the TRAS, the 0.2 rad output step of
-/// the disturbance scenario in one 10 ms period (against 0.25 rad). With white angle noise of
-/// σ ≤ 0.01 rad no TRMS reading is rejected in 80 s at 1 kHz (the headroom of 66 mrad is 4.7σ of
-/// the difference of two readings); from σ ≈ 0.015 rad single readings start to be held. The
-/// margin cannot be much larger: a jump of 0.3 rad (the TRAS vertical step) must stay out of
-/// reach in one 10 ms period (0.25 rad + this).
+/// Noise and quantisation allowance of [`AngleSlew`], rad, added once to the reach: wide enough
+/// for the built-in scenarios' fastest motion and white angle noise up to σ = 0.01 rad, narrow
+/// enough that the TRAS vertical step stays out of one period's reach (the measurements behind
+/// it: `docs/testing.md §Recovery from bad samples`).
 pub const SLEW_MARGIN: f32 = 0.02;
 
 /// The shared jump check of the measured angles: an angle is accepted only if it lies within

@@ -149,11 +149,8 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 }
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
-/// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one `FuzzyController<Taskin>` step (both axes, input checks included) is ≈ 1,000
-/// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
-/// ≈ 2,460 (measured before the input checks) for the same system
-/// behind a `&'static Fis`.
+/// rather than a pointer lets the compiler treat them as constants and fold them into the code
+/// (the instruction counts of both forms: `docs/toolchain.md` §Instruction counts).
 ///
 /// ```
 /// use twinrotor_core::fuzzy::{FuzzySystem, TASKIN_FIS, Taskin};

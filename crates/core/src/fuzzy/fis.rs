@@ -154,10 +154,9 @@ impl core::error::Error for FisError {}
 /// and a fixed number of polynomial pieces ([`Fis::piece_count`]) for the centroid;
 /// independent of the input values. The evaluation functions are `#[inline(always)]` so that
 /// a system the compiler sees as a constant (a `const`/`static` reached without an opaque
-/// pointer, as [`Taskin`](super::Taskin) does) is folded into straight-line code: on the
-/// emulated Cortex-M4F (QEMU `mps2-an386`, `-icount`, release + fat LTO) Taskin's system takes
-/// ≈ 430 instructions per evaluation that way and ≈ 1,110 through a `&Fis` the compiler cannot
-/// see into.
+/// pointer, as [`Taskin`](super::Taskin) does) is folded into straight-line code, less than
+/// half the instructions of the same system behind a `&Fis` (`docs/toolchain.md`
+/// §Instruction counts).
 ///
 /// ```
 /// use twinrotor_core::fuzzy::{Fis, FisError, InputVar, OutputVar, Rule, Tri, Universe};
