@@ -3,35 +3,14 @@
 //!
 //! [`LqrPid`](crate::lqr::LqrPid), [`Dilqr`](crate::dilqr::Dilqr) and
 //! [`CrossCoupledPid`](crate::pid::CrossCoupledPid) are generic over a [`Scalar`]: the same
-//! code, the same configuration types (`f32`, converted once at construction) and the same
-//! [`Controller`](crate::Controller) interface (`f32` in and out, the input check in `f32`
-//! before any value reaches the law). `f32` is the default: its implementation is the plain
-//! `f32` operators and the crate's `f32` helpers, so the `f32` controllers compute exactly what
-//! they did before the abstraction. [`Q32`] is the fixed-point one.
-//!
-//! [`Q32<Frac>`] is a [`FixedI32<Frac>`] (32 bits, `Frac` fractional bits: range
-//! `[−2^(31−Frac), 2^(31−Frac))`, resolution `2^−Frac`) whose every operation **saturates**
-//! (never wraps, never panics):
-//! - `+`, `−`, unary `−`: saturating (the `fixed` crate's `saturating_*`);
-//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range
-//!   (32-bit operations only: four 16 × 16-bit products summed in two words);
-//! - [`Scalar::dot`] (`Σ aᵢ·bᵢ`, the FF+LQR+PID's `K_PD (x_d − x)` and `K_I` sum, the
-//!   DILQRC's `K x̂` and each observer row `A_d x̂ + B_d ū + L·innovation`): the exact sum of the
-//!   exact products, rounded once (to nearest, ties up) and saturated once: one rounding per
-//!   sum instead of one per product, no saturation of partial sums (the CCPIDC's two-term sums
-//!   stay products and `+`: as dot products they measured slower on the Cortex-M0);
-//! - conversion from `f32`: rounded to nearest (ties to even), ±∞ and out-of-range values
-//!   saturate to the ends, NaN reads as 0 (the controllers only convert checked, finite inputs;
-//!   the limits of a configuration are rounded inwards, see [`Scalar::floor_from_f32`]); to
-//!   `f32`: rounded to nearest (ties to even). Both on the IEEE bits in integer operations, the
-//!   values of the `fixed` crate's conversions;
-//! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic);
-//! - integrators ([`Scalar::Integral`]): the exact 64-bit sum of their increments ([`Wide`]),
-//!   so an increment below one resolution step is not lost;
-//! - gains times finer signals ([`Finer`]): the DILQRC's estimates in [`Q6_26`] with its gains
-//!   and command in [`Q12_20`].
-//!
-//! The formats each controller uses are derived from its gains and signal ranges in
+//! code, the same `f32` configuration types (converted once at construction) and the same
+//! `f32` [`Controller`](crate::Controller) interface. `f32`, the default, is the plain `f32`
+//! operators, so the `f32` controllers compute exactly what they did before the abstraction.
+//! [`Q32<Frac>`] (32 bits, `Frac` fractional bits: range `[−2^(31−Frac), 2^(31−Frac))`,
+//! resolution `2^−Frac`) saturates on every operation, never wraps, never panics; a product and
+//! a [`Scalar::dot`] sum are exact and rounded once (to nearest, ties up), an integrator keeps
+//! the exact sum of its increments ([`Wide`]), and [`Finer`] multiplies gains with signals in a
+//! finer format. Each rule of rounding and saturation, and the formats each controller uses:
 //! `docs/fixed-point.md §State-space and PID controllers`.
 
 use core::fmt;
