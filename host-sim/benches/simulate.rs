@@ -7,6 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
+use twinrotor_sim::controllers::ControllerId;
 use twinrotor_sim::robust::{SweepConfig, sweep};
 use twinrotor_sim::run::{RunOptions, Setup, run};
 use twinrotor_sim::scenario::PlantKind;
@@ -14,9 +15,9 @@ use twinrotor_sim::scenario::PlantKind;
 fn trms_80s(c: &mut Criterion) {
     let mut group = c.benchmark_group("trms-80s-1kHz");
     group.sample_size(20);
-    for controller in ["fuzzy", "lqr"] {
+    for controller in [ControllerId::Fuzzy, ControllerId::Lqr] {
         let options = RunOptions::new(PlantKind::Trms).with(controller, "taskin-case1");
-        group.bench_function(controller, |b| {
+        group.bench_function(controller.name(), |b| {
             b.iter(|| black_box(run(black_box(&options)).map(|(r, _)| r.axes[0].iae)))
         });
     }
@@ -25,9 +26,9 @@ fn trms_80s(c: &mut Criterion) {
 
 fn tras_50s(c: &mut Criterion) {
     let mut group = c.benchmark_group("tras-50s-100Hz");
-    for controller in ["dilqr", "ccpid"] {
+    for controller in [ControllerId::Dilqr, ControllerId::Ccpid] {
         let options = RunOptions::new(PlantKind::Tras).with(controller, "tras-step");
-        group.bench_function(controller, |b| {
+        group.bench_function(controller.name(), |b| {
             b.iter(|| black_box(run(black_box(&options)).map(|(r, _)| r.axes[0].iae)))
         });
     }
@@ -39,8 +40,9 @@ fn tras_50s(c: &mut Criterion) {
 fn robust_trms_100(c: &mut Criterion) {
     let mut group = c.benchmark_group("robust-trms-80s-1kHz");
     group.sample_size(10);
-    let setup = Setup::new(&RunOptions::new(PlantKind::Trms).with("fuzzy", "taskin-case1"))
-        .expect("the default setup");
+    let setup =
+        Setup::new(&RunOptions::new(PlantKind::Trms).with(ControllerId::Fuzzy, "taskin-case1"))
+            .expect("the default setup");
     let config = SweepConfig {
         samples: 100,
         spread: 0.2,

@@ -13,43 +13,28 @@ use twinrotor_rig::{Rig, RigError};
 use crate::rig;
 use crate::scenario::PlantKind;
 
-/// The controllers the simulator knows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// Taskin's 3-input Mamdani fuzzy controller (TRMS).
-    Fuzzy,
-    /// FF+LQR+PID of the Taskin appendix (TRMS).
-    Lqr,
-    /// Decoupled integral LQR with observers and anti-windup (TRAS).
-    Dilqr,
-    /// Cross-coupled PID baseline, our own gains (TRAS).
-    Ccpid,
+pub use twinrotor_link::ControllerId;
+pub use twinrotor_runtime::Arithmetic;
+
+/// What the simulator knows of a controller beyond its name on the link: the plant it is
+/// designed for and the one run when none is named.
+pub trait ControllerPlant: Sized {
+    /// The plant the controller (and its gains) is designed for.
+    fn plant(self) -> PlantKind;
+
+    /// The controller run when none is named.
+    fn default_for(plant: PlantKind) -> Self;
 }
 
-impl ControllerKind {
-    /// All of them.
-    pub const ALL: [Self; 4] = [Self::Fuzzy, Self::Lqr, Self::Dilqr, Self::Ccpid];
-
-    /// Command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Fuzzy => "fuzzy",
-            Self::Lqr => "lqr",
-            Self::Dilqr => "dilqr",
-            Self::Ccpid => "ccpid",
-        }
-    }
-
-    /// The plant the controller (and its gains) is designed for.
-    pub fn plant(self) -> PlantKind {
+impl ControllerPlant for ControllerId {
+    fn plant(self) -> PlantKind {
         match self {
             Self::Fuzzy | Self::Lqr => PlantKind::Trms,
             Self::Dilqr | Self::Ccpid => PlantKind::Tras,
         }
     }
 
-    /// The controller run when none is named.
-    pub fn default_for(plant: PlantKind) -> Self {
+    fn default_for(plant: PlantKind) -> Self {
         match plant {
             PlantKind::Trms => Self::Fuzzy,
             PlantKind::Tras => Self::Dilqr,
@@ -57,14 +42,10 @@ impl ControllerKind {
     }
 }
 
-impl std::str::FromStr for ControllerKind {
-    type Err = ControllerError;
-    fn from_str(s: &str) -> Result<Self, ControllerError> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| ControllerError::Unknown(s.to_string()))
-    }
+/// The controller named `name` (as in a tuned-parameter file); [`ControllerError::Unknown`]
+/// if none is.
+pub fn by_name(name: &str) -> Result<ControllerId, ControllerError> {
+    ControllerId::from_name(name).ok_or_else(|| ControllerError::Unknown(name.to_string()))
 }
 
 /// Why a controller could not be named or built: one line naming it.
@@ -77,7 +58,7 @@ pub enum ControllerError {
     #[error("controller '{}' is designed for the {}, not the {}", .controller.name(), .controller.plant().name(), .plant.name())]
     WrongPlant {
         /// The controller.
-        controller: ControllerKind,
+        controller: ControllerId,
         /// The rig's plant.
         plant: PlantKind,
     },
@@ -88,7 +69,7 @@ pub enum ControllerError {
     #[error("{}: {error:?}", .controller.name())]
     Config {
         /// The controller.
-        controller: ControllerKind,
+        controller: ControllerId,
         /// Its reason.
         error: twinrotor_core::antiwindup::ConfigError,
     },
@@ -102,29 +83,15 @@ pub enum ControllerError {
     },
 }
 
-/// The number format a controller computes in (`run --arith`, `pil --arith`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Arith {
-    /// IEEE `f32` (the controllers as on a core with an FPU).
-    #[default]
-    F32,
-    /// Fixed point (`docs/fixed-point.md`): the controllers for cores without an FPU, where
-    /// `twinrotor-core` has one.
-    Fixed,
-}
-
-impl Arith {
-    /// Command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::F32 => "f32",
-            Self::Fixed => "fixed",
-        }
-    }
-
+/// How a report names a controller run in a number format.
+pub trait ArithmeticLabel {
     /// The name a report gives `controller` run in this format: the controller's own for
     /// `f32`, with ` (fixed point)` appended for fixed point.
-    pub fn label(self, controller: &str) -> String {
+    fn label(self, controller: &str) -> String;
+}
+
+impl ArithmeticLabel for Arithmetic {
+    fn label(self, controller: &str) -> String {
         match self {
             Self::F32 => controller.to_string(),
             Self::Fixed => format!("{controller} (fixed point)"),
@@ -134,7 +101,7 @@ impl Arith {
 
 /// Build `kind` for the paper's rig of `plant` at control period `dt` (s).
 pub fn build(
-    kind: ControllerKind,
+    kind: ControllerId,
     plant: PlantKind,
     dt: f64,
 ) -> Result<Box<dyn Controller>, ControllerError> {
@@ -144,18 +111,18 @@ pub fn build(
 /// Build `kind` with the settings of `rig` (its controller table, limits and plausibility) at
 /// control period `dt` (s).
 pub fn build_on(
-    kind: ControllerKind,
+    kind: ControllerId,
     rig: &Rig,
     dt: f64,
 ) -> Result<Box<dyn Controller>, ControllerError> {
-    build_arith(kind, Arith::F32, rig, dt)
+    build_arith(kind, Arithmetic::F32, rig, dt)
 }
 
 /// [`build_on`] in number format `arith` (every controller has a fixed-point form:
 /// `docs/fixed-point.md`).
 pub fn build_arith(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     rig: &Rig,
     dt: f64,
 ) -> Result<Box<dyn Controller>, ControllerError> {
@@ -173,28 +140,28 @@ pub fn build_arith(
     };
     // One arm per controller and format: a new fixed-point controller is one arm here.
     Ok(match (kind, arith) {
-        (ControllerKind::Fuzzy, Arith::F32) => {
+        (ControllerId::Fuzzy, Arithmetic::F32) => {
             Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?))
         }
-        (ControllerKind::Fuzzy, Arith::Fixed) => {
+        (ControllerId::Fuzzy, Arithmetic::Fixed) => {
             Box::new(FuzzyController::new(dt32, TaskinFixed, rig.fuzzy_config()?))
         }
-        (ControllerKind::Lqr, Arith::F32) => {
+        (ControllerId::Lqr, Arithmetic::F32) => {
             Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?)
         }
-        (ControllerKind::Dilqr, Arith::F32) => {
+        (ControllerId::Dilqr, Arithmetic::F32) => {
             Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
-        (ControllerKind::Ccpid, Arith::F32) => {
+        (ControllerId::Ccpid, Arithmetic::F32) => {
             Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
-        (ControllerKind::Lqr, Arith::Fixed) => {
+        (ControllerId::Lqr, Arithmetic::Fixed) => {
             Box::new(LqrPid::new_fixed(dt32, rig.lqr_config()?).map_err(bad)?)
         }
-        (ControllerKind::Dilqr, Arith::Fixed) => {
+        (ControllerId::Dilqr, Arithmetic::Fixed) => {
             Box::new(Dilqr::new_fixed(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
-        (ControllerKind::Ccpid, Arith::Fixed) => {
+        (ControllerId::Ccpid, Arithmetic::Fixed) => {
             Box::new(CrossCoupledPid::new_fixed(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
     })

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 use twinrotor_sim::cli::{self, CliError};
-use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::controllers::{ControllerId, ControllerPlant as _};
 use twinrotor_sim::plot::{PlotRecorder, plot_run};
 use twinrotor_sim::rig::RigArg;
 use twinrotor_sim::run::{RunOptions, run_with_faults};
@@ -92,33 +92,18 @@ enum Command {
 #[command(allow_negative_numbers = true)]
 struct RunArgs {
     /// Plant model: trms or tras (default: the scenario's or the controller's, else trms).
-    #[arg(long)]
-    plant: Option<String>,
+    #[arg(long, value_enum)]
+    plant: Option<PlantKind>,
     /// Controller: fuzzy, lqr (FF+LQR+PID) on the trms; dilqr, ccpid on the tras.
-    #[arg(long)]
-    controller: Option<String>,
-    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[arg(long, value_enum)]
+    controller: Option<ControllerId>,
+    /// The scenario, the run length, the outputs and the number format: the options of `pil`
+    /// and `hil` (`--sensor encoder` equals them).
     #[command(flatten)]
-    scenario: twinrotor_sim::cli::shared::ScenarioArgs,
-    /// Write the trajectory as CSV to this file, one row per control period: t_s (s); per
-    /// axis r_ (reference, rad), rdot_ (rad/s), y_ (controlled angle, rad), ydot_ (rad/s),
-    /// u_ (command, V on the trms, normalised on the tras), meas_ (measured angle with noise
-    /// and quantisation, rad). t_s, u_ and meas_ are the experiment log `identify` reads.
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Draw the run as SVG: per axis the angle against its reference (rad) and the motor
-    /// command (V on the trms, normalised on the tras).
-    #[arg(long, value_name = "FILE.svg")]
-    plot: Option<PathBuf>,
-    /// Print one JSON object instead of the table.
-    #[arg(long)]
-    json: bool,
+    run: cli::shared::LockstepArgs,
     /// Control period, s (default: 0.001 trms, 0.01 tras; at most 0.05 trms, 0.08 tras).
     #[arg(long)]
     dt: Option<f64>,
-    /// Run length, s (default: the scenario's; at most 1e8 control periods).
-    #[arg(long)]
-    duration: Option<f64>,
     /// RK4 steps per control period (at most 1000).
     #[arg(long, default_value_t = 1)]
     substeps: u32,
@@ -137,11 +122,6 @@ struct RunArgs {
     /// code and numbers as `pil` and `hil`: use it to predict the firmware on the rig.
     #[arg(long, value_enum, default_value_t)]
     sensor: cli::encoder::SensorModel,
-    /// Number format of the controller: `f32`, or `fixed` (fixed point, the controller for
-    /// cores without an FPU: docs/fixed-point.md; every controller has one). With
-    /// `--sensor encoder`, the firmware runtime runs it as `pil --arith fixed` does.
-    #[arg(long, value_enum, default_value_t)]
-    arith: Arith,
     /// TRAS only: the paper's decoupled model (cross-coupling terms off).
     #[arg(long)]
     decoupled: bool,
@@ -217,20 +197,20 @@ fn fail(msg: &str) -> ExitCode {
 /// scenario or the controller (or the tuned-parameter file) is for, else the TRMS. A `--plant` that contradicts them is
 /// left for [`run`] to reject with its one-line reason.
 fn resolve_plant(args: &RunArgs) -> Result<PlantKind, CliError> {
-    if let Some(name) = &args.plant {
-        return Ok(name.parse()?);
+    if let Some(plant) = args.plant {
+        return Ok(plant);
     }
     if let Some(kind) = args.rig.kind()? {
         return Ok(kind);
     }
-    if let Some(name) = args.scenario.name() {
+    if let Some(name) = args.run.scenario.name() {
         return Ok(scenario::find(name)?.plant);
     }
-    if let Some(path) = args.scenario.file() {
+    if let Some(path) = args.run.scenario.file() {
         return Ok(twinrotor_sim::scenario_file::load(path)?.plant);
     }
-    if let Some(name) = &args.controller {
-        return Ok(name.parse::<ControllerKind>()?.plant());
+    if let Some(controller) = args.controller {
+        return Ok(controller.plant());
     }
     if let Some(path) = &args.params {
         let text = TunedParams::read_text(path)?;
@@ -253,15 +233,8 @@ fn encoder_run(args: &RunArgs, plant: PlantKind) -> cli::encoder::EncoderRun {
     ];
     cli::encoder::EncoderRun {
         plant,
-        controller: args.controller.clone(),
-        run: cli::shared::LockstepArgs {
-            scenario: args.scenario.clone(),
-            duration: args.duration,
-            json: args.json,
-            csv: args.csv.clone(),
-            plot: args.plot.clone(),
-            arith: args.arith,
-        },
+        controller: args.controller,
+        run: args.run.clone(),
         fixed_by_runtime: given.iter().filter(|(_, g)| *g).map(|(f, _)| *f).collect(),
         rig: args.rig.rig.clone(),
     }
@@ -274,11 +247,11 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     }
     let options = RunOptions {
         plant,
-        controller: args.controller.clone(),
-        scenario: args.scenario.name.clone(),
-        scenario_file: args.scenario.file.clone(),
+        controller: args.controller,
+        scenario: args.run.scenario.scenario.name.clone(),
+        scenario_file: args.run.scenario.scenario.file.clone(),
         dt: args.dt,
-        duration: args.duration,
+        duration: args.run.scenario.duration,
         substeps: args.substeps,
         noise_std: args.noise,
         seed: args.seed,
@@ -291,10 +264,10 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
             .map(|spec| spec.parse())
             .collect::<Result<_, _>>()?,
         rig: Some(args.rig.load(plant)?),
-        arith: args.arith,
+        arith: args.run.format.arith,
     };
     // Open the CSV file before the run, so a bad path fails fast; rows stream to it.
-    let mut csv = match &args.csv {
+    let mut csv = match &args.run.csv {
         Some(path) => {
             let file = std::fs::File::create(path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -305,7 +278,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let mut plot = match &args.plot {
+    let mut plot = match &args.run.plot {
         Some(path) => {
             std::fs::File::create(path)
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -318,7 +291,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         csv.finish()
             .map_err(|e| format!("writing the CSV failed: {e}"))?;
     }
-    if let (Some(path), Some(recorder)) = (&args.plot, &plot) {
+    if let (Some(path), Some(recorder)) = (&args.run.plot, &plot) {
         let mut title = format!(
             "{} on the {} with {}",
             report.scenario,
@@ -330,7 +303,7 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
         }
         plot_run(path, plant, &recorder.trajectory, &title)?;
     }
-    if args.json {
+    if args.run.json {
         let mut json = report.to_json();
         if let Some(f) = &faults {
             f.add_to_json(&mut json, plant.axes());

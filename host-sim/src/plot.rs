@@ -193,7 +193,8 @@ mod tests {
     /// The SVG has the four panels with their units and one line per angle and command.
     #[test]
     fn plot_of_a_run_has_angles_references_and_commands_with_units() {
-        let options = RunOptions::new(PlantKind::Tras).with("ccpid", "tras-step");
+        let options = RunOptions::new(PlantKind::Tras)
+            .with(crate::controllers::ControllerId::Ccpid, "tras-step");
         let mut setup = Setup::new(&options).unwrap();
         setup.config.duration = 2.0;
         let mut recorder = PlotRecorder::new();

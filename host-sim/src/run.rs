@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use twinrotor_core::Controller;
 use twinrotor_rig::Rig;
 
-use crate::controllers::{self, Arith, ControllerError, ControllerKind};
+use crate::controllers::{
+    self, Arithmetic, ArithmeticLabel as _, ControllerError, ControllerId, ControllerPlant,
+};
 use crate::faults::{Fault, FaultError, FaultOutcome, Injector, Recovery, TwinSender};
 use crate::metrics::AxisMetrics;
 pub use crate::plant::PlantModel;
@@ -63,8 +65,8 @@ pub enum RunError {
 pub struct RunOptions {
     /// Plant model.
     pub plant: PlantKind,
-    /// Controller name (see [`ControllerKind`]); default per plant.
-    pub controller: Option<String>,
+    /// Controller; default per plant ([`ControllerPlant::default_for`]).
+    pub controller: Option<ControllerId>,
     /// Scenario name; default per plant.
     pub scenario: Option<String>,
     /// A scenario file ([`crate::scenario_file`]), instead of a named scenario.
@@ -90,7 +92,7 @@ pub struct RunOptions {
     /// The rig (`--rig`; its kind must be `plant`); `None`: the paper's rig of `plant`.
     pub rig: Option<Rig>,
     /// The number format of the built-in controller (`--arith`).
-    pub arith: Arith,
+    pub arith: Arithmetic,
 }
 
 impl RunOptions {
@@ -111,13 +113,13 @@ impl RunOptions {
             params: None,
             faults: Vec::new(),
             rig: None,
-            arith: Arith::F32,
+            arith: Arithmetic::F32,
         }
     }
 
     /// The same options with a controller and scenario named.
-    pub fn with(mut self, controller: &str, scenario: &str) -> Self {
-        self.controller = Some(controller.into());
+    pub fn with(mut self, controller: ControllerId, scenario: &str) -> Self {
+        self.controller = Some(controller);
         self.scenario = Some(scenario.into());
         self
     }
@@ -215,7 +217,7 @@ pub struct Setup {
 #[derive(Clone, Debug)]
 enum ControllerSource {
     /// Built in, with its default gains, in a number format.
-    Builtin(ControllerKind, Arith),
+    Builtin(ControllerId, Arithmetic),
     /// A tuned-parameter file's text.
     Tuned(String),
     /// None: the scenario's open-loop commands.
@@ -239,10 +241,9 @@ impl Setup {
                 plant.name()
             )));
         }
-        let kind = match options.controller.as_deref() {
-            Some(name) => name.parse::<ControllerKind>()?,
-            None => ControllerKind::default_for(plant),
-        };
+        let kind = options
+            .controller
+            .unwrap_or_else(|| ControllerId::default_for(plant));
         if options.decoupled && plant != PlantKind::Tras {
             return Err(PlantModelError::DecoupledTrms.into());
         }
@@ -270,7 +271,7 @@ impl Setup {
                 scenario.name
             )));
         }
-        if options.arith != Arith::F32 && (open_loop || options.params.is_some()) {
+        if options.arith != Arithmetic::F32 && (open_loop || options.params.is_some()) {
             return Err(RunError::Invalid(format!(
                 "--arith {} applies to the built-in controllers, not to {}",
                 options.arith.name(),
@@ -290,11 +291,7 @@ impl Setup {
             Some(path) => {
                 let text = TunedParams::read_text(path)?;
                 let tuned = TunedParams::from_json(&text)?.controller;
-                if options
-                    .controller
-                    .as_deref()
-                    .is_some_and(|c| c != tuned.name())
-                {
+                if options.controller.is_some_and(|c| c != tuned) {
                     return Err(RunError::Invalid(format!(
                         "{} holds {} parameters, not {}",
                         path.display(),

@@ -87,7 +87,8 @@ use twinrotor_plant::TrasPlane;
 use twinrotor_rig::bounded::ReadError;
 use twinrotor_rig::{Rig, RigError};
 
-use crate::controllers::{ControllerError, ControllerKind, dilqr_config_with};
+use crate::controllers::ControllerPlant as _;
+use crate::controllers::{ControllerError, ControllerId, dilqr_config_with};
 use crate::metrics::{AxisSeries, Window};
 use crate::plant::{PlantModel, PlantModelError};
 use crate::report::axis_metrics_of;
@@ -215,12 +216,12 @@ const LQR_PARAMETERS: [Parameter; 6] = [
 ];
 
 /// The tuned parameters of `kind`, in the order of a parameter vector.
-pub fn parameters(kind: ControllerKind) -> &'static [Parameter] {
+pub fn parameters(kind: ControllerId) -> &'static [Parameter] {
     match kind {
-        ControllerKind::Dilqr => &DILQR_PARAMETERS,
-        ControllerKind::Fuzzy => &FUZZY_PARAMETERS,
-        ControllerKind::Ccpid => &CCPID_PARAMETERS,
-        ControllerKind::Lqr => &LQR_PARAMETERS,
+        ControllerId::Dilqr => &DILQR_PARAMETERS,
+        ControllerId::Fuzzy => &FUZZY_PARAMETERS,
+        ControllerId::Ccpid => &CCPID_PARAMETERS,
+        ControllerId::Lqr => &LQR_PARAMETERS,
     }
 }
 
@@ -247,7 +248,7 @@ pub enum TuningError {
     #[error("{} configuration rejected: {error:?}", .controller.name())]
     Rejected {
         /// The controller.
-        controller: ControllerKind,
+        controller: ControllerId,
         /// Its reason.
         error: twinrotor_core::antiwindup::ConfigError,
     },
@@ -295,7 +296,7 @@ pub enum TunedConfig {
 impl TunedConfig {
     /// The configuration of `kind` with the parameter `values` (in [`parameters`] order) at
     /// control period `dt` (the DILQRC's discrete gains depend on it), on the paper's rig.
-    pub fn new(kind: ControllerKind, values: &[f64], dt: f64) -> Result<Self, TuningError> {
+    pub fn new(kind: ControllerId, values: &[f64], dt: f64) -> Result<Self, TuningError> {
         Self::on_rig(kind, values, dt, &crate::rig::paper(kind.plant()))
     }
 
@@ -303,7 +304,7 @@ impl TunedConfig {
     /// constants, DILQRC model and observer speed) comes from the rig's controller table, and
     /// the LQR is designed on the rig's plant.
     pub fn on_rig(
-        kind: ControllerKind,
+        kind: ControllerId,
         values: &[f64],
         dt: f64,
         rig: &Rig,
@@ -347,14 +348,14 @@ impl TunedConfig {
         }
         let f = |v: f64| v as f32;
         let config = match kind {
-            ControllerKind::Dilqr => Self::Dilqr(dilqr_config_with(rig, dt, |p| {
+            ControllerId::Dilqr => Self::Dilqr(dilqr_config_with(rig, dt, |p| {
                 let (q, r) = match p {
                     TrasPlane::Horizontal => (values[0], values[1]),
                     TrasPlane::Vertical => (values[2], values[3]),
                 };
                 Ok(([q, 0.0, 0.0, q], r))
             })?),
-            ControllerKind::Fuzzy => {
+            ControllerId::Fuzzy => {
                 let base = rig.fuzzy_config()?;
                 let axis = |base: &AxisConfig| AxisConfig {
                     sf_lambda: f(values[0]),
@@ -370,7 +371,7 @@ impl TunedConfig {
                     ..base
                 })
             }
-            ControllerKind::Ccpid => {
+            ControllerId::Ccpid => {
                 let base = rig.ccpid_config()?;
                 let own = |i: usize, g: &PidGains| PidGains {
                     kp: f(values[i]),
@@ -393,7 +394,7 @@ impl TunedConfig {
                     ..base
                 })
             }
-            ControllerKind::Lqr => {
+            ControllerId::Lqr => {
                 let q: [f64; 6] = core::array::from_fn(|i| values[i]);
                 let design = trms_integral_lqr(&crate::rig::trms(rig)?, q, [1.0, 1.0])
                     .map_err(TuningError::Lqr)?;
@@ -429,12 +430,12 @@ impl TunedConfig {
     }
 
     /// Which controller this configures.
-    pub fn kind(&self) -> ControllerKind {
+    pub fn kind(&self) -> ControllerId {
         match self {
-            Self::Fuzzy(_) => ControllerKind::Fuzzy,
-            Self::Lqr(_) => ControllerKind::Lqr,
-            Self::Dilqr(_) => ControllerKind::Dilqr,
-            Self::Ccpid(_) => ControllerKind::Ccpid,
+            Self::Fuzzy(_) => ControllerId::Fuzzy,
+            Self::Lqr(_) => ControllerId::Lqr,
+            Self::Dilqr(_) => ControllerId::Dilqr,
+            Self::Ccpid(_) => ControllerId::Ccpid,
         }
     }
 
@@ -670,7 +671,7 @@ impl Aggregate {
 /// What is tuned: a controller on one or several plants through a scenario, with a cost.
 #[derive(Clone, Debug)]
 pub struct Problem {
-    kind: ControllerKind,
+    kind: ControllerId,
     scenario: Scenario,
     sim: SimConfig,
     cost: Cost,
@@ -685,7 +686,7 @@ impl Problem {
     /// `kind` through `scenario` (run for `duration` s at period `dt`, one RK4 step per period,
     /// no noise), scored by `cost`. Checks that everything fits together.
     pub fn new(
-        kind: ControllerKind,
+        kind: ControllerId,
         scenario: Scenario,
         dt: f64,
         duration: f64,
@@ -786,7 +787,7 @@ impl Problem {
     }
 
     /// The controller tuned.
-    pub fn kind(&self) -> ControllerKind {
+    pub fn kind(&self) -> ControllerId {
         self.kind
     }
 
@@ -937,7 +938,7 @@ pub struct Provenance {
 #[derive(Clone, Debug, PartialEq)]
 pub struct TunedParams {
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// Control period the values were tuned at, s.
     pub dt: f64,
     /// Values in [`parameters`] order.
@@ -989,10 +990,11 @@ impl TunedParams {
                 "unknown format '{format}' (expected '{FORMAT}')"
             )));
         }
-        let controller: ControllerKind = field("controller")?
-            .as_str()
-            .ok_or_else(|| TuningError::Invalid("'controller' must be a string".into()))?
-            .parse()?;
+        let controller = crate::controllers::by_name(
+            field("controller")?
+                .as_str()
+                .ok_or_else(|| TuningError::Invalid("'controller' must be a string".into()))?,
+        )?;
         if let Some(plant) = v.get("plant").and_then(Value::as_str)
             && plant != controller.plant().name()
         {
@@ -1293,7 +1295,7 @@ mod tests {
         assert!((got - 20f64.ln()).abs() < 1e-4, "{got}");
         let square = find("tras-square").unwrap();
         let problem = Problem::new(
-            ControllerKind::Dilqr,
+            ControllerId::Dilqr,
             square,
             0.01,
             20.0,
@@ -1317,7 +1319,7 @@ mod tests {
 
     #[test]
     fn log_parameters_map_bounds_to_values() {
-        for kind in ControllerKind::ALL {
+        for kind in ControllerId::ALL {
             for p in parameters(kind) {
                 let (lo, hi) = p.position_bounds();
                 assert!(lo < hi, "{}", p.name);
@@ -1331,7 +1333,7 @@ mod tests {
     #[test]
     fn table2_values_give_the_paper_dilqrc() {
         let config =
-            TunedConfig::new(ControllerKind::Dilqr, &[538.93, 0.94, 6097.30, 0.16], 0.01).unwrap();
+            TunedConfig::new(ControllerId::Dilqr, &[538.93, 0.94, 6097.30, 0.16], 0.01).unwrap();
         assert_eq!(
             config,
             TunedConfig::Dilqr(dilqr_paper_config(0.01).unwrap())
@@ -1349,7 +1351,7 @@ mod tests {
             ccpid.cross[1].kp,
         ];
         let from_defaults =
-            TunedConfig::new(ControllerKind::Ccpid, &defaults.map(f64::from), 0.01).unwrap();
+            TunedConfig::new(ControllerId::Ccpid, &defaults.map(f64::from), 0.01).unwrap();
         assert_eq!(from_defaults, TunedConfig::Ccpid(ccpid));
         for (p, v) in CCPID_PARAMETERS.iter().zip(defaults) {
             assert!((p.low..=p.high).contains(&f64::from(v)), "{}", p.name);
@@ -1362,7 +1364,7 @@ mod tests {
     fn cost_of_the_paper_dilqrc_matches_the_run_path() {
         let scenario = find("tras-step").unwrap();
         let problem = Problem::new(
-            ControllerKind::Dilqr,
+            ControllerId::Dilqr,
             scenario.clone(),
             0.01,
             5.0,
@@ -1371,7 +1373,7 @@ mod tests {
         .unwrap();
         let cost = problem.cost_of(&[538.93, 0.94, 6097.30, 0.16]);
         let mut controller =
-            controllers::build(ControllerKind::Dilqr, PlantKind::Tras, 0.01).unwrap();
+            controllers::build(ControllerId::Dilqr, PlantKind::Tras, 0.01).unwrap();
         let traj = simulate(
             &twinrotor_rig::papers::inteco_tras(),
             [0.0; 6],
@@ -1396,7 +1398,7 @@ mod tests {
     #[test]
     fn tuned_params_round_trip_and_bad_files_are_rejected() {
         let params = TunedParams {
-            controller: ControllerKind::Ccpid,
+            controller: ControllerId::Ccpid,
             dt: 0.01,
             values: vec![3.0, 0.8, 1.5, 0.6, 0.4, 0.6, 0.3, -0.1],
             tuning: Some(Provenance {
@@ -1441,7 +1443,7 @@ mod tests {
         let scenario = find("tras-step").unwrap();
         let cost: Cost = "iae".parse().unwrap();
         let nominal = Problem::new(
-            ControllerKind::Dilqr,
+            ControllerId::Dilqr,
             scenario.clone(),
             0.01,
             3.0,
@@ -1469,7 +1471,7 @@ mod tests {
                 let PlantModel::Tras(tras) = plant else {
                     panic!("a TRAS plant")
                 };
-                let mut controller = TunedConfig::new(ControllerKind::Dilqr, &tuned.values, 0.01)
+                let mut controller = TunedConfig::new(ControllerId::Dilqr, &tuned.values, 0.01)
                     .unwrap()
                     .build(0.01)
                     .unwrap();

@@ -11,7 +11,8 @@ use std::process::{Command, Output};
 use std::sync::Mutex;
 use std::time::Duration;
 
-use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::controllers::ControllerPlant as _;
+use twinrotor_sim::controllers::{Arithmetic, ControllerId};
 use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware, build_qemu_firmware_on};
 use twinrotor_sim::pil::pin::CpuPin;
 use twinrotor_sim::pil::{Plan, QemuConfig, QemuPty};
@@ -74,7 +75,7 @@ fn run_sensor_encoder_prints_the_runtime_prediction() {
         "dilqr",
         "--json",
     ]);
-    let plan = Plan::new(ControllerKind::Dilqr, None, None).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, None).unwrap();
     let (report, _) = plan.run_reference().unwrap();
     assert_eq!(encoder.trim_end(), report.to_json().to_string());
     // The ideal sensor (true angles and rates) is another run: the encoder run's counts are
@@ -116,10 +117,10 @@ fn run_sensor_encoder_rejects_options_the_runtime_fixes() {
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_json_equals_run_sensor_encoder_json_for_every_controller() {
     // Build first, one at a time (the builds share the firmware's target directory).
-    for kind in ControllerKind::ALL {
+    for kind in ControllerId::ALL {
         build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"));
     }
-    let jobs = ControllerKind::ALL
+    let jobs = ControllerId::ALL
         .into_iter()
         .map(|kind| {
             Box::new(move || {
@@ -148,10 +149,10 @@ fn pil_json_equals_run_sensor_encoder_json_for_every_controller() {
 fn hil_port_on_qemus_pty_equals_run_sensor_encoder_for_every_controller() {
     // The four `f32` builds on the Cortex-M4F, and the fixed-point fuzzy controller on the
     // Cortex-M3 (`hil --arith fixed`).
-    let builds: Vec<_> = ControllerKind::ALL
+    let builds: Vec<_> = ControllerId::ALL
         .into_iter()
-        .map(|kind| (kind, Arith::F32, Board::Mps2An386))
-        .chain([(ControllerKind::Fuzzy, Arith::Fixed, Board::Mps2An385)])
+        .map(|kind| (kind, Arithmetic::F32, Board::Mps2An386))
+        .chain([(ControllerId::Fuzzy, Arithmetic::Fixed, Board::Mps2An385)])
         .map(|(kind, arith, board)| {
             let elf = build_qemu_firmware_on(kind, arith, board).unwrap_or_else(|e| panic!("{e}"));
             (kind, arith, board, elf)

@@ -6,6 +6,7 @@
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_design::taskin_lqr;
 use twinrotor_plant::{TrasPlane, linearise};
+use twinrotor_sim::controllers::ControllerId;
 use twinrotor_sim::report::axis_metrics_of;
 use twinrotor_sim::reproduce::evidence::linear_step_on;
 use twinrotor_sim::run::{RunOptions, run};
@@ -19,7 +20,8 @@ fn within(ours: Option<f64>, paper: f64, rel: f64) -> bool {
 
 #[test]
 fn fuzzy_tracks_taskin_case1_without_overshoot_and_settles_fast() {
-    let (r, _) = run(&RunOptions::new(PlantKind::Trms).with("fuzzy", "taskin-case1")).unwrap();
+    let (r, _) =
+        run(&RunOptions::new(PlantKind::Trms).with(ControllerId::Fuzzy, "taskin-case1")).unwrap();
     let [pitch, yaw] = r.axes;
     // Table 4, fuzzy case 1: time to 90 % 1.222 / 1.188 s, 5 % settling 1.596 / 1.529 s,
     // no overshoot, steady-state error 0.373 / 0.115 %.
@@ -35,7 +37,8 @@ fn fuzzy_tracks_taskin_case1_without_overshoot_and_settles_fast() {
 
 #[test]
 fn lqr_tracks_taskin_case1_with_the_papers_overshoot() {
-    let (r, _) = run(&RunOptions::new(PlantKind::Trms).with("lqr", "taskin-case1")).unwrap();
+    let (r, _) =
+        run(&RunOptions::new(PlantKind::Trms).with(ControllerId::Lqr, "taskin-case1")).unwrap();
     let [pitch, yaw] = r.axes;
     // Table 4, FF+LQR+PID case 1: overshoot 28.51 / 20.20 %, 5 % settling 8.410 / 7.069 s.
     assert!(within(pitch.overshoot_pct, 28.51, 0.1), "{pitch:?}");
@@ -92,10 +95,10 @@ fn lqr_steady_state_error_is_the_unrounded_designs() {
 
 #[test]
 fn fuzzy_settles_faster_than_lqr_as_the_paper_claims() {
-    let fuzzy = run(&RunOptions::new(PlantKind::Trms).with("fuzzy", "taskin-case1"))
+    let fuzzy = run(&RunOptions::new(PlantKind::Trms).with(ControllerId::Fuzzy, "taskin-case1"))
         .unwrap()
         .0;
-    let lqr = run(&RunOptions::new(PlantKind::Trms).with("lqr", "taskin-case1"))
+    let lqr = run(&RunOptions::new(PlantKind::Trms).with(ControllerId::Lqr, "taskin-case1"))
         .unwrap()
         .0;
     for i in 0..2 {
@@ -126,7 +129,8 @@ fn fuzzy_settles_faster_than_lqr_as_the_paper_claims() {
 ///   run has under 1 % (the paper's 10 % is not reproduced).
 #[test]
 fn dilqr_step_follows_its_linear_design() {
-    let (r, _) = run(&RunOptions::new(PlantKind::Tras).with("dilqr", "tras-step")).unwrap();
+    let (r, _) =
+        run(&RunOptions::new(PlantKind::Tras).with(ControllerId::Dilqr, "tras-step")).unwrap();
     let design = |plane: TrasPlane| linear_step_on(plane, plane.printed()).unwrap();
     let rest = linearise(&twinrotor_rig::papers::inteco_tras(), &[0.0; 6], &[0.0; 2]);
     let [h, v] = r.axes;
@@ -167,12 +171,12 @@ fn dilqr_step_follows_its_linear_design() {
 fn tras_controllers_remove_the_steady_state_error() {
     // Both have integral action on each plane's angle: at the end of the 50 s step run the
     // error is under 1 % of the step.
-    for controller in ["dilqr", "ccpid"] {
+    for controller in [ControllerId::Dilqr, ControllerId::Ccpid] {
         let (r, _) = run(&RunOptions::new(PlantKind::Tras).with(controller, "tras-step")).unwrap();
         for (i, m) in r.axes.iter().enumerate() {
             assert!(
                 m.steady_state_error_pct.unwrap() < 1.0,
-                "{controller} axis {i}: {m:?}"
+                "{controller:?} axis {i}: {m:?}"
             );
         }
     }
@@ -181,7 +185,8 @@ fn tras_controllers_remove_the_steady_state_error() {
 #[test]
 fn dilqr_rejects_the_output_disturbance() {
     let (_, traj) =
-        run(&RunOptions::new(PlantKind::Tras).with("dilqr", "tras-disturbance")).unwrap();
+        run(&RunOptions::new(PlantKind::Tras).with(ControllerId::Dilqr, "tras-disturbance"))
+            .unwrap();
     // 0.2 rad added to both outputs at 25 s: the integral action brings both back to the
     // reference within the run.
     let last = traj.t.len() - 1;

@@ -3,7 +3,8 @@
 //! `--nocapture`), within 1 % except where a metric is ill-conditioned (see [`tolerance`]).
 
 use twinrotor_core::fuzzy::FuzzyController;
-use twinrotor_sim::controllers::Arith;
+use twinrotor_sim::controllers::Arithmetic;
+use twinrotor_sim::controllers::ControllerId;
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
 use twinrotor_sim::run::{RunOptions, run};
@@ -58,12 +59,12 @@ fn run_arith_fixed_is_the_taskin_fixed_closed_loop() {
         let ran = |arith| {
             let options = RunOptions {
                 arith,
-                ..RunOptions::new(PlantKind::Trms).with("fuzzy", case)
+                ..RunOptions::new(PlantKind::Trms).with(ControllerId::Fuzzy, case)
             };
             run(&options).unwrap()
         };
-        let (fixed_report, fixed) = ran(Arith::Fixed);
-        let (float_report, float) = ran(Arith::F32);
+        let (fixed_report, fixed) = ran(Arithmetic::Fixed);
+        let (float_report, float) = ran(Arithmetic::F32);
         assert_eq!(fixed, trajectory(case, true), "{case}: --arith fixed");
         assert_eq!(float, trajectory(case, false), "{case}: --arith f32");
         assert_ne!(fixed.command, float.command, "{case}");

@@ -7,7 +7,8 @@ use twinrotor_core::Controller;
 use twinrotor_core::dilqr::{Dilqr, DilqrConfig};
 use twinrotor_core::lqr::LqrPid;
 use twinrotor_core::pid::CrossCoupledPid;
-use twinrotor_sim::controllers::{Arith, dilqr_paper_config};
+use twinrotor_sim::controllers::ControllerId;
+use twinrotor_sim::controllers::{Arithmetic, dilqr_paper_config};
 use twinrotor_sim::metrics::AxisMetrics;
 use twinrotor_sim::report::axis_metrics_of;
 use twinrotor_sim::run::{RunOptions, run};
@@ -226,12 +227,12 @@ fn run_arith_fixed_is_the_fixed_point_closed_loop() {
         let ran = |arith| {
             let options = RunOptions {
                 arith,
-                ..RunOptions::new(plant).with(controller, case)
+                ..RunOptions::new(plant).with(ControllerId::from_name(controller).unwrap(), case)
             };
             run(&options).unwrap()
         };
-        let (fixed_report, fixed_run) = ran(Arith::Fixed);
-        let (float_report, float_run) = ran(Arith::F32);
+        let (fixed_report, fixed_run) = ran(Arithmetic::Fixed);
+        let (float_report, float_run) = ran(Arithmetic::F32);
         assert_eq!(fixed_run, trajectory(case, fixed.as_mut()), "{controller}");
         assert_eq!(float_run, trajectory(case, float.as_mut()), "{controller}");
         assert_ne!(fixed_run.command, float_run.command, "{controller}");

@@ -15,6 +15,7 @@
 use std::path::Path;
 
 use twinrotor_rig::Rig;
+use twinrotor_sim::controllers::ControllerId;
 use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, identify};
 use twinrotor_sim::run::{PlantModel, RunOptions, Setup};
 use twinrotor_sim::scenario::PlantKind;
@@ -61,13 +62,13 @@ fn shipped_rig(plant: PlantKind) -> Rig {
 /// `truth`, as CSV text.
 fn record(
     plant: PlantKind,
-    controller: Option<&str>,
+    controller: Option<ControllerId>,
     scenario: &str,
     truth: &[(&str, f64)],
     noisy: bool,
 ) -> String {
     let mut options = RunOptions::new(plant);
-    options.controller = controller.map(String::from);
+    options.controller = controller;
     options.scenario = Some(scenario.into());
     options.rig = Some(shipped_rig(plant));
     if noisy {
@@ -136,7 +137,7 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
         PlantKind::Trms,
         &record(
             PlantKind::Trms,
-            Some("lqr"),
+            Some(ControllerId::Lqr),
             "trms-prbs",
             &TRMS_TRUTH,
             false,
@@ -150,7 +151,13 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
 
     let noisy = fit(
         PlantKind::Trms,
-        &record(PlantKind::Trms, Some("lqr"), "trms-prbs", &TRMS_TRUTH, true),
+        &record(
+            PlantKind::Trms,
+            Some(ControllerId::Lqr),
+            "trms-prbs",
+            &TRMS_TRUTH,
+            true,
+        ),
         &TRMS_TRUTH,
     );
     let worst = worst_error(&noisy, &TRMS_TRUTH);
@@ -173,7 +180,7 @@ fn tras_parameters_recovered_noise_free_and_noisy() {
         PlantKind::Tras,
         &record(
             PlantKind::Tras,
-            Some("dilqr"),
+            Some(ControllerId::Dilqr),
             "tras-prbs",
             &TRAS_TRUTH,
             false,
@@ -188,7 +195,7 @@ fn tras_parameters_recovered_noise_free_and_noisy() {
         PlantKind::Tras,
         &record(
             PlantKind::Tras,
-            Some("dilqr"),
+            Some(ControllerId::Dilqr),
             "tras-prbs",
             &TRAS_TRUTH,
             true,
@@ -206,8 +213,18 @@ fn open_loop_and_chirp_experiments_identify_both_rigs() {
     for (plant, controller, scenario, truth) in [
         (PlantKind::Trms, None, "trms-prbs-open", &TRMS_TRUTH),
         (PlantKind::Tras, None, "tras-prbs-open", &TRAS_TRUTH),
-        (PlantKind::Trms, Some("lqr"), "trms-chirp", &TRMS_TRUTH),
-        (PlantKind::Tras, Some("dilqr"), "tras-chirp", &TRAS_TRUTH),
+        (
+            PlantKind::Trms,
+            Some(ControllerId::Lqr),
+            "trms-chirp",
+            &TRMS_TRUTH,
+        ),
+        (
+            PlantKind::Tras,
+            Some(ControllerId::Dilqr),
+            "tras-chirp",
+            &TRAS_TRUTH,
+        ),
     ] {
         let clean = fit(
             plant,

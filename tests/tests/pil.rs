@@ -26,7 +26,8 @@ use std::time::{Duration, Instant};
 
 use twinrotor_link::{ArmState, Faults, MAX_FRAME_LEN, Message, StatusReason, StopReason, encode};
 use twinrotor_rig::{PlantKind, Rig, paper_text};
-use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::controllers::ControllerPlant as _;
+use twinrotor_sim::controllers::{Arithmetic, ControllerId};
 use twinrotor_sim::pil::firmware::{
     Board, build_qemu_bench, build_qemu_firmware, build_qemu_firmware_from, build_qemu_firmware_on,
 };
@@ -38,7 +39,7 @@ use twinrotor_sim::pil::{
 use twinrotor_sim::scenario;
 use twinrotor_tests::require_qemu;
 
-fn elf(kind: ControllerKind) -> PathBuf {
+fn elf(kind: ControllerId) -> PathBuf {
     build_qemu_firmware(kind).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -114,9 +115,9 @@ impl Reach {
 #[test]
 fn trms_pil_scenarios_reach_every_flag_and_command_sign_of_all() {
     for (kind, arith) in [
-        (ControllerKind::Fuzzy, Arith::F32),
-        (ControllerKind::Fuzzy, Arith::Fixed),
-        (ControllerKind::Lqr, Arith::F32),
+        (ControllerId::Fuzzy, Arithmetic::F32),
+        (ControllerId::Fuzzy, Arithmetic::Fixed),
+        (ControllerId::Lqr, Arithmetic::F32),
     ] {
         let mut all = Reach::default();
         let mut chosen = Reach::default();
@@ -145,7 +146,7 @@ fn trms_pil_scenarios_reach_every_flag_and_command_sign_of_all() {
 /// Run `kind` on `scenarios` in QEMU (`pil`) and through the firmware runtime on the host
 /// (what `run --sensor encoder` runs); assert the same commands bit for bit, the same
 /// trajectory and the same report (the JSON both commands print).
-fn assert_pil_equals_encoder_run(kind: ControllerKind, scenarios: &[scenario::Scenario]) {
+fn assert_pil_equals_encoder_run(kind: ControllerId, scenarios: &[scenario::Scenario]) {
     require_qemu();
     let firmware = elf(kind);
     assert!(!scenarios.is_empty());
@@ -208,10 +209,10 @@ fn assert_pil_equals_encoder_run(kind: ControllerKind, scenarios: &[scenario::Sc
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
     require_qemu();
-    let kind = ControllerKind::Fuzzy;
+    let kind = ControllerId::Fuzzy;
     let board = Board::Mps2An385;
     let firmware =
-        build_qemu_firmware_on(kind, Arith::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
+        build_qemu_firmware_on(kind, Arithmetic::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
     let qemu = QemuConfig {
         board,
         ..QemuConfig::default()
@@ -220,7 +221,7 @@ fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
         let name = TRMS_PIL_SCENARIO_HERE;
         let plan = Plan::new(kind, Some(name), None)
             .unwrap()
-            .with_arith(Arith::Fixed)
+            .with_arith(Arithmetic::Fixed)
             .unwrap();
         let (pil_report, pil) = plan
             .run_qemu(Some(firmware.clone()), &qemu)
@@ -257,7 +258,7 @@ fn pil_fixed_fuzzy_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
 }
 
 /// `kind` (a TRMS controller) on [`TRMS_PIL_SCENARIO_HERE`].
-fn assert_trms_pil_equals_encoder_run(kind: ControllerKind) {
+fn assert_trms_pil_equals_encoder_run(kind: ControllerId) {
     let scenarios: Vec<_> = closed_loop(kind.plant())
         .into_iter()
         .filter(|s| s.name == TRMS_PIL_SCENARIO_HERE)
@@ -269,26 +270,26 @@ fn assert_trms_pil_equals_encoder_run(kind: ControllerKind) {
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fuzzy_equals_run_encoder_on_trms_prbs() {
-    assert_trms_pil_equals_encoder_run(ControllerKind::Fuzzy);
+    assert_trms_pil_equals_encoder_run(ControllerId::Fuzzy);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_lqr_equals_run_encoder_on_trms_prbs() {
-    assert_trms_pil_equals_encoder_run(ControllerKind::Lqr);
+    assert_trms_pil_equals_encoder_run(ControllerId::Lqr);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_dilqr_equals_run_encoder_on_every_tras_scenario() {
-    let kind = ControllerKind::Dilqr;
+    let kind = ControllerId::Dilqr;
     assert_pil_equals_encoder_run(kind, &closed_loop(kind.plant()));
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
-    let kind = ControllerKind::Ccpid;
+    let kind = ControllerId::Ccpid;
     assert_pil_equals_encoder_run(kind, &closed_loop(kind.plant()));
 }
 
@@ -297,9 +298,9 @@ fn pil_ccpid_equals_run_encoder_on_every_tras_scenario() {
 /// fixed point arms it. On the firmware runtime on the host (no QEMU).
 #[test]
 fn a_fixed_point_runtime_refuses_a_host_predicting_f32() {
-    let kind = ControllerKind::Fuzzy;
+    let kind = ControllerId::Fuzzy;
     let rig = twinrotor_sim::rig::paper(kind.plant());
-    let fixed = || HostRuntime::for_rig_arith(kind, Arith::Fixed, &rig).unwrap();
+    let fixed = || HostRuntime::for_rig_arith(kind, Arithmetic::Fixed, &rig).unwrap();
     let plan = Plan::new(kind, None, Some(0.1)).unwrap();
     let error = plan.run(&mut fixed()).unwrap_err().to_string();
     assert!(
@@ -307,10 +308,10 @@ fn a_fixed_point_runtime_refuses_a_host_predicting_f32() {
             && error.contains("another number format (f32 or fixed point"),
         "{error}"
     );
-    let plan = plan.with_arith(Arith::Fixed).unwrap();
+    let plan = plan.with_arith(Arithmetic::Fixed).unwrap();
     assert!(plan.run(&mut fixed()).is_ok());
     // And the other way round: an f32 firmware refuses a host predicting fixed point.
-    let mut f32_runtime = HostRuntime::for_rig_arith(kind, Arith::F32, &rig).unwrap();
+    let mut f32_runtime = HostRuntime::for_rig_arith(kind, Arithmetic::F32, &rig).unwrap();
     assert!(plan.run(&mut f32_runtime).is_err());
 }
 
@@ -319,10 +320,10 @@ fn a_fixed_point_runtime_refuses_a_host_predicting_f32() {
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn a_fixed_point_firmware_refuses_a_host_predicting_f32() {
     require_qemu();
-    let kind = ControllerKind::Fuzzy;
+    let kind = ControllerId::Fuzzy;
     let board = Board::Mps2An385;
     let firmware =
-        build_qemu_firmware_on(kind, Arith::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
+        build_qemu_firmware_on(kind, Arithmetic::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
     let qemu = QemuConfig {
         board,
         ..QemuConfig::default()
@@ -341,7 +342,7 @@ fn a_fixed_point_firmware_refuses_a_host_predicting_f32() {
 
 #[test]
 fn missing_qemu_is_a_clear_error() {
-    let plan = Plan::new(ControllerKind::Dilqr, None, Some(0.1)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, Some(0.1)).unwrap();
     let qemu = QemuConfig {
         program: "/nonexistent/qemu-system-arm".into(),
         ..QemuConfig::default()
@@ -363,7 +364,7 @@ fn firmware_that_exits_early_is_a_clear_error() {
     require_qemu();
     // The bench binary never says Hello: it prints its table and exits with code 0.
     let bench = build_qemu_bench().unwrap_or_else(|e| panic!("{e}"));
-    let plan = Plan::new(ControllerKind::Dilqr, None, Some(0.1)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, Some(0.1)).unwrap();
     let started = Instant::now();
     let error = plan
         .run_qemu(Some(bench), &QemuConfig::default())
@@ -386,9 +387,9 @@ fn firmware_that_exits_early_is_a_clear_error() {
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn wrong_controller_is_a_clear_error() {
     require_qemu();
-    let plan = Plan::new(ControllerKind::Ccpid, None, Some(0.1)).unwrap();
+    let plan = Plan::new(ControllerId::Ccpid, None, Some(0.1)).unwrap();
     let error = plan
-        .run_qemu(Some(elf(ControllerKind::Dilqr)), &QemuConfig::default())
+        .run_qemu(Some(elf(ControllerId::Dilqr)), &QemuConfig::default())
         .unwrap_err();
     assert!(matches!(error, PilError::Protocol(_)), "{error:?}");
     assert!(error.to_string().contains("Dilqr"), "{error}");
@@ -423,7 +424,7 @@ fn firmware_flags_corrupt_frames_then_gives_up() {
         transport: QemuTransport::Uart,
         ..QemuConfig::default()
     };
-    let mut qemu = QemuTarget::start(&uart, &elf(ControllerKind::Dilqr)).unwrap();
+    let mut qemu = QemuTarget::start(&uart, &elf(ControllerId::Dilqr)).unwrap();
     qemu.start().unwrap();
     let timeout = Duration::from_secs(5);
     // One corrupt frame, then a good one: the answer carries the LINK flag, the next not.
@@ -466,8 +467,13 @@ enum Reply {
 /// Link loss mid-run and re-arming, scripted: readings and `Arm` until armed, armed periods,
 /// a gap of 60 periods (more than the 50 the firmware tolerates), an `Arm` refused in failsafe,
 /// `Disarm`, fresh readings and `Arm` again.
-fn link_loss_script(target: &mut dyn Target, kind: ControllerKind) -> Vec<Reply> {
-    let handshake = handshake(kind, Arith::F32, &twinrotor_sim::rig::paper(kind.plant())).unwrap();
+fn link_loss_script(target: &mut dyn Target, kind: ControllerId) -> Vec<Reply> {
+    let handshake = handshake(
+        kind,
+        Arithmetic::F32,
+        &twinrotor_sim::rig::paper(kind.plant()),
+    )
+    .unwrap();
     let mut replies = Vec::new();
     let mut seq = 0;
     let send = |target: &mut dyn Target, msg: Message, replies: &mut Vec<Reply>| {
@@ -512,7 +518,7 @@ fn link_loss_script(target: &mut dyn Target, kind: ControllerKind) -> Vec<Reply>
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_link_loss_is_a_failsafe_and_rearming_needs_disarm() {
     require_qemu();
-    let kind = ControllerKind::Dilqr;
+    let kind = ControllerId::Dilqr;
     let mut qemu = QemuTarget::start(&QemuConfig::default(), &elf(kind)).unwrap();
     let firmware = link_loss_script(&mut qemu, kind);
     let host = link_loss_script(&mut HostRuntime::new(kind).unwrap(), kind);
@@ -671,12 +677,12 @@ fn test_rig(name: &str) -> PathBuf {
 /// Build the firmware from rig file `file`, run `kind` on `scenario` in QEMU and on the host
 /// replay of the same rig; assert equal command sequences, and that the rig changed them
 /// (against the host replay of the paper's rig): the numbers of the file reached the board.
-fn assert_rig_reaches_the_firmware(kind: ControllerKind, scenario: &str, file: &Path) {
+fn assert_rig_reaches_the_firmware(kind: ControllerId, scenario: &str, file: &Path) {
     require_qemu();
     let rig = Rig::read(file).unwrap_or_else(|e| panic!("{e}"));
     let plan = Plan::on_rig(kind, Some(scenario), Some(10.0), rig).unwrap();
     let started = Instant::now();
-    let firmware = build_qemu_firmware_from(kind, Arith::F32, Board::default(), file)
+    let firmware = build_qemu_firmware_from(kind, Arithmetic::F32, Board::default(), file)
         .unwrap_or_else(|e| panic!("{e}"));
     let (pil_report, pil) = plan
         .run_qemu(Some(firmware), &QemuConfig::default())
@@ -732,7 +738,7 @@ fn pil_lqr_on_a_heavier_rig_with_other_encoders_equals_its_host_replay() {
         "{} is not this rig",
         committed.display()
     );
-    assert_rig_reaches_the_firmware(ControllerKind::Lqr, "taskin-case1", &committed);
+    assert_rig_reaches_the_firmware(ControllerId::Lqr, "taskin-case1", &committed);
 }
 
 #[test]
@@ -780,5 +786,5 @@ fn pil_dilqr_exported_for_another_rig_equals_its_host_replay() {
         "{} is not this rig",
         committed.display()
     );
-    assert_rig_reaches_the_firmware(ControllerKind::Dilqr, "tras-step", &committed);
+    assert_rig_reaches_the_firmware(ControllerId::Dilqr, "tras-step", &committed);
 }

@@ -13,7 +13,7 @@
 use std::time::Instant;
 
 use twinrotor_link::Faults;
-use twinrotor_sim::controllers::{Arith, ControllerKind};
+use twinrotor_sim::controllers::{Arithmetic, ControllerId};
 use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware_on};
 use twinrotor_sim::pil::lockstep::first_difference;
 use twinrotor_sim::pil::{Plan, QemuConfig, summary};
@@ -23,11 +23,11 @@ use twinrotor_tests::require_qemu;
 /// --board mps2-an385 --arith fixed`) against the firmware runtime on the host (`run --sensor
 /// encoder --arith fixed`): the same commands, trajectory and report (the JSON both print), bit
 /// for bit; no latched fault; and commands that differ from the `f32` controller's.
-fn assert_fixed_pil_equals_encoder_run(kind: ControllerKind, scenario: &str, duration: f64) {
+fn assert_fixed_pil_equals_encoder_run(kind: ControllerId, scenario: &str, duration: f64) {
     require_qemu();
     let board = Board::Mps2An385;
     let firmware =
-        build_qemu_firmware_on(kind, Arith::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
+        build_qemu_firmware_on(kind, Arithmetic::Fixed, board).unwrap_or_else(|e| panic!("{e}"));
     let qemu = QemuConfig {
         board,
         ..QemuConfig::default()
@@ -35,7 +35,7 @@ fn assert_fixed_pil_equals_encoder_run(kind: ControllerKind, scenario: &str, dur
     let name = kind.name();
     let plan = Plan::new(kind, Some(scenario), Some(duration))
         .unwrap()
-        .with_arith(Arith::Fixed)
+        .with_arith(Arithmetic::Fixed)
         .unwrap();
     let started = Instant::now();
     let (pil_report, pil) = plan
@@ -87,17 +87,17 @@ fn assert_fixed_pil_equals_encoder_run(kind: ControllerKind, scenario: &str, dur
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fixed_lqr_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
-    assert_fixed_pil_equals_encoder_run(ControllerKind::Lqr, "taskin-case1", 5.0);
+    assert_fixed_pil_equals_encoder_run(ControllerId::Lqr, "taskin-case1", 5.0);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fixed_dilqr_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
-    assert_fixed_pil_equals_encoder_run(ControllerKind::Dilqr, "tras-step", 20.0);
+    assert_fixed_pil_equals_encoder_run(ControllerId::Dilqr, "tras-step", 20.0);
 }
 
 #[test]
 #[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
 fn pil_fixed_ccpid_on_the_cortex_m3_equals_run_encoder_arith_fixed() {
-    assert_fixed_pil_equals_encoder_run(ControllerKind::Ccpid, "tras-step", 20.0);
+    assert_fixed_pil_equals_encoder_run(ControllerId::Ccpid, "tras-step", 20.0);
 }

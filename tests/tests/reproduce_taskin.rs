@@ -15,7 +15,7 @@ mod common;
 
 use std::sync::OnceLock;
 
-use twinrotor_sim::controllers::ControllerKind::{self, Fuzzy, Lqr};
+use twinrotor_sim::controllers::ControllerId::{self, Fuzzy, Lqr};
 use twinrotor_sim::reproduce::disturbance::{LOAD_FROM, Measure, Reading, load_torque};
 use twinrotor_sim::reproduce::paper::{Case, Paper, Printed, Quantity, Reason};
 use twinrotor_sim::reproduce::reasons::{Facts, explain};
@@ -32,7 +32,7 @@ const YAW: &str = "yaw";
 
 /// Taskin 2014 Table 4, the step characteristics of the axes that have a step:
 /// (quantity, case, axis, controller, printed value; overshoot "–" as 0).
-const TABLE4_STEPS: [(Quantity, Case, &str, ControllerKind, f64); 24] = {
+const TABLE4_STEPS: [(Quantity, Case, &str, ControllerId, f64); 24] = {
     use Case::{Case1, Case2, Case3};
     use Quantity::{Overshoot as Ov, SettlingTime5 as St, TimeTo90 as Rt};
     [
@@ -63,7 +63,7 @@ const TABLE4_STEPS: [(Quantity, Case, &str, ControllerKind, f64); 24] = {
     ]
 };
 
-fn row(q: Quantity, case: Case, axis: &str, c: ControllerKind) -> &'static Row {
+fn row(q: Quantity, case: Case, axis: &str, c: ControllerId) -> &'static Row {
     taskin()
         .rows
         .iter()
@@ -206,7 +206,7 @@ fn print_quoted() {
 /// The excused cells (off by more than 5 %), ours: a snapshot of our own output, the only
 /// regression guard for these values (the paper's differ, for the reason recorded). Within
 /// [`EXCUSED_REL`].
-const EXCUSED: &[(Quantity, Case, &str, ControllerKind, f64)] = &[
+const EXCUSED: &[(Quantity, Case, &str, ControllerId, f64)] = &[
     (Quantity::SteadyStateError, Case::Case1, PITCH, Lqr, 0.04816),
     (Quantity::SteadyStateError, Case::Case2, PITCH, Lqr, 0.04742),
     (

@@ -17,7 +17,7 @@ mod common;
 
 use std::sync::OnceLock;
 
-use twinrotor_sim::controllers::ControllerKind;
+use twinrotor_sim::controllers::ControllerId;
 use twinrotor_sim::reproduce::paper::{Case, Paper, Quantity, Reason};
 use twinrotor_sim::reproduce::reasons::{Facts, explain};
 use twinrotor_sim::reproduce::tables::Row;
@@ -96,14 +96,14 @@ const DILQRC_SNAPSHOT: &[Snap] = &[
     (6, "tv", "vertical", 16.376492500305176),
 ];
 
-fn snapshot_of(controller: ControllerKind) -> &'static [Snap] {
+fn snapshot_of(controller: ControllerId) -> &'static [Snap] {
     match controller {
-        ControllerKind::Ccpid => CCPIDC_SNAPSHOT,
+        ControllerId::Ccpid => CCPIDC_SNAPSHOT,
         _ => DILQRC_SNAPSHOT,
     }
 }
 
-fn rows_of(controller: ControllerKind) -> impl Iterator<Item = &'static Row> {
+fn rows_of(controller: ControllerId) -> impl Iterator<Item = &'static Row> {
     tras()
         .rows
         .iter()
@@ -113,7 +113,7 @@ fn rows_of(controller: ControllerKind) -> impl Iterator<Item = &'static Row> {
 #[test]
 fn every_cell_matches_the_snapshot() {
     let mut failures = Vec::new();
-    for controller in [ControllerKind::Ccpid, ControllerKind::Dilqr] {
+    for controller in [ControllerId::Ccpid, ControllerId::Dilqr] {
         let snapshot = snapshot_of(controller);
         assert_eq!(
             snapshot.len(),
@@ -147,8 +147,8 @@ fn every_cell_matches_the_snapshot() {
 #[ignore = "prints the snapshot tables for regeneration"]
 fn print_snapshot() {
     for (name, controller) in [
-        ("CCPIDC_SNAPSHOT", ControllerKind::Ccpid),
-        ("DILQRC_SNAPSHOT", ControllerKind::Dilqr),
+        ("CCPIDC_SNAPSHOT", ControllerId::Ccpid),
+        ("DILQRC_SNAPSHOT", ControllerId::Dilqr),
     ] {
         println!("const {name}: &[Snap] = &[");
         for r in rows_of(controller) {
@@ -260,7 +260,7 @@ fn a_reason_whose_claim_turns_false_is_stale() {
     let c = rep
         .rows
         .iter()
-        .find(|r| r.controller == ControllerKind::Ccpid && r.quantity == Quantity::Iae)
+        .find(|r| r.controller == ControllerId::Ccpid && r.quantity == Quantity::Iae)
         .expect("a CCPIDC IAE cell");
     assert!(!c.reason_is_stale());
     let mut close = c.clone();
@@ -272,7 +272,7 @@ fn a_reason_whose_claim_turns_false_is_stale() {
 fn the_output_disturbance_adds_error_in_both_planes() {
     // A 0.2 rad step on the controlled output at 25 s must add integrated error for any
     // controller (at least the area of a decaying step, 0.2 rad × its recovery time > 0.05 s).
-    for controller in [ControllerKind::Ccpid, ControllerKind::Dilqr] {
+    for controller in [ControllerId::Ccpid, ControllerId::Dilqr] {
         for axis in 0..2 {
             let iae =
                 |case: Case| tras().runs.get(controller, case).expect("run").report.axes[axis].iae;
@@ -326,7 +326,7 @@ fn steady_inputs_are_the_plants_equilibrium() {
         let w_h = bisect(|w| l_t * poly(F_H, w) + k_vh * u_v, -3000.0, 0.0);
         u_h = poly(H_H, w_h);
     }
-    for controller in [ControllerKind::Ccpid, ControllerKind::Dilqr] {
+    for controller in [ControllerId::Ccpid, ControllerId::Dilqr] {
         let run = &tras()
             .runs
             .get(controller, Case::Step)

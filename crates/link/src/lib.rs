@@ -51,6 +51,10 @@
     )
 )]
 
+// clap's `ValueEnum` derive (the `clap` feature, for the host's command line) names `::std`.
+#[cfg(feature = "clap")]
+extern crate std;
+
 mod decoder;
 mod error;
 mod frame;

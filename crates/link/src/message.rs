@@ -145,19 +145,42 @@ pub(crate) const MESSAGE_KINDS: u32 = 7;
 /// let Some(Ok(Message::Hello { controller, .. })) = FrameDecoder::new().push_slice(frame).next()
 /// else { panic!("not a Hello") };
 /// assert_eq!(controller, ControllerId::Dilqr);
+/// assert_eq!(ControllerId::from_name(controller.name()), Some(ControllerId::Dilqr));
 /// # Ok::<(), twinrotor_link::LinkError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ControllerId {
-    /// Fuzzy PD controller (Taskin 2014).
+    /// Taskin's 3-input Mamdani fuzzy controller (TRMS).
     Fuzzy,
-    /// Feed-forward + LQR + PID.
+    /// FF+LQR+PID of the Taskin appendix (TRMS).
     Lqr,
-    /// Discrete integral LQR controller (Al-Haddad & Wahid).
+    /// Decoupled integral LQR with observers and anti-windup, Al-Haddad & Wahid (TRAS).
     Dilqr,
-    /// Cross-coupled PID controller.
+    /// Cross-coupled PID baseline, our own gains (TRAS).
     Ccpid,
+}
+
+impl ControllerId {
+    /// Every controller, in wire order.
+    pub const ALL: [Self; 4] = [Self::Fuzzy, Self::Lqr, Self::Dilqr, Self::Ccpid];
+
+    /// The name on the command line, in reports and in the firmware's cargo features:
+    /// `"fuzzy"`, `"lqr"`, `"dilqr"` or `"ccpid"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Fuzzy => "fuzzy",
+            Self::Lqr => "lqr",
+            Self::Dilqr => "dilqr",
+            Self::Ccpid => "ccpid",
+        }
+    }
+
+    /// The controller of [`name`](Self::name) `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|id| id.name() == name)
+    }
 }
 
 /// Fault flags of a [`Message::Command`] (one byte on the wire).

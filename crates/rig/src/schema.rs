@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!(PlantKind::ALL.map(PlantKind::name), ["trms", "tras"]);
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
     /// TRMS / 2-DOF helicopter (Taskin 2014), commands in volts.

@@ -17,17 +17,29 @@ use crate::rig::Rig;
 /// let trms = twinrotor_rig::papers::taskin().firmware_constants();
 ///
 /// assert_eq!(Arithmetic::Fixed.word().to_le_bytes(), *b"fixd");
+/// assert_eq!(Arithmetic::default().name(), "f32");
 /// assert_ne!(config_checksum(&trms, Arithmetic::F32), config_checksum(&trms, Arithmetic::Fixed));
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Arithmetic {
-    /// IEEE `f32`.
+    /// IEEE `f32` (the controllers as on a core with an FPU).
+    #[default]
     F32,
-    /// Fixed point (the firmware's `fixed` feature).
+    /// Fixed point (`docs/fixed-point.md`, the firmware's `fixed` feature): the controllers
+    /// for cores without an FPU.
     Fixed,
 }
 
 impl Arithmetic {
+    /// The name on the command line (`--arith`): `"f32"` or `"fixed"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::F32 => "f32",
+            Self::Fixed => "fixed",
+        }
+    }
+
     /// The word the checksum adds for this format (ASCII "f32 " and "fixd").
     pub const fn word(self) -> u32 {
         match self {

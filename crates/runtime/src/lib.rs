@@ -28,6 +28,10 @@
     )
 )]
 
+// clap's `ValueEnum` derive (the `clap` feature, for the host's command line) names `::std`.
+#[cfg(feature = "clap")]
+extern crate std;
+
 pub mod arming;
 pub mod checksum;
 pub mod rig;

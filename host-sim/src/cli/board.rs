@@ -10,12 +10,10 @@ use nix::sys::signal::{SigSet, Signal};
 use nix::sys::signalfd::{SfdFlags, SignalFd};
 use twinrotor_link::{ArmState, Faults};
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::link::SignalSafeTty;
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
-use crate::pil::{
-    LinkTarget, PilError, Target, Timeouts, controller_kind, flags_text, handshake, thousands,
-};
+use crate::pil::{LinkTarget, PilError, Target, Timeouts, flags_text, handshake, thousands};
 use crate::plot::PlotRecorder;
 use crate::scenario::{PlantKind, Scenario};
 use crate::signal::Signal as ScenarioSignal;
@@ -29,14 +27,11 @@ pub struct Args {
     pub serial: super::shared::SerialArgs,
     /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). Default:
     /// the one the board announces in its Hello.
-    #[arg(long)]
-    pub controller: Option<String>,
-    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerId>,
+    /// The scenario and the run length (`--scenario`, `--scenario-file`, `--duration`).
     #[command(flatten)]
-    pub scenario: super::shared::ScenarioArgs,
-    /// Run length, s (default: the scenario's).
-    #[arg(long)]
-    pub duration: Option<f64>,
+    pub scenario: super::shared::ScenarioRunArgs,
     /// Write the board's telemetry as CSV to this file: one row per answered period.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -44,11 +39,9 @@ pub struct Args {
     /// motor command.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Number format the board's controller was built with: `f32`, or `fixed` (fixed point,
-    /// docs/fixed-point.md; the firmware's `fixed` feature). Part of the arming checksum: a
-    /// board built for the other format refuses to arm.
-    #[arg(long, value_enum, default_value_t)]
-    pub arith: Arith,
+    /// The number format the board's controller was built with (`--arith`).
+    #[command(flatten)]
+    pub format: super::shared::ArithArgs,
     /// Bound on each answer during arming and on the last answers, ms.
     #[arg(long, default_value_t = 500)]
     pub timeout_ms: u64,
@@ -64,7 +57,6 @@ pub struct Args {
 pub fn execute(args: &Args) -> Result<(), CliError> {
     let csv = super::outputs::create_csv(args.csv.as_deref())?;
     super::outputs::create_plot(args.plot.as_deref())?;
-    let wanted: Option<ControllerKind> = args.controller.as_deref().map(str::parse).transpose()?;
     // From here on Ctrl-C (and SIGTERM) is read from a signalfd, so that the run ends with
     // Disarm and Stop rather than with the board armed. Blocked before any thread starts (the
     // DILQRC design runs on a thread pool), so that no thread takes the default action.
@@ -111,19 +103,16 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             other => break other?,
         }
     };
-    let kind = match wanted {
-        Some(kind) => kind,
-        None => controller_kind(hello.controller),
-    };
+    let kind = args.controller.unwrap_or(hello.controller);
     let rig = args.rig.load(kind.plant())?;
     let plan = super::shared::plan(
         kind,
         args.scenario.name(),
         args.scenario.file(),
-        args.duration,
+        args.scenario.duration,
         rig,
     )?
-    .with_arith(args.arith)?;
+    .with_arith(args.format.arith)?;
     let handshake = handshake(kind, plan.arith, &plan.rig)?;
     if !args.quiet && has_disturbance(&plan.scenario) {
         eprintln!(
@@ -293,7 +282,7 @@ fn tick(row: &Telemetry) -> Tick {
 fn plot(
     recorder: &PlotRecorder,
     scenario: &Scenario,
-    controller: ControllerKind,
+    controller: ControllerId,
     path: &Path,
 ) -> Result<(), CliError> {
     let plant = controller.plant();

@@ -92,7 +92,7 @@ impl ModelArg {
 pub struct LqrArgs {
     /// Plant: trms or tras (default: tras when a TRAS-only option such as --plane is given,
     /// else trms).
-    #[arg(long)]
+    #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// TRMS: add the integral states ∫θ, ∫ψ (6-state design, Taskin (a.7)). The TRAS design
     /// always has its integral state.

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use crate::controllers::ControllerKind;
+use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::{HostRuntime, flags_text, thousands};
 use crate::scenario::PlantKind;
 
@@ -31,8 +31,8 @@ pub enum SensorModel {
 pub struct EncoderRun {
     /// The plant the `run` resolved.
     pub plant: PlantKind,
-    /// Controller name (default: the plant's).
-    pub controller: Option<String>,
+    /// The controller (default: the plant's).
+    pub controller: Option<ControllerId>,
     /// The scenario, the run length, the outputs and the number format: the options of
     /// `pil` and `hil`, which this run equals.
     pub run: super::shared::LockstepArgs,
@@ -51,10 +51,9 @@ pub fn execute(run: &EncoderRun) -> Result<(), CliError> {
              variants are --sensor ideal options)"
         )));
     }
-    let kind = match &run.controller {
-        Some(name) => name.parse()?,
-        None => ControllerKind::default_for(run.plant),
-    };
+    let kind = run
+        .controller
+        .unwrap_or_else(|| ControllerId::default_for(run.plant));
     if kind.plant() != run.plant {
         return Err(CliError::from(format!(
             "controller '{}' is for the {}, not the {}",

@@ -9,6 +9,7 @@
 use crate::cli::CliError;
 use std::path::PathBuf;
 
+use crate::controllers::ControllerPlant as _;
 use crate::rig::{RigArg, original_text};
 use crate::tuning::TunedParams;
 use crate::tuning::with_tuned;

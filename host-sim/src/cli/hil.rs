@@ -4,7 +4,7 @@ use crate::cli::CliError;
 use std::time::Duration;
 
 use super::outputs::{Outputs, progress_bar};
-use crate::controllers::ControllerKind;
+use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::{Timeouts, open_serial, summary_of};
 
 /// Arguments of `hil`.
@@ -14,8 +14,8 @@ pub struct Args {
     #[command(flatten)]
     pub serial: super::shared::SerialArgs,
     /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
-    #[arg(long)]
-    pub controller: String,
+    #[arg(long, value_enum)]
+    pub controller: ControllerId,
     /// The scenario, the run length, the outputs and the number format.
     #[command(flatten)]
     pub run: super::shared::LockstepArgs,
@@ -33,7 +33,7 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), CliError> {
-    let kind: ControllerKind = args.controller.parse()?;
+    let kind = args.controller;
     let rig = args.rig.load(kind.plant())?;
     let plan = args.run.plan(kind, rig)?;
     let timeouts = Timeouts {
@@ -80,9 +80,9 @@ mod tests {
     fn a_scenario_file_plan_runs_and_plots() {
         let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/tras-square.toml");
         let rig = || crate::rig::paper(crate::scenario::PlantKind::Tras);
-        let from_file = plan(ControllerKind::Ccpid, None, Some(&file), Some(2.0), rig()).unwrap();
+        let from_file = plan(ControllerId::Ccpid, None, Some(&file), Some(2.0), rig()).unwrap();
         let builtin = plan(
-            ControllerKind::Ccpid,
+            ControllerId::Ccpid,
             Some("tras-square"),
             None,
             Some(2.0),
@@ -94,16 +94,13 @@ mod tests {
             from_file.scenario.reference, builtin.scenario.reference,
             "the file's signals are the built-in's"
         );
-        let whole = plan(ControllerKind::Ccpid, None, Some(&file), None, rig()).unwrap();
+        let whole = plan(ControllerId::Ccpid, None, Some(&file), None, rig()).unwrap();
         assert_eq!(whole.config.duration, 80.0, "the file's run length");
         let svg = std::env::temp_dir().join(format!("hil-plot-{}.svg", std::process::id()));
         let args = crate::cli::shared::LockstepArgs {
-            scenario: Default::default(),
-            duration: None,
             json: true,
-            csv: None,
             plot: Some(svg.clone()),
-            arith: Default::default(),
+            ..Default::default()
         };
         let mut outputs = Outputs::create(
             args.csv.as_deref(),
@@ -114,7 +111,7 @@ mod tests {
         let (report, _) = from_file
             .run_into(
                 &mut crate::pil::HostRuntime::for_rig_arith(
-                    ControllerKind::Ccpid,
+                    ControllerId::Ccpid,
                     Default::default(),
                     &from_file.rig,
                 )

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use crate::batch::{BatchSender, Closed};
-use crate::controllers::ControllerKind;
+use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::firmware::Board;
 use crate::pil::lockstep::{Answer, Comparison};
 use crate::pil::{HostRuntime, Plan, QemuConfig, QemuTransport, summary_of};
@@ -45,8 +45,8 @@ pub enum Transport {
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Controller: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). The firmware is built with it.
-    #[arg(long)]
-    pub controller: String,
+    #[arg(long, value_enum)]
+    pub controller: ControllerId,
     /// The scenario, the run length, the outputs and the number format.
     #[command(flatten)]
     pub run: super::shared::LockstepArgs,
@@ -86,7 +86,7 @@ pub struct Args {
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), CliError> {
-    let kind: ControllerKind = args.controller.parse()?;
+    let kind = args.controller;
     let rig = args.rig.load(kind.plant())?;
     let plan = args.run.plan(kind, rig)?;
     let mut qemu = QemuConfig {
@@ -114,7 +114,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             crate::pil::qemu::probe(&qemu.program)?;
             Some(crate::pil::firmware::build_qemu_firmware_from(
                 kind,
-                args.run.arith,
+                args.run.format.arith,
                 args.board,
                 file,
             )?)

@@ -12,6 +12,7 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use plotters::style::RGBColor;
 
+use crate::controllers::ControllerId;
 use crate::reproduce::figures::{BUCKETS, Figure, Panel, Series, write_all};
 use crate::rig::RigArg;
 use crate::robust::{Envelope, Sweep, SweepConfig, sweep};
@@ -23,14 +24,15 @@ use crate::scenario::PlantKind;
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Plant model: trms or tras (default: the rig file's, else trms).
-    #[arg(long)]
+    #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).
-    #[arg(long)]
-    pub controller: Option<String>,
-    /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
+    #[arg(long, value_enum)]
+    pub controller: Option<ControllerId>,
+    /// The scenario and the run length of each sample (`--scenario`, `--scenario-file`,
+    /// `--duration`).
     #[command(flatten)]
-    pub scenario: super::shared::ScenarioArgs,
+    pub scenario: super::shared::ScenarioRunArgs,
     /// Run the controller of a tuned-parameter file (written by `tune --out`).
     #[arg(long)]
     pub params: Option<PathBuf>,
@@ -43,9 +45,6 @@ pub struct Args {
     /// Seed of the parameter draws (same seed, same plants).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Run length of each sample, s (default: the scenario's).
-    #[arg(long)]
-    pub duration: Option<f64>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -67,10 +66,10 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         None => args.rig.kind()?.unwrap_or(PlantKind::Trms),
     };
     let options = RunOptions {
-        controller: args.controller.clone(),
-        scenario: args.scenario.name.clone(),
-        scenario_file: args.scenario.file.clone(),
-        duration: args.duration,
+        controller: args.controller,
+        scenario: args.scenario.scenario.name.clone(),
+        scenario_file: args.scenario.scenario.file.clone(),
+        duration: args.scenario.duration,
         params: args.params.clone(),
         rig: Some(args.rig.load(plant)?),
         ..RunOptions::new(plant)

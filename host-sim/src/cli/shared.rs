@@ -4,7 +4,7 @@
 use crate::cli::CliError;
 use std::path::{Path, PathBuf};
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::{Arithmetic, ControllerId, ControllerPlant as _};
 use crate::pil::Plan;
 use crate::scenario::{PlantKind, Scenario};
 use twinrotor_rig::Rig;
@@ -57,44 +57,77 @@ pub struct SerialArgs {
     pub hello_timeout_ms: u64,
 }
 
-/// What a lockstep run against firmware (`pil`, `hil`) follows and writes: the same options
-/// and meaning as the `run --sensor encoder` it equals.
-#[derive(clap::Args, Clone, Debug, PartialEq)]
-pub struct LockstepArgs {
+/// The scenario a run follows and how long it runs (`run`, `robust`, `pil`, `hil`, `board`).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct ScenarioRunArgs {
     /// The scenario (`--scenario NAME` or `--scenario-file FILE.toml`).
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Run length, s (default: the scenario's).
+    /// Run length, s (default: the scenario's; at most 1e8 control periods).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Print one JSON object (as `run --json`) instead of the table.
+}
+
+impl ScenarioRunArgs {
+    /// The scenario name given, if any.
+    pub fn name(&self) -> Option<&str> {
+        self.scenario.name()
+    }
+
+    /// The scenario file given, if any.
+    pub fn file(&self) -> Option<&Path> {
+        self.scenario.file()
+    }
+}
+
+/// The number format of the controller (`run`, `pil`, `hil`, `board`, `sim-board`).
+#[derive(clap::Args, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ArithArgs {
+    /// Number format of the controller: `f32`, or `fixed` (fixed point, the controller for
+    /// cores without an FPU: docs/fixed-point.md; the firmware built with its `fixed`
+    /// feature). Part of the arming checksum: a firmware built for the other format refuses
+    /// to arm.
+    #[arg(long, value_enum, default_value_t)]
+    pub arith: Arithmetic,
+}
+
+/// What a lockstep run against firmware (`pil`, `hil`) follows and writes: the same options
+/// and meaning as the `run --sensor encoder` it equals (and `run` takes them too).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct LockstepArgs {
+    /// The scenario and the run length (`--scenario`, `--scenario-file`, `--duration`).
+    #[command(flatten)]
+    pub scenario: ScenarioRunArgs,
+    /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Write the trajectory as CSV to this file.
+    /// Write the trajectory as CSV to this file, one row per control period: t_s (s); per
+    /// axis r_ (reference, rad), rdot_ (rad/s), y_ (controlled angle, rad), ydot_ (rad/s),
+    /// u_ (command, V on the trms, normalised on the tras), meas_ (measured angle with noise
+    /// and quantisation, rad). t_s, u_ and meas_ are the experiment log `identify` reads.
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// Draw the run as SVG: per axis the angle against its reference and the motor command.
+    /// Draw the run as SVG: per axis the angle against its reference (rad) and the motor
+    /// command (V on the trms, normalised on the tras).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Number format of the firmware's controller: `f32`, or `fixed` (fixed point,
-    /// docs/fixed-point.md; the firmware built with its `fixed` feature). Equals `run --sensor
-    /// encoder --arith`; a firmware built for the other format refuses to arm.
-    #[arg(long, value_enum, default_value_t)]
-    pub arith: Arith,
+    /// The number format (`--arith`).
+    #[command(flatten)]
+    pub format: ArithArgs,
 }
 
 impl LockstepArgs {
     /// The plan of the run of `kind` on `rig` in the chosen number format; checks the plot
     /// file can be written before anything runs.
-    pub fn plan(&self, kind: ControllerKind, rig: Rig) -> Result<Plan, CliError> {
+    pub fn plan(&self, kind: ControllerId, rig: Rig) -> Result<Plan, CliError> {
         let plan = plan(
             kind,
             self.scenario.name(),
             self.scenario.file(),
-            self.duration,
+            self.scenario.duration,
             rig,
         )?
-        .with_arith(self.arith)?;
+        .with_arith(self.format.arith)?;
         super::outputs::create_plot(self.plot.as_deref())?;
         Ok(plan)
     }
@@ -103,7 +136,7 @@ impl LockstepArgs {
 /// The plan of a `pil` or `hil` run on `rig`: the named scenario, or the scenario file
 /// (closed loop, for the controller's plant; run length: `duration`, else the file's).
 pub(crate) fn plan(
-    kind: ControllerKind,
+    kind: ControllerId,
     name: Option<&str>,
     file: Option<&Path>,
     duration: Option<f64>,

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use serialport::{SerialPort, TTYPort};
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::{HostRuntime, sim_board};
 use crate::scenario::PlantKind;
 
@@ -20,12 +20,12 @@ use crate::scenario::PlantKind;
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Controller the simulated board runs: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
-    #[arg(long)]
-    pub controller: String,
-    /// Number format of the simulated board's controller (as the firmware built with or without
-    /// its `fixed` feature): `f32` or `fixed`.
-    #[arg(long, value_enum, default_value_t)]
-    pub arith: Arith,
+    #[arg(long, value_enum)]
+    pub controller: ControllerId,
+    /// The simulated board's number format (`--arith`, as the firmware built with or without
+    /// its `fixed` feature).
+    #[command(flatten)]
+    pub format: super::shared::ArithArgs,
     /// End after this long without a byte from the host, s.
     #[arg(long, default_value_t = 10.0)]
     pub idle_s: f64,
@@ -37,7 +37,7 @@ pub struct Args {
 /// Run the subcommand: print the pseudo-terminal's path on its own line on stdout, then serve
 /// one session on it.
 pub fn execute(args: &Args) -> Result<(), CliError> {
-    let kind: ControllerKind = args.controller.parse()?;
+    let kind = args.controller;
     let rig = args.rig.load(kind.plant())?;
     if !(args.idle_s.is_finite() && args.idle_s > 0.0) {
         return Err(CliError::from(format!(
@@ -45,7 +45,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             args.idle_s
         )));
     }
-    let mut runtime = HostRuntime::for_rig_arith(kind, args.arith, &rig)?;
+    let mut runtime = HostRuntime::for_rig_arith(kind, args.format.arith, &rig)?;
     let (master, slave) =
         TTYPort::pair().map_err(|e| format!("cannot open a pseudo-terminal: {e}"))?;
     let path = slave

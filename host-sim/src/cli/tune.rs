@@ -12,7 +12,8 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressStyle};
 use twinrotor_design::PsoConfig;
 
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
+use crate::controllers::ControllerPlant as _;
 use crate::metrics::Window;
 use crate::report::axis_metrics_of;
 use crate::rig::RigArg;
@@ -28,10 +29,10 @@ use crate::tuning::{
 #[command(allow_negative_numbers = true)]
 pub struct Args {
     /// Controller: dilqr or ccpid (tras), fuzzy or lqr (trms).
-    #[arg(long)]
-    pub controller: ControllerKind,
+    #[arg(long, value_enum)]
+    pub controller: ControllerId,
     /// Plant (default: the controller's).
-    #[arg(long)]
+    #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Cost: st+ov (Eq. 24: 5 % settling time s + overshoot %, an unsettled axis costs the
     /// window length + 100 + its final error in % of the step), iae, itae, or a weighted sum such as iae:1,st+ov:0.1; summed over

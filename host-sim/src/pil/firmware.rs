@@ -8,7 +8,8 @@ use std::sync::Mutex;
 use super::error::PilError;
 use twinrotor_rig::Rig;
 
-use crate::controllers::{Arith, ControllerKind};
+use crate::controllers::ControllerPlant as _;
+use crate::controllers::{Arithmetic, ControllerId};
 
 /// The firmware's target triple on the default board ([`Board::Mps2An386`]).
 pub const TARGET: &str = "thumbv7em-none-eabihf";
@@ -65,15 +66,15 @@ pub fn firmware_dir() -> PathBuf {
 }
 
 /// Where [`build_qemu_firmware`] leaves the ELF for `kind`.
-pub fn qemu_elf_path(kind: ControllerKind) -> PathBuf {
-    qemu_elf_path_on(kind, Arith::F32, Board::default())
+pub fn qemu_elf_path(kind: ControllerId) -> PathBuf {
+    qemu_elf_path_on(kind, Arithmetic::F32, Board::default())
 }
 
 /// Where [`build_qemu_firmware_on`] leaves the ELF for `kind` in `arith` on `board` (the
 /// default board's `f32` build keeps its name, `qemu-<controller>.elf`).
-pub fn qemu_elf_path_on(kind: ControllerKind, arith: Arith, board: Board) -> PathBuf {
+pub fn qemu_elf_path_on(kind: ControllerId, arith: Arithmetic, board: Board) -> PathBuf {
     let name = match (arith, board) {
-        (Arith::F32, Board::Mps2An386) => format!("qemu-{}.elf", kind.name()),
+        (Arithmetic::F32, Board::Mps2An386) => format!("qemu-{}.elf", kind.name()),
         _ => format!(
             "qemu-{}-{}-{}.elf",
             board.machine(),
@@ -90,10 +91,10 @@ static BUILD_LOCK: Mutex<()> = Mutex::new(());
 
 /// The firmware's cargo features for `kind` in `arith` (`fixed` selects the fixed-point
 /// controller).
-fn features(kind: ControllerKind, arith: Arith) -> String {
+fn features(kind: ControllerId, arith: Arithmetic) -> String {
     match arith {
-        Arith::F32 => format!("qemu,{}", kind.name()),
-        Arith::Fixed => format!("qemu,{},fixed", kind.name()),
+        Arithmetic::F32 => format!("qemu,{}", kind.name()),
+        Arithmetic::Fixed => format!("qemu,{},fixed", kind.name()),
     }
 }
 
@@ -103,15 +104,15 @@ fn features(kind: ControllerKind, arith: Arith) -> String {
 /// Runs `cargo build --release --manifest-path firmware-example/Cargo.toml --target
 /// thumbv7em-none-eabihf --features qemu,<controller>` with the firmware's own target
 /// directory; a fresh build is a no-op of ~0.3 s.
-pub fn build_qemu_firmware(kind: ControllerKind) -> Result<PathBuf, PilError> {
-    build_qemu_firmware_on(kind, Arith::F32, Board::default())
+pub fn build_qemu_firmware(kind: ControllerId) -> Result<PathBuf, PilError> {
+    build_qemu_firmware_on(kind, Arithmetic::F32, Board::default())
 }
 
 /// [`build_qemu_firmware`] in number format `arith` for `board` (its target triple; `fixed`
 /// adds the firmware's `fixed` feature), from the paper's rig.
 pub fn build_qemu_firmware_on(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     board: Board,
 ) -> Result<PathBuf, PilError> {
     build(
@@ -128,8 +129,8 @@ pub fn build_qemu_firmware_on(
 /// holds this rig, so that a built firmware stays fresh) and built from that file by
 /// [`build_qemu_firmware_from`].
 pub fn build_qemu_firmware_for(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     board: Board,
     rig: &Rig,
 ) -> Result<PathBuf, PilError> {
@@ -159,8 +160,8 @@ pub fn build_qemu_firmware_for(
 /// `firmware-example/build-all.sh` builds the test suite's rig files (`tests/rigs/`) by the same
 /// command, so that the PIL tests find them built.
 pub fn build_qemu_firmware_from(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     board: Board,
     file: &Path,
 ) -> Result<PathBuf, PilError> {

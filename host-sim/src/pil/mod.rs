@@ -32,6 +32,8 @@ pub mod target;
 use std::path::PathBuf;
 use std::time::Duration;
 
+use crate::controllers::ArithmeticLabel as _;
+use crate::controllers::ControllerPlant as _;
 use crate::scenario::PlantDefaults as _;
 use twinrotor_link::Faults;
 use twinrotor_rig::Rig;
@@ -42,13 +44,10 @@ pub use lockstep::{
     Timing,
 };
 pub use qemu::{QemuConfig, QemuPty, QemuTarget, QemuTransport};
-pub use runtime::{
-    HostRuntime, arithmetic, config_checksum, controller_id, controller_kind, firmware_rig,
-    handshake, runtime_rig,
-};
+pub use runtime::{HostRuntime, config_checksum, firmware_rig, handshake, runtime_rig};
 pub use target::{LinkTarget, Timeouts};
 
-use crate::controllers::{self, Arith, ControllerKind};
+use crate::controllers::{self, Arithmetic, ControllerId};
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
 use crate::tick::{SinkError, Tick, TickSink, Trajectory};
@@ -57,7 +56,7 @@ use crate::tick::{SinkError, Tick, TickSink, Trajectory};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// The scenario.
     pub scenario: Scenario,
     /// Period (the firmware's), run length, substeps.
@@ -65,14 +64,14 @@ pub struct Plan {
     /// The rig the firmware was built from and the host plant simulates.
     pub rig: Rig,
     /// The controller's number format (the firmware's `fixed` feature for fixed point).
-    pub arith: Arith,
+    pub arith: Arithmetic,
 }
 
 impl Plan {
     /// `controller` on scenario `name` (default: the plant's), `duration` s (default: the
     /// scenario's), at the firmware's control period.
     pub fn new(
-        controller: ControllerKind,
+        controller: ControllerId,
         name: Option<&str>,
         duration: Option<f64>,
     ) -> Result<Self, PilError> {
@@ -87,7 +86,7 @@ impl Plan {
     /// [`Self::new`] for firmware built from rig file `rig` (`TWINROTOR_RIG`), against the
     /// plant of the same rig.
     pub fn on_rig(
-        controller: ControllerKind,
+        controller: ControllerId,
         name: Option<&str>,
         duration: Option<f64>,
         rig: Rig,
@@ -134,13 +133,13 @@ impl Plan {
                 substeps: 1,
             },
             rig,
-            arith: Arith::F32,
+            arith: Arithmetic::F32,
         })
     }
 
     /// The same plan with the controller in number format `arith`; an error if the controller
     /// cannot be built from the plan's rig in that format.
-    pub fn with_arith(mut self, arith: Arith) -> Result<Self, PilError> {
+    pub fn with_arith(mut self, arith: Arithmetic) -> Result<Self, PilError> {
         controllers::build_arith(self.controller, arith, &self.rig, self.rig.control.period_s)?;
         self.arith = arith;
         Ok(self)

@@ -15,7 +15,8 @@ use twinrotor_runtime::{
 
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
-use crate::controllers::{self, Arith, ControllerError, ControllerKind};
+use crate::controllers::ControllerPlant as _;
+use crate::controllers::{self, ControllerError};
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
@@ -30,40 +31,12 @@ pub fn runtime_rig(rig: &twinrotor_rig::Rig) -> Rig {
     rig.firmware_constants()
 }
 
-/// The link's name of a controller.
-pub fn controller_id(kind: ControllerKind) -> ControllerId {
-    match kind {
-        ControllerKind::Fuzzy => ControllerId::Fuzzy,
-        ControllerKind::Lqr => ControllerId::Lqr,
-        ControllerKind::Dilqr => ControllerId::Dilqr,
-        ControllerKind::Ccpid => ControllerId::Ccpid,
-    }
-}
-
-/// The controller of a link's name (the inverse of [`controller_id`]).
-pub fn controller_kind(id: ControllerId) -> ControllerKind {
-    match id {
-        ControllerId::Fuzzy => ControllerKind::Fuzzy,
-        ControllerId::Lqr => ControllerKind::Lqr,
-        ControllerId::Dilqr => ControllerKind::Dilqr,
-        ControllerId::Ccpid => ControllerKind::Ccpid,
-    }
-}
-
-/// The runtime's name of a number format (what the arming checksum covers).
-pub fn arithmetic(arith: Arith) -> Arithmetic {
-    match arith {
-        Arith::F32 => Arithmetic::F32,
-        Arith::Fixed => Arithmetic::Fixed,
-    }
-}
-
 /// The arming checksum of the firmware built for `kind` in `arith` from rig file `rig`: its
 /// constants, its number format, and for the DILQRC the gains its build script designs at the
 /// rig's period (the host designs the same, bit for bit).
 pub fn config_checksum(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     rig: &twinrotor_rig::Rig,
 ) -> Result<u32, PilError> {
     checksum_of(kind, arith, &runtime_rig(rig), || {
@@ -74,15 +47,14 @@ pub fn config_checksum(
 /// The checksum of runtime constants `rig` in `arith` with the DILQRC planes from `planes`
 /// (called for the DILQRC only).
 fn checksum_of(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     rig: &Rig,
     planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], ControllerError>,
 ) -> Result<u32, PilError> {
-    let arith = arithmetic(arith);
     Ok(match kind {
-        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(rig, &planes()?, arith),
-        ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
+        ControllerId::Dilqr => twinrotor_runtime::dilqr_config_checksum(rig, &planes()?, arith),
+        ControllerId::Fuzzy | ControllerId::Lqr | ControllerId::Ccpid => {
             twinrotor_runtime::config_checksum(rig, arith)
         }
     })
@@ -91,12 +63,12 @@ fn checksum_of(
 /// What the host sends in `Arm` for the firmware built for `kind` in `arith` from rig file
 /// `rig`.
 pub fn handshake(
-    kind: ControllerKind,
-    arith: Arith,
+    kind: ControllerId,
+    arith: Arithmetic,
     rig: &twinrotor_rig::Rig,
 ) -> Result<Handshake, PilError> {
     Ok(Handshake::new(
-        controller_id(kind),
+        kind,
         runtime_rig(rig).period_us(),
         config_checksum(kind, arith, rig)?,
     ))
@@ -130,21 +102,21 @@ pub struct HostRuntime {
 
 impl HostRuntime {
     /// The runtime as the firmware built for `kind` (on the paper's rig) runs it.
-    pub fn new(kind: ControllerKind) -> Result<Self, PilError> {
+    pub fn new(kind: ControllerId) -> Result<Self, PilError> {
         Self::for_rig(kind, &crate::rig::paper(kind.plant()))
     }
 
     /// The runtime as the firmware built from rig file `rig` runs it: its constants and its
     /// controller settings.
-    pub fn for_rig(kind: ControllerKind, rig: &twinrotor_rig::Rig) -> Result<Self, PilError> {
-        Self::for_rig_arith(kind, Arith::F32, rig)
+    pub fn for_rig(kind: ControllerId, rig: &twinrotor_rig::Rig) -> Result<Self, PilError> {
+        Self::for_rig_arith(kind, Arithmetic::F32, rig)
     }
 
     /// [`Self::for_rig`] with the controller in number format `arith` (as the firmware built
     /// with the `fixed` feature runs it).
     pub fn for_rig_arith(
-        kind: ControllerKind,
-        arith: Arith,
+        kind: ControllerId,
+        arith: Arithmetic,
         rig: &twinrotor_rig::Rig,
     ) -> Result<Self, PilError> {
         // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
@@ -156,17 +128,17 @@ impl HostRuntime {
 
     /// The paper rig's controller with other rig constants (to study e.g. the rate filter;
     /// PIL only matches with the firmware's own, [`firmware_rig`]).
-    pub fn with_rig(kind: ControllerKind, rig: &Rig) -> Result<Self, PilError> {
+    pub fn with_rig(kind: ControllerId, rig: &Rig) -> Result<Self, PilError> {
         let plant = kind.plant();
         let controller = controllers::build(kind, plant, plant.default_dt())?;
-        let checksum = checksum_of(kind, Arith::F32, rig, || {
+        let checksum = checksum_of(kind, Arithmetic::F32, rig, || {
             controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
         })?;
         Self::with_parts(kind, controller, rig, checksum)
     }
 
     fn with_parts(
-        kind: ControllerKind,
+        kind: ControllerId,
         controller: Box<dyn Controller>,
         rig: &Rig,
         checksum: u32,
@@ -178,7 +150,7 @@ impl HostRuntime {
                 sensor,
                 Boxed(controller),
                 NoMotors,
-                controller_id(kind),
+                kind,
                 rig,
                 checksum,
                 ArmingConfig::DEFAULT,

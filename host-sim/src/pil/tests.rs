@@ -43,7 +43,7 @@ fn fake_board(mut port: impl Read + Write, fault: Fault) {
     if fault == Fault::HangUpAfterHello {
         return;
     }
-    let mut firmware = HostRuntime::new(ControllerKind::Dilqr).unwrap();
+    let mut firmware = HostRuntime::new(ControllerId::Dilqr).unwrap();
     let mut decoder = FrameDecoder::new();
     let mut buf = [0u8; 64];
     let deadline = Instant::now() + Duration::from_secs(20);
@@ -97,7 +97,7 @@ fn quick_timeouts() -> Timeouts {
 
 #[test]
 fn hil_over_a_serial_port_equals_the_host_replay() {
-    let plan = Plan::new(ControllerKind::Dilqr, Some("tras-step"), Some(2.0)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, Some("tras-step"), Some(2.0)).unwrap();
     let (port, board) = pty_board(Fault::None);
     let mut target = LinkTarget::new(port, quick_timeouts(), false);
     let (report, run) = plan.run(&mut target).unwrap();
@@ -116,7 +116,7 @@ fn hil_over_a_serial_port_equals_the_host_replay() {
 
 #[test]
 fn a_silent_board_is_a_bounded_clear_error() {
-    let plan = Plan::new(ControllerKind::Dilqr, None, Some(1.0)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, Some(1.0)).unwrap();
     let (port, _board) = pty_board(Fault::Silent);
     let started = Instant::now();
     let error = plan
@@ -143,7 +143,7 @@ fn tcp_board(fault: Fault) -> TcpStream {
 
 #[test]
 fn a_corrupt_command_frame_is_a_clear_error() {
-    let plan = Plan::new(ControllerKind::Dilqr, None, Some(1.0)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, Some(1.0)).unwrap();
     let stream = tcp_board(Fault::CorruptCommand);
     let error = plan
         .run(&mut LinkTarget::new(stream, quick_timeouts(), true))
@@ -160,7 +160,7 @@ fn a_corrupt_command_frame_is_a_clear_error() {
 
 #[test]
 fn a_firmware_that_hangs_up_is_a_clear_error() {
-    let plan = Plan::new(ControllerKind::Dilqr, None, Some(1.0)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, None, Some(1.0)).unwrap();
     let stream = tcp_board(Fault::HangUpAfterHello);
     let error = plan
         .run(&mut LinkTarget::new(stream, quick_timeouts(), true))
@@ -205,7 +205,7 @@ fn counts_round_to_the_nearest_count() {
 #[test]
 fn the_replay_flags_saturation_like_the_firmware() {
     // A 0.8 rad step from rest drives the DILQRC into its ±1 limit within the first second.
-    let plan = Plan::new(ControllerKind::Dilqr, Some("tras-step"), Some(1.0)).unwrap();
+    let plan = Plan::new(ControllerId::Dilqr, Some("tras-step"), Some(1.0)).unwrap();
     let (_, run) = plan.run_reference().unwrap();
     let at_limit = |a: &Answer| a.u.iter().any(|u| u.abs() >= 1.0);
     assert!(run.answers.iter().any(at_limit));

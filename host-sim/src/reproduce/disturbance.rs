@@ -14,7 +14,7 @@ use super::error::ReproduceError;
 use super::paper::{Case, controller_label};
 use super::runs::Runs;
 use super::tables::significant4;
-use crate::controllers::{self, ControllerKind};
+use crate::controllers::{self, ControllerId};
 use crate::metrics::{Window, axis_metrics};
 use crate::scenario::{self, PlantKind};
 use crate::signal::Signal;
@@ -121,7 +121,7 @@ impl Plant<4> for LoadedTrms {
 }
 
 /// Case 1 of `controller` under the load torque.
-fn load_run(controller: ControllerKind) -> Result<Trajectory, ReproduceError> {
+fn load_run(controller: ControllerId) -> Result<Trajectory, ReproduceError> {
     let mut scenario = scenario::find(Case::Case1.scenario())?;
     scenario.input_disturbance = load_torque().map(|value| Signal::Pulse {
         start: LOAD_FROM,
@@ -193,7 +193,7 @@ pub struct DisturbanceRow {
     /// Axis index ([pitch, yaw]).
     pub axis: usize,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// Case 1 without the disturbance.
     pub without: f64,
     /// Case 1 with it.
@@ -218,7 +218,7 @@ pub struct DisturbanceComparison {
 }
 
 const AXES: [&str; 2] = ["pitch", "yaw"];
-const CONTROLLERS: [ControllerKind; 2] = [ControllerKind::Fuzzy, ControllerKind::Lqr];
+const CONTROLLERS: [ControllerId; 2] = [ControllerId::Fuzzy, ControllerId::Lqr];
 
 impl DisturbanceComparison {
     /// Compare case 1 with and without each disturbance: the pulses from `runs`, the load
@@ -262,7 +262,7 @@ impl DisturbanceComparison {
         reading: Reading,
         measure: Measure,
         axis: usize,
-        controller: ControllerKind,
+        controller: ControllerId,
     ) -> Option<&DisturbanceRow> {
         self.rows.iter().find(|r| {
             r.reading == reading
@@ -273,7 +273,7 @@ impl DisturbanceComparison {
     }
 
     /// The IAE change of each axis for a controller, %.
-    fn iae_changes(&self, reading: Reading, controller: ControllerKind) -> Vec<f64> {
+    fn iae_changes(&self, reading: Reading, controller: ControllerId) -> Vec<f64> {
         (0..2)
             .filter_map(|axis| {
                 self.get(reading, Measure::Iae, axis, controller)?
@@ -285,13 +285,13 @@ impl DisturbanceComparison {
     /// Whether the fuzzy tracking is nearly unchanged: |IAE change| ≤ [`UNCHANGED_PCT`] on both
     /// axes.
     pub fn fuzzy_nearly_unchanged(&self, reading: Reading) -> bool {
-        let c = self.iae_changes(reading, ControllerKind::Fuzzy);
+        let c = self.iae_changes(reading, ControllerId::Fuzzy);
         c.len() == 2 && c.iter().all(|d| d.abs() <= UNCHANGED_PCT)
     }
 
     /// Whether the FF+LQR+PID degrades: IAE up by at least [`DEGRADED_PCT`] on both axes.
     pub fn lqr_degrades(&self, reading: Reading) -> bool {
-        let c = self.iae_changes(reading, ControllerKind::Lqr);
+        let c = self.iae_changes(reading, ControllerId::Lqr);
         c.len() == 2 && c.iter().all(|&d| d >= DEGRADED_PCT)
     }
 
@@ -307,10 +307,10 @@ impl DisturbanceComparison {
         (0..2).all(|axis| {
             let of = |m, c| self.get(reading, m, axis, c);
             let (Some(df), Some(dl), Some(ef), Some(el)) = (
-                of(Measure::Deviation, ControllerKind::Fuzzy),
-                of(Measure::Deviation, ControllerKind::Lqr),
-                of(Measure::Iae, ControllerKind::Fuzzy).and_then(DisturbanceRow::change_pct),
-                of(Measure::Iae, ControllerKind::Lqr).and_then(DisturbanceRow::change_pct),
+                of(Measure::Deviation, ControllerId::Fuzzy),
+                of(Measure::Deviation, ControllerId::Lqr),
+                of(Measure::Iae, ControllerId::Fuzzy).and_then(DisturbanceRow::change_pct),
+                of(Measure::Iae, ControllerId::Lqr).and_then(DisturbanceRow::change_pct),
             ) else {
                 return false;
             };

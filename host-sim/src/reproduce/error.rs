@@ -5,7 +5,7 @@ use std::path::Path;
 
 use twinrotor_design::DesignError;
 
-use crate::controllers::{ControllerError, ControllerKind};
+use crate::controllers::{ControllerError, ControllerId};
 use crate::run::RunError;
 use crate::scenario::ScenarioError;
 use crate::sim::SimError;
@@ -38,7 +38,7 @@ pub enum ReproduceError {
     #[error("{} on {case}: {source}", .controller.name())]
     RunOf {
         /// The controller.
-        controller: ControllerKind,
+        controller: ControllerId,
         /// The case's id.
         case: &'static str,
         /// Why.

@@ -13,7 +13,7 @@ use twinrotor_plant::{TrasPlane, linearise};
 use super::error::ReproduceError;
 use super::paper::{self, Case, Paper, Quantity, Table};
 use super::runs::Runs;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::metrics::{AxisSeries, Window, axis_metrics};
 use crate::report::axis_metrics_of;
 use crate::run::{RunOptions, run};
@@ -170,7 +170,7 @@ fn taskin(runs: &Runs) -> Result<TaskinEvidence, ReproduceError> {
         slowest_pole_printed: printed_gain_slowest_pole()?,
         chatter: {
             let run = runs
-                .get(ControllerKind::Fuzzy, Case::Case1)
+                .get(ControllerId::Fuzzy, Case::Case1)
                 .ok_or_else(|| ReproduceError::Missing("the fuzzy case 1 run is missing".into()))?;
             [0, 1].map(|axis| chatter(run, axis))
         },
@@ -239,7 +239,7 @@ fn tras(runs: &Runs) -> Result<TrasEvidence, ReproduceError> {
     let (a, _) = TrasPlane::Vertical.block(&lin);
     let (pa, _) = TrasPlane::Vertical.printed();
     let dilqr = |case| {
-        runs.get(ControllerKind::Dilqr, case)
+        runs.get(ControllerId::Dilqr, case)
             .map(|r| &r.trajectory)
             .ok_or_else(|| {
                 ReproduceError::Missing(format!("the DILQRC {} run is missing", case.id()))
@@ -368,9 +368,7 @@ fn square_reach() -> Result<[[Band; 2]; 2], ReproduceError> {
         let value = |q: Quantity| {
             paper::cells(Table::Tras5)
                 .into_iter()
-                .find(|c| {
-                    c.controller == ControllerKind::Dilqr && c.axis == axis && c.quantity == q
-                })
+                .find(|c| c.controller == ControllerId::Dilqr && c.axis == axis && c.quantity == q)
                 .and_then(|c| c.cell.printed.value())
                 .ok_or_else(|| {
                     ReproduceError::Missing(format!("Table 5 has no DILQRC {q:?} for plane {axis}"))
@@ -379,7 +377,7 @@ fn square_reach() -> Result<[[Band; 2]; 2], ReproduceError> {
         Ok([value(Quantity::Iae)?, value(Quantity::Iac)?])
     };
     let mut options = RunOptions::new(scenario::PlantKind::Tras)
-        .with(ControllerKind::Dilqr.name(), Case::Square.scenario());
+        .with(ControllerId::Dilqr, Case::Square.scenario());
     options.duration = Some(LONG_SQUARE);
     let (_, traj) = run(&options)?;
     let mut out = [[(None, None); 2]; 2];

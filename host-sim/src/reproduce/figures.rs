@@ -19,7 +19,7 @@ pub use super::error::DrawError;
 use super::evidence::{CHATTER_AT, CHATTER_WINDOW};
 use super::paper::{Case, Paper, controller_label};
 use super::runs::Runs;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::scenario;
 use crate::tick::Trajectory;
 
@@ -123,7 +123,7 @@ pub fn figures<'a>(papers: &[Paper], runs: &'a Runs, disturbance: &'a [f64]) -> 
 /// The Taskin disturbance signal sampled at the case-1 ticks (for Fig. 9).
 pub fn taskin_disturbance_samples(runs: &Runs) -> Vec<f64> {
     let d = scenario::taskin_disturbance();
-    runs.get(ControllerKind::Fuzzy, Case::Case1Disturbance)
+    runs.get(ControllerId::Fuzzy, Case::Case1Disturbance)
         .map(|r| r.trajectory.t.iter().map(|&t| d.value(t)).collect())
         .unwrap_or_default()
 }
@@ -150,22 +150,16 @@ pub fn write_figure(figure: &Figure, path: &Path) -> Result<(), DrawError> {
 
 /// Taskin Fig. 6–8 and 10: pitch (a) and yaw (b) of both controllers against the reference.
 fn taskin_response<'a>(number: u32, case: Case, what: &str, runs: &'a Runs) -> Option<Figure<'a>> {
-    let fuzzy = &runs.get(ControllerKind::Fuzzy, case)?.trajectory;
-    let lqr = &runs.get(ControllerKind::Lqr, case)?.trajectory;
+    let fuzzy = &runs.get(ControllerId::Fuzzy, case)?.trajectory;
+    let lqr = &runs.get(ControllerId::Lqr, case)?.trajectory;
     let panel = |axis: usize, caption: &str, y_label: &str| -> Option<Panel<'a>> {
         Some(Panel {
             caption: caption.into(),
             y_label: y_label.into(),
             series: vec![
                 reference(fuzzy, axis)?,
-                line(ControllerKind::Lqr, COMPARED, lqr, axis, Shows::Response)?,
-                line(
-                    ControllerKind::Fuzzy,
-                    PROPOSED,
-                    fuzzy,
-                    axis,
-                    Shows::Response,
-                )?,
+                line(ControllerId::Lqr, COMPARED, lqr, axis, Shows::Response)?,
+                line(ControllerId::Fuzzy, PROPOSED, fuzzy, axis, Shows::Response)?,
             ],
             y_range: None,
         })
@@ -183,7 +177,7 @@ fn taskin_response<'a>(number: u32, case: Case, what: &str, runs: &'a Runs) -> O
 /// Taskin Fig. 9: the disturbance added to both motor voltages (our choice, see the scenario).
 fn taskin_fig9<'a>(runs: &'a Runs, samples: &'a [f64]) -> Option<Figure<'a>> {
     let t = &runs
-        .get(ControllerKind::Fuzzy, Case::Case1Disturbance)?
+        .get(ControllerId::Fuzzy, Case::Case1Disturbance)?
         .trajectory
         .t;
     Some(Figure {
@@ -210,7 +204,7 @@ fn taskin_fig9<'a>(runs: &'a Runs, samples: &'a [f64]) -> Option<Figure<'a>> {
 /// The fuzzy controller's command around [`CHATTER_AT`] in case 1: the chatter of the paper's
 /// design (documented in the README).
 fn taskin_chatter(runs: &Runs) -> Option<Figure<'_>> {
-    let run = &runs.get(ControllerKind::Fuzzy, Case::Case1)?.trajectory;
+    let run = &runs.get(ControllerId::Fuzzy, Case::Case1)?.trajectory;
     let lo = run
         .t
         .iter()
@@ -233,7 +227,7 @@ fn taskin_chatter(runs: &Runs) -> Option<Figure<'_>> {
             series: vec![Series {
                 label: format!(
                     "{}, every 1 ms sample",
-                    controller_label(ControllerKind::Fuzzy)
+                    controller_label(ControllerId::Fuzzy)
                 ),
                 color: PROPOSED,
                 dashed: false,
@@ -260,8 +254,8 @@ fn taskin_chatter(runs: &Runs) -> Option<Figure<'_>> {
 
 /// TRAS Fig. 6–11: horizontal (a) and vertical (b) angle or input, both controllers.
 fn tras_figure(number: u32, case: Case, shows: Shows, runs: &Runs) -> Option<Figure<'_>> {
-    let dilqr = &runs.get(ControllerKind::Dilqr, case)?.trajectory;
-    let ccpid = &runs.get(ControllerKind::Ccpid, case)?.trajectory;
+    let dilqr = &runs.get(ControllerId::Dilqr, case)?.trajectory;
+    let ccpid = &runs.get(ControllerId::Ccpid, case)?.trajectory;
     let what = match case {
         Case::Step => "step input",
         Case::Square => "square-wave input",
@@ -283,8 +277,8 @@ fn tras_figure(number: u32, case: Case, shows: Shows, runs: &Runs) -> Option<Fig
         if shows == Shows::Response {
             series.push(reference(dilqr, axis)?);
         }
-        series.push(line(ControllerKind::Ccpid, COMPARED, ccpid, axis, shows)?);
-        series.push(line(ControllerKind::Dilqr, PROPOSED, dilqr, axis, shows)?);
+        series.push(line(ControllerId::Ccpid, COMPARED, ccpid, axis, shows)?);
+        series.push(line(ControllerId::Dilqr, PROPOSED, dilqr, axis, shows)?);
         Some(Panel {
             caption: caption.into(),
             y_label: labels.get(axis)?.to_string(),
@@ -314,7 +308,7 @@ fn reference(run: &Trajectory, axis: usize) -> Option<Series<'_>> {
 }
 
 fn line(
-    kind: ControllerKind,
+    kind: ControllerId,
     color: RGBColor,
     run: &Trajectory,
     axis: usize,

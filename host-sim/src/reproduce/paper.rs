@@ -8,7 +8,7 @@
 //! on a cell within 5 %.
 
 pub use super::reasons::Reason;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::metrics::AxisMetrics;
 use crate::scenario::PlantKind;
 
@@ -60,10 +60,10 @@ impl Paper {
     }
 
     /// The controllers the paper compares, in the tables' order.
-    pub fn controllers(self) -> [ControllerKind; 2] {
+    pub fn controllers(self) -> [ControllerId; 2] {
         match self {
-            Self::Taskin => [ControllerKind::Fuzzy, ControllerKind::Lqr],
-            Self::Tras => [ControllerKind::Ccpid, ControllerKind::Dilqr],
+            Self::Taskin => [ControllerId::Fuzzy, ControllerId::Lqr],
+            Self::Tras => [ControllerId::Ccpid, ControllerId::Dilqr],
         }
     }
 
@@ -376,7 +376,7 @@ pub struct PaperCell {
     /// Axis index in the plant's order ([pitch, yaw] / [horizontal, vertical]).
     pub axis: usize,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// Printed value and reason.
     pub cell: Cell,
 }
@@ -387,13 +387,13 @@ const HORIZONTAL: usize = 0;
 const VERTICAL: usize = 1;
 
 /// Taskin Table 4's columns, left to right.
-const TASKIN_COLUMNS: [(Case, ControllerKind); 6] = [
-    (Case::Case1, ControllerKind::Fuzzy),
-    (Case::Case1, ControllerKind::Lqr),
-    (Case::Case2, ControllerKind::Fuzzy),
-    (Case::Case2, ControllerKind::Lqr),
-    (Case::Case3, ControllerKind::Fuzzy),
-    (Case::Case3, ControllerKind::Lqr),
+const TASKIN_COLUMNS: [(Case, ControllerId); 6] = [
+    (Case::Case1, ControllerId::Fuzzy),
+    (Case::Case1, ControllerId::Lqr),
+    (Case::Case2, ControllerId::Fuzzy),
+    (Case::Case2, ControllerId::Lqr),
+    (Case::Case3, ControllerId::Fuzzy),
+    (Case::Case3, ControllerId::Lqr),
 ];
 
 /// One row of Taskin Table 4: a quantity on one axis, the cells in [`TASKIN_COLUMNS`] order.
@@ -488,7 +488,7 @@ const TASKIN_TABLE4: [TaskinRow; 10] = [
 
 /// One row of a TRAS table: a controller on one plane, the cells in the table's quantity order.
 struct TrasRow {
-    controller: ControllerKind,
+    controller: ControllerId,
     axis: usize,
     cells: [Cell; 3],
 }
@@ -521,17 +521,17 @@ const TRAS_TABLES: [TrasTable; 4] = [
         ],
         rows: [
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: HORIZONTAL,
                 cells: [c("2.07"), c("44.77"), c("9.75")],
             },
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: VERTICAL,
                 cells: [c("0.49"), n("7.02"), c("42.06")],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: HORIZONTAL,
                 cells: [
                     n("1.39").because(Reason::SlowHorizontalDesign),
@@ -540,7 +540,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
                 ],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: VERTICAL,
                 cells: [
                     n("1.37").because(Reason::FastVerticalPlant),
@@ -556,18 +556,18 @@ const TRAS_TABLES: [TrasTable; 4] = [
         quantities: [Quantity::Iae, Quantity::Iac, Quantity::Tv],
         rows: [
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: HORIZONTAL,
                 // IAC within 5 %: mostly the hold input that any controller needs (DILQRC row).
                 cells: [c("3.30"), n("9.00"), c("3.68")],
             },
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: VERTICAL,
                 cells: [c("1.04"), c("20.33"), c("3.00")],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: HORIZONTAL,
                 cells: [
                     n("0.82").because(Reason::SlowerHorizontalIae),
@@ -576,7 +576,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
                 ],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: VERTICAL,
                 cells: [
                     n("1.03").because(Reason::OvershootingVerticalIae),
@@ -592,17 +592,17 @@ const TRAS_TABLES: [TrasTable; 4] = [
         quantities: [Quantity::Iae, Quantity::Iac, Quantity::Tv],
         rows: [
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: HORIZONTAL,
                 cells: [c("13.98"), c("16.20"), c("27.21")],
             },
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: VERTICAL,
                 cells: [c("7.17"), c("28.05"), c("22.33")],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: HORIZONTAL,
                 cells: [
                     n("9.50").because(Reason::SquareLength),
@@ -611,7 +611,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
                 ],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: VERTICAL,
                 cells: [
                     n("4.90").because(Reason::SquareLength),
@@ -627,17 +627,17 @@ const TRAS_TABLES: [TrasTable; 4] = [
         quantities: [Quantity::Iae, Quantity::Iac, Quantity::Tv],
         rows: [
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: HORIZONTAL,
                 cells: [c("3.41"), n("8.66"), c("5.15")],
             },
             TrasRow {
-                controller: ControllerKind::Ccpid,
+                controller: ControllerId::Ccpid,
                 axis: VERTICAL,
                 cells: [c("1.40"), c("18.80"), c("4.37")],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: HORIZONTAL,
                 cells: [
                     n("1.06").because(Reason::DisturbanceShareIae),
@@ -646,7 +646,7 @@ const TRAS_TABLES: [TrasTable; 4] = [
                 ],
             },
             TrasRow {
-                controller: ControllerKind::Dilqr,
+                controller: ControllerId::Dilqr,
                 axis: VERTICAL,
                 cells: [
                     n("1.30").because(Reason::DisturbanceShareIae),
@@ -700,12 +700,12 @@ pub fn cells(table: Table) -> Vec<PaperCell> {
 }
 
 /// How a controller is named in the tables.
-pub fn controller_label(kind: ControllerKind) -> &'static str {
+pub fn controller_label(kind: ControllerId) -> &'static str {
     match kind {
-        ControllerKind::Fuzzy => "Fuzzy",
-        ControllerKind::Lqr => "FF+LQR+PID",
-        ControllerKind::Dilqr => "DILQRC",
-        ControllerKind::Ccpid => "CCPIDC (ours)",
+        ControllerId::Fuzzy => "Fuzzy",
+        ControllerId::Lqr => "FF+LQR+PID",
+        ControllerId::Dilqr => "DILQRC",
+        ControllerId::Ccpid => "CCPIDC (ours)",
     }
 }
 

@@ -9,7 +9,7 @@ use super::Reproduction;
 use super::paper::{Case, Paper, Table, controller_label};
 use super::reasons::ReasonKind;
 use super::tables::{OFF_PCT, ZERO_TOLERANCE, reason_line};
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::scenario::{
     TASKIN_PULSE_COUNT, TASKIN_PULSE_FIRST, TASKIN_PULSE_PERIOD, TASKIN_PULSE_VOLTS,
     TASKIN_PULSE_WIDTH,
@@ -278,7 +278,7 @@ fn chatter_section(s: &mut String, rep: &Reproduction) {
     let [p, y] = &t.chatter;
     let lqr_tv = rep
         .runs
-        .get(ControllerKind::Lqr, Case::Case1)
+        .get(ControllerId::Lqr, Case::Case1)
         .map(|r| r.report.axes.map(|m| m.tv));
     let lqr = lqr_tv.map_or_else(String::new, |[a, b]| {
         format!(" (the FF+LQR+PID's: {a:.0} V and {b:.0} V)")

@@ -11,7 +11,7 @@ use super::evidence::{Evidence, LONG_SQUARE, TRAS_DISTURBANCE_AT, TV_WINDOW, Tas
 use super::paper::{Case, Quantity, Table};
 use super::runs::Runs;
 use super::tables::{OFF_PCT, Row, significant4};
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 
 /// What kind of explanation a reason is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -173,7 +173,7 @@ impl Facts<'_> {
         quantity: Quantity,
         case: Case,
         axis: usize,
-        controller: ControllerKind,
+        controller: ControllerId,
     ) -> Option<&Row> {
         let name = table.paper().plant().axes().get(axis).copied()?;
         self.rows.iter().find(|r| {
@@ -192,13 +192,13 @@ impl Facts<'_> {
         quantity: Quantity,
         case: Case,
         axis: usize,
-        controller: ControllerKind,
+        controller: ControllerId,
     ) -> Option<(f64, f64)> {
         let r = self.row(table, quantity, case, axis, controller)?;
         Some((r.ours?, r.paper_value()?))
     }
 
-    fn duration(&self, controller: ControllerKind, case: Case) -> Option<f64> {
+    fn duration(&self, controller: ControllerId, case: Case) -> Option<f64> {
         Some(self.runs.get(controller, case)?.report.duration)
     }
 }
@@ -274,7 +274,7 @@ fn plane(axis: usize) -> &'static str {
 
 /// `(text, holds, claim)`, or `None` if a fact is missing.
 fn render(reason: Reason, row: &Row, f: &Facts, d: &mut Draft) -> Option<(String, bool, String)> {
-    use ControllerKind::{Dilqr, Fuzzy};
+    use ControllerId::{Dilqr, Fuzzy};
     let axis = axis_index(row)?;
     let ours = row.ours;
     let paper = row.paper_value();
@@ -294,7 +294,7 @@ fn render(reason: Reason, row: &Row, f: &Facts, d: &mut Draft) -> Option<(String
             let ccpid: Vec<&Row> = f
                 .rows
                 .iter()
-                .filter(|r| r.controller == ControllerKind::Ccpid)
+                .filter(|r| r.controller == ControllerId::Ccpid)
                 .collect();
             let off = ccpid.iter().filter(|r| r.is_off()).count();
             (
@@ -304,7 +304,7 @@ fn render(reason: Reason, row: &Row, f: &Facts, d: &mut Draft) -> Option<(String
                      cells differ by more than {OFF_PCT} %)",
                     ccpid.len()
                 ),
-                row.controller == ControllerKind::Ccpid && 2 * off > ccpid.len(),
+                row.controller == ControllerId::Ccpid && 2 * off > ccpid.len(),
                 "a CCPIDC cell, and most CCPIDC cells differ (were they mostly within 5 %, \
                  ours would be close to the paper's controller and each cell would need its own \
                  reason)"

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::error::ReproduceError;
 use super::paper::{Case, Paper};
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 use crate::report::RunReport;
 use crate::run::{RunOptions, run};
 use crate::tick::Trajectory;
@@ -15,7 +15,7 @@ use crate::tick::Trajectory;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunKey {
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// The case (scenario).
     pub case: Case,
 }
@@ -56,7 +56,7 @@ impl Runs {
             .par_iter()
             .map(|&key| {
                 let options = RunOptions::new(key.case.paper().plant())
-                    .with(key.controller.name(), key.case.scenario());
+                    .with(key.controller, key.case.scenario());
                 let (report, trajectory) =
                     run(&options).map_err(|source| ReproduceError::RunOf {
                         controller: key.controller,
@@ -70,7 +70,7 @@ impl Runs {
     }
 
     /// The result of one run, if it was part of the reproduction.
-    pub fn get(&self, controller: ControllerKind, case: Case) -> Option<&RunResult> {
+    pub fn get(&self, controller: ControllerId, case: Case) -> Option<&RunResult> {
         self.results
             .iter()
             .find(|(k, _)| k.controller == controller && k.case == case)

@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 use super::paper::{self, Case, Paper, PaperCell, Printed, Quantity, Reason, Table};
 use super::reasons::Explanation;
 use super::runs::Runs;
-use crate::controllers::ControllerKind;
+use crate::controllers::ControllerId;
 
 /// The relative difference beyond which a cell needs a reason, %.
 pub const OFF_PCT: f64 = 5.0;
@@ -34,7 +34,7 @@ pub struct Row {
     /// Axis name (`pitch`, `yaw`, `horizontal`, `vertical`).
     pub axis: &'static str,
     /// The controller.
-    pub controller: ControllerKind,
+    pub controller: ControllerId,
     /// The paper's value as printed.
     pub printed: Printed,
     /// Ours (`None` where the quantity does not apply, or the run has no such value).
@@ -314,7 +314,7 @@ mod tests {
             quantity: Quantity::Overshoot,
             case: Case::Case1,
             axis: "pitch",
-            controller: ControllerKind::Fuzzy,
+            controller: ControllerId::Fuzzy,
             printed,
             ours,
             reason: None,
