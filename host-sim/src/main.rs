@@ -91,10 +91,10 @@ enum Command {
 #[derive(Args, Debug, Default)]
 #[command(allow_negative_numbers = true)]
 struct RunArgs {
-    /// Plant model: trms or tras (default: the scenario's or the controller's, else trms).
+    /// Plant model (default: the rig file's, the scenario's or the controller's, else trms).
     #[arg(long, value_enum)]
     plant: Option<PlantKind>,
-    /// Controller: fuzzy, lqr (FF+LQR+PID) on the trms; dilqr, ccpid on the tras.
+    /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).
     #[arg(long, value_enum)]
     controller: Option<ControllerId>,
     /// The scenario, the run length, the outputs and the number format: the options of `pil`

@@ -125,8 +125,6 @@ fn csv_is_written() {
 #[test]
 fn bad_input_is_one_line_and_a_non_zero_exit() {
     let cases: &[&[&str]] = &[
-        &["run", "--plant", "helicopter"],
-        &["run", "--controller", "magic"],
         &["run", "--scenario", "nope"],
         &["run", "--plant", "trms", "--scenario", "tras-step"],
         &["run", "--plant", "trms", "--controller", "dilqr"],
@@ -392,8 +390,38 @@ fn invalid_values_list_the_valid_ones() {
     );
     assert_usage_error(
         &["design", "lqr", "--plant", "ufo"],
-        &["'ufo'", "trms or tras"],
+        &["'ufo'", "[possible values: trms, tras]"],
     );
+    for command in ["run", "robust", "tune"] {
+        assert_usage_error(
+            &[command, "--plant", "helicopter"],
+            &["'helicopter'", "[possible values: trms, tras]"],
+        );
+    }
+    for args in [
+        &["run", "--controller", "magic"][..],
+        &["robust", "--controller", "magic"],
+        &["tune", "--controller", "magic"],
+        &["pil", "--controller", "magic"],
+        &["hil", "--port", "/dev/null", "--controller", "magic"],
+        &["board", "--port", "/dev/null", "--controller", "magic"],
+        &["sim-board", "--controller", "magic"],
+    ] {
+        assert_usage_error(
+            args,
+            &[
+                "invalid value 'magic' for '--controller <CONTROLLER>'",
+                "[possible values: fuzzy, lqr, dilqr, ccpid]",
+            ],
+        );
+    }
+    for args in [
+        &["run", "--arith", "double"][..],
+        &["pil", "--controller", "lqr", "--arith", "double"],
+        &["sim-board", "--controller", "lqr", "--arith", "double"],
+    ] {
+        assert_usage_error(args, &["'double'", "[possible values: f32, fixed]"]);
+    }
     assert_usage_error(
         &["tune", "--controller", "dilqr", "--cost", "ise"],
         &["'ise'"],

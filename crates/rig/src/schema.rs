@@ -442,12 +442,24 @@ pub struct DilqrPlane {
 /// # Ok::<(), twinrotor_rig::RigError>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum DilqrModel {
     /// The matrices printed in the paper (Eq. 11/12), whatever `[plant]` says.
     Printed,
     /// `[plant]` linearised at rest (each plane's own block).
+    #[cfg_attr(feature = "clap", value(alias = "linearized"))]
     Linearised,
+}
+
+impl DilqrModel {
+    /// The name in a rig file and on the command line: `"printed"` or `"linearised"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Printed => "printed",
+            Self::Linearised => "linearised",
+        }
+    }
 }
 
 /// `[dilqr]` (TRAS): decoupled integral LQR with observers, designed on the host at the

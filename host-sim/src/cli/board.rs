@@ -25,8 +25,8 @@ pub struct Args {
     /// The board's serial port (`--port`, `--baud`, `--hello-timeout-ms`).
     #[command(flatten)]
     pub serial: super::shared::SerialArgs,
-    /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). Default:
-    /// the one the board announces in its Hello.
+    /// Controller the board was built with (default: the one the board announces in its
+    /// Hello).
     #[arg(long, value_enum)]
     pub controller: Option<ControllerId>,
     /// The scenario and the run length (`--scenario`, `--scenario-file`, `--duration`).

@@ -68,30 +68,10 @@ pub enum PlaneArg {
     Both,
 }
 
-/// Which linear model of a TRAS plane to design on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// The matrices printed in the paper (Eq. 11 / Eq. 12), as the paper designs.
-    Printed,
-    /// `twinrotor_plant`'s linearisation of the rig's model at 0.
-    #[value(alias = "linearized")]
-    Linearised,
-}
-
-impl ModelArg {
-    fn name(self) -> &'static str {
-        match self {
-            Self::Printed => "printed",
-            Self::Linearised => "linearised",
-        }
-    }
-}
-
 /// Arguments of `design lqr`.
 #[derive(clap::Args, Debug)]
 pub struct LqrArgs {
-    /// Plant: trms or tras (default: tras when a TRAS-only option such as --plane is given,
-    /// else trms).
+    /// Plant (default: tras when a TRAS-only option such as --plane is given, else trms).
     #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// TRMS: add the integral states ∫θ, ∫ψ (6-state design, Taskin (a.7)). The TRAS design
@@ -111,12 +91,12 @@ pub struct LqrArgs {
     pub r: Option<Vec<f64>>,
     /// TRAS plane. `both` designs the full DILQRC with the rig's [dilqr] settings (weights,
     /// observer scales; --dt default the rig's period) and takes no --q, --r, --observer-scale.
-    #[arg(long)]
+    #[arg(long, value_enum)]
     pub plane: Option<PlaneArg>,
     /// TRAS: the linear model designed on (default: the rig's [dilqr] model; the paper's rig:
     /// printed).
-    #[arg(long)]
-    pub model: Option<ModelArg>,
+    #[arg(long, value_enum)]
+    pub model: Option<DilqrModel>,
     /// TRAS: observer poles at this multiple of eig(A − B K) (the paper: 5 horizontal, 0.25
     /// vertical). Adds "L" and "observer_poles" to the output.
     #[arg(long, allow_negative_numbers = true)]
@@ -366,7 +346,7 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
 #[derive(Clone, Debug)]
 struct PlaneDesign {
     plane: TrasPlane,
-    model: ModelArg,
+    model: DilqrModel,
     a: [[f64; 3]; 3],
     b: [f64; 3],
     q: [f64; 4],
@@ -415,15 +395,15 @@ fn matrix3(m: &Mat) -> [[f64; 3]; 3] {
 fn design_plane(
     rig: &Rig,
     plane: TrasPlane,
-    model: ModelArg,
+    model: DilqrModel,
     q: [f64; 4],
     r: f64,
     observer_scale: Option<f64>,
     dt: Option<f64>,
 ) -> Result<PlaneDesign, CliError> {
     let (a, b) = match model {
-        ModelArg::Printed => plane.printed(),
-        ModelArg::Linearised => plane.block(&linearise(
+        DilqrModel::Printed => plane.printed(),
+        DilqrModel::Linearised => plane.block(&linearise(
             &crate::rig::tras(rig, false)?,
             &[0.0; 6],
             &[0.0; 2],
@@ -522,8 +502,8 @@ impl PlaneDesign {
             TrasPlane::Vertical => "Eq. 12",
         };
         let model = match self.model {
-            ModelArg::Printed => format!("printed {eq}"),
-            ModelArg::Linearised => "Table 1 model linearised at 0".into(),
+            DilqrModel::Printed => format!("printed {eq}"),
+            DilqrModel::Linearised => "Table 1 model linearised at 0".into(),
         };
         let mut s = format!(
             "TRAS {} plane, integral LQR on the {model}\nQ = diag({}), R = {}\n",
@@ -602,10 +582,7 @@ fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
         .dilqr
         .as_ref()
         .ok_or_else(|| format!("rig \"{}\" has no [dilqr] table", rig.name))?;
-    let model = args.model.unwrap_or(match dilqr.model {
-        DilqrModel::Printed => ModelArg::Printed,
-        DilqrModel::Linearised => ModelArg::Linearised,
-    });
+    let model = args.model.unwrap_or(dilqr.model);
     let planes = match plane {
         PlaneArg::Horizontal => vec![TrasPlane::Horizontal],
         PlaneArg::Vertical => vec![TrasPlane::Vertical],
@@ -656,10 +633,7 @@ fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     if let Some(out) = &args.out_rig {
         let mut designed = rig.clone();
         if let Some(d) = designed.dilqr.as_mut() {
-            d.model = match model {
-                ModelArg::Printed => DilqrModel::Printed,
-                ModelArg::Linearised => DilqrModel::Linearised,
-            };
+            d.model = model;
             for design in &designs {
                 let w = match design.plane {
                     TrasPlane::Horizontal => &mut d.horizontal,

@@ -13,7 +13,7 @@ pub struct Args {
     /// The board's serial port (`--port`, `--baud`, `--hello-timeout-ms`).
     #[command(flatten)]
     pub serial: super::shared::SerialArgs,
-    /// Controller the board was built with: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
+    /// Controller the board was built with.
     #[arg(long, value_enum)]
     pub controller: ControllerId,
     /// The scenario, the run length, the outputs and the number format.

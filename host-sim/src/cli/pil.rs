@@ -31,20 +31,10 @@ fn predict(plan: &Plan, mut to: BatchSender<Answer>) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `--transport` of `pil`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
-pub enum Transport {
-    /// Semihosting pipes.
-    #[default]
-    Pipes,
-    /// UART0 on loopback TCP.
-    Uart,
-}
-
 /// Arguments of `pil`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Controller: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS). The firmware is built with it.
+    /// Controller; the firmware is built with it.
     #[arg(long, value_enum)]
     pub controller: ControllerId,
     /// The scenario, the run length, the outputs and the number format.
@@ -73,7 +63,7 @@ pub struct Args {
     /// The firmware's link: `pipes` (whole frames through semihosting, the default) or `uart`
     /// (the emulated UART on loopback TCP, a board's byte stream: ~100x slower).
     #[arg(long, value_enum, default_value_t)]
-    pub transport: Transport,
+    pub transport: QemuTransport,
     /// Leave QEMU and the lockstep thread to the scheduler instead of one CPU (slower; for
     /// comparison).
     #[arg(long)]
@@ -91,10 +81,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     let plan = args.run.plan(kind, rig)?;
     let mut qemu = QemuConfig {
         program: args.qemu.clone(),
-        transport: match args.transport {
-            Transport::Pipes => QemuTransport::Pipes,
-            Transport::Uart => QemuTransport::Uart,
-        },
+        transport: args.transport,
         pin_cpu: !args.no_pin,
         board: args.board,
         ..QemuConfig::default()

@@ -23,7 +23,7 @@ use crate::scenario::PlantKind;
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Plant model: trms or tras (default: the rig file's, else trms).
+    /// Plant model (default: the rig file's, else trms).
     #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Controller (default per plant: fuzzy on the trms, dilqr on the tras).

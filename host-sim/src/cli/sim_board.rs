@@ -19,7 +19,7 @@ use crate::scenario::PlantKind;
 /// Arguments of `sim-board`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Controller the simulated board runs: fuzzy, lqr (TRMS); dilqr, ccpid (TRAS).
+    /// Controller the simulated board runs.
     #[arg(long, value_enum)]
     pub controller: ControllerId,
     /// The simulated board's number format (`--arith`, as the firmware built with or without

@@ -28,7 +28,7 @@ use crate::tuning::{
 #[derive(clap::Args, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct Args {
-    /// Controller: dilqr or ccpid (tras), fuzzy or lqr (trms).
+    /// Controller (the plant it is designed for in parentheses).
     #[arg(long, value_enum)]
     pub controller: ControllerId,
     /// Plant (default: the controller's).

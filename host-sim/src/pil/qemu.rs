@@ -20,8 +20,9 @@ use super::pin::CpuPin;
 use super::pipes::{PipePaths, PipePort};
 use super::target::{LinkTarget, Timeouts};
 
-/// Which of the QEMU board's transports a run uses (the session above it is the same).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Which of the QEMU board's transports a run uses (the session above it is the same;
+/// `pil --transport`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum QemuTransport {
     /// Whole frames over two named pipes with semihosting calls: ~20–50× faster round trips.
     #[default]
