@@ -651,3 +651,28 @@ fn run_on_a_rig_file_uses_its_plant() {
     assert_ne!(paper["axes"], heavier["axes"]);
     let _ = std::fs::remove_file(heavy);
 }
+
+#[test]
+fn out_rig_states_the_weights_its_gain_was_designed_with() {
+    let out = temp("taskin-weights.toml");
+    let o = sim(&[
+        "design",
+        "lqr",
+        "--plant",
+        "trms",
+        "--integral",
+        "--q",
+        "100,100,50,50,20,20",
+        "--r",
+        "2,2",
+        "--out-rig",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let lqr = Rig::read(&out).unwrap().lqr.unwrap();
+    assert_eq!(lqr.q_diag, Some([100.0, 100.0, 50.0, 50.0, 20.0, 20.0]));
+    assert_eq!(lqr.r_diag, Some([2.0, 2.0]));
+    // The paper's weights give the paper's gain: these others give a smaller one.
+    assert!(lqr.k[0][0] < Rig::paper(PlantKind::Trms).lqr.unwrap().k[0][0]);
+    let _ = std::fs::remove_file(out);
+}

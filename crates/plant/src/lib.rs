@@ -18,6 +18,6 @@ mod test_papers;
 
 pub use linearise::{Linearisation, linearise};
 pub use model::Plant;
-pub use rk4::{rk4_step, step_zoh};
+pub use model::{rk4_step, step_zoh};
 pub use tras::{Tras, TrasCoupling, TrasParams, TrasPlane};
 pub use trms::{Trms, TrmsParams};

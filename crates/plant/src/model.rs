@@ -2,6 +2,8 @@
 
 use core::f64::consts::TAU;
 
+use crate::rk4::{Stages, rk4};
+
 /// A continuous-time nonlinear plant with `N` states and two inputs.
 ///
 /// Inputs are in the rig's units (TRMS: volts, TRAS: normalised `[-1, 1]`); the plant applies its
@@ -28,14 +30,14 @@ pub trait Plant<const N: usize> {
     fn derivative(&self, x: &[f64; N], u: &[f64; 2], d: &[f64; 2]) -> [f64; N];
 
     /// One classical RK4 step of length `h` from `x` with `u` and `d` held
-    /// ([`rk4`](crate::rk4::rk4) of [`derivative`](Self::derivative)). A plant may override it
+    /// ([`rk4`] of [`derivative`](Self::derivative)). A plant may override it
     /// to share work between the four stages, within rounding of the default.
     #[inline]
     fn rk4_step(&self, x: &[f64; N], u: &[f64; 2], d: &[f64; 2], h: f64) -> [f64; N]
     where
         Self: Sized,
     {
-        crate::rk4::rk4(x, h, &crate::rk4::HeldInput { plant: self, u, d })
+        rk4(x, h, &HeldInput { plant: self, u, d })
     }
 
     /// The two measured angles (rad) of state `x`.
@@ -74,5 +76,150 @@ pub trait Plant<const N: usize> {
         let lim = self.input_limits();
         let sat = |v: f64, l: f64| if v.is_nan() { 0.0 } else { v.max(-l).min(l) };
         [sat(u[0] + d[0], lim[0]), sat(u[1] + d[1], lim[1])]
+    }
+}
+
+/// One classical RK4 step of length `h` with the input held constant over the step
+/// ([`Plant::rk4_step`]: the plant's own, which may share work between the four stages).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms, TrmsParams, rk4_step};
+///
+/// // Held at the gravity voltage, the beam at θ = 0 stays (1 ms step).
+/// let trms = twinrotor_rig::papers::taskin_trms();
+/// let u = [twinrotor_rig::papers::taskin_plant().gravity_voltage(0.0), 0.0];
+/// let x = rk4_step(&trms, &[0.0; 4], &u, &[0.0; 2], 1e-3);
+/// assert!(x[0].abs() < 1e-12 && trms.rates(&x)[0].abs() < 1e-9);
+/// ```
+pub fn rk4_step<const N: usize, P: Plant<N>>(
+    plant: &P,
+    x: &[f64; N],
+    u: &[f64; 2],
+    d: &[f64; 2],
+    h: f64,
+) -> [f64; N] {
+    plant.rk4_step(x, u, d, h)
+}
+
+/// A [`Plant`]'s [`derivative`](Plant::derivative) with the input `u` and disturbance `d` of
+/// one step: the stages of the default [`Plant::rk4_step`].
+///
+/// ```
+/// use twinrotor_plant::model::HeldInput;
+/// use twinrotor_plant::rk4::rk4;
+/// use twinrotor_plant::{Plant, Tras};
+///
+/// // The TRAS keeps the default RK4 step: the same bits.
+/// let (tras, x, u, d) = (twinrotor_rig::papers::inteco_tras(), [0.1, 0.0, 0.0, -0.2, 0.0, 0.0], [0.3, 0.5], [0.0; 2]);
+/// let held = HeldInput { plant: &tras, u: &u, d: &d };
+/// assert_eq!(rk4(&x, 0.01, &held), tras.rk4_step(&x, &u, &d, 0.01));
+/// ```
+pub struct HeldInput<'a, P> {
+    /// The plant.
+    pub plant: &'a P,
+    /// Its input over the step.
+    pub u: &'a [f64; 2],
+    /// Its input disturbance over the step.
+    pub d: &'a [f64; 2],
+}
+
+impl<const N: usize, P: Plant<N>> Stages<N> for HeldInput<'_, P> {
+    #[inline(always)]
+    fn derivative(&self, x: &[f64; N]) -> [f64; N] {
+        self.plant.derivative(x, self.u, self.d)
+    }
+}
+
+/// Advance the plant over one control period `dt` with the input held (zero-order hold),
+/// in `substeps` equal RK4 steps (`substeps = 0` is treated as 1).
+///
+/// ```
+/// use twinrotor_plant::{Plant, Trms, step_zoh};
+///
+/// // 10 ms at +5 V on the pitch motor, in 10 steps of 1 ms: the beam starts to fall
+/// // (5 V is less than the gravity voltage) and the motor's torque on yaw (K_yp) turns it.
+/// let (trms, u, d) = (twinrotor_rig::papers::taskin_trms(), [5.0, 0.0], [0.0; 2]);
+/// let x = step_zoh(&trms, &[0.0; 4], &u, &d, 0.01, 10);
+/// let [pitch_rate, yaw_rate] = trms.rates(&x);
+/// assert!(pitch_rate < 0.0 && yaw_rate > 0.0);
+/// // No substeps is one step.
+/// assert_eq!(step_zoh(&trms, &x, &u, &d, 0.01, 0), step_zoh(&trms, &x, &u, &d, 0.01, 1));
+/// ```
+pub fn step_zoh<const N: usize, P: Plant<N>>(
+    plant: &P,
+    x: &[f64; N],
+    u: &[f64; 2],
+    d: &[f64; 2],
+    dt: f64,
+    substeps: u32,
+) -> [f64; N] {
+    let n = substeps.max(1);
+    let h = dt / f64::from(n);
+    let mut x = *x;
+    for _ in 0..n {
+        x = plant.rk4_step(&x, u, d, h);
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Undamped oscillator `ẍ = −ω² x + u` with known solution, as a [`Plant`].
+    struct Oscillator {
+        omega: f64,
+    }
+
+    impl Plant<2> for Oscillator {
+        const AXES: [&'static str; 2] = ["x", "unused"];
+        fn derivative(&self, x: &[f64; 2], u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
+            [x[1], -self.omega * self.omega * x[0] + u[0] + d[0]]
+        }
+        fn angles(&self, x: &[f64; 2]) -> [f64; 2] {
+            [x[0], 0.0]
+        }
+        fn rates(&self, x: &[f64; 2]) -> [f64; 2] {
+            [x[1], 0.0]
+        }
+        fn input_limits(&self) -> [f64; 2] {
+            [f64::INFINITY; 2]
+        }
+        fn counts_per_rev(&self) -> [u32; 2] {
+            [1; 2]
+        }
+        fn with_thrust_gain(&self, _: [f64; 2]) -> Self {
+            Self { omega: self.omega }
+        }
+    }
+
+    fn error_after(t_end: f64, dt: f64, substeps: u32) -> f64 {
+        let osc = Oscillator { omega: 2.0 };
+        // Constant input u = 4: x(t) = 1 + (x0 − 1) cos 2t with x0 = 0 → x = 1 − cos 2t.
+        let mut x = [0.0, 0.0];
+        let n = (t_end / dt).round() as usize;
+        for _ in 0..n {
+            x = step_zoh(&osc, &x, &[4.0, 0.0], &[0.0; 2], dt, substeps);
+        }
+        let exact = 1.0 - libm::cos(2.0 * t_end);
+        (x[0] - exact).abs()
+    }
+
+    #[test]
+    fn rk4_matches_the_analytic_solution_with_fourth_order_convergence() {
+        let coarse = error_after(10.0, 0.02, 1);
+        let fine = error_after(10.0, 0.01, 1);
+        assert!(coarse < 1e-6, "coarse error {coarse}");
+        let order = libm::log2(coarse / fine);
+        assert!((order - 4.0).abs() < 0.2, "observed order {order}");
+    }
+
+    #[test]
+    fn substeps_refine_within_a_held_period() {
+        // 10 substeps of 2 ms must equal 1 step of 2 ms repeated 10 times at a 20 ms period.
+        let fine = error_after(10.0, 0.02, 10);
+        let direct = error_after(10.0, 0.002, 1);
+        assert!((fine - direct).abs() < 1e-12);
+        assert!(fine < error_after(10.0, 0.02, 1) / 1000.0);
     }
 }

@@ -348,7 +348,7 @@ impl Plant<6> for Tras {
 #[allow(clippy::needless_range_loop)] // matrix entries by (row, column) read clearest
 mod tests {
     use super::*;
-    use crate::{linearise, rk4::step_zoh};
+    use crate::{linearise, step_zoh};
 
     /// `|ours − paper| ≤` half a unit in the paper's last printed digit.
     fn at_printed_precision(ours: f64, paper: f64, decimals: i32) -> bool {

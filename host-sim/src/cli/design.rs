@@ -357,6 +357,9 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
             .as_mut()
             .ok_or_else(|| format!("rig \"{}\" has no [lqr] table", rig.name))?;
         lqr.k = [0, 1].map(|i| core::array::from_fn(|j| f32_in_file(k[(i, j)] as f32)));
+        // The weights `k` came from, so that the file never states others.
+        lqr.q_diag = Some(core::array::from_fn(|i| q[i]));
+        lqr.r_diag = Some([r[0], r[1]]);
         write_rig(args, PlantKind::Trms, &designed, out)?;
     }
     Ok(())

@@ -7,7 +7,8 @@
 
 use std::fmt::Write as _;
 
-use twinrotor_plant::rk4::{HeldInput, rk4};
+use twinrotor_plant::model::HeldInput;
+use twinrotor_plant::rk4::rk4;
 use twinrotor_plant::{Plant, Trms};
 
 use super::error::ReproduceError;

@@ -19,6 +19,7 @@ pub mod evidence;
 pub mod figures;
 pub mod paper;
 pub mod readme;
+pub mod reason;
 pub mod reasons;
 pub mod runs;
 pub mod tables;
@@ -31,7 +32,8 @@ use disturbance::DisturbanceComparison;
 pub use error::ReproduceError;
 use evidence::Evidence;
 use paper::Paper;
-use reasons::{Facts, Quoted, explain};
+use reason::Quoted;
+use reasons::{Facts, explain};
 use runs::Runs;
 use tables::Row;
 

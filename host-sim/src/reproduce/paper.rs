@@ -7,7 +7,7 @@
 //! (`tests/tests/reproduce_*.rs`), and so does a reason whose claim no longer holds or that sits
 //! on a cell within 5 %.
 
-pub use super::reasons::Reason;
+pub use super::reason::Reason;
 use crate::controllers::ControllerKind;
 use crate::metrics::AxisMetrics;
 use crate::scenario::PlantKind;

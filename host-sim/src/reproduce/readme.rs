@@ -7,7 +7,7 @@ use std::path::{Component, Path, PathBuf};
 
 use super::Reproduction;
 use super::paper::{Case, Paper, Table, controller_label};
-use super::reasons::ReasonKind;
+use super::reason::ReasonKind;
 use super::tables::{OFF_PCT, ZERO_TOLERANCE, reason_line};
 use crate::controllers::ControllerKind;
 use crate::scenario::{

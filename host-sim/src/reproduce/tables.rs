@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use serde_json::{Value, json};
 
 use super::paper::{self, Case, Paper, PaperCell, Printed, Quantity, Reason, Table};
-use super::reasons::Explanation;
+use super::reason::Explanation;
 use super::runs::Runs;
 use crate::controllers::ControllerKind;
 

@@ -16,7 +16,7 @@
 
 use fixed::types::{I2F14, I12F20, I17F15};
 
-use super::controller::{AxisConfig, normalised_f32, saturated_f32};
+use super::axis::{AxisConfig, normalised_f32, saturated_f32};
 use super::select::clamp;
 use crate::scalar::{bits_from_f32, bits_to_f32};
 

@@ -10,6 +10,7 @@
 //! - [`FixedFis`]: the same system in fixed point (`fixed` crate) for cores without an FPU;
 //!   `FuzzyController<TaskinFixed>` runs Taskin's controller on it.
 
+mod axis;
 mod centroid;
 mod const_slice;
 mod controller;
@@ -23,7 +24,8 @@ mod taskin;
 #[cfg(test)]
 mod tests;
 
-pub use controller::{AxisConfig, FuzzyConfig, FuzzyController, FuzzySystem, Taskin};
+pub use axis::AxisConfig;
+pub use controller::{FuzzyConfig, FuzzyController, FuzzySystem, Taskin};
 pub use fis::{Fis, FisError, InputVar, OutputVar, Rule};
 pub use fixed::{FixedFis, FixedRangeError, TASKIN_FIS_FIXED, TaskinFixed};
 pub use format::{Coefficient, Fixed, FixedAxis, Float, Format};
