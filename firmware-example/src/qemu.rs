@@ -11,8 +11,10 @@
 //!   (tens of µs). A blocked `SYS_READ` stops the core, so the host's end of file, not SysTick,
 //!   ends a run whose host died.
 //!
-//! The session above the transport is the same (`twinrotor_runtime::run_link`). The run ends
-//! through semihosting with an [`Exit`] code, so the host sees why.
+//! This file only moves bytes: the session above the transport is the runtime's event-driven
+//! driver (`twinrotor_runtime::Driver`, in lockstep, on the blocking loop `run_link`): the
+//! decoder, the `Hello` repeats, the link watchdog and `Stop` live there. The run ends through
+//! semihosting with an [`Exit`] code, so the host sees why.
 
 use core::ptr::{read_volatile, write_volatile};
 
@@ -22,7 +24,7 @@ use twinrotor_core::Controller;
 use twinrotor_core::antiwindup::ConfigError;
 use twinrotor_link::{ControllerId, Message};
 use twinrotor_runtime::{
-    ArmingConfig, Exit, LinkSensor, NoMotors, Serial, Session, run_link, send,
+    ArmingConfig, Driver, Exit, LinkSensor, NoMotors, Serial, Session, run_link, send,
 };
 
 use crate::config::Rig;
@@ -286,10 +288,10 @@ fn session<C: Controller>(
     };
     let (Ok(controller), Some(sensor)) = (controller, LinkSensor::new(rig)) else {
         cortex_m_semihosting::hprintln!("controller or rig configuration rejected");
-        send(serial, &stop_fault);
+        send(&mut |bytes: &[u8]| serial.write_all(bytes), &stop_fault);
         return Exit::Config;
     };
-    let mut session = Session::new(
+    let session = Session::new(
         sensor,
         controller,
         NoMotors,
@@ -298,7 +300,8 @@ fn session<C: Controller>(
         checksum,
         ArmingConfig::DEFAULT,
     );
-    run_link(serial, &mut session)
+    // One `Hello` per quiet interval until the host answers.
+    run_link(serial, &mut Driver::lockstep(session, 1))
 }
 
 /// The PIL firmware: the link session on the semihosting pipes if the command line names them,

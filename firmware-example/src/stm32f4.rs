@@ -66,7 +66,7 @@ use crate::controllers::{SELECTED_ID, SELECTED_RIG, Selected, selected, selected
 use twinrotor_runtime::LatchCounts;
 #[cfg(feature = "hil")]
 use twinrotor_runtime::LinkSensor;
-use twinrotor_runtime::{ArmingConfig, Exit, Received, Serial, Session, send};
+use twinrotor_runtime::{ArmingConfig, Exit, Received, Session, Sink, send};
 
 /// Independent watchdog timeout, ms: five of the slowest rig's 10 ms periods without a TIM5
 /// tick reset the MCU.
@@ -185,12 +185,7 @@ impl Uart {
 /// it, so room checked once stays.
 struct Link;
 
-impl Serial for Link {
-    fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
-        // Reception is interrupt-driven on this board (see `USART2`); never called.
-        Err(Exit::Link)
-    }
-
+impl Sink for Link {
     fn write_all(&mut self, bytes: &[u8]) {
         let fits = with_uart(|u| {
             let fits = u.transmit.capacity() - u.transmit.len() >= bytes.len();

@@ -7,9 +7,13 @@
 //! - [`rig`]: the constants of each rig ([`Rig`]: period, encoders, limits, plausibility).
 //! - [`sensor`]: counts from the link read like timer registers ([`LinkSensor`]): 16-bit
 //!   wrap, unwrap, scaling, the rate filter.
-//! - [`session`]: the link session ([`Session`], [`run_link`]): handshake, configuration
-//!   announcement, bad-frame and sequence checks, one `ControlLoop` tick per measurement, the
-//!   command and its fault flags.
+//! - [`session`]: the link session ([`Session`]): handshake, configuration announcement,
+//!   bad-frame and sequence checks, one `ControlLoop` tick per measurement, the command and
+//!   its fault flags.
+//! - [`driver`]: the session as one event-driven state machine ([`Driver`]: bytes in, timer
+//!   periods in, frames out, the command to the motors), the only copy of the decoder, the
+//!   `Hello` repeats, the link watchdog and the end of a run; [`run_link`] runs it on a
+//!   blocking transport. The boards only move bytes and run timers.
 //! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
 //!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
 //!   loss, watchdog expiry or a latched control-loop fault.
@@ -30,6 +34,7 @@
 
 pub mod arming;
 pub mod checksum;
+pub mod driver;
 pub mod rig;
 pub mod sensor;
 pub mod session;
@@ -39,6 +44,7 @@ mod tests;
 
 pub use arming::{Arming, ArmingConfig, Handshake};
 pub use checksum::{Arithmetic, config_checksum, dilqr_config_checksum};
+pub use driver::{Driver, Mode, Serial, Sink, run_link, send};
 pub use rig::{Rig, TRAS, TRMS};
 pub use sensor::{Latch, LatchCounts, LinkSensor};
-pub use session::{Exit, Gate, NoMotors, Received, Serial, Session, run_link, send};
+pub use session::{Exit, Gate, NoMotors, Received, Session};

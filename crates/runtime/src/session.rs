@@ -22,8 +22,7 @@ use core::convert::Infallible;
 use twinrotor_core::hw::{Actuators, AngleSensor, ControlLoop};
 use twinrotor_core::{Controller, Reference};
 use twinrotor_link::{
-    ArmState, ControllerId, Faults, FrameDecoder, LinkError, MAX_FRAME_LEN, Message,
-    PROTOCOL_VERSION, SequenceCheck, StopReason, encode,
+    ArmState, ControllerId, Faults, LinkError, Message, PROTOCOL_VERSION, SequenceCheck, StopReason,
 };
 
 use crate::arming::{Arming, ArmingConfig, Handshake};
@@ -117,51 +116,6 @@ impl Exit {
 /// assert_eq!(session.on_frame(Err(LinkError::BadCrc)), Err(Exit::Link));
 /// ```
 pub const MAX_CONSECUTIVE_BAD_FRAMES: u8 = 8;
-
-/// A byte stream to the host.
-///
-/// ```
-/// use twinrotor_link::{FrameDecoder, Message};
-/// use twinrotor_runtime::{Exit, Serial, send};
-///
-/// struct Out(Vec<u8>); // sends into a buffer, never receives
-/// impl Serial for Out {
-///     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
-///         Err(Exit::Idle)
-///     }
-///     fn write_all(&mut self, bytes: &[u8]) {
-///         self.0.extend_from_slice(bytes)
-///     }
-/// }
-/// let mut out = Out(Vec::new());
-/// send(&mut out, &Message::Disarm);
-/// assert_eq!(FrameDecoder::new().push_slice(&out.0).next(), Some(Ok(Message::Disarm)));
-/// assert_eq!(out.quiet_interval_us(), 0);
-/// ```
-pub trait Serial {
-    /// The next byte from the host; `Ok(None)` if none came within the board's quiet interval
-    /// (a fraction of a second: the session repeats its `Hello` meanwhile), or the [`Exit`]
-    /// that ends the wait (e.g. [`Exit::Idle`] from the board's watchdog, or the host closed
-    /// the link).
-    fn read_byte(&mut self) -> Result<Option<u8>, Exit>;
-    /// Send all of `bytes` (blocks until they are queued).
-    fn write_all(&mut self, bytes: &[u8]);
-    /// The length of the quiet interval after which [`Serial::read_byte`] returns `Ok(None)`,
-    /// µs; 0 if it never does. Once the host has answered, each quiet interval counts as that
-    /// many lost control periods (the link watchdog of [`crate::arming`]).
-    fn quiet_interval_us(&self) -> u32 {
-        0
-    }
-}
-
-/// Encode `msg` and send it (example: [`Serial`]).
-pub fn send(serial: &mut impl Serial, msg: &Message) {
-    let mut buf = [0u8; MAX_FRAME_LEN];
-    // `MAX_FRAME_LEN` fits every message: encoding cannot fail.
-    if let Ok(frame) = encode(msg, &mut buf) {
-        serial.write_all(frame);
-    }
-}
 
 /// Motors that are not there (QEMU, the host's prediction): every write succeeds.
 ///
@@ -635,94 +589,4 @@ pub fn hello(id: ControllerId, rig: &Rig) -> Message {
         controller: id,
         period_us: rig.period_us,
     }
-}
-
-/// Run a link session to its end: send `Hello` until the host's first byte, then answer every
-/// measurement; returns why the run ended (after sending `Stop` where [`Exit::stop_reason`] says
-/// so).
-///
-/// The actuators get every command too (the motors of a HIL board; [`NoMotors`] on QEMU).
-///
-/// ```
-/// use twinrotor_link::{FrameDecoder, MAX_FRAME_LEN, Message, StopReason, encode};
-/// use twinrotor_runtime::{Exit, Serial, run_link};
-/// # use twinrotor_core::{Command, Controller, Measurement, Reference};
-/// # struct Hold; // commands 0.5 on both motors
-/// # impl Controller for Hold {
-/// #     fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
-/// #         Command { u: [0.5; 2] }
-/// #     }
-/// #     fn reset(&mut self) {}
-/// #     fn period(&self) -> f32 {
-/// #         0.01
-/// #     }
-/// # }
-/// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
-/// # let mut session = twinrotor_runtime::Session::new(
-/// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
-/// #     &twinrotor_runtime::TRAS, 42, config,
-/// # );
-/// struct Pipe {
-///     from_host: Vec<u8>,
-///     to_host: Vec<u8>,
-/// }
-/// impl Serial for Pipe {
-///     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
-///         match self.from_host.is_empty() {
-///             true => Err(Exit::Idle), // the host closed the link
-///             false => Ok(Some(self.from_host.remove(0))),
-///         }
-///     }
-///     fn write_all(&mut self, bytes: &[u8]) {
-///         self.to_host.extend_from_slice(bytes)
-///     }
-/// }
-/// let mut buf = [0u8; MAX_FRAME_LEN];
-/// let stop = encode(&Message::Stop { reason: StopReason::DONE }, &mut buf)?;
-/// let mut pipe = Pipe { from_host: stop.to_vec(), to_host: Vec::new() };
-/// assert_eq!(run_link(&mut pipe, &mut session), Exit::Done);
-/// // The firmware said Hello first, and nothing after the host's Stop.
-/// let sent: Vec<_> = FrameDecoder::new().push_slice(&pipe.to_host).collect();
-/// assert_eq!(sent, [Ok(session.hello())]);
-/// # Ok::<(), twinrotor_link::LinkError>(())
-/// ```
-pub fn run_link<S, C, A>(serial: &mut impl Serial, session: &mut Session<S, C, A>) -> Exit
-where
-    S: AngleSensor + LatchCounts,
-    C: Controller,
-    A: Actuators,
-{
-    let mut decoder = FrameDecoder::new();
-    let mut answered = false;
-    send(serial, &session.hello());
-    let exit = loop {
-        let byte = match serial.read_byte() {
-            Ok(Some(byte)) => byte,
-            // A Hello sent before the host listened is lost: say it again until it answers.
-            Ok(None) if !answered => {
-                send(serial, &session.hello());
-                continue;
-            }
-            Ok(None) => {
-                let period_us = session.period_us().max(1);
-                session.periods_lost(serial.quiet_interval_us() / period_us);
-                continue;
-            }
-            Err(exit) => break exit,
-        };
-        answered = true;
-        let Some(frame) = decoder.push(byte) else {
-            continue;
-        };
-        match session.on_frame(frame) {
-            Ok(Some(reply)) => send(serial, &reply),
-            Ok(None) => {}
-            Err(exit) => break exit,
-        }
-    };
-    if let Some(reason) = exit.stop_reason() {
-        send(serial, &Message::Stop { reason });
-    }
-    exit
 }

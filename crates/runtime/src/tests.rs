@@ -454,7 +454,7 @@ struct ScriptedSerial {
     quiet_us: u32,
 }
 
-impl crate::session::Serial for ScriptedSerial {
+impl crate::driver::Serial for ScriptedSerial {
     fn read_byte(&mut self) -> Result<Option<u8>, Exit> {
         self.input.pop_front().ok_or(Exit::Idle)
     }
@@ -482,7 +482,7 @@ fn replies(output: &[u8]) -> std::vec::Vec<Message> {
 
 #[test]
 fn run_link_repeats_hello_until_answered_and_counts_quiet_intervals_as_lost_periods() {
-    let mut rig = Rig1::new();
+    let rig = Rig1::new();
     let mut input = std::collections::VecDeque::new();
     // Two quiet intervals before the host answers: two more Hellos.
     input.push_back(None);
@@ -501,17 +501,28 @@ fn run_link_repeats_hello_until_answered_and_counts_quiet_intervals_as_lost_peri
     for msg in &script {
         input.extend(bytes_of(msg).into_iter().map(Some));
     }
-    // Then the host goes quiet: one interval of 6 TRAS periods (60 ms) > the 5 tolerated.
+    // Then the host goes quiet: one interval of 6 TRAS periods (60 ms) > the 5 tolerated;
+    // then one more measurement, then the link closes.
     input.push_back(None);
+    let late = Message::Measurement {
+        seq: CONFIG.readings_to_arm as u32,
+        time_us: 0,
+        counts: [0, 0],
+        reference: [0.5, 0.0],
+        reference_rate: [0.0; 2],
+    };
+    input.extend(bytes_of(&late).into_iter().map(Some));
     let mut serial = ScriptedSerial {
         input,
         output: std::vec::Vec::new(),
         quiet_us: 60_000,
     };
-    let exit = crate::session::run_link(&mut serial, &mut rig.session);
+    let Rig1 { session, motor, .. } = rig;
+    let mut driver = crate::driver::Driver::lockstep(session, 1);
+    let exit = crate::driver::run_link(&mut serial, &mut driver);
     assert_eq!(exit, Exit::Idle);
     let out = replies(&serial.output);
-    let hello = rig.session.hello();
+    let hello = driver.session().hello();
     assert_eq!(&out[..3], &[hello, hello, hello]);
     assert!(matches!(
         out[3 + CONFIG.readings_to_arm as usize],
@@ -520,9 +531,15 @@ fn run_link_repeats_hello_until_answered_and_counts_quiet_intervals_as_lost_peri
             ..
         }
     ));
-    // The quiet interval was a link loss; the idle exit sends Stop{TIMEOUT}.
-    assert_eq!(rig.state(), (ArmState::Failsafe, StatusReason::LINK_LOST));
-    assert_eq!(rig.motor.get(), Motor::Stopped);
+    // The quiet interval was a link loss: the late measurement's command is a failsafe's.
+    let Message::Command { u, faults, .. } = out[out.len() - 2] else {
+        panic!("{out:?}")
+    };
+    assert_eq!(u, [0.0; 2]);
+    assert!(faults.contains(Faults::FAILSAFE), "{faults:?}");
+    // The idle exit stops the motors and sends Stop{TIMEOUT}.
+    assert_eq!(driver.session().arming().state(), ArmState::Disarmed);
+    assert_eq!(motor.get(), Motor::Stopped);
     assert_eq!(
         out.last(),
         Some(&Message::Stop {

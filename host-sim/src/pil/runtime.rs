@@ -4,14 +4,17 @@
 //! It is the boards' own session code: the counts of each measurement go through
 //! `LinkSensor` (16-bit wrap, unwrap, scaling, rate filter), `ControlLoop` checks the reading
 //! and steps the controller (built as the firmware builds it), and the session derives the
-//! fault flags. Only the transport is missing: messages are handed over in memory.
+//! fault flags, all driven by the boards' event-driven session driver
+//! (`twinrotor_runtime::Driver`). Only the transport is missing: frames are handed over in
+//! memory.
 
 use std::num::NonZeroU32;
 
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
+use twinrotor_link::{FrameDecoder, LinkError, MAX_FRAME_LEN, encode};
 use twinrotor_runtime::{
-    Arithmetic, ArmingConfig, Exit, Handshake, LatchCounts, LinkSensor, NoMotors, Received, Rig,
+    Arithmetic, ArmingConfig, Driver, Exit, Handshake, LatchCounts, LinkSensor, NoMotors, Rig,
     Session,
 };
 
@@ -142,9 +145,12 @@ impl Controller for Boxed {
     }
 }
 
-/// The firmware runtime on the host, as a lockstep [`Target`].
+/// The firmware runtime on the host, as a lockstep [`Target`]: the boards' session driver
+/// fed the encoded frames a board would receive, its answers decoded from the bytes it sends.
 pub struct HostRuntime {
-    session: Session<LinkSensor, Boxed, NoMotors>,
+    driver: Driver<LinkSensor, Boxed, NoMotors>,
+    /// The bytes the driver sent since the last call.
+    out: Vec<u8>,
 }
 
 impl HostRuntime {
@@ -194,53 +200,88 @@ impl HostRuntime {
     ) -> Result<Self, PilError> {
         let sensor = LinkSensor::new(rig)
             .ok_or_else(|| PilError::Config("invalid rate filter constants".into()))?;
+        let session = Session::new(
+            sensor,
+            Boxed(controller),
+            NoMotors,
+            controller_id(kind),
+            rig,
+            checksum,
+            ArmingConfig::DEFAULT,
+        );
         Ok(Self {
-            session: Session::new(
-                sensor,
-                Boxed(controller),
-                NoMotors,
-                controller_id(kind),
-                rig,
-                checksum,
-                ArmingConfig::DEFAULT,
-            ),
+            // No timer on the host: the `Hello` cadence is the caller's.
+            driver: Driver::lockstep(session, 1),
+            out: Vec::with_capacity(MAX_FRAME_LEN),
         })
+    }
+
+    /// The runtime as a board in rig mode runs it: a measurement's counts are ignored, the
+    /// counts given to [`Self::respond_rig`] (the rig's own encoders) are read instead.
+    pub fn set_rig_mode(&mut self) {
+        self.driver.set_rig_mode();
+    }
+
+    /// The one frame the driver sent since the last call, if any.
+    fn sent(&mut self) -> Option<Message> {
+        let reply = FrameDecoder::new()
+            .push_slice(&self.out)
+            .next()
+            .and_then(Result::ok);
+        self.out.clear();
+        reply
+    }
+
+    /// `msg` encoded as a board receives it, through the driver.
+    fn receive(&mut self, msg: &Message) -> Result<Option<Message>, Exit> {
+        let mut buf = [0u8; MAX_FRAME_LEN];
+        let frame = encode(msg, &mut buf).map_err(|_| Exit::Protocol)?;
+        let out = &mut self.out;
+        let result = self
+            .driver
+            .bytes(frame, &mut |bytes: &[u8]| out.extend_from_slice(bytes));
+        let reply = self.sent();
+        result.map(|()| reply)
     }
 
     /// The runtime's answer to one message from the host, as a board would send it (`Ok(None)`:
     /// no answer; `Err`: the run ends).
     pub fn respond(&mut self, msg: &Message) -> Result<Option<Message>, Exit> {
-        self.session.on_frame(Ok(*msg))
+        self.receive(msg)
     }
 
-    /// The answer of a board in rig mode to one frame from the host (`Ok(None)`: no answer;
-    /// `Err`: the run ends): a measurement's counts are ignored and `counts`, the rig's own
-    /// encoders, are read instead, as the NUCLEO's rig build reads TIM3/TIM4.
+    /// The answer of a board in rig mode to one frame from the host
+    /// (`Ok(None)`: no answer; `Err`: the run ends; the first call switches it to rig mode,
+    /// [`Self::set_rig_mode`]): after an accepted measurement, `counts`, the rig's own
+    /// encoders, are read and the driver runs one timer period, whose tick answers the
+    /// measurement, as the NUCLEO's rig build reads TIM3/TIM4 on its TIM5 period.
     pub fn respond_rig(
         &mut self,
-        frame: Result<Message, twinrotor_link::LinkError>,
+        frame: Result<Message, LinkError>,
         counts: [i32; 2],
     ) -> Result<Option<Message>, Exit> {
-        match self.session.receive(frame) {
-            Received::Measurement { seq, reference, .. } => {
-                self.session.sensor_mut().latch(counts);
-                Ok(Some(self.session.tick(seq, &reference)))
-            }
-            Received::Reply(reply) => Ok(Some(reply)),
-            Received::Exit(exit) => Err(exit),
-            Received::Nothing => Ok(None),
+        self.driver.set_rig_mode();
+        let out = &mut self.out;
+        let mut sink = |bytes: &[u8]| out.extend_from_slice(bytes);
+        let mut result = self.driver.frame(frame, &mut sink);
+        // The simulated rig's clock is the host's measurements: one period per accepted one.
+        if result.is_ok() && self.driver.awaits_tick() {
+            self.driver.session_mut().sensor_mut().latch(counts);
+            result = self.driver.period(&mut sink);
         }
+        let reply = self.sent();
+        result.map(|()| reply)
     }
 
     /// The `Hello` this runtime sends.
     pub fn hello(&self) -> Message {
-        self.session.hello()
+        self.driver.session().hello()
     }
 }
 
 impl Target for HostRuntime {
     fn start(&mut self) -> Result<Hello, PilError> {
-        match self.session.hello() {
+        match self.hello() {
             Message::Hello {
                 protocol_version,
                 controller,
@@ -255,7 +296,7 @@ impl Target for HostRuntime {
     }
 
     fn request(&mut self, request: &Message) -> Result<Status, PilError> {
-        match self.session.on_frame(Ok(*request)) {
+        match self.receive(request) {
             Ok(Some(Message::Status {
                 state,
                 reason,
@@ -272,7 +313,7 @@ impl Target for HostRuntime {
     }
 
     fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError> {
-        match self.session.on_frame(Ok(*measurement)) {
+        match self.receive(measurement) {
             Ok(Some(Message::Command {
                 u, faults, angle, ..
             })) => Ok(Answer { u, faults, angle }),
