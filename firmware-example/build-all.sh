@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Build the firmware for both boards and every controller (release, LTO, thumbv7em-none-eabihf),
+# the NUCLEO's hil build for QEMU's netduinoplus2 (`emulated`) with every controller (what the
+# netduinoplus2 tests load),
 # the QEMU board's firmware from the PIL tests' rig files (tests/rigs/), the QEMU board's
 # firmware for the FPU-less Cortex-M3 (thumbv7m-none-eabi) with every controller in fixed point
 # (what the fixed-point PIL tests load) and the fuzzy one in soft-float `f32`, and the fuzzy
@@ -30,6 +32,8 @@ builds=(
     "$m4f stm32f4 fuzzy" "$m4f stm32f4 lqr" "$m4f stm32f4 dilqr" "$m4f stm32f4 ccpid"
     "$m4f stm32f4,hil fuzzy" "$m4f stm32f4,hil dilqr"
     "$m4f stm32f4,standalone fuzzy" "$m4f stm32f4,standalone dilqr"
+    "$m4f stm32f4,hil,emulated fuzzy" "$m4f stm32f4,hil,emulated lqr"
+    "$m4f stm32f4,hil,emulated dilqr" "$m4f stm32f4,hil,emulated ccpid"
     "thumbv7m-none-eabi qemu fuzzy,fixed" "thumbv7m-none-eabi qemu fuzzy"
     "thumbv7m-none-eabi qemu lqr,fixed" "thumbv7m-none-eabi qemu dilqr,fixed"
     "thumbv7m-none-eabi qemu ccpid,fixed"

@@ -33,6 +33,8 @@ pub mod standalone;
 compile_error!("the standalone feature is a mode of the stm32f4 board");
 #[cfg(all(feature = "standalone", feature = "hil"))]
 compile_error!("select one stm32f4 mode: rig (default), hil or standalone");
+#[cfg(all(feature = "emulated", not(all(feature = "stm32f4", feature = "hil"))))]
+compile_error!("the emulated feature is for the stm32f4 hil build (QEMU netduinoplus2)");
 #[cfg(all(feature = "qemu", feature = "stm32f4"))]
 compile_error!("select exactly one board feature: qemu or stm32f4");
 #[cfg(not(any(feature = "qemu", feature = "stm32f4")))]

@@ -10,17 +10,14 @@
 )))]
 compile_error!("select a controller feature: fuzzy, lqr, dilqr or ccpid");
 
-use cortex_m_rt::entry;
+// The NUCLEO board is an RTIC application (`twinrotor_firmware::stm32f4`): RTIC defines the
+// entry point there.
+#[cfg(feature = "stm32f4")]
+use twinrotor_firmware as _;
 
-#[entry]
+#[cfg(feature = "qemu")]
+#[cortex_m_rt::entry]
 fn main() -> ! {
-    #[cfg(feature = "qemu")]
-    {
-        use twinrotor_firmware::controllers::{
-            SELECTED_ID, SELECTED_RIG, selected, selected_checksum,
-        };
-        twinrotor_firmware::qemu::run(selected(), SELECTED_ID, &SELECTED_RIG, selected_checksum())
-    }
-    #[cfg(feature = "stm32f4")]
-    twinrotor_firmware::stm32f4::run()
+    use twinrotor_firmware::controllers::{SELECTED_ID, SELECTED_RIG, selected, selected_checksum};
+    twinrotor_firmware::qemu::run(selected(), SELECTED_ID, &SELECTED_RIG, selected_checksum())
 }

@@ -79,3 +79,95 @@ impl Button {
         pressed
     }
 }
+
+/// Standalone mode: log every this many ms.
+const LOG_EVERY_MS: u32 = 100;
+/// Standalone mode: the button must hold its level this long, ms.
+const DEBOUNCE_MS: u32 = 20;
+
+/// The standalone mode's state: the button's debouncer and the profile's clock.
+#[derive(Clone, Copy, Debug)]
+pub struct Standalone {
+    button: Button,
+    /// Ticks since arming (the profile's clock).
+    ticks: u32,
+    /// Ticks since boot, for the log rate.
+    uptime: u32,
+}
+
+impl Standalone {
+    /// At rest, for a control period of `period_us`.
+    pub fn new(period_us: u32) -> Self {
+        let stable = (DEBOUNCE_MS * 1_000 / period_us.max(1)).clamp(1, u32::from(u16::MAX));
+        Self {
+            button: Button::new(stable as u16),
+            ticks: 0,
+            uptime: 0,
+        }
+    }
+
+    /// One control period: the button (`pressed`: its pin reads pressed) arms or disarms
+    /// through the session's arming state machine, then one tick on the profile's reference.
+    pub fn period<S, C, A>(
+        &mut self,
+        session: &mut twinrotor_runtime::Session<S, C, A>,
+        pressed: bool,
+    ) where
+        S: twinrotor_core::hw::AngleSensor,
+        C: twinrotor_core::Controller,
+        A: twinrotor_core::hw::Actuators,
+    {
+        use crate::config::PROFILE;
+        use crate::controllers::{SELECTED_ID, SELECTED_RIG, selected_checksum};
+        use twinrotor_link::{ArmState, Message};
+        use twinrotor_runtime::Received;
+
+        let period_us = SELECTED_RIG.period_us.max(1);
+        if self.button.sample(pressed) {
+            let request = match session.arming().state() {
+                ArmState::Disarmed => {
+                    twinrotor_runtime::Handshake::new(SELECTED_ID, period_us, selected_checksum())
+                        .arm_request()
+                }
+                ArmState::Armed | ArmState::Failsafe => Message::Disarm,
+            };
+            if let Received::Reply(Message::Status { state, reason, .. }) =
+                session.receive(Ok(request))
+            {
+                defmt::info!("button: {} ({})", state, reason.as_str());
+            }
+            self.ticks = 0;
+        }
+        let armed = session.arming().state() == ArmState::Armed;
+        let t_s = self.ticks as f32 * SELECTED_RIG.period_s;
+        if armed && PROFILE.is_done(t_s) {
+            let _ = session.receive(Ok(Message::Disarm));
+            defmt::info!("profile done after {} s: disarmed", t_s);
+        }
+        let reference = twinrotor_core::Reference {
+            angle: PROFILE.angle_at(t_s),
+            rate: [0.0; 2],
+        };
+        let reply = session.tick(self.ticks, &reference);
+        if armed {
+            self.ticks = self.ticks.saturating_add(1);
+        }
+        self.uptime = self.uptime.wrapping_add(1);
+        let log_every = (LOG_EVERY_MS * 1_000 / period_us).max(1);
+        if self.uptime.is_multiple_of(log_every)
+            && let Message::Command {
+                u, faults, angle, ..
+            } = reply
+        {
+            defmt::info!(
+                "t {=f32} s ref {} angle {} u {} state {} faults {=u8:#04x}",
+                t_s,
+                reference.angle,
+                angle,
+                u,
+                session.arming().state(),
+                faults.bits()
+            );
+        }
+    }
+}
