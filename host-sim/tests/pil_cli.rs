@@ -8,42 +8,12 @@
 //! runs on two cores take the time of one.
 
 use std::process::{Command, Output};
-use std::sync::Mutex;
 use std::time::Duration;
 
 use twinrotor_sim::controllers::{Arith, ControllerKind};
 use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware, build_qemu_firmware_on};
-use twinrotor_sim::pil::pin::CpuPin;
+use twinrotor_sim::pil::pin::in_parallel;
 use twinrotor_sim::pil::{Plan, QemuConfig, QemuPty};
-
-/// Run `jobs` on as many threads as there are CPUs, each thread pinned to a CPU of its own
-/// (the processes a job starts inherit it); the results in the order of `jobs`.
-fn in_parallel<T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + '_>>) -> Vec<T> {
-    let n = jobs.len();
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |c| c.get())
-        .min(n)
-        .max(1);
-    let queue = Mutex::new(jobs.into_iter().enumerate().collect::<Vec<_>>());
-    let results = Mutex::new(Vec::with_capacity(n));
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                let _pin = CpuPin::this_thread();
-                loop {
-                    let next = queue.lock().unwrap().pop();
-                    let Some((i, job)) = next else { break };
-                    let result = job();
-                    results.lock().unwrap().push((i, result));
-                }
-            });
-        }
-    });
-    let mut results = results.into_inner().unwrap();
-    assert_eq!(results.len(), n, "a job panicked");
-    results.sort_by_key(|(i, _)| *i);
-    results.into_iter().map(|(_, r)| r).collect()
-}
 
 fn sim(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))

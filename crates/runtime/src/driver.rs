@@ -18,7 +18,7 @@
 //! Two modes ([`Mode`]):
 //! - **lockstep** (PIL, HIL): the counts of each measurement are the reading; each measurement
 //!   runs one tick as soon as it is decoded and is answered with its `Command`. The timer is
-//!   the link watchdog.
+//!   the link watchdog while armed.
 //! - **rig**: the board's own sensor (encoders) is the reading; each timer period runs one tick
 //!   on the latest measurement's reference, and the first tick after a measurement answers it.
 //!
@@ -75,11 +75,9 @@ pub fn send(out: &mut impl Sink, msg: &Message) {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Mode {
     /// Each measurement's counts are latched into the sensor and tick the loop at once (PIL,
-    /// HIL); every timer period without one counts towards link loss.
+    /// HIL).
     Lockstep,
-    /// Each timer period ticks the loop on the board's own sensor with the latest reference;
-    /// periods without a measurement count towards link loss only while the motors run (a
-    /// rig's readings do not come from the link, so a late frame while disarmed is harmless).
+    /// Each timer period ticks the loop on the board's own sensor with the latest reference.
     Rig,
 }
 
@@ -134,7 +132,7 @@ pub struct Driver<S, C, A> {
     latch: Option<fn(&mut S, [i32; 2])>,
     /// Timer periods between two `Hello`s until the host's first frame (at least 1).
     hello_every: u32,
-    /// The host has sent a frame: no more `Hello` repeats.
+    /// The host has sent a valid frame: no more `Hello` repeats.
     answered: bool,
     /// Timer periods since the last valid measurement (since start before the first).
     periods: u32,
@@ -228,7 +226,8 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
         frame: Result<Message, LinkError>,
         out: &mut impl Sink,
     ) -> Result<(), Exit> {
-        self.answered = true;
+        // A decoded message: the host listens (a bad frame may be line noise).
+        self.answered |= frame.is_ok();
         match self.session.receive(frame) {
             Received::Measurement {
                 seq,
@@ -258,18 +257,17 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
         }
     }
 
-    /// One period of the board's timer: a whole period without a measurement counts towards
-    /// link loss (see [`Mode`]), a `Hello` every `hello_every` periods until the host answers,
+    /// One period of the board's timer: while armed, a whole period without a measurement
+    /// counts towards link loss (more than `link_loss_periods`: failsafe), a `Hello` every `hello_every` periods until the host answers,
     /// and in rig mode the control tick (the period's `Command` goes out if it is the first
     /// tick on a measurement: one `Command` per `Measurement`, as in lockstep).
     pub fn period(&mut self, out: &mut impl Sink) -> Result<(), Exit> {
         self.periods = self.periods.saturating_add(1);
-        let counts_loss = match self.mode() {
-            Mode::Lockstep => true,
-            Mode::Rig => self.session.arming().motors_enabled(),
-        };
-        // The period in which a measurement arrived is not a lost one.
-        if self.periods > 1 && counts_loss {
+        // The period in which a measurement arrived is not a lost one. While the motors are
+        // off a late measurement is harmless: it does not restart the count of valid readings
+        // (in lockstep the plant waits for the board; a rig's readings are its encoders), so
+        // a host whose round trip is near one period can still arm. Armed, each counts.
+        if self.periods > 1 && self.session.arming().motors_enabled() {
             self.session.periods_lost(1);
         }
         if !self.answered && self.periods.is_multiple_of(self.hello_every) {

@@ -547,3 +547,168 @@ fn run_link_repeats_hello_until_answered_and_counts_quiet_intervals_as_lost_peri
         })
     );
 }
+
+/// The driver of `Rig1`'s session in `mode`, `Hello` every 3 periods, and what it sent.
+struct Driven {
+    driver: crate::driver::Driver<LinkSensor, Counting, Motors>,
+    motor: Rc<Cell<Motor>>,
+    out: std::vec::Vec<u8>,
+}
+
+impl Driven {
+    fn new(rig_mode: bool) -> Self {
+        let Rig1 { session, motor, .. } = Rig1::new();
+        let mut driver = crate::driver::Driver::lockstep(session, 3);
+        if rig_mode {
+            driver.set_rig_mode();
+        }
+        Self {
+            driver,
+            motor,
+            out: std::vec::Vec::new(),
+        }
+    }
+
+    fn bytes(&mut self, msg: &Message) -> Result<(), Exit> {
+        let out = &mut self.out;
+        self.driver
+            .bytes(&bytes_of(msg), &mut |b: &[u8]| out.extend_from_slice(b))
+    }
+
+    fn period(&mut self) -> Result<(), Exit> {
+        let out = &mut self.out;
+        self.driver.period(&mut |b: &[u8]| out.extend_from_slice(b))
+    }
+
+    /// The messages sent since the last call.
+    fn sent(&mut self) -> std::vec::Vec<Message> {
+        let sent = replies(&self.out);
+        self.out.clear();
+        sent
+    }
+
+    fn measurement(seq: u32) -> Message {
+        Message::Measurement {
+            seq,
+            time_us: 0,
+            counts: [0, 0],
+            reference: [0.5, 0.0],
+            reference_rate: [0.0; 2],
+        }
+    }
+
+    /// Measurements and `Arm` until armed (lockstep: each measurement answered at once).
+    fn arm(&mut self) -> u32 {
+        for seq in 0..CONFIG.readings_to_arm as u32 {
+            self.bytes(&Self::measurement(seq)).unwrap();
+            if self.driver.mode() == crate::driver::Mode::Rig {
+                self.period().unwrap();
+            }
+        }
+        self.bytes(&Rig1::handshake().arm_request()).unwrap();
+        assert_eq!(self.driver.session().arming().state(), ArmState::Armed);
+        self.sent();
+        CONFIG.readings_to_arm as u32
+    }
+}
+
+#[test]
+fn driver_repeats_hello_every_n_periods_until_the_first_valid_frame() {
+    let mut d = Driven::new(false);
+    let out = &mut d.out;
+    d.driver.start(&mut |b: &[u8]| out.extend_from_slice(b));
+    for _ in 0..7 {
+        d.period().unwrap();
+    }
+    let hello = d.driver.session().hello();
+    // At start, after periods 3 and 6.
+    assert_eq!(d.sent(), [hello; 3]);
+    // Line noise (a bad frame) is not the host answering; a valid frame is.
+    d.driver
+        .bytes(&[1, 2, 0], &mut |_: &[u8]| panic!("no answer to noise"))
+        .unwrap();
+    for _ in 0..3 {
+        d.period().unwrap();
+    }
+    assert_eq!(d.sent(), [hello]);
+    d.bytes(&Message::Disarm).unwrap();
+    for _ in 0..9 {
+        d.period().unwrap();
+    }
+    assert!(matches!(d.sent()[..], [Message::Status { .. }]));
+}
+
+#[test]
+fn driver_in_rig_mode_ticks_every_period_and_answers_each_measurement_once() {
+    let mut d = Driven::new(true);
+    d.bytes(&Driven::measurement(0)).unwrap();
+    assert_eq!(d.sent(), []); // answered by the next period's tick
+    d.period().unwrap();
+    d.period().unwrap();
+    match d.sent()[..] {
+        [Message::Command { seq: 0, faults, .. }] => assert!(faults.contains(Faults::DISARMED)),
+        ref other => panic!("{other:?}"),
+    }
+    let steps = |d: &Driven| d.driver.session().control().controller().steps;
+    // Two periods, two ticks, one answer.
+    assert_eq!(steps(&d), 2);
+    let seq = d.arm();
+    let armed_at = steps(&d);
+    d.bytes(&Driven::measurement(seq)).unwrap();
+    d.period().unwrap();
+    d.period().unwrap();
+    assert_eq!(steps(&d), armed_at + 2);
+    assert!(matches!(d.sent()[..], [Message::Command { seq: s, .. }] if s == seq));
+}
+
+#[test]
+fn driver_counts_timer_periods_as_lost_only_while_armed() {
+    let mut d = Driven::new(false);
+    // Disarmed: late measurements do not restart the count of valid readings.
+    for _ in 0..100 {
+        d.period().unwrap();
+    }
+    let seq = d.arm();
+    assert_eq!(d.motor.get(), Motor::Stopped);
+    d.bytes(&Driven::measurement(seq)).unwrap();
+    assert!(matches!(d.motor.get(), Motor::Driven(_)));
+    // The period of the measurement, then `link_loss_periods` lost ones: still armed.
+    for _ in 0..=CONFIG.link_loss_periods {
+        d.period().unwrap();
+    }
+    assert_eq!(d.driver.session().arming().state(), ArmState::Armed);
+    // One more: failsafe, motors off at once (before the next tick).
+    d.period().unwrap();
+    let arming = d.driver.session().arming();
+    assert_eq!(
+        (arming.state(), arming.reason()),
+        (ArmState::Failsafe, StatusReason::LINK_LOST)
+    );
+    assert_eq!(d.motor.get(), Motor::Stopped);
+}
+
+#[test]
+fn driver_counts_lost_bytes_as_bad_frames_and_finishes_with_stop() {
+    let mut d = Driven::new(false);
+    let out = &mut d.out;
+    let mut sink = |b: &[u8]| out.extend_from_slice(b);
+    for _ in 1..crate::session::MAX_CONSECUTIVE_BAD_FRAMES {
+        assert_eq!(d.driver.lost(&mut sink), Ok(()));
+    }
+    assert_eq!(d.driver.lost(&mut sink), Err(Exit::Link));
+    assert!(d.driver.finish(Exit::Link, &mut sink));
+    assert_eq!(
+        d.sent(),
+        [Message::Stop {
+            reason: StopReason::PROTOCOL
+        }]
+    );
+    assert_eq!(d.motor.get(), Motor::Stopped);
+    // The host's Stop{DONE}: no Stop back.
+    let out = &mut d.out;
+    assert!(
+        d.driver
+            .finish(Exit::Done, &mut |b: &[u8]| out.extend_from_slice(b))
+    );
+    assert_eq!(d.sent(), []);
+}

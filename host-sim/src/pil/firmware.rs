@@ -180,6 +180,28 @@ pub fn build_qemu_firmware_from(
     )
 }
 
+/// Where [`build_nucleo_emulated`] leaves the ELF for `kind`.
+pub fn nucleo_emulated_elf_path(kind: ControllerKind) -> PathBuf {
+    firmware_dir()
+        .join("target")
+        .join("pil")
+        .join(format!("nucleo-emulated-{}.elf", kind.name()))
+}
+
+/// Build the NUCLEO-F401RE's `hil` firmware for QEMU's `netduinoplus2` (features
+/// `stm32f4,hil,emulated,<controller>`: the board's RTIC application with the clock tree left
+/// on the HSI, `firmware-example/src/stm32f4.rs`) and return the path of a copy of its ELF.
+/// `firmware-example/build-all.sh` builds the same four.
+pub fn build_nucleo_emulated(kind: ControllerKind) -> Result<PathBuf, PilError> {
+    build(
+        "twinrotor-firmware",
+        &format!("stm32f4,hil,emulated,{}", kind.name()),
+        TARGET,
+        &nucleo_emulated_elf_path(kind),
+        None,
+    )
+}
+
 /// Build the `bench` binary (instructions per controller step, run it with `-icount shift=0`)
 /// and return the path of a copy of its ELF.
 pub fn build_qemu_bench() -> Result<PathBuf, PilError> {

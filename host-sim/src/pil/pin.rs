@@ -75,3 +75,38 @@ impl Drop for CpuPin {
         }
     }
 }
+
+/// Run `jobs` on as many threads as there are CPUs, each thread pinned to a CPU of its own
+/// (the processes a job starts inherit it); the results in the order of `jobs`. For tests
+/// whose runs wait on each other in lockstep: two runs on two cores take the time of one.
+///
+/// Panics if a job panicked.
+pub fn in_parallel<T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + '_>>) -> Vec<T> {
+    let n = jobs.len();
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |c| c.get())
+        .min(n)
+        .max(1);
+    let queue = Mutex::new(jobs.into_iter().enumerate().collect::<Vec<_>>());
+    let results = Mutex::new(Vec::with_capacity(n));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                let _pin = CpuPin::this_thread();
+                loop {
+                    let next = queue.lock().unwrap_or_else(|p| p.into_inner()).pop();
+                    let Some((i, job)) = next else { break };
+                    let result = job();
+                    results
+                        .lock()
+                        .unwrap_or_else(|p| p.into_inner())
+                        .push((i, result));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+    assert_eq!(results.len(), n, "a job panicked");
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
