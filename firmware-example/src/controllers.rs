@@ -2,55 +2,57 @@
 //! cargo feature (`fuzzy`, `lqr`, `dilqr` or `ccpid`), in `f32` or, with the `fixed` feature,
 //! in fixed point (`docs/fixed-point.md`; every controller has a fixed-point form).
 //!
-//! The constructors are exactly the host simulator's (`twinrotor_sim::controllers::build_on`)
-//! at the rig's period, with the settings `build.rs` generated from the same rig file
+//! The constructors are the runtime's controller factory (`twinrotor_runtime::build`), the
+//! one the host simulator builds through too (`twinrotor_sim::controllers::build_arith`), at
+//! the rig's period, with the settings `build.rs` generated from the same rig file
 //! ([`crate::config`]): PIL compares the two bit for bit.
 
 use crate::config::{CCPID, DILQR, FUZZY, LQR, TRAS, TRMS};
 use twinrotor_core::antiwindup::ConfigError;
 use twinrotor_core::dilqr::{Dilqr, DilqrFixed};
-use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
+use twinrotor_core::fuzzy::{FuzzyController, TaskinFixed};
 use twinrotor_core::lqr::{LqrPid, LqrPidFixed};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidFixed};
+use twinrotor_runtime::build::{self, Build};
 
 /// Taskin's fuzzy controller at the TRMS period.
-pub fn fuzzy() -> FuzzyController {
-    FuzzyController::new(TRMS.period_s, Taskin, FUZZY)
+pub fn fuzzy() -> Result<FuzzyController, ConfigError> {
+    build::Fuzzy::build(TRMS.period_s, FUZZY)
 }
 
 /// Taskin's fuzzy controller in fixed point at the TRMS period (the same configuration).
-pub fn fuzzy_fixed() -> FuzzyController<TaskinFixed> {
-    FuzzyController::new(TRMS.period_s, TaskinFixed, FUZZY)
+pub fn fuzzy_fixed() -> Result<FuzzyController<TaskinFixed>, ConfigError> {
+    build::FuzzyFixed::build(TRMS.period_s, FUZZY)
 }
 
 /// FF+LQR+PID at the TRMS period.
 pub fn lqr() -> Result<LqrPid, ConfigError> {
-    LqrPid::new(TRMS.period_s, LQR)
+    build::Lqr::build(TRMS.period_s, LQR)
 }
 
 /// DILQRC with the gains designed at the TRAS period.
 pub fn dilqr() -> Result<Dilqr, ConfigError> {
-    Dilqr::new(TRAS.period_s, DILQR)
+    build::Dilqr::build(TRAS.period_s, DILQR)
 }
 
 /// Cross-coupled PID at the TRAS period.
 pub fn ccpid() -> Result<CrossCoupledPid, ConfigError> {
-    CrossCoupledPid::new(TRAS.period_s, CCPID)
+    build::Ccpid::build(TRAS.period_s, CCPID)
 }
 
 /// FF+LQR+PID in fixed point at the TRMS period (the same configuration).
 pub fn lqr_fixed() -> Result<LqrPidFixed, ConfigError> {
-    LqrPid::new_fixed(TRMS.period_s, LQR)
+    build::LqrFixed::build(TRMS.period_s, LQR)
 }
 
 /// DILQRC in fixed point with the gains designed at the TRAS period.
 pub fn dilqr_fixed() -> Result<DilqrFixed, ConfigError> {
-    Dilqr::new_fixed(TRAS.period_s, DILQR)
+    build::DilqrFixed::build(TRAS.period_s, DILQR)
 }
 
 /// Cross-coupled PID in fixed point at the TRAS period.
 pub fn ccpid_fixed() -> Result<CrossCoupledPidFixed, ConfigError> {
-    CrossCoupledPid::new_fixed(TRAS.period_s, CCPID)
+    build::CcpidFixed::build(TRAS.period_s, CCPID)
 }
 
 /// The number format of this build's controller (the `fixed` feature), part of the arming
@@ -103,7 +105,7 @@ select!(
     FuzzyController,
     Fuzzy,
     TRMS,
-    Ok(fuzzy()),
+    fuzzy(),
     rig_checksum(&TRMS)
 );
 select!(
@@ -111,7 +113,7 @@ select!(
     FuzzyController<TaskinFixed>,
     Fuzzy,
     TRMS,
-    Ok(fuzzy_fixed()),
+    fuzzy_fixed(),
     rig_checksum(&TRMS)
 );
 select!(

@@ -59,7 +59,7 @@ use stm32f4xx_hal::prelude::*;
 use stm32f4xx_hal::serial::{Rx, Tx, TxISR, TxListen};
 use stm32f4xx_hal::timer::{CounterHz, PwmChannel};
 use stm32f4xx_hal::watchdog::IndependentWatchdog;
-use twinrotor_core::hw::{CommandLimit, HBridgePair, QuadratureCounter};
+use twinrotor_core::hw::{HBridgePair, QuadratureCounter};
 use twinrotor_link::ArmState;
 use twinrotor_runtime::{Driver, Exit, Sink};
 
@@ -299,10 +299,6 @@ impl Board {
     }
 }
 
-fn limit(value: f32) -> CommandLimit {
-    CommandLimit::new(value).unwrap_or(CommandLimit::NORMALISED)
-}
-
 /// The RTIC application (see the module docs for its tasks).
 #[rtic::app(device = stm32f4xx_hal::pac, peripherals = true)]
 mod app {
@@ -310,13 +306,12 @@ mod app {
     use stm32f4xx_hal::prelude::*;
     use stm32f4xx_hal::timer::Event;
     use stm32f4xx_hal::watchdog::IndependentWatchdog;
-    use twinrotor_core::hw::{HBridge, HBridgePair};
     use twinrotor_link::ArmState;
     use twinrotor_runtime::{ArmingConfig, Driver, Session};
 
     use super::{
         BAUD, Board, HELLO_REPEAT_TICKS, Item, Link, PWM_HZ, RX_QUEUE_LEN, TX_QUEUE_LEN, Uart,
-        WATCHDOG_MS, clocks, limit,
+        WATCHDOG_MS, clocks,
     };
     use crate::controllers::{SELECTED_ID, SELECTED_RIG, selected, selected_checksum};
 
@@ -346,11 +341,13 @@ mod app {
         let mut pwm2 = ch2.with(gpioa.pa1);
         pwm1.enable();
         pwm2.enable();
-        let [l0, l1] = rig.limits;
-        let forward = stm32f4xx_hal::hal::digital::PinState::High;
-        let motors = HBridgePair {
-            first: HBridge::new(pwm1, gpioa.pa8.into_push_pull_output(), limit(l0), forward),
-            second: HBridge::new(pwm2, gpiob.pb10.into_push_pull_output(), limit(l1), forward),
+        // The mapping (rig limits, direction level) is `twinrotor_runtime::pins`, host-tested.
+        let Some(motors) = twinrotor_runtime::pins::motors(
+            rig,
+            (pwm1, gpioa.pa8.into_push_pull_output()),
+            (pwm2, gpiob.pb10.into_push_pull_output()),
+        ) else {
+            panic!("invalid motor limits")
         };
 
         // Angles: the rig's encoders, or the host's counts (HIL).

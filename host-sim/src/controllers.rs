@@ -2,13 +2,11 @@
 //! control period.
 
 use twinrotor_core::Controller;
-use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
-use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
-use twinrotor_core::lqr::LqrPid;
-use twinrotor_core::pid::CrossCoupledPid;
+use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
 use twinrotor_design::{DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::Rig;
+use twinrotor_runtime::build::{self, Build};
 
 use crate::rig;
 use crate::scenario::PlantKind;
@@ -133,31 +131,32 @@ pub fn build_arith(
     }
     let dt32 = dt as f32;
     let bad = |e: twinrotor_core::antiwindup::ConfigError| format!("{}: {e:?}", kind.name());
-    // One arm per controller and format: a new fixed-point controller is one arm here.
+    // One arm per controller and format: a new fixed-point controller is one arm here. The
+    // constructors are the firmware's (`twinrotor_runtime::build`).
     Ok(match (kind, arith) {
         (ControllerKind::Fuzzy, Arith::F32) => {
-            Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?))
+            Box::new(build::Fuzzy::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
         }
         (ControllerKind::Fuzzy, Arith::Fixed) => {
-            Box::new(FuzzyController::new(dt32, TaskinFixed, rig.fuzzy_config()?))
+            Box::new(build::FuzzyFixed::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
         }
         (ControllerKind::Lqr, Arith::F32) => {
-            Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?)
+            Box::new(build::Lqr::build(dt32, rig.lqr_config()?).map_err(bad)?)
         }
         (ControllerKind::Dilqr, Arith::F32) => {
-            Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+            Box::new(build::Dilqr::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
         (ControllerKind::Ccpid, Arith::F32) => {
-            Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
+            Box::new(build::Ccpid::build(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
         (ControllerKind::Lqr, Arith::Fixed) => {
-            Box::new(LqrPid::new_fixed(dt32, rig.lqr_config()?).map_err(bad)?)
+            Box::new(build::LqrFixed::build(dt32, rig.lqr_config()?).map_err(bad)?)
         }
         (ControllerKind::Dilqr, Arith::Fixed) => {
-            Box::new(Dilqr::new_fixed(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+            Box::new(build::DilqrFixed::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
         (ControllerKind::Ccpid, Arith::Fixed) => {
-            Box::new(CrossCoupledPid::new_fixed(dt32, rig.ccpid_config()?).map_err(bad)?)
+            Box::new(build::CcpidFixed::build(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
     })
 }

@@ -14,6 +14,9 @@
 //!   periods in, frames out, the command to the motors), the only copy of the decoder, the
 //!   `Hello` repeats, the link watchdog and the end of a run; [`run_link`] runs it on a
 //!   blocking transport. The boards only move bytes and run timers.
+//! - [`pins`]: a board's rig-mode mapping (timer count, motors from the rig's limits, PWM
+//!   steps) as plain functions with host tests.
+//! - [`build`]: the one controller factory of the boards and the host ([`build::Build`]).
 //! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
 //!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
 //!   loss, watchdog expiry or a latched control-loop fault.
@@ -33,8 +36,10 @@
 )]
 
 pub mod arming;
+pub mod build;
 pub mod checksum;
 pub mod driver;
+pub mod pins;
 pub mod rig;
 pub mod sensor;
 pub mod session;

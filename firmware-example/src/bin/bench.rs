@@ -192,7 +192,9 @@ fn main() -> ! {
     let trms = inputs(1.2, 3.0, 1);
     let tras = inputs(1.0, 2.0, 2);
 
-    let mut fuzzy = controllers::fuzzy();
+    let Ok(mut fuzzy) = controllers::fuzzy() else {
+        exit(Exit::Config)
+    };
     report(
         "fuzzy",
         measure_controller(&trms, &mut fuzzy),
