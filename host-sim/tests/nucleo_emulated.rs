@@ -70,10 +70,14 @@ impl Netduino {
                 }
             }
         });
-        let pty = rx
-            .recv_timeout(Duration::from_secs(10))
-            .expect("QEMU names its pseudo-terminal");
-        Self { child, pty }
+        let pty = rx.recv_timeout(Duration::from_secs(10)).ok();
+        // Killed on every path out, this one included.
+        let qemu = Self {
+            child,
+            pty: pty.clone().unwrap_or_default(),
+        };
+        assert!(pty.is_some(), "QEMU named no pseudo-terminal within 10 s");
+        qemu
     }
 
     /// Wait at most `timeout` for QEMU to exit; its exit code.

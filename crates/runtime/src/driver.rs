@@ -56,7 +56,7 @@ impl<F: FnMut(&[u8])> Sink for F {
 }
 
 /// Encode `msg` and hand the frame to `out` (example: [`Sink`]).
-pub fn send(out: &mut impl Sink, msg: &Message) {
+pub fn send(out: &mut dyn Sink, msg: &Message) {
     let mut buf = [0u8; MAX_FRAME_LEN];
     // `MAX_FRAME_LEN` fits every message: encoding cannot fail.
     if let Ok(frame) = encode(msg, &mut buf) {
@@ -198,13 +198,13 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
     }
 
     /// Start of the run: the first `Hello`.
-    pub fn start(&mut self, out: &mut impl Sink) {
+    pub fn start(&mut self, out: &mut dyn Sink) {
         send(out, &self.session.hello());
     }
 
     /// Bytes received from the host, in order; `Err` ends the run (then call
     /// [`Self::finish`]). Frames are answered through `out` as they complete.
-    pub fn bytes(&mut self, bytes: &[u8], out: &mut impl Sink) -> Result<(), Exit> {
+    pub fn bytes(&mut self, bytes: &[u8], out: &mut dyn Sink) -> Result<(), Exit> {
         for &byte in bytes {
             if let Some(frame) = self.decoder.push(byte) {
                 self.frame(frame, out)?;
@@ -215,7 +215,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
 
     /// The board lost received bytes (an overrun, framing or noise error, a full queue): the
     /// frame being received is dropped and counts as one bad frame.
-    pub fn lost(&mut self, out: &mut impl Sink) -> Result<(), Exit> {
+    pub fn lost(&mut self, out: &mut dyn Sink) -> Result<(), Exit> {
         self.decoder.reset();
         self.frame(Err(LinkError::Truncated), out)
     }
@@ -224,7 +224,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
     pub fn frame(
         &mut self,
         frame: Result<Message, LinkError>,
-        out: &mut impl Sink,
+        out: &mut dyn Sink,
     ) -> Result<(), Exit> {
         // A decoded message: the host listens (a bad frame may be line noise).
         self.answered |= frame.is_ok();
@@ -261,7 +261,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
     /// counts towards link loss (more than `link_loss_periods`: failsafe), a `Hello` every `hello_every` periods until the host answers,
     /// and in rig mode the control tick (the period's `Command` goes out if it is the first
     /// tick on a measurement: one `Command` per `Measurement`, as in lockstep).
-    pub fn period(&mut self, out: &mut impl Sink) -> Result<(), Exit> {
+    pub fn period(&mut self, out: &mut dyn Sink) -> Result<(), Exit> {
         self.periods = self.periods.saturating_add(1);
         // The period in which a measurement arrived is not a lost one. While the motors are
         // off a late measurement is harmless: it does not restart the count of valid readings
@@ -286,7 +286,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
     /// A blocking transport's quiet interval (no byte for that long) of `periods` control
     /// periods: a `Hello` again until the host answers, after that `periods` lost periods
     /// (0 for a transport without a real-time contract, e.g. lockstep in emulation).
-    pub fn quiet(&mut self, periods: u32, out: &mut impl Sink) {
+    pub fn quiet(&mut self, periods: u32, out: &mut dyn Sink) {
         if self.answered {
             self.session.periods_lost(periods);
         } else {
@@ -296,7 +296,7 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Driver<S, C, A> {
 
     /// End of the run for `exit`: motors off now, and `Stop` to the host where
     /// [`Exit::stop_reason`] says so; `false` if stopping the motors failed.
-    pub fn finish(&mut self, exit: Exit, out: &mut impl Sink) -> bool {
+    pub fn finish(&mut self, exit: Exit, out: &mut dyn Sink) -> bool {
         let stopped = self.session.stop_motors();
         if let Some(reason) = exit.stop_reason() {
             send(out, &Message::Stop { reason });
