@@ -28,7 +28,9 @@
 //!
 //! The F401's USART holds one received byte and has no FIFO, so it overruns if a byte is not
 //! read within one byte time (10.9 µs at 921 600 Bd): `usart2` preempts `control` (control tick
-//! included) at any point, since no code masks interrupts after `init` (no lock exists). The
+//! included) at any point: after `init` no code of this application or of RTIC masks
+//! interrupts (no lock exists); only a defmt log statement does (defmt-rtt; measured in
+//! `README.md`, and compiled in only for the failsafe message unless `DEFMT_LOG` asks). The
 //! control task's frames go into the `transmit` queue and it pends `usart2`, which writes
 //! while the USART's transmit register is empty and then waits for its TXE interrupt.
 //!
@@ -38,7 +40,7 @@
 //!   (their counts are ignored); the first tick on each measurement answers it.
 //! - **`hil`**: the host plant's counts replace the encoders; each `Measurement` runs one tick
 //!   as soon as it is received (lockstep) and is answered; the motors are driven all the same.
-//!   TIM5's period is the link watchdog.
+//!   TIM5's period is the link watchdog while armed.
 //! - **`standalone`**: no host; the button arms and disarms, the loop follows the rig file's
 //!   profile ([`crate::standalone`]).
 //! - **`emulated`** (with `hil`, for QEMU's `netduinoplus2`): the clock tree only; see
