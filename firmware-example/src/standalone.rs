@@ -122,7 +122,7 @@ impl Standalone {
         use twinrotor_link::{ArmState, Message};
         use twinrotor_runtime::Received;
 
-        let period_us = SELECTED_RIG.period_us.max(1);
+        let period_us = SELECTED_RIG.period_us().max(1);
         if self.button.sample(pressed) {
             let request = match session.arming().state() {
                 ArmState::Disarmed => {

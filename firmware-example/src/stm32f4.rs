@@ -406,7 +406,7 @@ mod app {
 
         // Control period / link watchdog timer, and the IWDG it feeds.
         let mut timer = dp.TIM5.counter_hz(&mut rcc);
-        let rate = (1_000_000 / rig.period_us.max(1)).Hz();
+        let rate = (1_000_000 / rig.period_us().max(1)).Hz();
         if timer.start(rate).is_err() {
             panic!("TIM5 period");
         }
@@ -417,7 +417,7 @@ mod app {
         defmt::info!(
             "twinrotor firmware: {} at {} us, link on USART2 at {} Bd",
             SELECTED_ID,
-            rig.period_us,
+            rig.period_us(),
             BAUD
         );
         let board = Board {
@@ -430,7 +430,7 @@ mod app {
             #[cfg(feature = "standalone")]
             standalone: (
                 dp.GPIOC.split(&mut rcc).pc13.into_pull_up_input(),
-                crate::standalone::Standalone::new(rig.period_us),
+                crate::standalone::Standalone::new(rig.period_us()),
             ),
         };
         let uart = Uart {

@@ -2,7 +2,7 @@
 //! Eq. (a.7)–(a.14); Quanser 2-DOF Helicopter laboratory manual).
 //!
 //! Augmented state `x_i = [θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (a.7), LQR gain `K` 2×6 (a.10), control law
-//! (a.11)–(a.12):
+//! (a.11)–(a.12), in V:
 //!
 //! ```text
 //! u   = K_PD (x_d − x) + V_i + [u_ff, 0]ᵀ,      K_PD = K[:, 0..4],  x_d = [θ_d, ψ_d, 0, 0]
@@ -10,34 +10,13 @@
 //! u_ff = ff_gain · cos θ_d,                      ff_gain = K_ff m g l_cm / K_pp  (K_ff = 1)
 //! ```
 //!
-//! `cos θ_d` is [`crate::math::cos_fast`] (abs. error < 1e-7, i.e. < 1.3 µV of
-//! feed-forward), not libm's `cosf`, which costs ~40× more on the Cortex-M4F.
-//!
-//! then saturated to the amplifier limits (pitch ±24 V, yaw ±15 V).
-//!
-//! Readings and choices:
-//! - The desired rates are 0 as in (a.6), even when [`Reference::rate`] is not (the sine part of
-//!   the paper's trajectory): [`Reference::rate`] is ignored.
-//! - The integrator state is `V_i` itself (volts, one per output) rather than `∫(x_d − x)`:
-//!   since `K_I` is constant the two are the same, and anti-windup then acts per motor in the
-//!   units of the command.
-//! - Discretisation: `u[k]` uses `V_i[k]`, then `V_i[k+1] = V_i[k] + dt·K_I e[k]` (the exact
-//!   integral of the error held over the period; the command therefore has no direct
-//!   feed-through from the integrator of the current sample).
-//! - The paper has no anti-windup: the default is [`AntiWindup::None`], which reproduces Table 4.
-//!   Back-calculation or clamping (per output, in volts) are optional.
-//! - Whatever the anti-windup, each `V_i` is clamped to [`LqrPidConfig::integral_limits`]
-//!   (default [`TASKIN_INTEGRAL_LIMITS`], wide enough never to bind in the paper's runs), so no
-//!   input sequence can wind it up without bound.
-//! - Inputs are checked against [`LqrPidConfig::plausibility`] (default
-//!   [`Plausibility::TRMS`]); a rejected measurement leaves the state untouched and holds
-//!   the last command, a rejected reference angle is replaced by its last plausible value
-//!   (see [`Controller::rejection`]).
-
-//!
-//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`LqrPidFixed`], [`Q12_20`]) for cores without an FPU, the same code
-//! (`docs/fixed-point.md §State-space and PID controllers`).
+//! then saturated to the amplifier limits ([`LqrPidConfig::limits`]). [`Reference::rate`] is
+//! ignored (the desired rates are 0, (a.6)); the integrator state is `V_i` itself (V), clamped to
+//! [`LqrPidConfig::integral_limits`]; the paper has no anti-windup ([`AntiWindup::None`]
+//! reproduces Table 4); inputs are checked against [`LqrPidConfig::plausibility`] (see
+//! [`Controller::rejection`]). Why each reading: `docs/taskin-trms.md §FF+LQR+PID`. Generic over
+//! its number type ([`Scalar`]): `f32`, or fixed point ([`LqrPidFixed`], [`Q12_20`]) for cores
+//! without an FPU (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{
     AntiWindup, Bounds, ConfigError, Limits, Windup, check_finite, check_period, zero_within,
@@ -47,33 +26,21 @@ use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q12_20, Scalar};
 use crate::signals::{Command, Measurement, Reference};
 
-/// Eq. (a.14): the LQR gain of the paper (Q = diag(200, 150, 100, 200, 50, 50), R = I₂ on (a.5)).
-///
-/// Columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`, V per rad (or rad/s, rad·s).
-pub const TASKIN_K: [[f32; 6]; 2] = [
-    [18.9, 1.98, 7.49, 1.53, 7.03, 0.77],
-    [-2.22, 19.4, -0.45, 11.9, -0.77, 7.03],
-];
-
-/// Gravity feed-forward gain of (a.12), V: `K_ff m g l_cm / K_pp` with Taskin Table 1
-/// (`m = 1.3872 kg`, `g = 9.81 m/s²`, `l_cm = 0.1857 m`, `K_pp = 0.2041 N·m/V`, `K_ff = 1`):
-/// `1.3872·9.81·0.1857/0.2041 ≈ 12.3816 V`, computed in `f64` as the plant model does
-/// (`TrmsParams::gravity_voltage(0)`), then rounded once to `f32`. Configuration data because
-/// `core` does not depend on the plant crate; the rig crate's tests prove it equals the
-/// Taskin rig file's.
-pub const TASKIN_FF_GAIN: f32 = (1.3872f64 * 9.81 * 0.1857 / 0.2041) as f32;
-
-/// Quanser amplifier limits, V: pitch ±24, yaw ±15 (`[actuator] limits` of the TRMS rig file;
-/// the rig crate's tests prove the two equal).
-pub const TRMS_LIMITS: [Limits; 2] = [Limits::symmetric(24.0), Limits::symmetric(15.0)];
-
-/// Default bound of the integral control `V_i`, V: ±48 (pitch), ±30 (yaw), twice each
-/// amplifier's range. A `V_i` beyond the range only keeps the motor saturated; in the paper's
-/// runs (Taskin cases 1–3 and the disturbance run) `|V_i|` reaches 6.5 V (pitch) and 13.9 V
-/// (yaw) (`tests/tests/integral_bounds.rs`), so the bound never binds there.
-pub const TASKIN_INTEGRAL_LIMITS: [Limits; 2] = [Limits::symmetric(48.0), Limits::symmetric(30.0)];
-
 /// Configuration of [`LqrPid`].
+///
+/// ```
+/// use twinrotor_core::lqr::LqrPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let config = twinrotor_rig::papers::taskin_lqr();
+/// let mut lqr = LqrPid::new(twinrotor_rig::papers::taskin().control.period_s as f32, config)?;
+/// // A yaw target 0.1 rad ahead: the ψ column of K (a.10) on both motors, plus the feed-forward
+/// // u_ff = ff_gain·cos θ_d (a.12) with θ_d = 0 on the pitch motor (V).
+/// let u = lqr.step(&Reference { angle: [0.0, 0.1], rate: [0.0; 2] }, &Measurement::default()).u;
+/// assert!((u[0] - (config.ff_gain + config.k[0][1] * 0.1)).abs() < 1e-4);
+/// assert!((u[1] - config.k[1][1] * 0.1).abs() < 1e-5);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LqrPidConfig {
     /// LQR gain `K` (a.10): columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`, rows `[u_p, u_y]`.
@@ -91,26 +58,6 @@ pub struct LqrPidConfig {
     pub plausibility: Plausibility,
 }
 
-impl LqrPidConfig {
-    /// The paper's controller: (a.14), the (a.12) feed-forward, ±24/±15 V, no anti-windup,
-    /// integrators within [`TASKIN_INTEGRAL_LIMITS`], inputs checked against
-    /// [`Plausibility::TRMS`].
-    pub const TASKIN: Self = Self {
-        k: TASKIN_K,
-        ff_gain: TASKIN_FF_GAIN,
-        limits: TRMS_LIMITS,
-        anti_windup: AntiWindup::None,
-        integral_limits: TASKIN_INTEGRAL_LIMITS,
-        plausibility: Plausibility::TRMS,
-    };
-}
-
-impl Default for LqrPidConfig {
-    fn default() -> Self {
-        Self::TASKIN
-    }
-}
-
 /// The FF+LQR+PID controller (Taskin appendix).
 ///
 /// Implausible input (a reference angle, measured angle or rate outside
@@ -121,18 +68,20 @@ impl Default for LqrPidConfig {
 /// [`Controller::rejection`]. [`Reference::rate`] is not used and so never rejected.
 ///
 /// ```
-/// use twinrotor_core::lqr::{LqrPid, LqrPidConfig, TASKIN_FF_GAIN};
+/// use twinrotor_core::lqr::LqrPid;
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut lqr = LqrPid::new(0.001, LqrPidConfig::TASKIN)?;
+/// // Taskin's rig: K of (a.14), u_ff = m g l_cm / K_pp (V).
+/// let config = twinrotor_rig::papers::taskin_lqr();
+/// let mut lqr = LqrPid::new(twinrotor_rig::papers::taskin().control.period_s as f32, config)?;
 /// // On target at θ = ψ = 0: only the gravity feed-forward of (a.12) on the pitch motor.
 /// let at_rest = Measurement::default();
 /// let u = lqr.step(&Reference::default(), &at_rest).u;
-/// assert!((u[0] - TASKIN_FF_GAIN).abs() < 1e-5 && u[1] == 0.0);
-/// // 0.1 rad below a 0.1 rad pitch target: + K[0][0]·0.1 = 1.89 V more.
+/// assert!((u[0] - config.ff_gain).abs() < 1e-5 && u[1] == 0.0);
+/// // 0.1 rad below a 0.1 rad pitch target: K[0][0]·0.1 V more, on u_ff·cos 0.1.
 /// let target = Reference { angle: [0.1, 0.0], rate: [0.0; 2] };
 /// let u = lqr.step(&target, &at_rest).u;
-/// assert!((u[0] - (TASKIN_FF_GAIN * 0.1f32.cos() + 1.89)).abs() < 1e-4);
+/// assert!((u[0] - (config.ff_gain * 0.1f32.cos() + config.k[0][0] * 0.1)).abs() < 1e-4);
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
 /// ```
 #[derive(Clone, Debug)]
@@ -148,6 +97,23 @@ pub struct LqrPid<S: Scalar = f32> {
 }
 
 /// The FF+LQR+PID in fixed point ([`Q12_20`], `docs/fixed-point.md`), for cores without an FPU.
+///
+/// ```
+/// use twinrotor_core::lqr::LqrPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_lqr());
+/// let dt = rig.control.period_s as f32;
+/// let (mut float, mut fixed) = (LqrPid::new(dt, config)?, LqrPid::new_fixed(dt, config)?);
+/// let target = Reference { angle: [0.2, -0.3], rate: [0.0; 2] };
+/// let y = Measurement { angle: [0.1, -0.25], rate: [0.5, -0.2] };
+/// // Q12.20 (resolution 9.5e-7 V) against f32, over a second of steps.
+/// for _ in 0..(1.0 / dt) as usize {
+///     let (a, b) = (float.step(&target, &y).u, fixed.step(&target, &y).u);
+///     assert!((a[0] - b[0]).abs() < 1e-3 && (a[1] - b[1]).abs() < 1e-3, "{a:?} {b:?}");
+/// }
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub type LqrPidFixed = LqrPid<Q12_20>;
 
 /// [`LqrPidConfig`] without the input check, in the controller's number type.
@@ -170,11 +136,6 @@ impl LqrPid {
     /// [`new`](LqrPid::new) in fixed point: [`LqrPidFixed`].
     pub fn new_fixed(dt: f32, config: LqrPidConfig) -> Result<LqrPidFixed, ConfigError> {
         LqrPidFixed::with_arithmetic(dt, config)
-    }
-
-    /// The paper's controller ([`LqrPidConfig::TASKIN`]) in fixed point, period `dt` (s).
-    pub fn taskin_fixed(dt: f32) -> Result<LqrPidFixed, ConfigError> {
-        Self::new_fixed(dt, LqrPidConfig::TASKIN)
     }
 }
 
@@ -300,47 +261,35 @@ mod tests {
 
     type M6 = SMatrix<f64, 6, 6>;
 
-    /// Taskin Table 1.
-    const J_P: f64 = 0.0384;
-    const J_Y: f64 = 0.0432;
-    const B_P: f64 = 0.8;
-    #[allow(clippy::approx_constant)] // Table 1's damping, not 1/π
-    const B_Y: f64 = 0.318;
-    const K_PP: f64 = 0.2041;
-    const K_PY: f64 = 0.0068;
-    const K_YY: f64 = 0.072;
-    const K_YP: f64 = 0.0219;
-    const L_CM: f64 = 0.1857;
-    const M: f64 = 1.3872;
-
     /// (a.5) augmented with `∫θ' = θ`, `∫ψ' = ψ` (a.7): `(A_aug, B_aug)`.
     fn augmented_model() -> (M6, SMatrix<f64, 6, 2>) {
-        let jp = J_P + M * L_CM * L_CM;
-        let jy = J_Y + M * L_CM * L_CM;
+        let p = crate::test_papers::taskin_plant();
+        let jp = p.j_p + p.m * p.l_cm * p.l_cm;
+        let jy = p.j_y + p.m * p.l_cm * p.l_cm;
         let mut a = M6::zeros();
         a[(0, 2)] = 1.0;
         a[(1, 3)] = 1.0;
-        a[(2, 2)] = -B_P / jp;
-        a[(3, 3)] = -B_Y / jy;
+        a[(2, 2)] = -p.b_p / jp;
+        a[(3, 3)] = -p.b_y / jy;
         a[(4, 0)] = 1.0;
         a[(5, 1)] = 1.0;
         let mut b = SMatrix::<f64, 6, 2>::zeros();
-        b[(2, 0)] = K_PP / jp;
-        b[(2, 1)] = K_PY / jp;
-        b[(3, 0)] = K_YP / jy;
-        b[(3, 1)] = K_YY / jy;
+        b[(2, 0)] = p.k_pp / jp;
+        b[(2, 1)] = p.k_py / jp;
+        b[(3, 0)] = p.k_yp / jy;
+        b[(3, 1)] = p.k_yy / jy;
         (a, b)
     }
 
     fn paper_k() -> SMatrix<f64, 2, 6> {
-        SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(TASKIN_K[i][j]))
+        SMatrix::<f64, 2, 6>::from_fn(|i, j| f64::from(crate::test_papers::TASKIN_K[i][j]))
     }
 
     fn no_ff() -> LqrPidConfig {
         LqrPidConfig {
             ff_gain: 0.0,
             limits: [Limits::NONE; 2],
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         }
     }
 
@@ -404,11 +353,12 @@ mod tests {
 
     #[test]
     fn feed_forward_is_the_gravity_voltage_of_table_1() {
-        let expected = M * 9.81 * L_CM / K_PP;
-        assert!((f64::from(TASKIN_FF_GAIN) - expected).abs() < 1e-4);
+        let p = crate::test_papers::taskin_plant();
+        let expected = p.m * p.g * p.l_cm / p.k_pp;
+        assert!((f64::from(crate::test_papers::TASKIN_FF_GAIN) - expected).abs() < 1e-4);
         assert!((expected - 12.38).abs() < 0.005);
         // At rest on target with θ_d = 0.5: only u_ff = ff_gain·cos(0.5) on pitch.
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [0.5, 0.0],
             rate: [3.0, -2.0], // ignored: desired rates are 0 (a.6)
@@ -439,8 +389,8 @@ mod tests {
     fn nonlinear_trms_step_reproduces_table_4_case_1() {
         // Case 1: both axes step to 1 rad, 20 s, RK4 at 1 ms, controller at 1 ms
         // (docs/taskin-trms.md §Scenarios).
-        let trms = Trms::default();
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let trms = Trms::new(crate::test_papers::taskin_plant());
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [1.0; 2],
             rate: [0.0; 2],
@@ -485,7 +435,7 @@ mod tests {
     fn blocked_integral(anti_windup: AntiWindup, steps: usize) -> [f32; 2] {
         let config = LqrPidConfig {
             anti_windup,
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         };
         let mut c = LqrPid::new(0.001, config).unwrap();
         let r = Reference {
@@ -509,7 +459,7 @@ mod tests {
         // with u_ff = ff_gain·cos(1 rad).
         let t_t = 0.1;
         let bc = blocked_integral(AntiWindup::tracking_time(t_t), 10_000);
-        let expected = 24.0 - 18.9 - TASKIN_FF_GAIN * 1.0f32.cos() + 7.03 * t_t;
+        let expected = 24.0 - 18.9 - crate::test_papers::TASKIN_FF_GAIN * 1.0f32.cos() + 7.03 * t_t;
         assert!((bc[0] - expected).abs() < 1e-2, "{bc:?} vs {expected}");
         // Clamping: u_p = 18.9 + 12.38·cos 1 = 25.6 > 24 from the first sample, so V_i never moves.
         let cl = blocked_integral(AntiWindup::Clamping, 10_000);
@@ -518,7 +468,7 @@ mod tests {
 
     #[test]
     fn implausible_input_holds_the_command_and_keeps_state() {
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let mut twin = c.clone();
         let r = Reference {
             angle: [0.3, -0.2],
@@ -567,7 +517,7 @@ mod tests {
             assert_eq!(c.step(&r, &m), twin.step(&r, &m));
         }
         // Before any accepted step the held command is zero.
-        let mut fresh = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut fresh = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let bad = Measurement {
             angle: [f32::NAN, 0.0],
             ..m
@@ -577,7 +527,7 @@ mod tests {
 
     #[test]
     fn the_command_is_held_for_the_hold_time_then_latched_at_zero() {
-        let mut c = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut c = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let r = Reference {
             angle: [0.5, 0.2],
             rate: [0.0; 2],
@@ -590,7 +540,7 @@ mod tests {
             ..good
         };
         // 0.1 s at 1 ms: 100 periods held, the 101st latches.
-        assert_eq!(LqrPidConfig::TASKIN.plausibility.hold_s, 0.1);
+        assert_eq!(crate::test_papers::TASKIN_LQR.plausibility.hold_s, 0.1);
         for _ in 0..100 {
             assert_eq!(c.step(&r, &dead), held);
             assert_eq!(c.latched(), None);
@@ -609,10 +559,10 @@ mod tests {
         // A reset does: control starts afresh.
         c.reset();
         assert_eq!(c.latched(), None);
-        let mut twin = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut twin = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         assert_eq!(c.step(&r, &good), twin.step(&r, &good));
         // The hold is in seconds: at 10 ms, 0.1 s is 10 periods.
-        let mut slow = LqrPid::new(0.01, LqrPidConfig::TASKIN).unwrap();
+        let mut slow = LqrPid::new(0.01, crate::test_papers::TASKIN_LQR).unwrap();
         let held = slow.step(&r, &good);
         for _ in 0..10 {
             assert_eq!(slow.step(&r, &dead), held);
@@ -629,7 +579,7 @@ mod tests {
         assert!((v[0] - 48.0).abs() < 1e-3, "{v:?}");
         let narrow = LqrPidConfig {
             integral_limits: [Limits::symmetric(2.0), Limits::symmetric(1.0)],
-            ..LqrPidConfig::TASKIN
+            ..crate::test_papers::TASKIN_LQR
         };
         let mut c = LqrPid::new(0.001, narrow).unwrap();
         let r = Reference {
@@ -644,7 +594,7 @@ mod tests {
 
     #[test]
     fn reset_restores_the_initial_behaviour() {
-        let mut fresh = LqrPid::new(0.001, LqrPidConfig::TASKIN).unwrap();
+        let mut fresh = LqrPid::new(0.001, crate::test_papers::TASKIN_LQR).unwrap();
         let mut used = fresh.clone();
         let r = Reference {
             angle: [1.0, 1.0],
@@ -666,7 +616,7 @@ mod tests {
 
     #[test]
     fn invalid_configuration_is_rejected() {
-        let c = LqrPidConfig::TASKIN;
+        let c = crate::test_papers::TASKIN_LQR;
         assert_eq!(LqrPid::new(0.0, c).err(), Some(ConfigError::Period));
         assert_eq!(LqrPid::new(f32::NAN, c).err(), Some(ConfigError::Period));
         let mut bad = c;

@@ -1,49 +1,18 @@
-//! Cross-coupled PID controller: the CCPIDC baseline of the TRAS comparison.
-//!
-//! The paper compares its DILQRC with INTECO's cross-coupled PID, whose structure and gains are
-//! not published (docs/tras.md §CCPIDC). This is **our own** baseline of that kind, to be
-//! tuned with the
-//! project's optimiser and labelled as such. Per output `i` (with `j` the other axis):
+//! Cross-coupled PID controller: the CCPIDC baseline of the TRAS comparison, **our own**
+//! (INTECO's structure and gains are not published; `docs/tras.md §CCPIDC`). Per output `i`,
+//! with `j` the other axis (angles in rad, output in the rig's command units):
 //!
 //! ```text
 //! u_i = PID_own_i(e_i, y_i) + PID_cross_i(e_j, y_j),      e = r − y
 //! PID(e, y) = kp·e + ki ∫ e dt − kd · s/(1 + s T_f) · y
 //! ```
 //!
-//! Choices (each deliberate):
-//! - **Derivative on measurement**, from the measured angles differentiated here (never
-//!   [`Measurement::rate`]), so a reference step does not kick the output; first-order filter
-//!   with time constant `T_f`, discretised by the **backward difference**
-//!   `s ≈ (1 − z⁻¹)/dt`:
-//!   `D[k] = T_f/(T_f + dt)·D[k−1] − kd/(T_f + dt)·(y[k] − y[k−1])`. Its pole
-//!   `T_f/(T_f + dt)` lies in `[0, 1)` for every `T_f ≥ 0` (no ringing, unlike Tustin for
-//!   small `T_f/dt`), and `T_f = 0` is the plain backward difference. After construction or
-//!   [`Controller::reset`] the first sample only initialises `y[k−1]` (no derivative kick).
-//! - **One integrator per output** holding the sum of the own and cross integral terms, in
-//!   output units: `I_i[k+1] = I_i[k] + dt·(ki_own e_i + ki_cross e_j)` (exact for the error held
-//!   over the period; `u[k]` uses `I[k]`). Both terms act on the same output, so one state is
-//!   enough and the anti-windup sees the output it protects.
-//! - **Anti-windup** per output: back-calculation with tracking time constant `T_t`
-//!   ([`AntiWindup::tracking_time`], `I' = ki e + (ū − u)/T_t`) or clamping
-//!   ([`AntiWindup::Clamping`]); [`AntiWindup::None`] for comparison.
-//! - Proportional action on the error with set-point weight 1.
-//! - Each integrator is clamped to [`CrossCoupledPidConfig::integral_limits`] after every
-//!   update (default [`TRAS_INTEGRAL_LIMITS`], which never binds in the paper's runs). Back-
-//!   calculation pulls the integrator by the whole saturation excess, so a P or D spike (a
-//!   glitching encoder) drives it the other way; the clamp bounds what such a spike can leave
-//!   in it, whatever the anti-windup.
-//! - Inputs are checked against [`CrossCoupledPidConfig::plausibility`] (default
-//!   [`Plausibility::TRAS`]). A rejected measurement leaves the state untouched and holds the
-//!   last command; a rejected reference angle is replaced by its last plausible value (see
-//!   [`Controller::rejection`]). Like every controller it also rejects an angle
-//!   that jumped out of reach of the last accepted one ([`AngleSlew`](crate::AngleSlew)): a glitch inside the
-//!   angle range would otherwise kick the derivative (and, through the back-calculation, the
-//!   integrator). The next accepted sample's derivative divides its increment by the periods
-//!   since the last accepted one, so a gap does not kick it either.
-
-//!
-//! The controller is generic over its number type ([`Scalar`]): `f32` by default, or fixed
-//! point ([`CrossCoupledPidFixed`], [`Q8_24`]) for cores without an FPU, the same code
+//! Derivative on the measured angles (never [`Measurement::rate`]) through a backward-difference
+//! filter; one integrator per output for the own and cross integral terms, with
+//! [`AntiWindup`] and clamped to [`CrossCoupledPidConfig::integral_limits`]; inputs checked
+//! against [`CrossCoupledPidConfig::plausibility`] (see [`Controller::rejection`]). Why each
+//! choice: `docs/tras.md §CCPIDC`. Generic over its number type ([`Scalar`]): `f32`, or fixed
+//! point ([`CrossCoupledPidFixed`], [`Q8_24`]) for cores without an FPU
 //! (`docs/fixed-point.md §State-space and PID controllers`).
 
 use crate::antiwindup::{
@@ -54,14 +23,29 @@ use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::scalar::{Q8_24, Scalar};
 use crate::signals::{Command, Measurement, Reference};
 
-/// Default bound of each integral term, output units: ±2.5, 2.5 times the normalised input
-/// range (with back-calculation the integral settles at `ū − P + ki e T_t` under saturation,
-/// which may lie beyond the range). In the paper's runs (step, square wave, disturbance) with
-/// [`CrossCoupledPidConfig::TRAS`] the integral terms reach 0.93 (horizontal) and 1.24
-/// (vertical) (`tests/tests/integral_bounds.rs`), so the bound never binds there.
-pub const TRAS_INTEGRAL_LIMITS: [Limits; 2] = [Limits::symmetric(2.5); 2];
-
 /// Gains of one PID path.
+///
+/// ```
+/// use twinrotor_core::antiwindup::ConfigError;
+/// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let dt = twinrotor_rig::papers::inteco().control.period_s as f32;
+/// let p_only = PidGains { kp: 0.5, ..PidGains::ZERO };
+/// let config = CrossCoupledPidConfig {
+///     own: [p_only; 2],
+///     cross: [PidGains::ZERO; 2],
+///     ..twinrotor_rig::papers::inteco_ccpid()
+/// };
+/// let mut pid = CrossCoupledPid::new(dt, config)?;
+/// let target = Reference { angle: [0.2, -0.1], rate: [0.0; 2] };
+/// let u = pid.step(&target, &Measurement::default()).u;
+/// assert!((u[0] - 0.1).abs() < 1e-7 && (u[1] + 0.05).abs() < 1e-7); // kp·e per axis
+/// // A negative derivative filter time constant is rejected.
+/// let bad = CrossCoupledPidConfig { own: [PidGains { tf: -0.01, ..p_only }, p_only], ..config };
+/// assert_eq!(CrossCoupledPid::new(dt, bad).unwrap_err(), ConfigError::NonFinite);
+/// # Ok::<(), ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PidGains {
     /// Proportional gain (output units per rad).
@@ -85,6 +69,28 @@ impl PidGains {
 }
 
 /// Configuration of [`CrossCoupledPid`].
+///
+/// ```
+/// use twinrotor_core::antiwindup::Limits;
+/// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let dt = twinrotor_rig::papers::inteco().control.period_s as f32;
+/// let config = CrossCoupledPidConfig {
+///     own: [PidGains { ki: 10.0, ..PidGains::ZERO }; 2],
+///     cross: [PidGains::ZERO; 2],
+///     integral_limits: [Limits::symmetric(0.05); 2],
+///     ..twinrotor_rig::papers::inteco_ccpid()
+/// };
+/// let mut pid = CrossCoupledPid::new(dt, config)?;
+/// let target = Reference { angle: [0.2, 0.0], rate: [0.0; 2] };
+/// // ki·e = 2 per second would reach 2 in 1 s; the integral term stops at its bound.
+/// for _ in 0..(1.0 / dt) as usize {
+///     pid.step(&target, &Measurement::default());
+/// }
+/// assert!((pid.step(&target, &Measurement::default()).u[0] - 0.05).abs() < 1e-7);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CrossCoupledPidConfig {
     /// `own[i]`: from the error and angle of axis `i` to output `i`.
@@ -99,73 +105,6 @@ pub struct CrossCoupledPidConfig {
     pub integral_limits: [Limits; 2],
     /// The inputs the rig can produce; others are rejected. Only angles are used and checked.
     pub plausibility: Plausibility,
-}
-
-impl CrossCoupledPidConfig {
-    /// Gains for the TRAS at a 10 ms period, normalised output `[−1, 1]`, back-calculation
-    /// with `T_t = 1 s`, `T_f = 50 ms` on every path, integrals within
-    /// [`TRAS_INTEGRAL_LIMITS`], inputs checked against [`Plausibility::TRAS`]. Axis order
-    /// `[horizontal, vertical]`.
-    ///
-    /// Tuned with the project's PSO (30 particles × 100 iterations, seed 1) on the nonlinear
-    /// coupled TRAS of `twinrotor-plant`, robustly over 16 plants with every physical
-    /// parameter within ±20 %:
-    /// `twinrotor-sim tune --plant tras --controller ccpid --cost iae --scenario tras-square
-    /// --duration 80 --particles 30 --iterations 100 --seed 1 --robust 16 --spread 0.2`
-    /// (best cost 11.31, the mean IAE of both axes over the 16 plants; about 6 min of CPU).
-    /// The square waves move each axis while the other one holds still, so the cost sees what
-    /// one axis' move does to the other: tuned on the step from rest (`tras-step`,
-    /// `tras-disturbance`), where both axes move together, the PSO leans on a strong cross
-    /// path (horizontal error → main rotor ≈ 0.9) that helps there but swings the vertical by
-    /// ≈ 0.5 rad when the horizontal reference alone moves (back in band only after 14.6 s).
-    /// Their constant stretches keep integral action in both planes (on the plain step every
-    /// cost drives the azimuth `ki` to 0 and leaves the main rotor's reaction torque as an
-    /// offset). Cross paths: proportional only. On 1,000 other plants
-    /// (`robust --plant tras --controller ccpid --samples 1000 --spread 0.2 --seed 2`) all
-    /// 1,000 settle on `tras-step` (988 with the step-tuned gains). This is **our** baseline,
-    /// not the paper's (unpublished) manufacturer gains.
-    pub const TRAS: Self = Self {
-        own: [
-            PidGains {
-                kp: 3.4593735,
-                ki: 1.1804125,
-                kd: 1.5561491,
-                tf: 0.05,
-            },
-            PidGains {
-                kp: 0.62598854,
-                ki: 0.56328017,
-                kd: 0.7059341,
-                tf: 0.05,
-            },
-        ],
-        cross: [
-            // Vertical error → tail rotor.
-            PidGains {
-                kp: 0.015817152,
-                ki: 0.0,
-                kd: 0.0,
-                tf: 0.05,
-            },
-            // Horizontal error → main rotor.
-            PidGains {
-                kp: 0.15054698,
-                ki: 0.0,
-                kd: 0.0,
-                tf: 0.05,
-            },
-        ],
-        limits: [Limits::UNIT; 2],
-        anti_windup: AntiWindup::tracking_time(1.0),
-        integral_limits: TRAS_INTEGRAL_LIMITS,
-        plausibility: Plausibility::TRAS,
-    };
-}
-
-impl Default for CrossCoupledPidConfig {
-    fn default() -> Self {
-        Self::TRAS
-    }
 }
 
 /// Backward-difference filtered derivative `−kd·s/(1 + s T_f)` of a measured angle.
@@ -243,11 +182,11 @@ impl<S: Scalar> PathGains<S> {
 /// use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig};
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut pid = CrossCoupledPid::new(0.01, CrossCoupledPidConfig::TRAS)?;
+/// let mut pid = CrossCoupledPid::new(0.01, twinrotor_rig::papers::inteco_ccpid())?;
 /// let target = Reference { angle: [0.05, 0.0], rate: [0.0; 2] };
 /// // First sample: P only (kp·e, no derivative kick, integral still 0).
 /// let u = pid.step(&target, &Measurement::default()).u;
-/// let c = CrossCoupledPidConfig::TRAS;
+/// let c = twinrotor_rig::papers::inteco_ccpid();
 /// assert!((u[0] - c.own[0].kp * 0.05).abs() < 1e-6);
 /// assert!((u[1] - c.cross[1].kp * 0.05).abs() < 1e-6); // horizontal error → main rotor
 /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
@@ -273,6 +212,23 @@ pub struct CrossCoupledPid<S: Scalar = f32> {
 }
 
 /// The CCPIDC in fixed point ([`Q8_24`], `docs/fixed-point.md`), for cores without an FPU.
+///
+/// ```
+/// use twinrotor_core::pid::CrossCoupledPid;
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// let (rig, config) = (twinrotor_rig::papers::inteco(), twinrotor_rig::papers::inteco_ccpid());
+/// let dt = rig.control.period_s as f32;
+/// let (mut float, mut fixed) = (CrossCoupledPid::new(dt, config)?, CrossCoupledPid::new_fixed(dt, config)?);
+/// let target = Reference { angle: [0.05, -0.05], rate: [0.0; 2] };
+/// let y = Measurement { angle: [0.01, 0.02], rate: [0.0; 2] };
+/// // Q8.24 (resolution 6e-8) against f32, over a second of steps.
+/// for _ in 0..(1.0 / dt) as usize {
+///     let (a, b) = (float.step(&target, &y).u, fixed.step(&target, &y).u);
+///     assert!((a[0] - b[0]).abs() < 1e-5 && (a[1] - b[1]).abs() < 1e-5, "{a:?} {b:?}");
+/// }
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
 pub type CrossCoupledPidFixed = CrossCoupledPid<Q8_24>;
 
 impl CrossCoupledPid {
@@ -287,11 +243,6 @@ impl CrossCoupledPid {
         config: CrossCoupledPidConfig,
     ) -> Result<CrossCoupledPidFixed, ConfigError> {
         CrossCoupledPidFixed::with_arithmetic(dt, config)
-    }
-
-    /// [`CrossCoupledPidConfig::TRAS`] in fixed point, period `dt` (s).
-    pub fn tras_fixed(dt: f32) -> Result<CrossCoupledPidFixed, ConfigError> {
-        Self::new_fixed(dt, CrossCoupledPidConfig::TRAS)
     }
 }
 
@@ -448,7 +399,7 @@ mod tests {
             anti_windup: aw,
             // The anti-windup alone, without the bound.
             integral_limits: [Limits::NONE; 2],
-            plausibility: Plausibility::TRAS,
+            plausibility: crate::test_papers::TRAS_PLAUSIBILITY,
         };
         CrossCoupledPid::new(DT, config).unwrap()
     }
@@ -516,7 +467,7 @@ mod tests {
             own: [g(1.0), g(2.0)],
             cross: [g(0.5), g(-0.25)],
             limits: [Limits::NONE; 2],
-            ..CrossCoupledPidConfig::TRAS
+            ..crate::test_papers::TRAS_CCPID
         };
         let mut c = CrossCoupledPid::new(DT, config).unwrap();
         // e = [0.2, −0.4]: u0 = 1·0.2 + 0.5·(−0.4), u1 = 2·(−0.4) − 0.25·0.2.
@@ -583,7 +534,7 @@ mod tests {
             DT,
             CrossCoupledPidConfig {
                 anti_windup: aw,
-                ..CrossCoupledPidConfig::TRAS
+                ..crate::test_papers::TRAS_CCPID
             },
         )
         .unwrap();
@@ -621,7 +572,7 @@ mod tests {
     /// Nonlinear coupled TRAS, 10 ms control period, paper step (0.8 rad h, 0.3 rad v) from
     /// rest at 0; returns the angle histories.
     fn tras_step(config: CrossCoupledPidConfig, seconds: usize) -> (Vec<f64>, Vec<f64>) {
-        let tras = Tras::default();
+        let tras = Tras::new(crate::test_papers::inteco_plant());
         let mut c = CrossCoupledPid::new(DT, config).unwrap();
         let r = to([0.8, 0.3]);
         let mut x = [0.0f64; 6];
@@ -647,7 +598,7 @@ mod tests {
 
     #[test]
     fn default_gains_stabilise_the_nonlinear_tras() {
-        let (h, v) = tras_step(CrossCoupledPidConfig::TRAS, 50);
+        let (h, v) = tras_step(crate::test_papers::TRAS_CCPID, 50);
         let tail = |y: &[f64], r: f64| y[4000..].iter().map(|a| (a - r).abs()).fold(0.0, f64::max);
         // Settled to the references in the last 10 s of a 50 s run, with integral action.
         assert!(
@@ -671,7 +622,7 @@ mod tests {
 
     #[test]
     fn implausible_input_holds_the_command_and_keeps_state() {
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let mut twin = c.clone();
         let r = to([0.5, 0.2]);
         let ms = [[0.1, 0.05], [0.12, 0.06], [0.15, 0.05]];
@@ -749,7 +700,7 @@ mod tests {
         }
         assert_eq!(c.integral()[0], 0.3);
         // A one-sample jump faster than the rig's rate bound is rejected, not differentiated.
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let last = c.step(&to([0.8, 0.3]), &at([0.8, 0.3]));
         assert_eq!(c.step(&to([0.8, 0.3]), &at([0.8, 0.0])), last);
         let rejection = c.rejection().unwrap();
@@ -765,7 +716,7 @@ mod tests {
         assert_eq!(c.rejection(), None);
         // A derivative spike (one sample 0.9 rad off, inside the plausible range) cannot move
         // the default-bounded integrator beyond its bound.
-        let mut c = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut c = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         for k in 0..200 {
             let y = if k == 100 { [-0.1, 0.0] } else { [0.8, 0.3] };
             c.step(&to([0.8, 0.3]), &at(y));
@@ -775,7 +726,7 @@ mod tests {
 
     #[test]
     fn reset_restores_the_initial_behaviour() {
-        let mut fresh = CrossCoupledPid::new(DT, CrossCoupledPidConfig::TRAS).unwrap();
+        let mut fresh = CrossCoupledPid::new(DT, crate::test_papers::TRAS_CCPID).unwrap();
         let mut used = fresh.clone();
         for k in 0..300 {
             used.step(&to([0.8, 0.3]), &at([0.001 * k as f32, -0.1]));
@@ -792,7 +743,7 @@ mod tests {
 
     #[test]
     fn invalid_configuration_is_rejected() {
-        let good = CrossCoupledPidConfig::TRAS;
+        let good = crate::test_papers::TRAS_CCPID;
         assert_eq!(
             CrossCoupledPid::new(0.0, good).err(),
             Some(ConfigError::Period)

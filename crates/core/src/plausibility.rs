@@ -21,7 +21,7 @@
 //! ```
 //! use twinrotor_core::{Implausible, Measurement, Plausibility, Quantity, Reference};
 //!
-//! let rig = Plausibility::TRMS;
+//! let rig = twinrotor_rig::papers::taskin().plausibility();
 //! let reference = Reference { angle: [1.0, 1.0], rate: [0.0; 2] };
 //! let mut m = Measurement { angle: [0.9, 1.1], rate: [0.5, -0.2] };
 //! assert_eq!(rig.check(&reference, &m), Ok(()));
@@ -37,6 +37,18 @@
 use crate::signals::{Measurement, Reference};
 
 /// Which input of a control step a value belongs to.
+///
+/// ```
+/// use twinrotor_core::{Measurement, Quantity, Reference};
+///
+/// // Both the measured yaw and the reference pitch are bad: the measurement is named, because
+/// // it is checked first (the order of `Quantity::ALL`).
+/// let rig = twinrotor_rig::papers::taskin().plausibility();
+/// let r = Reference { angle: [f32::NAN, 0.0], rate: [0.0; 2] };
+/// let m = Measurement { angle: [0.0, f32::INFINITY], rate: [0.0; 2] };
+/// assert_eq!(rig.check(&r, &m).unwrap_err().quantity, Quantity::Angle);
+/// assert_eq!(Quantity::ALL[2].as_str(), "reference angle");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Quantity {
@@ -71,6 +83,20 @@ impl Quantity {
 }
 
 /// Why a value was rejected.
+///
+/// ```
+/// use twinrotor_core::{Implausible, Measurement, Reference};
+///
+/// let rig = twinrotor_rig::papers::inteco().plausibility();
+/// let kind = |horizontal| {
+///     let m = Measurement { angle: [horizontal, 0.0], rate: [0.0; 2] };
+///     rig.check(&Reference::default(), &m).unwrap_err().kind
+/// };
+/// assert_eq!(kind(f32::NAN), Implausible::NonFinite);
+/// assert_eq!(kind(f32::NEG_INFINITY), Implausible::NonFinite);
+/// assert_eq!(kind(1e30), Implausible::OutOfRange);
+/// assert_eq!(Implausible::Unconfirmed.as_str(), "unconfirmed");
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Implausible {
@@ -100,6 +126,16 @@ impl Implausible {
 }
 
 /// The first implausible input of a step: which one, on which axis, its value and why.
+///
+/// ```
+/// use twinrotor_core::{Implausible, Measurement, Quantity, Reference, Rejection};
+///
+/// let rig = twinrotor_rig::papers::taskin().plausibility();
+/// let m = Measurement { angle: [0.0; 2], rate: [0.0, -1e6] }; // no yaw turns at 1e6 rad/s
+/// let rejection = rig.check(&Reference::default(), &m).unwrap_err();
+/// let kind = Implausible::OutOfRange;
+/// assert_eq!(rejection, Rejection { quantity: Quantity::Rate, axis: 1, value: -1e6, kind });
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Rejection {
@@ -115,6 +151,17 @@ pub struct Rejection {
 
 /// Which of the four inputs a check looks at: a controller checks only what it uses, so that
 /// a NaN in an input it ignores (e.g. the rates, for the DILQRC) does not stop it.
+///
+/// ```
+/// use twinrotor_core::{Inputs, Measurement, Reference};
+///
+/// // A controller that ignores the rates (the DILQRC) is not stopped by a NaN rate.
+/// let rig = twinrotor_rig::papers::inteco().plausibility();
+/// let m = Measurement { angle: [0.1, 0.2], rate: [f32::NAN, 0.0] };
+/// let r = Reference::default();
+/// assert_eq!(rig.check_inputs(&r, &m, Inputs::ANGLES), Ok(()));
+/// assert!(rig.check_inputs(&r, &m, Inputs::ALL).is_err());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Inputs {
@@ -166,6 +213,18 @@ impl Inputs {
 /// A value `v` is plausible if it is finite and `lo ≤ v ≤ hi` for its range (angles) or
 /// `|v| ≤ max` (rates). A NaN bound makes every value of that input implausible (fail safe); an
 /// infinite bound accepts every finite value.
+///
+/// ```
+/// use twinrotor_core::{DEFAULT_HOLD_S, Measurement, Plausibility, Reference};
+///
+/// let p = Plausibility::symmetric([1.0, 3.0], [10.0, 10.0]);
+/// assert_eq!(p.reference_angle, [[-1.0, 1.0], [-3.0, 3.0]]); // the reference's ranges too
+/// assert_eq!(p.hold_s, DEFAULT_HOLD_S);
+/// let on_bound = Measurement { angle: [1.0, -3.0], rate: [-10.0, 10.0] };
+/// assert_eq!(p.check(&Reference::default(), &on_bound), Ok(())); // bounds are inclusive
+/// let far = Measurement { angle: [1e30, 0.0], rate: [0.0; 2] };
+/// assert!(Plausibility::FINITE.check(&Reference::default(), &far).is_ok());
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Plausibility {
@@ -184,51 +243,12 @@ pub struct Plausibility {
     pub hold_s: f32,
 }
 
-/// The default of [`Plausibility::hold_s`], s. The worst command a controller can hold (every
-/// combination of the actuator limits, from the settled step) moves the Taskin TRMS pitch by
-/// at most 0.28 rad in 0.1 s (−24 V, gravity helping; yaw 0.12 rad), under a third of the way
-/// from the step to the pitch's plausible bound; the TRAS planes by 0.006 rad at most (checked
-/// by the workspace tests). PX4 fails safe after 0.5 s without its radio link; a rig that
-/// falls faster needs less.
+/// The default of [`Plausibility::hold_s`], s: short against both papers' rigs, which the worst
+/// held command moves little in that time (the figures and the test that checks them:
+/// `docs/arming.md §The controllers' hold`). A rig that falls faster needs less.
 pub const DEFAULT_HOLD_S: f32 = 0.1;
 
-/// `π/2 + 0.5` rad: a beam that pivots between hanging straight down and standing straight up,
-/// with half a radian of margin for encoder offset and overshoot.
-const BEAM_HALF_RANGE: f32 = core::f32::consts::FRAC_PI_2 + 0.5;
-
-/// A generous bound on any angular rate of the TRMS, rad/s: full amplifier voltage against the
-/// Taskin model's damping ends at ≈ 9 rad/s (pitch) and ≈ 5 rad/s (yaw).
-const TRMS_MAX_RATE: f32 = 50.0;
-
-/// A generous bound on any angular rate of the TRAS, rad/s: full thrust against friction ends
-/// at ≈ 4–5 rad/s in either plane; five times that. A 0.2 rad step of the measured output in
-/// one 10 ms period (the paper's output disturbance, 20 rad/s) stays inside.
-const TRAS_MAX_RATE: f32 = 25.0;
-
 impl Plausibility {
-    /// The TRMS / 2-DOF helicopter, `[pitch, yaw]`.
-    ///
-    /// Pitch: the beam pivots between hanging down (−π/2, where gravity leaves it with no
-    /// thrust) and straight up (+π/2): `±(π/2 + 0.5)` rad. Yaw: the slip ring allows continuous
-    /// rotation, so the range is a count of turns, not a stop: ±4 turns (`±8π` rad), far beyond
-    /// any reference. Rates ±50 rad/s: full voltage against the model's damping ends at ≈ 9
-    /// rad/s (pitch) and ≈ 5 rad/s (yaw). The same ranges for the reference.
-    pub const TRMS: Self = Self::symmetric(
-        [BEAM_HALF_RANGE, 8.0 * core::f32::consts::PI],
-        [TRMS_MAX_RATE; 2],
-    );
-
-    /// The INTECO TRAS, `[horizontal, vertical]`.
-    ///
-    /// Horizontal: the beam turns less than a revolution either way on its cable; ±2π rad.
-    /// Vertical: the beam pivots between down and up like the TRMS pitch: `±(π/2 + 0.5)` rad.
-    /// Rates ±25 rad/s, five times what full thrust reaches against friction. The same ranges
-    /// for the reference.
-    pub const TRAS: Self = Self::symmetric(
-        [2.0 * core::f32::consts::PI, BEAM_HALF_RANGE],
-        [TRAS_MAX_RATE; 2],
-    );
-
     /// Accepts every finite value (checks finiteness only).
     pub const FINITE: Self = Self::symmetric([f32::INFINITY; 2], [f32::INFINITY; 2]);
 
@@ -253,9 +273,9 @@ impl Plausibility {
     /// ```
     /// use twinrotor_core::Plausibility;
     ///
-    /// assert_eq!(Plausibility::TRMS.hold_periods(0.001), 100); // 0.1 s at 1 kHz
-    /// assert_eq!(Plausibility::TRAS.hold_periods(0.01), 10); // 0.1 s at 100 Hz
-    /// let never = Plausibility { hold_s: f32::NAN, ..Plausibility::TRMS };
+    /// assert_eq!(twinrotor_rig::papers::taskin().plausibility().hold_periods(0.001), 100); // 0.1 s at 1 kHz
+    /// assert_eq!(twinrotor_rig::papers::inteco().plausibility().hold_periods(0.01), 10); // 0.1 s at 100 Hz
+    /// let never = Plausibility { hold_s: f32::NAN, ..twinrotor_rig::papers::taskin().plausibility() };
     /// assert_eq!(never.hold_periods(0.001), 0);
     /// ```
     pub const fn hold_periods(&self, dt: f32) -> u32 {
@@ -556,14 +576,10 @@ fn surely_in_reach(y: f32, last: f32, reach: f32) -> bool {
     d <= n
 }
 
-/// Noise and quantisation allowance of [`AngleSlew`], rad, added once to the reach. The
-/// fastest measured motion in the built-in scenarios is 3.8 rad/s on the TRMS (4 mrad per 1 ms
-/// period, against the 50 mrad of the rate bound) and, on the TRAS, the 0.2 rad output step of
-/// the disturbance scenario in one 10 ms period (against 0.25 rad). With white angle noise of
-/// σ ≤ 0.01 rad no TRMS reading is rejected in 80 s at 1 kHz (the headroom of 66 mrad is 4.7σ of
-/// the difference of two readings); from σ ≈ 0.015 rad single readings start to be held. The
-/// margin cannot be much larger: a jump of 0.3 rad (the TRAS vertical step) must stay out of
-/// reach in one 10 ms period (0.25 rad + this).
+/// Noise and quantisation allowance of [`AngleSlew`], rad, added once to the reach: wide enough
+/// for the built-in scenarios' fastest motion and white angle noise up to σ = 0.01 rad, narrow
+/// enough that the TRAS vertical step stays out of one period's reach (the measurements behind
+/// it: `docs/testing.md §Recovery from bad samples`).
 pub const SLEW_MARGIN: f32 = 0.02;
 
 /// The shared jump check of the measured angles: an angle is accepted only if it lies within
@@ -603,7 +619,7 @@ pub const SLEW_MARGIN: f32 = 0.02;
 /// ```
 /// use twinrotor_core::{AngleSlew, Implausible, Inputs, Measurement, Plausibility, Reference};
 ///
-/// let rig = Plausibility::TRMS; // 50 rad/s: 0.05 rad per 1 ms period
+/// let rig = twinrotor_rig::papers::taskin().plausibility(); // 50 rad/s: 0.05 rad per 1 ms period
 /// let mut slew = AngleSlew::new(rig.rate, 0.001);
 /// let r = Reference::default();
 /// let at = |pitch| Measurement { angle: [pitch, 0.0], rate: [0.0; 2] };
@@ -851,7 +867,7 @@ mod tests {
 
     #[test]
     fn every_input_and_axis_is_checked_and_named() {
-        let p = Plausibility::TRAS;
+        let p = crate::test_papers::TRAS_PLAUSIBILITY;
         let good = [0.5, -0.3];
         let (r, m) = inputs(good, good, good, good);
         assert_eq!(p.check(&r, &m), Ok(()));
@@ -886,7 +902,7 @@ mod tests {
 
     #[test]
     fn ranges_are_the_rigs_and_inclusive() {
-        let p = Plausibility::TRMS;
+        let p = crate::test_papers::TRMS_PLAUSIBILITY;
         let at = |pitch: f32, yaw: f32| inputs([pitch, yaw], [0.0; 2], [0.0; 2], [0.0; 2]);
         let half = core::f32::consts::FRAC_PI_2 + 0.5;
         let (r, m) = at(half, 8.0 * core::f32::consts::PI);
@@ -984,7 +1000,7 @@ mod tests {
                     );
                 }
                 // Realistic bounds too (random bounds mostly reject).
-                let rig = Plausibility::TRMS;
+                let rig = crate::test_papers::TRMS_PLAUSIBILITY;
                 proptest::prop_assert_eq!(
                     PlausibleBits::new(&rig).all_plausible(&r, &m, Inputs::ALL),
                     rig.all_plausible(&r, &m, Inputs::ALL)
@@ -1061,7 +1077,7 @@ mod tests {
     #[test]
     fn slew_reach_grows_only_over_periods_without_a_usable_reading() {
         // TRAS at 100 Hz: 25 rad/s is 0.25 rad per period, plus the 0.02 rad margin.
-        let rig = Plausibility::TRAS;
+        let rig = crate::test_papers::TRAS_PLAUSIBILITY;
         let mut slew = AngleSlew::new(rig.rate, 0.01);
         let r = Reference::default();
         let at = |h: f32, v: f32| Measurement {
@@ -1115,7 +1131,7 @@ mod tests {
             speed in -0.9f32..0.9,
             noise in proptest::array::uniform2(-0.005f32..0.005),
         ) {
-            let rig = Plausibility::TRMS;
+            let rig = crate::test_papers::TRMS_PLAUSIBILITY;
             let dt = 0.001;
             let mut slew = AngleSlew::new(rig.rate, dt);
             let r = Reference::default();
@@ -1144,7 +1160,7 @@ mod tests {
 
     #[test]
     fn slew_starts_afresh_after_a_reset_only() {
-        let rig = Plausibility::TRMS;
+        let rig = crate::test_papers::TRMS_PLAUSIBILITY;
         let mut slew = AngleSlew::new(rig.rate, 0.001);
         let r = Reference::default();
         let at = |pitch: f32| Measurement {

@@ -3,35 +3,14 @@
 //!
 //! [`LqrPid`](crate::lqr::LqrPid), [`Dilqr`](crate::dilqr::Dilqr) and
 //! [`CrossCoupledPid`](crate::pid::CrossCoupledPid) are generic over a [`Scalar`]: the same
-//! code, the same configuration types (`f32`, converted once at construction) and the same
-//! [`Controller`](crate::Controller) interface (`f32` in and out, the input check in `f32`
-//! before any value reaches the law). `f32` is the default: its implementation is the plain
-//! `f32` operators and the crate's `f32` helpers, so the `f32` controllers compute exactly what
-//! they did before the abstraction. [`Q32`] is the fixed-point one.
-//!
-//! [`Q32<Frac>`] is a [`FixedI32<Frac>`] (32 bits, `Frac` fractional bits: range
-//! `[−2^(31−Frac), 2^(31−Frac))`, resolution `2^−Frac`) whose every operation **saturates**
-//! (never wraps, never panics):
-//! - `+`, `−`, unary `−`: saturating (the `fixed` crate's `saturating_*`);
-//! - `×`: the exact 64-bit product, rounded to nearest (ties up) and saturated into the range
-//!   (32-bit operations only: four 16 × 16-bit products summed in two words);
-//! - [`Scalar::dot`] (`Σ aᵢ·bᵢ`, the FF+LQR+PID's `K_PD (x_d − x)` and `K_I` sum, the
-//!   DILQRC's `K x̂` and each observer row `A_d x̂ + B_d ū + L·innovation`): the exact sum of the
-//!   exact products, rounded once (to nearest, ties up) and saturated once: one rounding per
-//!   sum instead of one per product, no saturation of partial sums (the CCPIDC's two-term sums
-//!   stay products and `+`: as dot products they measured slower on the Cortex-M0);
-//! - conversion from `f32`: rounded to nearest (ties to even), ±∞ and out-of-range values
-//!   saturate to the ends, NaN reads as 0 (the controllers only convert checked, finite inputs;
-//!   the limits of a configuration are rounded inwards, see [`Scalar::floor_from_f32`]); to
-//!   `f32`: rounded to nearest (ties to even). Both on the IEEE bits in integer operations, the
-//!   values of the `fixed` crate's conversions;
-//! - the cosine of the FF+LQR+PID feed-forward: [`cos_q30`] (integer arithmetic);
-//! - integrators ([`Scalar::Integral`]): the exact 64-bit sum of their increments ([`Wide`]),
-//!   so an increment below one resolution step is not lost;
-//! - gains times finer signals ([`Finer`]): the DILQRC's estimates in [`Q6_26`] with its gains
-//!   and command in [`Q12_20`].
-//!
-//! The formats each controller uses are derived from its gains and signal ranges in
+//! code, the same `f32` configuration types (converted once at construction) and the same
+//! `f32` [`Controller`](crate::Controller) interface. `f32`, the default, is the plain `f32`
+//! operators, so the `f32` controllers compute exactly what they did before the abstraction.
+//! [`Q32<Frac>`] (32 bits, `Frac` fractional bits: range `[−2^(31−Frac), 2^(31−Frac))`,
+//! resolution `2^−Frac`) saturates on every operation, never wraps, never panics; a product and
+//! a [`Scalar::dot`] sum are exact and rounded once (to nearest, ties up), an integrator keeps
+//! the exact sum of its increments ([`Wide`]), and [`Finer`] multiplies gains with signals in a
+//! finer format. Each rule of rounding and saturation, and the formats each controller uses:
 //! `docs/fixed-point.md §State-space and PID controllers`.
 
 use core::fmt;
@@ -46,6 +25,19 @@ use fixed::types::extra::{LeEqU32, U20, U24, U26};
 /// Everything a step needs beyond `+ − ×` and the comparisons: the conversion from and to the
 /// `f32` of the [`Controller`](crate::Controller) interface, saturation, the finiteness check
 /// of a new state, the feed-forward cosine and `1/n` (the CCPIDC's increment per period).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar};
+///
+/// // One expression, two number types.
+/// fn gain_times<S: Scalar>(k: f32, x: f32) -> f32 {
+///     (S::from_f32(k) * S::from_f32(x)).to_f32()
+/// }
+/// assert_eq!(gain_times::<f32>(1.5, 0.25), 0.375);
+/// assert_eq!(gain_times::<Q12_20>(1.5, 0.25), 0.375); // exact: multiples of 2⁻²⁰
+/// // Fixed point saturates where f32 would grow: 5000 is beyond Q12.20's ±2048.
+/// assert_eq!(Q12_20::from_f32(5000.0).to_bits(), i32::MAX);
+/// ```
 pub trait Scalar:
     Copy
     + fmt::Debug
@@ -183,14 +175,51 @@ impl Scalar for f32 {
 }
 
 /// A saturating 32-bit fixed-point number with `Frac` fractional bits (see the module docs).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q8_24, Scalar};
+///
+/// let half = Q8_24::from_f32(0.5);
+/// assert_eq!((Q8_24::FRAC_BITS, half.to_bits()), (24, 1 << 23)); // value = bits · 2⁻²⁴
+/// // Saturating, never wrapping: 100 + 100 is beyond ±128 and stays at the top of the range.
+/// let big = Q8_24::from_f32(100.0);
+/// assert_eq!((big + big).to_bits(), i32::MAX);
+/// assert_eq!(Q8_24::from_f32(f32::NAN), Q8_24::ZERO); // NaN reads as 0
+/// ```
 pub struct Q32<Frac>(FixedI32<Frac>);
 
 /// `Q32` with 20 fractional bits: range ±2048, resolution 9.5 × 10⁻⁷ (FF+LQR+PID).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar};
+///
+/// assert_eq!(Q12_20::from_bits(1).to_f64(), 2f64.powi(-20)); // ≈ 9.5e-7
+/// assert_eq!(Q12_20::from_f32(-3000.0).to_f64(), -2048.0); // saturated at the range's end
+/// ```
 pub type Q12_20 = Q32<U20>;
 /// `Q32` with 24 fractional bits: range ±128, resolution 6.0 × 10⁻⁸ (CCPIDC).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q8_24, Scalar};
+///
+/// // An upper limit is rounded down (0.1 is no multiple of 2⁻²⁴), so a value saturated to it
+/// // stays within the f32 limit.
+/// let limit = Q8_24::floor_from_f32(0.1).to_f64();
+/// assert!(limit <= f64::from(0.1f32) && f64::from(0.1f32) - limit < 2f64.powi(-24));
+/// assert_eq!(Q8_24::from_f32(200.0).to_bits(), i32::MAX); // beyond ±128
+/// ```
 pub type Q8_24 = Q32<U24>;
 /// `Q32` with 26 fractional bits: range ±32, resolution 1.5 × 10⁻⁸ (the DILQRC's observer
 /// states, [`Finer`]).
+///
+/// ```
+/// use twinrotor_core::scalar::{Q6_26, Q12_20, Scalar};
+///
+/// // 64 times finer than Q12.20, over ±32.
+/// assert_eq!(Q6_26::from_bits(64).to_f64(), Q12_20::from_bits(1).to_f64());
+/// assert_eq!(Q6_26::from_f32(31.5).to_f64(), 31.5);
+/// assert!(Q6_26::from_f32(40.0).to_f64() < 32.0);
+/// ```
 pub type Q6_26 = Q32<U26>;
 
 impl<Frac: LeEqU32> Q32<Frac> {
@@ -312,6 +341,20 @@ const fn wide_mul(a: i32, b: i32) -> i64 {
 /// Also the integrator state of [`Q32`] ([`Scalar::Integral`]): the exact sum of the increments
 /// `dt · rate` with twice the fraction bits of the `Q32`. The field order (`hi` first, `lo`
 /// unsigned) makes the derived ordering the ordering of the 64-bit values.
+///
+/// ```
+/// use twinrotor_core::scalar::{Q12_20, Scalar, Wide};
+///
+/// // dt·e = 1 ms · 1e-4 rad = 1e-7 rad·s, a tenth of one Q12.20 step: a Q12.20 product is 0 ...
+/// let (dt, e) = (Q12_20::from_f32(0.001), Q12_20::from_f32(1e-4));
+/// assert_eq!((dt * e).to_bits(), 0);
+/// // ... but the exact sum of a thousand of them is 1e-4 (to the rounding of dt and e).
+/// let mut acc: Wide = Q12_20::ZERO_INTEGRAL;
+/// for _ in 0..1000 {
+///     acc = Q12_20::integrate(acc, dt, e);
+/// }
+/// assert!((Q12_20::integral_value(acc).to_f64() - 1e-4).abs() < 2e-6);
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct Wide {
     hi: i32,
@@ -736,6 +779,17 @@ impl<Frac: LeEqU32> Scalar for Q32<Frac> {
 /// `f32` is its own finer format (every operation is the [`Scalar`] one). For fixed point the
 /// dot products are [`Scalar::dot`]'s exact sum of exact products, rounded once into the
 /// format asked for.
+///
+/// ```
+/// use twinrotor_core::scalar::{Finer, Q6_26, Q12_20, Scalar};
+///
+/// let gain = Q12_20::from_f32(3.0);
+/// let x = Q6_26::from_f32(1e-6); // 67 steps of Q6.26, about one of Q12.20
+/// // The product stays in the finer format, exact: 3 · 67 steps.
+/// assert_eq!(Q12_20::dot_finer(&[gain], &[x]).to_bits(), 3 * x.to_bits());
+/// assert_eq!(<Q12_20 as Finer<Q6_26>>::finer(gain).to_f64(), 3.0);
+/// assert_eq!(<Q12_20 as Finer<Q6_26>>::coarser(x).to_bits(), 1); // rounded to nearest
+/// ```
 pub trait Finer<X: Scalar>: Scalar {
     /// `self` in `X`: exact, saturated at the ends of `X` if it is beyond them.
     fn finer(self) -> X;

@@ -13,16 +13,17 @@
 //! counts, ...) or a controller table of the other plant kind is a [`RigError`] whose one-line
 //! message names the key. A [`Rig`] that exists is valid.
 //!
-//! The papers' rigs are embedded ([`Rig::paper`], texts in [`paper_text`]): they are the
-//! defaults of every tool, and the repository's `rigs/` files are their only copy.
+//! The papers' rigs are embedded ([`Rig::paper`], texts in [`paper_text`], named presets in
+//! [`papers`]): they are the defaults of every tool, and the repository's `rigs/` files are
+//! their only copy.
 //!
 //! ```
 //! use twinrotor_rig::{PlantKind, Rig};
 //!
 //! let rig = Rig::paper(PlantKind::Trms);
-//! assert_eq!(rig.plant_get("m")?, 1.3872);
-//! let heavier = rig.with_plant("m", 1.5)?;
-//! assert_eq!(heavier.trms_params().map(|p| p.m), Some(1.5));
+//! let m = rig.plant_get("m")?;
+//! let heavier = rig.with_plant("m", 1.1 * m)?;
+//! assert_eq!(heavier.trms_params().map(|p| p.m), Some(1.1 * m));
 //! // A mass cannot be negative: the error names the key.
 //! let err = rig.with_plant("m", -1.0).unwrap_err();
 //! assert!(err.to_string().contains("[plant] m"), "{err}");
@@ -35,13 +36,13 @@ mod convert;
 mod edit;
 mod error;
 mod load;
+pub mod papers;
 pub mod schema;
 mod text;
 mod validate;
 
-pub use convert::FirmwareConstants;
 pub use error::RigError;
-pub use schema::PlantKind;
+pub use schema::{PlantKind, UnknownPlant};
 pub use text::readable;
 pub use validate::period_rule;
 
@@ -50,6 +51,8 @@ use schema::{
     TrmsPlant,
 };
 
+// One per rig, never in a collection: boxing the larger variant would buy nothing
+// (`clippy::large_enum_variant` is allowed below).
 /// The `[plant]` table of either kind.
 ///
 /// ```
@@ -60,7 +63,6 @@ use schema::{
 /// };
 /// assert!(plant.geometric && plant.j_h_fixed < plant.j_h);
 /// ```
-// One per rig, never in a collection: boxing the larger variant would buy nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Plant {
@@ -78,7 +80,7 @@ pub enum Plant {
 ///
 /// let rig = Rig::paper(PlantKind::Tras);
 /// assert!(rig.fuzzy.is_none() && rig.dilqr.is_some()); // the TRAS's controllers
-/// assert_eq!(rig.firmware_constants().period_us, 10_000);
+/// assert_eq!(rig.firmware_constants().period_us(), 10_000);
 /// assert_eq!(Rig::controller_tables(PlantKind::Tras), ["dilqr", "ccpid"]);
 /// ```
 #[derive(Clone, Debug, PartialEq)]
@@ -183,7 +185,11 @@ impl Rig {
     /// The text of the rig file at `path`, at most [`Self::MAX_FILE_BYTES`] bytes (checked
     /// while reading: [`bounded::read_to_string`]), not yet parsed.
     pub fn read_text(path: &std::path::Path) -> Result<String, RigError> {
-        bounded::read_to_string(path, Self::MAX_FILE_BYTES, "rig file").map_err(RigError::new)
+        Ok(bounded::read_to_string(
+            path,
+            Self::MAX_FILE_BYTES,
+            "rig file",
+        )?)
     }
 
     /// Read, parse and validate the rig file at `path` (at most [`Self::MAX_FILE_BYTES`]).

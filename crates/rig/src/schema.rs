@@ -53,13 +53,25 @@ impl PlantKind {
     }
 }
 
+/// A plant name that is neither `trms` nor `tras`.
+///
+/// ```
+/// use twinrotor_rig::PlantKind;
+///
+/// let err = "heli".parse::<PlantKind>().unwrap_err();
+/// assert_eq!(err.to_string(), "unknown plant 'heli' (expected trms or tras)");
+/// ```
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown plant '{0}' (expected trms or tras)")]
+pub struct UnknownPlant(pub String);
+
 impl std::str::FromStr for PlantKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownPlant;
+    fn from_str(s: &str) -> Result<Self, UnknownPlant> {
         match s {
             "trms" => Ok(Self::Trms),
             "tras" => Ok(Self::Tras),
-            _ => Err(format!("unknown plant '{s}' (expected trms or tras)")),
+            _ => Err(UnknownPlant(s.to_string())),
         }
     }
 }
@@ -384,6 +396,13 @@ pub struct Lqr {
     pub tracking_gain: Option<f64>,
     /// Symmetric bound of each integral action `V_i`, V (> 0).
     pub integral_limits: [f64; 2],
+    /// Diagonal of the design weight `Q` on `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (≥ 0) that `k` was designed
+    /// with, if stated: the default of `design lqr` on this rig.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub q_diag: Option<[f64; 6]>,
+    /// Diagonal of the design weight `R` on `[u_p, u_y]` (> 0), if stated, as `q_diag`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r_diag: Option<[f64; 2]>,
 }
 
 /// The LQR weights of one DILQRC plane (`[dilqr.horizontal]`, `[dilqr.vertical]`).

@@ -9,12 +9,11 @@
 //!
 //! ```
 //! use twinrotor_core::Controller;
-//! use twinrotor_core::pid::CrossCoupledPidConfig;
 //! use twinrotor_link::ControllerId;
 //! use twinrotor_runtime::Arithmetic;
 //! use twinrotor_runtime::build::{Build, Ccpid};
 //!
-//! let pid = Ccpid::build(0.01, CrossCoupledPidConfig::TRAS).unwrap();
+//! let pid = Ccpid::build(0.01, twinrotor_rig::papers::inteco_ccpid()).unwrap();
 //! assert_eq!(pid.period(), 0.01);
 //! assert_eq!((Ccpid::ID, Ccpid::ARITHMETIC), (ControllerId::Ccpid, Arithmetic::F32));
 //! ```

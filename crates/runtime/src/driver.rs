@@ -86,7 +86,7 @@ pub enum Mode {
 /// ```
 /// use twinrotor_link::{ControllerId, FrameDecoder, MAX_FRAME_LEN, Message, encode};
 /// use twinrotor_runtime::driver::Driver;
-/// use twinrotor_runtime::{ArmingConfig, LinkSensor, NoMotors, Session, TRAS};
+/// use twinrotor_runtime::{ArmingConfig, LinkSensor, NoMotors, Session};
 /// # use twinrotor_core::{Command, Controller, Measurement, Reference};
 /// # struct Hold; // commands 0.5 on both motors
 /// # impl Controller for Hold {
@@ -99,8 +99,9 @@ pub enum Mode {
 /// #     }
 /// # }
 /// let config = ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// let sensor = LinkSensor::new(&TRAS).unwrap();
-/// let session = Session::new(sensor, Hold, NoMotors, ControllerId::Ccpid, &TRAS, 42, config);
+/// let tras = twinrotor_rig::papers::inteco().firmware_constants();
+/// let sensor = LinkSensor::new(&tras).unwrap();
+/// let session = Session::new(sensor, Hold, NoMotors, ControllerId::Ccpid, &tras, 42, config);
 /// // A Hello at start, then one every 3 timer periods until the host's first frame.
 /// let mut driver = Driver::lockstep(session, 3);
 /// let mut out = Vec::new();
@@ -370,10 +371,11 @@ pub trait Serial {
 /// #     }
 /// # }
 /// # let config = twinrotor_runtime::ArmingConfig { readings_to_arm: 2, link_loss_periods: 5 };
-/// # let sensor = twinrotor_runtime::LinkSensor::new(&twinrotor_runtime::TRAS).unwrap();
+/// # let tras = twinrotor_rig::papers::inteco().firmware_constants();
+/// # let sensor = twinrotor_runtime::LinkSensor::new(&tras).unwrap();
 /// # let session = twinrotor_runtime::Session::new(
 /// #     sensor, Hold, twinrotor_runtime::NoMotors, twinrotor_link::ControllerId::Ccpid,
-/// #     &twinrotor_runtime::TRAS, 42, config,
+/// #     &tras, 42, config,
 /// # );
 /// struct Pipe {
 ///     from_host: Vec<u8>,

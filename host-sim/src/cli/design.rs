@@ -23,12 +23,12 @@
 //! k`; TRAS: the `[dilqr]` weights and model, from which the firmware's build script designs
 //! the gains at the rig's period), the file the firmware build reads.
 
+use crate::cli::CliError;
 use std::path::PathBuf;
 
 use clap::ValueEnum;
 use serde_json::{Value, json};
 use twinrotor_design::observer::sampled_poles;
-use twinrotor_design::papers::{TASKIN_Q_DIAG, TASKIN_R_DIAG};
 use twinrotor_design::{
     Complex, IntegralGains, Mat, augment_error_integral, column, discrete_observer_gain,
     eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
@@ -162,7 +162,7 @@ impl LqrArgs {
 }
 
 /// The plant of a design: `--plant`, else the rig file's, else [`LqrArgs::plant`]'s guess.
-fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, String> {
+fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, CliError> {
     match (a.plant, a.rig.kind()?) {
         (Some(p), _) | (None, Some(p)) => Ok(p),
         (None, None) => Ok(a.plant()),
@@ -170,7 +170,7 @@ fn resolve_plant(a: &LqrArgs) -> Result<PlantKind, String> {
 }
 
 /// Write `rig` over the start rig's text to `--out-rig`.
-fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Result<(), String> {
+fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Result<(), CliError> {
     let original = original_text(plant, args.rig.rig.as_deref())?;
     let text = format!(
         "# Designed by `{}`.\n{}",
@@ -181,7 +181,7 @@ fn write_rig(args: &LqrArgs, plant: PlantKind, rig: &Rig, out: &PathBuf) -> Resu
 }
 
 /// Run the subcommand.
-pub fn execute(args: &Args) -> Result<(), String> {
+pub fn execute(args: &Args) -> Result<(), CliError> {
     match &args.command {
         DesignCommand::Lqr(a) => {
             let plant = resolve_plant(a)?;
@@ -201,32 +201,34 @@ fn weights(
     flag: &str,
     states: &str,
     strictly_positive: bool,
-) -> Result<Vec<f64>, String> {
+) -> Result<Vec<f64>, CliError> {
     let Some(v) = given else {
         return Ok(default.to_vec());
     };
     if v.len() != default.len() {
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{flag} needs {} entries ({states}), got {}",
             default.len(),
             v.len()
-        ));
+        )));
     }
     let ok = |x: &f64| x.is_finite() && (*x > 0.0 || (!strictly_positive && *x == 0.0));
     if let Some(bad) = v.iter().find(|x| !ok(x)) {
         let rule = if strictly_positive { "> 0" } else { ">= 0" };
-        return Err(format!(
+        return Err(CliError::from(format!(
             "{flag} entries must be finite and {rule}, got {bad}"
-        ));
+        )));
     }
     Ok(v.clone())
 }
 
-fn positive(v: f64, flag: &str) -> Result<f64, String> {
+fn positive(v: f64, flag: &str) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(format!("{flag} must be a positive number, got {v}"))
+        Err(CliError::from(format!(
+            "{flag} must be a positive number, got {v}"
+        )))
     }
 }
 
@@ -277,7 +279,15 @@ fn list(v: &[f64]) -> String {
     v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
 }
 
-fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
+/// The default LQR weights on `rig`: its `[lqr] q_diag`, `r_diag`, else the Taskin rig's ((a.13)).
+fn lqr_weights(rig: &Rig) -> ([f64; 6], [f64; 2]) {
+    let of = |rig: &Rig| rig.lqr.as_ref().and_then(|l| l.q_diag.zip(l.r_diag));
+    of(rig)
+        .or_else(|| of(&twinrotor_rig::papers::taskin()))
+        .unwrap_or(([1.0; 6], [1.0; 2]))
+}
+
+fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     if args.plane.is_some()
         || args.model.is_some()
         || args.observer_scale.is_some()
@@ -289,13 +299,14 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
     if args.out_rig.is_some() && !args.integral {
         return Err("--out-rig writes the FF+LQR+PID gain: add --integral".into());
     }
+    let (q_rig, r_rig) = lqr_weights(rig);
     let (states, q_default): (&str, &[f64]) = if args.integral {
-        ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &TASKIN_Q_DIAG)
+        ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &q_rig)
     } else {
-        ("θ, ψ, θ̇, ψ̇", &TASKIN_Q_DIAG[..4])
+        ("θ, ψ, θ̇, ψ̇", &q_rig[..4])
     };
     let q = weights(args.q.as_ref(), q_default, "--q", states, false)?;
-    let r = weights(args.r.as_ref(), &TASKIN_R_DIAG, "--r", "u_p, u_y", true)?;
+    let r = weights(args.r.as_ref(), &r_rig, "--r", "u_p, u_y", true)?;
     let failed = |e: twinrotor_design::DesignError| format!("LQR design failed: {e}");
     let (k, poles): (Mat, Vec<Complex<f64>>) = if args.integral {
         let q6: [f64; 6] = core::array::from_fn(|i| q[i]);
@@ -346,6 +357,9 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
             .as_mut()
             .ok_or_else(|| format!("rig \"{}\" has no [lqr] table", rig.name))?;
         lqr.k = [0, 1].map(|i| core::array::from_fn(|j| f32_in_file(k[(i, j)] as f32)));
+        // The weights `k` came from, so that the file never states others.
+        lqr.q_diag = Some(core::array::from_fn(|i| q[i]));
+        lqr.r_diag = Some([r[0], r[1]]);
         write_rig(args, PlantKind::Trms, &designed, out)?;
     }
     Ok(())
@@ -409,7 +423,7 @@ fn design_plane(
     r: f64,
     observer_scale: Option<f64>,
     dt: Option<f64>,
-) -> Result<PlaneDesign, String> {
+) -> Result<PlaneDesign, CliError> {
     let (a, b) = match model {
         ModelArg::Printed => plane.printed(),
         ModelArg::Linearised => plane.block(&linearise(
@@ -428,7 +442,7 @@ fn design_plane(
     let gains = IntegralGains::from_error_integral(&design.k, 3).map_err(failed)?;
     let controller_poles = eigenvalues(&(&am - &bm * &gains.k)).map_err(failed)?;
     let observer = observer_scale
-        .map(|scale| -> Result<Observer, String> {
+        .map(|scale| -> Result<Observer, CliError> {
             positive(scale, "--observer-scale")?;
             let poles: Vec<Complex<f64>> = controller_poles.iter().map(|p| p * scale).collect();
             let l = observer_gain(&am, &c, &poles).map_err(failed)?;
@@ -440,7 +454,7 @@ fn design_plane(
         })
         .transpose()?;
     let discrete = dt
-        .map(|dt| -> Result<Discrete, String> {
+        .map(|dt| -> Result<Discrete, CliError> {
             positive(dt, "--dt")?;
             let (a_d, b_d) = zoh(&am, &bm, dt).map_err(failed)?;
             let observer = match &observer {
@@ -583,9 +597,9 @@ fn missing_plane(args: &LqrArgs) -> String {
     )
 }
 
-fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
+fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let Some(plane) = args.plane else {
-        return Err(missing_plane(args));
+        return Err(missing_plane(args).into());
     };
     let dilqr = rig
         .dilqr
@@ -661,7 +675,7 @@ fn tras(args: &LqrArgs, rig: &Rig) -> Result<(), String> {
                 }
             }
         }
-        let checked = Rig::from_toml(&designed.to_toml()).map_err(String::from)?;
+        let checked = Rig::from_toml(&designed.to_toml())?;
         write_rig(args, PlantKind::Tras, &checked, out)?;
     }
     Ok(())

@@ -8,8 +8,6 @@
 //! (`twinrotor_runtime::Driver`). Only the transport is missing: frames are handed over in
 //! memory.
 
-use std::num::NonZeroU32;
-
 use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_link::{ControllerId, Message};
 use twinrotor_link::{FrameDecoder, LinkError, MAX_FRAME_LEN, encode};
@@ -20,7 +18,7 @@ use twinrotor_runtime::{
 
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
-use crate::controllers::{self, Arith, ControllerKind};
+use crate::controllers::{self, Arith, ControllerError, ControllerKind};
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
@@ -32,20 +30,7 @@ pub fn firmware_rig(plant: PlantKind) -> Rig {
 
 /// The firmware's constants of `rig`, as its build script generates them.
 pub fn runtime_rig(rig: &twinrotor_rig::Rig) -> Rig {
-    let c = rig.firmware_constants();
-    // A valid rig file has no zero counts; `MIN` only keeps the type honest.
-    let counts = c
-        .counts_per_rev
-        .map(|n| NonZeroU32::new(n).unwrap_or(NonZeroU32::MIN));
-    Rig {
-        period_s: c.period_s,
-        period_us: c.period_us,
-        counts_per_rev: counts,
-        rate_time_constant_s: c.rate_time_constant_s,
-        plausibility: c.plausibility,
-        max_angle_step: c.max_angle_step,
-        limits: c.limits,
-    }
+    rig.firmware_constants()
 }
 
 /// The link's name of a controller.
@@ -95,15 +80,11 @@ fn checksum_of(
     kind: ControllerKind,
     arith: Arith,
     rig: &Rig,
-    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], String>,
+    planes: impl FnOnce() -> Result<[twinrotor_core::dilqr::PlaneGains; 2], ControllerError>,
 ) -> Result<u32, PilError> {
     let arith = arithmetic(arith);
     Ok(match kind {
-        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(
-            rig,
-            &planes().map_err(PilError::Config)?,
-            arith,
-        ),
+        ControllerKind::Dilqr => twinrotor_runtime::dilqr_config_checksum(rig, &planes()?, arith),
         ControllerKind::Fuzzy | ControllerKind::Lqr | ControllerKind::Ccpid => {
             twinrotor_runtime::config_checksum(rig, arith)
         }
@@ -119,7 +100,7 @@ pub fn handshake(
 ) -> Result<Handshake, PilError> {
     Ok(Handshake::new(
         controller_id(kind),
-        runtime_rig(rig).period_us,
+        runtime_rig(rig).period_us(),
         config_checksum(kind, arith, rig)?,
     ))
 }
@@ -174,8 +155,7 @@ impl HostRuntime {
     ) -> Result<Self, PilError> {
         // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
         // on it, and the build script designs at the same.
-        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)
-            .map_err(PilError::Config)?;
+        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)?;
         let checksum = config_checksum(kind, arith, rig)?;
         Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
     }
@@ -184,8 +164,7 @@ impl HostRuntime {
     /// PIL only matches with the firmware's own, [`firmware_rig`]).
     pub fn with_rig(kind: ControllerKind, rig: &Rig) -> Result<Self, PilError> {
         let plant = kind.plant();
-        let controller =
-            controllers::build(kind, plant, plant.default_dt()).map_err(PilError::Config)?;
+        let controller = controllers::build(kind, plant, plant.default_dt())?;
         let checksum = checksum_of(kind, Arith::F32, rig, || {
             controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
         })?;

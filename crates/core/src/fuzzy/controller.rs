@@ -1,49 +1,28 @@
 //! The fuzzy controller of Taskin 2014 (Section 3, Fig. 2–3): one independent fuzzy system per
 //! axis, fed `λ = ė + α e`, `ė` and `e`.
 
+use super::axis::AxisConfig;
+use super::axis::{normalised_f32, saturated_f32};
 use super::fis::Fis;
-use super::fixed::TaskinFixed;
 use super::format::{FixedAxis, Float, Format};
-use super::select::clamp;
 use super::taskin::TASKIN_FIS;
 use crate::controller::{Controller, InputGuard};
-use crate::lqr::TRMS_LIMITS;
 use crate::plausibility::{Inputs, Plausibility, Rejection};
 use crate::signals::{Command, Measurement, Reference};
 
-/// Scaling of one axis (Taskin 2014, Eq. 4–7, Table 3) and its actuator limits.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct AxisConfig {
-    /// `SF₁`: `λ_N = SF₁ λ` (Eq. 4), per (rad/s).
-    pub sf_lambda: f32,
-    /// `SF₂`: `ė_N = SF₂ ė` (Eq. 5), per (rad/s).
-    pub sf_rate: f32,
-    /// `SF₃`: `e_N = SF₃ e` (Eq. 6), per rad.
-    pub sf_error: f32,
-    /// `SF₄`: `u = SF₄ u_N` (Eq. 7), V.
-    pub sf_output: f32,
-    /// `α` in `λ = ė + α e`, 1/s.
-    pub alpha: f32,
-    /// Command limits `[min, max]`, V.
-    pub limits: [f32; 2],
-}
-
-impl AxisConfig {
-    /// Table 3 (the same for pitch and yaw) with symmetric limits `±limit` V.
-    pub const fn taskin(limit: f32) -> Self {
-        Self {
-            sf_lambda: 1.0 / 3.0,
-            sf_rate: 1.0 / 40.0,
-            sf_error: 9.0 / 10.0,
-            sf_output: 4000.0,
-            alpha: 2.0,
-            limits: [-limit, limit],
-        }
-    }
-}
-
 /// Per-axis configuration, axis order `[pitch, yaw]`.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
+/// use twinrotor_core::{Controller, Measurement, Quantity, Reference};
+///
+/// // The fuzzy law uses all four inputs, so it checks the reference rate too (the LQR does not).
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let mut fuzzy = FuzzyController::new(dt, Taskin, twinrotor_rig::papers::taskin_fuzzy());
+/// let r = Reference { angle: [0.0; 2], rate: [0.0, f32::NAN] };
+/// fuzzy.step(&r, &Measurement::default());
+/// assert_eq!(fuzzy.rejection().map(|r| (r.quantity, r.axis)), Some((Quantity::ReferenceRate, 1)));
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct FuzzyConfig {
@@ -52,19 +31,6 @@ pub struct FuzzyConfig {
     /// The inputs the rig can produce; others are rejected. All four inputs are used and
     /// checked.
     pub plausibility: Plausibility,
-}
-
-impl FuzzyConfig {
-    /// Table 3 on the Quanser rig's amplifier limits ([`TRMS_LIMITS`]: pitch ±24 V, yaw ±15 V,
-    /// the one copy in this crate of the TRMS rig file's `[actuator] limits`); inputs checked
-    /// against [`Plausibility::TRMS`].
-    pub const TASKIN: Self = Self {
-        axes: [
-            AxisConfig::taskin(TRMS_LIMITS[0].hi()),
-            AxisConfig::taskin(TRMS_LIMITS[1].hi()),
-        ],
-        plausibility: Plausibility::TRMS,
-    };
 }
 
 /// 0 saturated into one axis' limits (`const`: [`FuzzyController::new`] is).
@@ -94,6 +60,27 @@ const fn fixed_axes(axes: &[AxisConfig; 2]) -> [FixedAxis; 2] {
 }
 
 /// The normalised fuzzy system a [`FuzzyController`] runs: `u_N = evaluate([λ_N, ė_N, e_N])`.
+///
+/// ```
+/// use twinrotor_core::fuzzy::{Float, FuzzyController, FuzzySystem};
+/// use twinrotor_core::{Controller, Measurement, Reference};
+///
+/// /// Not fuzzy at all: u_N = −e_N.
+/// struct Proportional;
+/// impl FuzzySystem for Proportional {
+///     type Format = Float;
+///     fn evaluate(&self, [_, _, e_n]: [f32; 3]) -> f32 {
+///         (-e_n).clamp(-1.0, 1.0)
+///     }
+/// }
+/// let config = twinrotor_rig::papers::taskin_fuzzy();
+/// let dt = twinrotor_rig::papers::taskin().control.period_s as f32;
+/// let mut c = FuzzyController::new(dt, Proportional, config);
+/// // 1 mrad below the pitch target: u = SF₄ · SF₃ · 1e-3 (Eq. 6–7), V.
+/// let u = c.step(&Reference { angle: [1e-3, 0.0], rate: [0.0; 2] }, &Measurement::default()).u;
+/// let [pitch, _] = config.axes;
+/// assert!((u[0] - pitch.sf_output * pitch.sf_error * 1e-3).abs() < 1e-3);
+/// ```
 pub trait FuzzySystem {
     /// The number format the controller scales in and the system takes its inputs in
     /// ([`Float`](super::Float) or [`Fixed`](super::Fixed)).
@@ -135,11 +122,16 @@ fn pair<const N_TERMS: usize, const N_OUT: usize, const N_RULES: usize>(
 }
 
 /// Taskin's system [`TASKIN_FIS`] as a zero-sized type. Reaching the tables through a type
-/// rather than a pointer lets the compiler treat them as constants and fold them into the code:
-/// one [`FuzzyController::taskin`] step (both axes, input checks included) is ≈ 1,000
-/// instructions on the emulated Cortex-M4F (`docs/toolchain.md` §Instruction counts), against
-/// ≈ 2,460 (measured before the input checks) for the same system
-/// behind a `&'static Fis`.
+/// rather than a pointer lets the compiler treat them as constants and fold them into the code
+/// (the instruction counts of both forms: `docs/toolchain.md` §Instruction counts).
+///
+/// ```
+/// use twinrotor_core::fuzzy::{FuzzySystem, TASKIN_FIS, Taskin};
+///
+/// // The rule base as a type: no bytes to store, the same numbers as the table.
+/// assert_eq!(size_of::<Taskin>(), 0);
+/// assert_eq!(Taskin.evaluate([0.3, -0.2, 0.5]), TASKIN_FIS.evaluate([0.3, -0.2, 0.5]));
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Taskin;
 
@@ -224,14 +216,16 @@ impl<S: FuzzySystem + ?Sized> FuzzySystem for &S {
 /// [`axis_command`]: FuzzyController::axis_command
 ///
 /// ```
-/// use twinrotor_core::fuzzy::FuzzyController;
+/// use twinrotor_core::fuzzy::{FuzzyController, Taskin};
 /// use twinrotor_core::{Controller, Measurement, Reference};
 ///
-/// let mut fuzzy = FuzzyController::taskin(0.001);
+/// // Taskin's rule base with the Taskin rig's scalings (Table 3) and amplifier limits (V).
+/// let (rig, config) = (twinrotor_rig::papers::taskin(), twinrotor_rig::papers::taskin_fuzzy());
+/// let mut fuzzy = FuzzyController::new(rig.control.period_s as f32, Taskin, config);
 /// let target = Reference { angle: [1.0, 0.0], rate: [0.0; 2] };
-/// // Pitch 1 rad below its target, at rest: the rule base pushes up hard, to the 24 V limit.
+/// // Pitch 1 rad below its target, at rest: the rule base pushes up hard, to the pitch limit.
 /// let u = fuzzy.step(&target, &Measurement::default()).u;
-/// assert_eq!(u, [24.0, 0.0]);
+/// assert_eq!(u, [config.axes[0].limits[1], 0.0]);
 /// // On target and at rest: no action (after a reset: 1 rad in 1 ms would be a jump).
 /// let on_target = Measurement { angle: [1.0, 0.0], rate: [0.0; 2] };
 /// fuzzy.reset();
@@ -247,22 +241,6 @@ pub struct FuzzyController<S = Taskin> {
     period: f32,
     /// The input check (all four inputs) and the command of a rejected step.
     guard: InputGuard,
-}
-
-impl FuzzyController {
-    /// Taskin's controller: [`TASKIN_FIS`] with [`FuzzyConfig::TASKIN`], control period `dt` s.
-    pub const fn taskin(dt: f32) -> Self {
-        Self::new(dt, Taskin, FuzzyConfig::TASKIN)
-    }
-}
-
-impl FuzzyController<TaskinFixed> {
-    /// [`taskin`](FuzzyController::taskin) with the fuzzy system evaluated in fixed point
-    /// ([`TASKIN_FIS_FIXED`](super::TASKIN_FIS_FIXED)): the same scaling, input checks and
-    /// limits, for cores without a floating-point unit.
-    pub const fn taskin_fixed(dt: f32) -> Self {
-        Self::new(dt, TaskinFixed, FuzzyConfig::TASKIN)
-    }
 }
 
 impl<S: FuzzySystem> FuzzyController<S> {
@@ -320,27 +298,6 @@ impl<S: FuzzySystem> FuzzyController<S> {
     fn saturated(axis: &AxisConfig, u_n: f32) -> f32 {
         saturated_f32(axis, u_n)
     }
-}
-
-/// `[λ_N, ė_N, e_N]` (Eq. 4–6) in `f32` for an error and error rate that are not NaN.
-#[inline(always)]
-pub(super) fn normalised_f32(axis: &AxisConfig, e: f32, e_dot: f32) -> [f32; 3] {
-    let lambda = e_dot + axis.alpha * e;
-    let lambda = if lambda.is_nan() { 0.0 } else { lambda };
-    [
-        axis.sf_lambda * lambda,
-        axis.sf_rate * e_dot,
-        axis.sf_error * e,
-    ]
-}
-
-/// `u = SF₄ u_N` in `f32`, saturated to the axis limits (V).
-#[inline(always)]
-pub(super) fn saturated_f32(axis: &AxisConfig, u_n: f32) -> f32 {
-    let [lo, hi] = axis.limits;
-    let u = axis.sf_output * u_n;
-    // NaN only from a NaN scaling factor; read as 0 like every other NaN.
-    clamp(if u.is_nan() { 0.0 } else { u }, lo, hi)
 }
 
 impl<S: FuzzySystem> Controller for FuzzyController<S> {
