@@ -2,13 +2,11 @@
 //! control period.
 
 use twinrotor_core::Controller;
-use twinrotor_core::dilqr::{Dilqr, DilqrConfig, PlaneGains};
-use twinrotor_core::fuzzy::{FuzzyController, Taskin, TaskinFixed};
-use twinrotor_core::lqr::LqrPid;
-use twinrotor_core::pid::CrossCoupledPid;
+use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
 use twinrotor_design::{DesignError, DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::{Rig, RigError};
+use twinrotor_runtime::build::{self, Build};
 
 use crate::rig;
 use crate::scenario::PlantKind;
@@ -138,31 +136,32 @@ pub fn build_arith(
         controller: kind,
         error,
     };
-    // One arm per controller and format: a new fixed-point controller is one arm here.
+    // One arm per controller and format: a new fixed-point controller is one arm here. The
+    // constructors are the firmware's (`twinrotor_runtime::build`).
     Ok(match (kind, arith) {
         (ControllerId::Fuzzy, Arithmetic::F32) => {
-            Box::new(FuzzyController::new(dt32, Taskin, rig.fuzzy_config()?))
+            Box::new(build::Fuzzy::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
         }
         (ControllerId::Fuzzy, Arithmetic::Fixed) => {
-            Box::new(FuzzyController::new(dt32, TaskinFixed, rig.fuzzy_config()?))
+            Box::new(build::FuzzyFixed::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
         }
         (ControllerId::Lqr, Arithmetic::F32) => {
-            Box::new(LqrPid::new(dt32, rig.lqr_config()?).map_err(bad)?)
+            Box::new(build::Lqr::build(dt32, rig.lqr_config()?).map_err(bad)?)
         }
         (ControllerId::Dilqr, Arithmetic::F32) => {
-            Box::new(Dilqr::new(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+            Box::new(build::Dilqr::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
         (ControllerId::Ccpid, Arithmetic::F32) => {
-            Box::new(CrossCoupledPid::new(dt32, rig.ccpid_config()?).map_err(bad)?)
+            Box::new(build::Ccpid::build(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
         (ControllerId::Lqr, Arithmetic::Fixed) => {
-            Box::new(LqrPid::new_fixed(dt32, rig.lqr_config()?).map_err(bad)?)
+            Box::new(build::LqrFixed::build(dt32, rig.lqr_config()?).map_err(bad)?)
         }
         (ControllerId::Dilqr, Arithmetic::Fixed) => {
-            Box::new(Dilqr::new_fixed(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+            Box::new(build::DilqrFixed::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
         }
         (ControllerId::Ccpid, Arithmetic::Fixed) => {
-            Box::new(CrossCoupledPid::new_fixed(dt32, rig.ccpid_config()?).map_err(bad)?)
+            Box::new(build::CcpidFixed::build(dt32, rig.ccpid_config()?).map_err(bad)?)
         }
     })
 }

@@ -163,8 +163,12 @@ fn main() -> ! {
 
     let trms = inputs(1.2, 3.0, 1);
     // Taskin's controller with the rig file's settings (the firmware's constructors).
-    let mut float = twinrotor_firmware::controllers::fuzzy();
-    let mut fixed = twinrotor_firmware::controllers::fuzzy_fixed();
+    let (Ok(mut float), Ok(mut fixed)) = (
+        twinrotor_firmware::controllers::fuzzy(),
+        twinrotor_firmware::controllers::fuzzy_fixed(),
+    ) else {
+        exit(Exit::Config)
+    };
     let soft = measure(&trms, step_of(&mut float));
     let fixed = measure(&trms, step_of(&mut fixed));
     hprintln!("bench_m0 fuzzy soft-float {} instructions/step", soft);
