@@ -1,5 +1,6 @@
 //! Cost of the fuzzy controller on the host: one `FuzzyController::step` (both axes) and one
-//! evaluation of Taskin's fuzzy system. `cargo bench -p twinrotor-core --bench fuzzy`.
+//! evaluation of Taskin's fuzzy system. `cargo bench -p twinrotor-sim --bench fuzzy` (here, not in
+//! `twinrotor-core`, because it takes Taskin's scalings from the rig file through `twinrotor-rig`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
