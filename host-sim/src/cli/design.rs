@@ -260,11 +260,11 @@ fn list(v: &[f64]) -> String {
 }
 
 /// The default LQR weights on `rig`: its `[lqr] q_diag`, `r_diag`, else the Taskin rig's ((a.13)).
-fn lqr_weights(rig: &Rig) -> ([f64; 6], [f64; 2]) {
+fn lqr_weights(rig: &Rig) -> Result<([f64; 6], [f64; 2]), CliError> {
     let of = |rig: &Rig| rig.lqr.as_ref().and_then(|l| l.q_diag.zip(l.r_diag));
-    of(rig)
+    Ok(of(rig)
         .or_else(|| of(&twinrotor_rig::papers::taskin()))
-        .unwrap_or(([1.0; 6], [1.0; 2]))
+        .ok_or("no [lqr] q_diag and r_diag in the rig or the Taskin rig: give --q and --r")?)
 }
 
 fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
@@ -279,7 +279,7 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     if args.out_rig.is_some() && !args.integral {
         return Err("--out-rig writes the FF+LQR+PID gain: add --integral".into());
     }
-    let (q_rig, r_rig) = lqr_weights(rig);
+    let (q_rig, r_rig) = lqr_weights(rig)?;
     let (states, q_default): (&str, &[f64]) = if args.integral {
         ("θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ", &q_rig)
     } else {
