@@ -1,29 +1,16 @@
 //! `twinrotor-sim design`, `tune` and `export` as a user runs them, checked against the
 //! papers' numbers and against linear algebra recomputed here from the printed matrices.
 
+mod common;
+use common::{sim, stderr, stdout};
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;
 use twinrotor_rig::{PlantKind, Rig, paper_text};
 use twinrotor_sim::controllers::{dilqr_config, dilqr_paper_config};
 use twinrotor_sim::tuning::{TunedConfig, TunedParams};
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn json(args: &[&str]) -> Value {
     let o = sim(args);

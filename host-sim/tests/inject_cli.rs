@@ -1,15 +1,9 @@
 //! `twinrotor-sim run --inject`: faults, the controller's reaction, recovery times.
 
-use std::process::{Command, Output};
+mod common;
+use common::sim;
 
 use serde_json::Value;
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 /// `run --plant tras --controller dilqr` (tras-step, 50 s at 10 ms) with `inject` specs.
 fn tras(inject: &[&str]) -> Value {

@@ -1,15 +1,10 @@
 //! Nonsense input is rejected with exit status 1 and one line that names the key or option
 //! and its allowed range.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+mod common;
+use common::sim;
 
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+use std::path::PathBuf;
 
 /// The one `error:` line of a failing command.
 fn one_line_error(args: &[&str]) -> String {

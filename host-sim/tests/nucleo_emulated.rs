@@ -22,8 +22,11 @@
 //! `#[ignore]`d (they need `qemu-system-arm` and build the firmware):
 //! `cargo test -p twinrotor-sim --test nucleo_emulated -- --ignored` (CI does).
 
+mod common;
+use common::ok;
+
 use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -102,25 +105,6 @@ impl Drop for Netduino {
         let _ = self.child.kill();
         let _ = self.child.wait();
     }
-}
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-/// Standard output of a run that must succeed.
-fn ok(args: &[&str]) -> String {
-    let o = sim(args);
-    assert!(
-        o.status.success(),
-        "twinrotor-sim {}: {}",
-        args.join(" "),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
 }
 
 fn elf(kind: ControllerId) -> std::path::PathBuf {

@@ -7,7 +7,9 @@
 //! ([`in_parallel`]): each run's QEMU and host process wait for each other in lockstep, so two
 //! runs on two cores take the time of one.
 
-use std::process::{Command, Output};
+mod common;
+use common::{ok, sim};
+
 use std::time::Duration;
 
 use twinrotor_sim::controllers::ControllerPlant as _;
@@ -15,25 +17,6 @@ use twinrotor_sim::controllers::{Arithmetic, ControllerId};
 use twinrotor_sim::pil::firmware::{Board, build_qemu_firmware, build_qemu_firmware_on};
 use twinrotor_sim::pil::pin::in_parallel;
 use twinrotor_sim::pil::{Plan, QemuConfig, QemuPty};
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-/// Standard output of a run that must succeed.
-fn ok(args: &[&str]) -> String {
-    let o = sim(args);
-    assert!(
-        o.status.success(),
-        "twinrotor-sim {}: {}",
-        args.join(" "),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8(o.stdout).unwrap()
-}
 
 #[test]
 fn run_sensor_encoder_prints_the_runtime_prediction() {

@@ -4,24 +4,15 @@
 //! largest resident set of the children this test binary waited for (`getrusage`
 //! `RUSAGE_CHILDREN`): every child here must stay within it.
 
+mod common;
+use common::{sim, stderr};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use nix::sys::resource::{UsageWho, getrusage};
 
 /// Peak resident memory allowed to any command of these tests, KiB (the 50 MB).
 const MAX_RSS_KIB: i64 = 50 * 1000 * 1000 / 1024;
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// The largest peak resident set of the children waited for so far, KiB.
 fn children_peak_kib() -> i64 {

@@ -1,15 +1,9 @@
 //! `twinrotor-sim robust` as a user runs it: a small sweep.
 
-use std::process::{Command, Output};
+mod common;
+use common::sim;
 
 use serde_json::Value;
-
-fn sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
 
 fn json(args: &[&str]) -> Value {
     let o = sim(args);
