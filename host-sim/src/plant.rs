@@ -2,7 +2,7 @@
 //! a scenario (the closed loop of [`crate::sim`]).
 
 use twinrotor_core::Controller;
-use twinrotor_plant::{Tras, TrasCoupling, Trms};
+use twinrotor_plant::{Tras, Trms};
 use twinrotor_rig::Rig;
 
 use crate::faults::Injector;
@@ -38,11 +38,8 @@ impl PlantModel {
         match kind {
             PlantKind::Trms => Self::Trms(twinrotor_rig::papers::taskin_trms()),
             PlantKind::Tras => {
-                let mut params = twinrotor_rig::papers::inteco_plant();
-                if decoupled {
-                    params.coupling = TrasCoupling::NONE;
-                }
-                Self::Tras(Tras::new(params))
+                let tras = twinrotor_rig::papers::inteco_tras();
+                Self::Tras(if decoupled { tras.decoupled() } else { tras })
             }
         }
     }

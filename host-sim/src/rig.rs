@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use twinrotor_plant::{Tras, TrasCoupling, Trms};
+use twinrotor_plant::{Tras, Trms};
 use twinrotor_rig::{Rig, RigError};
 
 use twinrotor_rig::PlantKind;
@@ -107,14 +107,12 @@ pub fn trms(rig: &Rig) -> Result<Trms, RigChoiceError> {
 
 /// The TRAS model of a TRAS rig (`decoupled`: its coupling terms off, the paper's Eq. 1–10).
 pub fn tras(rig: &Rig, decoupled: bool) -> Result<Tras, RigChoiceError> {
-    let mut params = rig.tras_params().ok_or_else(|| RigChoiceError::NotA {
+    let params = rig.tras_params().ok_or_else(|| RigChoiceError::NotA {
         name: rig.name.clone(),
         plant: PlantKind::Tras,
     })?;
-    if decoupled {
-        params.coupling = TrasCoupling::NONE;
-    }
-    Ok(Tras::new(params))
+    let tras = Tras::new(params);
+    Ok(if decoupled { tras.decoupled() } else { tras })
 }
 
 /// The text of the rig file `path` (or of the paper's rig of `plant`), for writing a changed

@@ -206,6 +206,9 @@ const CCPID_PARAMETERS: [Parameter; 8] = [
     Parameter::linear("kp_hv", "cross kp, horizontal error to u_v", -2.0, 2.0),
 ];
 
+/// `R` of a tuned FF+LQR+PID: the identity on `[u_p, u_y]` (only `Q` is tuned).
+const LQR_TUNED_R: [f64; 2] = [1.0, 1.0];
+
 const LQR_PARAMETERS: [Parameter; 6] = [
     Parameter::log("q1", "Q weight on pitch", 1.0, 1e4),
     Parameter::log("q2", "Q weight on yaw", 1.0, 1e4),
@@ -396,7 +399,7 @@ impl TunedConfig {
             }
             ControllerId::Lqr => {
                 let q: [f64; 6] = core::array::from_fn(|i| values[i]);
-                let design = trms_integral_lqr(&crate::rig::trms(rig)?, q, [1.0, 1.0])
+                let design = trms_integral_lqr(&crate::rig::trms(rig)?, q, LQR_TUNED_R)
                     .map_err(TuningError::Lqr)?;
                 Self::Lqr(LqrPidConfig {
                     k: design.k.map(|row| row.map(f)),
@@ -1166,6 +1169,10 @@ pub fn with_tuned(rig: &Rig, params: &TunedParams) -> Result<Rig, TuningError> {
         TunedConfig::Lqr(c) => {
             let l = out.lqr.as_mut().ok_or_else(|| missing("lqr"))?;
             l.k = c.k.map(|row| row.map(file));
+            // The weights `k` came from, as `design lqr --out-rig` writes them, so that the
+            // file never states others.
+            l.q_diag = Some(core::array::from_fn(|i| params.values[i]));
+            l.r_diag = Some(LQR_TUNED_R);
         }
         TunedConfig::Ccpid(c) => {
             let p = out.ccpid.as_mut().ok_or_else(|| missing("ccpid"))?;

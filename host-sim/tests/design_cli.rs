@@ -530,6 +530,15 @@ fn every_controller_exports_exactly_the_tuned_configuration() {
             TunedConfig::Ccpid(c) => assert_eq!(exported.ccpid_config(), Ok(c)),
             TunedConfig::Dilqr(_) => unreachable!("not tuned here"),
         }
+        if let (true, Some(lqr)) = (controller == "lqr", &exported.lqr) {
+            // The file states the weights its tuned gain was designed with.
+            let q: [f64; 6] = core::array::from_fn(|i| tuned.values[i]);
+            assert_eq!(
+                (lqr.q_diag, lqr.r_diag),
+                (Some(q), Some([1.0, 1.0])),
+                "{controller}"
+            );
+        }
         assert_ne!(
             exported, paper,
             "{controller}: the tuned values reached the file"

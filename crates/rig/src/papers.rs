@@ -20,7 +20,6 @@
 //! Never for the shipped files: this crate's tests load every preset (a shipped file that did
 //! not parse, or lacked a table, is a build of this crate that fails its tests).
 
-use twinrotor_core::Plausibility;
 use twinrotor_core::fuzzy::FuzzyConfig;
 use twinrotor_core::lqr::LqrPidConfig;
 use twinrotor_core::pid::CrossCoupledPidConfig;
@@ -41,11 +40,6 @@ pub fn taskin() -> Rig {
 /// The INTECO TRAS of Al-Haddad & Wahid (`rigs/inteco-tras.toml`).
 pub fn inteco() -> Rig {
     Rig::paper(PlantKind::Tras)
-}
-
-/// The paper's rig of `kind`: [`taskin`] or [`inteco`].
-pub fn of(kind: PlantKind) -> Rig {
-    Rig::paper(kind)
 }
 
 /// [`taskin`]'s plant parameters (Taskin Table 1).
@@ -76,11 +70,6 @@ pub fn inteco_plant() -> TrasParams {
 /// [`inteco`]'s plant model.
 pub fn inteco_tras() -> Tras {
     Tras::new(inteco_plant())
-}
-
-/// The input check of the paper's rig of `kind` (its `[plausibility]`).
-pub fn plausibility(kind: PlantKind) -> Plausibility {
-    of(kind).plausibility()
 }
 
 /// Taskin's fuzzy controller settings (Table 3, `[fuzzy]`).
@@ -125,8 +114,8 @@ mod tests {
         );
         let _ = taskin_lqr_gain();
         for kind in PlantKind::ALL {
-            assert_eq!(of(kind).kind(), kind);
-            assert!(plausibility(kind).angle[0][1] > 0.0);
+            assert_eq!(Rig::paper(kind).kind(), kind);
+            assert!(Rig::paper(kind).plausibility().angle[0][1] > 0.0);
         }
         assert!(taskin().lqr.and_then(|l| l.q_diag.zip(l.r_diag)).is_some());
     }
