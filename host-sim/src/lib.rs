@@ -4,6 +4,7 @@
 pub mod batch;
 pub mod cli;
 pub mod controllers;
+pub mod counter;
 pub mod faults;
 pub mod identify;
 pub mod metrics;

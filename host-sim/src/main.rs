@@ -113,7 +113,9 @@ struct RunArgs {
     /// Seed of the measurement noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Quantise measured angles to the rig's encoder resolution.
+    /// Report the measured angles as the rig's quadrature counters do: the count's edge below
+    /// the angle in the counting direction, counted from [encoder] rest_angle
+    /// (docs/identification.md §Sensor model).
     #[arg(long)]
     quantise: bool,
     /// What the controller measures: `ideal`, the plant's true angles and rates (the papers'

@@ -81,7 +81,7 @@ pub struct RunOptions {
     pub noise_std: f64,
     /// Noise seed.
     pub seed: u64,
-    /// Quantise the measured angles to encoder counts.
+    /// Report the measured angles as the rig's quadrature counters do ([`crate::counter`]).
     pub quantise: bool,
     /// TRAS: decoupled model (coupling terms off).
     pub decoupled: bool,

@@ -13,6 +13,7 @@ use rand_distr::{Distribution, Normal};
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_plant::{Plant, step_zoh};
 
+use crate::counter::{Counter, Rounding};
 use crate::faults::Injector;
 use crate::scenario::{Scenario, TickSignals};
 pub use crate::tick::{
@@ -81,11 +82,9 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
     let n = config.ticks();
     let mut rng = StdRng::seed_from_u64(config.seed);
     let noise = Normal::new(0.0, config.noise_std)?;
-    let counts = plant.counts_per_rev();
-    let quantise = |angle: f64, cpr: u32| {
-        let step = std::f64::consts::TAU / f64::from(cpr);
-        (angle / step).round() * step
-    };
+    // `--quantise`: each angle as the rig's quadrature counter reports it (crate::counter).
+    let encoders = plant.encoders();
+    let counters = [0, 1].map(|i| Counter::of(&encoders, i));
     let mut signals = TickSignals::new(scenario);
     let mut x = x0;
     // The plant once a thrust fault has changed it.
@@ -110,7 +109,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
                 seen += noise.sample(&mut rng);
             }
             if config.quantise {
-                seen = quantise(seen, counts[i]);
+                seen = counters[i].read(seen, Rounding::Truncate);
             }
             reference.angle[i] = r[i].0 as f32;
             reference.rate[i] = r[i].1 as f32;

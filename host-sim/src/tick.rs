@@ -101,7 +101,8 @@ pub struct SimConfig {
     pub noise_std: f64,
     /// Seed of the noise generator (runs are reproducible).
     pub seed: u64,
-    /// Quantise the measured angles to the rig's encoder resolution.
+    /// Report the measured angles as the rig's quadrature counters do: truncated to the count
+    /// below in the counting direction, counted from `[encoder] rest_angle` ([`crate::counter`]).
     pub quantise: bool,
     /// Longest meaningful control period for the plant, s ([`crate::scenario::PlantKind::max_dt`]).
     pub max_dt: f64,

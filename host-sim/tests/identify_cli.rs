@@ -72,7 +72,7 @@ fn identify_recovers_a_wrong_start_rig_from_a_recorded_log() {
         "--json",
     ]);
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(json["converged"], true, "{json}");
+    assert_eq!(json["identified"], true, "{json}");
     for (i, key, truth) in [(0, "j_v", 0.0300571), (1, "k_v", 0.01271)] {
         let p = &json["parameters"][i];
         assert_eq!(p["key"], key);
@@ -222,7 +222,7 @@ fn identify_rejects_nonsense_with_one_line() {
     assert!(!untouched.exists());
     assert!(
         error(&["identify", "--rig", &tras, "--log", &s, "--out", &out])
-            .contains("no column u_horizontal_normalised")
+            .contains("this is a log of the trms")
     );
     assert!(
         error(&[

@@ -91,21 +91,17 @@ fn record(
 
 fn fit(plant: PlantKind, log: &str, truth: &[(&str, f64)]) -> Fit {
     let log = ExperimentLog::parse(log, plant).unwrap();
-    let options = FitOptions {
-        keys: truth.iter().map(|(k, _)| k.to_string()).collect(),
-        max_iterations: 100,
-        substeps: 1,
-    };
+    let options = FitOptions::new(truth.iter().map(|(k, _)| k.to_string()).collect());
     let started = std::time::Instant::now();
     let start = PlantModel::of_rig(&shipped_rig(plant), false).unwrap();
     let fit = identify(&start, &log, &options).unwrap();
     println!(
-        "{} ({} rows): {:.1} s, {} simulations, {}; NRMSE {:.2e} / {:.2e} (start {:.3} / {:.3})",
+        "{} ({} rows): {:.1} s, {} simulations, {:?}; NRMSE {:.2e} / {:.2e} (start {:.3} / {:.3})",
         plant.name(),
         log.len(),
         started.elapsed().as_secs_f64(),
         fit.simulations,
-        fit.termination,
+        fit.verdict,
         fit.nrmse[0],
         fit.nrmse[1],
         fit.nrmse_start[0],
@@ -144,7 +140,7 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
         ),
         &TRMS_TRUTH,
     );
-    assert!(clean.converged, "{}", clean.termination);
+    assert_eq!(clean.verdict, Ok(()));
     let worst = worst_error(&clean, &TRMS_TRUTH);
     assert!(worst < 1e-4, "noise-free: worst relative error {worst:e}");
     assert!(clean.nrmse.iter().all(|&e| e < 1e-4), "{:?}", clean.nrmse);
@@ -187,7 +183,7 @@ fn tras_parameters_recovered_noise_free_and_noisy() {
         ),
         &TRAS_TRUTH,
     );
-    assert!(clean.converged, "{}", clean.termination);
+    assert_eq!(clean.verdict, Ok(()));
     let worst = worst_error(&clean, &TRAS_TRUTH);
     assert!(worst < 1e-4, "noise-free: worst relative error {worst:e}");
 

@@ -1,6 +1,6 @@
 //! `twinrotor-sim identify`: fit a rig file's `[plant]` parameters to a logged experiment and
-//! write the rig with the fitted values (method: [`crate::identify`]; workflow:
-//! `docs/identification.md`).
+//! write the rig with the fitted values, or exit non-zero naming why the fit is not an
+//! identification (method: [`crate::identify`]; workflow: `docs/identification.md`).
 
 use crate::cli::CliError;
 use std::path::{Path, PathBuf};
@@ -9,18 +9,20 @@ use std::time::Instant;
 use plotters::style::RGBColor;
 use serde_json::json;
 use twinrotor_rig::Rig;
+use twinrotor_rig::schema::DilqrModel;
 
-use crate::identify::{self, ExperimentLog, Fit, FitOptions, MAX_ITERATIONS};
+use crate::identify::{
+    self, ExperimentLog, Fit, FitOptions, MAX_ITERATIONS, Readings, Thresholds, Validation,
+};
 use crate::reproduce::figures::{Figure, Panel, Series, write_figure};
 use crate::run::PlantModel;
 use crate::scenario::PlantKind;
 
-/// Fitted by default: what the angles can tell apart with the mass, arms and rotor curves
-/// known (see the module docs of the identification).
-const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp";
-const DEFAULT_TRAS: &str = "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin";
-/// A fitted NRMSE above this (the model's error a fifth of the signal's spread) is warned about.
-const POOR_NRMSE: f64 = 0.2;
+/// Fitted by default: what the documented excitations identify with the mass known (TRMS) and
+/// the arms and rotor curves known (TRAS) (docs/identification.md §Identifiability).
+pub const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp,l_cm";
+/// The TRAS's default keys (see [`DEFAULT_TRMS`]).
+pub const DEFAULT_TRAS: &str = "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv,a1,c_g,h_h,h_v";
 
 /// Options of `identify`.
 #[derive(clap::Args, Debug)]
@@ -30,24 +32,47 @@ pub struct Args {
     #[arg(long, value_name = "START.toml")]
     pub rig: PathBuf,
     /// The experiment log: CSV with a header naming t_s (s, fixed period), the commands
-    /// u_<axis>_<V|normalised> and the measured angles meas_<axis>_rad, as `run --csv` writes.
-    /// The experiment must start at rest. At most 500000 rows.
+    /// u_<axis>_<V|normalised> and the measured angles meas_<axis>_rad (model frame: pitch 0
+    /// = beam horizontal), as `run --csv` writes. The experiment must start at rest. At most
+    /// 500000 rows.
     #[arg(long, value_name = "LOG.csv")]
     pub log: PathBuf,
     /// The [plant] keys to fit, comma-separated (default trms: j_p,j_y,b_p,b_y,k_pp,k_py,
-    /// k_yy,k_yp; tras: j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin). A rotor curve (f_h, h_h, f_v,
-    /// h_v) is fitted as one factor on the whole curve. Angles alone cannot tell apart
-    /// parameters that only enter together: on the trms keep one of m, l_cm or the inertias
-    /// known, on the tras an arm (l_t, l_m) or its thrust curve.
+    /// k_yy,k_yp; tras: j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv). A rotor curve (f_h,
+    /// h_h, f_v, h_v) is fitted as one factor on the whole curve. Angles alone cannot tell
+    /// apart parameters that only enter together: on the trms keep the mass m known, on the
+    /// tras the arms (l_t, l_m) or their thrust curves.
     #[arg(long, value_name = "KEY,KEY,...", value_delimiter = ',')]
     pub fit: Option<Vec<String>>,
-    /// Write the start rig with the fitted values here (comments and layout kept).
+    /// Write the start rig with the fitted values here (comments and layout kept); only if
+    /// the fit passes every check (see --write-anyway).
     #[arg(long, value_name = "FITTED.toml")]
     pub out: PathBuf,
-    /// Draw the log against the start and the fitted model, per axis, as SVG.
+    /// A second experiment: replay the fitted rig over it (only its initial angles fitted) and
+    /// fail if its NRMSE on an axis is above --max-nrmse.
+    #[arg(long, value_name = "LOG2.csv")]
+    pub validate: Option<PathBuf>,
+    /// What the logged angles are: auto (counter if every reading is a count of the rig's
+    /// encoder, else continuous), counter (a quadrature counter, truncating, as a real rig's
+    /// and `run --quantise`), rounded (counts rounded to the nearest, as `run --sensor
+    /// encoder` and sim-board), continuous.
+    #[arg(long, value_enum, default_value_t)]
+    pub readings: Readings,
+    /// Largest NRMSE per axis of an accepted fit and of --validate.
+    #[arg(long, default_value_t = Thresholds::default().max_nrmse)]
+    pub max_nrmse: f64,
+    /// Largest relative standard error of an accepted parameter, %.
+    #[arg(long, default_value_t = 100.0 * Thresholds::default().max_relative_std_error)]
+    pub max_std_error: f64,
+    /// Write --out even when the fit fails a check, with a comment at its top saying so (the
+    /// command still exits non-zero).
+    #[arg(long)]
+    pub write_anyway: bool,
+    /// Draw the log against the start and the fitted model, per axis, as SVG (also when the
+    /// fit fails).
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Most Levenberg–Marquardt iterations (at most 1000).
+    /// Most Levenberg–Marquardt iterations per stage (at most 1000).
     #[arg(long, default_value_t = 100)]
     pub iterations: usize,
     /// RK4 steps of the model per logged period (at most 1000).
@@ -58,8 +83,31 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Run the subcommand.
+/// What one `identify` did: the table (or JSON) it prints and, if the fit is not an
+/// identification, why (the one `error:` line; `--out` is then written only with
+/// `--write-anyway`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// The table, or the JSON object with `--json`.
+    pub report: String,
+    /// Why the fit failed, if it did.
+    pub failure: Option<String>,
+}
+
+/// Run the subcommand: print its report, and fail with the reason if the fit failed.
 pub fn execute(args: &Args) -> Result<(), CliError> {
+    let outcome = run(args)?;
+    crate::out!("{}", outcome.report);
+    match outcome.failure {
+        Some(why) => Err(CliError::from(why)),
+        None => Ok(()),
+    }
+}
+
+/// Fit, validate and write `--out` (and `--plot`) as the subcommand does, without printing.
+/// `Err` when nothing could be fitted (unreadable rig or log, bad options, a log that shows
+/// no motion); a fit that fails a check is an [`Outcome`] with its `failure`.
+pub fn run(args: &Args) -> Result<Outcome, CliError> {
     let rig_text = Rig::read_text(&args.rig)?;
     let rig = Rig::from_toml_named(&rig_text, &args.rig.display().to_string())?;
     let (plant, start) = model_of(&rig)?;
@@ -72,16 +120,9 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     let log = ExperimentLog::read(&args.log, plant)?;
     let keys = match &args.fit {
         Some(keys) => keys.iter().map(|k| k.trim().to_string()).collect(),
-        None => match plant {
-            PlantKind::Trms => DEFAULT_TRMS,
-            PlantKind::Tras => DEFAULT_TRAS,
-        }
-        .split(',')
-        .map(String::from)
-        .collect(),
+        None => default_keys(plant).split(',').map(String::from).collect(),
     };
-    // Fail on an output in a missing directory before the fit, not after it (the files are
-    // written only once the fit succeeded, so a failed fit leaves no empty rig file).
+    // Fail on an output in a missing directory before the fit, not after it.
     for path in [Some(&args.out), args.plot.as_ref()].into_iter().flatten() {
         let dir = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
@@ -95,49 +136,117 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             )));
         }
     }
+    let validation_log = args
+        .validate
+        .as_ref()
+        .map(|path| ExperimentLog::read(path, plant))
+        .transpose()?;
     let options = FitOptions {
         keys,
         max_iterations: args.iterations,
         substeps: args.substeps,
+        readings: args.readings,
+        thresholds: Thresholds {
+            max_nrmse: args.max_nrmse,
+            max_relative_std_error: args.max_std_error / 100.0,
+        },
     };
     let started = Instant::now();
     let fit = identify::identify(&start, &log, &options)?;
+    let validation = match (&validation_log, &fit.verdict) {
+        (Some(v), Ok(())) => Some(identify::validate(
+            &fit.model,
+            v,
+            args.readings,
+            args.substeps,
+        )?),
+        _ => None,
+    };
     let seconds = started.elapsed().as_secs_f64();
-    let mut fitted = rig.clone();
-    for p in &fit.parameters {
-        fitted = fitted
-            .with_plant_scaled(&p.key, p.factor)
-            .map_err(|e| format!("the fitted {} is not a valid rig value: {e}", p.key))?;
+    let failure = fit
+        .verdict
+        .as_ref()
+        .err()
+        .map(ToString::to_string)
+        .or_else(|| {
+            let v = validation.as_ref()?;
+            let axis = (0..2).find(|&a| v.nrmse[a] > args.max_nrmse || v.nrmse[a].is_nan())?;
+            Some(format!(
+                "validation on {}: NRMSE {} {:.3} is above {} (the fitted rig does not predict the \
+             second experiment)",
+                args.validate.as_ref()?.display(),
+                log.plant.axes()[axis],
+                v.nrmse[axis],
+                args.max_nrmse
+            ))
+        });
+    let notes = notes(&rig, plant, &args.out);
+    let written = failure.is_none() || args.write_anyway;
+    if written {
+        let mut fitted = rig.clone();
+        for p in &fit.parameters {
+            fitted = fitted
+                .with_plant_scaled(&p.key, p.factor)
+                .map_err(|e| format!("the fitted {} is not a valid rig value: {e}", p.key))?;
+        }
+        let mut text = fitted.update_toml(&rig_text)?;
+        if let Some(why) = &failure {
+            text = format!(
+                "# NOT AN IDENTIFICATION: written by `identify --write-anyway` although the fit \
+                 failed:\n# {why}\n{text}"
+            );
+        }
+        std::fs::write(&args.out, text)
+            .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
     }
-    let text = fitted.update_toml(&rig_text)?;
-    std::fs::write(&args.out, text)
-        .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
     if let Some(path) = &args.plot {
         plot(path, &log, &start, &fit, args.substeps)?;
     }
-    if args.json {
-        crate::outln!("{}", to_json(&rig, &log, &fit, seconds));
-    } else {
-        crate::out!("{}", table(args, &rig, &log, &fit, seconds));
+    let report = Report {
+        args,
+        rig: &rig,
+        log: &log,
+        fit: &fit,
+        validation: validation.as_ref(),
+        failure: failure.as_deref(),
+        written,
+        notes: &notes,
+        seconds,
+    };
+    Ok(Outcome {
+        report: if args.json {
+            format!("{}\n", report.json())
+        } else {
+            report.table()
+        },
+        failure,
+    })
+}
+
+/// The default `--fit` keys of a plant.
+pub fn default_keys(plant: PlantKind) -> &'static str {
+    match plant {
+        PlantKind::Trms => DEFAULT_TRMS,
+        PlantKind::Tras => DEFAULT_TRAS,
     }
-    if !fit.converged {
-        eprintln!(
-            "warning: the fit did not converge ({}); {} holds its best point",
-            fit.termination,
-            args.out.display()
-        );
+}
+
+/// What the user should know about the written rig.
+fn notes(rig: &Rig, plant: PlantKind, out: &Path) -> Vec<String> {
+    let mut notes = Vec::new();
+    if plant == PlantKind::Tras
+        && rig
+            .dilqr
+            .as_ref()
+            .is_some_and(|d| d.model == DilqrModel::Printed)
+    {
+        notes.push(format!(
+            "[dilqr] model = \"printed\" designs the DILQRC on the paper's Eq. 11/12, not on the \
+             identified [plant]: set model = \"linearised\" in {} to design on it",
+            out.display()
+        ));
     }
-    if let Some(axis) = (0..2).find(|&i| fit.nrmse[i] > POOR_NRMSE) {
-        eprintln!(
-            "warning: the fitted model does not follow the log (NRMSE {:.3} on {}): a local \
-             minimum or a model that cannot describe the rig; start from a closer rig, fit \
-             fewer parameters or keep the experiment where the model stays near the rig \
-             (docs/identification.md)",
-            fit.nrmse[axis],
-            log.plant.axes()[axis]
-        );
-    }
-    Ok(())
+    notes
 }
 
 /// The plant kind and model of a rig.
@@ -145,100 +254,186 @@ fn model_of(rig: &Rig) -> Result<(PlantKind, PlantModel), CliError> {
     Ok((rig.kind(), PlantModel::of_rig(rig, false)?))
 }
 
-/// The start value of a key as printed: the number of a scalar, `curve` for a rotor curve.
+/// The start value of a key as printed: the number of a scalar, `None` for a rotor curve.
 fn start_value(rig: &Rig, key: &str) -> Option<f64> {
     rig.plant_get(key).ok()
 }
 
-fn table(args: &Args, rig: &Rig, log: &ExperimentLog, fit: &Fit, seconds: f64) -> String {
-    let axes = log.plant.axes();
-    let mut s = format!(
-        "identify {} on {} ({} rows at {} s): {} parameters, {} model simulations, {seconds:.1} s: \
-         {}\n\n",
-        args.rig.display(),
-        args.log.display(),
-        log.len(),
-        log.dt,
-        fit.parameters.len(),
-        fit.simulations,
-        if fit.converged {
-            format!("converged ({})", fit.termination)
-        } else {
-            format!("NOT converged ({})", fit.termination)
-        }
-    );
-    s += &format!(
-        "{:<10} {:>14} {:>14} {:>12} {:>10}\n",
-        "key", "start", "fitted", "std. error", "rel. s.e."
-    );
-    for p in &fit.parameters {
-        let rel = 100.0 * p.std_error / p.factor;
-        match start_value(rig, &p.key) {
-            Some(v) => {
-                s += &format!(
-                    "{:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>9.3} %\n",
-                    p.key,
-                    v,
-                    v * p.factor,
-                    (v * p.std_error).abs(),
-                    rel
-                );
-            }
-            None => {
-                s += &format!(
-                    "{:<10} {:>14} {:>14} {:>12.3e} {:>9.3} %\n",
-                    p.key,
-                    "curve x 1",
-                    format!("curve x {:.6}", p.factor),
-                    p.std_error,
-                    rel
-                );
-            }
-        }
-    }
-    s += &format!(
-        "\ninitial angles: {} {:.6} rad, {} {:.6} rad (fitted)\n",
-        axes[0], fit.initial_angles[0], axes[1], fit.initial_angles[1]
-    );
-    s += &format!(
-        "NRMSE (RMS error / std of the measured angle), start -> fitted: {} {:.4} -> {:.3e}, {} \
-         {:.4} -> {:.3e}\n",
-        axes[0], fit.nrmse_start[0], fit.nrmse[0], axes[1], fit.nrmse_start[1], fit.nrmse[1]
-    );
-    s += &format!("wrote {}\n", args.out.display());
-    s
+/// Everything the output shows.
+struct Report<'a> {
+    args: &'a Args,
+    rig: &'a Rig,
+    log: &'a ExperimentLog,
+    fit: &'a Fit,
+    validation: Option<&'a Validation>,
+    failure: Option<&'a str>,
+    written: bool,
+    notes: &'a [String],
+    seconds: f64,
 }
 
-fn to_json(rig: &Rig, log: &ExperimentLog, fit: &Fit, seconds: f64) -> serde_json::Value {
-    let axes = log.plant.axes();
-    let parameters: Vec<_> = fit
-        .parameters
-        .iter()
-        .map(|p| {
-            let start = start_value(rig, &p.key);
-            json!({
-                "key": p.key,
-                "start": start,
-                "fitted": start.map(|v| v * p.factor),
-                "factor": p.factor,
-                "std_error": start.map_or(p.std_error, |v| (v * p.std_error).abs()),
-                "relative_std_error": p.std_error / p.factor,
+impl Report<'_> {
+    fn table(&self) -> String {
+        let (args, fit, log) = (self.args, self.fit, self.log);
+        let axes = log.plant.axes();
+        let mut s = format!(
+            "identify {} on {} ({} rows at {} s): {} parameters, {} model replays, {:.1} s: {}\n",
+            args.rig.display(),
+            args.log.display(),
+            log.len(),
+            log.dt,
+            fit.parameters.len(),
+            fit.simulations,
+            self.seconds,
+            if self.failure.is_none() {
+                "identified"
+            } else {
+                "FAILED"
+            }
+        );
+        for (a, sensor) in fit.sensors.iter().enumerate() {
+            s += &format!("readings {}: {}\n", axes[a], sensor.describe());
+        }
+        for stage in &fit.stages {
+            s += &format!(
+                "stage: {}: {} iterations, {} replays, {}, residual RMS {} {:.3e}, {} {:.3e}\n",
+                stage.name,
+                stage.iterations,
+                stage.replays,
+                if stage.converged {
+                    "converged"
+                } else {
+                    "iteration limit"
+                },
+                axes[0],
+                stage.nrmse[0],
+                axes[1],
+                stage.nrmse[1]
+            );
+        }
+        s += &format!(
+            "\n{:<10} {:>14} {:>14} {:>12} {:>10}\n",
+            "key", "start", "fitted", "std. error", "rel. s.e."
+        );
+        for p in &fit.parameters {
+            let rel = 100.0 * p.std_error / p.factor;
+            match start_value(self.rig, &p.key) {
+                Some(v) => {
+                    s += &format!(
+                        "{:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>9.3} %\n",
+                        p.key,
+                        v,
+                        v * p.factor,
+                        (v * p.std_error).abs(),
+                        rel
+                    );
+                }
+                None => {
+                    s += &format!(
+                        "{:<10} {:>14} {:>14} {:>12.3e} {:>9.3} %\n",
+                        p.key,
+                        "curve x 1",
+                        format!("curve x {:.6}", p.factor),
+                        p.std_error,
+                        rel
+                    );
+                }
+            }
+        }
+        s += &format!(
+            "\ninitial angles: {} {:.6} rad, {} {:.6} rad (fitted)\n",
+            axes[0], fit.initial_angles[0], axes[1], fit.initial_angles[1]
+        );
+        s += &format!(
+            "NRMSE (RMS error / std of the measured angle), start -> fitted: {} {:.4} -> {:.3e}, \
+             {} {:.4} -> {:.3e} (limit {})\n",
+            axes[0],
+            fit.nrmse_start[0],
+            fit.nrmse[0],
+            axes[1],
+            fit.nrmse_start[1],
+            fit.nrmse[1],
+            args.max_nrmse
+        );
+        if let (Some(v), Some(path)) = (self.validation, &args.validate) {
+            s += &format!(
+                "validation on {}: NRMSE {} {:.3e}, {} {:.3e}\n",
+                path.display(),
+                axes[0],
+                v.nrmse[0],
+                axes[1],
+                v.nrmse[1]
+            );
+        }
+        if self.written {
+            s += &format!(
+                "wrote {}{}\n",
+                args.out.display(),
+                if self.failure.is_some() {
+                    " (marked as not an identification)"
+                } else {
+                    ""
+                }
+            );
+        } else {
+            s += &format!("{} not written\n", args.out.display());
+        }
+        for note in self.notes {
+            s += &format!("note: {note}\n");
+        }
+        s
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let (fit, log) = (self.fit, self.log);
+        let axes = log.plant.axes();
+        let parameters: Vec<_> = fit
+            .parameters
+            .iter()
+            .map(|p| {
+                let start = start_value(self.rig, &p.key);
+                json!({
+                    "key": p.key,
+                    "start": start,
+                    "fitted": start.map(|v| v * p.factor),
+                    "factor": p.factor,
+                    "std_error": start.map_or(p.std_error, |v| (v * p.std_error).abs()),
+                    "relative_std_error": p.std_error / p.factor,
+                })
             })
+            .collect();
+        let pair = |v: [f64; 2]| json!({ axes[0]: finite(v[0]), axes[1]: finite(v[1]) });
+        json!({
+            "plant": log.plant.name(),
+            "rows": log.len(),
+            "dt": log.dt,
+            "identified": self.failure.is_none(),
+            "failure": self.failure,
+            "written": self.written,
+            "parameters": parameters,
+            "initial_angles": pair(fit.initial_angles),
+            "nrmse_start": pair(fit.nrmse_start),
+            "nrmse": pair(fit.nrmse),
+            "max_nrmse": self.args.max_nrmse,
+            "validation": self.validation.map(|v| json!({ "nrmse": pair(v.nrmse) })),
+            "readings": { axes[0]: fit.sensors[0].describe(), axes[1]: fit.sensors[1].describe() },
+            "stages": fit.stages.iter().map(|s| json!({
+                "name": s.name,
+                "iterations": s.iterations,
+                "replays": s.replays,
+                "converged": s.converged,
+                "nrmse": pair(s.nrmse),
+            })).collect::<Vec<_>>(),
+            "simulations": fit.simulations,
+            "notes": self.notes,
+            "seconds": self.seconds,
         })
-        .collect();
-    json!({
-        "plant": log.plant.name(),
-        "rows": log.len(),
-        "dt": log.dt,
-        "parameters": parameters,
-        "initial_angles": { axes[0]: fit.initial_angles[0], axes[1]: fit.initial_angles[1] },
-        "nrmse_start": { axes[0]: fit.nrmse_start[0], axes[1]: fit.nrmse_start[1] },
-        "nrmse": { axes[0]: fit.nrmse[0], axes[1]: fit.nrmse[1] },
-        "simulations": fit.simulations,
-        "converged": fit.converged,
-        "termination": fit.termination,
-        "seconds": seconds,
-    })
+    }
+}
+
+/// JSON has no infinity: a non-finite number is `null`.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 /// Per axis: the measured angle, the start model and the fitted model over the log.
@@ -309,9 +504,10 @@ fn plot(
     let figure = Figure {
         file: String::new(),
         title: format!(
-            "Identification ({}): log vs model, {} parameters fitted",
+            "Identification ({}): log vs model, {} parameters fitted{}",
             log.plant.name(),
-            fit.parameters.len()
+            fit.parameters.len(),
+            if fit.succeeded() { "" } else { " (FAILED)" }
         ),
         panels,
     };

@@ -40,6 +40,19 @@ pub const MIN_ROWS: usize = 20;
 /// reading stops at the first bound reached).
 pub const MAX_BYTES: u64 = 256 << 20;
 
+/// The five columns a log of `plant` needs: time, the two commands, the two angles.
+fn columns_of(plant: PlantKind) -> [String; 5] {
+    let [a, b] = plant.axes();
+    let unit = plant.input_unit();
+    [
+        "t_s".to_string(),
+        format!("u_{a}_{unit}"),
+        format!("u_{b}_{unit}"),
+        format!("meas_{a}_rad"),
+        format!("meas_{b}_rad"),
+    ]
+}
+
 /// A recorded experiment, sampled at a fixed period.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExperimentLog {
@@ -99,23 +112,29 @@ impl ExperimentLog {
         };
         let (_, header) = next(lines)?.ok_or_else(|| at("empty log".into()))?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let [a, b] = plant.axes();
-        let unit = plant.input_unit();
-        let wanted = [
-            "t_s".to_string(),
-            format!("u_{a}_{unit}"),
-            format!("u_{b}_{unit}"),
-            format!("meas_{a}_rad"),
-            format!("meas_{b}_rad"),
-        ];
+        let wanted = columns_of(plant);
         let mut columns = [0usize; 5];
         for (slot, name) in columns.iter_mut().zip(&wanted) {
             *slot = names.iter().position(|n| n == name).ok_or_else(|| {
-                at(format!(
-                    "no column {name} (a {} log needs {})",
-                    plant.name(),
-                    wanted.join(", ")
-                ))
+                // A log of the other plant says so rather than listing what is missing.
+                let other = PlantKind::ALL.into_iter().find(|&p| {
+                    p != plant && columns_of(p).iter().all(|c| names.contains(&c.as_str()))
+                });
+                match other {
+                    Some(other) => at(format!(
+                        "this is a log of the {} (it has {}), the rig is a {}: identify it with \
+                         a {} rig file",
+                        other.name(),
+                        columns_of(other)[1..].join(", "),
+                        plant.name(),
+                        other.name()
+                    )),
+                    None => at(format!(
+                        "no column {name} (a {} log needs {})",
+                        plant.name(),
+                        wanted.join(", ")
+                    )),
+                }
             })?;
         }
         let mut t = Vec::new();
@@ -227,7 +246,15 @@ mod tests {
     #[test]
     fn rejects_nonsense_with_one_line() {
         let bad = |text: &str, plant| ExperimentLog::parse(text, plant).unwrap_err().to_string();
-        assert!(bad(&log(30), PlantKind::Tras).contains("no column u_horizontal_normalised"));
+        // A log of the other plant is named as such.
+        assert!(
+            bad(&log(30), PlantKind::Tras)
+                .contains("this is a log of the trms (it has u_pitch_V, u_yaw_V"),
+            "{}",
+            bad(&log(30), PlantKind::Tras)
+        );
+        let partial = log(30).replace("u_yaw_V", "u_other");
+        assert!(bad(&partial, PlantKind::Trms).contains("no column u_yaw_V"));
         assert!(bad(&log(5), PlantKind::Trms).contains("at least 20"));
         let nan = log(30).replace("0.7,0", "NaN,0");
         assert!(bad(&nan, PlantKind::Trms).contains("meas_pitch_rad = 'NaN'"));

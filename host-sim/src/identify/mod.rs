@@ -1,60 +1,86 @@
-//! Identification: fit chosen physical parameters of a plant model to a logged experiment.
+//! Identification: fit chosen physical parameters of a plant model to a logged experiment, or
+//! say why not (docs/identification.md).
 //!
-//! The method is output error: the logged commands are played through the nonlinear plant
-//! model (held over each period, RK4, as the simulator does) from rest at the logged initial
-//! angles, and Levenberg–Marquardt (the `levenberg-marquardt` crate) minimises the squared
-//! difference between the model's and the measured angles. Each axis' residuals are divided by
-//! the standard deviation of its measured angle, so both axes count alike whatever their range.
+//! The method, in two stages, both Levenberg–Marquardt ([`lm`]) over the log factors of the
+//! fitted parameters, `p = p_start · e^z` (every unknown on the same scale whatever its
+//! magnitude, and of fixed sign; a rotor curve is one factor on the whole curve):
 //!
-//! Parameters are fitted as log factors of their start values, `p = p_start · exp(z)`: every
-//! unknown then has the same scale whatever its magnitude (the TRAS's `a1` is 3·10⁻⁶, its `l_t`
-//! 0.2), and a parameter keeps its sign. A rotor curve (`f_h`, …) is fitted as one factor on the
-//! whole curve, as `robust` perturbs it. The two initial angles are fitted too (a noisy first
-//! sample would otherwise bias the yaw, which integrates). Standard errors come from the
-//! Jacobian at the optimum: `cov(z) = σ² (JᵀJ)⁻¹` with `σ² = |r|² / (m − n)`; a factor's standard
-//! error is that of `z` times the factor (first order), which is also the relative standard error
-//! of the parameter. The fit quality per axis is the normalised RMS error
-//! `NRMSE = RMS(model − measured) / std(measured)` (0 = perfect, 1 = no better than the mean).
+//! 1. **Multiple shooting** (prediction error on short segments): the log is cut into
+//!    [`SEGMENT_S`]-long segments; each is replayed through the model from its own initial
+//!    angles and rates, which are unknowns of the fit too (started from a local quadratic fit
+//!    of the readings). A model far from the rig cannot drift away from the data over a
+//!    segment, so this stage converges from far off (the whole-log replay of a model 8 % off
+//!    may fly over the top of the TRMS and never recover).
+//! 2. **Output error** (simulation error) over the whole log from rest, the initial angles
+//!    fitted, started from stage 1's result: the unbiased, efficient fit whose standard errors
+//!    are reported.
 //!
-//! Not every set of parameters is identifiable from angles alone: the TRMS pitch equation is
-//! unchanged when `J_p`, every `K`, `B_p` and `m g l` scale together, so at least one of the
-//! mass, the arm or an inertia must be known (weighed, measured); likewise the TRAS thrust arm
-//! and thrust curve enter only as their product. A fit of such a set stops with the singular
-//! `JᵀJ` named.
+//! Each axis' residuals are divided by the standard deviation of its readings (the residual
+//! RMS per axis is then the NRMSE). The readings are compared through the sensor model
+//! ([`sensor`]: a truncating counter's readings are half a count low on average). Standard
+//! errors: [`uncertainty`]. The result is accepted only if it passes the checks of
+//! [`checks`]: converged, no factor at its bound, every parameter told apart and determined,
+//! the NRMSE of each axis below its limit. Otherwise [`Fit::verdict`] names the cause.
 
+mod checks;
+mod lm;
 mod log;
+mod replay;
+pub mod sensor;
+mod uncertainty;
 
+pub use checks::{Failure, Thresholds};
 pub use log::{ExperimentLog, LogError, MAX_ROWS, MIN_ROWS};
+pub use sensor::{AxisSensor, Readings};
 
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
-use nalgebra::{DMatrix, DVector, Dyn, Owned};
-use rayon::prelude::*;
-use twinrotor_plant::{Plant, step_zoh};
+use nalgebra::DVector;
 
 use crate::run::PlantModel;
+use replay::{SegmentStart, Start, local_state, replay};
 
-/// Most Levenberg–Marquardt iterations (each is one Jacobian: parameters + 2 simulations).
-/// The work of a fit is also bounded by [`crate::sim::MAX_RK4_STEPS`] RK4 steps in all.
+/// Most Levenberg–Marquardt iterations per stage (each is one Jacobian: one model replay per
+/// unknown). The work of a fit is also bounded by [`crate::sim::MAX_RK4_STEPS`] RK4 steps.
 pub const MAX_ITERATIONS: usize = 1000;
-/// A factor may move at most this far from its start (×/÷ 20): a fit that wants more is not
-/// a refinement of the start rig and stops there, as does a model that diverges.
-const MAX_LOG_FACTOR: f64 = 3.0;
-/// Weighted residual that stands for a diverged model or an out-of-range factor.
-const PENALTY: f64 = 1e3;
-/// Finite-difference step of the Jacobian: log factor, and rad for the initial angles.
-const STEP: f64 = 1e-7;
+/// A factor may move at most this far from its start, ×/÷ 20 (`ln 20`): a fit that wants more
+/// is not a refinement of the start rig; one that ends there fails ([`Failure::AtBound`]).
+pub const MAX_LOG_FACTOR: f64 = 2.995_732_273_553_991;
+/// Length of a multiple-shooting segment, s: several of the TRMS's time constants (≈ 0.1 s
+/// pitch, 0.25 s yaw), short enough that a model 25 % off stays near the data over it.
+pub const SEGMENT_S: f64 = 1.0;
+/// Half-width of the local fit that starts a segment's angles and rates, s.
+const LOCAL_FIT_S: f64 = 0.05;
+/// Finite-difference steps: log factor; rad; rad/s.
+const STEP_FACTOR: f64 = 1e-7;
+const STEP_ANGLE: f64 = 1e-7;
+const STEP_RATE: f64 = 1e-6;
 
-/// What to fit and how long to try.
+/// What to fit and how.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FitOptions {
     /// Keys of the fitted parameters (the plant's physical parameter names).
     pub keys: Vec<String>,
-    /// Most Levenberg–Marquardt iterations.
+    /// Most Levenberg–Marquardt iterations per stage.
     pub max_iterations: usize,
     /// RK4 steps per logged period.
     pub substeps: u32,
+    /// What the logged angles are.
+    pub readings: Readings,
+    /// When a fit counts as failed.
+    pub thresholds: Thresholds,
+}
+
+impl FitOptions {
+    /// `keys` with the defaults: 100 iterations per stage, one RK4 step per period, the sensor
+    /// model found from the log, the documented thresholds.
+    pub fn new(keys: Vec<String>) -> Self {
+        Self {
+            keys,
+            max_iterations: 100,
+            substeps: 1,
+            readings: Readings::Auto,
+            thresholds: Thresholds::default(),
+        }
+    }
 }
 
 /// One fitted parameter.
@@ -68,176 +94,476 @@ pub struct FittedParameter {
     pub std_error: f64,
 }
 
-/// The result of a fit.
+/// One stage of a fit, as it ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageReport {
+    /// What it was.
+    pub name: String,
+    /// Levenberg–Marquardt iterations (Jacobians).
+    pub iterations: usize,
+    /// Model replays of the log.
+    pub replays: usize,
+    /// Whether it stopped on its convergence criterion (else at the iteration limit).
+    pub converged: bool,
+    /// The residual RMS per axis at its end (the NRMSE of its residuals).
+    pub nrmse: [f64; 2],
+    /// The fitted factors at its end, in the order of the keys.
+    pub factors: Vec<f64>,
+    /// Their standard errors (infinite where the Jacobian is singular).
+    pub std_errors: Vec<f64>,
+}
+
+/// The result of a fit: the values, and whether they pass ([`Fit::verdict`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fit {
     /// The fitted parameters, in the order asked for.
     pub parameters: Vec<FittedParameter>,
     /// The fitted initial angles, rad.
     pub initial_angles: [f64; 2],
-    /// Normalised RMS error per axis with the start model.
+    /// Normalised RMS error per axis of the start model replayed over the whole log (infinite
+    /// if it diverges).
     pub nrmse_start: [f64; 2],
-    /// Normalised RMS error per axis with the fitted model.
+    /// Normalised RMS error per axis of the fitted model over the whole log.
     pub nrmse: [f64; 2],
-    /// Model simulations run.
+    /// The stages, in order.
+    pub stages: Vec<StageReport>,
+    /// Model replays of the log in all.
     pub simulations: usize,
-    /// Why Levenberg–Marquardt stopped.
-    pub termination: String,
-    /// Whether it stopped on a convergence criterion.
-    pub converged: bool,
+    /// The sensor model of each axis.
+    pub sensors: [AxisSensor; 2],
     /// The start model with the fitted factors applied.
     pub model: PlantModel,
+    /// `Ok` if the fit passes every check, else the first that fails.
+    pub verdict: Result<(), Failure>,
 }
 
-/// Why a fit could not start or gave no answer: the one-line reason, naming the parameters.
+impl Fit {
+    /// Whether the fit passes every check.
+    pub fn succeeded(&self) -> bool {
+        self.verdict.is_ok()
+    }
+}
+
+/// Why a fit could not start: the one-line reason, naming the parameter or the log's fault.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IdentifyError {
-    /// The options, the log or the fit's outcome was rejected.
+    /// The options, the rig or the log was rejected before fitting.
     #[error("{0}")]
     Invalid(String),
 }
 
-/// Fit `options.keys` of `start` to `log`.
+/// The log as the fit sees it: readings moved by the sensor's mean offset, axis weights.
+struct Prepared<'a> {
+    log: &'a ExperimentLog,
+    /// Per axis: readings − the sensor's mean offset.
+    measured: [Vec<f64>; 2],
+    /// Per axis: 1 / std of the readings.
+    weights: [f64; 2],
+}
+
+impl<'a> Prepared<'a> {
+    fn new(log: &'a ExperimentLog, sensors: &[AxisSensor; 2]) -> Self {
+        let measured = [0, 1].map(|a| {
+            log.measured[a]
+                .iter()
+                .map(|y| y - sensors[a].offset)
+                .collect::<Vec<_>>()
+        });
+        let weights = [0, 1].map(|a| 1.0 / checks::std_dev(&measured[a]).max(1e-3));
+        Self {
+            log,
+            measured,
+            weights,
+        }
+    }
+
+    /// Weighted residuals of model angles `y`, interleaved: `[row 0 axis 0, row 0 axis 1, …]`.
+    fn residuals(&self, y: &[Vec<f64>; 2]) -> DVector<f64> {
+        let rows = self.log.len();
+        DVector::from_fn(2 * rows, |i, _| {
+            let (k, a) = (i / 2, i % 2);
+            (y[a][k] - self.measured[a][k]) * self.weights[a]
+        })
+    }
+}
+
+/// The residual RMS per axis of interleaved residuals.
+fn rms(r: &DVector<f64>) -> [f64; 2] {
+    let rows = (r.len() / 2).max(1) as f64;
+    [0, 1].map(|a| (r.iter().skip(a).step_by(2).map(|v| v * v).sum::<f64>() / rows).sqrt())
+}
+
+/// The model for log factors `z` of `keys`.
+fn model_at(start: &PlantModel, keys: &[String], z: &[f64]) -> PlantModel {
+    let mut model = *start;
+    model.scale_physical(|name| {
+        keys.iter()
+            .position(|k| k == name)
+            .and_then(|j| z.get(j))
+            .map_or(1.0, |z| z.exp())
+    });
+    model
+}
+
+/// Stage 1: `x = [z…, then per segment: angle 0, angle 1, rate 0, rate 1]`.
+struct Shooting<'a> {
+    start: PlantModel,
+    keys: &'a [String],
+    data: &'a Prepared<'a>,
+    rows: Vec<usize>,
+    substeps: u32,
+}
+
+impl lm::Residuals for Shooting<'_> {
+    fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
+        let n = self.keys.len();
+        let segments: Vec<SegmentStart> = self
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(s, &row)| {
+                let l = &x[n + 4 * s..n + 4 * s + 4];
+                SegmentStart {
+                    row,
+                    angles: [l[0], l[1]],
+                    rates: [l[2], l[3]],
+                }
+            })
+            .collect();
+        let model = model_at(&self.start, self.keys, &x[..n]);
+        let y = replay(
+            &model,
+            self.data.log,
+            &Start::Segments(&segments),
+            self.substeps,
+        )?;
+        Some(self.data.residuals(&y))
+    }
+}
+
+/// Stage 2: `x = [z…, initial angle 0, initial angle 1]`, the whole log from rest.
+struct OutputError<'a> {
+    start: PlantModel,
+    keys: &'a [String],
+    data: &'a Prepared<'a>,
+    substeps: u32,
+}
+
+impl lm::Residuals for OutputError<'_> {
+    fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
+        let n = self.keys.len();
+        let model = model_at(&self.start, self.keys, &x[..n]);
+        let y = replay(
+            &model,
+            self.data.log,
+            &Start::Rest([x[n], x[n + 1]]),
+            self.substeps,
+        )?;
+        Some(self.data.residuals(&y))
+    }
+}
+
+/// Fit `options.keys` of `start` to `log`. `Err` when the fit cannot start (the options, the
+/// rig or the log are unusable); otherwise the fit, whose [`Fit::verdict`] says whether it
+/// passed.
 pub fn identify(
     start: &PlantModel,
     log: &ExperimentLog,
     options: &FitOptions,
 ) -> Result<Fit, IdentifyError> {
-    if start.kind() != log.plant {
-        return Err(IdentifyError::Invalid(format!(
-            "the log is of the {}, the rig of the {}",
-            log.plant.name(),
-            start.kind().name()
-        )));
-    }
-    check_keys(start, &options.keys)?;
+    checks::options(start, log, options)?;
+    let sensors = sensor::resolve(options.readings, start, log)?;
+    checks::excitation(start, log)?;
+    let data = Prepared::new(log, &sensors);
+    let keys = &options.keys;
+    let n = keys.len();
     let rows = log.len();
-    if rows < MIN_ROWS
-        || log
-            .command
-            .iter()
-            .chain(&log.measured[1..])
-            .any(|v| v.len() != rows)
-        || !(log.dt.is_finite() && log.dt > 0.0)
-    {
-        return Err(IdentifyError::Invalid(format!(
-            "the log needs at least {MIN_ROWS} rows, as many commands as angles and a positive \
-             period"
-        )));
+    let first = [data.measured[0][0], data.measured[1][0]];
+    let nrmse_start = replay(start, log, &Start::Rest(first), options.substeps)
+        .map_or([f64::INFINITY; 2], |y| rms(&data.residuals(&y)));
+
+    // Stage 1: multiple shooting.
+    let length = ((SEGMENT_S / log.dt).round() as usize).clamp(MIN_ROWS, rows);
+    let seg_rows: Vec<usize> = (0..rows)
+        .step_by(length)
+        .filter(|&r| r == 0 || rows - r >= MIN_ROWS)
+        .collect();
+    let half = ((LOCAL_FIT_S / log.dt).round() as usize).max(2);
+    let mut x0 = vec![0.0; n];
+    for &row in &seg_rows {
+        let [(a0, r0), (a1, r1)] =
+            [0, 1].map(|a| local_state(&data.measured[a], log.dt, row, half));
+        x0.extend([a0, a1, r0, r1]);
     }
-    if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
-        return Err(IdentifyError::Invalid(format!(
-            "iterations must be between 1 and {MAX_ITERATIONS}, got {}",
-            options.max_iterations
-        )));
-    }
-    if !(1..=crate::sim::MAX_SUBSTEPS).contains(&options.substeps) {
-        return Err(IdentifyError::Invalid(format!(
-            "substeps must be between 1 and {}, got {}",
-            crate::sim::MAX_SUBSTEPS,
-            options.substeps
-        )));
-    }
-    let n = options.keys.len();
-    // Each iteration simulates the log once per unknown (the Jacobian) and about once more.
-    let steps = log.len() as f64
-        * f64::from(options.substeps)
-        * options.max_iterations as f64
-        * (n + 3) as f64;
-    if steps > crate::sim::MAX_RK4_STEPS {
-        return Err(IdentifyError::Invalid(format!(
-            "{steps:.3e} RK4 steps (rows x substeps x iterations x (parameters + 3)) exceed the \
-             maximum {:e}: use fewer iterations, substeps or parameters, or a shorter log",
-            crate::sim::MAX_RK4_STEPS
-        )));
-    }
-    let weights = log.measured.each_ref().map(|m| 1.0 / std_dev(m).max(1e-3));
-    let mut x0 = vec![0.0; n + 2];
-    x0[n] = log.measured[0][0];
-    x0[n + 1] = log.measured[1][0];
-    let x_start = DVector::from_vec(x0);
-    let mut problem = Problem {
-        start: *start,
-        keys: options.keys.clone(),
-        log,
-        weights,
-        substeps: options.substeps,
-        x: x_start.clone(),
-        residuals: DVector::zeros(0),
-        best: (f64::INFINITY, x_start.clone()),
-        simulations: AtomicUsize::new(0),
-        jacobians: AtomicUsize::new(0),
-        max_jacobians: options.max_iterations,
+    let blocks = seg_rows
+        .iter()
+        .enumerate()
+        .map(|(s, &row)| {
+            let end = seg_rows.get(s + 1).copied().unwrap_or(rows);
+            2 * row..2 * end
+        })
+        .collect();
+    let layout = lm::Layout {
+        global: n,
+        local: 4,
+        blocks,
     };
-    problem.set_params(&x_start);
-    let nrmse_start = problem.nrmse();
-    // Stop when the cost or the step changes by less than 1e-12 relative (noise-free logs fit
-    // to rounding), or at the iteration limit (the Jacobian then answers None).
-    let (mut problem, report) = LevenbergMarquardt::new()
-        .with_ftol(1e-12)
-        .with_xtol(1e-12)
-        .with_gtol(1e-12)
-        // Rejected steps cost a simulation each: at most 10 per iteration on average.
-        .with_patience(10 * options.max_iterations)
-        .minimize(problem);
-    // The problem holds the last evaluated point, which may be a rejected step.
-    let best = problem.best.1.clone();
-    problem.set_params(&best);
-    if problem.residuals.iter().any(|&r| r.abs() >= PENALTY) {
-        return Err(IdentifyError::Invalid(
-            "the fit left the range of a sensible model (a factor beyond x/÷ 20 of its start or \
-             a diverging simulation): start from a closer rig or fit fewer parameters"
-                .into(),
-        ));
-    }
-    let jacobian = problem.jacobian_here().ok_or_else(|| {
-        IdentifyError::Invalid("the Jacobian at the optimum is not finite".into())
-    })?;
-    let m = problem.residuals.len();
-    let dof = m.saturating_sub(n + 2).max(1) as f64;
-    let sigma2 = problem.residuals.norm_squared() / dof;
-    check_identifiable(&jacobian, &options.keys)?;
-    let jtj = jacobian.transpose() * &jacobian;
-    let inverse = jtj.cholesky().map(|c| c.inverse()).ok_or_else(|| {
-        IdentifyError::Invalid(format!(
-            "JᵀJ is singular: {} cannot all be told apart from this log (see `identify --help`)",
-            options.keys.join(", ")
-        ))
-    })?;
-    let parameters = options
-        .keys
+    let bounds = |extra: usize| {
+        let mut lower = vec![-MAX_LOG_FACTOR; n];
+        let mut upper = vec![MAX_LOG_FACTOR; n];
+        lower.extend(vec![f64::NEG_INFINITY; extra]);
+        upper.extend(vec![f64::INFINITY; extra]);
+        (lower, upper)
+    };
+    let (lower, upper) = bounds(0);
+    let mut steps = vec![STEP_FACTOR; n];
+    steps.extend([STEP_ANGLE, STEP_ANGLE, STEP_RATE, STEP_RATE]);
+    let shooting = Shooting {
+        start: *start,
+        keys,
+        data: &data,
+        rows: seg_rows.clone(),
+        substeps: options.substeps,
+    };
+    let settings = lm::Settings {
+        max_iterations: options.max_iterations,
+        ftol: 1e-8,
+        steps,
+        lower,
+        upper,
+    };
+    let mut stages = Vec::new();
+    let mut simulations = 0;
+    let (z1, angles1) = match lm::minimise(&shooting, &layout, &x0, &settings) {
+        Ok(out) => {
+            simulations += out.evaluations;
+            let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
+            stages.push(StageReport {
+                factors,
+                std_errors,
+                name: format!(
+                    "multiple shooting, {} segments of {} s",
+                    seg_rows.len(),
+                    length as f64 * log.dt
+                ),
+                iterations: out.iterations,
+                replays: out.evaluations,
+                converged: out.stop == lm::Stop::Converged,
+                nrmse: rms(&out.residuals),
+            });
+            (out.x[..n].to_vec(), [out.x[n], out.x[n + 1]])
+        }
+        Err(_) => {
+            return Ok(failed(
+                start,
+                keys,
+                sensors,
+                nrmse_start,
+                stages,
+                simulations,
+                Failure::Diverged {
+                    stage: "multiple shooting".into(),
+                },
+            ));
+        }
+    };
+
+    // Stage 2: output error over the whole log.
+    let whole = OutputError {
+        start: *start,
+        keys,
+        data: &data,
+        substeps: options.substeps,
+    };
+    let (lower, upper) = bounds(2);
+    let mut steps = vec![STEP_FACTOR; n];
+    steps.extend([STEP_ANGLE, STEP_ANGLE]);
+    let settings = lm::Settings {
+        max_iterations: options.max_iterations,
+        ftol: 1e-10,
+        steps,
+        lower,
+        upper,
+    };
+    let mut x0 = z1.clone();
+    x0.extend(angles1);
+    let out = match lm::minimise(&whole, &lm::Layout::global(n + 2), &x0, &settings) {
+        Ok(out) => out,
+        Err(_) => {
+            return Ok(failed(
+                start,
+                keys,
+                sensors,
+                nrmse_start,
+                stages,
+                simulations,
+                Failure::Diverged {
+                    stage: "output error from the multiple-shooting result".into(),
+                },
+            ));
+        }
+    };
+    simulations += out.evaluations;
+    let nrmse = rms(&out.residuals);
+    let converged = out.stop == lm::Stop::Converged;
+    let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
+    stages.push(StageReport {
+        factors,
+        std_errors,
+        name: "output error, whole log from rest".into(),
+        iterations: out.iterations,
+        replays: out.evaluations,
+        converged,
+        nrmse,
+    });
+    let covariance = uncertainty::covariance(&out.jacobian, &out.residuals);
+    let parameters: Vec<FittedParameter> = keys
         .iter()
         .enumerate()
         .map(|(j, key)| {
-            let factor = problem.x[j].exp();
+            let factor = out.x[j].exp();
             FittedParameter {
                 key: key.clone(),
                 factor,
-                std_error: factor * (sigma2 * inverse[(j, j)]).max(0.0).sqrt(),
+                std_error: covariance
+                    .as_ref()
+                    .map_or(f64::INFINITY, |c| factor * c[(j, j)].max(0.0).sqrt()),
             }
         })
         .collect();
-    let termination = match &report.termination {
-        TerminationReason::User("jacobian") => {
-            format!("iteration limit ({}) reached", options.max_iterations)
-        }
-        TerminationReason::Converged { ftol: true, .. } => {
-            "the cost changed by less than 1e-12 relative".into()
-        }
-        TerminationReason::Converged { .. } => "the step was below 1e-12 relative".into(),
-        TerminationReason::ResidualsZero => "the residuals are zero".into(),
-        TerminationReason::Orthogonal => "the gradient vanished".into(),
-        other => format!("{other:?}"),
-    };
+    let verdict = checks::verdict(&checks::Outcome {
+        keys,
+        z: &out.x[..n],
+        jacobian: &out.jacobian,
+        covariance: covariance.as_ref(),
+        nrmse,
+        converged,
+        iterations: out.iterations,
+        axes: log.plant.axes(),
+        thresholds: &options.thresholds,
+    });
     Ok(Fit {
         parameters,
-        initial_angles: [problem.x[n], problem.x[n + 1]],
+        initial_angles: [out.x[n], out.x[n + 1]],
         nrmse_start,
-        nrmse: problem.nrmse(),
-        simulations: problem.simulations.load(Ordering::Relaxed),
-        converged: report.termination.was_successful(),
-        termination,
-        model: problem.model_at(problem.x.as_slice()),
+        nrmse,
+        stages,
+        simulations,
+        sensors,
+        model: model_at(start, keys, &out.x[..n]),
+        verdict,
+    })
+}
+
+/// The factors `e^z` and their standard errors from a stage's Jacobian and residuals.
+fn factors_of(
+    z: &[f64],
+    jacobian: &nalgebra::DMatrix<f64>,
+    residuals: &DVector<f64>,
+) -> (Vec<f64>, Vec<f64>) {
+    let covariance = uncertainty::covariance(jacobian, residuals);
+    z.iter()
+        .enumerate()
+        .map(|(j, z)| {
+            let factor = z.exp();
+            let se = covariance
+                .as_ref()
+                .map_or(f64::INFINITY, |c| factor * c[(j, j)].max(0.0).sqrt());
+            (factor, se)
+        })
+        .unzip()
+}
+
+/// A fit that gave no answer: the start values, infinite errors, the failure.
+fn failed(
+    start: &PlantModel,
+    keys: &[String],
+    sensors: [AxisSensor; 2],
+    nrmse_start: [f64; 2],
+    stages: Vec<StageReport>,
+    simulations: usize,
+    failure: Failure,
+) -> Fit {
+    Fit {
+        parameters: keys
+            .iter()
+            .map(|k| FittedParameter {
+                key: k.clone(),
+                factor: 1.0,
+                std_error: f64::INFINITY,
+            })
+            .collect(),
+        initial_angles: [0.0; 2],
+        nrmse_start,
+        nrmse: [f64::INFINITY; 2],
+        stages,
+        simulations,
+        sensors,
+        model: *start,
+        verdict: Err(failure),
+    }
+}
+
+/// How a fitted model does on another experiment (`identify --validate`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Validation {
+    /// Normalised RMS error per axis over the whole log from rest.
+    pub nrmse: [f64; 2],
+    /// The initial angles fitted to it (the only unknowns), rad.
+    pub initial_angles: [f64; 2],
+    /// The sensor model of each axis.
+    pub sensors: [AxisSensor; 2],
+}
+
+/// Replay `model` over `log` from rest, only the initial angles fitted: its NRMSE per axis.
+pub fn validate(
+    model: &PlantModel,
+    log: &ExperimentLog,
+    readings: Readings,
+    substeps: u32,
+) -> Result<Validation, IdentifyError> {
+    checks::plant_and_size(model, log)?;
+    let sensors = sensor::resolve(readings, model, log)?;
+    checks::excitation(model, log)?;
+    let data = Prepared::new(log, &sensors);
+    struct Angles<'a> {
+        model: PlantModel,
+        data: &'a Prepared<'a>,
+        substeps: u32,
+    }
+    impl lm::Residuals for Angles<'_> {
+        fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
+            let y = replay(
+                &self.model,
+                self.data.log,
+                &Start::Rest([x[0], x[1]]),
+                self.substeps,
+            )?;
+            Some(self.data.residuals(&y))
+        }
+    }
+    let problem = Angles {
+        model: *model,
+        data: &data,
+        substeps,
+    };
+    let settings = lm::Settings {
+        max_iterations: 50,
+        ftol: 1e-10,
+        steps: vec![STEP_ANGLE; 2],
+        lower: vec![f64::NEG_INFINITY; 2],
+        upper: vec![f64::INFINITY; 2],
+    };
+    let first = [data.measured[0][0], data.measured[1][0]];
+    let (nrmse, initial_angles) =
+        match lm::minimise(&problem, &lm::Layout::global(2), &first, &settings) {
+            Ok(out) => (rms(&out.residuals), [out.x[0], out.x[1]]),
+            Err(_) => ([f64::INFINITY; 2], first),
+        };
+    Ok(Validation {
+        nrmse,
+        initial_angles,
+        sensors,
     })
 }
 
@@ -249,249 +575,5 @@ pub fn simulate(
     initial_angles: [f64; 2],
     substeps: u32,
 ) -> [Vec<f64>; 2] {
-    match model {
-        PlantModel::Trms(p) => {
-            let [a, b] = initial_angles;
-            run_log(p, [a, b, 0.0, 0.0], log, substeps)
-        }
-        PlantModel::Tras(p) => {
-            let [a, b] = initial_angles;
-            run_log(p, [a, 0.0, 0.0, b, 0.0, 0.0], log, substeps)
-        }
-    }
-}
-
-fn run_log<const N: usize, P: Plant<N>>(
-    plant: &P,
-    x0: [f64; N],
-    log: &ExperimentLog,
-    substeps: u32,
-) -> [Vec<f64>; 2] {
-    let rows = log.len();
-    let mut out = [Vec::with_capacity(rows), Vec::with_capacity(rows)];
-    let mut x = x0;
-    for k in 0..rows {
-        let angles = plant.angles(&x);
-        out[0].push(angles[0]);
-        out[1].push(angles[1]);
-        let u = [log.command[0][k], log.command[1][k]];
-        x = step_zoh(plant, &x, &u, &[0.0; 2], log.dt, substeps);
-        if !x.iter().all(|v| v.is_finite()) {
-            // Diverged: the rest of the run is undefined.
-            for axis in &mut out {
-                axis.resize(rows, f64::NAN);
-            }
-            break;
-        }
-    }
-    out
-}
-
-/// The keys must be physical parameters of the plant, each once.
-fn check_keys(start: &PlantModel, keys: &[String]) -> Result<(), IdentifyError> {
-    let names = start.physical_names();
-    if keys.is_empty() {
-        return Err(IdentifyError::Invalid("no parameter to fit".into()));
-    }
-    for (i, key) in keys.iter().enumerate() {
-        if !names.contains(&key.as_str()) {
-            return Err(IdentifyError::Invalid(format!(
-                "cannot fit '{key}': the {}'s [plant] parameters are {}",
-                start.kind().name(),
-                names.join(", ")
-            )));
-        }
-        if keys[..i].contains(key) {
-            return Err(IdentifyError::Invalid(format!("'{key}' is listed twice")));
-        }
-    }
-    // A log factor cannot move a parameter whose start value is 0.
-    for key in keys {
-        let mut doubled = *start;
-        doubled.scale_physical(|name| if name == key { 2.0 } else { 1.0 });
-        if doubled == *start {
-            return Err(IdentifyError::Invalid(format!(
-                "cannot fit '{key}': its start value is 0 (the fit scales the start value)"
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Smallest ratio of the least to the largest singular value of the column-normalised
-/// Jacobian for which the parameters count as told apart: below it, one combination of them
-/// moves the angles a million times less than another, and noise decides its value.
-const MIN_SINGULAR_RATIO: f64 = 1e-6;
-
-/// One line naming the parameters that only a combination of is seen, if there are such.
-fn check_identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), IdentifyError> {
-    let mut normalised = jacobian.clone();
-    let mut norms = Vec::with_capacity(jacobian.ncols());
-    for mut column in normalised.column_iter_mut() {
-        let norm = column.norm();
-        if norm > 0.0 {
-            column /= norm;
-        }
-        norms.push(if norm > 0.0 { norm } else { 1.0 });
-    }
-    let svd = normalised.svd(false, true);
-    let (Some(v_t), Some(max)) = (
-        svd.v_t,
-        svd.singular_values.iter().copied().reduce(f64::max),
-    ) else {
-        return Err(IdentifyError::Invalid(
-            "the singular value decomposition of the Jacobian failed".into(),
-        ));
-    };
-    let Some((weakest, &min)) = svd
-        .singular_values
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-    else {
-        return Ok(());
-    };
-    if min > MIN_SINGULAR_RATIO * max {
-        return Ok(());
-    }
-    // The unseen direction in the fitted log factors (undo the column scaling), and the
-    // parameters with a visible share in it.
-    let direction: Vec<f64> = (0..keys.len())
-        .map(|j| v_t[(weakest, j)] / norms[j])
-        .collect();
-    let largest = direction.iter().fold(0.0, |m: f64, d| m.max(d.abs()));
-    let involved: Vec<&str> = keys
-        .iter()
-        .zip(&direction)
-        .filter(|(_, d)| d.abs() > 0.1 * largest)
-        .map(|(k, _)| k.as_str())
-        .collect();
-    let involved = if involved.is_empty() {
-        "the initial angles".to_string()
-    } else {
-        involved.join(", ")
-    };
-    Err(IdentifyError::Invalid(format!(
-        "not identifiable from this log: {involved} change the angles only together (singular \
-         values {min:.1e} vs {max:.1e}); fix one of them at a measured value or excite the rig more"
-    )))
-}
-
-fn std_dev(v: &[f64]) -> f64 {
-    let n = v.len().max(1) as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
-}
-
-/// The least-squares problem: parameters `[z_1 … z_n, angle_0, angle_1]`.
-struct Problem<'a> {
-    start: PlantModel,
-    keys: Vec<String>,
-    log: &'a ExperimentLog,
-    weights: [f64; 2],
-    substeps: u32,
-    x: DVector<f64>,
-    residuals: DVector<f64>,
-    /// The lowest cost seen and where.
-    best: (f64, DVector<f64>),
-    simulations: AtomicUsize,
-    jacobians: AtomicUsize,
-    max_jacobians: usize,
-}
-
-impl Problem<'_> {
-    fn model_at(&self, x: &[f64]) -> PlantModel {
-        let mut model = self.start;
-        model.scale_physical(|name| {
-            self.keys
-                .iter()
-                .position(|k| k == name)
-                .and_then(|j| x.get(j))
-                .map_or(1.0, |z| z.exp())
-        });
-        model
-    }
-
-    /// Weighted residuals `[axis 0 rows…, axis 1 rows…]` at `x`.
-    fn residuals_at(&self, x: &[f64]) -> DVector<f64> {
-        let rows = self.log.len();
-        let n = self.keys.len();
-        let penalty = || DVector::from_element(2 * rows, PENALTY);
-        if x[..n]
-            .iter()
-            .any(|z| z.is_nan() || z.abs() > MAX_LOG_FACTOR)
-        {
-            return penalty();
-        }
-        self.simulations.fetch_add(1, Ordering::Relaxed);
-        let angles = [x[n], x[n + 1]];
-        let model = simulate(&self.model_at(x), self.log, angles, self.substeps);
-        let mut r = DVector::zeros(2 * rows);
-        for axis in 0..2 {
-            for k in 0..rows {
-                let e = (model[axis][k] - self.log.measured[axis][k]) * self.weights[axis];
-                if !e.is_finite() {
-                    return penalty();
-                }
-                r[axis * rows + k] = e;
-            }
-        }
-        r
-    }
-
-    /// Residuals are weighted by 1/std(measured) (floored at 1 mrad): their RMS per axis is
-    /// the NRMSE.
-    fn nrmse(&self) -> [f64; 2] {
-        let rows = self.log.len();
-        core::array::from_fn(|axis| {
-            let e = self.residuals.rows(axis * rows, rows);
-            (e.norm_squared() / rows as f64).sqrt()
-        })
-    }
-
-    /// Forward differences at the current point, one simulation per parameter (in parallel).
-    fn jacobian_here(&self) -> Option<DMatrix<f64>> {
-        let p = self.x.len();
-        let columns: Vec<DVector<f64>> = (0..p)
-            .into_par_iter()
-            .map(|j| {
-                let mut x = self.x.clone();
-                x[j] += STEP;
-                (self.residuals_at(x.as_slice()) - &self.residuals) / STEP
-            })
-            .collect();
-        let jacobian = DMatrix::from_columns(&columns);
-        jacobian.iter().all(|v| v.is_finite()).then_some(jacobian)
-    }
-}
-
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.x.copy_from(x);
-        self.residuals = self.residuals_at(x.as_slice());
-        let cost = self.residuals.norm_squared();
-        if cost < self.best.0 {
-            self.best = (cost, x.clone());
-        }
-    }
-
-    fn params(&self) -> DVector<f64> {
-        self.x.clone()
-    }
-
-    fn residuals(&self) -> Option<DVector<f64>> {
-        Some(self.residuals.clone())
-    }
-
-    /// [`Problem::jacobian_here`], `None` (stop) after `max_jacobians` of them.
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        if self.jacobians.fetch_add(1, Ordering::Relaxed) >= self.max_jacobians {
-            return None;
-        }
-        self.jacobian_here()
-    }
+    replay::replay_partial(model, log, &Start::Rest(initial_angles), substeps).0
 }

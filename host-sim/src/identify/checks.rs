@@ -1,0 +1,400 @@
+//! What a log must show before a fit, and what a fit must show to count as an identification.
+
+use nalgebra::DMatrix;
+
+use crate::run::PlantModel;
+
+use super::{ExperimentLog, FitOptions, IdentifyError, MAX_ITERATIONS, MAX_LOG_FACTOR, MIN_ROWS};
+
+/// An axis whose readings span less than this, rad, does not move (≈ 0.3°: a few counts).
+pub const NO_MOTION_RAD: f64 = 0.005;
+/// An axis whose readings span less than this, rad, is not excited enough to fit (≈ 1.1°).
+pub const MIN_MOTION_RAD: f64 = 0.02;
+/// Smallest ratio of the least to the largest singular value of the column-normalised
+/// Jacobian for which the parameters count as told apart: below it, one combination of them
+/// moves the angles a million times less than another, and noise decides its value.
+pub const MIN_SINGULAR_RATIO: f64 = 1e-6;
+
+/// When a fit counts as failed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thresholds {
+    /// Largest NRMSE per axis of an accepted fit (and of a validation).
+    pub max_nrmse: f64,
+    /// Largest relative standard error of an accepted parameter.
+    pub max_relative_std_error: f64,
+}
+
+impl Default for Thresholds {
+    /// NRMSE 0.05 per axis (the model's error a twentieth of the angle's spread); relative
+    /// standard error 5 %.
+    fn default() -> Self {
+        Self {
+            max_nrmse: 0.05,
+            max_relative_std_error: 0.05,
+        }
+    }
+}
+
+/// Why a fit does not count as an identification: one line naming the cause and the parameter.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Failure {
+    /// A stage's model replay diverged from its start.
+    #[error("the model diverges in the {stage} stage: the start rig is too far from this rig")]
+    Diverged {
+        /// Which stage.
+        stage: String,
+    },
+    /// The last stage stopped at its iteration limit.
+    #[error(
+        "the fit did not converge in {iterations} iterations (--iterations): its point is not a \
+         minimum"
+    )]
+    NotConverged {
+        /// Iterations used.
+        iterations: usize,
+    },
+    /// A fitted factor ended at its bound.
+    #[error(
+        "{key} ended at its bound, x{factor:.3} of the start value (the fit allows x/÷20): the \
+         start rig is not near this rig, or the model cannot describe it"
+    )]
+    AtBound {
+        /// The parameter.
+        key: String,
+        /// Its factor.
+        factor: f64,
+    },
+    /// A combination of parameters does not change the angles.
+    #[error(
+        "not identifiable from this log: {keys} change the angles only together (singular \
+         values {min:.1e} vs {max:.1e}); fix one of them at a measured value or excite the rig \
+         more"
+    )]
+    Unidentifiable {
+        /// The parameters of that combination.
+        keys: String,
+        /// The least singular value of the column-normalised Jacobian.
+        min: f64,
+        /// The largest.
+        max: f64,
+    },
+    /// A parameter's standard error is too large.
+    #[error(
+        "{key} is not determined by this log: its standard error is {percent:.1} % of its value \
+         (the limit is {limit} %); excite the axis it acts on more, record longer, or fix it at a \
+         measured value"
+    )]
+    Undetermined {
+        /// The parameter.
+        key: String,
+        /// Its relative standard error, %.
+        percent: f64,
+        /// The limit, %.
+        limit: f64,
+    },
+    /// An axis' NRMSE is above the limit.
+    #[error(
+        "the fitted model does not follow the log: NRMSE {axis} {nrmse:.3} is above {limit} (a \
+         model that cannot describe the rig, or a start rig too far off)"
+    )]
+    Nrmse {
+        /// The axis.
+        axis: &'static str,
+        /// Its NRMSE.
+        nrmse: f64,
+        /// The limit.
+        limit: f64,
+    },
+}
+
+/// The plant kinds agree and the log is long enough.
+pub(crate) fn plant_and_size(start: &PlantModel, log: &ExperimentLog) -> Result<(), IdentifyError> {
+    if start.kind() != log.plant {
+        return Err(IdentifyError::Invalid(format!(
+            "the log is of the {}, the rig of the {}",
+            log.plant.name(),
+            start.kind().name()
+        )));
+    }
+    let rows = log.len();
+    if rows < MIN_ROWS
+        || log
+            .command
+            .iter()
+            .chain(&log.measured[1..])
+            .any(|v| v.len() != rows)
+        || !(log.dt.is_finite() && log.dt > 0.0)
+    {
+        return Err(IdentifyError::Invalid(format!(
+            "the log needs at least {MIN_ROWS} rows, as many commands as angles and a positive \
+             period"
+        )));
+    }
+    Ok(())
+}
+
+/// The options make a fit of `log` that can run.
+pub(crate) fn options(
+    start: &PlantModel,
+    log: &ExperimentLog,
+    options: &FitOptions,
+) -> Result<(), IdentifyError> {
+    plant_and_size(start, log)?;
+    keys(start, &options.keys)?;
+    if !(1..=MAX_ITERATIONS).contains(&options.max_iterations) {
+        return Err(IdentifyError::Invalid(format!(
+            "iterations must be between 1 and {MAX_ITERATIONS}, got {}",
+            options.max_iterations
+        )));
+    }
+    if !(1..=crate::sim::MAX_SUBSTEPS).contains(&options.substeps) {
+        return Err(IdentifyError::Invalid(format!(
+            "substeps must be between 1 and {}, got {}",
+            crate::sim::MAX_SUBSTEPS,
+            options.substeps
+        )));
+    }
+    let t = &options.thresholds;
+    let positive = |v: f64| v > 0.0 && v.is_finite();
+    if !(positive(t.max_nrmse) && positive(t.max_relative_std_error)) {
+        return Err(IdentifyError::Invalid(
+            "the NRMSE and standard-error limits must be positive".into(),
+        ));
+    }
+    // Two stages, each at most `max_iterations` Jacobians of (parameters + 4) replays and
+    // about two more replays per iteration.
+    let steps = log.len() as f64
+        * f64::from(options.substeps)
+        * options.max_iterations as f64
+        * 2.0
+        * (options.keys.len() + 6) as f64;
+    if steps > crate::sim::MAX_RK4_STEPS {
+        return Err(IdentifyError::Invalid(format!(
+            "{steps:.3e} RK4 steps (rows x substeps x iterations x 2 stages x (parameters + 6)) \
+             exceed the maximum {:e}: use fewer iterations, substeps or parameters, or a shorter \
+             log",
+            crate::sim::MAX_RK4_STEPS
+        )));
+    }
+    Ok(())
+}
+
+/// The keys must be physical parameters of the plant, each once, with a nonzero start.
+fn keys(start: &PlantModel, keys: &[String]) -> Result<(), IdentifyError> {
+    let names = start.physical_names();
+    if keys.is_empty() {
+        return Err(IdentifyError::Invalid("no parameter to fit".into()));
+    }
+    for (i, key) in keys.iter().enumerate() {
+        if !names.contains(&key.as_str()) {
+            return Err(IdentifyError::Invalid(format!(
+                "cannot fit '{key}': the {}'s [plant] parameters are {}",
+                start.kind().name(),
+                names.join(", ")
+            )));
+        }
+        if keys[..i].contains(key) {
+            return Err(IdentifyError::Invalid(format!("'{key}' is listed twice")));
+        }
+    }
+    // A log factor cannot move a parameter whose start value is 0.
+    for key in keys {
+        let mut doubled = *start;
+        doubled.scale_physical(|name| if name == key { 2.0 } else { 1.0 });
+        if doubled == *start {
+            return Err(IdentifyError::Invalid(format!(
+                "cannot fit '{key}': its start value is 0 (the fit scales the start value)"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The log must show the rig moving on both axes.
+pub(crate) fn excitation(start: &PlantModel, log: &ExperimentLog) -> Result<(), IdentifyError> {
+    let axes = log.plant.axes();
+    let unit = log.plant.input_unit();
+    let range = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        hi - lo
+    };
+    let spans = [0, 1].map(|a| range(&log.measured[a]));
+    let largest_command =
+        [0, 1].map(|a| log.command[a].iter().fold(0.0f64, |m, &u| m.max(u.abs())));
+    let limits = match start {
+        PlantModel::Trms(p) => twinrotor_plant::Plant::input_limits(p),
+        PlantModel::Tras(p) => twinrotor_plant::Plant::input_limits(p),
+    };
+    if largest_command.iter().all(|&u| u == 0.0) {
+        return Err(IdentifyError::Invalid(
+            "the commands are zero throughout: the log has no excitation".into(),
+        ));
+    }
+    let still: Vec<usize> = (0..2).filter(|&a| spans[a] < NO_MOTION_RAD).collect();
+    if !still.is_empty() {
+        let commanded = (0..2)
+            .map(|a| format!("{} {:.3} {unit}", axes[a], largest_command[a]))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let which = if still.len() == 2 {
+            format!(
+                "neither angle moves ({} spans {:.1e} rad, {} {:.1e} rad)",
+                axes[0], spans[0], axes[1], spans[1]
+            )
+        } else {
+            let a = still[0];
+            format!(
+                "the {} angle does not move (it spans {:.1e} rad)",
+                axes[a], spans[a]
+            )
+        };
+        // Commands well inside the limits that move nothing: the motors are not driven.
+        let strong = (0..2).any(|a| largest_command[a] > 0.1 * limits[a]);
+        let why = if strong {
+            "are the motors powered and the encoders connected?"
+        } else {
+            "the commands are too weak to move the rig"
+        };
+        return Err(IdentifyError::Invalid(format!(
+            "{which} although the commands reach {commanded}: {why}"
+        )));
+    }
+    if let Some(a) = (0..2).find(|&a| spans[a] < MIN_MOTION_RAD) {
+        return Err(IdentifyError::Invalid(format!(
+            "the {} angle spans only {:.4} rad (less than {MIN_MOTION_RAD} rad): the log does not \
+             excite it; record longer or with a stronger excitation (docs/identification.md \
+             §Experiments)",
+            axes[a], spans[a]
+        )));
+    }
+    Ok(())
+}
+
+/// The end of the last stage, as the checks need it.
+pub(crate) struct Outcome<'a> {
+    pub keys: &'a [String],
+    /// The fitted log factors.
+    pub z: &'a [f64],
+    /// The Jacobian in all the stage's unknowns (factors, then initial angles).
+    pub jacobian: &'a DMatrix<f64>,
+    /// Their covariance, if the Jacobian has full rank.
+    pub covariance: Option<&'a DMatrix<f64>>,
+    pub nrmse: [f64; 2],
+    pub converged: bool,
+    pub iterations: usize,
+    pub axes: [&'static str; 2],
+    pub thresholds: &'a Thresholds,
+}
+
+/// The first check the fit fails, in order: convergence, bounds, identifiability, standard
+/// errors, NRMSE.
+pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
+    if !o.converged {
+        return Err(Failure::NotConverged {
+            iterations: o.iterations,
+        });
+    }
+    if let Some((key, z)) = o
+        .keys
+        .iter()
+        .zip(o.z)
+        .find(|(_, z)| z.abs() >= MAX_LOG_FACTOR * (1.0 - 1e-9))
+    {
+        return Err(Failure::AtBound {
+            key: key.clone(),
+            factor: z.exp(),
+        });
+    }
+    identifiable(o.jacobian, o.keys)?;
+    let Some(cov) = o.covariance else {
+        return Err(Failure::Unidentifiable {
+            keys: o.keys.join(", "),
+            min: 0.0,
+            max: 1.0,
+        });
+    };
+    let limit = o.thresholds.max_relative_std_error;
+    if let Some((j, key)) = o
+        .keys
+        .iter()
+        .enumerate()
+        .map(|(j, k)| (cov[(j, j)].max(0.0).sqrt(), k))
+        .enumerate()
+        .filter(|(_, (se, _))| *se > limit)
+        .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
+        .map(|(j, (_, k))| (j, k))
+    {
+        return Err(Failure::Undetermined {
+            key: key.clone(),
+            percent: 100.0 * cov[(j, j)].max(0.0).sqrt(),
+            limit: 100.0 * limit,
+        });
+    }
+    if let Some(a) = (0..2).find(|&a| o.nrmse[a] > o.thresholds.max_nrmse || o.nrmse[a].is_nan()) {
+        return Err(Failure::Nrmse {
+            axis: o.axes[a],
+            nrmse: o.nrmse[a],
+            limit: o.thresholds.max_nrmse,
+        });
+    }
+    Ok(())
+}
+
+/// The parameters that only a combination of is seen, if there are such.
+fn identifiable(jacobian: &DMatrix<f64>, keys: &[String]) -> Result<(), Failure> {
+    let mut normalised = jacobian.clone();
+    let mut norms = Vec::with_capacity(jacobian.ncols());
+    for mut column in normalised.column_iter_mut() {
+        let norm = column.norm();
+        if norm > 0.0 {
+            column /= norm;
+        }
+        norms.push(if norm > 0.0 { norm } else { 1.0 });
+    }
+    let svd = normalised.svd(false, true);
+    let max = svd.singular_values.iter().copied().fold(0.0, f64::max);
+    let (Some(v_t), Some((weakest, &min))) = (
+        svd.v_t,
+        svd.singular_values
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.total_cmp(b.1)),
+    ) else {
+        return Ok(());
+    };
+    if min > MIN_SINGULAR_RATIO * max {
+        return Ok(());
+    }
+    // The unseen direction in the fitted log factors (undo the column scaling), and the
+    // parameters with a visible share in it.
+    let direction: Vec<f64> = (0..keys.len())
+        .map(|j| v_t[(weakest, j)] / norms[j])
+        .collect();
+    let largest = direction.iter().fold(0.0, |m: f64, d| m.max(d.abs()));
+    let involved: Vec<&str> = keys
+        .iter()
+        .zip(&direction)
+        .filter(|(_, d)| d.abs() > 0.1 * largest)
+        .map(|(k, _)| k.as_str())
+        .collect();
+    Err(Failure::Unidentifiable {
+        keys: if involved.is_empty() {
+            "the initial angles".to_string()
+        } else {
+            involved.join(", ")
+        },
+        min,
+        max,
+    })
+}
+
+/// Standard deviation (population) of `v`.
+pub(crate) fn std_dev(v: &[f64]) -> f64 {
+    let n = v.len().max(1) as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    (v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt()
+}
