@@ -2,6 +2,7 @@
 
 use crate::encoders::{Encoders, dead_band};
 use crate::rk4::{Stages, rk4};
+use crate::stops::Stops;
 
 /// A continuous-time nonlinear plant with `N` states and two inputs.
 ///
@@ -17,7 +18,7 @@ use crate::rk4::{Stages, rk4};
 /// assert_eq!(trms.actuator(&[2.0 * pitch_limit, f64::NAN], &[0.0; 2]), [pitch_limit, 0.0]);
 /// // A quarter turn of pitch on the 4096-count encoder.
 /// let x = [core::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
-/// assert_eq!(trms.encoder_counts(&x), [1024, 0]);
+/// assert_eq!(trms.encoders().counts(trms.angles(&x)), [1024, 0]);
 /// ```
 pub trait Plant<const N: usize> {
     /// Names of the two controlled axes, in input order (TRMS `pitch`, `yaw`).
@@ -37,6 +38,41 @@ pub trait Plant<const N: usize> {
         Self: Sized,
     {
         rk4(x, h, &HeldInput { plant: self, u, d })
+    }
+
+    /// The plant's mechanical stops (default: none).
+    fn stops(&self) -> Stops {
+        Stops::NONE
+    }
+
+    /// State `x` after the [`stops`](Self::stops) ([`Stops::project`] on the angles and the
+    /// states that carry their rates): what [`step_zoh`] applies after each RK4 step. Within
+    /// the ranges (and without stops) `x` unchanged, bit for bit.
+    ///
+    /// ```
+    /// use twinrotor_plant::{Plant, StopRange, Stops, Trms, TrmsParams, step_zoh};
+    ///
+    /// let stops = Stops { range: [StopRange::new(-0.7, 0.7), None] };
+    /// let trms = Trms::new(TrmsParams { stops, ..twinrotor_rig::papers::taskin_plant() });
+    /// // Past the lower pitch stop and falling: on the stop, at rest.
+    /// let rest = trms.at_rest([-0.7, 0.0]);
+    /// assert_eq!(trms.at_stops([-0.8, 0.0, -1.0, 0.0]), rest);
+    /// // Resting there with the motors off, it stays, to the bit (1 ms step).
+    /// assert_eq!(step_zoh(&trms, &rest, &[0.0; 2], &[0.0; 2], 1e-3, 1), rest);
+    /// ```
+    #[inline]
+    fn at_stops(&self, x: [f64; N]) -> [f64; N] {
+        x
+    }
+
+    /// The state at rest with the axes at `angles`, rad: every rate 0 (and the TRAS's rotors
+    /// stopped). `[0, 0]` is the all-zero state the papers start from.
+    fn at_rest(&self, angles: [f64; 2]) -> [f64; N];
+
+    /// The state where the rig rests at power-up: [`at_rest`](Self::at_rest) at the encoders'
+    /// [`rest_angle`](Encoders::rest_angle) (on its lower stop, say).
+    fn rest_state(&self) -> [f64; N] {
+        self.at_rest(self.encoders().rest_angle)
     }
 
     /// The two measured angles (rad) of state `x`.
@@ -63,7 +99,7 @@ pub trait Plant<const N: usize> {
         Self: Sized;
 
     /// Per motor: the command magnitude below which the rotor does not turn, rig units
-    /// (see [`dead_band`](crate::encoders::dead_band)); none by default.
+    /// (see [`dead_band`]); none by default.
     fn dead_band(&self) -> [f64; 2] {
         [0.0; 2]
     }
@@ -134,7 +170,8 @@ impl<const N: usize, P: Plant<N>> Stages<N> for HeldInput<'_, P> {
 }
 
 /// Advance the plant over one control period `dt` with the input held (zero-order hold),
-/// in `substeps` equal RK4 steps (`substeps = 0` is treated as 1).
+/// in `substeps` equal RK4 steps (`substeps = 0` is treated as 1), each followed by the
+/// plant's stops ([`Plant::at_stops`]; a plant without stops integrates plain RK4).
 ///
 /// ```
 /// use twinrotor_plant::{Plant, Trms, step_zoh};
@@ -160,7 +197,7 @@ pub fn step_zoh<const N: usize, P: Plant<N>>(
     let h = dt / f64::from(n);
     let mut x = *x;
     for _ in 0..n {
-        x = plant.rk4_step(&x, u, d, h);
+        x = plant.at_stops(plant.rk4_step(&x, u, d, h));
     }
     x
 }
@@ -178,6 +215,9 @@ mod tests {
         const AXES: [&'static str; 2] = ["x", "unused"];
         fn derivative(&self, x: &[f64; 2], u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
             [x[1], -self.omega * self.omega * x[0] + u[0] + d[0]]
+        }
+        fn at_rest(&self, [x, _]: [f64; 2]) -> [f64; 2] {
+            [x, 0.0]
         }
         fn angles(&self, x: &[f64; 2]) -> [f64; 2] {
             [x[0], 0.0]

@@ -3,7 +3,7 @@
 //! depends on both). Nothing outside the unit tests sees them; the papers' results are checked
 //! from `rigs/` itself (the workspace's `tests/`, doctests through `twinrotor_rig::papers`).
 
-use super::{Encoders, TrasCoupling, TrasParams, TrmsParams};
+use super::{Encoders, Stops, TrasCoupling, TrasParams, TrmsParams};
 
 /// `[plant]` of the Taskin rig.
 // Table 1's B_y = 0.318 is a measured damping, not 1/π.
@@ -26,6 +26,7 @@ pub fn taskin_plant() -> TrmsParams {
         encoders: Encoders::new([4096, 8192]),
         dead_band: [0.0; 2],
         thrust_gain: [1.0, 1.0],
+        stops: Stops::NONE,
     }
 }
 
@@ -63,5 +64,6 @@ pub fn inteco_plant() -> TrasParams {
         encoders: Encoders::new([4096, 4096]),
         dead_band: [0.0; 2],
         thrust_gain: [1.0, 1.0],
+        stops: Stops::NONE,
     }
 }
