@@ -288,6 +288,41 @@ mod tests {
         assert!((traj.angle[0][k] - traj.angle[0][k - 1] - 0.2).abs() < 0.01);
     }
 
+    /// `quantise` reports what a quadrature counter holds: the count's edge below the true
+    /// angle (above it for a reversed encoder), on the grid of counts from the rest angle.
+    #[test]
+    fn quantised_angles_are_the_counts_edge_below_from_the_rest_angle() {
+        let scenario = find("taskin-case1").unwrap();
+        let mut cfg = SimConfig::for_scenario(&scenario);
+        cfg.duration = 2.0;
+        cfg.quantise = true;
+        let mut trms = twinrotor_rig::papers::taskin_trms();
+        trms.params.encoders.rest_angle = [-0.3, 0.1];
+        trms.params.encoders.reversed = [false, true];
+        let traj = simulate(&trms, [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let step = [4096.0, 8192.0].map(|c: f64| std::f64::consts::TAU / c);
+        for k in 0..traj.t.len() {
+            for axis in 0..2 {
+                let (angle, seen) = (traj.angle[axis][k], traj.measured[axis][k]);
+                let counts = (seen - trms.params.encoders.rest_angle[axis]) / step[axis];
+                assert!(
+                    (counts - counts.round()).abs() < 1e-6,
+                    "off the grid: {counts}"
+                );
+                // Up-counting pitch: at or below, within a count; reversed yaw: at or above.
+                let below = if axis == 0 {
+                    angle - seen
+                } else {
+                    seen - angle
+                };
+                assert!(
+                    (-1e-12..step[axis] + 1e-12).contains(&below),
+                    "tick {k} axis {axis}: {seen} for {angle}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn bad_configurations_are_rejected() {
         let scenario = find("tras-step").unwrap();

@@ -245,6 +245,263 @@ fn identify_rejects_nonsense_with_one_line() {
     );
 }
 
+/// `path` with the columns named in `columns` replaced by `value` on every row (a log whose
+/// sensors read a constant).
+fn with_constant_columns(path: &Path, columns: &[&str], value: f64, out: &Path) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    let names: Vec<&str> = header.split(',').collect();
+    let replaced: Vec<usize> = columns
+        .iter()
+        .map(|c| names.iter().position(|n| n == c).unwrap())
+        .collect();
+    let mut result = format!("{header}\n");
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(String::from).collect();
+        for &i in &replaced {
+            fields[i] = value.to_string();
+        }
+        result += &fields.join(",");
+        result.push('\n');
+    }
+    std::fs::write(out, result).unwrap();
+}
+
+/// A log that cannot be identified is refused with its cause, before any fit: a log of the
+/// other plant, the motors unplugged (commands, no motion), a log too short to excite an
+/// axis or to determine a parameter. Nothing is written.
+#[test]
+fn logs_that_cannot_identify_the_rig_name_why() {
+    let s = |p: &PathBuf| p.to_string_lossy().into_owned();
+    let trms = repo("rigs/taskin-quanser-2dof.toml");
+    let tras = repo("rigs/inteco-tras.toml");
+    let out = temp("refused.toml");
+    let log = temp("refused-trms.csv");
+    ok(&[
+        "run",
+        "--scenario",
+        "trms-prbs",
+        "--controller",
+        "lqr",
+        "--duration",
+        "5",
+        "--noise",
+        "0.001",
+        "--quantise",
+        "--csv",
+        &s(&log),
+    ]);
+    let identify = |rig: &str, log: &PathBuf| {
+        let e = error(&[
+            "identify",
+            "--rig",
+            rig,
+            "--log",
+            &s(log),
+            "--out",
+            &s(&out),
+        ]);
+        assert!(!out.exists(), "{e}");
+        e
+    };
+    // The wrong plant kind.
+    let e = identify(&tras, &log);
+    assert!(
+        e.contains("this is a log of the trms") && e.contains("the rig is a tras"),
+        "{e}"
+    );
+    // Motors unplugged: the commands of the experiment, the encoders reading the rest angle.
+    let unplugged = temp("unplugged.csv");
+    with_constant_columns(&log, &["meas_pitch_rad", "meas_yaw_rad"], 0.0, &unplugged);
+    let e = identify(&trms, &unplugged);
+    assert!(
+        e.contains("neither angle moves") && e.contains("are the motors powered"),
+        "{e}"
+    );
+    // One encoder unplugged.
+    with_constant_columns(&log, &["meas_yaw_rad"], 0.0, &unplugged);
+    let e = identify(&trms, &unplugged);
+    assert!(e.contains("the yaw angle does not move"), "{e}");
+    // Too short to excite an axis: 0.2 s of the TRAS experiment barely turns the azimuth.
+    let short = temp("short-tras.csv");
+    ok(&[
+        "run",
+        "--scenario",
+        "tras-prbs",
+        "--controller",
+        "dilqr",
+        "--duration",
+        "0.3",
+        "--csv",
+        &s(&short),
+    ]);
+    let e = identify(&tras, &short);
+    assert!(
+        e.contains("the horizontal angle spans only") && e.contains("does not excite it"),
+        "{e}"
+    );
+    // Both axes move, but 0.3 s of the TRMS experiment does not determine the yaw motor's
+    // small torque on pitch: it drifts to its bound, and is named.
+    ok(&[
+        "run",
+        "--scenario",
+        "trms-prbs",
+        "--controller",
+        "lqr",
+        "--duration",
+        "0.3",
+        "--noise",
+        "0.001",
+        "--quantise",
+        "--csv",
+        &s(&short),
+    ]);
+    let e = identify(&trms, &short);
+    assert!(
+        e.contains("this 0.3 s log does not determine it") && e.contains("k_py"),
+        "{e}"
+    );
+}
+
+/// A fit that fails a check exits non-zero with one line naming the cause and the parameter,
+/// and writes no `--out`; `--write-anyway` writes it marked as not an identification (and
+/// still fails). `--validate` replays the fitted rig over a second experiment.
+#[test]
+fn failed_fits_name_the_cause_and_write_nothing() {
+    let s = |p: &PathBuf| p.to_string_lossy().into_owned();
+    let log = temp("checks-tras.csv");
+    ok(&[
+        "run",
+        "--scenario",
+        "tras-prbs",
+        "--controller",
+        "dilqr",
+        "--duration",
+        "40",
+        "--noise",
+        "0.001",
+        "--quantise",
+        "--csv",
+        &s(&log),
+    ]);
+    let paper = std::fs::read_to_string(repo("rigs/inteco-tras.toml")).unwrap();
+    let start = |name: &str, from: &str, to: &str| {
+        let text = paper.replace(from, to);
+        assert_ne!(text, paper);
+        let path = temp(name);
+        std::fs::write(&path, text).unwrap();
+        s(&path)
+    };
+    let out = temp("checks-out.toml");
+    let log_path = s(&log);
+    let identify = |rig: &str, extra: &[&str]| {
+        let mut args = vec!["identify", "--rig", rig, "--log", &log_path];
+        args.extend_from_slice(&["--out", out.to_str().unwrap()]);
+        args.extend_from_slice(extra);
+        let e = error(&args);
+        assert!(!out.exists(), "{e}");
+        e
+    };
+    // The rig's horizontal friction is 50 times the start's: the factor stops at x20.
+    let far = start("far.toml", "k_h = 0.00589 ", "k_h = 0.0001178 ");
+    let e = identify(&far, &["--fit", "k_h"]);
+    assert!(
+        e.contains("k_h ended at its bound, x20.000") && e.contains("farther"),
+        "{e}"
+    );
+    // A start whose j_v is 30 % off, with only k_h fitted: the vertical plane cannot follow.
+    let jv = start("jv.toml", "j_v = 0.0300571 ", "j_v = 0.039 ");
+    let e = identify(&jv, &["--fit", "k_h"]);
+    assert!(
+        e.contains("NRMSE vertical") && e.contains("is above 0.05"),
+        "{e}"
+    );
+    // The standard-error limit: every parameter is known to better than 5 %, none to 0.01 %.
+    let paper_rig = repo("rigs/inteco-tras.toml");
+    let e = identify(&paper_rig, &["--max-std-error", "0.01"]);
+    assert!(
+        e.contains("is not determined by this 40.0 s log") && e.contains("the limit is 0.01 %"),
+        "{e}"
+    );
+    // --write-anyway: written, marked, and still a failure.
+    let o = sim(&[
+        "identify",
+        "--rig",
+        &jv,
+        "--log",
+        &s(&log),
+        "--fit",
+        "k_h",
+        "--out",
+        out.to_str().unwrap(),
+        "--write-anyway",
+    ]);
+    assert!(!o.status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.starts_with("# NOT AN IDENTIFICATION") && text.contains("NRMSE vertical"),
+        "{text}"
+    );
+    std::fs::remove_file(&out).unwrap();
+
+    // Validation: a second experiment on the same rig passes and is reported; one on a rig
+    // whose azimuth friction is 30 % higher fails, and nothing is written.
+    let second = temp("checks-chirp.csv");
+    ok(&[
+        "run",
+        "--scenario",
+        "tras-chirp",
+        "--controller",
+        "dilqr",
+        "--duration",
+        "40",
+        "--noise",
+        "0.001",
+        "--quantise",
+        "--seed",
+        "2",
+        "--csv",
+        &s(&second),
+    ]);
+    let table = ok(&[
+        "identify",
+        "--rig",
+        &paper_rig,
+        "--log",
+        &s(&log),
+        "--out",
+        out.to_str().unwrap(),
+        "--validate",
+        &s(&second),
+    ]);
+    assert!(table.contains("validation on") && out.exists(), "{table}");
+    std::fs::remove_file(&out).unwrap();
+    let other = start("other.toml", "k_h = 0.00589 ", "k_h = 0.00766 ");
+    let elsewhere = temp("checks-other.csv");
+    ok(&[
+        "run",
+        "--rig",
+        &other,
+        "--scenario",
+        "tras-chirp",
+        "--controller",
+        "dilqr",
+        "--duration",
+        "40",
+        "--noise",
+        "0.001",
+        "--quantise",
+        "--csv",
+        &s(&elsewhere),
+    ]);
+    let e = identify(&paper_rig, &["--validate", &s(&elsewhere)]);
+    assert!(
+        e.contains("validation on") && e.contains("NRMSE horizontal"),
+        "{e}"
+    );
+}
+
 /// A scenario file runs exactly as the built-in it describes.
 #[test]
 fn a_scenario_file_runs_as_its_builtin() {

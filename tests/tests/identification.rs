@@ -16,7 +16,7 @@ use std::path::Path;
 
 use twinrotor_rig::Rig;
 use twinrotor_sim::controllers::ControllerId;
-use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, identify};
+use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, Readings, identify};
 use twinrotor_sim::run::{PlantModel, RunOptions, Setup};
 use twinrotor_sim::scenario::PlantKind;
 use twinrotor_sim::sim::CsvWriter;
@@ -243,4 +243,48 @@ fn open_loop_and_chirp_experiments_identify_both_rigs() {
             "{scenario} noisy: worst relative error {worst}"
         );
     }
+}
+
+/// The counter's half count is part of the sensor model: a truncating counter reports on
+/// average half a count below the angle. Fitted as such (`--readings counter`, what `auto`
+/// finds for these logs), the paper rig's own noisy log gives back every default parameter
+/// within 3 standard errors of 1; read as continuous angles, the half count biases the pitch
+/// parameters by about 1 %, many standard errors.
+#[test]
+fn the_counters_half_count_is_modelled_not_fitted() {
+    let keys: Vec<String> = twinrotor_sim::cli::identify::default_keys(PlantKind::Trms)
+        .split(',')
+        .map(String::from)
+        .collect();
+    let text = record(
+        PlantKind::Trms,
+        Some(ControllerId::Lqr),
+        "trms-prbs",
+        &[],
+        true,
+    );
+    let log = ExperimentLog::parse(&text, PlantKind::Trms).unwrap();
+    let start = PlantModel::of_rig(&shipped_rig(PlantKind::Trms), false).unwrap();
+    let fit_as = |readings: Readings| {
+        let mut options = FitOptions::new(keys.clone());
+        options.readings = readings;
+        identify(&start, &log, &options).unwrap()
+    };
+    let counter = fit_as(Readings::Auto);
+    assert_eq!(counter.sensors[0].readings, Readings::Counter);
+    assert_eq!(counter.verdict, Ok(()));
+    for p in &counter.parameters {
+        let z = (p.factor - 1.0) / p.std_error;
+        println!("counter: {} off by {:.1} standard errors", p.key, z);
+        assert!(z.abs() < 3.0, "{}: {z:.1} standard errors", p.key);
+    }
+    let continuous = fit_as(Readings::Continuous);
+    let j_p = &continuous.parameters[0];
+    assert_eq!(j_p.key, "j_p");
+    let z = (j_p.factor - 1.0) / j_p.std_error;
+    println!(
+        "continuous: j_p off by {:.2} %, {z:.1} standard errors",
+        100.0 * (j_p.factor - 1.0)
+    );
+    assert!(z > 10.0 && j_p.factor > 1.005, "{j_p:?}");
 }

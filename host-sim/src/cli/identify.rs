@@ -180,7 +180,7 @@ pub fn run(args: &Args) -> Result<Outcome, CliError> {
                 args.max_nrmse
             ))
         });
-    let notes = notes(&rig, plant, &args.out);
+    let notes = notes(&rig, &log, &args.out);
     let written = failure.is_none() || args.write_anyway;
     if written {
         let mut fitted = rig.clone();
@@ -231,10 +231,10 @@ pub fn default_keys(plant: PlantKind) -> &'static str {
     }
 }
 
-/// What the user should know about the written rig.
-fn notes(rig: &Rig, plant: PlantKind, out: &Path) -> Vec<String> {
+/// What the user should know about the result.
+fn notes(rig: &Rig, log: &ExperimentLog, out: &Path) -> Vec<String> {
     let mut notes = Vec::new();
-    if plant == PlantKind::Tras
+    if log.plant == PlantKind::Tras
         && rig
             .dilqr
             .as_ref()
@@ -245,6 +245,19 @@ fn notes(rig: &Rig, plant: PlantKind, out: &Path) -> Vec<String> {
              identified [plant]: set model = \"linearised\" in {} to design on it",
             out.display()
         ));
+    }
+    if log.plant == PlantKind::Trms
+        && log.measured[0]
+            .iter()
+            .any(|p| p.abs() > std::f64::consts::FRAC_PI_2)
+    {
+        notes.push(
+            "the pitch went over the top (beyond ±π/2 rad): a replay of the whole log is then \
+             very sensitive to the parameters, and the standard errors may understate their \
+             errors; keep the experiment below the horizontal (docs/identification.md \
+             §Experiments)"
+                .into(),
+        );
     }
     notes
 }

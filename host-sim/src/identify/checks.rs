@@ -55,14 +55,16 @@ pub enum Failure {
     },
     /// A fitted factor ended at its bound.
     #[error(
-        "{key} ended at its bound, x{factor:.3} of the start value (the fit allows x/÷20): the \
-         start rig is not near this rig, or the model cannot describe it"
+        "{key} ended at its bound, x{factor:.3} of the start value (the fit allows x/÷20): {why}"
     )]
     AtBound {
         /// The parameter.
         key: String,
         /// Its factor.
         factor: f64,
+        /// The likely reason: a log that does not determine it (the model follows the log
+        /// anyway), or a rig or model too far from the start.
+        why: String,
     },
     /// A combination of parameters does not change the angles.
     #[error(
@@ -80,11 +82,13 @@ pub enum Failure {
     },
     /// A parameter's standard error is too large.
     #[error(
-        "{key} is not determined by this log: its standard error is {percent:.1} % of its value \
-         (the limit is {limit} %); excite the axis it acts on more, record longer, or fix it at a \
-         measured value"
+        "{key} is not determined by this {seconds:.1} s log: its standard error is {percent:.1} % \
+         of its value (the limit is {limit} %); excite the axis it acts on more, record longer, or \
+         fix it at a measured value"
     )]
     Undetermined {
+        /// The log's length, s.
+        seconds: f64,
         /// The parameter.
         key: String,
         /// Its relative standard error, %.
@@ -288,27 +292,14 @@ pub(crate) struct Outcome<'a> {
     pub iterations: usize,
     pub axes: [&'static str; 2],
     pub thresholds: &'a Thresholds,
+    /// The log's length, s.
+    pub seconds: f64,
 }
 
-/// The first check the fit fails, in order: convergence, bounds, identifiability, standard
-/// errors, NRMSE.
+/// The first check the fit fails, in order: parameters told apart, none at its bound, each
+/// determined, converged, the NRMSE of each axis. (A parameter the log does not determine
+/// drifts, to a bound or until the iteration limit: naming it is the useful answer.)
 pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
-    if !o.converged {
-        return Err(Failure::NotConverged {
-            iterations: o.iterations,
-        });
-    }
-    if let Some((key, z)) = o
-        .keys
-        .iter()
-        .zip(o.z)
-        .find(|(_, z)| z.abs() >= MAX_LOG_FACTOR * (1.0 - 1e-9))
-    {
-        return Err(Failure::AtBound {
-            key: key.clone(),
-            factor: z.exp(),
-        });
-    }
     identifiable(o.jacobian, o.keys)?;
     let Some(cov) = o.covariance else {
         return Err(Failure::Unidentifiable {
@@ -317,21 +308,45 @@ pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
             max: 1.0,
         });
     };
-    let limit = o.thresholds.max_relative_std_error;
+    let se = |j: usize| cov[(j, j)].max(0.0).sqrt();
+    let follows = (0..2).all(|a| o.nrmse[a] <= o.thresholds.max_nrmse);
     if let Some((j, key)) = o
         .keys
         .iter()
         .enumerate()
-        .map(|(j, k)| (cov[(j, j)].max(0.0).sqrt(), k))
-        .enumerate()
-        .filter(|(_, (se, _))| *se > limit)
-        .max_by(|a, b| a.1.0.total_cmp(&b.1.0))
-        .map(|(j, (_, k))| (j, k))
+        .find(|(j, _)| o.z[*j].abs() >= MAX_LOG_FACTOR * (1.0 - 1e-9))
     {
-        return Err(Failure::Undetermined {
+        let why = if follows {
+            format!(
+                "this {:.1} s log does not determine it (its standard error is {:.1} %): excite \
+                 the axis it acts on more, record longer, or fix it at a measured value",
+                o.seconds,
+                100.0 * se(j)
+            )
+        } else {
+            "the rig is farther from the start rig than that, or the model cannot describe it \
+             (the fitted model does not follow the log)"
+                .into()
+        };
+        return Err(Failure::AtBound {
             key: key.clone(),
-            percent: 100.0 * cov[(j, j)].max(0.0).sqrt(),
+            factor: o.z[j].exp(),
+            why,
+        });
+    }
+    let limit = o.thresholds.max_relative_std_error;
+    let worst = (0..o.keys.len()).max_by(|&a, &b| se(a).total_cmp(&se(b)));
+    if let Some(j) = worst.filter(|&j| se(j) > limit || se(j).is_nan()) {
+        return Err(Failure::Undetermined {
+            seconds: o.seconds,
+            key: o.keys[j].clone(),
+            percent: 100.0 * se(j),
             limit: 100.0 * limit,
+        });
+    }
+    if !o.converged {
+        return Err(Failure::NotConverged {
+            iterations: o.iterations,
         });
     }
     if let Some(a) = (0..2).find(|&a| o.nrmse[a] > o.thresholds.max_nrmse || o.nrmse[a].is_nan()) {

@@ -441,6 +441,7 @@ pub fn identify(
         iterations: out.iterations,
         axes: log.plant.axes(),
         thresholds: &options.thresholds,
+        seconds: rows as f64 * log.dt,
     });
     Ok(Fit {
         parameters,
