@@ -302,9 +302,9 @@ mod tests {
         let traj = simulate(&trms, [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
         let step = [4096.0, 8192.0].map(|c: f64| std::f64::consts::TAU / c);
         for k in 0..traj.t.len() {
-            for axis in 0..2 {
+            for (axis, step) in step.iter().enumerate() {
                 let (angle, seen) = (traj.angle[axis][k], traj.measured[axis][k]);
-                let counts = (seen - trms.params.encoders.rest_angle[axis]) / step[axis];
+                let counts = (seen - trms.params.encoders.rest_angle[axis]) / step;
                 assert!(
                     (counts - counts.round()).abs() < 1e-6,
                     "off the grid: {counts}"
@@ -316,7 +316,7 @@ mod tests {
                     seen - angle
                 };
                 assert!(
-                    (-1e-12..step[axis] + 1e-12).contains(&below),
+                    (-1e-12..step + 1e-12).contains(&below),
                     "tick {k} axis {axis}: {seen} for {angle}"
                 );
             }
