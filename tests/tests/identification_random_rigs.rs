@@ -50,14 +50,35 @@ fn temp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// The documented excitation of `plant` on the paper rig with `truth`'s factors, noisy, with
-/// counter readings, as the CSV `run --csv` writes.
-fn record(plant: PlantKind, truth: &[(String, f64)], seed: u64) -> String {
-    let (controller, scenario) = match plant {
-        PlantKind::Trms => (ControllerId::Lqr, "trms-prbs"),
-        PlantKind::Tras => (ControllerId::Dilqr, "tras-prbs"),
-    };
-    let mut options = RunOptions::new(plant).with(controller, scenario);
+/// An excitation: its plant, scenario and controller (`None`: open loop).
+#[derive(Clone, Copy, Debug)]
+struct Excitation {
+    plant: PlantKind,
+    scenario: &'static str,
+    controller: Option<ControllerId>,
+}
+
+/// The documented excitation of each plant (docs/identification.md, docs/your-own-rig.md).
+const DOCUMENTED: [Excitation; 2] = [
+    Excitation {
+        plant: PlantKind::Trms,
+        scenario: "trms-prbs",
+        controller: Some(ControllerId::Lqr),
+    },
+    Excitation {
+        plant: PlantKind::Tras,
+        scenario: "tras-prbs",
+        controller: Some(ControllerId::Dilqr),
+    },
+];
+
+/// `excitation` on the paper rig with `truth`'s factors, noisy, with counter readings, as the
+/// CSV `run --csv` writes.
+fn record(excitation: Excitation, truth: &[(String, f64)], seed: u64) -> String {
+    let plant = excitation.plant;
+    let mut options = RunOptions::new(plant);
+    options.controller = excitation.controller;
+    options.scenario = Some(excitation.scenario.into());
     options.rig = Some(Rig::read(&paper_rig_path(plant)).unwrap());
     options.noise_std = 1e-3;
     options.quantise = true;
@@ -85,7 +106,8 @@ struct Case {
     wrote: bool,
 }
 
-fn identify_case(plant: PlantKind, case: u64) -> Case {
+fn identify_case(excitation: Excitation, case: u64) -> Case {
+    let plant = excitation.plant;
     let keys: Vec<String> = identify::default_keys(plant)
         .split(',')
         .map(String::from)
@@ -95,9 +117,9 @@ fn identify_case(plant: PlantKind, case: u64) -> Case {
         .iter()
         .map(|k| (k.clone(), 1.0 + SPREAD * rng.random_range(-1.0..=1.0)))
         .collect();
-    let log = temp(&format!("{}-{case}.csv", plant.name()));
-    let out = temp(&format!("{}-{case}.toml", plant.name()));
-    std::fs::write(&log, record(plant, &truth, case)).unwrap();
+    let log = temp(&format!("{}-{case}.csv", excitation.scenario));
+    let out = temp(&format!("{}-{case}.toml", excitation.scenario));
+    std::fs::write(&log, record(excitation, &truth, case)).unwrap();
     let defaults = Thresholds::default();
     let args = Args {
         rig: paper_rig_path(plant),
@@ -140,69 +162,94 @@ fn identify_case(plant: PlantKind, case: u64) -> Case {
     }
 }
 
-fn check_plant(plant: PlantKind) {
+/// How the rigs of one excitation did.
+struct Summary {
+    /// Succeeded with every parameter within 2 % or 3 standard errors of the truth.
+    good: usize,
+    /// Failed (non-zero exit), none of them having written `--out`.
+    failed: usize,
+    /// The largest relative error of a succeeded fit, and where.
+    worst: (f64, String),
+    /// Parameters of succeeded fits within 3 standard errors of the truth, of all of them.
+    within: (usize, usize),
+}
+
+/// Identify `RIGS` random rigs recorded with `excitation`, checking what every fit must do
+/// (a failure writes no `--out`; a success is never more than 5 % off), and print the table row.
+fn sweep(excitation: Excitation) -> Summary {
+    let name = excitation.scenario;
     let cases: Vec<Case> = (0..RIGS)
         .into_par_iter()
-        .map(|case| identify_case(plant, case))
+        .map(|case| identify_case(excitation, case))
         .collect();
-    let mut good = 0;
-    let mut worst: (f64, String) = (0.0, String::new());
-    let (mut within, mut counted) = (0, 0);
+    let mut summary = Summary {
+        good: 0,
+        failed: 0,
+        worst: (0.0, String::new()),
+        within: (0, 0),
+    };
     for (i, case) in cases.iter().enumerate() {
-        match &case.fitted {
-            None => {
+        let Some(parameters) = &case.fitted else {
+            println!("{name} rig {i}: failed: {}", case.failure.as_ref().unwrap());
+            assert!(!case.wrote, "{name} rig {i}: a failed fit wrote --out");
+            summary.failed += 1;
+            continue;
+        };
+        assert!(
+            case.wrote,
+            "{name} rig {i}: a successful fit wrote no --out"
+        );
+        let mut accurate = true;
+        for (key, truth, factor, se) in parameters {
+            let error = (factor - truth).abs();
+            let relative = error / truth;
+            assert!(
+                relative <= 0.05,
+                "{name} rig {i}: {key} succeeded {:.2} % off the truth",
+                100.0 * relative
+            );
+            if error > (0.02 * truth).max(3.0 * se) {
+                accurate = false;
                 println!(
-                    "{} rig {i}: failed: {}",
-                    plant.name(),
-                    case.failure.as_ref().unwrap()
+                    "{name} rig {i}: {key} {:.2} % off, {:.1} standard errors",
+                    100.0 * relative,
+                    error / se
                 );
-                assert!(!case.wrote, "rig {i}: a failed fit wrote --out");
             }
-            Some(parameters) => {
-                assert!(case.wrote, "rig {i}: a successful fit wrote no --out");
-                let mut accurate = true;
-                for (key, truth, factor, se) in parameters {
-                    let error = (factor - truth).abs();
-                    let relative = error / truth;
-                    assert!(
-                        relative <= 0.05,
-                        "{} rig {i}: {key} succeeded {:.2} % off the truth",
-                        plant.name(),
-                        100.0 * relative
-                    );
-                    if error > (0.02 * truth).max(3.0 * se) {
-                        accurate = false;
-                        println!(
-                            "{} rig {i}: {key} {:.2} % off, {:.1} standard errors",
-                            plant.name(),
-                            100.0 * relative,
-                            error / se
-                        );
-                    }
-                    within += usize::from(error <= 3.0 * se);
-                    counted += 1;
-                    if relative > worst.0 {
-                        worst = (relative, format!("rig {i} {key}"));
-                    }
-                }
-                good += usize::from(accurate);
+            summary.within.0 += usize::from(error <= 3.0 * se);
+            summary.within.1 += 1;
+            if relative > summary.worst.0 {
+                summary.worst = (relative, format!("rig {i} {key}"));
             }
         }
+        summary.good += usize::from(accurate);
     }
-    let coverage = within as f64 / counted.max(1) as f64;
     println!(
-        "| {} | {good} of {RIGS} | {:.2} % ({}) | {:.1} % within 3 s.e. |",
-        plant.name(),
-        100.0 * worst.0,
-        worst.1,
-        100.0 * coverage
+        "| `{name}` | {} of {RIGS} | {} | {:.2} % ({}) | {:.1} % |",
+        summary.good,
+        summary.failed,
+        100.0 * summary.worst.0,
+        summary.worst.1,
+        100.0 * summary.within.0 as f64 / summary.within.1.max(1) as f64
     );
-    assert!(good >= 49, "{}: {good} of {RIGS} identified", plant.name());
+    summary
+}
+
+/// The requirements of the module docs on the documented excitation of `plant`.
+fn check_plant(plant: PlantKind) {
+    let excitation = DOCUMENTED.into_iter().find(|e| e.plant == plant).unwrap();
+    let summary = sweep(excitation);
     assert!(
-        coverage >= 0.9,
-        "{}: the truth within 3 standard errors for {:.1} % of the parameters",
+        summary.good >= 49,
+        "{}: {} of {RIGS} identified",
         plant.name(),
-        100.0 * coverage
+        summary.good
+    );
+    let (within, counted) = summary.within;
+    assert!(
+        within as f64 >= 0.9 * counted as f64,
+        "{}: the truth within 3 standard errors for {within} of {counted} parameters",
+        plant.name()
     );
 }
 
@@ -214,4 +261,31 @@ fn the_trms_is_identified_from_rigs_25_percent_off() {
 #[test]
 fn the_tras_is_identified_from_rigs_25_percent_off() {
     check_plant(PlantKind::Tras);
+}
+
+/// Every excitation scenario of docs/identification.md, the same 50 rigs per plant (about 6
+/// minutes in a release build, hence not in the plain test run): the table of
+/// docs/identification.md §Accuracy. Each fit must still fail without writing `--out` or
+/// succeed within 5 %.
+///
+/// `cargo test --release -p twinrotor-tests --test identification_random_rigs -- --ignored
+/// --nocapture`
+#[test]
+#[ignore = "6 minutes in release: the table of docs/identification.md, run on demand"]
+fn every_excitation_scenario() {
+    println!("| experiment | succeeded | failed | worst error | within 3 s.e. |");
+    for (plant, scenario, controller) in [
+        (PlantKind::Trms, "trms-prbs", Some(ControllerId::Lqr)),
+        (PlantKind::Trms, "trms-prbs-open", None),
+        (PlantKind::Trms, "trms-chirp", Some(ControllerId::Lqr)),
+        (PlantKind::Tras, "tras-prbs", Some(ControllerId::Dilqr)),
+        (PlantKind::Tras, "tras-prbs-open", None),
+        (PlantKind::Tras, "tras-chirp", Some(ControllerId::Dilqr)),
+    ] {
+        sweep(Excitation {
+            plant,
+            scenario,
+            controller,
+        });
+    }
 }

@@ -109,12 +109,16 @@ impl AxisSensor {
     pub fn describe(&self) -> String {
         match self.readings {
             Readings::Counter => format!(
-                "counter, {:.4} mrad counts, truncating: readings +{:.4} mrad",
+                "quadrature counter, {:.4} mrad per count: compared as reading {} {:.4} mrad \
+                 (half a count)",
                 self.step * 1e3,
-                -self.offset * 1e3
-            )
-            .replace("+-", "-"),
-            Readings::Rounded => format!("rounded counts of {:.4} mrad", self.step * 1e3),
+                if self.offset <= 0.0 { "+" } else { "-" },
+                self.offset.abs() * 1e3
+            ),
+            Readings::Rounded => format!(
+                "counts of {:.4} mrad rounded to the nearest",
+                self.step * 1e3
+            ),
             _ => "continuous".into(),
         }
     }
