@@ -417,6 +417,12 @@ fn failed_fits_name_the_cause_and_write_nothing() {
         e.contains("NRMSE vertical") && e.contains("is above 0.05"),
         "{e}"
     );
+    // Stopped at the iteration limit: not a minimum.
+    let e = identify(&jv, &["--iterations", "2"]);
+    assert!(
+        e.contains("the fit did not converge: 2 iterations (--iterations)"),
+        "{e}"
+    );
     // The standard-error limit: every parameter is known to better than 5 %, none to 0.01 %.
     let paper_rig = repo("rigs/inteco-tras.toml");
     let e = identify(&paper_rig, &["--max-std-error", "0.01"]);

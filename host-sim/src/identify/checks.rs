@@ -44,14 +44,11 @@ pub enum Failure {
         /// Which stage.
         stage: String,
     },
-    /// The last stage stopped at its iteration limit.
-    #[error(
-        "the fit did not converge in {iterations} iterations (--iterations): its point is not a \
-         minimum"
-    )]
+    /// The last stage stopped before its convergence criterion.
+    #[error("the fit did not converge: {why}")]
     NotConverged {
-        /// Iterations used.
-        iterations: usize,
+        /// Why it stopped.
+        why: String,
     },
     /// A fitted factor ended at its bound.
     #[error(
@@ -165,18 +162,16 @@ pub(crate) fn options(
             "the NRMSE and standard-error limits must be positive".into(),
         ));
     }
-    // Two stages, each at most `max_iterations` Jacobians of (parameters + 4) replays and
-    // about two more replays per iteration.
+    // A stage at its iteration limit: that many Jacobians of (parameters + 4) replays and
+    // about one more replay each. (The fit stops at MAX_RK4_STEPS in all, wherever it is.)
     let steps = log.len() as f64
         * f64::from(options.substeps)
         * options.max_iterations as f64
-        * 2.0
-        * (options.keys.len() + 6) as f64;
+        * (options.keys.len() + 5) as f64;
     if steps > crate::sim::MAX_RK4_STEPS {
         return Err(IdentifyError::Invalid(format!(
-            "{steps:.3e} RK4 steps (rows x substeps x iterations x 2 stages x (parameters + 6)) \
-             exceed the maximum {:e}: use fewer iterations, substeps or parameters, or a shorter \
-             log",
+            "{steps:.3e} RK4 steps (rows x substeps x iterations x (parameters + 5)) exceed the \
+             maximum {:e}: use fewer iterations, substeps or parameters, or a shorter log",
             crate::sim::MAX_RK4_STEPS
         )));
     }
@@ -288,8 +283,8 @@ pub(crate) struct Outcome<'a> {
     /// Their covariance, if the Jacobian has full rank.
     pub covariance: Option<&'a DMatrix<f64>>,
     pub nrmse: [f64; 2],
-    pub converged: bool,
-    pub iterations: usize,
+    /// Why the last stage stopped, if not on its convergence criterion.
+    pub not_converged: &'a Option<String>,
     pub axes: [&'static str; 2],
     pub thresholds: &'a Thresholds,
     /// The log's length, s.
@@ -344,10 +339,8 @@ pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
             limit: 100.0 * limit,
         });
     }
-    if !o.converged {
-        return Err(Failure::NotConverged {
-            iterations: o.iterations,
-        });
+    if let Some(why) = o.not_converged {
+        return Err(Failure::NotConverged { why: why.clone() });
     }
     if let Some(a) = (0..2).find(|&a| o.nrmse[a] > o.thresholds.max_nrmse || o.nrmse[a].is_nan()) {
         return Err(Failure::Nrmse {

@@ -49,8 +49,10 @@ impl Layout {
 /// How a minimisation runs.
 #[derive(Clone, Debug)]
 pub(crate) struct Settings {
-    /// Most Jacobians (iterations).
+    /// Most iterations (accepted steps, each followed by a Jacobian).
     pub max_iterations: usize,
+    /// Most residual evaluations (model replays), Jacobians included.
+    pub max_evaluations: usize,
     /// Stop once an accepted step lowers the cost by less than this, relative.
     pub ftol: f64,
     /// Finite-difference step per global unknown, then per local unknown index.
@@ -66,8 +68,12 @@ pub(crate) struct Settings {
 pub(crate) enum Stop {
     /// The cost stopped falling (relative change below `ftol`, or no step lowers it).
     Converged,
-    /// `max_iterations` Jacobians were used.
+    /// `max_iterations` steps were taken.
     IterationLimit,
+    /// `max_evaluations` replays were used.
+    Budget,
+    /// The Jacobian at an accepted point is not finite.
+    NoJacobian,
 }
 
 /// The end of a minimisation.
@@ -80,7 +86,7 @@ pub(crate) struct Outcome {
     /// The Jacobian of the residuals in the global unknowns there, the locals profiled out
     /// (see [`profiled`]).
     pub jacobian: DMatrix<f64>,
-    /// Jacobians computed.
+    /// Iterations (accepted steps).
     pub iterations: usize,
     /// Residual evaluations (model replays), Jacobians included.
     pub evaluations: usize,
@@ -251,7 +257,7 @@ pub(crate) fn minimise(
     let per_jacobian = ng + layout.local;
     let mut j = jacobian(problem, layout, &x, &r, settings).ok_or(Failed::NoJacobian)?;
     let mut evaluations = 1 + per_jacobian;
-    let mut iterations = 1;
+    let mut iterations = 0;
     let mut lambda = 1e-3;
     let finish = |x, r, j: Jacobian, iterations, evaluations, stop| Outcome {
         x,
@@ -295,6 +301,10 @@ pub(crate) fn minimise(
             if moved < 1e-14 {
                 return Ok(finish(x, r, j, iterations, evaluations, Stop::Converged));
             }
+            // A trial and, if it is accepted, the Jacobian there.
+            if evaluations + 1 + per_jacobian > settings.max_evaluations {
+                return Ok(finish(x, r, j, iterations, evaluations, Stop::Budget));
+            }
             evaluations += 1;
             match problem.at(&trial) {
                 Some(rt) if rt.norm_squared() < cost => {
@@ -307,7 +317,7 @@ pub(crate) fn minimise(
                     accepted = true;
                     // The Jacobian at the point returned (the standard errors use it).
                     let Some(jn) = jacobian(problem, layout, &x, &r, settings) else {
-                        return Ok(finish(x, r, j, iterations, evaluations, Stop::Converged));
+                        return Ok(finish(x, r, j, iterations, evaluations, Stop::NoJacobian));
                     };
                     j = jn;
                     evaluations += per_jacobian;
@@ -355,6 +365,7 @@ mod tests {
     fn settings(lower: f64, upper: f64, locals: usize) -> Settings {
         Settings {
             max_iterations: 200,
+            max_evaluations: 100_000,
             ftol: 1e-15,
             steps: vec![1e-8; 2 + locals],
             lower: vec![lower; 2],
@@ -435,6 +446,7 @@ mod tests {
         };
         let s = Settings {
             max_iterations: 100,
+            max_evaluations: 100_000,
             ftol: 1e-20,
             steps: vec![1e-8, 1e-8],
             lower: vec![0.0],

@@ -99,7 +99,7 @@ pub struct FittedParameter {
 pub struct StageReport {
     /// What it was.
     pub name: String,
-    /// Levenberg–Marquardt iterations (Jacobians).
+    /// Levenberg–Marquardt iterations (accepted steps, each followed by a Jacobian).
     pub iterations: usize,
     /// Model replays of the log.
     pub replays: usize,
@@ -325,8 +325,11 @@ pub fn identify(
         rows: seg_rows.clone(),
         substeps: options.substeps,
     };
+    // The RK4 steps of the whole fit are bounded as a run's are: this many replays.
+    let budget = (crate::sim::MAX_RK4_STEPS / (rows as f64 * f64::from(options.substeps))) as usize;
     let settings = lm::Settings {
         max_iterations: options.max_iterations,
+        max_evaluations: budget,
         ftol: 1e-8,
         steps,
         lower,
@@ -380,6 +383,7 @@ pub fn identify(
     steps.extend([STEP_ANGLE, STEP_ANGLE]);
     let settings = lm::Settings {
         max_iterations: options.max_iterations,
+        max_evaluations: budget.saturating_sub(simulations),
         ftol: 1e-10,
         steps,
         lower,
@@ -406,6 +410,21 @@ pub fn identify(
     simulations += out.evaluations;
     let nrmse = rms(&out.residuals);
     let converged = out.stop == lm::Stop::Converged;
+    let not_converged = match out.stop {
+        lm::Stop::Converged => None,
+        lm::Stop::IterationLimit => Some(format!(
+            "{} iterations (--iterations) ended it before a minimum",
+            out.iterations
+        )),
+        lm::Stop::Budget => Some(format!(
+            "it used the {:e} RK4 steps a fit may take before a minimum: use a shorter log or \
+             fewer substeps",
+            crate::sim::MAX_RK4_STEPS
+        )),
+        lm::Stop::NoJacobian => {
+            Some("the model diverges next to its point (the Jacobian there is not finite)".into())
+        }
+    };
     let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
     stages.push(StageReport {
         factors,
@@ -437,8 +456,7 @@ pub fn identify(
         jacobian: &out.jacobian,
         covariance: covariance.as_ref(),
         nrmse,
-        converged,
-        iterations: out.iterations,
+        not_converged: &not_converged,
         axes: log.plant.axes(),
         thresholds: &options.thresholds,
         seconds: rows as f64 * log.dt,
@@ -550,6 +568,7 @@ pub fn validate(
     };
     let settings = lm::Settings {
         max_iterations: 50,
+        max_evaluations: usize::MAX,
         ftol: 1e-10,
         steps: vec![STEP_ANGLE; 2],
         lower: vec![f64::NEG_INFINITY; 2],
