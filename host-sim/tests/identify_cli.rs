@@ -73,6 +73,14 @@ fn identify_recovers_a_wrong_start_rig_from_a_recorded_log() {
     ]);
     let json: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(json["identified"], true, "{json}");
+    // The TRAS rig designs its DILQRC on the printed matrices: the output says which key to
+    // change for the identified plant.
+    assert!(
+        json["notes"][0]
+            .as_str()
+            .is_some_and(|n| n.contains("model = \"linearised\"")),
+        "{json}"
+    );
     for (i, key, truth) in [(0, "j_v", 0.0300571), (1, "k_v", 0.01271)] {
         let p = &json["parameters"][i];
         assert_eq!(p["key"], key);

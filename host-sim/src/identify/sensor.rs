@@ -23,8 +23,8 @@ pub enum Readings {
     Auto,
     /// A quadrature counter (truncating), as a real rig's and `run --quantise`.
     Counter,
-    /// Counts rounded to the nearest (the plant crate's encoders: `run --sensor encoder`,
-    /// `sim-board`).
+    /// Counts rounded to the nearest (the plant crate's encoders, as `sim-board` gives them to
+    /// a board: its `board --csv` log).
     Rounded,
     /// Not quantised (`run` without `--quantise`, an analogue sensor).
     Continuous,
@@ -121,5 +121,57 @@ impl AxisSensor {
             ),
             _ => "continuous".into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::PlantKind;
+
+    /// A log whose pitch readings are counts of the paper rig's 4096-count encoder (from rest
+    /// angle 0) and whose yaw readings are not.
+    fn log() -> ExperimentLog {
+        let q = core::f64::consts::TAU / 4096.0;
+        let rows = 50;
+        ExperimentLog {
+            plant: PlantKind::Trms,
+            t0: 0.0,
+            dt: 0.001,
+            command: [vec![1.0; rows], vec![0.0; rows]],
+            measured: [
+                (0..rows).map(|k| (k as f64 - 20.0) * q).collect(),
+                (0..rows).map(|k| 1e-4 * k as f64 + 3e-5).collect(),
+            ],
+        }
+    }
+
+    #[test]
+    fn counts_are_found_and_their_half_count_taken_off() {
+        let trms = PlantModel::nominal(PlantKind::Trms, false);
+        let q = core::f64::consts::TAU / 4096.0;
+        let [pitch, yaw] = resolve(Readings::Auto, &trms, &log()).unwrap();
+        assert_eq!(
+            (pitch.readings, yaw.readings),
+            (Readings::Counter, Readings::Continuous)
+        );
+        // A counter counting up reads half a count low on average.
+        assert!((pitch.step - q).abs() < 1e-15 && (pitch.offset + q / 2.0).abs() < 1e-15);
+        assert_eq!(yaw.offset, 0.0);
+        let [pitch, _] = resolve(Readings::Continuous, &trms, &log()).unwrap();
+        assert_eq!((pitch.readings, pitch.offset), (Readings::Continuous, 0.0));
+        // Rounded counts have no mean offset; counts asked for where there are none: an error
+        // naming the axis and the row.
+        let mut counts = log();
+        counts.measured[1] = counts.measured[0].clone();
+        let [_, yaw] = resolve(Readings::Rounded, &trms, &counts).unwrap();
+        assert_eq!((yaw.readings, yaw.offset), (Readings::Rounded, 0.0));
+        let e = resolve(Readings::Counter, &trms, &log())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("yaw row 1:") && e.contains("8192 counts/rev"),
+            "{e}"
+        );
     }
 }
