@@ -12,31 +12,35 @@
 //!    segment, so this stage converges from far off (the whole-log replay of a model 8 % off
 //!    may fly over the top of the TRMS and never recover).
 //! 2. **Output error** (simulation error) over the whole log from rest, the initial angles
-//!    fitted, started from stage 1's result: the unbiased, efficient fit whose standard errors
-//!    are reported.
+//!    fitted, started from stage 1's result: the efficient fit (no nuisance unknowns), whose
+//!    values and standard errors are reported.
 //!
 //! Each axis' residuals are divided by the standard deviation of its readings (the residual
 //! RMS per axis is then the NRMSE). The readings are compared through the sensor model
 //! ([`sensor`]: a truncating counter's readings are half a count low on average). Standard
 //! errors: [`uncertainty`]. The result is accepted only if it passes the checks of
-//! [`checks`]: converged, no factor at its bound, every parameter told apart and determined,
-//! the NRMSE of each axis below its limit. Otherwise [`Fit::verdict`] names the cause.
+//! [`checks`]: the parameters told apart, none at its bound, each determined, converged, the
+//! NRMSE of each axis below its limit. Otherwise [`Fit::verdict`] names the cause.
 
 mod checks;
 mod lm;
 mod log;
+mod problems;
 mod replay;
 pub mod sensor;
 mod uncertainty;
+mod validate;
 
 pub use checks::{Failure, Thresholds};
 pub use log::{ExperimentLog, LogError, MAX_ROWS, MIN_ROWS};
 pub use sensor::{AxisSensor, Readings};
+pub use validate::{Validation, validate};
 
 use nalgebra::DVector;
 
 use crate::run::PlantModel;
-use replay::{SegmentStart, Start, local_state, replay};
+use problems::{OutputError, Prepared, Shooting, model_at, rms};
+use replay::{Start, replay};
 
 /// Most Levenberg–Marquardt iterations per stage (each is one Jacobian: one model replay per
 /// unknown). The work of a fit is also bounded by [`crate::sim::MAX_RK4_STEPS`] RK4 steps.
@@ -48,10 +52,10 @@ pub const MAX_LOG_FACTOR: f64 = 2.995_732_273_553_991;
 /// pitch, 0.25 s yaw), short enough that a model 25 % off stays near the data over it.
 pub const SEGMENT_S: f64 = 1.0;
 /// Half-width of the local fit that starts a segment's angles and rates, s.
-const LOCAL_FIT_S: f64 = 0.05;
+pub(crate) const LOCAL_FIT_S: f64 = 0.05;
 /// Finite-difference steps: log factor; rad; rad/s.
 const STEP_FACTOR: f64 = 1e-7;
-const STEP_ANGLE: f64 = 1e-7;
+pub(crate) const STEP_ANGLE: f64 = 1e-7;
 const STEP_RATE: f64 = 1e-6;
 
 /// What to fit and how.
@@ -152,117 +156,6 @@ pub enum IdentifyError {
     Invalid(String),
 }
 
-/// The log as the fit sees it: readings moved by the sensor's mean offset, axis weights.
-struct Prepared<'a> {
-    log: &'a ExperimentLog,
-    /// Per axis: readings − the sensor's mean offset.
-    measured: [Vec<f64>; 2],
-    /// Per axis: 1 / std of the readings.
-    weights: [f64; 2],
-}
-
-impl<'a> Prepared<'a> {
-    fn new(log: &'a ExperimentLog, sensors: &[AxisSensor; 2]) -> Self {
-        let measured = [0, 1].map(|a| {
-            log.measured[a]
-                .iter()
-                .map(|y| y - sensors[a].offset)
-                .collect::<Vec<_>>()
-        });
-        let weights = [0, 1].map(|a| 1.0 / checks::std_dev(&measured[a]).max(1e-3));
-        Self {
-            log,
-            measured,
-            weights,
-        }
-    }
-
-    /// Weighted residuals of model angles `y`, interleaved: `[row 0 axis 0, row 0 axis 1, …]`.
-    fn residuals(&self, y: &[Vec<f64>; 2]) -> DVector<f64> {
-        let rows = self.log.len();
-        DVector::from_fn(2 * rows, |i, _| {
-            let (k, a) = (i / 2, i % 2);
-            (y[a][k] - self.measured[a][k]) * self.weights[a]
-        })
-    }
-}
-
-/// The residual RMS per axis of interleaved residuals.
-fn rms(r: &DVector<f64>) -> [f64; 2] {
-    let rows = (r.len() / 2).max(1) as f64;
-    [0, 1].map(|a| (r.iter().skip(a).step_by(2).map(|v| v * v).sum::<f64>() / rows).sqrt())
-}
-
-/// The model for log factors `z` of `keys`.
-fn model_at(start: &PlantModel, keys: &[String], z: &[f64]) -> PlantModel {
-    let mut model = *start;
-    model.scale_physical(|name| {
-        keys.iter()
-            .position(|k| k == name)
-            .and_then(|j| z.get(j))
-            .map_or(1.0, |z| z.exp())
-    });
-    model
-}
-
-/// Stage 1: `x = [z…, then per segment: angle 0, angle 1, rate 0, rate 1]`.
-struct Shooting<'a> {
-    start: PlantModel,
-    keys: &'a [String],
-    data: &'a Prepared<'a>,
-    rows: Vec<usize>,
-    substeps: u32,
-}
-
-impl lm::Residuals for Shooting<'_> {
-    fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
-        let n = self.keys.len();
-        let segments: Vec<SegmentStart> = self
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(s, &row)| {
-                let l = &x[n + 4 * s..n + 4 * s + 4];
-                SegmentStart {
-                    row,
-                    angles: [l[0], l[1]],
-                    rates: [l[2], l[3]],
-                }
-            })
-            .collect();
-        let model = model_at(&self.start, self.keys, &x[..n]);
-        let y = replay(
-            &model,
-            self.data.log,
-            &Start::Segments(&segments),
-            self.substeps,
-        )?;
-        Some(self.data.residuals(&y))
-    }
-}
-
-/// Stage 2: `x = [z…, initial angle 0, initial angle 1]`, the whole log from rest.
-struct OutputError<'a> {
-    start: PlantModel,
-    keys: &'a [String],
-    data: &'a Prepared<'a>,
-    substeps: u32,
-}
-
-impl lm::Residuals for OutputError<'_> {
-    fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
-        let n = self.keys.len();
-        let model = model_at(&self.start, self.keys, &x[..n]);
-        let y = replay(
-            &model,
-            self.data.log,
-            &Start::Rest([x[n], x[n + 1]]),
-            self.substeps,
-        )?;
-        Some(self.data.residuals(&y))
-    }
-}
-
 /// Fit `options.keys` of `start` to `log`. `Err` when the fit cannot start (the options, the
 /// rig or the log are unusable); otherwise the fit, whose [`Fit::verdict`] says whether it
 /// passed.
@@ -283,48 +176,10 @@ pub fn identify(
         .map_or([f64::INFINITY; 2], |y| rms(&data.residuals(&y)));
 
     // Stage 1: multiple shooting.
-    let length = ((SEGMENT_S / log.dt).round() as usize).clamp(MIN_ROWS, rows);
-    let seg_rows: Vec<usize> = (0..rows)
-        .step_by(length)
-        .filter(|&r| r == 0 || rows - r >= MIN_ROWS)
-        .collect();
-    let half = ((LOCAL_FIT_S / log.dt).round() as usize).max(2);
-    let mut x0 = vec![0.0; n];
-    for &row in &seg_rows {
-        let [(a0, r0), (a1, r1)] =
-            [0, 1].map(|a| local_state(&data.measured[a], log.dt, row, half));
-        x0.extend([a0, a1, r0, r1]);
-    }
-    let blocks = seg_rows
-        .iter()
-        .enumerate()
-        .map(|(s, &row)| {
-            let end = seg_rows.get(s + 1).copied().unwrap_or(rows);
-            2 * row..2 * end
-        })
-        .collect();
-    let layout = lm::Layout {
-        global: n,
-        local: 4,
-        blocks,
-    };
-    let bounds = |extra: usize| {
-        let mut lower = vec![-MAX_LOG_FACTOR; n];
-        let mut upper = vec![MAX_LOG_FACTOR; n];
-        lower.extend(vec![f64::NEG_INFINITY; extra]);
-        upper.extend(vec![f64::INFINITY; extra]);
-        (lower, upper)
-    };
-    let (lower, upper) = bounds(0);
+    let (shooting, layout, x0) = Shooting::new(start, keys, &data, options.substeps);
+    let (lower, upper) = bounds(n, 0);
     let mut steps = vec![STEP_FACTOR; n];
     steps.extend([STEP_ANGLE, STEP_ANGLE, STEP_RATE, STEP_RATE]);
-    let shooting = Shooting {
-        start: *start,
-        keys,
-        data: &data,
-        rows: seg_rows.clone(),
-        substeps: options.substeps,
-    };
     // The RK4 steps of the whole fit are bounded as a run's are: this many replays.
     let budget = (crate::sim::MAX_RK4_STEPS / (rows as f64 * f64::from(options.substeps))) as usize;
     let settings = lm::Settings {
@@ -346,8 +201,8 @@ pub fn identify(
                 std_errors,
                 name: format!(
                     "multiple shooting, {} segments of {} s",
-                    seg_rows.len(),
-                    length as f64 * log.dt
+                    shooting.segments(),
+                    shooting.length() as f64 * log.dt
                 ),
                 iterations: out.iterations,
                 replays: out.evaluations,
@@ -378,7 +233,7 @@ pub fn identify(
         data: &data,
         substeps: options.substeps,
     };
-    let (lower, upper) = bounds(2);
+    let (lower, upper) = bounds(n, 2);
     let mut steps = vec![STEP_FACTOR; n];
     steps.extend([STEP_ANGLE, STEP_ANGLE]);
     let settings = lm::Settings {
@@ -427,29 +282,24 @@ pub fn identify(
     };
     let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
     stages.push(StageReport {
-        factors,
-        std_errors,
+        factors: factors.clone(),
+        std_errors: std_errors.clone(),
         name: "output error, whole log from rest".into(),
         iterations: out.iterations,
         replays: out.evaluations,
         converged,
         nrmse,
     });
-    let covariance = uncertainty::covariance(&out.jacobian, &out.residuals);
     let parameters: Vec<FittedParameter> = keys
         .iter()
-        .enumerate()
-        .map(|(j, key)| {
-            let factor = out.x[j].exp();
-            FittedParameter {
-                key: key.clone(),
-                factor,
-                std_error: covariance
-                    .as_ref()
-                    .map_or(f64::INFINITY, |c| factor * c[(j, j)].max(0.0).sqrt()),
-            }
+        .zip(factors.iter().zip(&std_errors))
+        .map(|(key, (&factor, &std_error))| FittedParameter {
+            key: key.clone(),
+            factor,
+            std_error,
         })
         .collect();
+    let covariance = uncertainty::covariance(&out.jacobian, &out.residuals);
     let verdict = checks::verdict(&checks::Outcome {
         keys,
         z: &out.x[..n],
@@ -472,6 +322,15 @@ pub fn identify(
         model: model_at(start, keys, &out.x[..n]),
         verdict,
     })
+}
+
+/// Bounds of `n` log factors (×/÷ 20) and `extra` free unknowns after them.
+fn bounds(n: usize, extra: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut lower = vec![-MAX_LOG_FACTOR; n];
+    let mut upper = vec![MAX_LOG_FACTOR; n];
+    lower.extend(vec![f64::NEG_INFINITY; extra]);
+    upper.extend(vec![f64::INFINITY; extra]);
+    (lower, upper)
 }
 
 /// The factors `e^z` and their standard errors from a stage's Jacobian and residuals.
@@ -521,70 +380,6 @@ fn failed(
         model: *start,
         verdict: Err(failure),
     }
-}
-
-/// How a fitted model does on another experiment (`identify --validate`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Validation {
-    /// Normalised RMS error per axis over the whole log from rest.
-    pub nrmse: [f64; 2],
-    /// The initial angles fitted to it (the only unknowns), rad.
-    pub initial_angles: [f64; 2],
-    /// The sensor model of each axis.
-    pub sensors: [AxisSensor; 2],
-}
-
-/// Replay `model` over `log` from rest, only the initial angles fitted: its NRMSE per axis.
-pub fn validate(
-    model: &PlantModel,
-    log: &ExperimentLog,
-    readings: Readings,
-    substeps: u32,
-) -> Result<Validation, IdentifyError> {
-    checks::plant_and_size(model, log)?;
-    let sensors = sensor::resolve(readings, model, log)?;
-    checks::excitation(model, log)?;
-    let data = Prepared::new(log, &sensors);
-    struct Angles<'a> {
-        model: PlantModel,
-        data: &'a Prepared<'a>,
-        substeps: u32,
-    }
-    impl lm::Residuals for Angles<'_> {
-        fn at(&self, x: &[f64]) -> Option<DVector<f64>> {
-            let y = replay(
-                &self.model,
-                self.data.log,
-                &Start::Rest([x[0], x[1]]),
-                self.substeps,
-            )?;
-            Some(self.data.residuals(&y))
-        }
-    }
-    let problem = Angles {
-        model: *model,
-        data: &data,
-        substeps,
-    };
-    let settings = lm::Settings {
-        max_iterations: 50,
-        max_evaluations: usize::MAX,
-        ftol: 1e-10,
-        steps: vec![STEP_ANGLE; 2],
-        lower: vec![f64::NEG_INFINITY; 2],
-        upper: vec![f64::INFINITY; 2],
-    };
-    let first = [data.measured[0][0], data.measured[1][0]];
-    let (nrmse, initial_angles) =
-        match lm::minimise(&problem, &lm::Layout::global(2), &first, &settings) {
-            Ok(out) => (rms(&out.residuals), [out.x[0], out.x[1]]),
-            Err(_) => ([f64::INFINITY; 2], first),
-        };
-    Ok(Validation {
-        nrmse,
-        initial_angles,
-        sensors,
-    })
 }
 
 /// The model's angles over the log: `model` from rest at `initial_angles`, the logged
