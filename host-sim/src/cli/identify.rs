@@ -18,8 +18,9 @@ use crate::reproduce::figures::{Figure, Panel, Series, write_figure};
 use crate::run::PlantModel;
 use crate::scenario::PlantKind;
 
-/// Fitted by default: what the documented excitations identify with the mass known (TRMS) and
-/// the arms and rotor curves known (TRAS) (docs/identification.md §Identifiability).
+/// Fitted by default: what the documented experiment determines, with the mass known (TRMS)
+/// and the arms and thrust curves known (TRAS)
+/// (docs/identification.md §Identifiability and the default keys).
 pub const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp,l_cm";
 /// The TRAS's default keys (see [`DEFAULT_TRMS`]).
 pub const DEFAULT_TRAS: &str = "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv,a1,c_g,h_h,h_v";

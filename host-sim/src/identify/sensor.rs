@@ -1,5 +1,5 @@
-//! What the logged angles are: the sensor model of the fit (docs/identification.md §Sensor
-//! model).
+//! What the logged angles are: the sensor model of the fit
+//! (docs/identification.md §Sensor model).
 //!
 //! A quadrature counter reports the count's edge below the true angle ([`crate::counter`]):
 //! on average half a count low (high, reversed), with an error spread evenly over one count
