@@ -13,6 +13,7 @@ use rand_distr::{Distribution, Normal};
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_plant::{Plant, step_zoh};
 
+use crate::counter::{Counter, Rounding};
 use crate::faults::Injector;
 use crate::scenario::{Scenario, TickSignals};
 pub use crate::tick::{
@@ -81,11 +82,9 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
     let n = config.ticks();
     let mut rng = StdRng::seed_from_u64(config.seed);
     let noise = Normal::new(0.0, config.noise_std)?;
-    let counts = plant.counts_per_rev();
-    let quantise = |angle: f64, cpr: u32| {
-        let step = std::f64::consts::TAU / f64::from(cpr);
-        (angle / step).round() * step
-    };
+    // `--quantise`: each angle as the rig's quadrature counter reports it (crate::counter).
+    let encoders = plant.encoders();
+    let counters = [0, 1].map(|i| Counter::of(&encoders, i));
     let mut signals = TickSignals::new(scenario);
     let mut x = x0;
     // The plant once a thrust fault has changed it.
@@ -110,7 +109,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
                 seen += noise.sample(&mut rng);
             }
             if config.quantise {
-                seen = quantise(seen, counts[i]);
+                seen = counters[i].read(seen, Rounding::Truncate);
             }
             reference.angle[i] = r[i].0 as f32;
             reference.rate[i] = r[i].1 as f32;
@@ -287,6 +286,41 @@ mod tests {
         // The recorded angle jumps by the 0.2 rad disturbance at 25 s (the plant itself is smooth).
         let k = 2500;
         assert!((traj.angle[0][k] - traj.angle[0][k - 1] - 0.2).abs() < 0.01);
+    }
+
+    /// `quantise` reports what a quadrature counter holds: the count's edge below the true
+    /// angle (above it for a reversed encoder), on the grid of counts from the rest angle.
+    #[test]
+    fn quantised_angles_are_the_counts_edge_below_from_the_rest_angle() {
+        let scenario = find("taskin-case1").unwrap();
+        let mut cfg = SimConfig::for_scenario(&scenario);
+        cfg.duration = 2.0;
+        cfg.quantise = true;
+        let mut trms = twinrotor_rig::papers::taskin_trms();
+        trms.params.encoders.rest_angle = [-0.3, 0.1];
+        trms.params.encoders.reversed = [false, true];
+        let traj = simulate(&trms, [0.0; 4], &mut pd(), &scenario, &cfg).unwrap();
+        let step = [4096.0, 8192.0].map(|c: f64| std::f64::consts::TAU / c);
+        for k in 0..traj.t.len() {
+            for (axis, step) in step.iter().enumerate() {
+                let (angle, seen) = (traj.angle[axis][k], traj.measured[axis][k]);
+                let counts = (seen - trms.params.encoders.rest_angle[axis]) / step;
+                assert!(
+                    (counts - counts.round()).abs() < 1e-6,
+                    "off the grid: {counts}"
+                );
+                // Up-counting pitch: at or below, within a count; reversed yaw: at or above.
+                let below = if axis == 0 {
+                    angle - seen
+                } else {
+                    seen - angle
+                };
+                assert!(
+                    (-1e-12..step + 1e-12).contains(&below),
+                    "tick {k} axis {axis}: {seen} for {angle}"
+                );
+            }
+        }
     }
 
     #[test]
