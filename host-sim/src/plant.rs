@@ -71,6 +71,57 @@ impl PlantModel {
         }
     }
 
+    /// The fit keys of the motors' lags (`[actuator] lag_s`), in motor order: `lag_p, lag_y`
+    /// (TRMS: pitch, yaw motor), `lag_h, lag_v` (TRAS: tail, main rotor).
+    pub fn lag_names(&self) -> [&'static str; 2] {
+        match self {
+            Self::Trms(_) => ["lag_p", "lag_y"],
+            Self::Tras(_) => ["lag_h", "lag_v"],
+        }
+    }
+
+    /// Each motor's lag time constant, s (`[actuator] lag_s`).
+    pub fn motor_lag(&self) -> [f64; 2] {
+        match self {
+            Self::Trms(p) => p.params.motor_lag,
+            Self::Tras(p) => p.params.motor_lag,
+        }
+    }
+
+    /// The same model with the motors' lags `lag`, s.
+    pub fn with_motor_lag(mut self, lag: [f64; 2]) -> Self {
+        match &mut self {
+            Self::Trms(p) => p.params.motor_lag = lag,
+            Self::Tras(p) => p.params.motor_lag = lag,
+        }
+        self
+    }
+
+    /// Multiply each uncertain parameter by `factor(name)`: the physical ones
+    /// ([`Self::scale_physical`]), then each motor lag that is not 0 ([`Self::lag_names`]; a
+    /// rig without lags has nothing more to draw, so its robustness samples stay as they were).
+    pub fn scale_uncertain(&mut self, mut factor: impl FnMut(&'static str) -> f64) {
+        self.scale_physical(&mut factor);
+        let names = self.lag_names();
+        let mut lag = self.motor_lag();
+        for (tau, name) in lag.iter_mut().zip(names) {
+            if *tau > 0.0 {
+                *tau *= factor(name);
+            }
+        }
+        *self = self.with_motor_lag(lag);
+    }
+
+    /// The names [`Self::scale_uncertain`] scales, in its order.
+    pub fn uncertain_names(&self) -> Vec<&'static str> {
+        let mut names = Vec::new();
+        self.clone().scale_uncertain(|name| {
+            names.push(name);
+            1.0
+        });
+        names
+    }
+
     /// The names of the physical parameters, in [`Self::scale_physical`] order.
     pub fn physical_names(&self) -> Vec<&'static str> {
         let mut names = Vec::new();

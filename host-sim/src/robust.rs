@@ -4,7 +4,8 @@
 //! # Definitions
 //!
 //! - **Sample**: one perturbed plant ([`sample_plants`]: every parameter its plant's
-//!   `scale_physical` lists, one factor each, drawn in that order from a generator seeded with
+//!   `scale_uncertain` lists (the physical ones and the motor lags that are not 0), one factor
+//!   each, drawn in that order from a generator seeded with
 //!   the sweep's seed, so a sweep is reproducible and sample `i` is the same plant whatever the
 //!   number of threads), run from rest through the scenario with a fresh controller.
 //! - **Diverged**: an angle became non-finite or left the rig's plausible range (the
@@ -92,7 +93,7 @@ impl SweepConfig {
     }
 }
 
-/// A sampled plant: its parameter factors (in `scale_physical` order) and the model.
+/// A sampled plant: its parameter factors (in `scale_uncertain` order) and the model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SampledPlant {
     /// Factor applied to each physical parameter.
@@ -110,7 +111,7 @@ pub fn sample_plants(nominal: &PlantModel, spread: f64, seed: u64, n: usize) -> 
         .map(|_| {
             let mut plant = *nominal;
             let mut factors = Vec::new();
-            plant.scale_physical(|_| {
+            plant.scale_uncertain(|_| {
                 let f = uniform.as_ref().map_or(1.0, |u| u.sample(&mut rng));
                 factors.push(f);
                 f
@@ -380,7 +381,7 @@ pub fn sweep(
     results.sort_by_key(|r| r.index);
     Ok(Sweep {
         config: *config,
-        names: setup.plant.physical_names(),
+        names: setup.plant.uncertain_names(),
         results,
         envelope,
     })

@@ -11,7 +11,7 @@ use rand::SeedableRng;
 use rand::rngs::StdRng;
 use rand_distr::{Distribution, Normal};
 use twinrotor_core::{Controller, Measurement, Reference};
-use twinrotor_plant::{Plant, step_zoh};
+use twinrotor_plant::{Motors, Plant};
 
 use crate::counter::{Counter, Rounding};
 use crate::faults::Injector;
@@ -87,6 +87,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
     let counters = [0, 1].map(|i| Counter::of(&encoders, i));
     let mut signals = TickSignals::new(scenario);
     let mut x = x0;
+    let mut motors = Motors::AT_REST;
     // The plant once a thrust fault has changed it.
     let mut changed: Option<P> = None;
     for k in 0..n {
@@ -135,7 +136,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
             measured,
         })?;
         let d = signals.input_disturbance_at(t);
-        x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
+        x = motors.step(plant, &x, &u, &d, config.dt, config.substeps);
     }
     Ok(())
 }

@@ -1,7 +1,9 @@
 //! The documented identification on rigs the project has never seen.
 //!
 //! Per plant kind, 50 seeded random "true" rigs: every parameter the default `--fit` set
-//! identifies drawn independently and uniformly within ±25 % of the paper rig's. Each records
+//! identifies drawn independently and uniformly within ±25 % of the paper rig's, and on every
+//! second rig each motor lag uniform in 0–100 ms (the paper rig's are 0, as on the others). Each
+//! records
 //! the documented excitation (`trms-prbs` with `lqr`, `tras-prbs` with `dilqr`, as
 //! docs/identification.md) through the `run --csv` writer, with 1 mrad of angle noise and the
 //! encoders reporting as quadrature counters (`--quantise`: truncated counts). Then the
@@ -12,7 +14,8 @@
 //! - at least 49 of 50 succeed with every fitted parameter within 2 % of the truth, or within
 //!   3 of its reported standard errors where that is larger;
 //! - every other one fails (a non-zero exit) and writes no `--out`;
-//! - none succeeds with a parameter more than 5 % off;
+//! - none succeeds with a parameter more than 5 % off (a lag: 5 % or 1 ms, the fit's floor for
+//!   a determined lag, since 5 % of a lag of 0 is nothing);
 //! - over all succeeded fits, the truth lies within 3 reported standard errors for at least
 //!   90 % of the parameters.
 //!
@@ -33,6 +36,17 @@ use twinrotor_sim::sim::CsvWriter;
 
 const RIGS: u64 = 50;
 const SPREAD: f64 = 0.25;
+/// The longest motor lag drawn, s.
+const MAX_LAG_S: f64 = 0.1;
+/// A lag's error allowed on top of the relative ones, s: the fit's floor for a determined lag.
+const LAG_FLOOR_S: f64 = 1e-3;
+
+/// One drawn parameter: a factor on the paper rig's value, or a motor lag in s.
+#[derive(Clone, Copy, Debug)]
+enum Truth {
+    Factor(f64),
+    Lag(f64),
+}
 
 fn paper_rig_path(plant: PlantKind) -> PathBuf {
     let file = match plant {
@@ -74,7 +88,7 @@ const DOCUMENTED: [Excitation; 2] = [
 
 /// `excitation` on the paper rig with `truth`'s factors, noisy, with counter readings, as the
 /// CSV `run --csv` writes.
-fn record(excitation: Excitation, truth: &[(String, f64)], seed: u64) -> String {
+fn record(excitation: Excitation, truth: &[(String, Truth)], seed: u64) -> String {
     let plant = excitation.plant;
     let mut options = RunOptions::new(plant);
     options.controller = excitation.controller;
@@ -85,12 +99,17 @@ fn record(excitation: Excitation, truth: &[(String, f64)], seed: u64) -> String 
     options.seed = seed;
     let setup = Setup::new(&options).unwrap();
     let mut true_plant = setup.plant;
-    true_plant.scale_physical(|name| {
-        truth
-            .iter()
-            .find(|(k, _)| k == name)
-            .map_or(1.0, |&(_, f)| f)
+    true_plant.scale_physical(|name| match truth.iter().find(|(k, _)| k == name) {
+        Some(&(_, Truth::Factor(f))) => f,
+        _ => 1.0,
     });
+    let lag = true_plant.lag_names().map(|name| {
+        match truth.iter().find(|(k, _)| k == name) {
+            Some(&(_, Truth::Lag(seconds))) => seconds,
+            _ => 0.0,
+        }
+    });
+    let true_plant = true_plant.with_motor_lag(lag);
     let mut csv = CsvWriter::new(Vec::new(), plant).unwrap();
     setup.metrics(&true_plant, &mut csv).unwrap();
     String::from_utf8(csv.into_inner()).unwrap()
@@ -98,8 +117,9 @@ fn record(excitation: Excitation, truth: &[(String, f64)], seed: u64) -> String 
 
 /// One rig's outcome.
 struct Case {
-    /// `Some`: the fit succeeded; per key (true factor, fitted factor, standard error of it).
-    fitted: Option<Vec<(String, f64, f64, f64)>>,
+    /// `Some`: the fit succeeded; per key (truth, fitted, standard error of it, lag or not):
+    /// factors on the paper rig's value, lags in s.
+    fitted: Option<Vec<(String, f64, f64, f64, bool)>>,
     /// A failed fit's reason.
     failure: Option<String>,
     /// `--out` exists after the command.
@@ -113,9 +133,21 @@ fn identify_case(excitation: Excitation, case: u64) -> Case {
         .map(String::from)
         .collect();
     let mut rng = rand::rngs::StdRng::seed_from_u64(0x1d_2025 + case);
-    let truth: Vec<(String, f64)> = keys
+    let lagged = case % 2 == 1;
+    let truth: Vec<(String, Truth)> = keys
         .iter()
-        .map(|k| (k.clone(), 1.0 + SPREAD * rng.random_range(-1.0..=1.0)))
+        .map(|k| {
+            let truth = if k.starts_with("lag_") {
+                Truth::Lag(if lagged {
+                    rng.random_range(0.0..=MAX_LAG_S)
+                } else {
+                    0.0
+                })
+            } else {
+                Truth::Factor(1.0 + SPREAD * rng.random_range(-1.0..=1.0))
+            };
+            (k.clone(), truth)
+        })
         .collect();
     let log = temp(&format!("{}-{case}.csv", excitation.scenario));
     let out = temp(&format!("{}-{case}.toml", excitation.scenario));
@@ -147,11 +179,20 @@ fn identify_case(excitation: Excitation, case: u64) -> Case {
         truth
             .iter()
             .zip(json["parameters"].as_array().unwrap())
-            .map(|((key, f), p)| {
+            .map(|((key, truth), p)| {
                 assert_eq!(p["key"], key.as_str());
-                let factor = p["factor"].as_f64().unwrap();
-                let se = p["relative_std_error"].as_f64().unwrap() * factor;
-                (key.clone(), *f, factor, se)
+                match *truth {
+                    Truth::Factor(f) => {
+                        let factor = p["factor"].as_f64().unwrap();
+                        let se = p["relative_std_error"].as_f64().unwrap() * factor;
+                        (key.clone(), f, factor, se, false)
+                    }
+                    Truth::Lag(seconds) => {
+                        let fitted = p["fitted"].as_f64().unwrap();
+                        let se = p["std_error"].as_f64().unwrap();
+                        (key.clone(), seconds, fitted, se, true)
+                    }
+                }
             })
             .collect()
     });
@@ -168,8 +209,10 @@ struct Summary {
     good: usize,
     /// Failed (non-zero exit), none of them having written `--out`.
     failed: usize,
-    /// The largest relative error of a succeeded fit, and where.
+    /// The largest relative error of a succeeded fit's factor, and where.
     worst: (f64, String),
+    /// The largest error of a succeeded fit's lag, s, and where.
+    worst_lag: (f64, String),
     /// Parameters of succeeded fits within 3 standard errors of the truth, of all of them.
     within: (usize, usize),
 }
@@ -186,6 +229,7 @@ fn sweep(excitation: Excitation) -> Summary {
         good: 0,
         failed: 0,
         worst: (0.0, String::new()),
+        worst_lag: (0.0, String::new()),
         within: (0, 0),
     };
     for (i, case) in cases.iter().enumerate() {
@@ -200,13 +244,13 @@ fn sweep(excitation: Excitation) -> Summary {
             "{name} rig {i}: a successful fit wrote no --out"
         );
         let mut accurate = true;
-        for (key, truth, factor, se) in parameters {
-            let error = (factor - truth).abs();
+        for &(ref key, truth, fitted, se, lag) in parameters {
+            let error = (fitted - truth).abs();
             let relative = error / truth;
+            let floor = if lag { LAG_FLOOR_S } else { 0.0 };
             assert!(
-                relative <= 0.05,
-                "{name} rig {i}: {key} succeeded {:.2} % off the truth",
-                100.0 * relative
+                error <= (0.05 * truth).max(floor),
+                "{name} rig {i}: {key} succeeded {error:.3e} off the truth {truth:.3e}",
             );
             if error > (0.02 * truth).max(3.0 * se) {
                 accurate = false;
@@ -218,18 +262,22 @@ fn sweep(excitation: Excitation) -> Summary {
             }
             summary.within.0 += usize::from(error <= 3.0 * se);
             summary.within.1 += 1;
-            if relative > summary.worst.0 {
+            if lag && error > summary.worst_lag.0 {
+                summary.worst_lag = (error, format!("rig {i} {key}"));
+            } else if !lag && relative > summary.worst.0 {
                 summary.worst = (relative, format!("rig {i} {key}"));
             }
         }
         summary.good += usize::from(accurate);
     }
     println!(
-        "| `{name}` | {} of {RIGS} | {} | {:.2} % ({}) | {:.1} % |",
+        "| `{name}` | {} of {RIGS} | {} | {:.2} % ({}) | {:.2} ms ({}) | {:.1} % |",
         summary.good,
         summary.failed,
         100.0 * summary.worst.0,
         summary.worst.1,
+        1e3 * summary.worst_lag.0,
+        summary.worst_lag.1,
         100.0 * summary.within.0 as f64 / summary.within.1.max(1) as f64
     );
     summary
@@ -273,7 +321,9 @@ fn the_tras_is_identified_from_rigs_25_percent_off() {
 #[test]
 #[ignore = "6 minutes in release: the table of docs/identification.md, run on demand"]
 fn every_excitation_scenario() {
-    println!("| experiment | succeeded | failed | worst error | within 3 s.e. |");
+    println!(
+        "| experiment | succeeded | failed | worst error | worst lag error | within 3 s.e. |"
+    );
     for (plant, scenario, controller) in [
         (PlantKind::Trms, "trms-prbs", Some(ControllerId::Lqr)),
         (PlantKind::Trms, "trms-prbs-open", None),

@@ -21,6 +21,7 @@ mod error;
 pub mod linalg;
 pub mod lqr;
 pub mod lyapunov;
+pub mod motor_lag;
 pub mod observer;
 pub mod papers;
 pub mod pso;

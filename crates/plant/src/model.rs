@@ -104,17 +104,28 @@ pub trait Plant<const N: usize> {
         [0.0; 2]
     }
 
+    /// Per motor: the time constant of its first-order lag behind the command, s
+    /// ([`Motors`](crate::Motors)); none by default (the papers' models).
+    fn motor_lag(&self) -> [f64; 2] {
+        [0.0; 2]
+    }
+
+    /// The input after disturbance and actuator saturation, `sat(u + d)`: what the motors
+    /// are driven towards. A NaN input is treated as 0 so that it cannot poison the state.
+    #[inline]
+    fn saturated(&self, u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
+        let lim = self.input_limits();
+        let sat = |v: f64, l: f64| if v.is_nan() { 0.0 } else { v.max(-l).min(l) };
+        [sat(u[0] + d[0], lim[0]), sat(u[1] + d[1], lim[1])]
+    }
+
     /// The input after disturbance, actuator saturation and the motors' dead band,
-    /// `db(sat(u + d))`. A NaN input is treated as 0 so that it cannot poison the state.
+    /// `db(sat(u + d))` ([`saturated`](Self::saturated), then [`dead_band`]).
     #[inline]
     fn actuator(&self, u: &[f64; 2], d: &[f64; 2]) -> [f64; 2] {
-        let lim = self.input_limits();
         let band = self.dead_band();
-        let sat = |v: f64, l: f64| if v.is_nan() { 0.0 } else { v.max(-l).min(l) };
-        [
-            dead_band(sat(u[0] + d[0], lim[0]), band[0]),
-            dead_band(sat(u[1] + d[1], lim[1]), band[1]),
-        ]
+        let [a, b] = self.saturated(u, d);
+        [dead_band(a, band[0]), dead_band(b, band[1])]
     }
 }
 

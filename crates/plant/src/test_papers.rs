@@ -25,6 +25,7 @@ pub fn taskin_plant() -> TrmsParams {
         voltage_limit: [24.0, 15.0],
         encoders: Encoders::new([4096, 8192]),
         dead_band: [0.0; 2],
+        motor_lag: [0.0; 2],
         thrust_gain: [1.0, 1.0],
         stops: Stops::NONE,
     }
@@ -63,6 +64,7 @@ pub fn inteco_plant() -> TrasParams {
         },
         encoders: Encoders::new([4096, 4096]),
         dead_band: [0.0; 2],
+        motor_lag: [0.0; 2],
         thrust_gain: [1.0, 1.0],
         stops: Stops::NONE,
     }

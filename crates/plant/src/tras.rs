@@ -81,6 +81,9 @@ pub struct TrasParams {
     /// Per motor: command magnitude below which the rotor does not turn, rig units (the
     /// papers' models: 0).
     pub dead_band: [f64; 2],
+    /// Per motor: the time constant of its first-order lag behind the command, s
+    /// ([`Motors`](crate::Motors); the papers' models: 0).
+    pub motor_lag: [f64; 2],
     /// Thrust of each rotor relative to its curve, `[tail (F_h), main (F_v)]` (1 = nominal;
     /// fault studies: a damaged propeller).
     pub thrust_gain: [f64; 2],
@@ -363,6 +366,10 @@ impl Plant<6> for Tras {
 
     fn dead_band(&self) -> [f64; 2] {
         self.params.dead_band
+    }
+
+    fn motor_lag(&self) -> [f64; 2] {
+        self.params.motor_lag
     }
 
     fn with_thrust_gain(&self, gain: [f64; 2]) -> Self {

@@ -64,6 +64,9 @@ pub struct TrmsParams {
     /// Per motor: command magnitude below which the rotor does not turn, rig units (the
     /// papers' models: 0).
     pub dead_band: [f64; 2],
+    /// Per motor: the time constant of its first-order lag behind the command, s
+    /// ([`Motors`](crate::Motors); the papers' models: 0).
+    pub motor_lag: [f64; 2],
     /// Thrust of each rotor relative to the model's, `[pitch motor, yaw motor]` (1 = nominal;
     /// fault studies: a damaged propeller). Scales that motor's torques `K_·p u_p` / `K_·y u_y`.
     pub thrust_gain: [f64; 2],
@@ -269,6 +272,10 @@ impl Plant<4> for Trms {
 
     fn dead_band(&self) -> [f64; 2] {
         self.params.dead_band
+    }
+
+    fn motor_lag(&self) -> [f64; 2] {
+        self.params.motor_lag
     }
 
     fn with_thrust_gain(&self, gain: [f64; 2]) -> Self {

@@ -76,6 +76,7 @@ impl Rig {
             voltage_limit: self.actuator.limits,
             encoders: self.encoders(),
             dead_band: self.actuator.dead_band,
+            motor_lag: self.actuator.lag_s,
             thrust_gain: [1.0, 1.0],
             stops: self.plant_stops(),
         })
@@ -111,6 +112,7 @@ impl Rig {
             },
             encoders: self.encoders(),
             dead_band: self.actuator.dead_band,
+            motor_lag: self.actuator.lag_s,
             thrust_gain: [1.0, 1.0],
             stops: self.plant_stops(),
         })

@@ -204,6 +204,11 @@ pub struct Actuator {
     /// it. The simulator models it; the board does not compensate it. Optional, default 0.
     #[serde(default)]
     pub dead_band: [f64; 2],
+    /// Per motor: the time constant of the rotor's first-order lag behind its command, s
+    /// (0 to [`Actuator::MAX_LAG_S`]; 0: no lag, as in the papers' models). The simulator
+    /// models it; `identify` can fit it. Optional, default 0.
+    #[serde(default)]
+    pub lag_s: [f64; 2],
     /// PWM frequency of the motor drives, Hz (1 000 to 100 000). Optional, default
     /// [`Actuator::DEFAULT_PWM_FREQUENCY_HZ`].
     #[serde(default = "default_pwm_frequency_hz")]
@@ -214,6 +219,9 @@ impl Actuator {
     /// The PWM frequency of a rig file that states none, Hz: above hearing, within the
     /// switching limits of common H-bridges.
     pub const DEFAULT_PWM_FREQUENCY_HZ: u32 = 20_000;
+    /// The longest motor lag a rig file may state, s: longer than any rotor's (INTECO's are
+    /// tens of ms to about a second).
+    pub const MAX_LAG_S: f64 = 5.0;
 }
 
 fn default_pwm_frequency_hz() -> u32 {

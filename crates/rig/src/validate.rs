@@ -250,6 +250,14 @@ fn bring_up(rig: &Rig) -> Result<(), RigError> {
             )));
         }
     }
+    for (i, lag) in a.lag_s.iter().enumerate() {
+        if !(0.0..=crate::schema::Actuator::MAX_LAG_S).contains(lag) {
+            return Err(RigError::new(format!(
+                "[actuator] lag_s[{i}] = {lag}: must be 0 to {} s",
+                crate::schema::Actuator::MAX_LAG_S
+            )));
+        }
+    }
     if !(1_000..=100_000).contains(&a.pwm_frequency_hz) {
         return Err(RigError::new(format!(
             "[actuator] pwm_frequency_hz = {}: must be 1000 to 100000 Hz",

@@ -9,7 +9,7 @@
 //! model stays where it is until the first non-zero command: a rig is at rest when it powers
 //! up, and a model without stops need not be at an equilibrium at its rest angle.
 
-use twinrotor_plant::{Plant, StopRange, Stops, Tras, Trms, step_zoh};
+use twinrotor_plant::{Motors, Plant, StopRange, Stops, Tras, Trms};
 
 /// The rig file's plant model.
 // One per check, never in a collection: boxing the larger variant would buy nothing.
@@ -116,6 +116,7 @@ fn step_all<const N: usize, P: Plant<N>>(
     mut live: bool,
 ) -> Vec<[f64; 2]> {
     let mut x = x0;
+    let mut motors = Motors::AT_REST;
     commands
         .iter()
         .map(|u| {
@@ -123,7 +124,7 @@ fn step_all<const N: usize, P: Plant<N>>(
             live |= u.iter().any(|v| *v != 0.0);
             if live {
                 let u = [u[0] * signs[0], u[1] * signs[1]];
-                x = step_zoh(plant, &x, &u, &[0.0; 2], dt, 1);
+                x = motors.step(plant, &x, &u, &[0.0; 2], dt, 1);
             }
             angles
         })

@@ -28,9 +28,11 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 use serde_json::{Value, json};
+use twinrotor_design::motor_lag::closed_loop_with_lag;
 use twinrotor_design::observer::sampled_poles;
 use twinrotor_design::{
-    Complex, IntegralGains, Mat, augment_error_integral, column, discrete_observer_gain,
+    Complex, IntegralGains, Mat, augment_error_integral, augment_output_integral, column,
+    discrete_observer_gain,
     eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
 };
 use twinrotor_plant::{TrasPlane, linearise};
@@ -288,13 +290,20 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let q = weights(args.q.as_ref(), q_default, "--q", states, false)?;
     let r = weights(args.r.as_ref(), &r_rig, "--r", "u_p, u_y", true)?;
     let failed = |e: twinrotor_design::DesignError| format!("LQR design failed: {e}");
+    let hover = [plant.params.gravity_voltage(0.0), 0.0];
+    let lin = linearise(&plant, &[0.0; 4], &hover);
+    // The loop the gain closes, for the check with the motors' lags.
+    let (a_loop, b_loop) = if args.integral {
+        let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
+        augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c).map_err(failed)?
+    } else {
+        (matrix(&lin.a), matrix(&lin.b))
+    };
     let (k, poles): (Mat, Vec<Complex<f64>>) = if args.integral {
         let q6: [f64; 6] = core::array::from_fn(|i| q[i]);
         let d = trms_integral_lqr(&plant, q6, [r[0], r[1]]).map_err(failed)?;
         (matrix(&d.k), d.closed_loop_poles)
     } else {
-        let hover = [plant.params.gravity_voltage(0.0), 0.0];
-        let lin = linearise(&plant, &[0.0; 4], &hover);
         let d = lqr(
             &matrix(&lin.a),
             &matrix(&lin.b),
@@ -304,6 +313,12 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
         .map_err(failed)?;
         (d.k, d.closed_loop_poles)
     };
+    let lag = plant.params.motor_lag;
+    let lagged = if lag == [0.0; 2] {
+        None
+    } else {
+        Some(closed_loop_with_lag(&a_loop, &b_loop, &k, lag).map_err(failed)?)
+    };
     if args.json {
         let v = json!({
             "plant": "trms",
@@ -312,6 +327,8 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
             "r": r,
             "K": rows_json(&k),
             "poles": pole_json(&poles),
+            "motor_lag_s": lag,
+            "poles_with_motor_lag": lagged.as_ref().map(|p| pole_json(p)),
         });
         crate::outln!("{v}");
     } else {
@@ -328,7 +345,28 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
         }
         s += "closed-loop poles:\n";
         s += &poles_text(&poles);
+        if let Some(lagged) = &lagged {
+            s += &format!(
+                "closed-loop poles with the rig's motor lags ([actuator] lag_s = [{}] s; the \
+                 design does not see them):\n",
+                list(&lag)
+            );
+            s += &poles_text(lagged);
+        }
         crate::out!("{s}");
+    }
+    if let Some(worst) = lagged
+        .iter()
+        .flatten()
+        .map(|p| p.re)
+        .max_by(f64::total_cmp)
+        .filter(|re| *re >= 0.0)
+    {
+        eprintln!(
+            "warning: with the rig's motor lags this gain's loop is unstable (a pole at Re {}): \
+             lower Q or raise R, and check it with `run --sensor encoder`",
+            num(worst)
+        );
     }
     if let Some(out) = &args.out_rig {
         let mut designed = rig.clone();

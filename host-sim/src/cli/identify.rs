@@ -11,8 +11,10 @@ use serde_json::json;
 use twinrotor_rig::Rig;
 use twinrotor_rig::schema::DilqrModel;
 
+use crate::identify::unknowns::Unknown;
 use crate::identify::{
-    self, ExperimentLog, Fit, FitOptions, MAX_ITERATIONS, Readings, Thresholds, Validation,
+    self, Estimate, ExperimentLog, Fit, FitOptions, MAX_ITERATIONS, Readings, Thresholds,
+    Validation,
 };
 use crate::reproduce::figures::{Figure, Panel, Series, write_figure};
 use crate::run::PlantModel;
@@ -21,9 +23,10 @@ use crate::scenario::PlantKind;
 /// Fitted by default: what the documented experiment determines, with the mass known (TRMS)
 /// and the arms and thrust curves known (TRAS)
 /// (docs/identification.md §Identifiability and the default keys).
-pub const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp,l_cm";
+pub const DEFAULT_TRMS: &str = "j_p,j_y,b_p,b_y,k_pp,k_py,k_yy,k_yp,l_cm,lag_p,lag_y";
 /// The TRAS's default keys (see [`DEFAULT_TRMS`]).
-pub const DEFAULT_TRAS: &str = "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv,a1,c_g,h_h,h_v";
+pub const DEFAULT_TRAS: &str =
+    "j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv,a1,c_g,h_h,h_v,lag_h,lag_v";
 
 /// Options of `identify`.
 #[derive(clap::Args, Debug)]
@@ -187,9 +190,18 @@ pub fn run(args: &Args) -> Result<Outcome, CliError> {
     if written {
         let mut fitted = rig.clone();
         for p in &fit.parameters {
-            fitted = fitted
-                .with_plant_scaled(&p.key, p.factor)
-                .map_err(|e| format!("the fitted {} is not a valid rig value: {e}", p.key))?;
+            match p.estimate {
+                Estimate::Factor { factor, .. } => {
+                    fitted = fitted.with_plant_scaled(&p.key, factor).map_err(|e| {
+                        format!("the fitted {} is not a valid rig value: {e}", p.key)
+                    })?;
+                }
+                Estimate::Lag { seconds, .. } => {
+                    if let Unknown::Lag { motor } = identify::unknowns::unknown(&start, &p.key) {
+                        fitted.actuator.lag_s[motor] = seconds;
+                    }
+                }
+            }
         }
         let mut text = fitted.update_toml(&rig_text)?;
         if let Some(why) = &failure {
@@ -331,15 +343,35 @@ impl Report<'_> {
             "key", "start", "fitted", "std. error", "rel. s.e."
         );
         for p in &fit.parameters {
-            let rel = 100.0 * p.std_error / p.factor;
+            let (factor, std_error) = match p.estimate {
+                Estimate::Factor { factor, std_error } => (factor, std_error),
+                Estimate::Lag {
+                    start,
+                    seconds,
+                    std_error,
+                } => {
+                    // A lag of 0 has no relative error.
+                    let rel = if seconds > 0.0 {
+                        format!("{:>9.3} %", 100.0 * std_error / seconds)
+                    } else {
+                        format!("{:>11}", "-")
+                    };
+                    s += &format!(
+                        "{:<10} {:>12.4} s {:>12.4} s {:>10.2e} s {rel}\n",
+                        p.key, start, seconds, std_error,
+                    );
+                    continue;
+                }
+            };
+            let rel = 100.0 * std_error / factor;
             match start_value(self.rig, &p.key) {
                 Some(v) => {
                     s += &format!(
                         "{:<10} {:>14.6e} {:>14.6e} {:>12.3e} {:>9.3} %\n",
                         p.key,
                         v,
-                        v * p.factor,
-                        (v * p.std_error).abs(),
+                        v * factor,
+                        (v * std_error).abs(),
                         rel
                     );
                 }
@@ -348,8 +380,8 @@ impl Report<'_> {
                         "{:<10} {:>14} {:>14} {:>12.3e} {:>9.3} %\n",
                         p.key,
                         "curve x 1",
-                        format!("curve x {:.6}", p.factor),
-                        p.std_error,
+                        format!("curve x {:.6}", factor),
+                        std_error,
                         rel
                     );
                 }
@@ -405,16 +437,29 @@ impl Report<'_> {
         let parameters: Vec<_> = fit
             .parameters
             .iter()
-            .map(|p| {
-                let start = start_value(self.rig, &p.key);
-                json!({
+            .map(|p| match p.estimate {
+                Estimate::Factor { factor, std_error } => {
+                    let start = start_value(self.rig, &p.key);
+                    json!({
+                        "key": p.key,
+                        "start": start,
+                        "fitted": start.map(|v| v * factor),
+                        "factor": factor,
+                        "std_error": start.map_or(std_error, |v| (v * std_error).abs()),
+                        "relative_std_error": std_error / factor,
+                    })
+                }
+                Estimate::Lag {
+                    start,
+                    seconds,
+                    std_error,
+                } => json!({
                     "key": p.key,
                     "start": start,
-                    "fitted": start.map(|v| v * p.factor),
-                    "factor": p.factor,
-                    "std_error": start.map_or(p.std_error, |v| (v * p.std_error).abs()),
-                    "relative_std_error": p.std_error / p.factor,
-                })
+                    "fitted": seconds,
+                    "std_error": finite(std_error),
+                    "relative_std_error": finite(std_error / seconds),
+                }),
             })
             .collect();
         let pair = |v: [f64; 2]| json!({ axes[0]: finite(v[0]), axes[1]: finite(v[1]) });

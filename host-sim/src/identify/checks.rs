@@ -4,7 +4,8 @@ use nalgebra::DMatrix;
 
 use crate::run::PlantModel;
 
-use super::{ExperimentLog, FitOptions, IdentifyError, MAX_ITERATIONS, MAX_LOG_FACTOR, MIN_ROWS};
+use super::unknowns::{Estimate, Unknown, at_bound, unknown};
+use super::{ExperimentLog, FitOptions, IdentifyError, MAX_ITERATIONS, MIN_ROWS};
 
 /// An axis whose readings span less than this, rad, does not move (≈ 0.3°: a few counts).
 pub const NO_MOTION_RAD: f64 = 0.005;
@@ -50,15 +51,15 @@ pub enum Failure {
         /// Why it stopped.
         why: String,
     },
-    /// A fitted factor ended at its bound.
+    /// A fitted value ended at its bound.
     #[error(
-        "{key} ended at its bound, x{factor:.3} of the start value (the fit allows x/÷20): {why}"
+        "{key} ended at its bound, {value} (the fit allows x/÷20, a motor lag up to 2 s): {why}"
     )]
     AtBound {
         /// The parameter.
         key: String,
-        /// Its factor.
-        factor: f64,
+        /// Where it ended: `x F` of the start value, or a lag in s.
+        value: String,
         /// The likely reason: a log that does not determine it (the model follows the log
         /// anyway), or a rig or model too far from the start.
         why: String,
@@ -79,19 +80,19 @@ pub enum Failure {
     },
     /// A parameter's standard error is too large.
     #[error(
-        "{key} is not determined by this {seconds:.1} s log: its standard error is {percent:.1} % \
-         of its value (the limit is {limit} %); excite the axis it acts on more, record longer, or \
-         fix it at a measured value"
+        "{key} is not determined by this {seconds:.1} s log: its standard error is {error} (the \
+         limit is {allowed}); excite the axis it acts on more, record longer, or fix it at a \
+         measured value"
     )]
     Undetermined {
         /// The log's length, s.
         seconds: f64,
         /// The parameter.
         key: String,
-        /// Its relative standard error, %.
-        percent: f64,
-        /// The limit, %.
-        limit: f64,
+        /// Its standard error: `P %` of its value, or a lag's in ms.
+        error: String,
+        /// The limit, as `error` states it.
+        allowed: String,
     },
     /// An axis' NRMSE is above the limit.
     #[error(
@@ -178,18 +179,22 @@ pub(crate) fn options(
     Ok(())
 }
 
-/// The keys must be physical parameters of the plant, each once, with a nonzero start.
+/// The keys must be physical parameters of the plant or its motor lags, each once, a
+/// physical one with a nonzero start.
 fn keys(start: &PlantModel, keys: &[String]) -> Result<(), IdentifyError> {
     let names = start.physical_names();
+    let lags = start.lag_names();
     if keys.is_empty() {
         return Err(IdentifyError::Invalid("no parameter to fit".into()));
     }
     for (i, key) in keys.iter().enumerate() {
-        if !names.contains(&key.as_str()) {
+        if !names.contains(&key.as_str()) && !lags.contains(&key.as_str()) {
             return Err(IdentifyError::Invalid(format!(
-                "cannot fit '{key}': the {}'s [plant] parameters are {}",
+                "cannot fit '{key}': the {}'s [plant] parameters are {}, its motor lags \
+                 ([actuator] lag_s) {}",
                 start.kind().name(),
-                names.join(", ")
+                names.join(", "),
+                lags.join(", ")
             )));
         }
         if keys[..i].contains(key) {
@@ -197,7 +202,7 @@ fn keys(start: &PlantModel, keys: &[String]) -> Result<(), IdentifyError> {
         }
     }
     // A log factor cannot move a parameter whose start value is 0.
-    for key in keys {
+    for key in keys.iter().filter(|k| unknown(start, k) == Unknown::Factor) {
         let mut doubled = *start;
         doubled.scale_physical(|name| if name == key { 2.0 } else { 1.0 });
         if doubled == *start {
@@ -275,7 +280,11 @@ pub(crate) fn excitation(start: &PlantModel, log: &ExperimentLog) -> Result<(), 
 
 /// The end of the last stage, as the checks need it.
 pub(crate) struct Outcome<'a> {
+    /// The start model.
+    pub start: &'a PlantModel,
     pub keys: &'a [String],
+    /// The fitted values.
+    pub estimates: &'a [Estimate],
     /// The fitted log factors.
     pub z: &'a [f64],
     /// The Jacobian in all the stage's unknowns (factors, then initial angles).
@@ -309,7 +318,7 @@ pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
         .keys
         .iter()
         .enumerate()
-        .find(|(j, _)| o.z[*j].abs() >= MAX_LOG_FACTOR * (1.0 - 1e-9))
+        .find(|(j, key)| at_bound(o.start, key, o.z[*j]))
     {
         let why = if follows {
             format!(
@@ -325,18 +334,40 @@ pub(crate) fn verdict(o: &Outcome<'_>) -> Result<(), Failure> {
         };
         return Err(Failure::AtBound {
             key: key.clone(),
-            factor: o.z[j].exp(),
+            value: match o.estimates.get(j) {
+                Some(Estimate::Lag { seconds, .. }) => format!("{seconds:.3} s"),
+                _ => format!("x{:.3} of the start value", o.z[j].exp()),
+            },
             why,
         });
     }
     let limit = o.thresholds.max_relative_std_error;
-    let worst = (0..o.keys.len()).max_by(|&a, &b| se(a).total_cmp(&se(b)));
-    if let Some(j) = worst.filter(|&j| se(j) > limit || se(j).is_nan()) {
+    let excess = |j: usize| {
+        o.estimates
+            .get(j)
+            .map_or(f64::NAN, |e| e.excess_std_error(limit))
+    };
+    let worst = (0..o.keys.len()).max_by(|&a, &b| excess(a).total_cmp(&excess(b)));
+    if let Some(j) = worst.filter(|&j| excess(j) > 1.0 || excess(j).is_nan()) {
+        let (error, allowed) = match o.estimates.get(j) {
+            Some(Estimate::Lag { std_error, .. }) => (
+                format!("{:.1} ms", 1e3 * std_error),
+                format!(
+                    "{} ms or {} % of it",
+                    1e3 * super::unknowns::MIN_LAG_STD_ERROR_S,
+                    100.0 * limit
+                ),
+            ),
+            _ => (
+                format!("{:.1} % of its value", 100.0 * se(j)),
+                format!("{} %", 100.0 * limit),
+            ),
+        };
         return Err(Failure::Undetermined {
             seconds: o.seconds,
             key: o.keys[j].clone(),
-            percent: 100.0 * se(j),
-            limit: 100.0 * limit,
+            error,
+            allowed,
         });
     }
     if let Some(why) = o.not_converged {

@@ -29,17 +29,20 @@ mod problems;
 mod replay;
 pub mod sensor;
 mod uncertainty;
+pub mod unknowns;
 mod validate;
 
 pub use checks::{Failure, Thresholds};
 pub use log::{ExperimentLog, LogError, MAX_ROWS, MIN_ROWS};
 pub use sensor::{AxisSensor, Readings};
+pub use unknowns::Estimate;
 pub use validate::{Validation, validate};
 
 use nalgebra::DVector;
 
 use crate::run::PlantModel;
-use problems::{OutputError, Prepared, Shooting, model_at, rms};
+use problems::{OutputError, Prepared, Shooting, rms};
+use unknowns::{bounds, model_at};
 use replay::{Start, replay};
 
 /// Most Levenberg–Marquardt iterations per stage (each is one Jacobian: one model replay per
@@ -92,10 +95,8 @@ impl FitOptions {
 pub struct FittedParameter {
     /// Its key.
     pub key: String,
-    /// Fitted value ÷ start value.
-    pub factor: f64,
-    /// Standard error of `factor` (so `std_error / factor` is the relative standard error).
-    pub std_error: f64,
+    /// Its value and standard error.
+    pub estimate: Estimate,
 }
 
 /// One stage of a fit, as it ended.
@@ -111,10 +112,9 @@ pub struct StageReport {
     pub converged: bool,
     /// The residual RMS per axis at its end (the NRMSE of its residuals).
     pub nrmse: [f64; 2],
-    /// The fitted factors at its end, in the order of the keys.
-    pub factors: Vec<f64>,
-    /// Their standard errors (infinite where the Jacobian is singular).
-    pub std_errors: Vec<f64>,
+    /// The fitted values at its end, in the order of the keys (standard errors infinite where
+    /// the Jacobian is singular).
+    pub estimates: Vec<Estimate>,
 }
 
 /// The result of a fit: the values, and whether they pass ([`Fit::verdict`]).
@@ -135,7 +135,7 @@ pub struct Fit {
     pub simulations: usize,
     /// The sensor model of each axis.
     pub sensors: [AxisSensor; 2],
-    /// The start model with the fitted factors applied.
+    /// The start model with the fitted values applied.
     pub model: PlantModel,
     /// `Ok` if the fit passes every check, else the first that fails.
     pub verdict: Result<(), Failure>,
@@ -177,7 +177,7 @@ pub fn identify(
 
     // Stage 1: multiple shooting.
     let (shooting, layout, x0) = Shooting::new(start, keys, &data, options.substeps);
-    let (lower, upper) = bounds(n, 0);
+    let (lower, upper) = bounds(start, keys, 0);
     let mut steps = vec![STEP_FACTOR; n];
     steps.extend([STEP_ANGLE, STEP_ANGLE, STEP_RATE, STEP_RATE]);
     // The RK4 steps of the whole fit are bounded as a run's are: this many replays.
@@ -195,10 +195,8 @@ pub fn identify(
     let (z1, angles1) = match lm::minimise(&shooting, &layout, &x0, &settings) {
         Ok(out) => {
             simulations += out.evaluations;
-            let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
             stages.push(StageReport {
-                factors,
-                std_errors,
+                estimates: estimates_of(start, keys, &out.x[..n], &out.jacobian, &out.residuals),
                 name: format!(
                     "multiple shooting, {} segments of {} s",
                     shooting.segments(),
@@ -233,7 +231,7 @@ pub fn identify(
         data: &data,
         substeps: options.substeps,
     };
-    let (lower, upper) = bounds(n, 2);
+    let (lower, upper) = bounds(start, keys, 2);
     let mut steps = vec![STEP_FACTOR; n];
     steps.extend([STEP_ANGLE, STEP_ANGLE]);
     let settings = lm::Settings {
@@ -280,10 +278,9 @@ pub fn identify(
             Some("the model diverges next to its point (the Jacobian there is not finite)".into())
         }
     };
-    let (factors, std_errors) = factors_of(&out.x[..n], &out.jacobian, &out.residuals);
+    let estimates = estimates_of(start, keys, &out.x[..n], &out.jacobian, &out.residuals);
     stages.push(StageReport {
-        factors: factors.clone(),
-        std_errors: std_errors.clone(),
+        estimates: estimates.clone(),
         name: "output error, whole log from rest".into(),
         iterations: out.iterations,
         replays: out.evaluations,
@@ -292,16 +289,17 @@ pub fn identify(
     });
     let parameters: Vec<FittedParameter> = keys
         .iter()
-        .zip(factors.iter().zip(&std_errors))
-        .map(|(key, (&factor, &std_error))| FittedParameter {
+        .zip(&estimates)
+        .map(|(key, &estimate)| FittedParameter {
             key: key.clone(),
-            factor,
-            std_error,
+            estimate,
         })
         .collect();
     let covariance = uncertainty::covariance(&out.jacobian, &out.residuals);
     let verdict = checks::verdict(&checks::Outcome {
+        start,
         keys,
+        estimates: &estimates,
         z: &out.x[..n],
         jacobian: &out.jacobian,
         covariance: covariance.as_ref(),
@@ -324,32 +322,26 @@ pub fn identify(
     })
 }
 
-/// Bounds of `n` log factors (×/÷ 20) and `extra` free unknowns after them.
-fn bounds(n: usize, extra: usize) -> (Vec<f64>, Vec<f64>) {
-    let mut lower = vec![-MAX_LOG_FACTOR; n];
-    let mut upper = vec![MAX_LOG_FACTOR; n];
-    lower.extend(vec![f64::NEG_INFINITY; extra]);
-    upper.extend(vec![f64::INFINITY; extra]);
-    (lower, upper)
-}
-
-/// The factors `e^z` and their standard errors from a stage's Jacobian and residuals.
-fn factors_of(
+/// The values at unknowns `z` of `keys` and their standard errors from a stage's Jacobian
+/// and residuals.
+fn estimates_of(
+    start: &PlantModel,
+    keys: &[String],
     z: &[f64],
     jacobian: &nalgebra::DMatrix<f64>,
     residuals: &DVector<f64>,
-) -> (Vec<f64>, Vec<f64>) {
+) -> Vec<Estimate> {
     let covariance = uncertainty::covariance(jacobian, residuals);
-    z.iter()
+    keys.iter()
+        .zip(z)
         .enumerate()
-        .map(|(j, z)| {
-            let factor = z.exp();
+        .map(|(j, (key, &z))| {
             let se = covariance
                 .as_ref()
-                .map_or(f64::INFINITY, |c| factor * c[(j, j)].max(0.0).sqrt());
-            (factor, se)
+                .map_or(f64::INFINITY, |c| c[(j, j)].max(0.0).sqrt());
+            Estimate::of(start, key, z, se)
         })
-        .unzip()
+        .collect()
 }
 
 /// A fit that gave no answer: the start values, infinite errors, the failure.
@@ -367,8 +359,7 @@ fn failed(
             .iter()
             .map(|k| FittedParameter {
                 key: k.clone(),
-                factor: 1.0,
-                std_error: f64::INFINITY,
+                estimate: Estimate::unchanged(start, k),
             })
             .collect(),
         initial_angles: [0.0; 2],

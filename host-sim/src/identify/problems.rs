@@ -7,6 +7,7 @@ use crate::run::PlantModel;
 
 use super::lm;
 use super::replay::{SegmentStart, Start, local_state, replay};
+use super::unknowns::model_at;
 use super::{AxisSensor, ExperimentLog, LOCAL_FIT_S, MIN_ROWS, SEGMENT_S, checks};
 
 /// The log as the fit sees it: readings moved by the sensor's mean offset, axis weights.
@@ -48,18 +49,6 @@ impl<'a> Prepared<'a> {
 pub(super) fn rms(r: &DVector<f64>) -> [f64; 2] {
     let rows = (r.len() / 2).max(1) as f64;
     [0, 1].map(|a| (r.iter().skip(a).step_by(2).map(|v| v * v).sum::<f64>() / rows).sqrt())
-}
-
-/// The model for log factors `z` of `keys`.
-pub(super) fn model_at(start: &PlantModel, keys: &[String], z: &[f64]) -> PlantModel {
-    let mut model = *start;
-    model.scale_physical(|name| {
-        keys.iter()
-            .position(|k| k == name)
-            .and_then(|j| z.get(j))
-            .map_or(1.0, |z| z.exp())
-    });
-    model
 }
 
 /// Stage 1: `x = [z…, then per segment: angle 0, angle 1, rate 0, rate 1]`.

@@ -3,7 +3,7 @@
 //! segments, each started from the state the measurements give at its start (multiple
 //! shooting).
 
-use twinrotor_plant::{Plant, Tras, Trms, step_zoh};
+use twinrotor_plant::{Motors, Plant, Tras, Trms};
 
 use crate::run::PlantModel;
 
@@ -86,6 +86,8 @@ fn run<const N: usize, P: Mechanical<N>>(
     let rows = log.len();
     let mut out = [Vec::with_capacity(rows), Vec::with_capacity(rows)];
     let mut x = rest;
+    // The motors' drive follows the commands alone: it runs on across the segments.
+    let mut motors = Motors::AT_REST;
     let (segments, from_rest) = match start {
         Start::Rest(angles) => (&[][..], Some(*angles)),
         Start::Segments(s) => (*s, None),
@@ -103,7 +105,7 @@ fn run<const N: usize, P: Mechanical<N>>(
         out[0].push(angles[0]);
         out[1].push(angles[1]);
         let u = [log.command[0][k], log.command[1][k]];
-        x = step_zoh(plant, &x, &u, &[0.0; 2], log.dt, substeps);
+        x = motors.step(plant, &x, &u, &[0.0; 2], log.dt, substeps);
         if !x.iter().all(|v| v.is_finite()) {
             for axis in &mut out {
                 axis.resize(rows, f64::NAN);

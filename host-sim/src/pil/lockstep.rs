@@ -17,7 +17,7 @@
 use std::time::{Duration, Instant};
 
 use twinrotor_link::{ArmState, ControllerId, Faults, Message, PROTOCOL_VERSION, StatusReason};
-use twinrotor_plant::{Plant, step_zoh};
+use twinrotor_plant::{Motors, Plant};
 use twinrotor_runtime::Handshake;
 
 use super::error::PilError;
@@ -329,6 +329,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     };
     let first_seq = arm(target, handshake, |seq| measurement_at(seq, 0.0, &x0).0)?;
     let mut x = x0;
+    let mut motors = Motors::AT_REST;
     let mut faults = FaultCounts::default();
     let mut round_trips = RoundTrips::new(n);
     let started = Instant::now();
@@ -351,7 +352,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
         };
         sink(&tick, &answer)?;
         let d = scenario.input_disturbance_at(t);
-        x = step_zoh(plant, &x, &u, &d, config.dt, config.substeps);
+        x = motors.step(plant, &x, &u, &d, config.dt, config.substeps);
         if (k + 1) % PROGRESS_EVERY == 0 {
             progress(k + 1);
         }

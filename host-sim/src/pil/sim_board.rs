@@ -24,7 +24,7 @@
 use std::time::{Duration, Instant};
 
 use twinrotor_link::{Faults, Message};
-use twinrotor_plant::{Encoders, Plant, step_zoh};
+use twinrotor_plant::{Encoders, Motors, Plant};
 
 use super::error::PilError;
 use super::link::{FrameLink, Port};
@@ -107,6 +107,8 @@ pub struct SimBoard<const N: usize, P> {
     dt: f64,
     substeps: u32,
     x: [f64; N],
+    /// The rig's motors (their lag behind the command).
+    motors: Motors,
     /// Stepped: from the start on a rig with stops (it rests on them by itself), else once a
     /// motor first runs (held where it powered up until then).
     live: bool,
@@ -120,6 +122,7 @@ impl<const N: usize, P: Plant<N>> SimBoard<N, P> {
         Self {
             runtime,
             x: rig.x0,
+            motors: Motors::AT_REST,
             live: rig.plant.stops().any(),
             rig,
             dt,
@@ -153,7 +156,9 @@ impl<const N: usize, P: Plant<N>> SimBoard<N, P> {
             self.live |= drives(u, faults);
             if self.live {
                 let u = rig.input(u);
-                self.x = step_zoh(&rig.plant, &self.x, &u, &[0.0; 2], self.dt, self.substeps);
+                self.x =
+                    self.motors
+                        .step(&rig.plant, &self.x, &u, &[0.0; 2], self.dt, self.substeps);
             }
         }
         Ok(reply)

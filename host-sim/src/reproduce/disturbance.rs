@@ -132,6 +132,10 @@ impl Plant<4> for LoadedTrms {
         self.0.dead_band()
     }
 
+    fn motor_lag(&self) -> [f64; 2] {
+        self.0.motor_lag()
+    }
+
     fn with_thrust_gain(&self, gain: [f64; 2]) -> Self {
         Self(self.0.with_thrust_gain(gain))
     }
