@@ -116,11 +116,11 @@ fn worst_error(fit: &Fit, truth: &[(&str, f64)]) -> f64 {
     let mut worst: f64 = 0.0;
     for (p, &(key, factor)) in fit.parameters.iter().zip(truth) {
         assert_eq!(p.key, key);
-        let error = (p.factor / factor - 1.0).abs();
+        let (fitted, std_error) = p.factor().unwrap();
+        let error = (fitted / factor - 1.0).abs();
         println!(
-            "| {key} | {factor} | {:.7} | {error:.2e} | {:.2e} |",
-            p.factor,
-            p.std_error / p.factor
+            "| {key} | {factor} | {fitted:.7} | {error:.2e} | {:.2e} |",
+            std_error / fitted
         );
         worst = worst.max(error);
     }
@@ -160,12 +160,11 @@ fn trms_parameters_recovered_noise_free_and_noisy() {
     assert!(worst < 0.02, "noisy: worst relative error {worst}");
     // The standard errors describe the actual errors: each within 4 sigma.
     for (p, &(_, factor)) in noisy.parameters.iter().zip(&TRMS_TRUTH) {
+        let (fitted, std_error) = p.factor().unwrap();
         assert!(
-            (p.factor - factor).abs() < 4.0 * p.std_error,
-            "{}: {} vs {factor} with std error {}",
+            (fitted - factor).abs() < 4.0 * std_error,
+            "{}: {fitted} vs {factor} with std error {std_error}",
             p.key,
-            p.factor,
-            p.std_error
         );
     }
 }
@@ -274,17 +273,19 @@ fn the_counters_half_count_is_modelled_not_fitted() {
     assert_eq!(counter.sensors[0].readings, Readings::Counter);
     assert_eq!(counter.verdict, Ok(()));
     for p in &counter.parameters {
-        let z = (p.factor - 1.0) / p.std_error;
+        let (factor, std_error) = p.factor().unwrap();
+        let z = (factor - 1.0) / std_error;
         println!("counter: {} off by {:.1} standard errors", p.key, z);
         assert!(z.abs() < 3.0, "{}: {z:.1} standard errors", p.key);
     }
     let continuous = fit_as(Readings::Continuous);
     let j_p = &continuous.parameters[0];
     assert_eq!(j_p.key, "j_p");
-    let z = (j_p.factor - 1.0) / j_p.std_error;
+    let (factor, std_error) = j_p.factor().unwrap();
+    let z = (factor - 1.0) / std_error;
     println!(
         "continuous: j_p off by {:.2} %, {z:.1} standard errors",
-        100.0 * (j_p.factor - 1.0)
+        100.0 * (factor - 1.0)
     );
-    assert!(z > 10.0 && j_p.factor > 1.005, "{j_p:?}");
+    assert!(z > 10.0 && factor > 1.005, "{j_p:?}");
 }

@@ -103,23 +103,26 @@ fn record(excitation: Excitation, truth: &[(String, Truth)], seed: u64) -> Strin
         Some(&(_, Truth::Factor(f))) => f,
         _ => 1.0,
     });
-    let lag = true_plant.lag_names().map(|name| {
-        match truth.iter().find(|(k, _)| k == name) {
+    let lag = true_plant
+        .lag_names()
+        .map(|name| match truth.iter().find(|(k, _)| k == name) {
             Some(&(_, Truth::Lag(seconds))) => seconds,
             _ => 0.0,
-        }
-    });
+        });
     let true_plant = true_plant.with_motor_lag(lag);
     let mut csv = CsvWriter::new(Vec::new(), plant).unwrap();
     setup.metrics(&true_plant, &mut csv).unwrap();
     String::from_utf8(csv.into_inner()).unwrap()
 }
 
+/// One fitted parameter: key, truth, fitted, standard error, whether a lag.
+type Fitted = (String, f64, f64, f64, bool);
+
 /// One rig's outcome.
 struct Case {
     /// `Some`: the fit succeeded; per key (truth, fitted, standard error of it, lag or not):
     /// factors on the paper rig's value, lags in s.
-    fitted: Option<Vec<(String, f64, f64, f64, bool)>>,
+    fitted: Option<Vec<Fitted>>,
     /// A failed fit's reason.
     failure: Option<String>,
     /// `--out` exists after the command.
@@ -321,9 +324,7 @@ fn the_tras_is_identified_from_rigs_25_percent_off() {
 #[test]
 #[ignore = "6 minutes in release: the table of docs/identification.md, run on demand"]
 fn every_excitation_scenario() {
-    println!(
-        "| experiment | succeeded | failed | worst error | worst lag error | within 3 s.e. |"
-    );
+    println!("| experiment | succeeded | failed | worst error | worst lag error | within 3 s.e. |");
     for (plant, scenario, controller) in [
         (PlantKind::Trms, "trms-prbs", Some(ControllerId::Lqr)),
         (PlantKind::Trms, "trms-prbs-open", None),

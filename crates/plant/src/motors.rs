@@ -201,13 +201,16 @@ mod tests {
             x[2]
         };
         let j = p.inertias(0.0)[0];
-        let impulse = |lag: f64| {
-            extra * (t_end - lag * (1.0 - libm::exp(-t_end / lag))) * p.k_pp / j
-        };
+        let impulse =
+            |lag: f64| extra * (t_end - lag * (1.0 - libm::exp(-t_end / lag))) * p.k_pp / j;
         // The beam rises a few mrad in 0.1 s: gravity's cos θ changes by < 1e-4 of itself.
         let (fast, slow) = (run(0.0), run(tau));
         assert!((fast - extra * t_end * p.k_pp / j).abs() < 1e-4 * fast);
-        assert!((slow - impulse(tau)).abs() < 1e-4 * slow, "{slow} {}", impulse(tau));
+        assert!(
+            (slow - impulse(tau)).abs() < 1e-4 * slow,
+            "{slow} {}",
+            impulse(tau)
+        );
         assert!(slow < 0.6 * fast);
     }
 

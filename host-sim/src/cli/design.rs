@@ -32,8 +32,7 @@ use twinrotor_design::motor_lag::closed_loop_with_lag;
 use twinrotor_design::observer::sampled_poles;
 use twinrotor_design::{
     Complex, IntegralGains, Mat, augment_error_integral, augment_output_integral, column,
-    discrete_observer_gain,
-    eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
+    discrete_observer_gain, eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
 };
 use twinrotor_plant::{TrasPlane, linearise};
 use twinrotor_rig::Rig;

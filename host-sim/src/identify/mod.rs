@@ -42,8 +42,8 @@ use nalgebra::DVector;
 
 use crate::run::PlantModel;
 use problems::{OutputError, Prepared, Shooting, rms};
-use unknowns::{bounds, model_at};
 use replay::{Start, replay};
+use unknowns::{bounds, model_at};
 
 /// Most Levenberg–Marquardt iterations per stage (each is one Jacobian: one model replay per
 /// unknown). The work of a fit is also bounded by [`crate::sim::MAX_RK4_STEPS`] RK4 steps.
@@ -97,6 +97,16 @@ pub struct FittedParameter {
     pub key: String,
     /// Its value and standard error.
     pub estimate: Estimate,
+}
+
+impl FittedParameter {
+    /// `(fitted ÷ start, its standard error)` of a physical parameter; `None` for a motor lag.
+    pub fn factor(&self) -> Option<(f64, f64)> {
+        match self.estimate {
+            Estimate::Factor { factor, std_error } => Some((factor, std_error)),
+            Estimate::Lag { .. } => None,
+        }
+    }
 }
 
 /// One stage of a fit, as it ended.

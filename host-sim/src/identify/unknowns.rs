@@ -161,7 +161,10 @@ mod tests {
         let PlantModel::Trms(m) = model else {
             panic!("a TRMS")
         };
-        assert_eq!(m.params.j_p, 2.0 * twinrotor_rig::papers::taskin_plant().j_p);
+        assert_eq!(
+            m.params.j_p,
+            2.0 * twinrotor_rig::papers::taskin_plant().j_p
+        );
         assert_eq!(m.params.motor_lag, [0.0, 0.5 * LAG_UNIT_S]);
         let (lower, upper) = bounds(&start, &keys, 1);
         assert_eq!(lower, [-MAX_LOG_FACTOR, 0.0, f64::NEG_INFINITY]);
