@@ -349,8 +349,8 @@ fn logs_that_cannot_identify_the_rig_name_why() {
         e.contains("the horizontal angle spans only") && e.contains("does not excite it"),
         "{e}"
     );
-    // Both axes move, but 0.3 s of the TRMS experiment does not determine the yaw motor's
-    // small torque on pitch: it drifts to its bound, and is named.
+    // Both axes move, but 0.3 s of the TRMS experiment does not tell the parameters apart:
+    // the combination the log cannot see is named.
     ok(&[
         "run",
         "--scenario",
@@ -367,7 +367,7 @@ fn logs_that_cannot_identify_the_rig_name_why() {
     ]);
     let e = identify(&trms, &short);
     assert!(
-        e.contains("this 0.3 s log does not determine it") && e.contains("k_py"),
+        e.contains("not identifiable from this log") && e.contains("k_py, k_yy"),
         "{e}"
     );
 }

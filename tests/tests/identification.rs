@@ -16,7 +16,7 @@ use std::path::Path;
 
 use twinrotor_rig::Rig;
 use twinrotor_sim::controllers::ControllerId;
-use twinrotor_sim::identify::{ExperimentLog, Fit, FitOptions, Readings, identify};
+use twinrotor_sim::identify::{Estimate, ExperimentLog, Fit, FitOptions, Readings, identify};
 use twinrotor_sim::run::{PlantModel, RunOptions, Setup};
 use twinrotor_sim::scenario::PlantKind;
 use twinrotor_sim::sim::CsvWriter;
@@ -273,8 +273,13 @@ fn the_counters_half_count_is_modelled_not_fitted() {
     assert_eq!(counter.sensors[0].readings, Readings::Counter);
     assert_eq!(counter.verdict, Ok(()));
     for p in &counter.parameters {
-        let (factor, std_error) = p.factor().unwrap();
-        let z = (factor - 1.0) / std_error;
+        // A lag's truth is 0 s; a factor's, 1.
+        let z = match p.estimate {
+            Estimate::Factor { factor, std_error } => (factor - 1.0) / std_error,
+            Estimate::Lag {
+                seconds, std_error, ..
+            } => seconds / std_error,
+        };
         println!("counter: {} off by {:.1} standard errors", p.key, z);
         assert!(z.abs() < 3.0, "{}: {z:.1} standard errors", p.key);
     }

@@ -171,11 +171,9 @@ mod tests {
         }
     }
 
-    /// The lag delays the response: the pitch rate after 0.1 s at the hover voltage + 5 V
-    /// equals the lag-free plant's from the exact impulse. For a plant linear in its input at
-    /// fixed state (the TRMS at θ = 0, ψ̇ = 0, no damping to speak of over 0.1 s) the rate is
-    /// `K_pp ∫ v dt / J` less the gravity impulse; `∫ v dt` over `T` of a step of `s` is
-    /// `s (T − τ (1 − e^{−T/τ}))`.
+    /// The lag delays the response: the pitch rate after 20 ms at the hover voltage + 5 V is
+    /// `K_pp ∫ v dt / J` (no damping, no yaw; gravity balanced at θ = 0), and `∫ v dt` over `T`
+    /// of a step of `s` through the lag is `s (T − τ (1 − e^{−T/τ}))`.
     #[test]
     fn the_lag_removes_the_impulse_a_first_order_lag_removes() {
         let p = TrmsParams {
@@ -183,7 +181,7 @@ mod tests {
             k_yp: 0.0,
             ..crate::test_papers::taskin_plant()
         };
-        let (tau, t_end, extra) = (0.05, 0.1, 5.0);
+        let (tau, t_end, extra) = (0.01, 0.02, 5.0);
         let hover = p.gravity_voltage(0.0);
         let run = |lag: f64| {
             let trms = Trms::new(TrmsParams {
@@ -195,7 +193,7 @@ mod tests {
                 drive: [hover, 0.0],
             };
             let mut x = trms.at_rest([0.0; 2]);
-            for _ in 0..100 {
+            for _ in 0..20 {
                 x = motors.step(&trms, &x, &[hover + extra, 0.0], &[0.0; 2], 1e-3, 1);
             }
             x[2]
@@ -203,7 +201,7 @@ mod tests {
         let j = p.inertias(0.0)[0];
         let impulse =
             |lag: f64| extra * (t_end - lag * (1.0 - libm::exp(-t_end / lag))) * p.k_pp / j;
-        // The beam rises a few mrad in 0.1 s: gravity's cos θ changes by < 1e-4 of itself.
+        // The beam rises 2.4 mrad in 20 ms: gravity's cos θ changes by 3e-6 of itself.
         let (fast, slow) = (run(0.0), run(tau));
         assert!((fast - extra * t_end * p.k_pp / j).abs() < 1e-4 * fast);
         assert!(
@@ -220,7 +218,11 @@ mod tests {
         for k in 1..=1000 {
             let tau = f64::from(k) * 1e-6;
             let m = mean_drive(0.0, 1.0, tau, 1e-3);
-            assert!(m <= last && last - m < 1e-3, "{tau}: {m} after {last}");
+            // At most δτ/h from one τ to the next (|dv̄/dτ| ≤ 1/h).
+            assert!(
+                m <= last && last - m <= 1.0001e-3,
+                "{tau}: {m} after {last}"
+            );
             last = m;
         }
     }

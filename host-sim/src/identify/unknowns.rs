@@ -183,7 +183,7 @@ mod tests {
             std_error,
         };
         assert_eq!(lag(0.0, 1e-3).excess_std_error(0.05), 1.0);
-        assert_eq!(lag(0.1, 2.5e-3).excess_std_error(0.05), 0.5);
+        assert!((lag(0.1, 2.5e-3).excess_std_error(0.05) - 0.5).abs() < 1e-12);
         let factor = Estimate::Factor {
             factor: 2.0,
             std_error: 0.2,
