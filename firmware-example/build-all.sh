@@ -12,7 +12,15 @@
 #   (the stack is the rest of RAM and is not counted; `arm-none-eabi-size` Berkeley format)
 #
 # Needs `arm-none-eabi-size` (Debian: binutils-arm-none-eabi) or `llvm-size`.
+#
+# Cargo's target directory is its own: CARGO_TARGET_DIR (or CARGO_BUILD_TARGET_DIR) when set,
+# else firmware-example/target. The simulator's firmware builds (`pil`, the PIL tests) ask cargo
+# for the same directory, so they find these builds fresh; a relative CARGO_TARGET_DIR is made
+# absolute here first, from the directory this script was started in.
 set -euo pipefail
+for var in CARGO_TARGET_DIR CARGO_BUILD_TARGET_DIR; do
+    if [ -n "${!var:-}" ] && [[ "${!var}" != /* ]]; then export "$var=$PWD/${!var}"; fi
+done
 cd "$(dirname "$0")"
 
 m4f=thumbv7em-none-eabihf
@@ -44,20 +52,25 @@ for build in "${builds[@]}"; do
     read -r target board controller <<<"$build"
     features="$board,$controller"
     cargo_fw clippy --release --features "$features" --bin twinrotor-firmware -- -D warnings
-    cargo_fw build --release --features "$features" --bin twinrotor-firmware
-    elf="target/$target/release/twinrotor-firmware"
+    # The ELF cargo names (in its target directory).
+    elf="$(cargo_fw build --release --features "$features" --bin twinrotor-firmware \
+        --message-format=json-render-diagnostics |
+        sed -n 's/.*"executable":"\([^"]*\)".*/\1/p' | tail -n 1)"
     read -r text data bss _ < <("$size_tool" "$elf" | tail -n 1)
     report+=("$(printf '%-20s %-12s %-12s %8d %8d' "$target" "$board" "$controller" \
         $((text + data)) $((data + bss)))")
 done
-# The test suite's rig files (tests/rigs/), built as the PIL tests build them
-# (`twinrotor_sim::pil::firmware::build_qemu_firmware_from`: the file's real path in
-# TWINROTOR_RIG and the `rig-file` feature), so that the tests find them built.
+# The test suite's rig files (tests/rigs/), built as the PIL tests and `pil --rig FILE` build
+# them (`twinrotor_sim::pil::firmware::FirmwareWorkspace::build_qemu_from`: the file's real path
+# in TWINROTOR_RIG and the `rig-file` feature), so that the tests find them built; and the
+# NUCLEO's emulated hil build from one of them (the test that it arms with the QEMU build's
+# configuration checksum).
 target=$m4f
-for build in "lqr heavier-trms" "dilqr exported-tras" "fuzzy lighter-trms"; do
-    read -r controller rig <<<"$build"
+for build in "qemu lqr heavier-trms" "qemu dilqr exported-tras" "qemu fuzzy lighter-trms" \
+    "stm32f4,hil,emulated fuzzy lighter-trms"; do
+    read -r board controller rig <<<"$build"
     TWINROTOR_RIG="$(realpath "../tests/rigs/$rig.toml")" \
-        cargo_fw build --release --features "qemu,$controller,rig-file" --bin twinrotor-firmware
+        cargo_fw build --release --features "$board,$controller,rig-file" --bin twinrotor-firmware
 done
 cargo_fw clippy --release --features qemu --bin bench -- -D warnings
 cargo_fw build --release --features qemu --bin bench

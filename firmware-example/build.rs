@@ -2,7 +2,9 @@
 //! from rig files, and the board's memory layout and linker scripts.
 //!
 //! Rig: `TWINROTOR_RIG` names a rig file (TOML, `docs/rig-file.md`; absolute, or relative to
-//! `firmware-example/`). It replaces the paper's rig of its kind (`rigs/` at the repository
+//! `firmware-example/`), read with the `rig-file` feature only: the one without the other is a
+//! build error, so that a rig file is never ignored and a build from one never shares the
+//! papers' build unit (`Cargo.toml`, feature `rig-file`). It replaces the paper's rig of its kind (`rigs/` at the repository
 //! root, embedded in `twinrotor-rig`); the other kind keeps the paper's. The controller feature
 //! must run on the rig's kind. The DILQRC is designed here, on the host, at the rig's period
 //! with `twinrotor-design` (the same code as the simulator): the firmware applies the gains,
@@ -48,8 +50,17 @@ fn out_dir() -> PathBuf {
 fn generate() -> Result<(), String> {
     println!("cargo:rerun-if-env-changed={RIG_VARIABLE}");
     println!("cargo:rerun-if-changed=build.rs");
+    let rig_file = std::env::var_os("CARGO_FEATURE_RIG_FILE").is_some();
     let custom = match std::env::var_os(RIG_VARIABLE).filter(|v| !v.is_empty()) {
         None => None,
+        // Not read without the feature: the build would share the papers' build unit.
+        Some(path) if !rig_file => {
+            return Err(format!(
+                "{RIG_VARIABLE}={} is set but the `rig-file` feature is not: add `rig-file` \
+                 to --features to build from it, or unset {RIG_VARIABLE} for the papers' rigs",
+                PathBuf::from(path).display()
+            ));
+        }
         Some(path) => {
             let path = PathBuf::from(path);
             println!("cargo:rerun-if-changed={}", path.display());
@@ -67,7 +78,7 @@ fn generate() -> Result<(), String> {
             Some((path, rig))
         }
     };
-    if custom.is_none() && std::env::var_os("CARGO_FEATURE_RIG_FILE").is_some() {
+    if custom.is_none() && rig_file {
         return Err(format!(
             "the `rig-file` feature needs {RIG_VARIABLE} (the rig file to build from)"
         ));

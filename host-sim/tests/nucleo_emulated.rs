@@ -159,6 +159,56 @@ fn hil_on_the_emulated_nucleo_equals_run_sensor_encoder_for_every_controller() {
     }
 }
 
+/// The NUCLEO's build from a rig file (`stm32f4,hil,emulated,fuzzy,rig-file` with
+/// `TWINROTOR_RIG`, as `docs/your-own-rig.md` §7 builds the board's firmware) arms with the
+/// configuration checksum the QEMU build of the same rig file arms with in `pil` (both print
+/// it): `hil --rig FILE` runs, bit-identical to `run --sensor encoder --rig FILE`, and `hil`
+/// from the paper's rig is refused for the checksum.
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn the_nucleo_build_from_a_rig_file_arms_with_the_pil_builds_checksum() {
+    let rig = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/rigs/lighter-trms.toml"
+    );
+    let elf =
+        twinrotor_sim::pil::firmware::build_nucleo_emulated_from(ControllerId::Fuzzy, rig.as_ref())
+            .unwrap_or_else(|e| panic!("{e}"));
+    let checksum = twinrotor_sim::pil::config_checksum(
+        ControllerId::Fuzzy,
+        Arithmetic::F32,
+        &twinrotor_rig::Rig::read(rig.as_ref()).unwrap(),
+    )
+    .unwrap();
+    let common = ["--controller", "fuzzy", "--duration", "0.3", "--json"];
+    let mut qemu = Netduino::start(&elf);
+    let port = [
+        "hil",
+        "--rig",
+        rig,
+        "--port",
+        &qemu.pty,
+        "--timeout-ms",
+        "5000",
+    ];
+    let o = common::sim(&[&port[..], &common].concat());
+    let err = common::stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let armed = format!("hil: armed with configuration checksum {checksum:#010x}");
+    assert!(err.lines().any(|l| l == armed), "want {armed}\n{err}");
+    let encoder = ok(&[&["run", "--sensor", "encoder", "--rig", rig][..], &common].concat());
+    assert_eq!(common::stdout(&o), encoder);
+    assert_eq!(qemu.wait_exit(Duration::from_secs(5)), Some(Some(0)));
+    drop(qemu);
+    // The paper's rig: another checksum, refused at the handshake.
+    let qemu = Netduino::start(&elf);
+    let port = ["hil", "--port", &qemu.pty, "--timeout-ms", "5000"];
+    let o = common::sim(&[&port[..], &common].concat());
+    assert!(!o.status.success());
+    let err = common::stderr(&o);
+    assert!(err.contains("checksum mismatch"), "{err}");
+}
+
 fn measurement(seq: u32) -> Message {
     Message::Measurement {
         seq,

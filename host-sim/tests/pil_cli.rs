@@ -197,3 +197,117 @@ fn pil_fixed_on_the_cortex_m3_equals_run_sensor_encoder_arith_fixed() {
     ]);
     assert_ne!(encoder, float);
 }
+
+/// `pil` outside a checkout (no `firmware-example/` in the current directory or above, no
+/// `--firmware-dir`) and with a `--firmware-dir` that is not the firmware's: one line naming the
+/// way out, non-zero exit, before QEMU or cargo is needed.
+#[test]
+fn pil_without_the_firmware_directory_is_one_line_error() {
+    let outside = std::env::temp_dir().join(format!("twinrotor-no-fw-{}", std::process::id()));
+    std::fs::create_dir_all(&outside).unwrap();
+    let run = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
+            .args(["pil", "--controller", "lqr", "--duration", "0.01"])
+            .args(extra)
+            .current_dir(&outside)
+            .env_remove("TWINROTOR_FIRMWARE_DIR")
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let err = run(&[]);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with("error: no firmware-example/Cargo.toml in ")
+            && err
+                .trim_end()
+                .ends_with("or a directory above it: pass --firmware ELF or --firmware-dir DIR"),
+        "{err}"
+    );
+    let err = run(&["--firmware-dir", "."]);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.trim_end()
+            .ends_with("has no Cargo.toml (not the firmware's directory): pass --firmware ELF or --firmware-dir DIR"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&outside).unwrap();
+}
+
+/// One firmware build (`docs/your-own-rig.md` §6): with `CARGO_TARGET_DIR` set (here a
+/// directory of this test's own, so that nothing else builds there), the documented command
+/// builds the firmware from a rig file, and `pil --rig FILE` after it runs the same cargo
+/// command, which is fresh: it loads a byte-identical copy of that ELF, says so in one line
+/// with the command, and no other build of the firmware binary appears in the target directory.
+#[test]
+#[ignore = "needs qemu-system-arm and builds the firmware; run with --ignored"]
+fn the_documented_build_and_pil_rig_load_one_elf() {
+    let root = std::fs::canonicalize(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).unwrap();
+    let target_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("one-firmware-build");
+    let rig = "tests/rigs/lighter-trms.toml";
+    let real_rig = root.join(rig);
+    let command = format!(
+        "TWINROTOR_RIG={} cargo build --release --manifest-path firmware-example/Cargo.toml \
+         --target thumbv7em-none-eabihf --features qemu,fuzzy,rig-file --bin twinrotor-firmware",
+        real_rig.display()
+    );
+    // The documented command, as a user runs it from the repository root.
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = std::process::Command::new(cargo)
+        .args(command.split_whitespace().skip(2))
+        .env("TWINROTOR_RIG", &real_rig)
+        .env("CARGO_TARGET_DIR", &target_dir)
+        .env_remove("CARGO_BUILD_TARGET_DIR")
+        .current_dir(&root)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let release = target_dir.join("thumbv7em-none-eabihf/release");
+    let elf = release.join("twinrotor-firmware");
+    // The firmware binary's builds: `deps/twinrotor_firmware-<hash>`, one per build unit.
+    let builds = || {
+        let mut found: Vec<_> = std::fs::read_dir(release.join("deps"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("twinrotor_firmware-") && !n.contains('.'))
+            .collect();
+        found.sort();
+        found
+    };
+    let before = (builds(), std::fs::read(&elf).unwrap());
+    assert_eq!(before.0.len(), 1, "{:?}", before.0);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
+        .args([
+            "pil",
+            "--rig",
+            rig,
+            "--controller",
+            "fuzzy",
+            "--duration",
+            "0.1",
+        ])
+        .env("CARGO_TARGET_DIR", &target_dir)
+        .env_remove("CARGO_BUILD_TARGET_DIR")
+        .env_remove("TWINROTOR_FIRMWARE_DIR")
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let copy = target_dir.join("pil/qemu-fuzzy-lighter-trms.elf");
+    let line = format!(
+        "pil: firmware {} (a copy of {}, fresh by `{command}`)",
+        copy.display(),
+        elf.display()
+    );
+    assert!(err.lines().any(|l| l == line), "want {line}\n{err}");
+    let rig_file = twinrotor_rig::Rig::read(&real_rig).unwrap();
+    let checksum =
+        twinrotor_sim::pil::config_checksum(ControllerId::Fuzzy, Arithmetic::F32, &rig_file)
+            .unwrap();
+    let armed = format!("pil: armed with configuration checksum {checksum:#010x}");
+    assert!(err.lines().any(|l| l == armed), "want {armed}\n{err}");
+    assert_eq!((builds(), std::fs::read(&elf).unwrap()), before);
+    assert_eq!(std::fs::read(&copy).unwrap(), before.1);
+}

@@ -64,6 +64,9 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     bar.finish_and_clear();
     let (report, run) = result?;
     if !args.quiet {
+        // The board armed: its checksum equals the host's of the rig file (as `pil` prints it).
+        let checksum = crate::pil::config_checksum(kind, args.run.format.arith, &plan.rig)?;
+        eprintln!("hil: armed with configuration checksum {checksum:#010x}");
         eprintln!("hil: {}", summary_of(&run.timing, &run.faults));
     }
     outputs.finish(&report, args.run.json)

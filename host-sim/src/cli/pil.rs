@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use crate::batch::{BatchSender, Closed};
 use crate::controllers::{ControllerId, ControllerPlant as _};
-use crate::pil::firmware::Board;
+use crate::pil::firmware::{Board, FirmwareWorkspace};
 use crate::pil::lockstep::{Answer, Comparison};
 use crate::pil::{HostRuntime, Plan, QemuConfig, QemuTransport, summary_of};
 use crate::tick::SinkError;
@@ -44,9 +44,15 @@ pub struct Args {
     /// firmware is built for thumbv7m-none-eabi). Both have the same UART and memory map.
     #[arg(long, value_enum, default_value_t)]
     pub board: Board,
-    /// Firmware ELF built for the qemu board (default: build firmware-example with cargo).
-    #[arg(long)]
+    /// Firmware ELF built for the qemu board (default: build firmware-example with cargo, the
+    /// command `pil` prints).
+    #[arg(long, conflicts_with = "firmware_dir")]
     pub firmware: Option<PathBuf>,
+    /// The firmware's directory (`firmware-example/`) to build from (default:
+    /// `$TWINROTOR_FIRMWARE_DIR`, else the first `firmware-example/` from the current directory
+    /// upward). Cargo's target directory is its own: `CARGO_TARGET_DIR` when set.
+    #[arg(long, value_name = "DIR")]
+    pub firmware_dir: Option<PathBuf>,
     /// QEMU executable.
     #[arg(long, default_value = "qemu-system-arm")]
     pub qemu: PathBuf,
@@ -93,20 +99,31 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         kind.plant(),
     )?;
     let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
-    // From `--rig FILE` the firmware is built from that file itself (as `TWINROTOR_RIG=FILE
-    // cargo build` builds it, and `build-all.sh` for the test suite's rigs).
-    let firmware = match (&args.firmware, &args.rig.rig) {
-        (Some(elf), _) => Some(elf.clone()),
-        (None, Some(file)) => {
-            crate::pil::qemu::probe(&qemu.program)?;
-            Some(crate::pil::firmware::build_qemu_firmware_from(
-                kind,
-                args.run.format.arith,
-                args.board,
-                file,
-            )?)
+    // From `--rig FILE` the firmware is built from that file itself: the command
+    // `docs/your-own-rig.md` §6 documents (`TWINROTOR_RIG=FILE cargo build … --features
+    // qemu,<controller>,rig-file`), as `build-all.sh` builds the test suite's rigs; without it,
+    // from the paper's rig.
+    let firmware = match &args.firmware {
+        Some(elf) => {
+            if !args.quiet {
+                eprintln!("pil: firmware {} (given by --firmware)", elf.display());
+            }
+            elf.clone()
         }
-        (None, None) => None,
+        None => {
+            let workspace = FirmwareWorkspace::find(args.firmware_dir.as_deref())?;
+            // Fail on a missing QEMU before a minute of firmware build.
+            crate::pil::qemu::probe(&qemu.program)?;
+            let arith = args.run.format.arith;
+            let built = match &args.rig.rig {
+                Some(file) => workspace.build_qemu_from(kind, arith, args.board, file)?,
+                None => workspace.build_qemu_for(kind, arith, args.board, &plan.rig)?,
+            };
+            if !args.quiet {
+                eprintln!("pil: firmware {built}");
+            }
+            built.elf
+        }
     };
     // With --check the host's prediction runs alongside on another thread (started before
     // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
@@ -119,7 +136,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         });
         let mut comparison = Comparison::default();
         let result = plan.run_qemu_into(
-            firmware,
+            Some(firmware),
             &qemu,
             &mut |done| bar.set_position(done as u64),
             &mut |tick, answer| {
@@ -142,6 +159,10 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         Ok::<_, CliError>((report, run, comparison))
     })?;
     if !args.quiet {
+        // The firmware armed: its checksum of the rig constants equals the host's of the rig
+        // file, which a board built from the same file must also give `hil` or `board`.
+        let checksum = crate::pil::config_checksum(kind, args.run.format.arith, &plan.rig)?;
+        eprintln!("pil: armed with configuration checksum {checksum:#010x}");
         eprintln!("pil: {}", summary_of(&run.timing, &run.faults));
     }
     if args.check {
