@@ -297,7 +297,7 @@ fn the_documented_build_and_pil_rig_load_one_elf() {
     assert!(o.status.success(), "{err}");
     let copy = target_dir.join("pil/qemu-fuzzy-lighter-trms.elf");
     let line = format!(
-        "pil: firmware {} (a copy of {}, fresh by `{command}`)",
+        "pil: firmware {} (a copy of {}, built by `{command}`, fresh)",
         copy.display(),
         elf.display()
     );

@@ -448,15 +448,15 @@ pub struct Built {
 }
 
 impl std::fmt::Display for Built {
-    /// One line: `<copy> (a copy of <cargo's ELF>, fresh|just built, by `<command>`)`.
+    /// One line: `<copy> (a copy of <cargo's ELF>, built by `<command>`, fresh|compiled now)`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "{} (a copy of {}, {} by `{}`)",
+            "{} (a copy of {}, built by `{}`, {})",
             self.elf.display(),
             self.cargo_elf.display(),
-            if self.fresh { "fresh" } else { "just built" },
-            self.command
+            self.command,
+            if self.fresh { "fresh" } else { "compiled now" }
         )
     }
 }
