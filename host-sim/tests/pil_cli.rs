@@ -247,15 +247,27 @@ fn the_documented_build_and_pil_rig_load_one_elf() {
     let target_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("one-firmware-build");
     let rig = "tests/rigs/lighter-trms.toml";
     let real_rig = root.join(rig);
+    let args = [
+        "build",
+        "--release",
+        "--manifest-path",
+        "firmware-example/Cargo.toml",
+        "--target",
+        "thumbv7em-none-eabihf",
+        "--features",
+        "qemu,fuzzy,rig-file",
+        "--bin",
+        "twinrotor-firmware",
+    ];
     let command = format!(
-        "TWINROTOR_RIG={} cargo build --release --manifest-path firmware-example/Cargo.toml \
-         --target thumbv7em-none-eabihf --features qemu,fuzzy,rig-file --bin twinrotor-firmware",
-        real_rig.display()
+        "TWINROTOR_RIG={} cargo {}",
+        real_rig.display(),
+        args.join(" ")
     );
     // The documented command, as a user runs it from the repository root.
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(command.split_whitespace().skip(2))
+        .args(args)
         .env("TWINROTOR_RIG", &real_rig)
         .env("CARGO_TARGET_DIR", &target_dir)
         .env_remove("CARGO_BUILD_TARGET_DIR")

@@ -416,20 +416,30 @@ impl FirmwareBuild {
         args
     }
 
-    /// The command as a user types it (in the directory the build runs from): the rig file's
-    /// `TWINROTOR_RIG=…`, then `cargo build …`.
+    /// The command as a user types it in a POSIX shell (in the directory the build runs
+    /// from): the rig file's `TWINROTOR_RIG=…`, then `cargo build …`.
     pub fn command_line(&self, dir: &Path) -> String {
         let mut words = Vec::new();
         if let Some(file) = &self.rig_file {
-            words.push(format!("{RIG_VARIABLE}={}", file.display()));
+            words.push(format!(
+                "{RIG_VARIABLE}={}",
+                quoted(&file.to_string_lossy())
+            ));
         }
         words.push("cargo".to_string());
-        words.extend(
-            self.args(dir)
-                .iter()
-                .map(|a| a.to_string_lossy().into_owned()),
-        );
+        words.extend(self.args(dir).iter().map(|a| quoted(&a.to_string_lossy())));
         words.join(" ")
+    }
+}
+
+/// `word` for a POSIX shell: as it is when it holds only characters a shell leaves alone, else
+/// in single quotes.
+fn quoted(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "/._-,=+:@%".contains(c);
+    if !word.is_empty() && word.chars().all(plain) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', r"'\''"))
     }
 }
 
@@ -579,6 +589,13 @@ mod tests {
              firmware-example/Cargo.toml --target thumbv7em-none-eabihf --features \
              qemu,lqr,rig-file --bin twinrotor-firmware"
         );
+    }
+
+    #[test]
+    fn words_a_shell_would_split_are_quoted() {
+        assert_eq!(quoted("/r/my rig.toml"), "'/r/my rig.toml'");
+        assert_eq!(quoted("it's"), r"'it'\''s'");
+        assert_eq!(quoted("qemu,lqr,rig-file"), "qemu,lqr,rig-file");
     }
 
     #[test]
