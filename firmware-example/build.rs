@@ -4,11 +4,12 @@
 //! Rig: `TWINROTOR_RIG` names a rig file (TOML, `docs/rig-file.md`; absolute, or relative to
 //! `firmware-example/`), read with the `rig-file` feature only: the one without the other is a
 //! build error, so that a rig file is never ignored and a build from one never shares the
-//! papers' build unit (`Cargo.toml`, feature `rig-file`). It replaces the paper's rig of its kind (`rigs/` at the repository
-//! root, embedded in `twinrotor-rig`); the other kind keeps the paper's. The controller feature
-//! must run on the rig's kind. The DILQRC is designed here, on the host, at the rig's period
-//! with `twinrotor-design` (the same code as the simulator): the firmware applies the gains,
-//! it never solves a Riccati equation. Output: `$OUT_DIR/rig.rs`, included by `src/config.rs`.
+//! papers' build unit (`Cargo.toml`, feature `rig-file`). It replaces the paper's rig of its
+//! kind (`rigs/` at the repository root, embedded in `twinrotor-rig`); the other kind keeps the
+//! paper's. The controller feature must run on the rig's kind. The DILQRC is designed here, on
+//! the host, at the rig's period with `twinrotor-design` (the same code as the simulator): the
+//! firmware applies the gains, it never solves a Riccati equation. Output: `$OUT_DIR/rig.rs`,
+//! included by `src/config.rs`.
 //!
 //! `-Tlink.x` is passed here, not from a `.cargo/config.toml`, so that a build started from
 //! any directory links a vector table.

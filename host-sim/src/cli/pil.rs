@@ -98,7 +98,6 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         args.run.plot.as_deref(),
         kind.plant(),
     )?;
-    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
     // From `--rig FILE` the firmware is built from that file itself: the command
     // `docs/your-own-rig.md` §6 documents (`TWINROTOR_RIG=FILE cargo build … --features
     // qemu,<controller>,rig-file`), as `build-all.sh` builds the test suite's rigs; without it,
@@ -125,6 +124,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             built.elf
         }
     };
+    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
     // With --check the host's prediction runs alongside on another thread (started before
     // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
     // channel: each firmware answer is compared as it comes (constant memory).
