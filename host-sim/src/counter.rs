@@ -16,85 +16,91 @@
 //! (the count's edge), so the reported angle is always within one count of the true one, on
 //! the side the counter came from: on average `q/2` below it (above it, reversed).
 //!
-//! This is the simulator's ideal-sensor quantiser. The firmware path (`run --sensor encoder`,
-//! PIL, HIL, `sim-board`) counts through the plant crate's `Encoders::counts`, which rounds to
-//! the nearest count; [`Rounding::Nearest`] describes those readings.
+//! This is one counter model for every path: the count is the plant crate's
+//! `twinrotor_plant::encoders::count_at`, which the firmware path (`run --sensor encoder`, PIL,
+//! HIL, `sim-board`) counts with too, and the reading is the count's angle as the firmware
+//! reads it back (`Encoders::angle_at`).
 
 use core::f64::consts::TAU;
 
 use twinrotor_plant::Encoders;
-
-/// How a counter turns an angle into a count.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Rounding {
-    /// A quadrature counter: the edge below the angle in the counting direction.
-    Truncate,
-    /// To the nearest count (the plant crate's `Encoders::counts`).
-    Nearest,
-}
+use twinrotor_plant::encoders::count_at;
 
 /// One axis' counter: resolution, direction, zero.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Counter {
+    /// Its axis' encoders (the rig's).
+    encoders: Encoders,
+    /// 0 or 1.
+    axis: usize,
     /// One count, rad.
     pub step: f64,
-    /// Counts down for a positive angle.
-    pub reversed: bool,
-    /// The angle where the count is 0, rad.
-    pub rest_angle: f64,
 }
 
 impl Counter {
     /// The counter of `axis` (0 or 1) of `encoders`.
     pub fn of(encoders: &Encoders, axis: usize) -> Self {
+        let axis = axis.min(1);
         Self {
-            step: TAU / f64::from(encoders.counts_per_rev[axis]),
-            reversed: encoders.reversed[axis],
-            rest_angle: encoders.rest_angle[axis],
+            encoders: *encoders,
+            axis,
+            step: TAU / f64::from(encoders.counts_per_rev[axis].max(1)),
         }
+    }
+
+    /// Whether it counts down for a positive angle.
+    pub fn reversed(&self) -> bool {
+        self.encoders.reversed[self.axis]
+    }
+
+    /// The angle where the count is 0, rad.
+    pub fn rest_angle(&self) -> f64 {
+        self.encoders.rest_angle[self.axis]
     }
 
     /// `+1` counting up with the angle, `−1` reversed.
     fn sign(&self) -> f64 {
-        if self.reversed { -1.0 } else { 1.0 }
+        if self.reversed() { -1.0 } else { 1.0 }
     }
 
     /// The angle reported at the true angle `angle`, rad.
     ///
     /// ```
-    /// use twinrotor_sim::counter::{Counter, Rounding};
+    /// use twinrotor_plant::Encoders;
+    /// use twinrotor_sim::counter::Counter;
     ///
-    /// let c = Counter { step: 0.01, reversed: false, rest_angle: 0.005 };
-    /// // Just below the line at 0.025 the counter still holds the line at 0.015.
-    /// assert!((c.read(0.0249, Rounding::Truncate) - 0.015).abs() < 1e-12);
-    /// assert!((c.read(0.0249, Rounding::Nearest) - 0.025).abs() < 1e-12);
+    /// let q = core::f64::consts::TAU / 4096.0;
+    /// let mut encoders = Encoders::new([4096, 4096]);
+    /// encoders.rest_angle = [0.005, 0.0];
+    /// let c = Counter::of(&encoders, 0);
+    /// // Just below the line at 0.005 + 3 q the counter still holds the line at 0.005 + 2 q.
+    /// assert!((c.read(0.005 + 2.99 * q) - (0.005 + 2.0 * q)).abs() < 1e-12);
     /// // Below the zero it counts −1, −2, …: still the edge below.
-    /// assert!((c.read(0.001, Rounding::Truncate) - -0.005).abs() < 1e-12);
+    /// assert!((c.read(0.005 - 0.5 * q) - (0.005 - q)).abs() < 1e-12);
     /// // Reversed, the edge below in its counting direction is above the angle.
-    /// let r = Counter { reversed: true, ..c };
-    /// assert!((r.read(0.0249, Rounding::Truncate) - 0.025).abs() < 1e-12);
+    /// encoders.reversed = [true, false];
+    /// let r = Counter::of(&encoders, 0);
+    /// assert!((r.read(0.005 + 2.99 * q) - (0.005 + 3.0 * q)).abs() < 1e-12);
     /// ```
-    pub fn read(&self, angle: f64, rounding: Rounding) -> f64 {
-        let counted = self.sign() * (angle - self.rest_angle) / self.step;
-        let count = match rounding {
-            Rounding::Truncate => counted.floor(),
-            Rounding::Nearest => counted.round(),
-        };
-        self.rest_angle + self.sign() * count * self.step
+    pub fn read(&self, angle: f64) -> f64 {
+        let i = self.axis;
+        let count = count_at(
+            angle - self.rest_angle(),
+            self.encoders.counts_per_rev[i],
+            self.reversed(),
+        );
+        self.encoders.angle_at(i, count)
     }
 
     /// The mean of `reported − true` over angles spread across a count: `−q/2` for a counter
-    /// counting up, `+q/2` reversed, 0 rounding.
-    pub fn mean_offset(&self, rounding: Rounding) -> f64 {
-        match rounding {
-            Rounding::Truncate => -0.5 * self.sign() * self.step,
-            Rounding::Nearest => 0.0,
-        }
+    /// counting up, `+q/2` reversed.
+    pub fn mean_offset(&self) -> f64 {
+        -0.5 * self.sign() * self.step
     }
 
     /// Whether `reading` is (within `tolerance` counts) an angle this counter can report.
     pub fn on_grid(&self, reading: f64, tolerance: f64) -> bool {
-        let counts = (reading - self.rest_angle) / self.step;
+        let counts = (reading - self.rest_angle()) / self.step;
         (counts - counts.round()).abs() <= tolerance
     }
 }
@@ -114,16 +120,16 @@ mod tests {
             let c = Counter::of(&encoders, axis);
             assert!((c.step - TAU / f64::from(encoders.counts_per_rev[axis])).abs() < 1e-18);
             // At the power-up position the count is 0: the reading is the rest angle.
-            assert_eq!(c.read(c.rest_angle, Rounding::Truncate), c.rest_angle);
+            assert_eq!(c.read(c.rest_angle()), c.rest_angle());
             let mut sum = 0.0;
             let n = 10_000;
             for k in 0..n {
                 let angle = -2.0 + 4.0 * f64::from(k) / f64::from(n);
-                let reading = c.read(angle, Rounding::Truncate);
+                let reading = c.read(angle);
                 let error = reading - angle;
                 // Up-counting: below the angle by at most a count; reversed: above (an angle
                 // a rounding below an edge reads the count below it).
-                let (lo, hi) = if c.reversed {
+                let (lo, hi) = if c.reversed() {
                     (0.0, c.step)
                 } else {
                     (-c.step, 0.0)
@@ -136,12 +142,13 @@ mod tests {
                 sum += error;
             }
             let mean = sum / f64::from(n);
-            assert!((mean - c.mean_offset(Rounding::Truncate)).abs() < 0.01 * c.step);
+            assert!((mean - c.mean_offset()).abs() < 0.01 * c.step);
         }
     }
 
+    /// The reading is the angle the firmware takes the plant's counts for, bit for bit.
     #[test]
-    fn rounding_matches_the_plant_encoders() {
+    fn readings_are_the_plant_encoders_counts_read_back() {
         let mut encoders = Encoders::new([4096, 8192]);
         encoders.rest_angle = [-0.6, 0.2];
         encoders.reversed = [true, false];
@@ -150,9 +157,10 @@ mod tests {
             let counts = encoders.counts(angle);
             for axis in 0..2 {
                 let c = Counter::of(&encoders, axis);
-                let sign = if encoders.reversed[axis] { -1.0 } else { 1.0 };
-                let from_counts = c.rest_angle + sign * f64::from(counts[axis]) * c.step;
-                assert!((c.read(angle[axis], Rounding::Nearest) - from_counts).abs() < 1e-12);
+                assert_eq!(
+                    c.read(angle[axis]).to_bits(),
+                    encoders.angle_at(axis, counts[axis]).to_bits()
+                );
             }
         }
     }

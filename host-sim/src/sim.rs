@@ -13,7 +13,7 @@ use rand_distr::{Distribution, Normal};
 use twinrotor_core::{Controller, Measurement, Reference};
 use twinrotor_plant::{Motors, Plant};
 
-use crate::counter::{Counter, Rounding};
+use crate::counter::Counter;
 use crate::faults::Injector;
 use crate::scenario::{Scenario, TickSignals};
 pub use crate::tick::{
@@ -110,7 +110,7 @@ pub fn simulate_with_faults<const N: usize, P: Plant<N>, S: TickSink + ?Sized>(
                 seen += noise.sample(&mut rng);
             }
             if config.quantise {
-                seen = counters[i].read(seen, Rounding::Truncate);
+                seen = counters[i].read(seen);
             }
             reference.angle[i] = r[i].0 as f32;
             reference.rate[i] = r[i].1 as f32;

@@ -9,7 +9,7 @@
 
 use twinrotor_plant::Plant as _;
 
-use crate::counter::{Counter, Rounding};
+use crate::counter::Counter;
 use crate::run::PlantModel;
 
 use super::{ExperimentLog, IdentifyError};
@@ -21,11 +21,9 @@ pub enum Readings {
     /// (`[encoder] rest_angle + n · 2π / counts_per_rev`), else `continuous`.
     #[default]
     Auto,
-    /// A quadrature counter (truncating), as a real rig's and `run --quantise`.
+    /// A quadrature counter (the last line crossed), as a real rig's, `run --quantise`'s and
+    /// the firmware path's (`run --sensor encoder`, PIL, HIL, `sim-board`).
     Counter,
-    /// Counts rounded to the nearest (the plant crate's encoders, as `sim-board` gives them to
-    /// a board: its `board --csv` log).
-    Rounded,
     /// Not quantised (`run` without `--quantise`, an analogue sensor).
     Continuous,
 }
@@ -68,7 +66,7 @@ pub(crate) fn resolve(
         let chosen = match (readings, off_grid) {
             (Readings::Auto, None) => Readings::Counter,
             (Readings::Auto, Some(_)) => Readings::Continuous,
-            (Readings::Counter | Readings::Rounded, Some(row)) => {
+            (Readings::Counter, Some(row)) => {
                 return Err(IdentifyError::Invalid(format!(
                     "{} row {}: {} rad is not a count of the rig's {} encoder ({} counts/rev \
                      from rest_angle {} rad): check [encoder] counts_per_rev and rest_angle, or \
@@ -87,12 +85,7 @@ pub(crate) fn resolve(
             Readings::Counter => AxisSensor {
                 readings: chosen,
                 step: counter.step,
-                offset: counter.mean_offset(Rounding::Truncate),
-            },
-            Readings::Rounded => AxisSensor {
-                readings: chosen,
-                step: counter.step,
-                offset: counter.mean_offset(Rounding::Nearest),
+                offset: counter.mean_offset(),
             },
             _ => AxisSensor {
                 readings: Readings::Continuous,
@@ -114,10 +107,6 @@ impl AxisSensor {
                 self.step * 1e3,
                 if self.offset <= 0.0 { "+" } else { "-" },
                 self.offset.abs() * 1e3
-            ),
-            Readings::Rounded => format!(
-                "counts of {:.4} mrad rounded to the nearest",
-                self.step * 1e3
             ),
             _ => "continuous".into(),
         }
@@ -160,12 +149,7 @@ mod tests {
         assert_eq!(yaw.offset, 0.0);
         let [pitch, _] = resolve(Readings::Continuous, &trms, &log()).unwrap();
         assert_eq!((pitch.readings, pitch.offset), (Readings::Continuous, 0.0));
-        // Rounded counts have no mean offset; counts asked for where there are none: an error
-        // naming the axis and the row.
-        let mut counts = log();
-        counts.measured[1] = counts.measured[0].clone();
-        let [_, yaw] = resolve(Readings::Rounded, &trms, &counts).unwrap();
-        assert_eq!((yaw.readings, yaw.offset), (Readings::Rounded, 0.0));
+        // Counts asked for where there are none: an error naming the axis and the row.
         let e = resolve(Readings::Counter, &trms, &log())
             .unwrap_err()
             .to_string();
