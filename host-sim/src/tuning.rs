@@ -88,14 +88,14 @@ use twinrotor_rig::bounded::ReadError;
 use twinrotor_rig::{Rig, RigError};
 
 use crate::controllers::ControllerPlant as _;
-use crate::controllers::{ControllerError, ControllerId, dilqr_config_with};
+use crate::controllers::{Arithmetic, ControllerError, ControllerId, dilqr_config_with};
 use crate::metrics::{AxisSeries, Window};
 use crate::plant::{PlantModel, PlantModelError};
 use crate::report::axis_metrics_of;
 use crate::rig::RigChoiceError;
 use crate::scenario::{MetricWindow, PlantKind, Scenario};
 use crate::sim::SimError;
-use crate::tick::{ConfigError, SimConfig, Trajectory};
+use crate::tick::{ConfigError, SimConfig, TickSink as _, Trajectory};
 
 /// The `format` tag of a tuned-parameter file.
 pub const FORMAT: &str = "twinrotor-tuned/1";
@@ -226,6 +226,175 @@ pub fn parameters(kind: ControllerId) -> &'static [Parameter] {
         ControllerId::Ccpid => &CCPID_PARAMETERS,
         ControllerId::Lqr => &LQR_PARAMETERS,
     }
+}
+
+/// How close to a search bound a tuned value must end to be reported ([`at_bounds`]): this
+/// fraction of the parameter's search range, measured in PSO position (on a log scale a
+/// fraction of the decades: 1 % of `[1, 10⁴]` is a factor 10^0.04 ≈ 1.1 from either end).
+pub const AT_BOUND_FRACTION: f64 = 0.01;
+
+/// Which end of its search range a parameter reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The lower bound.
+    Low,
+    /// The upper bound.
+    High,
+}
+
+impl Side {
+    /// `"lower"` or `"upper"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Low => "lower",
+            Self::High => "upper",
+        }
+    }
+}
+
+/// A tuned parameter that ended at (within [`AT_BOUND_FRACTION`] of) a search bound: the
+/// optimum may lie beyond it, or the cost rewards the parameter without limit (a gain that only
+/// an effort term would hold back).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundHit {
+    /// The parameter's name.
+    pub name: &'static str,
+    /// Its tuned value.
+    pub value: f64,
+    /// The bound it ended at.
+    pub bound: f64,
+    /// Which bound.
+    pub side: Side,
+}
+
+impl BoundHit {
+    /// The warning line (without `warning: `): the parameter, its value, the bound, and what to
+    /// do about it.
+    pub fn message(&self) -> String {
+        format!(
+            "tuned {} = {} ended at its {} search bound {} (within {} % of the search range): \
+             widen or fix the bound (--bound {}=LOW:HIGH), or, if only the bound holds a gain \
+             back, add an effort term (--cost iae,tv:W with --sensor encoder; docs/tuning.md)",
+            self.name,
+            twinrotor_rig::readable(self.value),
+            self.side.name(),
+            twinrotor_rig::readable(self.bound),
+            AT_BOUND_FRACTION * 100.0,
+            self.name
+        )
+    }
+
+    /// The JSON object of the tuned-parameter file's `tuning.at_bound` list.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "parameter": self.name,
+            "value": self.value,
+            "bound": self.bound,
+            "side": self.side.name(),
+        })
+    }
+}
+
+/// The `values` (in `params` order) that lie within [`AT_BOUND_FRACTION`] of the search range
+/// of a bound of their parameter, in parameter order.
+pub fn at_bounds(params: &[Parameter], values: &[f64]) -> Vec<BoundHit> {
+    params
+        .iter()
+        .zip(values)
+        .filter_map(|(p, &value)| {
+            let (lo, hi) = p.position_bounds();
+            let x = match p.scale {
+                Scale::Linear => value,
+                Scale::Log => value.log10(),
+            };
+            let margin = AT_BOUND_FRACTION * (hi - lo);
+            let side = if x <= lo + margin {
+                Side::Low
+            } else if x >= hi - margin {
+                Side::High
+            } else {
+                return None;
+            };
+            let bound = match side {
+                Side::Low => p.low,
+                Side::High => p.high,
+            };
+            Some(BoundHit {
+                name: p.name,
+                value,
+                bound,
+                side,
+            })
+        })
+        .collect()
+}
+
+/// A search range given on the command line, `NAME=LOW:HIGH` (`tune --bound`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundOverride {
+    /// The parameter's name.
+    pub name: String,
+    /// New lower bound.
+    pub low: f64,
+    /// New upper bound.
+    pub high: f64,
+}
+
+impl FromStr for BoundOverride {
+    type Err = TuningError;
+    fn from_str(s: &str) -> Result<Self, TuningError> {
+        let bad =
+            || TuningError::Invalid(format!("bound '{s}' is not NAME=LOW:HIGH (e.g. q1=1:1e5)"));
+        let (name, range) = s.split_once('=').ok_or_else(bad)?;
+        let (low, high) = range.split_once(':').ok_or_else(bad)?;
+        let number = |v: &str| v.trim().parse::<f64>().map_err(|_| bad());
+        Ok(Self {
+            name: name.trim().to_string(),
+            low: number(low)?,
+            high: number(high)?,
+        })
+    }
+}
+
+/// `kind`'s [`parameters`] with the search ranges of `overrides` (each naming one of them,
+/// once; `low < high`, both within [`Parameter::allowed`], positive on a log scale).
+pub fn parameters_with(
+    kind: ControllerId,
+    overrides: &[BoundOverride],
+) -> Result<Vec<Parameter>, TuningError> {
+    let mut params = parameters(kind).to_vec();
+    for (n, o) in overrides.iter().enumerate() {
+        let Some(p) = params.iter_mut().find(|p| p.name == o.name) else {
+            let names: Vec<&str> = parameters(kind).iter().map(|p| p.name).collect();
+            return Err(TuningError::Invalid(format!(
+                "--bound: {} has no parameter '{}' (its parameters: {})",
+                kind.name(),
+                o.name,
+                names.join(", ")
+            )));
+        };
+        if overrides[..n].iter().any(|e| e.name == o.name) {
+            return Err(TuningError::Invalid(format!(
+                "--bound: parameter '{}' given twice",
+                o.name
+            )));
+        }
+        let (min, max) = p.allowed();
+        if !(o.low < o.high && min <= o.low && o.high <= max) {
+            return Err(TuningError::Invalid(format!(
+                "--bound {}={}:{}: the bounds must satisfy low < high within [{}, {}] (the \
+                 values a tuned-parameter file may give)",
+                o.name,
+                twinrotor_rig::readable(o.low),
+                twinrotor_rig::readable(o.high),
+                twinrotor_rig::readable(min),
+                twinrotor_rig::readable(max)
+            )));
+        }
+        p.low = o.low;
+        p.high = o.high;
+    }
+    Ok(params)
 }
 
 /// Why a tuning problem, a tuned configuration or a tuned-parameter file was rejected: one
@@ -473,6 +642,12 @@ pub enum CostTerm {
     Iae,
     /// `∫ (t − t₀) |r − y| dt`, `t₀` the window's first sample.
     Itae,
+    /// Effort: `∫|u| dt` (Eq. 37, the command held over each period), in rig units × s (V s on
+    /// the TRMS, normalised output × s on the TRAS).
+    Iac,
+    /// Effort: the command's total variation `Σ|u_k − u_{k−1}|` (Eq. 38), in rig units (V on
+    /// the TRMS, normalised output on the TRAS): what a high-gain design spends on chatter.
+    Tv,
 }
 
 impl CostTerm {
@@ -482,23 +657,38 @@ impl CostTerm {
             Self::SettlingPlusOvershoot => "st+ov",
             Self::Iae => "iae",
             Self::Itae => "itae",
+            Self::Iac => "iac",
+            Self::Tv => "tv",
         }
     }
+
+    /// Every term, in the order of the error message.
+    pub const ALL: [Self; 5] = [
+        Self::SettlingPlusOvershoot,
+        Self::Iae,
+        Self::Itae,
+        Self::Iac,
+        Self::Tv,
+    ];
 }
 
 impl FromStr for CostTerm {
     type Err = TuningError;
     fn from_str(s: &str) -> Result<Self, TuningError> {
-        [Self::SettlingPlusOvershoot, Self::Iae, Self::Itae]
+        Self::ALL
             .into_iter()
             .find(|t| t.name() == s)
             .ok_or_else(|| {
-                TuningError::Invalid(format!("unknown cost '{s}' (expected st+ov, iae or itae)"))
+                TuningError::Invalid(format!(
+                    "unknown cost '{s}' (expected st+ov, iae, itae, iac or tv)"
+                ))
             })
     }
 }
 
-/// A weighted sum of cost terms: `st+ov`, `iae:1,st+ov:0.1` (a missing weight is 1).
+/// A weighted sum of cost terms: `st+ov`, `iae:1,st+ov:0.1`, `iae,tv:0.01` (a missing weight
+/// is 1). Every term is summed over the two axes, each on its metric window cut to the run
+/// length.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cost {
     terms: Vec<(CostTerm, f64)>,
@@ -542,6 +732,8 @@ impl Cost {
                     }
                     CostTerm::Iae => m.iae,
                     CostTerm::Itae => itae(&series, &window),
+                    CostTerm::Iac => m.iac,
+                    CostTerm::Tv => m.tv,
                 };
                 total += weight * value;
             }
@@ -683,6 +875,11 @@ pub struct Problem {
     aggregate: Aggregate,
     /// The rig whose untuned settings and nominal plant the problem uses.
     rig: Rig,
+    /// What is tuned, within which bounds ([`parameters`] unless [`Problem::with_bounds`]).
+    params: Vec<Parameter>,
+    /// Whether each run goes through the firmware runtime on encoder counts
+    /// ([`Problem::through_encoders`]) instead of feeding the controller the true angles.
+    encoders: bool,
 }
 
 impl Problem {
@@ -738,7 +935,46 @@ impl Problem {
             plants: vec![PlantModel::nominal(kind.plant(), false)],
             aggregate: Aggregate::Mean,
             rig: crate::rig::paper(kind.plant()),
+            params: parameters(kind).to_vec(),
+            encoders: false,
         })
+    }
+
+    /// The same problem with every run through the firmware runtime on the rig's encoder
+    /// counts (`run --sensor encoder`: 16-bit counters, the rate filter, the control loop), so
+    /// that the cost sees the command chatter that quantised angles and the derived rates cause
+    /// through a high gain. Call after [`Self::on_rig`]: the period must be the rig's, and the
+    /// run is on the rig's nominal plant only (not [`Self::robust`]).
+    pub fn through_encoders(mut self) -> Result<Self, TuningError> {
+        if self.sim.dt != self.rig.control.period_s {
+            return Err(TuningError::Invalid(format!(
+                "the encoder path runs at the rig's period {} s, not {} s",
+                self.rig.control.period_s, self.sim.dt
+            )));
+        }
+        if self.plants.len() > 1 {
+            return Err(TuningError::Invalid(
+                "the encoder path runs on the rig's nominal plant only: it cannot be robust".into(),
+            ));
+        }
+        self.encoders = true;
+        Ok(self)
+    }
+
+    /// Whether the runs go through the firmware runtime on encoder counts.
+    pub fn encoders(&self) -> bool {
+        self.encoders
+    }
+
+    /// The same problem with the search ranges of `overrides` ([`parameters_with`]).
+    pub fn with_bounds(mut self, overrides: &[BoundOverride]) -> Result<Self, TuningError> {
+        self.params = parameters_with(self.kind, overrides)?;
+        Ok(self)
+    }
+
+    /// The tuned parameters and their search ranges, in the order of a parameter vector.
+    pub fn parameters(&self) -> &[Parameter] {
+        &self.params
     }
 
     /// The same problem on `rig` (its nominal plant and untuned settings); call before
@@ -765,6 +1001,11 @@ impl Problem {
         if plants.is_empty() {
             return Err(TuningError::Invalid(
                 "robust tuning needs at least one plant".into(),
+            ));
+        }
+        if self.encoders {
+            return Err(TuningError::Invalid(
+                "the encoder path runs on the rig's nominal plant only: it cannot be robust".into(),
             ));
         }
         if let Some(p) = plants.iter().find(|p| p.kind() != self.kind.plant()) {
@@ -821,6 +1062,9 @@ impl Problem {
         values: &[f64],
         plant: &PlantModel,
     ) -> Result<Trajectory, TuningError> {
+        if self.encoders {
+            return self.simulate_through_encoders(values);
+        }
         let mut controller =
             TunedConfig::on_rig(self.kind, values, self.sim.dt, &self.rig)?.build(self.sim.dt)?;
         let mut trajectory = Trajectory::with_capacity(self.sim.ticks());
@@ -830,6 +1074,39 @@ impl Problem {
             &self.sim,
             &mut trajectory,
         )?;
+        Ok(trajectory)
+    }
+
+    /// The run of [`Self::through_encoders`]: the rig with `values` written into it (as
+    /// `export` does), its firmware runtime against the rig's nominal plant.
+    fn simulate_through_encoders(&self, values: &[f64]) -> Result<Trajectory, TuningError> {
+        use crate::pil::{HostRuntime, LockstepConfig, Plan};
+        let params = TunedParams {
+            controller: self.kind,
+            dt: self.sim.dt,
+            values: values.to_vec(),
+            tuning: None,
+        };
+        let rig = with_tuned(&self.rig, &params)?;
+        let runtime = |e: crate::pil::PilError| TuningError::Invalid(e.to_string());
+        let mut target =
+            HostRuntime::for_rig_arith(self.kind, Arithmetic::F32, &rig).map_err(runtime)?;
+        let plan = Plan {
+            controller: self.kind,
+            scenario: self.scenario.clone(),
+            config: LockstepConfig {
+                dt: self.sim.dt,
+                duration: self.sim.duration,
+                substeps: self.sim.substeps,
+            },
+            rig,
+            arith: Arithmetic::F32,
+        };
+        let mut trajectory = Trajectory::with_capacity(self.sim.ticks());
+        plan.run_into(&mut target, &mut |_| {}, &mut |tick, _| {
+            trajectory.record(tick)
+        })
+        .map_err(runtime)?;
         Ok(trajectory)
     }
 
@@ -903,7 +1180,7 @@ pub fn tune(
     pso: &PsoConfig,
     progress: impl FnMut(usize, f64),
 ) -> Result<Tuned, TuningError> {
-    let params = parameters(problem.kind);
+    let params = problem.parameters();
     let bounds: Vec<(f64, f64)> = params.iter().map(Parameter::position_bounds).collect();
     let values =
         |x: &[f64]| -> Vec<f64> { params.iter().zip(x).map(|(p, &x)| p.value_at(x)).collect() };
@@ -1312,6 +1589,203 @@ mod tests {
     }
 
     #[test]
+    fn effort_terms_of_a_known_command_sequence() {
+        // tras-step, 10 s at 10 ms, the outputs on their references (IAE 0). Horizontal:
+        // u = +1, −1, +1, … (1001 samples): TV = 1000 steps of 2; IAC = Σ|u_k| dt over the
+        // 1000 periods before the last sample = 10. Vertical: u = 0.5 held: TV 0, IAC 5.
+        let scenario = find("tras-step").unwrap();
+        let mut traj = synthetic(&scenario, 10.0, [&|_| 0.8, &|_| 0.3]);
+        let n = traj.t.len();
+        assert_eq!(n, 1001);
+        traj.command[0] = (0..n)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        traj.command[1] = vec![0.5; n];
+        let of = |c: &str, traj: &Trajectory| c.parse::<Cost>().unwrap().evaluate(traj, &scenario);
+        let cost = |c: &str| of(c, &traj);
+        assert_eq!(cost("tv"), 2000.0);
+        assert!((cost("iac") - 15.0).abs() < 1e-9, "{}", cost("iac"));
+        assert_eq!(cost("iae"), 0.0);
+        assert_eq!(cost("iae,tv:0.001"), 2.0);
+        assert!((cost("tv:0.5,iac:2") - (1000.0 + 30.0)).abs() < 1e-9);
+        // A ramp u_k = k/100 (V, say): TV = u_last − u_0 = 10 on either axis.
+        let mut ramp = traj.clone();
+        ramp.command = [0, 1].map(|_| (0..n).map(|k| k as f64 / 100.0).collect());
+        assert!((of("tv", &ramp) - 20.0).abs() < 1e-9, "{}", of("tv", &ramp));
+    }
+
+    #[test]
+    fn at_bounds_reports_values_within_the_fraction_of_either_bound() {
+        // q ∈ [1, 10⁴] on a log scale: 1 % of the 4 decades is 0.04 decade.
+        let q = &LQR_PARAMETERS;
+        let values = [
+            1e4,
+            10f64.powf(3.97),
+            10f64.powf(3.95),
+            1.0,
+            10f64.powf(0.05),
+            10f64.powf(0.03),
+        ];
+        let hits = at_bounds(q, &values);
+        let got: Vec<(&str, f64, Side)> = hits.iter().map(|h| (h.name, h.bound, h.side)).collect();
+        assert_eq!(
+            got,
+            [
+                ("q1", 1e4, Side::High),
+                ("q2", 1e4, Side::High),
+                ("q4", 1.0, Side::Low),
+                ("q6", 1.0, Side::Low)
+            ]
+        );
+        assert_eq!(hits[1].value, values[1]);
+        // Linear: kp_h ∈ [0, 10], 1 % = 0.1.
+        let c = &CCPID_PARAMETERS[..1];
+        assert_eq!(at_bounds(c, &[0.05])[0].side, Side::Low);
+        assert_eq!(at_bounds(c, &[9.95])[0].side, Side::High);
+        assert!(at_bounds(c, &[0.2]).is_empty() && at_bounds(c, &[5.0]).is_empty());
+        let line = hits[0].message();
+        assert!(
+            line.starts_with("tuned q1 = 10000 ended at its upper search bound 10000")
+                && line.contains("--bound q1=LOW:HIGH")
+                && line.contains("--cost iae,tv:W with --sensor encoder"),
+            "{line}"
+        );
+        assert_eq!(
+            hits[2].to_json(),
+            json!({"parameter": "q4", "value": 1.0, "bound": 1.0, "side": "lower"})
+        );
+    }
+
+    #[test]
+    fn bound_overrides_parse_and_are_checked() {
+        let o: BoundOverride = "q1=1:1e5".parse().unwrap();
+        assert_eq!((o.name.as_str(), o.low, o.high), ("q1", 1.0, 1e5));
+        let params = parameters_with(ControllerId::Lqr, &[o]).unwrap();
+        assert_eq!((params[0].low, params[0].high), (1.0, 1e5));
+        assert_eq!(&params[1..], &LQR_PARAMETERS[1..]);
+        for bad in ["q1", "q1=1", "q1=a:2", "=1:2:3"] {
+            let e = bad.parse::<BoundOverride>().unwrap_err().to_string();
+            assert!(e.contains("is not NAME=LOW:HIGH"), "{bad}: {e}");
+        }
+        let check = |specs: &[&str]| {
+            let o: Vec<BoundOverride> = specs.iter().map(|s| s.parse().unwrap()).collect();
+            parameters_with(ControllerId::Lqr, &o)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            check(&["q7=1:2"]),
+            "--bound: lqr has no parameter 'q7' (its parameters: q1, q2, q3, q4, q5, q6)"
+        );
+        assert!(check(&["q1=1:2", "q1=1:3"]).contains("given twice"));
+        for bad in [
+            "q1=2:2", "q1=3:2", "q1=0:2", "q1=1:1e7", "q1=1:inf", "q1=nan:2",
+        ] {
+            assert!(
+                check(&[bad]).contains("low < high within [0.01, 1e6]"),
+                "{bad}"
+            );
+        }
+        // Linear: kp_vh ∈ [−2, 2] may go to ±200.
+        let o: BoundOverride = "kp_vh=-200:0".parse().unwrap();
+        assert_eq!(
+            parameters_with(ControllerId::Ccpid, &[o]).unwrap()[6].low,
+            -200.0
+        );
+    }
+
+    /// A parameter squeezed into a sliver of its range ends at its bound and is reported; the
+    /// same seeded search without the squeeze ends inside every range and reports nothing.
+    #[test]
+    fn a_tune_forced_to_a_bound_reports_it() {
+        let problem = Problem::new(
+            ControllerId::Dilqr,
+            find("tras-step").unwrap(),
+            0.01,
+            3.0,
+            "iae".parse().unwrap(),
+        )
+        .unwrap();
+        let pso = PsoConfig {
+            particles: 4,
+            iterations: 3,
+            seed: 3,
+            ..PsoConfig::default()
+        };
+        let free = tune(&problem, &pso, |_, _| {}).unwrap();
+        assert!(free.cost.is_finite());
+        assert_eq!(at_bounds(problem.parameters(), &free.values), []);
+        let squeezed = problem
+            .with_bounds(&["q_h=500:500.5".parse().unwrap()])
+            .unwrap();
+        let tuned = tune(&squeezed, &pso, |_, _| {}).unwrap();
+        // (10^log₁₀(500) is 500 to the last bit or two.)
+        let q_h = tuned.values[0];
+        assert!((500.0 - 1e-9..=500.5 + 1e-9).contains(&q_h), "{q_h}");
+        let hits = at_bounds(squeezed.parameters(), &tuned.values);
+        assert_eq!(
+            (hits[0].name, hits[0].bound, hits[0].side),
+            ("q_h", 500.0, Side::Low),
+            "{hits:?}"
+        );
+    }
+
+    /// Through the encoders the cost is that of `run --sensor encoder`'s run, whose commands
+    /// chatter far more than the ideal run's.
+    #[test]
+    fn the_encoder_path_costs_the_firmware_runtime_run() {
+        use crate::pil::{HostRuntime, Plan};
+        let scenario = find("tras-step").unwrap();
+        let rig = crate::rig::paper(PlantKind::Tras);
+        let ideal = Problem::new(
+            ControllerId::Dilqr,
+            scenario,
+            0.01,
+            5.0,
+            "tv".parse().unwrap(),
+        )
+        .unwrap()
+        .on_rig(rig.clone())
+        .unwrap();
+        let encoders = ideal.clone().through_encoders().unwrap();
+        let table2 = [538.93, 0.94, 6097.30, 0.16];
+        let plan = Plan::on_rig(
+            ControllerId::Dilqr,
+            Some("tras-step"),
+            Some(5.0),
+            rig.clone(),
+        )
+        .unwrap();
+        let mut target =
+            HostRuntime::for_rig_arith(ControllerId::Dilqr, Arithmetic::F32, &rig).unwrap();
+        let (report, _) = plan.run(&mut target).unwrap();
+        let tv = report.axes[0].tv + report.axes[1].tv;
+        assert_eq!(encoders.cost_of(&table2), tv);
+        assert!(tv > 10.0 * ideal.cost_of(&table2), "{tv}");
+        // The firmware's period and its nominal plant only.
+        let at_5ms = Problem::new(
+            ControllerId::Dilqr,
+            find("tras-step").unwrap(),
+            0.005,
+            5.0,
+            "tv".parse().unwrap(),
+        )
+        .unwrap()
+        .on_rig(rig)
+        .unwrap();
+        assert!(
+            at_5ms
+                .through_encoders()
+                .unwrap_err()
+                .to_string()
+                .contains("rig's period")
+        );
+        let plants = encoders.plants().to_vec();
+        let robust = encoders.robust(plants, Aggregate::Mean).unwrap_err();
+        assert!(robust.to_string().contains("cannot be robust"));
+    }
+
+    #[test]
     fn cost_strings_parse_and_print() {
         let c: Cost = "iae:1,st+ov:0.1".parse().unwrap();
         assert_eq!(
@@ -1319,9 +1793,23 @@ mod tests {
             &[(CostTerm::Iae, 1.0), (CostTerm::SettlingPlusOvershoot, 0.1)]
         );
         assert_eq!(c.to_string(), "iae,st+ov:0.1");
-        for bad in ["", "ise", "iae:x", "iae:-1", "iae,iae"] {
+        for bad in ["", "ise", "iae:x", "iae:-1", "iae,iae", "tv,tv:2"] {
             assert!(bad.parse::<Cost>().is_err(), "{bad}");
         }
+        let c: Cost = "iae,tv:0.001,iac:0.5".parse().unwrap();
+        assert_eq!(
+            c.terms(),
+            &[
+                (CostTerm::Iae, 1.0),
+                (CostTerm::Tv, 0.001),
+                (CostTerm::Iac, 0.5)
+            ]
+        );
+        assert_eq!(c.to_string(), "iae,tv:0.001,iac:0.5");
+        assert_eq!(
+            "ise".parse::<Cost>().unwrap_err().to_string(),
+            "unknown cost 'ise' (expected st+ov, iae, itae, iac or tv)"
+        );
     }
 
     #[test]

@@ -321,6 +321,123 @@ fn a_tiny_robust_tune_completes_and_records_its_plants() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `tune --bound` squeezing a parameter: a warning line on stderr naming it, its value and the
+/// bound, and `tuning.at_bound` in the file; the same search without it warns of nothing. An
+/// effort term adds the TV to the best run's lines; `--sensor encoder` says so in the header.
+#[test]
+fn tune_warns_of_a_parameter_at_its_bound() {
+    let dir = std::env::temp_dir().join(format!("twinrotor-cli-bound-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("tuned.json");
+    let base = [
+        "tune",
+        "--controller",
+        "dilqr",
+        "--particles",
+        "4",
+        "--iterations",
+        "3",
+        "--seed",
+        "3",
+        "--duration",
+        "3",
+        "--cost",
+        "iae",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let free = sim(&base);
+    assert!(free.status.success(), "{}", stderr(&free));
+    assert_eq!(stderr(&free), "");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(v["tuning"].get("at_bound").is_none(), "{v}");
+    let squeezed = sim(&[&base[..], &["--bound", "q_h=500:500.5"]].concat());
+    assert!(squeezed.status.success(), "{}", stderr(&squeezed));
+    let err = stderr(&squeezed);
+    let first = err.lines().next().unwrap_or_default();
+    assert!(
+        first.starts_with("warning: tuned q_h = ")
+            && first
+                .contains(" ended at its lower search bound 500 (within 1 % of the search range)")
+            && first.contains("--bound q_h=LOW:HIGH"),
+        "{err}"
+    );
+    assert!(
+        stdout(&squeezed).contains("(search [500, 500.5], log)"),
+        "{}",
+        stdout(&squeezed)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["tuning"]["at_bound"][0]["parameter"], "q_h");
+    assert_eq!(v["tuning"]["at_bound"][0]["bound"], 500.0);
+    assert_eq!(v["tuning"]["at_bound"][0]["side"], "lower");
+    assert_eq!(
+        v["tuning"]["bounds"]["q_h"],
+        serde_json::json!([500.0, 500.5])
+    );
+    // An effort term, through the encoders.
+    let effort = sim(&[
+        "tune",
+        "--controller",
+        "dilqr",
+        "--particles",
+        "2",
+        "--iterations",
+        "1",
+        "--duration",
+        "2",
+        "--cost",
+        "iae,tv:0.01",
+        "--sensor",
+        "encoder",
+        "--quiet",
+    ]);
+    assert!(effort.status.success(), "{}", stderr(&effort));
+    let text = stdout(&effort);
+    assert!(
+        text.contains("cost iae,tv:0.01\nsensor: encoder counts through the firmware runtime")
+            && text.contains(", TV "),
+        "{text}"
+    );
+    for (args, expected) in [
+        (
+            &["tune", "--controller", "dilqr", "--bound", "q9=1:2"][..],
+            "its parameters: q_h, r_h, q_v, r_v",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "dilqr",
+                "--sensor",
+                "encoder",
+                "--robust",
+                "2",
+            ],
+            "drop --robust",
+        ),
+        (
+            &[
+                "tune",
+                "--controller",
+                "dilqr",
+                "--sensor",
+                "encoder",
+                "--dt",
+                "0.005",
+            ],
+            "--dt cannot be combined",
+        ),
+    ] {
+        let err = one_line_error(args);
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 // ---------------------------------------------------------------------------------------------
 // A newcomer's path: clap's usage errors in full, the plant inferred, the settings and units
 // reported, the missing step metrics explained.

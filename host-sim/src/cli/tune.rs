@@ -21,7 +21,8 @@ use crate::robust::{SweepConfig, sample_plants};
 use crate::run::PlantModel;
 use crate::scenario::PlantKind;
 use crate::tuning::{
-    self, Aggregate, Cost, DEFAULT_DURATION, Problem, Provenance, Scale, TunedParams, parameters,
+    self, Aggregate, BoundOverride, Cost, DEFAULT_DURATION, Problem, Provenance, Scale,
+    TunedParams, at_bounds,
 };
 
 /// Arguments of `tune`.
@@ -35,8 +36,10 @@ pub struct Args {
     #[arg(long, value_enum)]
     pub plant: Option<PlantKind>,
     /// Cost: st+ov (Eq. 24: 5 % settling time s + overshoot %, an unsettled axis costs the
-    /// window length + 100 + its final error in % of the step), iae, itae, or a weighted sum such as iae:1,st+ov:0.1; summed over
-    /// both axes.
+    /// window length + 100 + its final error in % of the step), iae, itae, the effort terms
+    /// iac (integral of |command|, V s on the trms) and tv (total variation of the command, V
+    /// on the trms), or a weighted sum such as iae:1,st+ov:0.1 or iae,tv:0.01; summed over
+    /// both axes (docs/tuning.md).
     #[arg(long, default_value = "st+ov")]
     pub cost: Cost,
     /// Swarm size (at most 1000).
@@ -71,7 +74,16 @@ pub struct Args {
     /// Robust tuning: minimise the worst plant's cost instead of the mean.
     #[arg(long)]
     pub worst_case: bool,
-    /// No progress bar or timing on standard error.
+    /// What the controller measures in every run: `ideal`, the true angles and rates;
+    /// `encoder`, encoder counts through the firmware runtime as `run --sensor encoder` (at
+    /// the rig's period, nominal plant only), so that the cost sees the chatter of a high gain.
+    #[arg(long, value_enum, default_value_t)]
+    pub sensor: super::encoder::SensorModel,
+    /// Search range of one parameter instead of its default, NAME=LOW:HIGH, e.g. q1=1:1e5
+    /// (repeatable; within the values a tuned-parameter file may give).
+    #[arg(long = "bound", value_name = "NAME=LOW:HIGH")]
+    pub bounds: Vec<BoundOverride>,
+    /// No progress bar or timing on standard error (warnings are still printed).
     #[arg(long)]
     pub quiet: bool,
     /// The rig (`--rig FILE`).
@@ -111,8 +123,21 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     if dt.is_finite() && dt > 0.0 {
         scenario.check_against(dt, &rig.plausibility.reference_angle)?;
     }
-    let mut problem =
-        Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?.on_rig(rig)?;
+    let mut problem = Problem::new(kind, scenario, dt, args.duration, args.cost.clone())?
+        .on_rig(rig)?
+        .with_bounds(&args.bounds)?;
+    let encoders = args.sensor == super::encoder::SensorModel::Encoder;
+    if encoders {
+        if args.robust.is_some() {
+            return Err(
+                "--sensor encoder runs on the rig's nominal plant only: drop --robust".into(),
+            );
+        }
+        if args.dt.is_some() {
+            return Err("--dt cannot be combined with --sensor encoder (the firmware runtime runs at the rig's period)".into());
+        }
+        problem = problem.through_encoders()?;
+    }
     if args.robust.is_none() && (args.spread.is_some() || args.worst_case) {
         return Err("--spread and --worst-case apply to robust tuning: add --robust N".into());
     }
@@ -185,6 +210,15 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     }
 
     crate::out!("{}", summary(&problem, &pso, &result)?);
+    // At a bound: the optimum may lie beyond it, or only the bound holds a gain back.
+    let hits = if result.cost.is_finite() {
+        at_bounds(problem.parameters(), &result.values)
+    } else {
+        Vec::new()
+    };
+    for hit in &hits {
+        eprintln!("warning: {}", hit.message());
+    }
     if let Some(path) = &args.out {
         let params = TunedParams {
             controller: kind,
@@ -210,6 +244,21 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
                 "aggregate": r.aggregate.name(),
             });
         }
+        if encoders {
+            json["tuning"]["sensor"] = "encoder".into();
+        }
+        if !args.bounds.is_empty() {
+            json["tuning"]["bounds"] = problem
+                .parameters()
+                .iter()
+                .filter(|p| args.bounds.iter().any(|b| b.name == p.name))
+                .map(|p| (p.name.to_string(), serde_json::json!([p.low, p.high])))
+                .collect::<serde_json::Map<_, _>>()
+                .into();
+        }
+        if !hits.is_empty() {
+            json["tuning"]["at_bound"] = hits.iter().map(|h| h.to_json()).collect();
+        }
         let text = serde_json::to_string_pretty(&json)?;
         std::fs::write(path, text + "\n")
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -234,6 +283,9 @@ fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result
         sim.dt,
         problem.cost()
     );
+    if problem.encoders() {
+        s += "sensor: encoder counts through the firmware runtime (run --sensor encoder)\n";
+    }
     if problem.plants().len() > 1 {
         s += &format!(
             "robust: cost = {} over {} sampled plants (drawn with seed {})\n",
@@ -246,7 +298,7 @@ fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result
         "PSO: {} particles x {} iterations, seed {}\nbest cost: {}\nparameters:\n",
         pso.particles, pso.iterations, pso.seed, result.cost
     );
-    for (p, v) in parameters(kind).iter().zip(&result.values) {
+    for (p, v) in problem.parameters().iter().zip(&result.values) {
         let scale = match p.scale {
             Scale::Linear => "linear",
             Scale::Log => "log",
@@ -263,17 +315,28 @@ fn summary(problem: &Problem, pso: &PsoConfig, result: &tuning::Tuned) -> Result
     let metrics = axis_metrics_of(&trajectory, scenario);
     let cell = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
     s += "best run (nominal plant):\n";
+    // The total variation too once effort matters (the line stays as it was otherwise).
+    let effort = problem.encoders()
+        || problem
+            .cost()
+            .terms()
+            .iter()
+            .any(|(t, _)| matches!(t, tuning::CostTerm::Iac | tuning::CostTerm::Tv));
     for (i, (axis, m)) in kind.plant().axes().iter().zip(&metrics).enumerate() {
         let w = &scenario.windows[i];
         let itae = tuning::itae(&trajectory.axis(i), &Window::new(w.start, w.end));
         s += &format!(
-            "  {axis:<10} settling 5 % {} s, overshoot {} %, IAE {:.4}, ITAE {:.4}, IAC {:.4}\n",
+            "  {axis:<10} settling 5 % {} s, overshoot {} %, IAE {:.4}, ITAE {:.4}, IAC {:.4}",
             cell(m.settling_time_5),
             cell(m.overshoot_pct),
             m.iae,
             itae,
             m.iac
         );
+        if effort {
+            s += &format!(", TV {:.4}", m.tv);
+        }
+        s += "\n";
     }
     Ok(s)
 }
