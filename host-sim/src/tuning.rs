@@ -45,8 +45,19 @@
 //!
 //! [`Cost`] is a weighted sum of [`CostTerm`]s, each summed over the two axes, computed on the
 //! scenario's metric windows cut to the run length: `st+ov` (Eq. 24: 5 % settling time in s
-//! plus overshoot in %, on the axes that take a step), `iae` (Eq. 36) and `itae` (`∫ t |e| dt`,
-//! `t` from the window's first sample). A run with a non-finite output costs `+∞`.
+//! plus overshoot in %, on the axes that take a step), `iae` (Eq. 36), `itae` (`∫ t |e| dt`,
+//! `t` from the window's first sample), and the effort terms `iac` (`∫|u| dt`, Eq. 37) and `tv`
+//! (`Σ|u_k − u_{k−1}|`, Eq. 38) in the rig's command unit (V on the TRMS, normalised on the
+//! TRAS). A run with a non-finite output costs `+∞`. An effort term only holds a gain back if
+//! the runs show what the gain costs: with ideal sensors a high gain hardly chatters, through
+//! the encoders ([`Problem::through_encoders`], `tune --sensor encoder`) it does
+//! (docs/tuning.md).
+//!
+//! # Bounds
+//!
+//! [`at_bounds`] lists the tuned values that ended within [`AT_BOUND_FRACTION`] of a search
+//! bound (`tune` warns of each on standard error); [`parameters_with`] replaces search ranges
+//! (`tune --bound NAME=LOW:HIGH`).
 //!
 //! # Tuned-parameter file (`tune --out`, read by `export --from`)
 //!
@@ -70,7 +81,10 @@
 //! scale, a factor 100 beyond them on a log scale, e.g. a CCPIDC `kp_h` within ±1000). `dt` is
 //! the control period the parameters were tuned at (the rule of a rig's `[control] period_s`: a
 //! whole number of µs, at most 1 s); the file is at most [`TunedParams::MAX_FILE_BYTES`];
-//! `tuning` is provenance and optional when reading. [`controller_from_params`] turns such a
+//! `tuning` is provenance and optional when reading; `tune` adds to it `"sensor": "encoder"`
+//! after a tuning through the encoders, `"bounds": {"q1": [1, 100000]}` for the ranges given by
+//! `--bound`, and `"at_bound"` (`[{"parameter", "value", "bound", "side"}]`, side `lower` or
+//! `upper`, see [`at_bounds`]) when a parameter ended at a bound; each only then. [`controller_from_params`] turns such a
 //! file into a running controller.
 
 use std::fmt;
@@ -943,19 +957,14 @@ impl Problem {
     /// The same problem with every run through the firmware runtime on the rig's encoder
     /// counts (`run --sensor encoder`: 16-bit counters, the rate filter, the control loop), so
     /// that the cost sees the command chatter that quantised angles and the derived rates cause
-    /// through a high gain. Call after [`Self::on_rig`]: the period must be the rig's, and the
-    /// run is on the rig's nominal plant only (not [`Self::robust`]).
+    /// through a high gain. Call after [`Self::on_rig`] (the period must be the rig's, the
+    /// firmware's); the plants stay those of the problem (nominal or [`Self::robust`]).
     pub fn through_encoders(mut self) -> Result<Self, TuningError> {
         if self.sim.dt != self.rig.control.period_s {
             return Err(TuningError::Invalid(format!(
                 "the encoder path runs at the rig's period {} s, not {} s",
                 self.rig.control.period_s, self.sim.dt
             )));
-        }
-        if self.plants.len() > 1 {
-            return Err(TuningError::Invalid(
-                "the encoder path runs on the rig's nominal plant only: it cannot be robust".into(),
-            ));
         }
         self.encoders = true;
         Ok(self)
@@ -1001,11 +1010,6 @@ impl Problem {
         if plants.is_empty() {
             return Err(TuningError::Invalid(
                 "robust tuning needs at least one plant".into(),
-            ));
-        }
-        if self.encoders {
-            return Err(TuningError::Invalid(
-                "the encoder path runs on the rig's nominal plant only: it cannot be robust".into(),
             ));
         }
         if let Some(p) = plants.iter().find(|p| p.kind() != self.kind.plant()) {
@@ -1063,7 +1067,7 @@ impl Problem {
         plant: &PlantModel,
     ) -> Result<Trajectory, TuningError> {
         if self.encoders {
-            return self.simulate_through_encoders(values);
+            return self.simulate_through_encoders(values, plant);
         }
         let mut controller =
             TunedConfig::on_rig(self.kind, values, self.sim.dt, &self.rig)?.build(self.sim.dt)?;
@@ -1078,9 +1082,14 @@ impl Problem {
     }
 
     /// The run of [`Self::through_encoders`]: the rig with `values` written into it (as
-    /// `export` does), its firmware runtime against the rig's nominal plant.
-    fn simulate_through_encoders(&self, values: &[f64]) -> Result<Trajectory, TuningError> {
-        use crate::pil::{HostRuntime, LockstepConfig, Plan};
+    /// `export` does), its firmware runtime in lockstep with `plant` (as `run --sensor
+    /// encoder` runs it on the rig's plant).
+    fn simulate_through_encoders(
+        &self,
+        values: &[f64],
+        plant: &PlantModel,
+    ) -> Result<Trajectory, TuningError> {
+        use crate::pil::{HostRuntime, LockstepConfig, handshake, lockstep::run_lockstep_into};
         let params = TunedParams {
             controller: self.kind,
             dt: self.sim.dt,
@@ -1091,21 +1100,37 @@ impl Problem {
         let runtime = |e: crate::pil::PilError| TuningError::Invalid(e.to_string());
         let mut target =
             HostRuntime::for_rig_arith(self.kind, Arithmetic::F32, &rig).map_err(runtime)?;
-        let plan = Plan {
-            controller: self.kind,
-            scenario: self.scenario.clone(),
-            config: LockstepConfig {
-                dt: self.sim.dt,
-                duration: self.sim.duration,
-                substeps: self.sim.substeps,
-            },
-            rig,
-            arith: Arithmetic::F32,
+        let handshake = handshake(self.kind, Arithmetic::F32, &rig).map_err(runtime)?;
+        let config = LockstepConfig {
+            dt: self.sim.dt,
+            duration: self.sim.duration,
+            substeps: self.sim.substeps,
         };
         let mut trajectory = Trajectory::with_capacity(self.sim.ticks());
-        plan.run_into(&mut target, &mut |_| {}, &mut |tick, _| {
-            trajectory.record(tick)
-        })
+        let start = self.scenario.start;
+        let mut sink = |tick: &crate::tick::Tick, _: &_| trajectory.record(tick);
+        match plant {
+            PlantModel::Trms(p) => run_lockstep_into(
+                p,
+                start.state(p),
+                &self.scenario,
+                &config,
+                &handshake,
+                &mut target,
+                &mut |_| {},
+                &mut sink,
+            ),
+            PlantModel::Tras(p) => run_lockstep_into(
+                p,
+                start.state(p),
+                &self.scenario,
+                &config,
+                &handshake,
+                &mut target,
+                &mut |_| {},
+                &mut sink,
+            ),
+        }
         .map_err(runtime)?;
         Ok(trajectory)
     }
@@ -1762,7 +1787,7 @@ mod tests {
         let tv = report.axes[0].tv + report.axes[1].tv;
         assert_eq!(encoders.cost_of(&table2), tv);
         assert!(tv > 10.0 * ideal.cost_of(&table2), "{tv}");
-        // The firmware's period and its nominal plant only.
+        // The firmware's period only.
         let at_5ms = Problem::new(
             ControllerId::Dilqr,
             find("tras-step").unwrap(),
@@ -1780,9 +1805,12 @@ mod tests {
                 .to_string()
                 .contains("rig's period")
         );
-        let plants = encoders.plants().to_vec();
-        let robust = encoders.robust(plants, Aggregate::Mean).unwrap_err();
-        assert!(robust.to_string().contains("cannot be robust"));
+        // Robust: the same run on each plant (here the nominal one twice).
+        let twice = encoders
+            .clone()
+            .robust(vec![encoders.plants()[0]; 2], Aggregate::Mean)
+            .unwrap();
+        assert_eq!(twice.cost_of(&table2), tv);
     }
 
     #[test]

@@ -414,18 +414,6 @@ fn tune_warns_of_a_parameter_at_its_bound() {
                 "dilqr",
                 "--sensor",
                 "encoder",
-                "--robust",
-                "2",
-            ],
-            "drop --robust",
-        ),
-        (
-            &[
-                "tune",
-                "--controller",
-                "dilqr",
-                "--sensor",
-                "encoder",
                 "--dt",
                 "0.005",
             ],

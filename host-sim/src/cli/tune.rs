@@ -76,7 +76,8 @@ pub struct Args {
     pub worst_case: bool,
     /// What the controller measures in every run: `ideal`, the true angles and rates;
     /// `encoder`, encoder counts through the firmware runtime as `run --sensor encoder` (at
-    /// the rig's period, nominal plant only), so that the cost sees the chatter of a high gain.
+    /// the rig's period; with --robust on every plant), so that the cost sees the chatter of a
+    /// high gain.
     #[arg(long, value_enum, default_value_t)]
     pub sensor: super::encoder::SensorModel,
     /// Search range of one parameter instead of its default, NAME=LOW:HIGH, e.g. q1=1:1e5
@@ -128,11 +129,6 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         .with_bounds(&args.bounds)?;
     let encoders = args.sensor == super::encoder::SensorModel::Encoder;
     if encoders {
-        if args.robust.is_some() {
-            return Err(
-                "--sensor encoder runs on the rig's nominal plant only: drop --robust".into(),
-            );
-        }
         if args.dt.is_some() {
             return Err("--dt cannot be combined with --sensor encoder (the firmware runtime runs at the rig's period)".into());
         }
