@@ -158,9 +158,10 @@ fn board_records_the_telemetry_that_run_sensor_encoder_predicts() {
             let y: f64 = w[&format!("y_{axis}_rad")].parse().unwrap();
             let meas: f64 = g[&format!("meas_{axis}_rad")].parse().unwrap();
             let step = std::f64::consts::TAU / cpr[i];
-            let quantised = (y / step).round() * step;
-            // The board's f32 angle of the count the plant's angle rounds to (f32 rounding
-            // only: 1e-6 rad is a thousandth of a count).
+            let quantised = (y / step).floor() * step;
+            // The board's f32 angle of the count a quadrature counter holds at the plant's
+            // angle, the last line crossed (f32 rounding only: 1e-6 rad is a thousandth of a
+            // count).
             assert!(
                 (meas - quantised).abs() < 1e-6,
                 "period {k} {axis}: board {meas}, count of the run's angle {quantised}"

@@ -160,7 +160,7 @@ fn hil_on_the_emulated_nucleo_equals_run_sensor_encoder_for_every_controller() {
 }
 
 /// The NUCLEO's build from a rig file (`stm32f4,hil,emulated,fuzzy,rig-file` with
-/// `TWINROTOR_RIG`, as `docs/your-own-rig.md` §7 builds the board's firmware) arms with the
+/// `TWINROTOR_RIG`, as `docs/your-own-rig.md` step 7 builds the board's firmware) arms with the
 /// configuration checksum the QEMU build of the same rig file arms with in `pil` (both print
 /// it): `hil --rig FILE` runs, bit-identical to `run --sensor encoder --rig FILE`, and `hil`
 /// from the paper's rig is refused for the checksum.

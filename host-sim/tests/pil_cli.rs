@@ -235,7 +235,7 @@ fn pil_without_the_firmware_directory_is_one_line_error() {
     std::fs::remove_dir_all(&outside).unwrap();
 }
 
-/// One firmware build (`docs/your-own-rig.md` §6): with `CARGO_TARGET_DIR` set (here a
+/// One firmware build (`docs/your-own-rig.md` step 6): with `CARGO_TARGET_DIR` set (here a
 /// directory of this test's own, so that nothing else builds there), the documented command
 /// builds the firmware from a rig file, and `pil --rig FILE` after it runs the same cargo
 /// command, which is fresh: it loads a byte-identical copy of that ELF, says so in one line

@@ -276,11 +276,15 @@ fn the_dead_bands_are_estimated_from_the_delay_of_the_first_counts() {
         pitch.uncertainty < 0.2 && yaw.uncertainty < 0.05,
         "{pitch:?} {yaw:?}"
     );
+    // The suggested value is the estimate, within its uncertainty of the truth.
     let fixes: Vec<&str> = r.findings.iter().filter_map(|f| f.fix.as_deref()).collect();
+    let suggested: f64 = fixes
+        .iter()
+        .find_map(|x| x.strip_prefix("consider [actuator] dead_band[0] = "))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{fixes:?}"));
     assert!(
-        fixes
-            .iter()
-            .any(|x| x.starts_with("consider [actuator] dead_band[0] = 1.9")),
+        (suggested - 2.0).abs() <= pitch.uncertainty + 0.005,
         "{fixes:?}"
     );
     // A dead band is a note: it does not fail the check.

@@ -99,7 +99,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         kind.plant(),
     )?;
     // From `--rig FILE` the firmware is built from that file itself: the command
-    // `docs/your-own-rig.md` §6 documents (`TWINROTOR_RIG=FILE cargo build … --features
+    // `docs/your-own-rig.md` step 6 documents (`TWINROTOR_RIG=FILE cargo build … --features
     // qemu,<controller>,rig-file`), as `build-all.sh` builds the test suite's rigs; without it,
     // from the paper's rig.
     let firmware = match &args.firmware {

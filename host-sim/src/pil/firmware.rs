@@ -212,7 +212,7 @@ impl FirmwareWorkspace {
     /// build of the controller fresh, and the other way round); the copy is
     /// [`Self::qemu_elf_path_on`]'s name ending in `-<file stem>.elf`.
     ///
-    /// This is the build `docs/your-own-rig.md` §6 documents, and
+    /// This is the build `docs/your-own-rig.md` step 6 documents, and
     /// `firmware-example/build-all.sh` builds the test suite's rig files (`tests/rigs/`) by
     /// the same command, so that the PIL tests find them built.
     pub fn build_qemu_from(
