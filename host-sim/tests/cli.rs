@@ -851,3 +851,48 @@ fn start_rest_runs_from_the_rest_angles_and_says_so() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--start sets where a simulated plant starts"));
 }
+
+/// A rig whose motors lag: `design lqr` still designs on the lag-free linearisation (the same
+/// gain) and adds the closed loop's poles with one state per lagged motor; a lag-free rig's
+/// output has no such field (compare-outputs guards its bytes).
+#[test]
+fn design_reports_the_closed_loop_with_the_rigs_motor_lags() {
+    let dir = std::env::temp_dir().join(format!("twinrotor-cli-lag-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let lagged = |file: &str, lag: &str| {
+        let text = std::fs::read_to_string(root.join("rigs").join(file)).unwrap();
+        let text = text.replace("lag_s = [0.0, 0.0]", &format!("lag_s = {lag}"));
+        let path = dir.join(file);
+        std::fs::write(&path, text).unwrap();
+        path.to_string_lossy().into_owned()
+    };
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = sim(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&stdout(&o)).expect("JSON")
+    };
+    let trms = lagged("taskin-quanser-2dof.toml", "[0.05, 0.03]");
+    let plain = json(&["design", "lqr", "--integral", "--json"]);
+    let with = json(&["design", "lqr", "--integral", "--json", "--rig", &trms]);
+    assert_eq!(plain["K"], with["K"]);
+    assert!(plain.get("poles_with_motor_lag").is_none());
+    let poles = with["poles_with_motor_lag"].as_array().unwrap();
+    // 6 states of the integral design + 2 lagged motors, all stable for 50/30 ms.
+    assert_eq!(poles.len(), 8);
+    assert!(
+        poles.iter().all(|p| p[0].as_f64().unwrap() < 0.0),
+        "{poles:?}"
+    );
+    // Only the yaw motor lagged: 7 poles.
+    let yaw_only = lagged("taskin-quanser-2dof.toml", "[0.0, 0.03]");
+    let v = json(&["design", "lqr", "--integral", "--json", "--rig", &yaw_only]);
+    assert_eq!(v["poles_with_motor_lag"].as_array().unwrap().len(), 7);
+    // A TRAS plane: its 4 augmented states and its own motor's lag.
+    let tras = lagged("inteco-tras.toml", "[0.08, 0.04]");
+    let v = json(&[
+        "design", "lqr", "--rig", &tras, "--plane", "vertical", "--json",
+    ]);
+    assert_eq!(v["motor_lag_s"], 0.04);
+    assert_eq!(v["poles_with_motor_lag"].as_array().unwrap().len(), 5);
+}

@@ -319,16 +319,19 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
         Some(closed_loop_with_lag(&a_loop, &b_loop, &k, lag).map_err(failed)?)
     };
     if args.json {
-        let v = json!({
+        let mut v = json!({
             "plant": "trms",
             "integral": args.integral,
             "q": q,
             "r": r,
             "K": rows_json(&k),
             "poles": pole_json(&poles),
-            "motor_lag_s": lag,
-            "poles_with_motor_lag": lagged.as_ref().map(|p| pole_json(p)),
         });
+        // Only on a rig with a lag: a lag-free rig's output is what it was.
+        if let Some(lagged) = &lagged {
+            v["motor_lag_s"] = json!(lag);
+            v["poles_with_motor_lag"] = pole_json(lagged);
+        }
         crate::outln!("{v}");
     } else {
         let mut s = format!(
@@ -395,6 +398,9 @@ struct PlaneDesign {
     k_e: f64,
     poles: Vec<Complex<f64>>,
     controller_poles: Vec<Complex<f64>>,
+    /// The rig's lag of this plane's motor, s, and the augmented closed loop's poles with it
+    /// (state feedback; `None` without a lag).
+    with_lag: Option<(f64, Vec<Complex<f64>>)>,
     observer: Option<Observer>,
     discrete: Option<Discrete>,
 }
@@ -458,6 +464,17 @@ fn design_plane(
     let design = lqr(&a_aug, &b_aug, &diagonal(&q), &matrix(&[[r]])).map_err(failed)?;
     let gains = IntegralGains::from_error_integral(&design.k, 3).map_err(failed)?;
     let controller_poles = eigenvalues(&(&am - &bm * &gains.k)).map_err(failed)?;
+    // The plane's motor behind its lag: one input, so the second column and row are empty.
+    let lag = crate::rig::tras(rig, false)?.params.motor_lag[plane_input(plane)];
+    let with_lag = if lag > 0.0 {
+        let n = a_aug.nrows();
+        let b2 = Mat::from_fn(n, 2, |i, j| if j == 0 { b_aug[(i, 0)] } else { 0.0 });
+        let k2 = Mat::from_fn(2, n, |i, j| if i == 0 { design.k[(0, j)] } else { 0.0 });
+        let poles = closed_loop_with_lag(&a_aug, &b2, &k2, [lag, 0.0]).map_err(failed)?;
+        Some((lag, poles))
+    } else {
+        None
+    };
     let observer = observer_scale
         .map(|scale| -> Result<Observer, CliError> {
             positive(scale, "--observer-scale")?;
@@ -500,9 +517,19 @@ fn design_plane(
         k_e: gains.k_e[(0, 0)],
         poles: design.closed_loop_poles,
         controller_poles,
+        with_lag,
         observer,
         discrete,
     })
+}
+
+/// The input (motor) of `plane`: the tail rotor drives the horizontal plane, the main rotor the
+/// vertical.
+fn plane_input(plane: TrasPlane) -> usize {
+    match plane {
+        TrasPlane::Horizontal => 0,
+        TrasPlane::Vertical => 1,
+    }
 }
 
 impl PlaneDesign {
@@ -519,6 +546,10 @@ impl PlaneDesign {
             "poles": pole_json(&self.poles),
             "controller_poles": pole_json(&self.controller_poles),
         });
+        if let Some((lag, poles)) = &self.with_lag {
+            v["motor_lag_s"] = json!(lag);
+            v["poles_with_motor_lag"] = pole_json(poles);
+        }
         if let Some(o) = &self.observer {
             v["observer_scale"] = json!(o.scale);
             v["L"] = json!(o.l);
@@ -567,6 +598,14 @@ impl PlaneDesign {
         s += &poles_text(&self.poles);
         s += "controller poles eig(A − B K):\n";
         s += &poles_text(&self.controller_poles);
+        if let Some((lag, poles)) = &self.with_lag {
+            s += &format!(
+                "closed-loop poles (augmented, state feedback) with the rig's motor lag of {} s \
+                 ([actuator] lag_s; the design does not see it):\n",
+                num(*lag)
+            );
+            s += &poles_text(poles);
+        }
         if let Some(o) = &self.observer {
             s += &format!(
                 "observer at {} × the controller poles\nL ={}\n",
