@@ -79,12 +79,14 @@ enum Command {
     /// `--true-rig` the simulated rig is another rig file's (its physics, encoders and motor
     /// wiring): a rig that differs from what the firmware was built for.
     SimBoard(cli::sim_board::Args),
-    /// Fit a rig file's [plant] parameters to a logged experiment (nonlinear least squares).
+    /// Fit a rig file's [plant] parameters and motor lags to a logged experiment (nonlinear
+    /// least squares), or exit non-zero naming why the fit is not an identification.
     ///
-    /// The logged commands are played through the plant model from rest at the logged initial
-    /// angles; Levenberg-Marquardt fits the chosen parameters (as factors of their start
-    /// values, so parameters of any magnitude are alike) and the two initial angles so that
-    /// the model's angles match the measured ones. Prints each fitted value with its standard
+    /// The logged commands are played through the plant model; Levenberg-Marquardt fits the
+    /// chosen parameters (physical ones as factors of their start values, so parameters of any
+    /// magnitude are alike; motor lags in s) first on 1 s segments from the measured states
+    /// (multiple shooting), then over the whole log from rest with the two initial angles, so
+    /// that the model's angles match the measured ones. Prints each fitted value with its standard
     /// error (from the Jacobian at the optimum), the normalised RMS error per axis before and
     /// after, and writes the start rig with the fitted values. Record a log with an excitation
     /// scenario: `run --scenario trms-prbs --controller lqr --csv LOG.csv` (docs/identification.md).

@@ -41,10 +41,12 @@ pub struct Args {
     /// 500000 rows.
     #[arg(long, value_name = "LOG.csv")]
     pub log: PathBuf,
-    /// The [plant] keys to fit, comma-separated (default trms: j_p,j_y,b_p,b_y,k_pp,k_py,
-    /// k_yy,k_yp,l_cm; tras: j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,k_vh,k_hv,a1,c_g,h_h,h_v:
-    /// what the documented experiment determines). A rotor curve (f_h, h_h, f_v, h_v) is
-    /// fitted as one factor on the whole curve. Angles alone cannot tell
+    /// The keys to fit, comma-separated: [plant] parameters and the motor lags ([actuator]
+    /// lag_s: lag_p, lag_y on the trms, lag_h, lag_v on the tras). Default trms: j_p,j_y,b_p,
+    /// b_y,k_pp,k_py,k_yy,k_yp,l_cm,lag_p,lag_y; tras: j_h,j_v,k_h,k_v,i_h,i_v,g_cos,g_sin,
+    /// k_vh,k_hv,a1,c_g,h_h,h_v,lag_h,lag_v: what the documented experiment determines. A
+    /// rotor curve (f_h, h_h, f_v, h_v) is fitted as one factor on the whole curve, a lag in s
+    /// from its start value (0 allowed). Angles alone cannot tell
     /// apart parameters that only enter together: on the trms keep the mass m known, on the
     /// tras the arms (l_t, l_m) or their thrust curves.
     #[arg(long, value_name = "KEY,KEY,...", value_delimiter = ',')]
@@ -58,9 +60,8 @@ pub struct Args {
     #[arg(long, value_name = "LOG2.csv")]
     pub validate: Option<PathBuf>,
     /// What the logged angles are: auto (counter if every reading is a count of the rig's
-    /// encoder, else continuous), counter (a quadrature counter, truncating, as a real rig's
-    /// and `run --quantise`), rounded (counts rounded to the nearest, as the plant's encoders
-    /// give them to a board: a `board --csv` log against sim-board), continuous.
+    /// encoder, else continuous), counter (a quadrature counter, the last line crossed, as a
+    /// real rig's, `run --quantise`'s and a `board --csv` log against sim-board), continuous.
     #[arg(long, value_enum, default_value_t)]
     pub readings: Readings,
     /// Largest NRMSE per axis of an accepted fit and of --validate.
