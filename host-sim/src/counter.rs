@@ -33,19 +33,20 @@ pub struct Counter {
     encoders: Encoders,
     /// 0 or 1.
     axis: usize,
-    /// One count, rad.
-    pub step: f64,
 }
 
 impl Counter {
     /// The counter of `axis` (0 or 1) of `encoders`.
     pub fn of(encoders: &Encoders, axis: usize) -> Self {
-        let axis = axis.min(1);
         Self {
             encoders: *encoders,
-            axis,
-            step: TAU / f64::from(encoders.counts_per_rev[axis].max(1)),
+            axis: axis.min(1),
         }
+    }
+
+    /// One count, rad.
+    pub fn step(&self) -> f64 {
+        TAU / f64::from(self.encoders.counts_per_rev[self.axis].max(1))
     }
 
     /// Whether it counts down for a positive angle.
@@ -95,12 +96,12 @@ impl Counter {
     /// The mean of `reported − true` over angles spread across a count: `−q/2` for a counter
     /// counting up, `+q/2` reversed.
     pub fn mean_offset(&self) -> f64 {
-        -0.5 * self.sign() * self.step
+        -0.5 * self.sign() * self.step()
     }
 
     /// Whether `reading` is (within `tolerance` counts) an angle this counter can report.
     pub fn on_grid(&self, reading: f64, tolerance: f64) -> bool {
-        let counts = (reading - self.rest_angle()) / self.step;
+        let counts = (reading - self.rest_angle()) / self.step();
         (counts - counts.round()).abs() <= tolerance
     }
 }
@@ -118,7 +119,7 @@ mod tests {
         };
         for axis in 0..2 {
             let c = Counter::of(&encoders, axis);
-            assert!((c.step - TAU / f64::from(encoders.counts_per_rev[axis])).abs() < 1e-18);
+            assert!((c.step() - TAU / f64::from(encoders.counts_per_rev[axis])).abs() < 1e-18);
             // At the power-up position the count is 0: the reading is the rest angle.
             assert_eq!(c.read(c.rest_angle()), c.rest_angle());
             let mut sum = 0.0;
@@ -130,9 +131,9 @@ mod tests {
                 // Up-counting: below the angle by at most a count; reversed: above (an angle
                 // a rounding below an edge reads the count below it).
                 let (lo, hi) = if c.reversed() {
-                    (0.0, c.step)
+                    (0.0, c.step())
                 } else {
-                    (-c.step, 0.0)
+                    (-c.step(), 0.0)
                 };
                 assert!(
                     (lo - 1e-12..=hi + 1e-12).contains(&error),
@@ -142,7 +143,7 @@ mod tests {
                 sum += error;
             }
             let mean = sum / f64::from(n);
-            assert!((mean - c.mean_offset()).abs() < 0.01 * c.step);
+            assert!((mean - c.mean_offset()).abs() < 0.01 * c.step());
         }
     }
 

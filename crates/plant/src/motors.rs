@@ -76,13 +76,42 @@ impl Motors {
         }
         let n = substeps.max(1);
         let h = dt / f64::from(n);
+        // Every substep has the same length: its exponentials once per period.
+        let lags = lag.map(|tau| LagStep::over(tau, h));
         let mut x = *x;
         for _ in 0..n {
-            let mean = [0, 1].map(|i| mean_drive(self.drive[i], target[i], lag[i], h));
+            let mean = [0, 1].map(|i| lags[i].mean(self.drive[i], target[i]));
             x = plant.at_stops(plant.rk4_step(&x, &mean, &[0.0; 2], h));
-            self.drive = [0, 1].map(|i| drive_after(self.drive[i], target[i], lag[i], h));
+            self.drive = [0, 1].map(|i| lags[i].end(self.drive[i], target[i]));
         }
         x
+    }
+}
+
+/// One step of `h` s through a lag of time constant `τ`: the weights of the drive's start in
+/// its mean over the step and at the step's end (`None`: no lag, the drive is the target).
+#[derive(Clone, Copy, Debug)]
+struct LagStep(Option<(f64, f64)>);
+
+impl LagStep {
+    fn over(tau: f64, h: f64) -> Self {
+        Self((tau > 0.0).then(|| {
+            let r = h / tau;
+            // (1 − e^{−r}) / r, with expm1 for accuracy at small r.
+            (-libm::expm1(-r) / r, libm::exp(-h / tau))
+        }))
+    }
+
+    /// The drive's mean over the step from `drive` towards `target`.
+    fn mean(self, drive: f64, target: f64) -> f64 {
+        self.0
+            .map_or(target, |(phi, _)| target + (drive - target) * phi)
+    }
+
+    /// The drive at the step's end from `drive` towards `target`.
+    fn end(self, drive: f64, target: f64) -> f64 {
+        self.0
+            .map_or(target, |(_, decay)| target + (drive - target) * decay)
     }
 }
 
@@ -96,11 +125,7 @@ impl Motors {
 /// assert!((drive_after(0.0, 1.0, 0.1, 0.1) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
 /// ```
 pub fn drive_after(drive: f64, target: f64, tau: f64, h: f64) -> f64 {
-    if tau > 0.0 {
-        target + (drive - target) * libm::exp(-h / tau)
-    } else {
-        target
-    }
+    LagStep::over(tau, h).end(drive, target)
 }
 
 /// The drive's mean over `h` s from `drive` towards `target` with time constant `tau`:
@@ -117,14 +142,7 @@ pub fn drive_after(drive: f64, target: f64, tau: f64, h: f64) -> f64 {
 /// assert!((mean_drive(0.0, 1.0, 1e-9, 1e-3) - 1.0).abs() < 1e-5);
 /// ```
 pub fn mean_drive(drive: f64, target: f64, tau: f64, h: f64) -> f64 {
-    if tau > 0.0 {
-        let r = h / tau;
-        // (1 − e^{−r}) / r, with expm1 for accuracy at small r.
-        let phi = -libm::expm1(-r) / r;
-        target + (drive - target) * phi
-    } else {
-        target
-    }
+    LagStep::over(tau, h).mean(drive, target)
 }
 
 #[cfg(test)]

@@ -291,13 +291,6 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let failed = |e: twinrotor_design::DesignError| format!("LQR design failed: {e}");
     let hover = [plant.params.gravity_voltage(0.0), 0.0];
     let lin = linearise(&plant, &[0.0; 4], &hover);
-    // The loop the gain closes, for the check with the motors' lags.
-    let (a_loop, b_loop) = if args.integral {
-        let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
-        augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c).map_err(failed)?
-    } else {
-        (matrix(&lin.a), matrix(&lin.b))
-    };
     let (k, poles): (Mat, Vec<Complex<f64>>) = if args.integral {
         let q6: [f64; 6] = core::array::from_fn(|i| q[i]);
         let d = trms_integral_lqr(&plant, q6, [r[0], r[1]]).map_err(failed)?;
@@ -316,6 +309,13 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let lagged = if lag == [0.0; 2] {
         None
     } else {
+        // The loop the gain closes (with the integral states, (a.7)), behind the lags.
+        let (a_loop, b_loop) = if args.integral {
+            let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
+            augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c).map_err(failed)?
+        } else {
+            (matrix(&lin.a), matrix(&lin.b))
+        };
         Some(closed_loop_with_lag(&a_loop, &b_loop, &k, lag).map_err(failed)?)
     };
     if args.json {
@@ -465,7 +465,7 @@ fn design_plane(
     let gains = IntegralGains::from_error_integral(&design.k, 3).map_err(failed)?;
     let controller_poles = eigenvalues(&(&am - &bm * &gains.k)).map_err(failed)?;
     // The plane's motor behind its lag: one input, so the second column and row are empty.
-    let lag = crate::rig::tras(rig, false)?.params.motor_lag[plane_input(plane)];
+    let lag = rig.actuator.lag_s[plane_input(plane)];
     let with_lag = if lag > 0.0 {
         let n = a_aug.nrows();
         let b2 = Mat::from_fn(n, 2, |i, j| if j == 0 { b_aug[(i, 0)] } else { 0.0 });

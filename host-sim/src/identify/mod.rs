@@ -202,6 +202,20 @@ pub fn identify(
     };
     let mut stages = Vec::new();
     let mut simulations = 0;
+    // A stage whose replay diverged from its start: the fit gives no answer.
+    let diverged = |stages: Vec<StageReport>, simulations: usize, stage: &str| {
+        Ok(failed(
+            start,
+            keys,
+            sensors,
+            nrmse_start,
+            stages,
+            simulations,
+            Failure::Diverged {
+                stage: stage.into(),
+            },
+        ))
+    };
     let (z1, angles1) = match lm::minimise(&shooting, &layout, &x0, &settings) {
         Ok(out) => {
             simulations += out.evaluations;
@@ -219,19 +233,7 @@ pub fn identify(
             });
             (out.x[..n].to_vec(), [out.x[n], out.x[n + 1]])
         }
-        Err(_) => {
-            return Ok(failed(
-                start,
-                keys,
-                sensors,
-                nrmse_start,
-                stages,
-                simulations,
-                Failure::Diverged {
-                    stage: "multiple shooting".into(),
-                },
-            ));
-        }
+        Err(_) => return diverged(stages, simulations, "multiple shooting"),
     };
 
     // Stage 2: output error over the whole log.
@@ -257,17 +259,11 @@ pub fn identify(
     let out = match lm::minimise(&whole, &lm::Layout::global(n + 2), &x0, &settings) {
         Ok(out) => out,
         Err(_) => {
-            return Ok(failed(
-                start,
-                keys,
-                sensors,
-                nrmse_start,
+            return diverged(
                 stages,
                 simulations,
-                Failure::Diverged {
-                    stage: "output error from the multiple-shooting result".into(),
-                },
-            ));
+                "output error from the multiple-shooting result",
+            );
         }
     };
     simulations += out.evaluations;

@@ -84,7 +84,7 @@ pub(crate) fn resolve(
         *sensor = match chosen {
             Readings::Counter => AxisSensor {
                 readings: chosen,
-                step: counter.step,
+                step: counter.step(),
                 offset: counter.mean_offset(),
             },
             _ => AxisSensor {
