@@ -142,6 +142,9 @@ struct PidState<S: Scalar> {
     derivative: [[S; 2]; 2],
     /// Angles of the previous sample, `None` before the first one.
     previous_angle: Option<[S; 2]>,
+    /// Errors `r − y` of the previous accepted sample, `None` before the first one (the
+    /// bumpless transfer of [`CrossCoupledPid::retune_gains`]).
+    previous_error: Option<[S; 2]>,
 }
 
 impl<S: Scalar> PidState<S> {
@@ -149,6 +152,7 @@ impl<S: Scalar> PidState<S> {
         integral: [S::ZERO_INTEGRAL; 2],
         derivative: [[S::ZERO; 2]; 2],
         previous_angle: None,
+        previous_error: None,
     };
 }
 
@@ -287,6 +291,72 @@ impl<S: Scalar> CrossCoupledPid<S> {
     pub fn integral(&self) -> [f32; 2] {
         self.state.integral.map(|i| S::integral_value(i).to_f32())
     }
+
+    /// New gains of the four paths on the running controller, bumplessly: its state (the
+    /// integrators, the derivative filters' outputs, the previous angles) and its input check
+    /// carry over, and the integral term of each output `i` absorbs the proportional change at
+    /// the last accepted sample's errors `e` (`j` the other axis):
+    ///
+    /// ```text
+    /// I_i ← confine(I_i − (kp_own_i' − kp_own_i)·e_i − (kp_cross_i' − kp_cross_i)·e_j)
+    /// ```
+    ///
+    /// The integral is kept in output units (`∫ ki·e dt`), so a new `ki` changes no term;
+    /// the derivative filters keep their outputs and use the new `kd`, `T_f` from the next
+    /// increment. The command's step at the next sample against the old gains is therefore
+    /// `Δkp·(e[k] − e[k−1])` (both paths) `+ Δ(kd/(T_f+dt))·(y[k] − y[k−1]) + Δ(T_f/(T_f+dt))·D`
+    /// plus whatever the integral bound clipped: zero at rest, small while the errors move
+    /// little in one period. The gains convert to the number type as at construction
+    /// ([`with_arithmetic`](Self::with_arithmetic), the same rules as the build); refused
+    /// (nothing changes) for the same reasons as there.
+    ///
+    /// ```
+    /// use twinrotor_core::pid::{CrossCoupledPid, PidGains};
+    /// use twinrotor_core::{Controller, Measurement, Reference};
+    ///
+    /// let config = twinrotor_rig::papers::inteco_ccpid();
+    /// let mut pid = CrossCoupledPid::new(0.01, config)?;
+    /// let (r, y) = (Reference { angle: [0.1, -0.05], rate: [0.0; 2] }, Measurement::default());
+    /// let before = pid.step(&r, &y).u;
+    /// let mut own = config.own;
+    /// own[0].kp *= 1.5;
+    /// pid.retune_gains(own, config.cross)?;
+    /// let (after, old) = (pid.step(&r, &y).u, before);
+    /// // Only the integration of one period separates the two commands.
+    /// assert!((after[0] - old[0]).abs() < 0.01, "{after:?} {old:?}");
+    /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+    /// ```
+    pub fn retune_gains(
+        &mut self,
+        own: [PidGains; 2],
+        cross: [PidGains; 2],
+    ) -> Result<(), ConfigError> {
+        let config = CrossCoupledPidConfig {
+            own,
+            cross,
+            ..self.config
+        };
+        let mut next = Self::with_arithmetic(self.dt, config)?;
+        next.state = self.state;
+        next.guard = self.guard;
+        if let Some([e0, e1]) = self.state.previous_error {
+            let errors = [(e0, e1), (e1, e0)];
+            for ((((integral, bound), (e_i, e_j)), (old_own, old_cross)), (new_own, new_cross)) in
+                next.state
+                    .integral
+                    .iter_mut()
+                    .zip(&next.integral_limits)
+                    .zip(errors)
+                    .zip(self.own.iter().zip(&self.cross))
+                    .zip(next.own.iter().zip(&next.cross))
+            {
+                let step = (new_own.kp - old_own.kp) * e_i + (new_cross.kp - old_cross.kp) * e_j;
+                *integral = bound.confine(S::integrate(*integral, step, -S::ONE));
+            }
+        }
+        *self = next;
+        Ok(())
+    }
 }
 
 impl<S: Scalar> Controller for CrossCoupledPid<S> {
@@ -317,6 +387,7 @@ impl<S: Scalar> Controller for CrossCoupledPid<S> {
 
         let mut next = PidState {
             previous_angle: Some(y),
+            previous_error: Some([own_0.0, own_1.0]),
             ..self.state
         };
         let mut command = [S::ZERO; 2];

@@ -68,7 +68,7 @@ pub use decoder::{Decoder, FrameDecoder, Frames};
 pub use error::LinkError;
 pub use frame::{CRC_LEN, DELIMITER, MAX_DECODED_LEN, MAX_FRAME_LEN, encode};
 pub use message::{
-    ArmState, ControllerId, Faults, MAX_PAYLOAD_LEN, Message, PROTOCOL_VERSION, StatusReason,
-    StopReason,
+    ArmState, ControllerId, Faults, MAX_PAYLOAD_LEN, Message, PARAM_NAME_LEN, PARAM_UNIT_LEN,
+    PROTOCOL_VERSION, ParamRefusal, StatusReason, StopReason,
 };
 pub use sequence::SequenceCheck;

@@ -11,10 +11,16 @@ use serde::{Deserialize, Serialize};
 /// ```
 /// use twinrotor_link::PROTOCOL_VERSION;
 /// // Version 3 added the measured angles to `Command`; version 4 the bring-up check
-/// // (`CheckPulse`, `ArmState::Checking`, `Faults::CHECK`).
-/// assert_eq!(PROTOCOL_VERSION, 4);
+/// // (`CheckPulse`, `ArmState::Checking`, `Faults::CHECK`); version 5 the parameter table
+/// // (`ParamList`, `ParamInfo`, `ParamSet`, `ParamAck`, `ParamRefused`).
+/// assert_eq!(PROTOCOL_VERSION, 5);
 /// ```
-pub const PROTOCOL_VERSION: u16 = 4;
+pub const PROTOCOL_VERSION: u16 = 5;
+
+/// Bytes of a parameter's name in [`Message::ParamInfo`]: ASCII, zero-padded.
+pub const PARAM_NAME_LEN: usize = 16;
+/// Bytes of a parameter's unit in [`Message::ParamInfo`]: ASCII, zero-padded.
+pub const PARAM_UNIT_LEN: usize = 8;
 
 /// One message between firmware and host plant.
 ///
@@ -116,6 +122,61 @@ pub enum Message {
         /// The ramp's final command, command units (sign included).
         command: f32,
     },
+    /// Host → firmware (version 5): describe parameter `index` of the firmware's table;
+    /// answered with [`Message::ParamInfo`], or [`Message::ParamRefused`] with
+    /// [`ParamRefusal::UNKNOWN_INDEX`] past its end (how the host finds the table's length).
+    /// Frame: 2 bytes of payload, 6 on the wire.
+    ParamList {
+        /// Index in the table, from 0.
+        index: u8,
+    },
+    /// Firmware → host (version 5): one parameter of the table, the answer to
+    /// [`Message::ParamList`] (also the way to get one value). Frame: 38 bytes of payload,
+    /// at most 42 on the wire.
+    ParamInfo {
+        /// Index in the table.
+        index: u8,
+        /// Name, ASCII, zero-padded ([`PARAM_NAME_LEN`] bytes, no length on the wire).
+        name: [u8; PARAM_NAME_LEN],
+        /// Unit, ASCII, zero-padded ([`PARAM_UNIT_LEN`] bytes).
+        unit: [u8; PARAM_UNIT_LEN],
+        /// Smallest value a [`Message::ParamSet`] may set.
+        min: f32,
+        /// Largest value a [`Message::ParamSet`] may set.
+        max: f32,
+        /// The value the controller runs now.
+        value: f32,
+        /// May be set while armed (bumplessly); otherwise only while disarmed.
+        live: bool,
+    },
+    /// Host → firmware (version 5): set parameter `index` to `value`; answered with
+    /// [`Message::ParamAck`] or [`Message::ParamRefused`]. Frame: 6 bytes of payload, 10 on
+    /// the wire.
+    ParamSet {
+        /// Index in the table.
+        index: u8,
+        /// The new value (in the parameter's unit).
+        value: f32,
+    },
+    /// Firmware → host (version 5): the set was applied; `checksum` is the new configuration
+    /// checksum (the one the next `Arm` must carry). Frame: at most 11 bytes of payload,
+    /// 15 on the wire.
+    ParamAck {
+        /// Index in the table.
+        index: u8,
+        /// The value now in the table and the controller.
+        value: f32,
+        /// The configuration checksum of the new table.
+        checksum: u32,
+    },
+    /// Firmware → host (version 5): a [`Message::ParamList`] or [`Message::ParamSet`] was
+    /// refused; nothing changed. Frame: 3 bytes of payload, 7 on the wire.
+    ParamRefused {
+        /// The index of the request.
+        index: u8,
+        /// Why.
+        reason: ParamRefusal,
+    },
 }
 
 impl Message {
@@ -133,14 +194,19 @@ impl Message {
             | Self::Arm { .. }
             | Self::Disarm
             | Self::Status { .. }
-            | Self::CheckPulse { .. } => None,
+            | Self::CheckPulse { .. }
+            | Self::ParamList { .. }
+            | Self::ParamInfo { .. }
+            | Self::ParamSet { .. }
+            | Self::ParamAck { .. }
+            | Self::ParamRefused { .. } => None,
         }
     }
 }
 
 /// Number of [`Message`] variants: variant indices `0..MESSAGE_KINDS` are known, any other
 /// index is [`crate::LinkError::UnknownMessage`]. Checked against the enum by the tests.
-pub(crate) const MESSAGE_KINDS: u32 = 8;
+pub(crate) const MESSAGE_KINDS: u32 = 13;
 
 /// The controller running on the firmware. Wire: varint variant index in declaration order.
 ///
@@ -430,6 +496,59 @@ impl StatusReason {
     }
 }
 
+/// Why a parameter request was refused, carried by [`Message::ParamRefused`] (one byte on the
+/// wire; unknown codes kept).
+///
+/// ```
+/// use twinrotor_link::ParamRefusal;
+///
+/// assert_eq!(ParamRefusal::from_code(2), ParamRefusal::OUT_OF_RANGE);
+/// assert_eq!(ParamRefusal::NOT_LIVE.as_str(), "not live-tunable while armed");
+/// assert_eq!(ParamRefusal::from_code(99).as_str(), "unknown");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[serde(transparent)]
+pub struct ParamRefusal(u8);
+
+impl ParamRefusal {
+    /// No parameter at this index (also: this build has no parameter table).
+    pub const UNKNOWN_INDEX: Self = Self(1);
+    /// The value is outside the parameter's `[min, max]`.
+    pub const OUT_OF_RANGE: Self = Self(2);
+    /// The value is NaN or infinite.
+    pub const NON_FINITE: Self = Self(3);
+    /// The board is armed and the parameter is not live-tunable.
+    pub const NOT_LIVE: Self = Self(4);
+    /// The controller refused the new settings (its own configuration check).
+    pub const REJECTED: Self = Self(5);
+    /// The new settings fail the build's stability check.
+    pub const UNSTABLE: Self = Self(6);
+
+    /// A refusal from its wire byte.
+    pub const fn from_code(code: u8) -> Self {
+        Self(code)
+    }
+
+    /// The wire byte.
+    pub const fn code(self) -> u8 {
+        self.0
+    }
+
+    /// A short name for reports (`"unknown"` for a code this version does not define).
+    pub const fn as_str(self) -> &'static str {
+        match self.0 {
+            1 => "no such parameter",
+            2 => "outside the parameter's range",
+            3 => "not a finite number",
+            4 => "not live-tunable while armed",
+            5 => "refused by the controller's configuration check",
+            6 => "fails the stability check",
+            _ => "unknown",
+        }
+    }
+}
+
 /// Longest postcard varint for an unsigned integer of `bits` bits (7 value bits per byte;
 /// signed integers are zigzag-mapped to unsigned of the same width first).
 const fn varint_max(bits: usize) -> usize {
@@ -448,6 +567,12 @@ const STOP_MAX: usize = TAG + U8;
 const ARM_MAX: usize = TAG + varint_max(16) + TAG + 2 * varint_max(32);
 const STATUS_MAX: usize = TAG + TAG + U8 + varint_max(16);
 const CHECK_PULSE_MAX: usize = TAG + U8 + F32;
+const PARAM_LIST_MAX: usize = TAG + U8;
+/// `bool` is one byte; the name and unit arrays have no length prefix.
+const PARAM_INFO_MAX: usize = TAG + U8 + PARAM_NAME_LEN + PARAM_UNIT_LEN + 3 * F32 + U8;
+const PARAM_SET_MAX: usize = TAG + U8 + F32;
+const PARAM_ACK_MAX: usize = TAG + U8 + F32 + varint_max(32);
+const PARAM_REFUSED_MAX: usize = TAG + U8 + U8;
 
 const fn max(a: usize, b: usize) -> usize {
     if a > b { a } else { b }
@@ -465,5 +590,11 @@ const fn max(a: usize, b: usize) -> usize {
 /// ```
 pub const MAX_PAYLOAD_LEN: usize = max(
     max(max(HELLO_MAX, MEASUREMENT_MAX), max(COMMAND_MAX, STOP_MAX)),
-    max(max(ARM_MAX, TAG), max(STATUS_MAX, CHECK_PULSE_MAX)),
+    max(
+        max(max(ARM_MAX, TAG), max(STATUS_MAX, CHECK_PULSE_MAX)),
+        max(
+            max(PARAM_LIST_MAX, PARAM_INFO_MAX),
+            max(PARAM_SET_MAX, max(PARAM_ACK_MAX, PARAM_REFUSED_MAX)),
+        ),
+    ),
 );

@@ -129,6 +129,30 @@ fn fields(msg: &Message) -> Vec<u64> {
         Message::CheckPulse { motor, command } => {
             vec![7, motor.into(), command.to_bits().into()]
         }
+        Message::ParamList { index } => vec![8, index.into()],
+        Message::ParamInfo {
+            index,
+            name,
+            unit,
+            min,
+            max,
+            value,
+            live,
+        } => {
+            let mut v = vec![9, index.into()];
+            v.extend(name.map(u64::from));
+            v.extend(unit.map(u64::from));
+            v.extend([min, max, value].map(|x| u64::from(x.to_bits())));
+            v.push(live.into());
+            v
+        }
+        Message::ParamSet { index, value } => vec![10, index.into(), value.to_bits().into()],
+        Message::ParamAck {
+            index,
+            value,
+            checksum,
+        } => vec![11, index.into(), value.to_bits().into(), checksum.into()],
+        Message::ParamRefused { index, reason } => vec![12, index.into(), reason.code().into()],
     }
 }
 
@@ -221,6 +245,29 @@ fn samples() -> Vec<Message> {
             reason: StatusReason::from_code(u8::MAX),
             valid_readings: u16::MAX,
         },
+        Message::ParamList { index: u8::MAX },
+        Message::ParamInfo {
+            index: 0,
+            name: *b"own0.kp\0\0\0\0\0\0\0\0\0",
+            unit: [0xFF; PARAM_UNIT_LEN],
+            min: f32::NEG_INFINITY,
+            max: nan_payload,
+            value: -0.0,
+            live: true,
+        },
+        Message::ParamSet {
+            index: 3,
+            value: f32::NAN,
+        },
+        Message::ParamAck {
+            index: u8::MAX,
+            value: f32::MIN,
+            checksum: u32::MAX,
+        },
+        Message::ParamRefused {
+            index: 0,
+            reason: ParamRefusal::from_code(u8::MAX),
+        },
     ];
     for m in &all {
         match m {
@@ -231,7 +278,12 @@ fn samples() -> Vec<Message> {
             | Message::Arm { .. }
             | Message::Disarm
             | Message::Status { .. }
-            | Message::CheckPulse { .. } => {}
+            | Message::CheckPulse { .. }
+            | Message::ParamList { .. }
+            | Message::ParamInfo { .. }
+            | Message::ParamSet { .. }
+            | Message::ParamAck { .. }
+            | Message::ParamRefused { .. } => {}
         }
     }
     all
@@ -277,6 +329,29 @@ fn worst_cases() -> Vec<Message> {
             motor: u8::MAX,
             command: 1.0,
         },
+        Message::ParamList { index: u8::MAX },
+        Message::ParamInfo {
+            index: u8::MAX,
+            name: [0xFF; PARAM_NAME_LEN],
+            unit: [0xFF; PARAM_UNIT_LEN],
+            min: 1.0,
+            max: 1.0,
+            value: 1.0,
+            live: true,
+        },
+        Message::ParamSet {
+            index: u8::MAX,
+            value: 1.0,
+        },
+        Message::ParamAck {
+            index: u8::MAX,
+            value: 1.0,
+            checksum: u32::MAX,
+        },
+        Message::ParamRefused {
+            index: u8::MAX,
+            reason: ParamRefusal::from_code(0xFF),
+        },
     ]
 }
 
@@ -306,7 +381,7 @@ fn cobs_matches_textbook_vectors() {
 
 #[test]
 fn frames_match_hand_written_postcard_bytes() {
-    let cases: [(Message, &[u8]); 7] = [
+    let cases: [(Message, &[u8]); 9] = [
         (
             Message::Hello {
                 protocol_version: 1,
@@ -341,6 +416,32 @@ fn frames_match_hand_written_postcard_bytes() {
             &[
                 0x02, 0x05, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x00, 0xC0, 0x12, 0x00, 0x00, 0x00,
                 0x3F, 0x00, 0x00, 0x80, 0xBF,
+            ],
+        ),
+        (
+            Message::ParamAck {
+                index: 2,
+                value: 1.0,
+                checksum: 300,
+            },
+            // tag 11, index as a raw byte, f32 little-endian, checksum varint 300 -> AC 02
+            &[0x0B, 0x02, 0x00, 0x00, 0x80, 0x3F, 0xAC, 0x02],
+        ),
+        (
+            Message::ParamInfo {
+                index: 1,
+                name: *b"kp\0\0\0\0\0\0\0\0\0\0\0\0\0\0",
+                unit: *b"s\0\0\0\0\0\0\0",
+                min: 0.0,
+                max: 2.0,
+                value: 1.0,
+                live: true,
+            },
+            // tag 9, index, 16 name bytes and 8 unit bytes without a length, 3 f32, bool 1
+            &[
+                0x09, 0x01, b'k', b'p', 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, b's', 0, 0, 0, 0,
+                0, 0, 0, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x80, 0x3F,
+                0x01,
             ],
         ),
         (
@@ -466,10 +567,10 @@ fn bad_crc_is_rejected() {
 
 #[test]
 fn unknown_message_type_is_named() {
-    // The first index past the last variant (`CheckPulse`, 7).
+    // The first index past the last variant (`ParamRefused`, 12).
     assert_eq!(
-        decode(&raw_frame(&with_crc(&[0x08, 0x00]))),
-        [Err(LinkError::UnknownMessage { tag: 8 })]
+        decode(&raw_frame(&with_crc(&[0x0D, 0x00]))),
+        [Err(LinkError::UnknownMessage { tag: 13 })]
     );
     // Two-byte varint index 200.
     assert_eq!(
@@ -712,6 +813,37 @@ fn any_message() -> impl Strategy<Value = Message> {
         Just(Message::Disarm),
         (any::<u8>(), any::<f32>())
             .prop_map(|(motor, command)| Message::CheckPulse { motor, command }),
+        any::<u8>().prop_map(|index| Message::ParamList { index }),
+        (
+            any::<u8>(),
+            any::<[u8; PARAM_NAME_LEN]>(),
+            any::<[u8; PARAM_UNIT_LEN]>(),
+            any::<[f32; 3]>(),
+            any::<bool>()
+        )
+            .prop_map(|(index, name, unit, [min, max, value], live)| {
+                Message::ParamInfo {
+                    index,
+                    name,
+                    unit,
+                    min,
+                    max,
+                    value,
+                    live,
+                }
+            }),
+        (any::<u8>(), any::<f32>()).prop_map(|(index, value)| Message::ParamSet { index, value }),
+        (any::<u8>(), any::<f32>(), any_u32()).prop_map(|(index, value, checksum)| {
+            Message::ParamAck {
+                index,
+                value,
+                checksum,
+            }
+        }),
+        (any::<u8>(), any::<u8>()).prop_map(|(index, reason)| Message::ParamRefused {
+            index,
+            reason: ParamRefusal::from_code(reason)
+        }),
         (
             prop::sample::select(
                 &[

@@ -198,6 +198,17 @@ impl Arming {
         self
     }
 
+    /// The handshake this firmware arms for.
+    pub const fn own(&self) -> &Handshake {
+        &self.own
+    }
+
+    /// A new configuration checksum of this firmware (its parameter table changed,
+    /// [`crate::params`]): the next `Arm` must carry it; the current state stays.
+    pub fn set_config_checksum(&mut self, checksum: u32) {
+        self.own.config_checksum = checksum;
+    }
+
     /// The state.
     pub const fn state(&self) -> ArmState {
         self.state

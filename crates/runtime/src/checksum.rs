@@ -73,6 +73,11 @@ impl Checksum {
         Self(0x811C_9DC5)
     }
 
+    /// Continue from a finished checksum `state` (as if the words behind it came first).
+    pub const fn resume(state: u32) -> Self {
+        Self(state)
+    }
+
     /// Add one word.
     pub fn word(mut self, word: u32) -> Self {
         for byte in word.to_le_bytes() {

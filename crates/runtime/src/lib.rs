@@ -17,6 +17,9 @@
 //! - [`pins`]: a board's rig-mode mapping (timer count, motors from the rig's limits, PWM
 //!   steps) as plain functions with host tests.
 //! - [`build`]: the one controller factory of the boards and the host ([`build::Build`]).
+//! - [`params`]: the controller's parameter table ([`params::ParamTable`]): names, units,
+//!   ranges, values, live-tunable flags, the rules of a change and the checksum that follows
+//!   it; the session lists and sets it over the link.
 //! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
 //!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
 //!   loss, watchdog expiry or a latched control-loop fault.
@@ -43,6 +46,7 @@ pub mod arming;
 pub mod build;
 pub mod checksum;
 pub mod driver;
+pub mod params;
 pub mod pins;
 pub mod rig;
 pub mod sensor;

@@ -26,6 +26,7 @@ use twinrotor_link::{
 };
 
 use crate::arming::{Arming, ArmingConfig, Handshake};
+use crate::params::{Apply, ParamTable, Refusal};
 use crate::rig::Rig;
 use crate::sensor::LatchCounts;
 
@@ -337,6 +338,8 @@ pub struct Session<S, C, A> {
     lost_by_timer: u32,
     /// Measurements rejected because their sequence number was not ahead of the last one.
     stale: u32,
+    /// The controller's parameter table and how it is applied (`None`: this build has none).
+    params: Option<(ParamTable, Apply<C>)>,
 }
 
 impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
@@ -368,6 +371,72 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
             bad_frames: 0,
             lost_by_timer: 0,
             stale: 0,
+            params: None,
+        }
+    }
+
+    /// The same session with the controller's parameter table `table` (initialised from the
+    /// build's settings, [`crate::params`]), applied to the controller by `apply` on every
+    /// accepted `ParamSet`. From now on the handshake's configuration checksum is the table's
+    /// ([`ParamTable::checksum`]): the host must arm with it.
+    pub fn with_params(mut self, table: ParamTable, apply: Apply<C>) -> Self {
+        self.arming.set_config_checksum(table.checksum());
+        self.params = Some((table, apply));
+        self
+    }
+
+    /// The parameter table, if the build has one.
+    pub fn params(&self) -> Option<&ParamTable> {
+        self.params.as_ref().map(|(table, _)| table)
+    }
+
+    /// The configuration checksum the next `Arm` must carry (the table's, if any).
+    pub fn config_checksum(&self) -> u32 {
+        self.arming.own().config_checksum
+    }
+
+    /// The answer to `ParamList{index}`: its `ParamInfo`, or `ParamRefused` past the table.
+    fn param_info(&self, index: u8) -> Message {
+        match self.params().and_then(|table| table.get(index)) {
+            Some(param) => param.info(index),
+            None => Message::ParamRefused {
+                index,
+                reason: Refusal::UnknownIndex.code(),
+            },
+        }
+    }
+
+    /// `ParamSet{index, value}` under the rules of [`crate::params`] with the arming state
+    /// (only [`ArmState::Armed`] counts as armed: elsewhere the controller drives nothing and
+    /// is reset when it arms): the controller takes the new table first (bumplessly), then the
+    /// table and the handshake's checksum change; answered with `ParamAck` and the new
+    /// checksum, or `ParamRefused` (nothing changed).
+    fn param_set(&mut self, index: u8, value: f32) -> Message {
+        let armed = self.arming.motors_enabled();
+        let result = match &mut self.params {
+            None => Err(Refusal::UnknownIndex),
+            Some((table, apply)) => {
+                let mut next = *table;
+                next.set(index, value, armed).and_then(|checksum| {
+                    apply(self.control.controller_mut(), &next)?;
+                    *table = next;
+                    Ok(checksum)
+                })
+            }
+        };
+        match result {
+            Ok(checksum) => {
+                self.arming.set_config_checksum(checksum);
+                Message::ParamAck {
+                    index,
+                    value,
+                    checksum,
+                }
+            }
+            Err(refusal) => Message::ParamRefused {
+                index,
+                reason: refusal.code(),
+            },
         }
     }
 
@@ -462,9 +531,22 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
                 self.sync_gate();
                 Received::Reply(self.arming.status())
             }
-            Ok(Message::Hello { .. } | Message::Command { .. } | Message::Status { .. }) => {
-                Received::Exit(Exit::Protocol)
+            Ok(Message::ParamList { index }) => {
+                self.bad_frames = 0;
+                Received::Reply(self.param_info(index))
             }
+            Ok(Message::ParamSet { index, value }) => {
+                self.bad_frames = 0;
+                Received::Reply(self.param_set(index, value))
+            }
+            Ok(
+                Message::Hello { .. }
+                | Message::Command { .. }
+                | Message::Status { .. }
+                | Message::ParamInfo { .. }
+                | Message::ParamAck { .. }
+                | Message::ParamRefused { .. },
+            ) => Received::Exit(Exit::Protocol),
             Err(_) => {
                 self.pending |= Faults::LINK;
                 self.bad_frames = self.bad_frames.saturating_add(1);

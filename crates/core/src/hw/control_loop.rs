@@ -302,6 +302,12 @@ impl<S: AngleSensor, C: Controller, A: Actuators> ControlLoop<S, C, A> {
         &self.controller
     }
 
+    /// The controller, to change its settings between ticks (e.g. the runtime's parameter
+    /// table); a change must keep its state consistent (bumpless), the loop does not check.
+    pub fn controller_mut(&mut self) -> &mut C {
+        &mut self.controller
+    }
+
     /// The sensor, e.g. to re-zero encoders while faulted. Reading it outside
     /// [`tick`](Self::tick) disturbs the once-per-period cadence rate estimates rely on.
     pub fn sensor_mut(&mut self) -> &mut S {

@@ -1,0 +1,402 @@
+//! The controller's parameter table: its tunable settings in RAM, initialised from the build's
+//! settings (the rig file's, as the build script generated them), listed and set over the link
+//! (`ParamList` / `ParamSet`, protocol version 5) by the session ([`crate::Session::with_params`]).
+//!
+//! - [`Param`]: one entry: a short ASCII name (≤ [`PARAM_NAME_LEN`] bytes), a unit
+//!   (≤ [`PARAM_UNIT_LEN`] bytes), `[min, max]`, the current value (`f32`) and whether it may
+//!   change while armed (`live`).
+//! - [`ParamTable`]: at most [`MAX_PARAMS`] entries in a plain array (no allocation), the
+//!   rules of a change ([`ParamTable::check`], [`ParamTable::set`]) and the configuration
+//!   checksum that follows the values ([`ParamTable::checksum`]).
+//! - [`ccpid`]: the cross-coupled PID's table and how it is applied to the running controller
+//!   (bumplessly, see `twinrotor_core::pid::CrossCoupledPid::retune_gains`).
+//!
+//! The rules (`docs/arming.md` §Parameters), checked in this order:
+//!
+//! | request | refusal |
+//! |---|---|
+//! | an index at or past the table's length (or a build without a table) | [`Refusal::UnknownIndex`] |
+//! | a NaN or infinite value | [`Refusal::NonFinite`] |
+//! | a value outside `[min, max]` | [`Refusal::OutOfRange`] |
+//! | armed, and the parameter is not live-tunable | [`Refusal::NotLive`] |
+//! | the controller refuses the new settings (its configuration check) | [`Refusal::Rejected`] |
+//!
+//! Any other set is applied: while disarmed (or in failsafe, or during a check pulse: the
+//! controller's output drives nothing, and arming resets it), and while armed for a live
+//! parameter, bumplessly. [`Refusal::Unstable`] is reserved for a build's stability check
+//! (the designed closed loop's eigenvalues); the cross-coupled PID has no plant model on the
+//! board, so its only guard is the range.
+
+use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+use twinrotor_core::scalar::Scalar;
+use twinrotor_link::{Message, PARAM_NAME_LEN, PARAM_UNIT_LEN, ParamRefusal};
+
+use crate::checksum::Checksum;
+
+/// Most entries a table holds (the wire's index is a `u8`; 32 covers the controllers' gains).
+pub const MAX_PARAMS: usize = 32;
+
+/// Why a parameter request is refused; nothing changed (wire: [`ParamRefusal`]).
+///
+/// ```
+/// use twinrotor_link::ParamRefusal;
+/// use twinrotor_runtime::params::Refusal;
+///
+/// assert_eq!(Refusal::NotLive.code(), ParamRefusal::NOT_LIVE);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Refusal {
+    /// No parameter at this index.
+    UnknownIndex,
+    /// Outside the parameter's `[min, max]`.
+    OutOfRange,
+    /// NaN or infinite.
+    NonFinite,
+    /// Armed, and the parameter is not live-tunable.
+    NotLive,
+    /// The controller's configuration check refused the new settings.
+    Rejected,
+    /// The build's stability check refused the new settings.
+    Unstable,
+}
+
+impl Refusal {
+    /// The reason code on the wire.
+    pub const fn code(self) -> ParamRefusal {
+        match self {
+            Self::UnknownIndex => ParamRefusal::UNKNOWN_INDEX,
+            Self::OutOfRange => ParamRefusal::OUT_OF_RANGE,
+            Self::NonFinite => ParamRefusal::NON_FINITE,
+            Self::NotLive => ParamRefusal::NOT_LIVE,
+            Self::Rejected => ParamRefusal::REJECTED,
+            Self::Unstable => ParamRefusal::UNSTABLE,
+        }
+    }
+}
+
+/// `text`'s bytes, zero-padded to `N` (cut at `N` bytes).
+fn padded<const N: usize>(text: &str) -> [u8; N] {
+    let mut out = [0u8; N];
+    for (slot, byte) in out.iter_mut().zip(text.bytes()) {
+        *slot = byte;
+    }
+    out
+}
+
+/// The text of a zero-padded ASCII field (up to its first zero; `""` if not UTF-8).
+fn unpadded(field: &[u8]) -> &str {
+    let end = field.iter().position(|&b| b == 0).unwrap_or(field.len());
+    field
+        .get(..end)
+        .and_then(|text| core::str::from_utf8(text).ok())
+        .unwrap_or("")
+}
+
+/// One tunable setting.
+///
+/// ```
+/// use twinrotor_runtime::params::Param;
+///
+/// let kp = Param::new("own0.kp", "u/rad", 0.0, 4.0, 1.0, true);
+/// assert_eq!((kp.name(), kp.unit()), ("own0.kp", "u/rad"));
+/// assert!(kp.admits(4.0) && !kp.admits(4.01) && !kp.admits(f32::NAN));
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Param {
+    /// Name, ASCII, zero-padded.
+    pub name: [u8; PARAM_NAME_LEN],
+    /// Unit, ASCII, zero-padded.
+    pub unit: [u8; PARAM_UNIT_LEN],
+    /// Smallest value a set may give it.
+    pub min: f32,
+    /// Largest value a set may give it.
+    pub max: f32,
+    /// The value the controller runs.
+    pub value: f32,
+    /// May change while armed (bumplessly).
+    pub live: bool,
+}
+
+impl Param {
+    /// An entry `name` (cut at [`PARAM_NAME_LEN`] bytes) in `unit` (cut at
+    /// [`PARAM_UNIT_LEN`]) with range `[min, max]` and value `value`.
+    pub fn new(name: &str, unit: &str, min: f32, max: f32, value: f32, live: bool) -> Self {
+        Self {
+            name: padded(name),
+            unit: padded(unit),
+            min,
+            max,
+            value,
+            live,
+        }
+    }
+
+    /// An empty entry (the unused slots of a table).
+    pub const EMPTY: Self = Self {
+        name: [0; PARAM_NAME_LEN],
+        unit: [0; PARAM_UNIT_LEN],
+        min: 0.0,
+        max: 0.0,
+        value: 0.0,
+        live: false,
+    };
+
+    /// The name as text.
+    pub fn name(&self) -> &str {
+        unpadded(&self.name)
+    }
+
+    /// The unit as text.
+    pub fn unit(&self) -> &str {
+        unpadded(&self.unit)
+    }
+
+    /// `value` is finite and within `[min, max]`.
+    pub fn admits(&self, value: f32) -> bool {
+        value.is_finite() && self.min <= value && value <= self.max
+    }
+
+    /// The `ParamInfo` message of this entry at `index`.
+    pub const fn info(&self, index: u8) -> Message {
+        Message::ParamInfo {
+            index,
+            name: self.name,
+            unit: self.unit,
+            min: self.min,
+            max: self.max,
+            value: self.value,
+            live: self.live,
+        }
+    }
+}
+
+/// A controller's parameter table and the configuration checksum it flies with.
+///
+/// **Checksum rule.** [`ParamTable::checksum`] continues the build's configuration checksum
+/// (FNV-1a, [`crate::checksum`]) over the number of entries and then, in index order, the bit
+/// pattern of every value: `FNV-1a(base; len, bits(v_0), …, bits(v_{n−1}))`. It depends only on
+/// the values (not on names, units or ranges, which are the build's), so the host computes it
+/// from the values it set. Each FNV-1a byte step is a bijection of the state, so two tables
+/// that differ in one value always have different checksums (a value of `-0.0` differs from
+/// `0.0`).
+///
+/// ```
+/// use twinrotor_runtime::params::{Param, ParamTable, Refusal};
+///
+/// let mut table = ParamTable::new(0xC0FF_EE00);
+/// assert!(table.push(Param::new("kp", "u/rad", 0.0, 2.0, 1.0, true)));
+/// assert!(table.push(Param::new("tf", "s", 0.0, 0.1, 0.05, false)));
+/// let before = table.checksum();
+/// assert_eq!(table.set(1, 0.02, true), Err(Refusal::NotLive));
+/// assert_eq!(table.set(0, 2.5, false), Err(Refusal::OutOfRange));
+/// let after = table.set(0, 1.5, true)?;
+/// assert_ne!(after, before);
+/// assert_eq!((after, table.value(0)), (table.checksum(), Some(1.5)));
+/// assert_eq!(table.set(0, 1.0, false)?, before); // back to the build's values
+/// # Ok::<(), Refusal>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ParamTable {
+    entries: [Param; MAX_PARAMS],
+    len: usize,
+    base: u32,
+}
+
+impl ParamTable {
+    /// An empty table on top of the build's configuration checksum `base` (e.g.
+    /// [`crate::config_checksum`] of the rig and number format).
+    pub const fn new(base: u32) -> Self {
+        Self {
+            entries: [Param::EMPTY; MAX_PARAMS],
+            len: 0,
+            base,
+        }
+    }
+
+    /// Append `param`; `false` (and nothing added) if the table is full.
+    pub fn push(&mut self, param: Param) -> bool {
+        match self.entries.get_mut(self.len) {
+            Some(slot) => {
+                *slot = param;
+                self.len += 1;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Number of entries.
+    pub const fn len(&self) -> usize {
+        self.len
+    }
+
+    /// No entries.
+    pub const fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The entries, in index order.
+    pub fn entries(&self) -> &[Param] {
+        self.entries.get(..self.len).unwrap_or(&[])
+    }
+
+    /// The entry at `index`.
+    pub fn get(&self, index: u8) -> Option<&Param> {
+        self.entries().get(usize::from(index))
+    }
+
+    /// The value at `index`.
+    pub fn value(&self, index: u8) -> Option<f32> {
+        self.get(index).map(|p| p.value)
+    }
+
+    /// The build's configuration checksum this table continues.
+    pub const fn base(&self) -> u32 {
+        self.base
+    }
+
+    /// The configuration checksum of the table (the rule: [`ParamTable`]).
+    pub fn checksum(&self) -> u32 {
+        // `len` ≤ MAX_PARAMS: the cast is exact.
+        self.entries()
+            .iter()
+            .fold(Checksum::resume(self.base).word(self.len as u32), |c, p| {
+                c.word(p.value.to_bits())
+            })
+            .finish()
+    }
+
+    /// The rules of a set, without changing anything (the module's table, first refusal
+    /// first); `armed`: the board is armed.
+    pub fn check(&self, index: u8, value: f32, armed: bool) -> Result<(), Refusal> {
+        let param = self.get(index).ok_or(Refusal::UnknownIndex)?;
+        if !value.is_finite() {
+            Err(Refusal::NonFinite)
+        } else if !param.admits(value) {
+            Err(Refusal::OutOfRange)
+        } else if armed && !param.live {
+            Err(Refusal::NotLive)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Set `index` to `value` if [`Self::check`] allows it; returns the new checksum.
+    pub fn set(&mut self, index: u8, value: f32, armed: bool) -> Result<u32, Refusal> {
+        self.check(index, value, armed)?;
+        let param = self
+            .entries
+            .get_mut(usize::from(index))
+            .ok_or(Refusal::UnknownIndex)?;
+        param.value = value;
+        Ok(self.checksum())
+    }
+}
+
+/// How a session applies a changed table to its controller: the whole table, every time
+/// (the controller takes the values it knows, bumplessly while running); `Err` if refused, and
+/// then the controller must be unchanged.
+pub type Apply<C> = fn(&mut C, &ParamTable) -> Result<(), Refusal>;
+
+/// The cross-coupled PID's table: the four paths' gains.
+///
+/// Layout: index `4·path + k`, `path` in `own0, own1, cross0, cross1` (`own[i]`: axis `i` to
+/// output `i`; `cross[i]`: the other axis to output `i`), `k` in `kp, ki, kd, tf`; 16 entries,
+/// named `"own0.kp"` … `"cross1.tf"`. `kp`, `ki`, `kd` are live-tunable, the derivative
+/// filter's `tf` only while disarmed. Range of each: from 0 to [`ccpid::SPAN`] times the
+/// build's value (`[4v, 0]` for a negative one); a path the rig file leaves at 0 stays 0.
+///
+/// ```
+/// use twinrotor_core::pid::CrossCoupledPid;
+/// use twinrotor_runtime::params::ccpid;
+///
+/// let config = twinrotor_rig::papers::inteco_ccpid();
+/// let mut table = ccpid::table(&config, 7);
+/// assert_eq!(table.len(), 16);
+/// assert_eq!(table.get(0).map(|p| p.name()), Some("own0.kp"));
+/// assert_eq!(table.value(0), Some(config.own[0].kp));
+/// let mut pid = CrossCoupledPid::new(0.01, config)?;
+/// table.set(1, config.own[0].ki * 2.0, true).unwrap();
+/// ccpid::apply(&mut pid, &table).unwrap();
+/// assert_eq!(pid.config().own[0].ki, config.own[0].ki * 2.0);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
+pub mod ccpid {
+    use super::*;
+
+    /// The range of a gain: 0 to this many times the build's value.
+    pub const SPAN: f32 = 4.0;
+
+    const PATHS: [&str; 4] = ["own0", "own1", "cross0", "cross1"];
+    /// Per gain: suffix, unit (`u`: the rig's command unit), live-tunable.
+    const GAINS: [(&str, &str, bool); 4] = [
+        (".kp", "u/rad", true),
+        (".ki", "u/rad/s", true),
+        (".kd", "u.s/rad", true),
+        (".tf", "s", false),
+    ];
+
+    /// `path` ++ `suffix`, cut at the name's length.
+    fn name(path: &str, suffix: &str) -> [u8; PARAM_NAME_LEN] {
+        let mut out = [0u8; PARAM_NAME_LEN];
+        for (slot, byte) in out.iter_mut().zip(path.bytes().chain(suffix.bytes())) {
+            *slot = byte;
+        }
+        out
+    }
+
+    /// The four paths in table order.
+    fn paths(config: &CrossCoupledPidConfig) -> [PidGains; 4] {
+        let [own_0, own_1] = config.own;
+        let [cross_0, cross_1] = config.cross;
+        [own_0, own_1, cross_0, cross_1]
+    }
+
+    /// The table of `config` (the build's settings) on top of the build's checksum `base`.
+    pub fn table(config: &CrossCoupledPidConfig, base: u32) -> ParamTable {
+        let mut table = ParamTable::new(base);
+        for (path, gains) in PATHS.iter().zip(paths(config)) {
+            let values = [gains.kp, gains.ki, gains.kd, gains.tf];
+            for (&(suffix, unit, live), value) in GAINS.iter().zip(values) {
+                let far = SPAN * value;
+                let param = Param {
+                    name: name(path, suffix),
+                    ..Param::new("", unit, far.min(0.0), far.max(0.0), value, live)
+                };
+                // 16 entries in a table of MAX_PARAMS: always room.
+                let _ = table.push(param);
+            }
+        }
+        table
+    }
+
+    /// The four paths' gains of `table` (laid out as by [`table`]); `None` for another table.
+    pub fn gains(table: &ParamTable) -> Option<([PidGains; 2], [PidGains; 2])> {
+        let path = |p: u8| -> Option<PidGains> {
+            let at = |k: u8| table.value(p.checked_mul(4)?.checked_add(k)?);
+            Some(PidGains {
+                kp: at(0)?,
+                ki: at(1)?,
+                kd: at(2)?,
+                tf: at(3)?,
+            })
+        };
+        if table.len() != PATHS.len() * GAINS.len() {
+            return None;
+        }
+        Some(([path(0)?, path(1)?], [path(2)?, path(3)?]))
+    }
+
+    /// Apply `table` to the running `pid` (either number format: the gains convert as at
+    /// construction), bumplessly (`CrossCoupledPid::retune_gains`).
+    pub fn apply<S: Scalar>(
+        pid: &mut CrossCoupledPid<S>,
+        table: &ParamTable,
+    ) -> Result<(), Refusal> {
+        let (own, cross) = gains(table).ok_or(Refusal::Rejected)?;
+        pid.retune_gains(own, cross).map_err(|_| Refusal::Rejected)
+    }
+}
