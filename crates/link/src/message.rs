@@ -131,8 +131,8 @@ pub enum Message {
         index: u8,
     },
     /// Firmware → host (version 5): one parameter of the table, the answer to
-    /// [`Message::ParamList`] (also the way to get one value). Frame: 38 bytes of payload,
-    /// at most 42 on the wire.
+    /// [`Message::ParamList`] (also the way to get one value). Frame: 39 bytes of payload,
+    /// 43 on the wire.
     ParamInfo {
         /// Index in the table.
         index: u8,

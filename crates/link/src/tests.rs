@@ -496,6 +496,55 @@ fn max_lengths_are_tight() {
 }
 
 #[test]
+fn parameter_frames_have_their_documented_sizes() {
+    // docs/architecture.md §The link protocol.
+    let info = Message::ParamInfo {
+        index: 0,
+        name: [0; PARAM_NAME_LEN],
+        unit: [0; PARAM_UNIT_LEN],
+        min: 0.0,
+        max: 0.0,
+        value: 0.0,
+        live: false,
+    };
+    let ack = |checksum| Message::ParamAck {
+        index: 0,
+        value: 0.0,
+        checksum,
+    };
+    let sizes = [
+        (Message::ParamList { index: 0 }, 6),
+        (info, 43),
+        (
+            Message::ParamSet {
+                index: 0,
+                value: 0.0,
+            },
+            10,
+        ),
+        (ack(0), 11),
+        (ack(u32::MAX), 15),
+        (
+            Message::ParamRefused {
+                index: 0,
+                reason: ParamRefusal::OUT_OF_RANGE,
+            },
+            7,
+        ),
+        (
+            Message::CheckPulse {
+                motor: 0,
+                command: 0.0,
+            },
+            10,
+        ),
+    ];
+    for (msg, len) in sizes {
+        assert_eq!(frame(&msg).len(), len, "{msg:?}");
+    }
+}
+
+#[test]
 fn message_kinds_is_the_variant_count() {
     let mut tags: Vec<u8> = samples()
         .iter()

@@ -400,3 +400,128 @@ pub mod ccpid {
         pid.retune_gains(own, cross).map_err(|_| Refusal::Rejected)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> ParamTable {
+        let mut table = ParamTable::new(0x1234_5678);
+        for (i, live) in [(0u8, true), (1, false), (2, true)] {
+            let value = f32::from(i) + 1.0;
+            assert!(table.push(Param::new("p", "u", -10.0, 10.0, value, live)));
+        }
+        table
+    }
+
+    #[test]
+    fn the_checksum_follows_every_value_and_only_the_values() {
+        let base = table();
+        assert_eq!(base.checksum(), table().checksum(), "deterministic");
+        // By hand: FNV-1a from the base over the length and the values' bits.
+        let by_hand = Checksum::resume(0x1234_5678)
+            .word(3)
+            .floats(&[1.0, 2.0, 3.0])
+            .finish();
+        assert_eq!(base.checksum(), by_hand);
+        for index in 0..3u8 {
+            for value in [0.0, -0.0, 1e-7, -10.0, 10.0] {
+                let mut other = base;
+                if other.value(index) == Some(value) {
+                    continue;
+                }
+                let checksum = other.set(index, value, false).unwrap();
+                assert_ne!(checksum, base.checksum(), "{index} {value}");
+                assert_eq!(checksum, other.checksum());
+            }
+        }
+        // Names, units and ranges are the build's: not in the checksum.
+        let mut renamed = base;
+        renamed.entries[0] = Param {
+            min: -1.0,
+            ..Param::new("q", "v", -10.0, 10.0, 1.0, false)
+        };
+        assert_eq!(renamed.checksum(), base.checksum());
+        // Another build's checksum underneath: another table checksum.
+        let mut moved = ParamTable::new(0x1234_5679);
+        for p in base.entries() {
+            assert!(moved.push(*p));
+        }
+        assert_ne!(moved.checksum(), base.checksum());
+    }
+
+    #[test]
+    fn the_rules_refuse_in_order_and_change_nothing() {
+        let mut t = table();
+        let before = t;
+        assert_eq!(t.set(3, 1.0, false), Err(Refusal::UnknownIndex));
+        assert_eq!(t.set(1, f32::NAN, true), Err(Refusal::NonFinite));
+        assert_eq!(t.set(1, 11.0, true), Err(Refusal::OutOfRange));
+        assert_eq!(t.set(1, 5.0, true), Err(Refusal::NotLive));
+        assert_eq!(t, before);
+        assert!(t.set(1, 5.0, false).is_ok());
+        assert!(t.set(0, -10.0, true).is_ok());
+    }
+
+    #[test]
+    fn a_full_table_takes_no_more() {
+        let mut t = ParamTable::new(0);
+        for _ in 0..MAX_PARAMS {
+            assert!(t.push(Param::EMPTY));
+        }
+        assert!(!t.push(Param::EMPTY));
+        assert_eq!(t.len(), MAX_PARAMS);
+        assert_eq!(t.get(u8::MAX), None);
+    }
+
+    #[test]
+    fn names_are_cut_at_their_length() {
+        let p = Param::new(
+            "a-very-long-parameter-name",
+            "volts-per-rad",
+            0.0,
+            1.0,
+            0.5,
+            true,
+        );
+        assert_eq!((p.name(), p.unit()), ("a-very-long-para", "volts-pe"));
+    }
+
+    #[test]
+    fn the_ccpid_table_round_trips_its_gains() {
+        let own = [
+            PidGains {
+                kp: 1.0,
+                ki: 2.0,
+                kd: 3.0,
+                tf: 0.05,
+            },
+            PidGains {
+                kp: -1.0,
+                ki: 0.0,
+                kd: 0.5,
+                tf: 0.0,
+            },
+        ];
+        let cross = [PidGains::ZERO; 2];
+        let config = CrossCoupledPidConfig {
+            own,
+            cross,
+            limits: [twinrotor_core::antiwindup::Limits::UNIT; 2],
+            anti_windup: twinrotor_core::antiwindup::AntiWindup::None,
+            integral_limits: [twinrotor_core::antiwindup::Limits::NONE; 2],
+            plausibility: crate::rig::TRAS.plausibility,
+        };
+        let table = ccpid::table(&config, 0);
+        assert_eq!(ccpid::gains(&table), Some((own, cross)));
+        let names: [&str; 16] =
+            core::array::from_fn(|i| table.get(i as u8).map(Param::name).unwrap_or_default());
+        assert_eq!(names[5], "own1.ki");
+        assert_eq!(names[15], "cross1.tf");
+        // A negative gain's range is [4v, 0]; the filter's time constant is not live.
+        let kp1 = table.get(4).unwrap();
+        assert_eq!((kp1.min, kp1.max, kp1.live), (-4.0, 0.0, true));
+        assert!(!table.get(3).unwrap().live);
+        assert_eq!(ccpid::gains(&ParamTable::new(0)), None);
+    }
+}

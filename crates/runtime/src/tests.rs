@@ -877,3 +877,229 @@ fn driver_counts_lost_bytes_as_bad_frames_and_finishes_with_stop() {
     );
     assert_eq!(d.sent(), []);
 }
+
+/// The parameter table in the session (`docs/arming.md` §Parameters) with the real
+/// cross-coupled PID, in both number formats.
+mod params {
+    use twinrotor_core::antiwindup::{AntiWindup, Limits};
+    use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
+    use twinrotor_core::scalar::{Q8_24, Scalar};
+    use twinrotor_link::{ControllerId, Message, ParamRefusal, StatusReason};
+
+    use super::{CHECKSUM, CONFIG, RIG};
+    use crate::NoMotors;
+    use crate::arming::Handshake;
+    use crate::params::ccpid;
+    use crate::sensor::LinkSensor;
+    use crate::session::Session;
+
+    /// The INTECO rig file's `[ccpid]`.
+    fn config() -> CrossCoupledPidConfig {
+        let path = |kp, ki, kd| PidGains {
+            kp,
+            ki,
+            kd,
+            tf: 0.05,
+        };
+        CrossCoupledPidConfig {
+            own: [
+                path(3.459_373_5, 1.180_412_5, 1.556_149_1),
+                path(0.625_988_54, 0.563_280_17, 0.705_934_1),
+            ],
+            cross: [path(0.015_817_152, 0.0, 0.0), path(0.150_546_98, 0.0, 0.0)],
+            limits: [Limits::UNIT; 2],
+            anti_windup: AntiWindup::BackCalculation { gain: 1.0 },
+            integral_limits: [Limits::symmetric(2.5); 2],
+            plausibility: RIG.plausibility,
+        }
+    }
+
+    type Pid<S> = Session<LinkSensor, CrossCoupledPid<S>, NoMotors>;
+
+    fn session<S: Scalar>() -> Pid<S> {
+        let pid = CrossCoupledPid::<S>::with_arithmetic(RIG.period_s, config()).unwrap();
+        Session::new(
+            LinkSensor::new(&RIG).unwrap(),
+            pid,
+            NoMotors,
+            ControllerId::Ccpid,
+            &RIG,
+            CHECKSUM,
+            CONFIG,
+        )
+        .with_params(ccpid::table(&config(), CHECKSUM), ccpid::apply::<S>)
+    }
+
+    fn send<S: Scalar>(s: &mut Pid<S>, msg: Message) -> Message {
+        s.on_frame(Ok(msg)).unwrap().unwrap()
+    }
+
+    /// One measurement at rest (angles 0) with the reference `[0.05, 0]`: a steady error, so
+    /// that the command moves only by the integration of one period each tick.
+    fn measure<S: Scalar>(s: &mut Pid<S>, seq: u32) -> [f32; 2] {
+        let msg = Message::Measurement {
+            seq,
+            time_us: 0,
+            counts: [0; 2],
+            reference: [0.05, 0.0],
+            reference_rate: [0.0; 2],
+        };
+        match send(s, msg) {
+            Message::Command { u, .. } => u,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn arm<S: Scalar>(s: &mut Pid<S>, checksum: u32) -> (twinrotor_link::ArmState, StatusReason) {
+        let arm = Handshake::new(ControllerId::Ccpid, RIG.period_us(), checksum).arm_request();
+        match send(s, arm) {
+            Message::Status { state, reason, .. } => (state, reason),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn refused(index: u8, reason: ParamRefusal) -> Message {
+        Message::ParamRefused { index, reason }
+    }
+
+    /// The whole rule set on one run; `bound`: the largest step the live change may add to the
+    /// command's per-period change.
+    fn rules_and_bumpless<S: Scalar>(bound: f32) {
+        use twinrotor_link::ArmState::{Armed, Disarmed};
+        let mut s = session::<S>();
+        let c0 = s.config_checksum();
+        assert_eq!(Some(c0), s.params().map(|t| t.checksum()));
+        assert_ne!(c0, CHECKSUM, "the table's checksum covers the gains");
+
+        // Listing: every entry, then a refusal past the end.
+        let Message::ParamInfo {
+            name, live, value, ..
+        } = send(&mut s, Message::ParamList { index: 3 })
+        else {
+            panic!("no ParamInfo")
+        };
+        assert_eq!(
+            (&name[..10], live, value),
+            (&b"own0.tf\0\0\0"[..], false, 0.05)
+        );
+        let past = Message::ParamList { index: 16 };
+        assert_eq!(send(&mut s, past), refused(16, ParamRefusal::UNKNOWN_INDEX));
+
+        // Disarmed: a non-live parameter is accepted, the checksum follows.
+        let Message::ParamAck {
+            checksum: c1,
+            value,
+            index: 3,
+        } = send(
+            &mut s,
+            Message::ParamSet {
+                index: 3,
+                value: 0.04,
+            },
+        )
+        else {
+            panic!("not acknowledged")
+        };
+        assert_eq!(value, 0.04);
+        assert_ne!(c1, c0);
+        assert_eq!(s.config_checksum(), c1);
+        assert_eq!(s.control().controller().config().own[0].tf, 0.04);
+
+        // Arming checks the new checksum: the old one is refused.
+        for seq in 0..3 {
+            measure(&mut s, seq);
+        }
+        assert_eq!(arm(&mut s, c0), (Disarmed, StatusReason::CHECKSUM_MISMATCH));
+        assert_eq!(arm(&mut s, c1), (Armed, StatusReason::NONE));
+
+        // Armed: refusals change nothing.
+        let sets = [
+            (3, 0.05, ParamRefusal::NOT_LIVE),
+            (0, 100.0, ParamRefusal::OUT_OF_RANGE),
+            (0, -0.1, ParamRefusal::OUT_OF_RANGE),
+            (0, f32::NAN, ParamRefusal::NON_FINITE),
+            (0, f32::INFINITY, ParamRefusal::NON_FINITE),
+            (200, 1.0, ParamRefusal::UNKNOWN_INDEX),
+            (8, 0.1, ParamRefusal::OUT_OF_RANGE), // cross0.kp's range is [0, 4 · 0.0158]
+        ];
+        for (index, value, reason) in sets {
+            let answer = send(&mut s, Message::ParamSet { index, value });
+            assert_eq!(answer, refused(index, reason), "{index} {value}");
+        }
+        assert_eq!(s.config_checksum(), c1);
+        assert_eq!(s.control().controller().config().own, {
+            let mut own = config().own;
+            own[0].tf = 0.04;
+            own
+        });
+
+        // Armed, live: kp of the horizontal path doubled between two periods.
+        let u = [3, 4, 5, 6].map(|seq| measure(&mut s, seq));
+        let drift = u[3][0] - u[2][0]; // the integration of one period, ki·e·dt
+        assert!(drift > 0.0 && drift < 1e-3, "{u:?}");
+        let kp = config().own[0].kp * 2.0;
+        let Message::ParamAck { checksum: c2, .. } = send(
+            &mut s,
+            Message::ParamSet {
+                index: 0,
+                value: kp,
+            },
+        ) else {
+            panic!("not acknowledged")
+        };
+        assert_ne!(c2, c1);
+        let after = measure(&mut s, 7);
+        let step = after[0] - u[3][0];
+        // Without the transfer the command would step by Δkp·e = 0.17.
+        assert!((step - drift).abs() <= bound, "step {step}, drift {drift}");
+        assert!((after[1] - u[3][1]).abs() <= bound, "{after:?} {u:?}");
+        // The controller runs the new gain, still armed.
+        assert_eq!(s.control().controller().config().own[0].kp, kp);
+        assert_eq!(s.arming().state(), Armed);
+        assert_eq!(s.config_checksum(), c2);
+        // A disarmed board's re-arm needs the newest checksum.
+        let _ = send(&mut s, Message::Disarm);
+        for seq in 8..11 {
+            measure(&mut s, seq);
+        }
+        assert_eq!(arm(&mut s, c1), (Disarmed, StatusReason::CHECKSUM_MISMATCH));
+        assert_eq!(arm(&mut s, c2), (Armed, StatusReason::NONE));
+    }
+
+    #[test]
+    fn parameter_rules_checksum_and_bumpless_change_f32() {
+        rules_and_bumpless::<f32>(1e-6);
+    }
+
+    #[test]
+    fn parameter_rules_checksum_and_bumpless_change_fixed_point() {
+        // Q8.24: a resolution of 6e-8 per operation.
+        rules_and_bumpless::<Q8_24>(1e-5);
+    }
+
+    #[test]
+    fn a_session_without_a_table_refuses_every_index() {
+        let mut s = super::Rig1::new();
+        for msg in [
+            Message::ParamList { index: 0 },
+            Message::ParamSet {
+                index: 0,
+                value: 1.0,
+            },
+        ] {
+            assert_eq!(s.send(msg), Some(refused(0, ParamRefusal::UNKNOWN_INDEX)));
+        }
+        assert_eq!(s.session.config_checksum(), CHECKSUM);
+    }
+
+    #[test]
+    fn firmware_side_parameter_messages_from_the_host_are_a_protocol_error() {
+        let mut s = session::<f32>();
+        let ack = Message::ParamAck {
+            index: 0,
+            value: 1.0,
+            checksum: 0,
+        };
+        assert_eq!(s.on_frame(Ok(ack)), Err(crate::Exit::Protocol));
+    }
+}
