@@ -1103,3 +1103,79 @@ mod params {
         assert_eq!(s.on_frame(Ok(ack)), Err(crate::Exit::Protocol));
     }
 }
+
+/// A `ParamSet` arriving as bytes between two timer periods of a rig-mode driver is applied by
+/// the session before the next tick, and answered at once.
+#[test]
+fn a_param_set_between_periods_is_applied_by_the_driver_session() {
+    use std::vec::Vec;
+
+    use twinrotor_link::{FrameDecoder, MAX_FRAME_LEN, encode};
+
+    use crate::driver::Driver;
+    use crate::params::{Param, ParamTable, Refusal};
+
+    /// Commands its one gain.
+    struct Gain(f32);
+    impl Controller for Gain {
+        fn step(&mut self, _: &Reference, _: &Measurement) -> Command {
+            Command { u: [self.0, 0.0] }
+        }
+        fn reset(&mut self) {}
+        fn period(&self) -> f32 {
+            TRAS.period_s
+        }
+    }
+    fn apply(c: &mut Gain, table: &ParamTable) -> Result<(), Refusal> {
+        c.0 = table.value(0).ok_or(Refusal::Rejected)?;
+        Ok(())
+    }
+    let mut table = ParamTable::new(CHECKSUM);
+    assert!(table.push(Param::new("gain", "u", 0.0, 0.5, 0.25, true)));
+    let session = Session::new(
+        LinkSensor::new(&RIG).unwrap(),
+        Gain(0.25),
+        crate::NoMotors,
+        ControllerId::Ccpid,
+        &RIG,
+        CHECKSUM,
+        CONFIG,
+    )
+    .with_params(table, apply);
+    let mut driver = Driver::rig(session, 1);
+    let mut out = Vec::new();
+    let mut buf = [0u8; MAX_FRAME_LEN];
+    let set = encode(
+        &Message::ParamSet {
+            index: 0,
+            value: 0.5,
+        },
+        &mut buf,
+    )
+    .unwrap()
+    .to_vec();
+    driver
+        .period(&mut |b: &[u8]| out.extend_from_slice(b))
+        .unwrap();
+    driver
+        .bytes(&set, &mut |b: &[u8]| out.extend_from_slice(b))
+        .unwrap();
+    let sent: Vec<_> = FrameDecoder::new()
+        .push_slice(&out)
+        .map(Result::unwrap)
+        .collect();
+    let checksum = driver.session().config_checksum();
+    assert_eq!(
+        sent.last(),
+        Some(&Message::ParamAck {
+            index: 0,
+            value: 0.5,
+            checksum
+        })
+    );
+    assert_eq!(
+        driver.session().params().map(|t| t.checksum()),
+        Some(checksum)
+    );
+    assert_eq!(driver.session().control().controller().0, 0.5);
+}
