@@ -92,6 +92,9 @@ pub struct LqrPid<S: Scalar = f32> {
     law: Law<S>,
     /// `V_i` of (a.12), V (fixed point: with the fraction below the resolution).
     integral: [S::Integral; 2],
+    /// The last accepted step's `x_d − x` (`[θ, ψ, θ̇, ψ̇]`) and `cos θ_d`, `None` before the
+    /// first one (the bumpless transfer of [`LqrPid::retune`]).
+    previous: Option<([S; 4], S)>,
     /// The input check (all but the reference rate) and the command of a rejected step.
     guard: InputGuard,
 }
@@ -159,6 +162,7 @@ impl<S: Scalar> LqrPid<S> {
                 dt: S::from_f32(dt),
             },
             integral: [S::ZERO_INTEGRAL; 2],
+            previous: None,
             guard: InputGuard::new(&config.plausibility, dt, zero_within(&config.limits)),
         })
     }
@@ -171,6 +175,68 @@ impl<S: Scalar> LqrPid<S> {
     /// The integral control `V_i` (V) that the next step will use.
     pub fn integral(&self) -> [f32; 2] {
         self.integral.map(|v| S::integral_value(v).to_f32())
+    }
+
+    /// A new gain `K` and feed-forward gain on the running controller, bumplessly: the
+    /// integrators and the input check carry over, and each integrator absorbs the change of
+    /// the proportional-derivative and feed-forward terms at the last accepted step's
+    /// `e = x_d − x` (`[θ, ψ, θ̇, ψ̇]`) and `θ_d`:
+    ///
+    /// ```text
+    /// V_i ← confine(V_i − Σ_{c<4} (K'_ic − K_ic)·e_c − [i = 0]·(ff' − ff)·cos θ_d)
+    /// ```
+    ///
+    /// `V_i` is kept in volts (`∫ K_I e dt`), so a new integral gain (`K`'s last two columns)
+    /// changes no term at once. The command's step at the next sample against the old gains is
+    /// `ΔK_pd·(e[k] − e[k−1]) + Δff·(cos θ_d[k] − cos θ_d[k−1])` plus whatever the integral
+    /// bound clipped: zero at a steady state. The gains convert to the number type as at
+    /// construction; refused (nothing changes) for the same reasons as there.
+    ///
+    /// ```
+    /// use twinrotor_core::lqr::LqrPid;
+    /// use twinrotor_core::{Controller, Measurement, Reference};
+    ///
+    /// let config = twinrotor_rig::papers::taskin_lqr();
+    /// let mut lqr = LqrPid::new(0.001, config)?;
+    /// let (r, y) = (Reference { angle: [0.1, -0.05], rate: [0.0; 2] }, Measurement::default());
+    /// let before = lqr.step(&r, &y).u;
+    /// let mut k = config.k;
+    /// k[0][0] *= 1.5;
+    /// lqr.retune(k, config.ff_gain * 1.1)?;
+    /// let after = lqr.step(&r, &y).u;
+    /// assert!((after[0] - before[0]).abs() < 1e-3, "{after:?} {before:?}");
+    /// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+    /// ```
+    pub fn retune(&mut self, k: [[f32; 6]; 2], ff_gain: f32) -> Result<(), ConfigError> {
+        let config = LqrPidConfig {
+            k,
+            ff_gain,
+            ..self.config
+        };
+        let mut next = Self::with_arithmetic(self.dt, config)?;
+        next.integral = self.integral;
+        next.previous = self.previous;
+        next.guard = self.guard;
+        if let Some((error, cos_d)) = self.previous {
+            let ff_step = (next.law.ff_gain - self.law.ff_gain) * cos_d;
+            let ff = [ff_step, S::ZERO];
+            for ((((v, bound), old), new), ff) in next
+                .integral
+                .iter_mut()
+                .zip(&next.law.integral_limits)
+                .zip(&self.law.k)
+                .zip(&next.law.k)
+                .zip(ff)
+            {
+                let [o0, o1, o2, o3, ..] = *old;
+                let [n0, n1, n2, n3, ..] = *new;
+                let delta = [n0 - o0, n1 - o1, n2 - o2, n3 - o3];
+                let step = S::dot(&delta, &error) + ff;
+                *v = bound.confine(S::integrate(*v, step, -S::ONE));
+            }
+        }
+        *self = next;
+        Ok(())
     }
 }
 
@@ -192,7 +258,8 @@ impl<S: Scalar> Controller for LqrPid<S> {
         // x_d − x with the desired rates 0 (a.6).
         let error = [theta_d - theta, psi_d - psi, -theta_dot, -psi_dot];
         // `cos_fast`: libm's `cosf` alone would cost ~1,200 instructions per step on the M4F.
-        let feed_forward = [c.ff_gain * theta_d.cos_fast(), S::ZERO];
+        let cos_d = theta_d.cos_fast();
+        let feed_forward = [c.ff_gain * cos_d, S::ZERO];
         let mut command = [S::ZERO; 2];
         let mut next_integral = self.integral;
         for (((((row, limits), bound), v), ff), (u_out, v_next)) in
@@ -220,6 +287,7 @@ impl<S: Scalar> Controller for LqrPid<S> {
             };
             *u_out = u_sat;
         }
+        self.previous = Some((error, cos_d));
         // Commit only a finite state (overflow with absurd but accepted inputs, e.g. under
         // `Plausibility::FINITE` with an unbounded integrator).
         if S::all_finite(&next_integral.map(S::integral_value)) {
@@ -232,6 +300,7 @@ impl<S: Scalar> Controller for LqrPid<S> {
 
     fn reset(&mut self) {
         self.integral = [S::ZERO_INTEGRAL; 2];
+        self.previous = None;
         self.guard.reset();
     }
 

@@ -10,6 +10,7 @@
 //!   checksum that follows the values ([`ParamTable::checksum`]).
 //! - [`ccpid`]: the cross-coupled PID's table and how it is applied to the running controller
 //!   (bumplessly, see `twinrotor_core::pid::CrossCoupledPid::retune_gains`).
+//! - [`lqr`]: the same for the FF+LQR+PID (`twinrotor_core::lqr::LqrPid::retune`).
 //!
 //! The rules (`docs/arming.md` §Parameters), checked in this order:
 //!
@@ -27,6 +28,7 @@
 //! (the designed closed loop's eigenvalues); the cross-coupled PID has no plant model on the
 //! board, so its only guard is the range.
 
+use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
 use twinrotor_core::scalar::Scalar;
 use twinrotor_link::{Message, PARAM_NAME_LEN, PARAM_UNIT_LEN, ParamRefusal};
@@ -296,6 +298,16 @@ impl ParamTable {
     }
 }
 
+/// The range of a gain whose build value is `value`: from 0 to [`SPAN`] times it
+/// (`[SPAN·v, 0]` for a negative one; a zero gain stays zero).
+fn gain_range(value: f32) -> (f32, f32) {
+    let far = SPAN * value;
+    (far.min(0.0), far.max(0.0))
+}
+
+/// The range of a gain: 0 to this many times the build's value.
+pub const SPAN: f32 = 4.0;
+
 /// How a session applies a changed table to its controller: the whole table, every time
 /// (the controller takes the values it knows, bumplessly while running); `Err` if refused, and
 /// then the controller must be unchanged.
@@ -306,8 +318,9 @@ pub type Apply<C> = fn(&mut C, &ParamTable) -> Result<(), Refusal>;
 /// Layout: index `4·path + k`, `path` in `own0, own1, cross0, cross1` (`own[i]`: axis `i` to
 /// output `i`; `cross[i]`: the other axis to output `i`), `k` in `kp, ki, kd, tf`; 16 entries,
 /// named `"own0.kp"` … `"cross1.tf"`. `kp`, `ki`, `kd` are live-tunable, the derivative
-/// filter's `tf` only while disarmed. Range of each: from 0 to [`ccpid::SPAN`] times the
-/// build's value (`[4v, 0]` for a negative one); a path the rig file leaves at 0 stays 0.
+/// filter's `tf` only while disarmed. Range of each: from 0 to [`SPAN`] times the
+/// build's value ([`SPAN`]; `[4v, 0]` for a negative one); a path the rig file leaves at 0
+/// stays 0.
 ///
 /// ```
 /// use twinrotor_core::pid::CrossCoupledPid;
@@ -326,9 +339,6 @@ pub type Apply<C> = fn(&mut C, &ParamTable) -> Result<(), Refusal>;
 /// ```
 pub mod ccpid {
     use super::*;
-
-    /// The range of a gain: 0 to this many times the build's value.
-    pub const SPAN: f32 = 4.0;
 
     const PATHS: [&str; 4] = ["own0", "own1", "cross0", "cross1"];
     /// Per gain: suffix, unit (`u`: the rig's command unit), live-tunable.
@@ -361,10 +371,10 @@ pub mod ccpid {
         for (path, gains) in PATHS.iter().zip(paths(config)) {
             let values = [gains.kp, gains.ki, gains.kd, gains.tf];
             for (&(suffix, unit, live), value) in GAINS.iter().zip(values) {
-                let far = SPAN * value;
+                let (min, max) = gain_range(value);
                 let param = Param {
                     name: name(path, suffix),
-                    ..Param::new("", unit, far.min(0.0), far.max(0.0), value, live)
+                    ..Param::new("", unit, min, max, value, live)
                 };
                 // 16 entries in a table of MAX_PARAMS: always room.
                 let _ = table.push(param);
@@ -398,6 +408,84 @@ pub mod ccpid {
     ) -> Result<(), Refusal> {
         let (own, cross) = gains(table).ok_or(Refusal::Rejected)?;
         pid.retune_gains(own, cross).map_err(|_| Refusal::Rejected)
+    }
+}
+
+/// The FF+LQR+PID's table: its gain `K` and the feed-forward gain.
+///
+/// Layout: index `6·row + column` for `K` (rows `[u_p, u_y]`, columns
+/// `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`), named `"k0.th"`, `"k0.psi"`, `"k0.dth"`, `"k0.dpsi"`, `"k0.ith"`,
+/// `"k0.ipsi"`, `"k1.th"` …, then index 12 `"ff_gain"`; 13 entries, all live-tunable
+/// (bumplessly, `LqrPid::retune`), each within 0 to [`SPAN`] times the build's value.
+///
+/// ```
+/// use twinrotor_core::lqr::LqrPid;
+/// use twinrotor_runtime::params::lqr;
+///
+/// let config = twinrotor_rig::papers::taskin_lqr();
+/// let mut table = lqr::table(&config, 7);
+/// assert_eq!(table.len(), 13);
+/// assert_eq!(table.get(12).map(|p| (p.name(), p.unit())), Some(("ff_gain", "V")));
+/// let mut controller = LqrPid::new(0.001, config)?;
+/// table.set(12, config.ff_gain * 0.5, true).unwrap();
+/// lqr::apply(&mut controller, &table).unwrap();
+/// assert_eq!(controller.config().ff_gain, config.ff_gain * 0.5);
+/// # Ok::<(), twinrotor_core::antiwindup::ConfigError>(())
+/// ```
+pub mod lqr {
+    use super::*;
+
+    const COLUMNS: [(&str, &str); 6] = [
+        (".th", "V/rad"),
+        (".psi", "V/rad"),
+        (".dth", "V.s/rad"),
+        (".dpsi", "V.s/rad"),
+        (".ith", "V/rad/s"),
+        (".ipsi", "V/rad/s"),
+    ];
+    const ROWS: [&str; 2] = ["k0", "k1"];
+    /// Index of the feed-forward gain.
+    pub const FF_GAIN: u8 = 12;
+
+    /// The table of `config` (the build's settings) on top of the build's checksum `base`.
+    pub fn table(config: &LqrPidConfig, base: u32) -> ParamTable {
+        let mut table = ParamTable::new(base);
+        for (row, gains) in ROWS.iter().zip(config.k) {
+            for (&(column, unit), value) in COLUMNS.iter().zip(gains) {
+                let (min, max) = gain_range(value);
+                let mut name = [0u8; PARAM_NAME_LEN];
+                for (slot, byte) in name.iter_mut().zip(row.bytes().chain(column.bytes())) {
+                    *slot = byte;
+                }
+                // 13 entries in a table of MAX_PARAMS: always room.
+                let _ = table.push(Param {
+                    name,
+                    ..Param::new("", unit, min, max, value, true)
+                });
+            }
+        }
+        let (min, max) = gain_range(config.ff_gain);
+        let _ = table.push(Param::new("ff_gain", "V", min, max, config.ff_gain, true));
+        table
+    }
+
+    /// `K` and the feed-forward gain of `table` (laid out as by [`table`]); `None` for another
+    /// table.
+    pub fn gains(table: &ParamTable) -> Option<([[f32; 6]; 2], f32)> {
+        if table.len() != 13 {
+            return None;
+        }
+        let mut k = [[0.0; 6]; 2];
+        for (index, slot) in (0u8..).zip(k.iter_mut().flatten()) {
+            *slot = table.value(index)?;
+        }
+        Some((k, table.value(FF_GAIN)?))
+    }
+
+    /// Apply `table` to the running `controller` (either number format), bumplessly.
+    pub fn apply<S: Scalar>(controller: &mut LqrPid<S>, table: &ParamTable) -> Result<(), Refusal> {
+        let (k, ff_gain) = gains(table).ok_or(Refusal::Rejected)?;
+        controller.retune(k, ff_gain).map_err(|_| Refusal::Rejected)
     }
 }
 

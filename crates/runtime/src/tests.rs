@@ -1179,3 +1179,105 @@ fn a_param_set_between_periods_is_applied_by_the_driver_session() {
     );
     assert_eq!(driver.session().control().controller().0, 0.5);
 }
+
+/// The FF+LQR+PID's table in a session on the TRMS: a live change of `K` and the feed-forward
+/// gain is bumpless and moves the checksum.
+mod lqr_params {
+    use twinrotor_core::antiwindup::{AntiWindup, Limits};
+    use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
+    use twinrotor_core::scalar::{Q12_20, Scalar};
+    use twinrotor_link::{ArmState, ControllerId, Message};
+
+    use super::{CHECKSUM, CONFIG};
+    use crate::NoMotors;
+    use crate::arming::Handshake;
+    use crate::params::lqr;
+    use crate::rig::TRMS;
+    use crate::sensor::LinkSensor;
+    use crate::session::Session;
+
+    /// The Taskin rig file's `[lqr]`, `ff_gain` = m g l_cm / K_pp.
+    fn config() -> LqrPidConfig {
+        LqrPidConfig {
+            k: [
+                [18.9, 1.98, 7.49, 1.53, 7.03, 0.77],
+                [-2.22, 19.4, -0.45, 11.9, -0.77, 7.03],
+            ],
+            ff_gain: 1.3872 * 9.81 * 0.1857 / 0.2041,
+            limits: [Limits::symmetric(24.0), Limits::symmetric(15.0)],
+            anti_windup: AntiWindup::None,
+            integral_limits: [Limits::symmetric(48.0), Limits::symmetric(30.0)],
+            plausibility: TRMS.plausibility,
+        }
+    }
+
+    fn bumpless<S: Scalar>(bound: f32) {
+        let controller = LqrPid::<S>::with_arithmetic(TRMS.period_s, config()).unwrap();
+        let mut s = Session::new(
+            LinkSensor::new(&TRMS).unwrap(),
+            controller,
+            NoMotors,
+            ControllerId::Lqr,
+            &TRMS,
+            CHECKSUM,
+            CONFIG,
+        )
+        .with_params(lqr::table(&config(), CHECKSUM), lqr::apply::<S>);
+        let send = |s: &mut Session<_, _, _>, msg| s.on_frame(Ok(msg)).unwrap().unwrap();
+        let measure = |s: &mut Session<_, _, _>, seq| {
+            let msg = Message::Measurement {
+                seq,
+                time_us: 0,
+                counts: [0; 2],
+                reference: [0.05, -0.02],
+                reference_rate: [0.0; 2],
+            };
+            match s.on_frame(Ok(msg)).unwrap().unwrap() {
+                Message::Command { u, .. } => u,
+                other => panic!("{other:?}"),
+            }
+        };
+        for seq in 0..3 {
+            measure(&mut s, seq);
+        }
+        let arm = Handshake::new(ControllerId::Lqr, TRMS.period_us(), s.config_checksum());
+        send(&mut s, arm.arm_request());
+        assert_eq!(s.arming().state(), ArmState::Armed);
+        let u = [3, 4, 5].map(|seq| measure(&mut s, seq));
+        let drift = [0, 1].map(|i| u[2][i] - u[1][i]);
+        let c0 = s.config_checksum();
+        let k00 = config().k[0][0] * 2.0;
+        let k11 = config().k[1][1] * 0.5;
+        let ff = config().ff_gain * 1.1;
+        let mut checksums = [0; 3];
+        for ((index, value), checksum) in [(0, k00), (7, k11), (lqr::FF_GAIN, ff)]
+            .into_iter()
+            .zip(&mut checksums)
+        {
+            match send(&mut s, Message::ParamSet { index, value }) {
+                Message::ParamAck { checksum: c, .. } => *checksum = c,
+                other => panic!("{other:?}"),
+            }
+        }
+        assert!(checksums.iter().all(|&c| c != c0));
+        assert_eq!(s.config_checksum(), checksums[2]);
+        let after = measure(&mut s, 6);
+        for i in 0..2 {
+            let step = after[i] - u[2][i];
+            // Without the transfer: ΔK·e + Δff = 0.95 V + 1.24 V on the pitch motor.
+            assert!((step - drift[i]).abs() <= bound, "{i}: {step} {}", drift[i]);
+        }
+        let k = s.control().controller().config().k;
+        assert_eq!((k[0][0], k[1][1]), (k00, k11));
+    }
+
+    #[test]
+    fn a_live_lqr_change_is_bumpless_f32() {
+        bumpless::<f32>(1e-5);
+    }
+
+    #[test]
+    fn a_live_lqr_change_is_bumpless_fixed_point() {
+        bumpless::<Q12_20>(1e-4);
+    }
+}
