@@ -489,6 +489,69 @@ mod tests {
         }
     }
 
+    /// The command after a retune against the same controller without one, at a steady
+    /// error: equal up to rounding (the bumpless transfer), for kp, ki and kd changes.
+    #[test]
+    fn retuning_at_a_steady_error_does_not_step_the_command() {
+        let g = PidGains {
+            kp: 0.5,
+            ki: 1.0,
+            kd: 0.2,
+            tf: 0.05,
+        };
+        let (r, y) = (to([0.2, 0.0]), at([0.05, 0.0]));
+        for new in [
+            PidGains { kp: 1.5, ..g },
+            PidGains { ki: 3.0, ..g },
+            PidGains { kd: 0.6, ..g },
+            PidGains {
+                kp: 0.1,
+                ki: 0.2,
+                kd: 0.0,
+                tf: 0.05,
+            },
+        ] {
+            let (mut a, mut b) = (
+                single_axis(g, AntiWindup::None),
+                single_axis(g, AntiWindup::None),
+            );
+            for _ in 0..20 {
+                a.step(&r, &y);
+                b.step(&r, &y);
+            }
+            a.retune_gains([new, PidGains::ZERO], [PidGains::ZERO; 2])
+                .unwrap();
+            let (ua, ub) = (a.step(&r, &y).u, b.step(&r, &y).u);
+            assert!((ua[0] - ub[0]).abs() < 1e-6, "{new:?}: {ua:?} {ub:?}");
+            assert_eq!(a.config().own[0], new);
+        }
+    }
+
+    #[test]
+    fn a_refused_retune_changes_nothing_and_a_fresh_one_needs_no_transfer() {
+        let g = PidGains {
+            kp: 0.5,
+            ki: 1.0,
+            kd: 0.0,
+            tf: 0.0,
+        };
+        let mut c = single_axis(g, AntiWindup::None);
+        c.step(&to([0.2, 0.0]), &at([0.0; 2]));
+        let integral = c.integral();
+        let bad = PidGains { tf: -1.0, ..g };
+        assert_eq!(
+            c.retune_gains([bad, PidGains::ZERO], [PidGains::ZERO; 2]),
+            Err(ConfigError::NonFinite)
+        );
+        assert_eq!((c.config().own[0], c.integral()), (g, integral));
+        // After a reset there is no last error: the integral stays 0.
+        c.reset();
+        let more = PidGains { kp: 2.0, ..g };
+        c.retune_gains([more, PidGains::ZERO], [PidGains::ZERO; 2])
+            .unwrap();
+        assert_eq!(c.integral(), [0.0; 2]);
+    }
+
     #[test]
     fn filtered_derivative_of_a_ramp_matches_the_analytic_response() {
         // y = v·t through −kd s/(1 + s T_f): D(t) = −kd v (1 − e^{−t/T_f}) in continuous time.
