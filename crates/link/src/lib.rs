@@ -20,7 +20,8 @@
 //! Session: the firmware sends `Hello` (repeated until the host's first byte); the host sends
 //! `Measurement`s, each answered with a `Command` carrying the same `seq` (zero while the
 //! firmware is not armed) and the angles the firmware measured; `Arm` and `Disarm` are answered
-//! with `Status`; either side ends with `Stop`. A sender emits one [`DELIMITER`] before its
+//! with `Status`; `ParamList` and `ParamSet` (version 5) with `ParamInfo`, `ParamAck` or
+//! `ParamRefused`; either side ends with `Stop`. A sender emits one [`DELIMITER`] before its
 //! first frame after a (re)connect (a frame whose delimiter is lost merges with the next).
 //! Frame sizes per message and what the CRC guarantees against bit errors on the wire:
 //! `docs/architecture.md` §The link protocol.

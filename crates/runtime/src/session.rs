@@ -9,6 +9,8 @@
 //!          ── Status{state, reason, valid_readings} ──────────►
 //!          ◄─ Disarm ──────────────────────────────────────────    (the way out of failsafe)
 //!          ── Status ─────────────────────────────────────────►
+//!          ◄─ ParamList{index} / ParamSet{index, value} ───────     between periods (v5)
+//!          ── ParamInfo / ParamAck{.., checksum} / ParamRefused ►  (crate::params)
 //!          ◄─ Stop ────────────────────────────────────────────     end of run: exit
 //! ```
 //!
