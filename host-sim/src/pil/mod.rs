@@ -17,9 +17,11 @@
 //! Every wait has a bound; every failure is a [`PilError`] that says what happened, and QEMU is
 //! killed on every path out.
 
+pub mod console;
 pub mod error;
 pub mod firmware;
 pub mod link;
+pub mod params;
 pub mod lockstep;
 pub mod pin;
 pub mod pipes;
