@@ -76,7 +76,8 @@ pub fn dilqr_checksum() -> u32 {
 }
 
 macro_rules! select {
-    ($cfg:meta, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr) => {
+    ($cfg:meta, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr,
+     $factory:ty, $config:expr) => {
         /// The controller this build runs.
         #[cfg($cfg)]
         pub type Selected = $ty;
@@ -91,10 +92,23 @@ macro_rules! select {
         pub fn selected() -> Result<Selected, ConfigError> {
             $build
         }
-        /// The configuration checksum the host must send in `Arm`.
+        /// The build's configuration checksum: the rig constants, the number format (and
+        /// the DILQRC's designed gains), under the parameter table's.
+        #[cfg($cfg)]
+        pub fn build_checksum() -> u32 {
+            $checksum
+        }
+        /// The controller's parameter table, initialised from the rig file's settings, and
+        /// how the session applies a change (`None`: nothing to tune on this controller).
+        #[cfg($cfg)]
+        pub fn selected_params() -> Option<twinrotor_runtime::build::Params<Selected>> {
+            <$factory as Build>::params(&$config, build_checksum())
+        }
+        /// The configuration checksum the host must send in `Arm` before any parameter
+        /// change: the table's, or the build's without a table.
         #[cfg($cfg)]
         pub fn selected_checksum() -> u32 {
-            $checksum
+            selected_params().map_or(build_checksum(), |(table, _)| table.checksum())
         }
     };
 }
@@ -106,7 +120,9 @@ select!(
     Fuzzy,
     TRMS,
     fuzzy(),
-    rig_checksum(&TRMS)
+    rig_checksum(&TRMS),
+    build::Fuzzy,
+    FUZZY
 );
 select!(
     all(feature = "fuzzy", feature = "fixed"),
@@ -114,7 +130,9 @@ select!(
     Fuzzy,
     TRMS,
     fuzzy_fixed(),
-    rig_checksum(&TRMS)
+    rig_checksum(&TRMS),
+    build::FuzzyFixed,
+    FUZZY
 );
 select!(
     all(feature = "lqr", not(feature = "fixed")),
@@ -122,7 +140,9 @@ select!(
     Lqr,
     TRMS,
     lqr(),
-    rig_checksum(&TRMS)
+    rig_checksum(&TRMS),
+    build::Lqr,
+    LQR
 );
 select!(
     all(feature = "dilqr", not(feature = "fixed")),
@@ -130,7 +150,9 @@ select!(
     Dilqr,
     TRAS,
     dilqr(),
-    dilqr_checksum()
+    dilqr_checksum(),
+    build::Dilqr,
+    DILQR
 );
 select!(
     all(feature = "ccpid", not(feature = "fixed")),
@@ -138,7 +160,9 @@ select!(
     Ccpid,
     TRAS,
     ccpid(),
-    rig_checksum(&TRAS)
+    rig_checksum(&TRAS),
+    build::Ccpid,
+    CCPID
 );
 select!(
     all(feature = "lqr", feature = "fixed"),
@@ -146,7 +170,9 @@ select!(
     Lqr,
     TRMS,
     lqr_fixed(),
-    rig_checksum(&TRMS)
+    rig_checksum(&TRMS),
+    build::LqrFixed,
+    LQR
 );
 select!(
     all(feature = "dilqr", feature = "fixed"),
@@ -154,7 +180,9 @@ select!(
     Dilqr,
     TRAS,
     dilqr_fixed(),
-    dilqr_checksum()
+    dilqr_checksum(),
+    build::DilqrFixed,
+    DILQR
 );
 select!(
     all(feature = "ccpid", feature = "fixed"),
@@ -162,7 +190,9 @@ select!(
     Ccpid,
     TRAS,
     ccpid_fixed(),
-    rig_checksum(&TRAS)
+    rig_checksum(&TRAS),
+    build::CcpidFixed,
+    CCPID
 );
 
 #[cfg(any(

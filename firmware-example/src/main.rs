@@ -18,6 +18,14 @@ use twinrotor_firmware as _;
 #[cfg(feature = "qemu")]
 #[cortex_m_rt::entry]
 fn main() -> ! {
-    use twinrotor_firmware::controllers::{SELECTED_ID, SELECTED_RIG, selected, selected_checksum};
-    twinrotor_firmware::qemu::run(selected(), SELECTED_ID, &SELECTED_RIG, selected_checksum())
+    use twinrotor_firmware::controllers::{
+        SELECTED_ID, SELECTED_RIG, build_checksum, selected, selected_params,
+    };
+    twinrotor_firmware::qemu::run(
+        selected(),
+        selected_params(),
+        SELECTED_ID,
+        &SELECTED_RIG,
+        build_checksum(),
+    )
 }

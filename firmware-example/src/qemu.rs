@@ -26,6 +26,7 @@ use twinrotor_link::{ControllerId, Message};
 use twinrotor_runtime::{
     ArmingConfig, Driver, Exit, LinkSensor, NoMotors, Serial, Session, run_link, send,
 };
+use twinrotor_runtime::build::Params;
 
 use crate::config::Rig;
 
@@ -279,6 +280,7 @@ pub fn exit(exit: Exit) -> ! {
 fn session<C: Controller>(
     serial: &mut impl Serial,
     controller: Result<C, ConfigError>,
+    params: Option<Params<C>>,
     id: ControllerId,
     rig: &Rig,
     checksum: u32,
@@ -299,16 +301,19 @@ fn session<C: Controller>(
         rig,
         checksum,
         ArmingConfig::DEFAULT,
-    );
+    )
+    .with_table(params);
     // One `Hello` per quiet interval until the host answers.
     run_link(serial, &mut Driver::lockstep(session, 1))
 }
 
 /// The PIL firmware: the link session on the semihosting pipes if the command line names them,
 /// else on UART0, until the host stops it.
-/// `checksum` is what the host's `Arm` must carry (the rig constants and gains).
+/// `checksum` is the build's (the rig constants, number format and DILQRC gains); with a
+/// parameter table `params` the host's `Arm` carries the table's, which continues it.
 pub fn run<C: Controller>(
     controller: Result<C, ConfigError>,
+    params: Option<Params<C>>,
     id: ControllerId,
     rig: &Rig,
     checksum: u32,
@@ -317,10 +322,11 @@ pub fn run<C: Controller>(
         exit(Exit::Panic)
     };
     let end = match Pipes::from_cmdline() {
-        Some(mut pipes) => session(&mut pipes, controller, id, rig, checksum),
+        Some(mut pipes) => session(&mut pipes, controller, params, id, rig, checksum),
         None => session(
             &mut Uart0::new(peripherals.SYST),
             controller,
+            params,
             id,
             rig,
             checksum,

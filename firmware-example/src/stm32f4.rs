@@ -312,7 +312,7 @@ mod app {
         BAUD, Board, HELLO_REPEAT_TICKS, Item, Link, RX_QUEUE_LEN, TX_QUEUE_LEN, Uart, WATCHDOG_MS,
         clocks,
     };
-    use crate::controllers::{SELECTED_ID, SELECTED_RIG, selected, selected_checksum};
+    use crate::controllers::{SELECTED_ID, SELECTED_RIG, build_checksum, selected, selected_params};
 
     #[shared]
     struct Shared {}
@@ -372,9 +372,10 @@ mod app {
             motors,
             SELECTED_ID,
             rig,
-            selected_checksum(),
+            build_checksum(),
             ArmingConfig::DEFAULT,
-        );
+        )
+        .with_table(selected_params());
         #[cfg(feature = "hil")]
         let mut driver = Driver::lockstep(session, HELLO_REPEAT_TICKS);
         #[cfg(not(feature = "hil"))]

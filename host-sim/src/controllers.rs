@@ -1,12 +1,13 @@
 //! The controllers by name, built with the settings of a rig (default: the paper's) for a
 //! control period.
 
-use twinrotor_core::Controller;
+use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
 use twinrotor_design::{DesignError, DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::{Rig, RigError};
 use twinrotor_runtime::build::{self, Build};
+use twinrotor_runtime::params::{Apply, ParamTable, Refusal};
 
 use crate::rig;
 use crate::scenario::PlantKind;
@@ -124,6 +125,61 @@ pub fn build_arith(
     rig: &Rig,
     dt: f64,
 ) -> Result<Box<dyn Controller>, ControllerError> {
+    let (controller, _) = build_tunable(kind, arith, rig, dt, 0)?;
+    Ok(controller)
+}
+
+/// A controller with the parameter table it runs on a board ([`build_tunable`]).
+pub trait Tunable: Controller {
+    /// Apply a changed table (the session's rule: `twinrotor_runtime::params`); refused: the
+    /// controller is unchanged.
+    fn apply(&mut self, table: &ParamTable) -> Result<(), Refusal>;
+}
+
+/// A controller and how a table is applied to it (`None`: it has no table).
+struct Tuned<C> {
+    controller: C,
+    apply: Option<Apply<C>>,
+}
+
+impl<C: Controller> Controller for Tuned<C> {
+    fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
+        self.controller.step(reference, measurement)
+    }
+    fn reset(&mut self) {
+        self.controller.reset();
+    }
+    fn period(&self) -> f32 {
+        self.controller.period()
+    }
+    fn rejection(&self) -> Option<twinrotor_core::Rejection> {
+        self.controller.rejection()
+    }
+    fn latched(&self) -> Option<twinrotor_core::Rejection> {
+        self.controller.latched()
+    }
+}
+
+impl<C: Controller> Tunable for Tuned<C> {
+    fn apply(&mut self, table: &ParamTable) -> Result<(), Refusal> {
+        match self.apply {
+            Some(apply) => apply(&mut self.controller, table),
+            None => Err(Refusal::UnknownIndex),
+        }
+    }
+}
+
+/// `kind` in `arith` with the settings of `rig` at `dt`, as the firmware builds it, and its
+/// parameter table on top of the build's configuration checksum `base` (`None`: the
+/// controller has none); the one place that maps a controller and format to its factory
+/// (`twinrotor_runtime::build`).
+pub fn build_tunable(
+    kind: ControllerId,
+    arith: Arithmetic,
+    rig: &Rig,
+    dt: f64,
+    base: u32,
+) -> Result<(Box<dyn Tunable>, Option<ParamTable>), ControllerError> {
     let plant: PlantKind = rig.kind();
     if kind.plant() != plant {
         return Err(ControllerError::WrongPlant {
@@ -136,34 +192,49 @@ pub fn build_arith(
         controller: kind,
         error,
     };
+    fn make<B: Build>(
+        dt32: f32,
+        config: B::Config,
+        base: u32,
+    ) -> Result<(Box<dyn Tunable>, Option<ParamTable>), twinrotor_core::antiwindup::ConfigError>
+    where
+        B::Controller: 'static,
+    {
+        let params = B::params(&config, base);
+        let controller = B::build(dt32, config)?;
+        let (table, apply) = match params {
+            Some((table, apply)) => (Some(table), Some(apply)),
+            None => (None, None),
+        };
+        Ok((Box::new(Tuned { controller, apply }), table))
+    }
     // One arm per controller and format: a new fixed-point controller is one arm here. The
-    // constructors are the firmware's (`twinrotor_runtime::build`).
-    Ok(match (kind, arith) {
+    // constructors and tables are the firmware's (`twinrotor_runtime::build`).
+    match (kind, arith) {
         (ControllerId::Fuzzy, Arithmetic::F32) => {
-            Box::new(build::Fuzzy::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
+            make::<build::Fuzzy>(dt32, rig.fuzzy_config()?, base)
         }
         (ControllerId::Fuzzy, Arithmetic::Fixed) => {
-            Box::new(build::FuzzyFixed::build(dt32, rig.fuzzy_config()?).map_err(bad)?)
+            make::<build::FuzzyFixed>(dt32, rig.fuzzy_config()?, base)
         }
-        (ControllerId::Lqr, Arithmetic::F32) => {
-            Box::new(build::Lqr::build(dt32, rig.lqr_config()?).map_err(bad)?)
+        (ControllerId::Lqr, Arithmetic::F32) => make::<build::Lqr>(dt32, rig.lqr_config()?, base),
+        (ControllerId::Lqr, Arithmetic::Fixed) => {
+            make::<build::LqrFixed>(dt32, rig.lqr_config()?, base)
         }
         (ControllerId::Dilqr, Arithmetic::F32) => {
-            Box::new(build::Dilqr::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
-        }
-        (ControllerId::Ccpid, Arithmetic::F32) => {
-            Box::new(build::Ccpid::build(dt32, rig.ccpid_config()?).map_err(bad)?)
-        }
-        (ControllerId::Lqr, Arithmetic::Fixed) => {
-            Box::new(build::LqrFixed::build(dt32, rig.lqr_config()?).map_err(bad)?)
+            make::<build::Dilqr>(dt32, dilqr_config(rig, dt)?, base)
         }
         (ControllerId::Dilqr, Arithmetic::Fixed) => {
-            Box::new(build::DilqrFixed::build(dt32, dilqr_config(rig, dt)?).map_err(bad)?)
+            make::<build::DilqrFixed>(dt32, dilqr_config(rig, dt)?, base)
+        }
+        (ControllerId::Ccpid, Arithmetic::F32) => {
+            make::<build::Ccpid>(dt32, rig.ccpid_config()?, base)
         }
         (ControllerId::Ccpid, Arithmetic::Fixed) => {
-            Box::new(build::CcpidFixed::build(dt32, rig.ccpid_config()?).map_err(bad)?)
+            make::<build::CcpidFixed>(dt32, rig.ccpid_config()?, base)
         }
-    })
+    }
+    .map_err(bad)
 }
 
 /// The DILQRC as the paper designs it: LQR on the printed Eq. 11/12 with Table 2's weights

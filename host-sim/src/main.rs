@@ -252,6 +252,11 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     if args.sensor == cli::encoder::SensorModel::Encoder {
         return cli::encoder::execute(&encoder_run(args, plant));
     }
+    if !args.run.set.is_empty() {
+        return Err(CliError::from(
+            "--set changes a parameter of the firmware runtime: add --sensor encoder",
+        ));
+    }
     let options = RunOptions {
         plant,
         controller: args.controller,

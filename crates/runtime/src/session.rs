@@ -387,6 +387,15 @@ impl<S: AngleSensor, C: Controller, A: Actuators> Session<S, C, A> {
         self
     }
 
+    /// [`Self::with_params`] if the build's controller has a table
+    /// ([`crate::build::Build::params`]), else the same session.
+    pub fn with_table(self, params: Option<crate::build::Params<C>>) -> Self {
+        match params {
+            Some((table, apply)) => self.with_params(table, apply),
+            None => self,
+        }
+    }
+
     /// The parameter table, if the build has one.
     pub fn params(&self) -> Option<&ParamTable> {
         self.params.as_ref().map(|(table, _)| table)

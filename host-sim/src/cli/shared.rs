@@ -135,6 +135,12 @@ pub struct LockstepArgs {
     /// The number format (`--arith`).
     #[command(flatten)]
     pub format: ArithArgs,
+    /// Change one of the firmware's parameters during the run (repeatable): `PERIOD:NAME=VALUE`
+    /// sends `ParamSet` just before the measurement of period PERIOD (from 0 at t = 0), as the
+    /// live view does on a board (docs/live-tuning.md; names: `board params list`). A refused
+    /// change ends the run. Needs the firmware runtime (`--sensor encoder`, `pil`, `hil`).
+    #[arg(long = "set", value_name = "PERIOD:NAME=VALUE")]
+    pub set: Vec<crate::pil::params::NamedChange>,
 }
 
 impl LockstepArgs {
@@ -150,8 +156,21 @@ impl LockstepArgs {
         )?
         .with_arith(self.format.arith)?;
         super::outputs::create_plot(self.plot.as_deref())?;
+        let periods = plan.config.ticks();
+        if let Some(late) = self.set.iter().find(|c| c.period >= periods) {
+            return Err(CliError::from(format!(
+                "--set {}:{}: the run has periods 0 to {}",
+                late.period,
+                late.name,
+                periods.saturating_sub(1)
+            )));
+        }
         let scenario = self.scenario.started(plan.scenario);
-        Ok(Plan { scenario, ..plan })
+        Ok(Plan {
+            scenario,
+            changes: self.set.clone(),
+            ..plan
+        })
     }
 }
 

@@ -20,7 +20,9 @@ use twinrotor_link::{ArmState, ControllerId, Faults, Message, PROTOCOL_VERSION, 
 use twinrotor_plant::{Motors, Plant};
 use twinrotor_runtime::Handshake;
 
+use super::console::{Console as _, Notice, Request, Schedule};
 use super::error::PilError;
+use super::params::{self, NamedChange};
 use crate::scenario::Scenario;
 use crate::tick::{SinkError, Tick, Trajectory};
 
@@ -56,6 +58,9 @@ pub trait Target {
     fn request(&mut self, request: &Message) -> Result<Status, PilError>;
     /// End the run (send `Stop`, wait for the target to finish).
     fn finish(&mut self) -> Result<(), PilError>;
+    /// Send a parameter request (`ParamList` or `ParamSet`) and return its answer
+    /// (`ParamInfo`, `ParamAck` or `ParamRefused`; `crate::pil::params`).
+    fn param(&mut self, request: &Message) -> Result<Message, PilError>;
 }
 
 /// The firmware's arming state, as its `Status` reports it.
@@ -297,7 +302,9 @@ pub const PROGRESS_EVERY: usize = 250;
 /// tick as `run` records it, its measured angle the controlled one, and the target's answer):
 /// nothing is recorded here, so memory stays constant for any run length (the round-trip
 /// percentile keeps the slowest 1 % of the round trips, 8 bytes per 100 periods). An error of
-/// `sink` ends the run.
+/// `sink` ends the run. Each of `changes` (`--set`) is sent as a `ParamSet` just before the
+/// measurement of its period, its name resolved against the target's table first; a refused
+/// change ends the run.
 #[allow(clippy::too_many_arguments)]
 pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     plant: &P,
@@ -305,12 +312,18 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     scenario: &Scenario,
     config: &LockstepConfig,
     handshake: &Handshake,
+    changes: &[NamedChange],
     target: &mut dyn Target,
     progress: &mut dyn FnMut(usize),
     sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
 ) -> Result<LockstepSummary, PilError> {
     let hello = target.start()?;
     check_hello(&hello, handshake.controller, config.dt)?;
+    let mut schedule = if changes.is_empty() {
+        Schedule::default()
+    } else {
+        Schedule::new(params::resolve(&params::read_table(target)?, changes)?)
+    };
     let n = config.ticks();
     let encoders = plant.encoders();
     let measurement_at = |seq: u32, t: f64, x: &[f64; N]| {
@@ -337,6 +350,14 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
         let t = k as f64 * config.dt;
         let rate = plant.rates(&x);
         let (measurement, r, angle) = measurement_at(first_seq.wrapping_add(k as u32), t, &x);
+        while let Some(Request::Set { index, value }) = schedule.next_request(k) {
+            if let Notice::Refused { reason, .. } = params::set(target, index, value)? {
+                return Err(PilError::Protocol(format!(
+                    "the firmware refused parameter {index} = {value} at period {k}: {}",
+                    reason.as_str()
+                )));
+            }
+        }
         let sent = Instant::now();
         let answer = target.exchange(&measurement)?;
         round_trips.push(sent.elapsed());

@@ -68,6 +68,9 @@ pub struct Plan {
     pub rig: Rig,
     /// The controller's number format (the firmware's `fixed` feature for fixed point).
     pub arith: Arithmetic,
+    /// Parameter changes at given periods (`--set`), sent just before their period's
+    /// measurement.
+    pub changes: Vec<params::NamedChange>,
 }
 
 impl Plan {
@@ -137,6 +140,7 @@ impl Plan {
             },
             rig,
             arith: Arithmetic::F32,
+            changes: Vec::new(),
         })
     }
 
@@ -205,6 +209,7 @@ impl Plan {
                     &self.scenario,
                     &self.config,
                     &handshake,
+                    &self.changes,
                     target,
                     progress,
                     &mut both,
@@ -218,6 +223,7 @@ impl Plan {
                     &self.scenario,
                     &self.config,
                     &handshake,
+                    &self.changes,
                     target,
                     progress,
                     &mut both,

@@ -495,6 +495,12 @@ impl Target for QemuTarget {
             .map_err(|e| self.explain(e, "while arming"))
     }
 
+    fn param(&mut self, request: &Message) -> Result<Message, PilError> {
+        self.link
+            .param(request)
+            .map_err(|e| self.explain(e, "at a parameter request"))
+    }
+
     fn finish(&mut self) -> Result<(), PilError> {
         self.link.finish().map_err(|e| self.explain(e, "at Stop"))?;
         match self.qemu.wait_exit(self.close_timeout) {

@@ -19,7 +19,8 @@ use twinrotor_runtime::{
 use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::ControllerPlant as _;
-use crate::controllers::{self, ControllerError};
+use crate::controllers::{self, ControllerError, Tunable};
+use twinrotor_runtime::params::{Apply, ParamTable, Refusal};
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
 
@@ -34,10 +35,11 @@ pub fn runtime_rig(rig: &twinrotor_rig::Rig) -> Rig {
     rig.firmware_constants()
 }
 
-/// The arming checksum of the firmware built for `kind` in `arith` from rig file `rig`: its
-/// constants, its number format, and for the DILQRC the gains its build script designs at the
-/// rig's period (the host designs the same, bit for bit).
-pub fn config_checksum(
+/// The configuration checksum of the firmware built for `kind` in `arith` from rig file
+/// `rig`, under its parameter table: its constants, its number format, and for the DILQRC the
+/// gains its build script designs at the rig's period (the host designs the same, bit for
+/// bit).
+pub fn build_checksum(
     kind: ControllerId,
     arith: Arithmetic,
     rig: &twinrotor_rig::Rig,
@@ -45,6 +47,19 @@ pub fn config_checksum(
     checksum_of(kind, arith, &runtime_rig(rig), || {
         controllers::dilqr_config(rig, rig.control.period_s).map(|c| c.planes)
     })
+}
+
+/// The arming checksum of the firmware built for `kind` in `arith` from rig file `rig`
+/// before any parameter change: its parameter table's (which continues
+/// [`build_checksum`]), or the build's for a controller without a table.
+pub fn config_checksum(
+    kind: ControllerId,
+    arith: Arithmetic,
+    rig: &twinrotor_rig::Rig,
+) -> Result<u32, PilError> {
+    let base = build_checksum(kind, arith, rig)?;
+    let (_, table) = controllers::build_tunable(kind, arith, rig, rig.control.period_s, base)?;
+    Ok(table.map_or(base, |table| table.checksum()))
 }
 
 /// The checksum of runtime constants `rig` in `arith` with the DILQRC planes from `planes`
@@ -78,7 +93,12 @@ pub fn handshake(
 }
 
 /// A boxed controller as a `Controller` value.
-struct Boxed(Box<dyn Controller>);
+struct Boxed(Box<dyn Tunable>);
+
+/// How the session applies a changed table to the boxed controller.
+fn apply_boxed(controller: &mut Boxed, table: &ParamTable) -> Result<(), Refusal> {
+    controller.0.apply(table)
+}
 
 impl Controller for Boxed {
     fn step(&mut self, reference: &Reference, measurement: &Measurement) -> Command {
@@ -127,25 +147,33 @@ impl HostRuntime {
     ) -> Result<Self, PilError> {
         // The rig's f64 period (0.01, not `f64::from(0.01f32)`): the DILQRC design depends
         // on it, and the build script designs at the same.
-        let controller = controllers::build_arith(kind, arith, rig, rig.control.period_s)?;
-        let checksum = config_checksum(kind, arith, rig)?;
-        Self::with_parts(kind, controller, &runtime_rig(rig), checksum)
+        let base = build_checksum(kind, arith, rig)?;
+        let (controller, table) =
+            controllers::build_tunable(kind, arith, rig, rig.control.period_s, base)?;
+        Self::with_parts(kind, controller, table, &runtime_rig(rig), base)
     }
 
     /// The paper rig's controller with other rig constants (to study e.g. the rate filter;
     /// PIL only matches with the firmware's own, [`firmware_rig`]).
     pub fn with_rig(kind: ControllerId, rig: &Rig) -> Result<Self, PilError> {
         let plant = kind.plant();
-        let controller = controllers::build(kind, plant, plant.default_dt())?;
-        let checksum = checksum_of(kind, Arithmetic::F32, rig, || {
+        let base = checksum_of(kind, Arithmetic::F32, rig, || {
             controllers::dilqr_paper_config(plant.default_dt()).map(|c| c.planes)
         })?;
-        Self::with_parts(kind, controller, rig, checksum)
+        let (controller, table) = controllers::build_tunable(
+            kind,
+            Arithmetic::F32,
+            &crate::rig::paper(plant),
+            plant.default_dt(),
+            base,
+        )?;
+        Self::with_parts(kind, controller, table, rig, base)
     }
 
     fn with_parts(
         kind: ControllerId,
-        controller: Box<dyn Controller>,
+        controller: Box<dyn Tunable>,
+        table: Option<ParamTable>,
         rig: &Rig,
         checksum: u32,
     ) -> Result<Self, PilError> {
@@ -159,7 +187,8 @@ impl HostRuntime {
             rig,
             checksum,
             ArmingConfig::DEFAULT,
-        );
+        )
+        .with_table(table.map(|table| (table, apply_boxed as Apply<Boxed>)));
         Ok(Self {
             // No timer on the host: the `Hello` cadence is the caller's.
             driver: Driver::lockstep(session, 1),
@@ -279,5 +308,18 @@ impl Target for HostRuntime {
 
     fn finish(&mut self) -> Result<(), PilError> {
         Ok(())
+    }
+
+    fn param(&mut self, request: &Message) -> Result<Message, PilError> {
+        match self.receive(request) {
+            Ok(Some(
+                answer @ (Message::ParamInfo { .. }
+                | Message::ParamAck { .. }
+                | Message::ParamRefused { .. }),
+            )) => Ok(answer),
+            other => Err(PilError::Protocol(format!(
+                "the runtime answered {request:?} with {other:?}"
+            ))),
+        }
     }
 }

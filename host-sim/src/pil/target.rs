@@ -163,6 +163,17 @@ impl<P: Port> Target for LinkTarget<P> {
         }
     }
 
+    fn param(&mut self, request: &Message) -> Result<Message, PilError> {
+        self.link.send(request, "while sending a parameter request")?;
+        let during = format!("while waiting for the answer to {request:?}");
+        match self.reply(&during)? {
+            answer @ (Message::ParamInfo { .. }
+            | Message::ParamAck { .. }
+            | Message::ParamRefused { .. }) => Ok(answer),
+            other => Err(Self::unexpected(&other, &during)),
+        }
+    }
+
     fn finish(&mut self) -> Result<(), PilError> {
         let stop = Message::Stop {
             reason: StopReason::DONE,
