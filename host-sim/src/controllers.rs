@@ -1,8 +1,8 @@
 //! The controllers by name, built with the settings of a rig (default: the paper's) for a
 //! control period.
 
-use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_core::dilqr::{DilqrConfig, PlaneGains};
+use twinrotor_core::{Command, Controller, Measurement, Reference};
 use twinrotor_design::{DesignError, DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::{Rig, RigError};

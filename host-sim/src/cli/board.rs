@@ -14,7 +14,9 @@ use twinrotor_link::ArmState;
 
 use super::board_link::{CtrlC, connect, flag_names};
 use crate::controllers::{ControllerId, ControllerPlant as _};
+use crate::pil::console::{Consoles, Notice, Schedule};
 use crate::pil::lockstep::check_hello;
+use crate::pil::params::{read_table, resolve};
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
 use crate::pil::{PilError, flags_text, handshake, thousands};
 use crate::plot::PlotRecorder;
@@ -59,6 +61,16 @@ pub struct Args {
     /// round is positive feedback: the rig runs away at full command).
     #[arg(long)]
     pub unchecked: bool,
+    /// Change one of the board's parameters during the run (repeatable): `PERIOD:NAME=VALUE`
+    /// is sent just before the measurement of period PERIOD (from 0 at t = 0), as
+    /// `run --sensor encoder --set` predicts it (names and ranges: `board params list`).
+    #[arg(long = "set", value_name = "PERIOD:NAME=VALUE")]
+    pub set: Vec<crate::pil::params::NamedChange>,
+    /// After the run, write the rig file (`--rig`, comments kept) with the board's parameter
+    /// table as it was at the end (read after Disarm, before Stop): the next build flies the
+    /// same gains.
+    #[arg(long, value_name = "RIG.toml")]
+    pub save_params: Option<PathBuf>,
     /// The rig the board's firmware was built from (`TWINROTOR_RIG`); its `board check` must
     /// have passed.
     #[command(flatten)]
@@ -78,12 +90,18 @@ pub enum Command {
     /// A passed check is recorded next to the rig file (FILE.check): `board` arms only a rig
     /// file with one.
     Check(super::board_check::Args),
+    /// The board's parameter table: list, get, set (by the board's rules) and save it into a
+    /// rig file. A board's table lives for one session (until `Stop`; the NUCLEO resets): each
+    /// of these commands is one (docs/live-tuning.md).
+    Params(super::board_params::Args),
 }
 
 /// Run the subcommand.
 pub fn execute(args: &Args) -> Result<(), CliError> {
-    if let Some(Command::Check(check)) = &args.command {
-        return super::board_check::execute(check);
+    match &args.command {
+        Some(Command::Check(check)) => return super::board_check::execute(check),
+        Some(Command::Params(params)) => return super::board_params::execute(params),
+        None => {}
     }
     if args.scenario.start.is_some() {
         return Err(
@@ -136,6 +154,12 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             plan.scenario.name
         );
     }
+    let table = read_table(&mut target)?;
+    let mut schedule = Schedule::new(resolve(&table, &args.set)?);
+    let save = match &args.save_params {
+        Some(out) => Some((out, super::board_params::rig_file(&args.rig)?)),
+        None => None,
+    };
     let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
     let plant = plan.controller.plant();
     // The telemetry streams to the CSV and the plot recorder as it arrives (constant memory).
@@ -160,6 +184,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         }
         Ok(())
     };
+    let mut consoles = Consoles(vec![&mut schedule]);
     let result = stream_references(
         &mut target,
         hello,
@@ -167,6 +192,8 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         &plan.config,
         &handshake,
         &mut || signals.pending(),
+        &mut consoles,
+        save.is_some(),
         &mut |done| {
             if done == 0 && !args.quiet {
                 bar.suspend(|| {
@@ -183,15 +210,50 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         &mut sink,
     );
     bar.finish_and_clear();
+    // What was recorded is written on every way out, an error's included.
+    let written = finish_outputs(csv, recorder, args.plot.as_deref(), &plan);
     let run = result?;
+    written?;
+    crate::outln!("{}", summary(&run, plan.config.dt));
+    if let (Some((out, (path, original, rig))), Some(end)) = (save, &run.table) {
+        super::board_params::save(out, path, &original, &rig, kind, plan.arith, end)?;
+    }
+    // A scheduled change the board refused: the run did not do what it was asked.
+    let refused: Vec<String> = schedule
+        .answers
+        .iter()
+        .filter_map(|notice| match notice {
+            Notice::Refused { index, reason } => Some(format!(
+                "{}: {}",
+                super::board_params::name_of(&table, *index),
+                reason.as_str()
+            )),
+            _ => None,
+        })
+        .collect();
+    if !refused.is_empty() {
+        return Err(CliError::from(format!(
+            "the board refused --set {} (what was recorded is written)",
+            refused.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// Flush the CSV and draw the plot of what was recorded.
+fn finish_outputs(
+    csv: Option<(BufWriter<std::fs::File>, PathBuf)>,
+    recorder: Option<PlotRecorder>,
+    plot_path: Option<&Path>,
+    plan: &crate::pil::Plan,
+) -> Result<(), CliError> {
     if let Some((mut out, path)) = csv {
         out.flush()
             .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
     }
-    if let (Some(path), Some(recorder)) = (args.plot.as_deref(), recorder) {
+    if let (Some(path), Some(recorder)) = (plot_path, recorder) {
         plot(&recorder, &plan.scenario, plan.controller, path)?;
     }
-    crate::outln!("{}", summary(&run, plan.config.dt));
     Ok(())
 }
 
@@ -292,6 +354,11 @@ pub fn summary(run: &BoardRun, dt: f64) -> String {
             thousands(run.sent),
             run.sent as f64 * dt
         ),
+        Ending::Stopped => format!(
+            "board: stopped from the live view after {} periods ({:.2} s)",
+            thousands(run.sent),
+            run.sent as f64 * dt
+        ),
     };
     s += &format!(
         " in {:.2} s wall, {} answered",
@@ -309,6 +376,14 @@ pub fn summary(run: &BoardRun, dt: f64) -> String {
         "\nfault flags: {}",
         flags_text(&run.faults).unwrap_or_else(|| "none".into())
     );
+    let (accepted, refused) = run.changes;
+    if accepted + refused > 0 {
+        s += &format!(
+            "\nparameter changes: {accepted} accepted, {refused} refused; the board's configuration \
+             checksum is 0x{:08x}",
+            run.checksum
+        );
+    }
     s += &format!(
         "\nafter Disarm the board is {} (motors off); Stop sent",
         state_name(run.disarmed.state)

@@ -7,6 +7,7 @@ use std::io::Write;
 pub mod board;
 pub mod board_check;
 pub mod board_link;
+pub mod board_params;
 pub mod design;
 pub mod encoder;
 pub mod export;

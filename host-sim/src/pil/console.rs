@@ -84,6 +84,26 @@ impl Console for Silent {
     }
 }
 
+/// Several consoles at once (the live view, the telemetry stream, a schedule): each asked for
+/// its requests in turn, each told every row and notice.
+pub struct Consoles<'a>(pub Vec<&'a mut dyn Console>);
+
+impl Console for Consoles<'_> {
+    fn next_request(&mut self, period: usize) -> Option<Request> {
+        self.0.iter_mut().find_map(|c| c.next_request(period))
+    }
+    fn telemetry(&mut self, row: &Telemetry) {
+        for c in &mut self.0 {
+            c.telemetry(row);
+        }
+    }
+    fn notice(&mut self, notice: &Notice) {
+        for c in &mut self.0 {
+            c.notice(notice);
+        }
+    }
+}
+
 /// One scheduled change: parameter `index` to `value` before the measurement of `period`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Change {

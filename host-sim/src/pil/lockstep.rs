@@ -319,11 +319,12 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
 ) -> Result<LockstepSummary, PilError> {
     let hello = target.start()?;
     check_hello(&hello, handshake.controller, config.dt)?;
-    let mut schedule = if changes.is_empty() {
-        Schedule::default()
+    let table = if changes.is_empty() {
+        Vec::new()
     } else {
-        Schedule::new(params::resolve(&params::read_table(target)?, changes)?)
+        params::read_table(target)?
     };
+    let mut schedule = Schedule::new(params::resolve(&table, changes)?);
     let n = config.ticks();
     let encoders = plant.encoders();
     let measurement_at = |seq: u32, t: f64, x: &[f64; N]| {
@@ -352,8 +353,10 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
         let (measurement, r, angle) = measurement_at(first_seq.wrapping_add(k as u32), t, &x);
         while let Some(Request::Set { index, value }) = schedule.next_request(k) {
             if let Notice::Refused { reason, .. } = params::set(target, index, value)? {
-                return Err(PilError::Protocol(format!(
-                    "the firmware refused parameter {index} = {value} at period {k}: {}",
+                let name = table.iter().find(|p| p.index == index).map(|p| &p.name);
+                return Err(PilError::Config(format!(
+                    "the firmware refused --set {k}:{}={value}: {}",
+                    name.map_or("?", |n| n.as_str()),
                     reason.as_str()
                 )));
             }

@@ -20,9 +20,9 @@ use super::error::PilError;
 use super::lockstep::{Answer, Hello, Status, Target};
 use crate::controllers::ControllerPlant as _;
 use crate::controllers::{self, ControllerError, Tunable};
-use twinrotor_runtime::params::{Apply, ParamTable, Refusal};
 use crate::scenario::PlantDefaults as _;
 use crate::scenario::PlantKind;
+use twinrotor_runtime::params::{Apply, ParamTable, Refusal};
 
 /// The firmware's constants of a plant's paper rig (what the firmware compiles when no
 /// `TWINROTOR_RIG` is given).

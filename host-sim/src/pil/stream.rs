@@ -22,9 +22,11 @@ use std::time::{Duration, Instant};
 use twinrotor_link::{ArmState, Faults, Message, StopReason};
 use twinrotor_runtime::Handshake;
 
+use super::console::{Console, Notice, Request};
 use super::error::PilError;
 use super::link::Port;
 use super::lockstep::{self, Answer, FaultCounts, Hello, LockstepConfig, PROGRESS_EVERY, Status};
+use super::params::{self, BoardParam};
 use super::target::LinkTarget;
 use crate::scenario::Scenario;
 
@@ -61,8 +63,10 @@ impl Telemetry {
 pub enum Ending {
     /// Every period of the scenario was sent.
     Done,
-    /// Stopped on request (Ctrl-C) after this many periods.
+    /// Stopped by Ctrl-C (or SIGTERM).
     Interrupted,
+    /// Stopped by the console (the live view's stop key).
+    Stopped,
 }
 
 /// A finished board run.
@@ -86,6 +90,14 @@ pub struct BoardRun {
     pub disarmed: Status,
     /// Why the run ended.
     pub ending: Ending,
+    /// The configuration checksum the board arms with at the end (its table's, after the
+    /// accepted changes).
+    pub checksum: u32,
+    /// Parameter changes the board accepted and refused.
+    pub changes: (usize, usize),
+    /// The board's parameter table after `Disarm`, before `Stop` (if asked for: what the
+    /// board flew at the end, for `board --save-params`).
+    pub table: Option<Vec<BoardParam>>,
 }
 
 impl BoardRun {
@@ -119,7 +131,14 @@ fn reference(t: f64, scenario: &Scenario) -> [(f32, f32); 2] {
 pub type TelemetrySink<'a> = dyn FnMut(&Telemetry) -> Result<(), PilError> + 'a;
 
 /// What the streaming loop keeps: counts, not periods.
-struct Stream<'a, 's> {
+struct Stream<'a, 's, 'c> {
+    console: &'c mut dyn Console,
+    /// `Status` answers due to console requests (`Arm`, `Disarm`) not yet received.
+    statuses_due: usize,
+    /// The board's configuration checksum (updated by each `ParamAck`).
+    checksum: u32,
+    accepted: usize,
+    refused: usize,
     first_seq: u32,
     dt: f64,
     scenario: &'s Scenario,
@@ -134,9 +153,10 @@ struct Stream<'a, 's> {
     sink: &'a mut TelemetrySink<'a>,
 }
 
-impl Stream<'_, '_> {
+impl Stream<'_, '_, '_> {
     /// Take one message from the board during the stream: a `Command` of a period sent is
-    /// telemetry; anything else ends the run.
+    /// telemetry, a `Status`, `ParamAck` or `ParamRefused` answers a console request;
+    /// anything else ends the run.
     fn take(&mut self, msg: Message) -> Result<(), PilError> {
         match msg {
             Message::Command {
@@ -157,12 +177,41 @@ impl Stream<'_, '_> {
                 self.answered += 1;
                 self.last_answered = Some(period);
                 self.faults.add(faults);
-                (self.sink)(&Telemetry {
+                let row = Telemetry {
                     period,
                     t,
                     reference,
                     answer: Answer { u, faults, angle },
-                })
+                };
+                self.console.telemetry(&row);
+                (self.sink)(&row)
+            }
+            Message::Status {
+                state,
+                reason,
+                valid_readings,
+            } if self.statuses_due > 0 => {
+                self.statuses_due -= 1;
+                self.console.notice(&Notice::Status(Status {
+                    state,
+                    reason,
+                    valid_readings,
+                }));
+                Ok(())
+            }
+            answer @ (Message::ParamAck { .. } | Message::ParamRefused { .. }) => {
+                let notice = params::notice(&answer);
+                match notice {
+                    Some(Notice::Accepted { checksum, .. }) => {
+                        self.checksum = checksum;
+                        self.accepted += 1;
+                    }
+                    _ => self.refused += 1,
+                }
+                if let Some(notice) = notice {
+                    self.console.notice(&notice);
+                }
+                Ok(())
             }
             Message::Stop { reason } => Err(PilError::StoppedByPeer {
                 reason,
@@ -218,10 +267,12 @@ impl Stream<'_, '_> {
     }
 }
 
-/// Send `Disarm` and wait for its `Status` (answers still in flight are kept as telemetry).
+/// Send `Disarm` and wait for its `Status` (answers still in flight are kept as telemetry,
+/// and the `Status`es of earlier console requests go to the console: the board answers in
+/// order).
 fn disarm<P: Port>(
     target: &mut LinkTarget<P>,
-    stream: &mut Stream<'_, '_>,
+    stream: &mut Stream<'_, '_, '_>,
 ) -> Result<Status, PilError> {
     target
         .link_mut()
@@ -237,7 +288,7 @@ fn disarm<P: Port>(
                 state,
                 reason,
                 valid_readings,
-            } => {
+            } if stream.statuses_due == 0 => {
                 return Ok(Status {
                     state,
                     reason,
@@ -251,12 +302,18 @@ fn disarm<P: Port>(
 
 /// Motors off on every way out: `Disarm`, then `Stop` (also if `Disarm` failed). Once the
 /// board has answered `Disarm` its motors are off; a failed `Stop` after that is not an
-/// error (a simulated board or QEMU may close the link as soon as it reads it).
+/// error (a simulated board or QEMU may close the link as soon as it reads it). With
+/// `table`, the board's parameter table is read between the two (a board's table lives until
+/// `Stop`).
 fn shut_down<P: Port>(
     target: &mut LinkTarget<P>,
-    stream: &mut Stream<'_, '_>,
+    stream: &mut Stream<'_, '_, '_>,
+    table: Option<&mut Option<Result<Vec<BoardParam>, PilError>>>,
 ) -> Result<Status, PilError> {
     let status = disarm(target, stream);
+    if let (Ok(_), Some(table)) = (&status, table) {
+        *table = Some(params::read_table(target));
+    }
     let _ = target.link_mut().send(
         &Message::Stop {
             reason: StopReason::DONE,
@@ -269,7 +326,11 @@ fn shut_down<P: Port>(
 /// Stream `scenario`'s references to the board behind `target`, whose `Hello` was `hello`
 /// (from [`super::Target::start`]), for `config.ticks()` periods on the host's clock, after
 /// the `Hello` check and arming with `handshake` (as `hil`);
-/// `interrupted` is asked once per period (Ctrl-C), `progress` gets 0 once the board is armed,
+/// `interrupted` is asked once per period (Ctrl-C), `console` before each period for its
+/// requests (`super::console`: arm, disarm, stop, parameter changes) and told every answer;
+/// with `read_table` the board's parameter table is read after the last `Disarm`
+/// ([`BoardRun::table`]);
+/// `progress` gets 0 once the board is armed,
 /// then the periods sent every [`PROGRESS_EVERY`] periods and at the end; `sink` gets each
 /// answered period as it arrives, in the order received (an error from it ends the run). The
 /// board is disarmed and stopped on every way out once armed.
@@ -281,6 +342,8 @@ pub fn stream_references<'a, P: Port>(
     config: &LockstepConfig,
     handshake: &Handshake,
     interrupted: &mut dyn FnMut() -> bool,
+    console: &mut dyn Console,
+    read_table: bool,
     progress: &mut dyn FnMut(usize),
     frame_timeout: Duration,
     sink: &'a mut TelemetrySink<'a>,
@@ -289,6 +352,11 @@ pub fn stream_references<'a, P: Port>(
     let armed = lockstep::arm(target, handshake, |seq| measurement(seq, 0.0, scenario));
     let n = config.ticks();
     let mut stream = Stream {
+        console,
+        statuses_due: 0,
+        checksum: handshake.config_checksum,
+        accepted: 0,
+        refused: 0,
         first_seq: *armed.as_ref().unwrap_or(&0),
         dt: config.dt,
         scenario,
@@ -304,7 +372,7 @@ pub fn stream_references<'a, P: Port>(
         Ok(seq) => seq,
         Err(e) => {
             // An `Arm` may have gone through before the failure: motors off anyway.
-            let _ = shut_down(target, &mut stream);
+            let _ = shut_down(target, &mut stream, None);
             return Err(e);
         }
     };
@@ -318,6 +386,27 @@ pub fn stream_references<'a, P: Port>(
             if interrupted() {
                 ending = Ending::Interrupted;
                 return Ok(());
+            }
+            while let Some(request) = stream.console.next_request(k) {
+                let message = match request {
+                    Request::Stop => {
+                        ending = Ending::Stopped;
+                        return Ok(());
+                    }
+                    Request::Arm => {
+                        stream.statuses_due += 1;
+                        Handshake::new(handshake.controller, handshake.period_us, stream.checksum)
+                            .arm_request()
+                    }
+                    Request::Disarm => {
+                        stream.statuses_due += 1;
+                        Message::Disarm
+                    }
+                    Request::Set { index, value } => Message::ParamSet { index, value },
+                };
+                target
+                    .link_mut()
+                    .send(&message, &format!("while sending {request:?}"))?;
             }
             let due = started + Duration::from_secs_f64(k as f64 * config.dt);
             stream.collect_until(target, due)?;
@@ -337,7 +426,8 @@ pub fn stream_references<'a, P: Port>(
         stream.collect_last(target)
     })();
     let wall_s = started.elapsed().as_secs_f64();
-    let shut = shut_down(target, &mut stream);
+    let mut table = None;
+    let shut = shut_down(target, &mut stream, read_table.then_some(&mut table));
     let disarmed = match (streamed, shut) {
         (Ok(()), Ok(status)) if status.state == ArmState::Disarmed => status,
         (Ok(()), Ok(status)) => {
@@ -370,5 +460,8 @@ pub fn stream_references<'a, P: Port>(
         wall_s,
         disarmed,
         ending,
+        checksum: stream.checksum,
+        changes: (stream.accepted, stream.refused),
+        table: table.transpose()?,
     })
 }

@@ -164,7 +164,8 @@ impl<P: Port> Target for LinkTarget<P> {
     }
 
     fn param(&mut self, request: &Message) -> Result<Message, PilError> {
-        self.link.send(request, "while sending a parameter request")?;
+        self.link
+            .send(request, "while sending a parameter request")?;
         let during = format!("while waiting for the answer to {request:?}");
         match self.reply(&during)? {
             answer @ (Message::ParamInfo { .. }

@@ -1,0 +1,378 @@
+//! Parameters on the running board, end to end against `sim-board` (the firmware runtime and
+//! the rig file's plant on a pseudo-terminal): a gain changed mid-run with `board --set` acts
+//! exactly as `run --sensor encoder --set` with the same change at the same period predicts,
+//! bumplessly; the board's rules (range, live-tunable only while armed); `board params
+//! list|get|set|save`; the saved rig file builds the board's last table.
+//!
+//! The prediction is an independent run of the same firmware code in memory, without the
+//! link, the streaming, the board's scheduling of the change or the CSV writer.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+mod common;
+use common::{SimBoard, sim, stderr, stdout};
+
+fn temp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("live-params-{}-{name}", std::process::id()))
+}
+
+/// The rows of a CSV file as column name → value.
+fn rows(path: &Path) -> Vec<HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            header
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+fn value(row: &HashMap<String, String>, column: &str) -> f64 {
+    row[column].parse().unwrap()
+}
+
+/// `run --sensor encoder ARGS --csv`: its rows.
+fn predicted(name: &str, args: &[&str]) -> Vec<HashMap<String, String>> {
+    let csv = temp(name);
+    let mut all = vec!["run", "--sensor", "encoder"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--csv", csv.to_str().unwrap()]);
+    let out = sim(&all);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let got = rows(&csv);
+    std::fs::remove_file(csv).unwrap();
+    got
+}
+
+/// `board --unchecked --quiet ARGS --csv` against a fresh `sim-board --controller
+/// CONTROLLER`: its output and rows.
+fn on_board(controller: &str, name: &str, args: &[&str]) -> (Output, Vec<HashMap<String, String>>) {
+    let board = SimBoard::start(controller, &[]);
+    let csv = temp(name);
+    let mut all = vec!["board", "--unchecked", "--quiet", "--port", &board.port];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--csv", csv.to_str().unwrap()]);
+    let out = sim(&all);
+    let ended = board.finish();
+    assert!(ended.contains("session ended: Done"), "{ended}");
+    let got = rows(&csv);
+    std::fs::remove_file(csv).unwrap();
+    (out, got)
+}
+
+/// One plant's case: a controller, a scenario, the change, the axes and command unit, and the
+/// gain's error column (the error the proportional gain multiplies: reference − angle).
+struct Case {
+    controller: &'static str,
+    scenario: &'static str,
+    duration: &'static str,
+    /// `PERIOD:NAME=VALUE`.
+    change: &'static str,
+    period: usize,
+    /// The change of the gain and the axis whose error it multiplies.
+    delta_gain: f64,
+    axis: &'static str,
+    axes: [&'static str; 2],
+    unit: &'static str,
+}
+
+fn a_live_change_is_predicted_bit_for_bit(case: &Case) {
+    let args = [
+        "--controller",
+        case.controller,
+        "--scenario",
+        case.scenario,
+        "--duration",
+        case.duration,
+    ];
+    let mut changed_args = args.to_vec();
+    changed_args.extend_from_slice(&["--set", case.change]);
+    let name = |what: &str| format!("{}-{what}.csv", case.controller);
+    let (out, got) = on_board(case.controller, &name("board"), &changed_args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stdout(&out).contains("parameter changes: 1 accepted, 0 refused"),
+        "{}",
+        stdout(&out)
+    );
+    let want = predicted(&name("changed"), &changed_args);
+    let unchanged = predicted(&name("unchanged"), &args);
+    assert_eq!(got.len(), want.len());
+    let u = |axis: &str| format!("u_{axis}_{}", case.unit);
+    for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+        assert_eq!(g["state"], "armed", "period {k}");
+        for axis in case.axes {
+            // Bit for bit: both print the f32 command as the shortest f64 that round-trips.
+            assert_eq!(g[&u(axis)], w[&u(axis)], "{} period {k}", case.controller);
+        }
+    }
+    // Before the change the run is the unchanged one's; after it, it is not.
+    let k = case.period;
+    for (w, n) in want.iter().zip(&unchanged).take(k) {
+        assert_eq!(w[&u(case.axes[0])], n[&u(case.axes[0])]);
+    }
+    let differs = want
+        .iter()
+        .zip(&unchanged)
+        .skip(k)
+        .any(|(w, n)| w[&u(case.axes[0])] != n[&u(case.axes[0])]);
+    assert!(differs, "the change changed nothing");
+    // Bumpless: at the change, the command moves by what the error moved in one period
+    // times the gain's change, not by the gain's change times the error.
+    let index = case.axes.iter().position(|a| *a == case.axis).unwrap();
+    let step =
+        (value(&want[k], &u(case.axes[index])) - value(&unchanged[k], &u(case.axes[index]))).abs();
+    let error = |row: &HashMap<String, String>| {
+        value(row, &format!("r_{}_rad", case.axis)) - value(row, &format!("meas_{}_rad", case.axis))
+    };
+    let without_transfer = (case.delta_gain * error(&want[k - 1])).abs();
+    eprintln!(
+        "{}: command step at the change {step:.3e}, without the bumpless transfer {without_transfer:.3e}",
+        case.controller
+    );
+    assert!(
+        without_transfer > 0.01,
+        "{without_transfer}: pick a period with an error"
+    );
+    assert!(
+        step < without_transfer / 100.0,
+        "{step} vs {without_transfer}"
+    );
+}
+
+/// FF+LQR+PID on the TRMS: `k0.th` (pitch error to the main motor, V/rad) from 18.9 to 30 in
+/// the middle of Taskin's case 1.
+#[test]
+fn a_gain_changed_on_the_running_trms_board_is_what_run_sensor_encoder_predicts() {
+    a_live_change_is_predicted_bit_for_bit(&Case {
+        controller: "lqr",
+        scenario: "taskin-case1",
+        duration: "3",
+        change: "1200:k0.th=30",
+        period: 1200,
+        delta_gain: 30.0 - 18.9,
+        axis: "pitch",
+        axes: ["pitch", "yaw"],
+        unit: "V",
+    });
+}
+
+/// The cross-coupled PID on the TRAS: `own0.kp` (horizontal) from 3.4593735 to 5 after 2 s.
+#[test]
+fn a_gain_changed_on_the_running_tras_board_is_what_run_sensor_encoder_predicts() {
+    a_live_change_is_predicted_bit_for_bit(&Case {
+        controller: "ccpid",
+        scenario: "tras-step",
+        duration: "6",
+        change: "200:own0.kp=5",
+        period: 200,
+        delta_gain: 5.0 - 3.459_373_5,
+        axis: "horizontal",
+        axes: ["horizontal", "vertical"],
+        unit: "normalised",
+    });
+}
+
+/// The rules on the board: while armed only a live-tunable parameter changes (the
+/// derivative filter's time constant is not); a refused scheduled change fails the run,
+/// which still writes what it recorded and ends disarmed.
+#[test]
+fn the_board_refuses_a_change_its_rules_forbid_and_the_run_says_so() {
+    let (out, got) = on_board(
+        "ccpid",
+        "refused.csv",
+        &[
+            "--scenario",
+            "tras-step",
+            "--duration",
+            "1",
+            "--set",
+            "10:own0.tf=0.02",
+        ],
+    );
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("the board refused --set own0.tf: not live-tunable while armed"),
+        "{err}"
+    );
+    assert_eq!(
+        err.lines().filter(|l| l.starts_with("error")).count(),
+        1,
+        "{err}"
+    );
+    assert_eq!(got.len(), 101, "what was recorded is written");
+    assert!(
+        stdout(&out).contains("0 accepted, 1 refused"),
+        "{}",
+        stdout(&out)
+    );
+}
+
+fn params(controller: &str, args: &[&str]) -> Output {
+    let board = SimBoard::start(controller, &[]);
+    let mut all = vec!["board", "params", "--port", &board.port];
+    all.extend_from_slice(args);
+    let out = sim(&all);
+    board.finish();
+    out
+}
+
+/// `board params list|get|set` on a disarmed board: the table with units, ranges and the
+/// live flag; a set by the board's rules (disarmed: a non-live parameter changes too; out of
+/// range or unknown: one line, non-zero).
+#[test]
+fn board_params_lists_gets_and_sets_by_the_boards_rules() {
+    let list = params("ccpid", &["list"]);
+    assert!(list.status.success(), "{}", stderr(&list));
+    let text = stdout(&list);
+    assert_eq!(text.lines().count(), 17, "{text}");
+    let row = text.lines().find(|l| l.contains("own0.kp")).unwrap();
+    let fields: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!(
+        fields,
+        [
+            "0",
+            "own0.kp",
+            "u/rad",
+            "0",
+            "13.837494",
+            "3.4593735",
+            "yes"
+        ]
+    );
+    assert!(
+        text.lines()
+            .any(|l| l.contains("own0.tf") && l.ends_with("no"))
+    );
+
+    let get = params("lqr", &["get", "k0.th", "ff_gain"]);
+    assert_eq!(stdout(&get), "k0.th = 18.9\nff_gain = 12.381606\n");
+
+    let set = params("ccpid", &["set", "own0.tf=0.02", "own0.kp=4"]);
+    assert!(set.status.success(), "{}", stderr(&set));
+    assert!(stdout(&set).contains("configuration checksum is now 0x"));
+
+    for (change, why) in [
+        (
+            "own0.kp=100",
+            "the board refused own0.kp = 100: outside the parameter's range",
+        ),
+        (
+            "own9.kp=1",
+            "no parameter 'own9.kp' on this board (it has own0.kp, own0.ki",
+        ),
+        ("own0.kp=inf", "expected NAME=VALUE, got 'own0.kp=inf'"),
+    ] {
+        let out = params("ccpid", &["set", change]);
+        assert!(!out.status.success(), "{change}");
+        let err = stderr(&out);
+        assert!(err.contains(why), "{change}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+    }
+    let none = params("fuzzy", &["list"]);
+    assert!(
+        stdout(&none).contains("has no parameter table"),
+        "{}",
+        stdout(&none)
+    );
+}
+
+/// `board --save-params`: the rig file with the board's table at the end of the run (read
+/// after Disarm), comments kept; a board built from it starts with exactly that table, and
+/// arms with the checksum the changed board reported.
+#[test]
+fn the_saved_rig_file_builds_the_boards_last_table() {
+    let saved = temp("saved.toml");
+    let rig = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../rigs/taskin-quanser-2dof.toml"
+    );
+    let (out, _) = on_board(
+        "lqr",
+        "saved.csv",
+        &[
+            "--rig",
+            rig,
+            "--scenario",
+            "taskin-case1",
+            "--duration",
+            "2",
+            "--set",
+            "500:k0.th=30",
+            "--set",
+            "900:ff_gain=13.5",
+            "--save-params",
+            saved.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let summary = stdout(&out);
+    let checksum = summary
+        .split("configuration checksum is ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .unwrap()
+        .to_string();
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("# (a.14): columns"), "comments kept");
+    assert!(text.contains("k = [[30.0, 1.98, 7.49"), "{text}");
+
+    // A board built from the saved file lists the changed board's last values …
+    let board = SimBoard::start("lqr", &["--rig", saved.to_str().unwrap()]);
+    let list = sim(&[
+        "board",
+        "params",
+        "--port",
+        &board.port,
+        "get",
+        "k0.th",
+        "ff_gain",
+    ]);
+    board.finish();
+    assert_eq!(stdout(&list), "k0.th = 30\nff_gain = 13.5\n");
+    // … and arms with the changed board's checksum: a run with a change to the same value
+    // (nothing changes) reports it.
+    let (again, _) = on_board(
+        "lqr",
+        "again.csv",
+        &["--duration", "0.1", "--set", "0:k0.th=30"],
+    );
+    assert!(
+        !stdout(&again).contains(&checksum),
+        "the paper build differs"
+    );
+    let board = SimBoard::start("lqr", &["--rig", saved.to_str().unwrap()]);
+    let csv = temp("again2.csv");
+    let rebuilt = sim(&[
+        "board",
+        "--unchecked",
+        "--quiet",
+        "--port",
+        &board.port,
+        "--rig",
+        saved.to_str().unwrap(),
+        "--duration",
+        "0.1",
+        "--set",
+        "0:k0.th=30",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    board.finish();
+    assert!(rebuilt.status.success(), "{}", stderr(&rebuilt));
+    assert!(
+        stdout(&rebuilt).contains(&checksum),
+        "{} vs {checksum}",
+        stdout(&rebuilt)
+    );
+    std::fs::remove_file(saved).unwrap();
+    std::fs::remove_file(csv).unwrap();
+}
