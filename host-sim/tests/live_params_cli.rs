@@ -376,3 +376,73 @@ fn the_saved_rig_file_builds_the_boards_last_table() {
     std::fs::remove_file(saved).unwrap();
     std::fs::remove_file(csv).unwrap();
 }
+
+/// docs/live-tuning.md §The link's budget, from the link's own encoder: the worst-case
+/// `Command` and `Measurement` frames, the NUCLEO's 921,600 Bd (8N1), and the periods of the
+/// two plants' paper rigs.
+#[test]
+fn the_link_budget_is_the_frames() {
+    use twinrotor_link::{Faults, MAX_FRAME_LEN, Message, encode};
+    let len = |m: &Message| {
+        let mut buf = [0u8; MAX_FRAME_LEN];
+        encode(m, &mut buf).unwrap().len()
+    };
+    // Every varint at its longest; f32 fields are fixed-size.
+    let command = len(&Message::Command {
+        seq: u32::MAX,
+        u: [f32::MAX; 2],
+        faults: Faults::from_bits(0xff),
+        angle: [f32::MAX; 2],
+    });
+    let measurement = len(&Message::Measurement {
+        seq: u32::MAX,
+        time_us: u64::MAX,
+        counts: [i32::MIN; 2],
+        reference: [f32::MAX; 2],
+        reference_rate: [f32::MAX; 2],
+    });
+    assert_eq!((command, measurement), (27, 46));
+    let bytes_per_s = 921_600.0 / 10.0;
+    let page = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../docs/live-tuning.md"
+    ))
+    .unwrap();
+    for (what, frame) in [("`Command`", command), ("`Measurement`", measurement)] {
+        let frame = frame as f64;
+        let most = (bytes_per_s / frame).floor() as u32;
+        let row = page
+            .lines()
+            .find(|l| l.contains(what) && l.starts_with('|'))
+            .unwrap_or_else(|| panic!("no row for {what}"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        assert_eq!(cells[2], format!("{frame} bytes"), "{row}");
+        let thousands = |n: f64| {
+            let n = n.round() as u64;
+            if n >= 1000 {
+                format!("{},{:03}", n / 1000, n % 1000)
+            } else {
+                n.to_string()
+            }
+        };
+        let pct = |hz: f64| {
+            let p = frame * hz / bytes_per_s * 100.0;
+            if p >= 10.0 {
+                format!("{p:.0} %")
+            } else {
+                format!("{p:.1} %")
+            }
+        };
+        assert_eq!(
+            cells[3],
+            format!("{} B/s, {}", thousands(frame * 1000.0), pct(1000.0)),
+            "{row}"
+        );
+        assert_eq!(
+            cells[4],
+            format!("{} B/s, {}", thousands(frame * 100.0), pct(100.0)),
+            "{row}"
+        );
+        assert_eq!(cells[5], thousands(f64::from(most)), "{row}");
+    }
+}

@@ -323,3 +323,57 @@ fn the_documented_build_and_pil_rig_load_one_elf() {
     assert_eq!((builds(), std::fs::read(&elf).unwrap()), before);
     assert_eq!(std::fs::read(&copy).unwrap(), before.1);
 }
+
+/// Live tuning's last step: gains changed on a running board (`sim-board`) are saved into
+/// the rig file (`board --save-params`); the firmware built from it (`pil --rig` runs the
+/// documented build) arms with the checksum the changed board reported, that is with the
+/// same table, and its run equals `run --sensor encoder` on the saved rig (`--check`).
+#[test]
+#[ignore = "needs qemu-system-arm and the thumbv7em target"]
+fn the_firmware_built_from_saved_parameters_flies_the_boards_last_table() {
+    let root = std::fs::canonicalize(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).unwrap();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("saved-params");
+    std::fs::create_dir_all(&dir).unwrap();
+    let saved = dir.join("tuned-trms.toml");
+    let board = common::SimBoard::start("lqr", &[]);
+    let rig = root.join("rigs/taskin-quanser-2dof.toml");
+    let o = sim(&[
+        "board",
+        "--unchecked",
+        "--quiet",
+        "--port",
+        &board.port,
+        "--rig",
+        rig.to_str().unwrap(),
+        "--scenario",
+        "taskin-case1",
+        "--duration",
+        "1",
+        "--set",
+        "300:k0.th=30",
+        "--set",
+        "600:ff_gain=13.5",
+        "--save-params",
+        saved.to_str().unwrap(),
+    ]);
+    board.finish();
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let summary = common::stdout(&o);
+    let checksum = summary
+        .split("configuration checksum is ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .unwrap()
+        .to_string();
+    let pil = std::process::Command::new(env!("CARGO_BIN_EXE_twinrotor-sim"))
+        .args(["pil", "--rig"])
+        .arg(&saved)
+        .args(["--controller", "lqr", "--duration", "0.5", "--check"])
+        .current_dir(&root)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&pil.stderr);
+    assert!(pil.status.success(), "{err}");
+    let armed = format!("pil: armed with configuration checksum {checksum}");
+    assert!(err.lines().any(|l| l == armed), "want {armed}\n{err}");
+}
