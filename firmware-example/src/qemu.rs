@@ -23,10 +23,10 @@ use cortex_m::peripheral::syst::SystClkSource;
 use twinrotor_core::Controller;
 use twinrotor_core::antiwindup::ConfigError;
 use twinrotor_link::{ControllerId, Message};
+use twinrotor_runtime::build::Params;
 use twinrotor_runtime::{
     ArmingConfig, Driver, Exit, LinkSensor, NoMotors, Serial, Session, run_link, send,
 };
-use twinrotor_runtime::build::Params;
 
 use crate::config::Rig;
 

@@ -312,7 +312,9 @@ mod app {
         BAUD, Board, HELLO_REPEAT_TICKS, Item, Link, RX_QUEUE_LEN, TX_QUEUE_LEN, Uart, WATCHDOG_MS,
         clocks,
     };
-    use crate::controllers::{SELECTED_ID, SELECTED_RIG, build_checksum, selected, selected_params};
+    use crate::controllers::{
+        SELECTED_ID, SELECTED_RIG, build_checksum, selected, selected_params,
+    };
 
     #[shared]
     struct Shared {}
