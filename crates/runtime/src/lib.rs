@@ -20,6 +20,8 @@
 //! - [`params`]: the controller's parameter table ([`params::ParamTable`]): names, units,
 //!   ranges, values, live-tunable flags, the rules of a change and the checksum that follows
 //!   it; the session lists and sets it over the link.
+//! - [`stability`]: whether a matrix is Hurwitz with a margin (Faddeev–LeVerrier and
+//!   Routh–Hurwitz), the check behind [`params::Guard`].
 //! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
 //!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
 //!   loss, watchdog expiry or a latched control-loop fault.
@@ -51,6 +53,7 @@ pub mod pins;
 pub mod rig;
 pub mod sensor;
 pub mod session;
+pub mod stability;
 
 #[cfg(test)]
 mod tests;
