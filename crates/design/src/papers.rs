@@ -4,7 +4,7 @@
 //! read through `twinrotor_rig::papers`.
 
 use nalgebra::{Complex, DVector};
-use twinrotor_plant::{TrasPlane, Trms, linearise};
+use twinrotor_plant::{TrasPlane, Trms};
 use twinrotor_rig::papers;
 use twinrotor_rig::schema::DilqrPlane;
 
@@ -63,15 +63,15 @@ pub fn taskin_lqr() -> Result<TaskinDesign, DesignError> {
 }
 
 /// Integral LQR of any TRMS model: linearised at `θ = ψ = 0`, rates 0, with the hover input
-/// `[m g l / K_pp, 0]` (the Jacobians at 0 do not depend on it, but it is the equilibrium);
+/// `[m g l / K_pp, 0]` (`twinrotor_rig::trms_hover_linearisation`, the model the board's
+/// stability check carries);
 /// `C` selects `θ`, `ψ`; state `[x; ∫ C x]` (a.7); diagonal weights.
 pub fn trms_integral_lqr(
     plant: &Trms,
     q_diag: [f64; 6],
     r_diag: [f64; 2],
 ) -> Result<TaskinDesign, DesignError> {
-    let hover = [plant.params.gravity_voltage(0.0), 0.0];
-    let lin = linearise(plant, &[0.0; 4], &hover);
+    let lin = twinrotor_rig::trms_hover_linearisation(plant);
     let c = matrix(&[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]);
     let (a_aug, b_aug) = augment_output_integral(&matrix(&lin.a), &matrix(&lin.b), &c)?;
     let design = lqr(&a_aug, &b_aug, &diagonal(&q_diag), &diagonal(&r_diag))?;

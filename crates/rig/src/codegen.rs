@@ -14,6 +14,7 @@ use twinrotor_core::lqr::LqrPidConfig;
 use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
 
 use twinrotor_runtime::Rig;
+use twinrotor_runtime::stability::LqrModel;
 
 /// An `f32` literal that parses back to exactly `v` (non-finite values as `f32::` consts).
 ///
@@ -36,6 +37,53 @@ pub fn f32_literal(v: f32) -> String {
         // `{:?}` is the shortest round-trip decimal and always has a `.` or an exponent.
         format!("{v:?}")
     }
+}
+
+/// An `f64` literal that parses back to exactly `v` (non-finite values as `f64::` consts).
+///
+/// ```
+/// use twinrotor_rig::codegen::f64_literal;
+///
+/// assert_eq!(f64_literal(-2.0), "-2.0");
+/// let third = 1.0f64 / 3.0;
+/// assert_eq!(f64_literal(third).parse::<f64>().map(f64::to_bits), Ok(third.to_bits()));
+/// ```
+pub fn f64_literal(v: f64) -> String {
+    if v.is_nan() {
+        "f64::NAN".into()
+    } else if v == f64::INFINITY {
+        "f64::INFINITY".into()
+    } else if v == f64::NEG_INFINITY {
+        "f64::NEG_INFINITY".into()
+    } else {
+        format!("{v:?}")
+    }
+}
+
+/// `[a, b, c]` of `f64` literals.
+fn vector_f64(v: &[f64]) -> String {
+    let items: Vec<String> = v.iter().map(|x| f64_literal(*x)).collect();
+    format!("[{}]", items.join(", "))
+}
+
+/// `twinrotor_runtime::stability::LqrModel` literal (the FF+LQR+PID's design model, every
+/// `f64` exact).
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig, codegen::lqr_model};
+///
+/// let text = lqr_model(&Rig::paper(PlantKind::Trms).lqr_model()?);
+/// assert!(text.starts_with("twinrotor_runtime::stability::LqrModel {\n    a: ["), "{text}");
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
+pub fn lqr_model(m: &LqrModel) -> String {
+    let rows = |rows: Vec<String>| format!("[\n        {},\n    ]", rows.join(",\n        "));
+    format!(
+        "twinrotor_runtime::stability::LqrModel {{\n    a: {},\n    b: {},\n    margin: {},\n}}",
+        rows(m.a.iter().map(|r| vector_f64(r)).collect()),
+        rows(m.b.iter().map(|r| vector_f64(r)).collect()),
+        f64_literal(m.margin)
+    )
 }
 
 /// `[a, b, c]`.

@@ -10,8 +10,10 @@ use twinrotor_core::fuzzy::{AxisConfig, FuzzyConfig};
 use twinrotor_core::lqr::LqrPidConfig;
 use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
 use twinrotor_plant::{
-    StopRange, Stops, Tras, TrasCoupling, TrasParams, TrasPlane, TrmsParams, linearise,
+    Linearisation, StopRange, Stops, Tras, TrasCoupling, TrasParams, TrasPlane, Trms, TrmsParams,
+    linearise,
 };
+use twinrotor_runtime::stability::LqrModel;
 
 use crate::error::RigError;
 use crate::schema::{AntiWindupKind, DilqrModel, DilqrPlane, PlantKind};
@@ -40,7 +42,46 @@ fn symmetric(v: &[f64; 2]) -> [Limits; 2] {
     v.map(|x| Limits::symmetric(x as f32))
 }
 
+/// The TRMS model the FF+LQR+PID is designed on: `plant` linearised at `θ = ψ = 0`, rates 0,
+/// with the hover input `[m g l / K_pp, 0]` (the equilibrium; the Jacobians at 0 do not depend
+/// on it). The one copy of this model: `twinrotor_design::trms_integral_lqr` and
+/// `twinrotor-sim design lqr` design on it, [`Rig::lqr_model`] gives it to the board's
+/// stability check.
+///
+/// ```
+/// use twinrotor_plant::Trms;
+/// use twinrotor_rig::trms_hover_linearisation;
+///
+/// let plant = Trms::new(twinrotor_rig::papers::taskin().trms_params().unwrap());
+/// let lin = trms_hover_linearisation(&plant);
+/// assert_eq!(lin.a[0][2], 1.0); // θ' = θ̇
+/// assert!(lin.b[2][0] > 0.0); // the pitch motor lifts
+/// ```
+pub fn trms_hover_linearisation(plant: &Trms) -> Linearisation<4> {
+    let hover = [plant.params.gravity_voltage(0.0), 0.0];
+    linearise(plant, &[0.0; 4], &hover)
+}
+
 impl Rig {
+    /// The FF+LQR+PID's design model of this TRMS rig ([`trms_hover_linearisation`] of
+    /// `[plant]`), with the board's stability margin [`LqrModel::MARGIN`]: what the firmware's
+    /// build script generates and the host's guard of a parameter change uses
+    /// (`twinrotor_runtime::params::lqr::guarded_table`). An error for a TRAS rig.
+    pub fn lqr_model(&self) -> Result<LqrModel, RigError> {
+        let params = self.trms_params().ok_or_else(|| {
+            RigError::new(format!(
+                "rig \"{}\" is not a TRMS: no FF+LQR+PID model",
+                self.name
+            ))
+        })?;
+        let lin = trms_hover_linearisation(&Trms::new(params));
+        Ok(LqrModel {
+            a: lin.a,
+            b: lin.b,
+            margin: LqrModel::MARGIN,
+        })
+    }
+
     fn missing(&self, table: &str) -> RigError {
         RigError::new(format!("rig \"{}\" has no [{table}] table", self.name))
     }

@@ -42,6 +42,7 @@ pub mod schema;
 mod text;
 mod validate;
 
+pub use convert::trms_hover_linearisation;
 pub use error::RigError;
 pub use schema::{PlantKind, UnknownPlant};
 pub use text::readable;

@@ -20,13 +20,36 @@
 //! | a NaN or infinite value | [`Refusal::NonFinite`] |
 //! | a value outside `[min, max]` | [`Refusal::OutOfRange`] |
 //! | armed, and the parameter is not live-tunable | [`Refusal::NotLive`] |
+//! | the table's [`Guard`] refuses the new values: the designed linearised closed loop is not stable (armed or not) | [`Refusal::Unstable`] |
 //! | the controller refuses the new settings (its configuration check) | [`Refusal::Rejected`] |
 //!
 //! Any other set is applied: while disarmed (or in failsafe, or during a check pulse: the
 //! controller's output drives nothing, and arming resets it), and while armed for a live
-//! parameter, bumplessly. [`Refusal::Unstable`] is reserved for a build's stability check
-//! (the designed closed loop's eigenvalues); the cross-coupled PID has no plant model on the
-//! board, so its only guard is the range.
+//! parameter, bumplessly.
+//!
+//! **Stability guard.** A table built with [`ParamTable::guarded`] (the FF+LQR+PID's:
+//! [`lqr::guarded_table`]) evaluates its [`Guard`] on the candidate values, after the range
+//! and live checks and before anything is applied: [`Guard::Lqr`] closes the design model the
+//! board carries ([`LqrModel`], the TRMS linearised at hover, from the rig file) with the new
+//! `K` and refuses with [`Refusal::Unstable`] unless every closed-loop eigenvalue has a real
+//! part below `−`[`LqrModel::margin`] ([`crate::stability`]). A table without a guard
+//! ([`Guard::None`]: the fuzzy controller, the cross-coupled PID, which has no linear model on
+//! the board) is guarded only by the ranges.
+//!
+//! ```
+//! use twinrotor_runtime::params::{Refusal, lqr};
+//!
+//! let rig = twinrotor_rig::papers::taskin();
+//! let config = rig.lqr_config()?;
+//! let mut table = lqr::guarded_table(&config, rig.lqr_model()?, 7);
+//! let before = table;
+//! // Within range (0 to 4× the build's value), but no pitch angle feedback: the pitch
+//! // integrator alone does not stabilise.
+//! assert_eq!(table.set(0, 0.0, true), Err(Refusal::Unstable));
+//! assert_eq!(table, before);
+//! assert!(table.set(2, 1.5 * config.k[0][2], true).is_ok());
+//! # Ok::<(), twinrotor_rig::RigError>(())
+//! ```
 
 use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
 use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, PidGains};
@@ -34,6 +57,7 @@ use twinrotor_core::scalar::Scalar;
 use twinrotor_link::{Message, PARAM_NAME_LEN, PARAM_UNIT_LEN, ParamRefusal};
 
 use crate::checksum::Checksum;
+use crate::stability::LqrModel;
 
 /// Most entries a table holds (the wire's index is a `u8`; 32 covers the controllers' gains).
 pub const MAX_PARAMS: usize = 32;
@@ -205,6 +229,39 @@ pub struct ParamTable {
     entries: [Param; MAX_PARAMS],
     len: usize,
     base: u32,
+    guard: Guard,
+}
+
+/// What a table's values must keep besides their ranges: the stability of the designed
+/// linearised closed loop (the module's §Stability guard). Stored with the table
+/// ([`ParamTable::guarded`]), evaluated on every set's candidate values.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Guard {
+    /// No model: only the ranges (the fuzzy controller, the cross-coupled PID).
+    None,
+    /// The FF+LQR+PID's design model: the table's `K` ([`lqr::gains`]) must close it stably
+    /// ([`LqrModel::is_stable`]).
+    Lqr(LqrModel),
+}
+
+impl Guard {
+    /// `Ok` if `table`'s values keep the guard; [`Refusal::Unstable`] if they make the
+    /// model's closed loop unstable, [`Refusal::Rejected`] if the guard cannot read the table
+    /// (another controller's layout).
+    pub fn admits(&self, table: &ParamTable) -> Result<(), Refusal> {
+        match self {
+            Self::None => Ok(()),
+            Self::Lqr(model) => {
+                let (k, _) = lqr::gains(table).ok_or(Refusal::Rejected)?;
+                if model.is_stable(&k) {
+                    Ok(())
+                } else {
+                    Err(Refusal::Unstable)
+                }
+            }
+        }
+    }
 }
 
 impl ParamTable {
@@ -215,7 +272,20 @@ impl ParamTable {
             entries: [Param::EMPTY; MAX_PARAMS],
             len: 0,
             base,
+            guard: Guard::None,
         }
+    }
+
+    /// The same table with its sets guarded by `guard` (evaluated by [`Self::check`] on the
+    /// candidate values). The guard is the build's: it is not in the checksum.
+    pub const fn guarded(mut self, guard: Guard) -> Self {
+        self.guard = guard;
+        self
+    }
+
+    /// The table's guard ([`Guard::None`] unless built with [`Self::guarded`]).
+    pub const fn guard(&self) -> &Guard {
+        &self.guard
     }
 
     /// Append `param`; `false` (and nothing added) if the table is full.
@@ -272,7 +342,7 @@ impl ParamTable {
     }
 
     /// The rules of a set, without changing anything (the module's table, first refusal
-    /// first); `armed`: the board is armed.
+    /// first, the [`Guard`] on the candidate values last); `armed`: the board is armed.
     pub fn check(&self, index: u8, value: f32, armed: bool) -> Result<(), Refusal> {
         let param = self.get(index).ok_or(Refusal::UnknownIndex)?;
         if !value.is_finite() {
@@ -281,8 +351,14 @@ impl ParamTable {
             Err(Refusal::OutOfRange)
         } else if armed && !param.live {
             Err(Refusal::NotLive)
-        } else {
+        } else if matches!(self.guard, Guard::None) {
             Ok(())
+        } else {
+            let mut candidate = *self;
+            if let Some(slot) = candidate.entries.get_mut(usize::from(index)) {
+                slot.value = value;
+            }
+            self.guard.admits(&candidate)
         }
     }
 
@@ -469,6 +545,14 @@ pub mod lqr {
         table
     }
 
+    /// [`table`] guarded by the design model `model` ([`Guard::Lqr`]): a set whose `K` makes
+    /// the model's closed loop unstable is refused with [`Refusal::Unstable`]. The host builds
+    /// `model` with `twinrotor_rig::Rig::lqr_model`, the firmware's build script generates it
+    /// from the same function.
+    pub fn guarded_table(config: &LqrPidConfig, model: LqrModel, base: u32) -> ParamTable {
+        table(config, base).guarded(Guard::Lqr(model))
+    }
+
     /// `K` and the feed-forward gain of `table` (laid out as by [`table`]); `None` for another
     /// table.
     pub fn gains(table: &ParamTable) -> Option<([[f32; 6]; 2], f32)> {
@@ -491,7 +575,17 @@ pub mod lqr {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
+
     use super::*;
+
+    impl ParamTable {
+        /// This table with `value` at `index`, unchecked.
+        fn with(mut self, index: usize, value: f32) -> Self {
+            self.entries[index].value = value;
+            self
+        }
+    }
 
     fn table() -> ParamTable {
         let mut table = ParamTable::new(0x1234_5678);
@@ -611,5 +705,85 @@ mod tests {
         assert_eq!((kp1.min, kp1.max, kp1.live), (-4.0, 0.0, true));
         assert!(!table.get(3).unwrap().live);
         assert_eq!(ccpid::gains(&ParamTable::new(0)), None);
+    }
+
+    /// The largest real part of the eigenvalues of `model`'s closed loop with `k` (nalgebra).
+    fn abscissa(model: &LqrModel, k: &[[f32; 6]; 2]) -> f64 {
+        let a = model.closed_loop(k);
+        nalgebra::DMatrix::from_fn(6, 6, |i, j| a[i][j])
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The value of `K[0][0]` (with the rest of `k`) at which the closed loop's abscissa
+    /// crosses `-margin`, by bisection on nalgebra's eigenvalues in `[lo, hi]`
+    /// (unstable at `lo`, stable at `hi`).
+    fn boundary(model: &LqrModel, k: [[f32; 6]; 2], margin: f64, lo: f32, hi: f32) -> f32 {
+        let with = |v: f32| {
+            let mut k = k;
+            k[0][0] = v;
+            abscissa(model, &k)
+        };
+        let (mut lo, mut hi) = (lo, hi);
+        assert!(with(lo) > -margin && with(hi) < -margin);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if with(mid) > -margin {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        hi
+    }
+
+    #[test]
+    fn the_lqr_guard_refuses_a_gain_that_destabilises_the_design_model() {
+        let config = twinrotor_rig::papers::taskin_lqr();
+        let model = crate::stability::tests::paper_model();
+        let plain = lqr::table(&config, 7);
+        let mut t = lqr::guarded_table(&config, model, 7);
+        assert_eq!(
+            (plain.guard(), t.guard()),
+            (&Guard::None, &Guard::Lqr(model))
+        );
+        assert_eq!(
+            t.checksum(),
+            plain.checksum(),
+            "the guard is not in the checksum"
+        );
+        // The pitch integral gain at the top of its range (4 × 7.03): still stable.
+        let ki = SPAN * config.k[0][4];
+        assert!(abscissa(&model, &lqr::gains(&t.clone().with(4, ki)).unwrap().0) < -0.5);
+        t.set(4, ki, true).unwrap();
+        // Then the pitch angle gain down to 0.5 V/rad (range 0 … 75.6): with that integral
+        // gain the loop is unstable below k_θ ≈ 0.804 V/rad (nalgebra's eigenvalues).
+        let k = lqr::gains(&t).unwrap().0;
+        let unstable = boundary(&model, k, 0.0, 0.0, config.k[0][0]);
+        assert!((unstable - 0.804).abs() < 0.001, "{unstable}");
+        let refused = boundary(&model, k, LqrModel::MARGIN, 0.0, config.k[0][0]);
+        assert!((refused - 1.9625).abs() < 0.001, "{refused}");
+        let before = t;
+        let mut k_half = k;
+        k_half[0][0] = 0.5;
+        assert!(abscissa(&model, &k_half) > 0.0, "really unstable");
+        assert!(t.get(0).unwrap().admits(0.5));
+        assert_eq!(t.check(0, 0.5, false), Err(Refusal::Unstable));
+        assert_eq!(t.set(0, 0.5, true), Err(Refusal::Unstable));
+        assert_eq!(t, before, "nothing changed");
+        // Just inside the margin's boundary: refused; just outside: accepted.
+        assert_eq!(t.set(0, 0.99 * refused, true), Err(Refusal::Unstable));
+        assert!(t.set(0, 1.01 * refused, true).is_ok());
+        // The unguarded table takes what its ranges allow.
+        let mut p = plain;
+        p.set(4, ki, true).unwrap();
+        assert!(p.set(0, 0.5, true).is_ok());
+        // The other rules come first: a refused range is OutOfRange, not Unstable.
+        assert_eq!(t.set(0, -1.0, true), Err(Refusal::OutOfRange));
+        // A guard that cannot read the table refuses it.
+        let other = table().guarded(Guard::Lqr(model));
+        assert_eq!(other.check(0, 1.0, false), Err(Refusal::Rejected));
     }
 }

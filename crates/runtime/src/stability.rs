@@ -175,8 +175,86 @@ pub fn is_hurwitz<const N: usize>(a: &[[f64; N]; N], margin: f64) -> bool {
     characteristic_polynomial(&shifted).is_some_and(|c| routh_hurwitz(&c, N))
 }
 
+/// The linear model the FF+LQR+PID's gain is designed on, carried by the board to check a new
+/// gain: the TRMS linearised at `θ = ψ = 0` with the hover input (`ẋ = A x + B u`, `x = [θ, ψ,
+/// θ̇, ψ̇]`, `u = [u_p, u_y]` in V), exactly the model `twinrotor-sim design lqr` designs on
+/// (`twinrotor_rig::trms_hover_linearisation`; `twinrotor_rig::Rig::lqr_model` builds this
+/// from a rig file, the firmware's build script generates it as a constant).
+///
+/// The closed loop it checks ([`Self::closed_loop`]) is the design's, with the integral states
+/// `w = ∫[θ − θ_d, ψ − ψ_d]` of the controller at a fixed reference (`twinrotor_core::lqr`:
+/// `u = K_PD (x_d − x) + K_I ∫(x_d − x) + u_ff`, the feed-forward balancing gravity at the
+/// linearisation point):
+///
+/// ```text
+/// ż = [A − B K_PD   −B K_I] z,     z = [x − x_d; w]   (6 × 6, = A_aug − B_aug K of the design)
+///     [C            0     ]        C = [I₂ 0]
+/// ```
+///
+/// ```
+/// use twinrotor_runtime::stability::LqrModel;
+///
+/// let rig = twinrotor_rig::papers::taskin();
+/// let model = rig.lqr_model()?;
+/// let k = rig.lqr_config()?.k;
+/// assert!(model.is_stable(&k)); // the paper's gain (a.14)
+/// let mut weak = k;
+/// weak[0][0] = 0.0; // no pitch angle feedback: the pitch integrator alone
+/// assert!(!model.is_stable(&weak));
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct LqrModel {
+    /// `A` (`∂ẋ/∂x` at the hover point), rows and columns `[θ, ψ, θ̇, ψ̇]`.
+    pub a: [[f64; 4]; 4],
+    /// `B` (`∂ẋ/∂u`), rows `[θ, ψ, θ̇, ψ̇]`, columns `[u_p, u_y]`, per V.
+    pub b: [[f64; 2]; 4],
+    /// Every closed-loop eigenvalue's real part must be below `−margin`, 1/s
+    /// ([`Self::MARGIN`] from a rig).
+    pub margin: f64,
+}
+
+impl LqrModel {
+    /// The stability margin of a model built from a rig, 1/s: every closed-loop eigenvalue's
+    /// real part below −0.05 s⁻¹ (no mode slower than a 20 s time constant; the paper rig's
+    /// slowest, −0.55 s⁻¹, is eleven times faster). It keeps a gain that leaves a mode on,
+    /// or within rounding of, the imaginary axis from being taken for stable.
+    pub const MARGIN: f64 = 0.05;
+
+    /// The closed loop `A_aug − B_aug K` of the gain `k` (`twinrotor_core::lqr::LqrPidConfig::k`,
+    /// columns `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]`), state `[θ, ψ, θ̇, ψ̇, ∫θ, ∫ψ]` (deviations from the
+    /// reference).
+    pub fn closed_loop(&self, k: &[[f32; 6]; 2]) -> [[f64; 6]; 6] {
+        let b = |i: usize, r: usize| self.b.get(i).and_then(|row| row.get(r)).copied();
+        let k = |r: usize, j: usize| k.get(r).and_then(|row| row.get(j)).copied();
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                if i < 4 {
+                    let plant = if j < 4 { at(&self.a, i, j) } else { 0.0 };
+                    // (B K)_ij = Σ_r B_ir K_rj.
+                    let feedback: f64 = (0..2)
+                        .map(|r| b(i, r).unwrap_or(0.0) * f64::from(k(r, j).unwrap_or(0.0)))
+                        .sum();
+                    plant - feedback
+                } else if j + 4 == i {
+                    // ∫θ' = θ, ∫ψ' = ψ.
+                    1.0
+                } else {
+                    0.0
+                }
+            })
+        })
+    }
+
+    /// The closed loop of `k` is Hurwitz with [`Self::margin`] ([`is_hurwitz`]).
+    pub fn is_stable(&self, k: &[[f32; 6]; 2]) -> bool {
+        is_hurwitz(&self.closed_loop(k), self.margin)
+    }
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     extern crate std;
 
     use super::*;
@@ -272,6 +350,50 @@ mod tests {
         assert!(!routh_hurwitz(&[1.0, 2.0], 3), "too few coefficients");
         assert!(is_hurwitz::<0>(&[], 0.0));
         assert!(is_hurwitz(&[[-1e-6]], 0.0) && is_hurwitz(&[[-1e6]], 0.0));
+    }
+
+    /// The Taskin rig's design model (`twinrotor_rig::Rig::lqr_model`), as this crate's type
+    /// (the rig crate links another build of this crate).
+    pub(crate) fn paper_model() -> LqrModel {
+        let m = twinrotor_rig::papers::taskin().lqr_model().unwrap();
+        LqrModel {
+            a: m.a,
+            b: m.b,
+            margin: m.margin,
+        }
+    }
+
+    /// The paper rig's own gain (a.14) closes its design model stably: the eigenvalues by
+    /// nalgebra, and the check with and without the margin.
+    #[test]
+    fn the_paper_rigs_gain_is_stable() {
+        let model = paper_model();
+        let k = twinrotor_rig::papers::taskin_lqr().k;
+        let a = model.closed_loop(&k);
+        let m = nalgebra::DMatrix::from_fn(6, 6, |i, j| a[i][j]);
+        let mut eig: std::vec::Vec<_> = m.complex_eigenvalues().iter().copied().collect();
+        eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+        // −25.70, −11.53, −1.181, −0.638 ± 0.265j, −0.555 (1/s).
+        let expected = [
+            (-25.7036, 0.0),
+            (-11.5252, 0.0),
+            (-1.18145, 0.0),
+            (-0.63809, -0.26520),
+            (-0.63809, 0.26520),
+            (-0.55451, 0.0),
+        ];
+        for (got, (re, im)) in eig.iter().zip(expected) {
+            assert!(
+                (got.re - re).abs() < 1e-4 && (got.im - im).abs() < 1e-4,
+                "{eig:?}"
+            );
+        }
+        assert!(model.is_stable(&k));
+        assert!(is_hurwitz(&a, 0.55) && !is_hurwitz(&a, 0.56));
+        // The integral states are the design's: ∫θ' = θ, ∫ψ' = ψ, the plant's rows A − B K.
+        assert_eq!((a[4][0], a[5][1], a[4][4]), (1.0, 1.0, 0.0));
+        let bk00 = model.b[2][0] * f64::from(k[0][0]) + model.b[2][1] * f64::from(k[1][0]);
+        assert!((a[2][0] - (model.a[2][0] - bk00)).abs() < 1e-12);
     }
 
     mod against_nalgebra {

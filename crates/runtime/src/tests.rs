@@ -1186,7 +1186,7 @@ mod lqr_params {
     use twinrotor_core::antiwindup::{AntiWindup, Limits};
     use twinrotor_core::lqr::{LqrPid, LqrPidConfig};
     use twinrotor_core::scalar::{Q12_20, Scalar};
-    use twinrotor_link::{ArmState, ControllerId, Message};
+    use twinrotor_link::{ArmState, ControllerId, Message, ParamRefusal};
 
     use super::{CHECKSUM, CONFIG};
     use crate::NoMotors;
@@ -1269,6 +1269,113 @@ mod lqr_params {
         }
         let k = s.control().controller().config().k;
         assert_eq!((k[0][0], k[1][1]), (k00, k11));
+    }
+
+    /// A guarded table (the design model of the Taskin rig): a set within range that makes
+    /// the linearised closed loop unstable is refused with `UNSTABLE`, armed or not, and the
+    /// table, the checksum and the controller are unchanged; a stable one is taken.
+    fn unstable_refused<S: Scalar>() {
+        let controller = LqrPid::<S>::with_arithmetic(TRMS.period_s, config()).unwrap();
+        let model = crate::stability::tests::paper_model();
+        let mut s = Session::new(
+            LinkSensor::new(&TRMS).unwrap(),
+            controller,
+            NoMotors,
+            ControllerId::Lqr,
+            &TRMS,
+            CHECKSUM,
+            CONFIG,
+        )
+        .with_params(
+            lqr::guarded_table(&config(), model, CHECKSUM),
+            lqr::apply::<S>,
+        );
+        let send = |s: &mut Session<_, _, _>, msg| s.on_frame(Ok(msg)).unwrap().unwrap();
+        let measure = |s: &mut Session<_, _, _>, seq| {
+            let msg = Message::Measurement {
+                seq,
+                time_us: 0,
+                counts: [0; 2],
+                reference: [0.05, -0.02],
+                reference_rate: [0.0; 2],
+            };
+            assert!(matches!(
+                s.on_frame(Ok(msg)).unwrap().unwrap(),
+                Message::Command { .. }
+            ));
+        };
+        // Disarmed: the pitch integral gain at the top of its range (stable), then the pitch
+        // angle gain at 0.5 V/rad (unstable with it: below 0.804, see `params::tests`).
+        let ki = 4.0 * config().k[0][4];
+        assert!(matches!(
+            send(
+                &mut s,
+                Message::ParamSet {
+                    index: 4,
+                    value: ki
+                }
+            ),
+            Message::ParamAck { .. }
+        ));
+        let unstable = |s: &mut Session<LinkSensor, LqrPid<S>, NoMotors>| {
+            let (table, checksum) = (*s.params().unwrap(), s.config_checksum());
+            let controller = *s.control().controller().config();
+            assert_eq!(
+                send(
+                    s,
+                    Message::ParamSet {
+                        index: 0,
+                        value: 0.5
+                    }
+                ),
+                Message::ParamRefused {
+                    index: 0,
+                    reason: ParamRefusal::UNSTABLE
+                }
+            );
+            assert_eq!(s.params(), Some(&table));
+            assert_eq!(s.config_checksum(), checksum);
+            assert_eq!(*s.control().controller().config(), controller);
+        };
+        unstable(&mut s);
+        for seq in 0..3 {
+            measure(&mut s, seq);
+        }
+        let arm = Handshake::new(ControllerId::Lqr, TRMS.period_us(), s.config_checksum());
+        send(&mut s, arm.arm_request());
+        assert_eq!(s.arming().state(), ArmState::Armed);
+        measure(&mut s, 3);
+        unstable(&mut s);
+        assert_eq!(
+            s.arming().state(),
+            ArmState::Armed,
+            "a refusal does not disarm"
+        );
+        // A stable change (twice the pitch angle gain) is taken while armed.
+        let k00 = 2.0 * config().k[0][0];
+        assert!(matches!(
+            send(
+                &mut s,
+                Message::ParamSet {
+                    index: 0,
+                    value: k00
+                }
+            ),
+            Message::ParamAck { .. }
+        ));
+        assert_eq!(s.control().controller().config().k[0][0], k00);
+        assert_eq!(s.control().controller().config().k[0][4], ki);
+        measure(&mut s, 4);
+    }
+
+    #[test]
+    fn an_unstable_lqr_change_is_refused_f32() {
+        unstable_refused::<f32>();
+    }
+
+    #[test]
+    fn an_unstable_lqr_change_is_refused_fixed_point() {
+        unstable_refused::<Q12_20>();
     }
 
     #[test]
