@@ -117,9 +117,19 @@ fn generate() -> Result<(), String> {
     let fuzzy = table("fuzzy", &trms, &trms_origin)?
         .fuzzy_config()
         .map_err(String::from)?;
-    let lqr = table("lqr", &trms, &trms_origin)?
-        .lqr_config()
-        .map_err(String::from)?;
+    let lqr_rig = table("lqr", &trms, &trms_origin)?;
+    let lqr = lqr_rig.lqr_config().map_err(String::from)?;
+    // The FF+LQR+PID's design model, for the stability guard of its parameter table (the
+    // host builds the same with `Rig::lqr_model`).
+    let lqr_model = lqr_rig.lqr_model().map_err(String::from)?;
+    if selected == Some("lqr") && !lqr_model.is_stable(&lqr.k) {
+        println!(
+            "cargo:warning={trms_origin}: the [lqr] k of rig \"{}\" does not close its design \
+             model stably (real parts below -{} 1/s): every gain change will be refused until \
+             one does; check it with `twinrotor-sim design lqr`",
+            lqr_rig.name, lqr_model.margin
+        );
+    }
     let ccpid = table("ccpid", &tras, &tras_origin)?
         .ccpid_config()
         .map_err(String::from)?;
@@ -162,6 +172,13 @@ fn generate() -> Result<(), String> {
         "LQR",
         "twinrotor_core::lqr::LqrPidConfig",
         &codegen::lqr_config(&lqr),
+    );
+    source += &codegen::item(
+        "The FF+LQR+PID's design model (`[plant]` linearised at hover, `Rig::lqr_model`): the \
+         stability guard of its parameter table (`params::lqr::guarded_table`).",
+        "LQR_MODEL",
+        "twinrotor_runtime::stability::LqrModel",
+        &codegen::lqr_model(&lqr_model),
     );
     source += &codegen::item(
         &format!("DILQRC gains (`[dilqr]`, designed at {dt} s), `[horizontal, vertical]`."),

@@ -289,8 +289,8 @@ fn trms(args: &LqrArgs, rig: &Rig) -> Result<(), CliError> {
     let q = weights(args.q.as_ref(), q_default, "--q", states, false)?;
     let r = weights(args.r.as_ref(), &r_rig, "--r", "u_p, u_y", true)?;
     let failed = |e: twinrotor_design::DesignError| format!("LQR design failed: {e}");
-    let hover = [plant.params.gravity_voltage(0.0), 0.0];
-    let lin = linearise(&plant, &[0.0; 4], &hover);
+    // The design model (also the board's stability check's, `Rig::lqr_model`).
+    let lin = twinrotor_rig::trms_hover_linearisation(&plant);
     let (k, poles): (Mat, Vec<Complex<f64>>) = if args.integral {
         let q6: [f64; 6] = core::array::from_fn(|i| q[i]);
         let d = trms_integral_lqr(&plant, q6, [r[0], r[1]]).map_err(failed)?;

@@ -34,6 +34,32 @@ fn taskin_gain_matches_a14() {
     assert_eq!(design.k_i()[0], [design.k[0][4], design.k[0][5]]);
 }
 
+/// The board's stability check closes the design's own model: the closed loop the board
+/// builds from `Rig::lqr_model` and the designed `K` (rounded to `f32`, as the firmware runs
+/// it) has the design's closed-loop poles, and the check passes; the paper's printed (a.14)
+/// gain closes it stably too.
+#[test]
+fn the_boards_lqr_model_is_the_design_model() {
+    let rig = papers::taskin();
+    let model = rig.lqr_model().unwrap();
+    let design = taskin_lqr().unwrap();
+    let k = design.k.map(|row| row.map(|v| v as f32));
+    let a = model.closed_loop(&k);
+    let poles = eigenvalues(&DMatrix::from_fn(6, 6, |i, j| a[i][j])).unwrap();
+    let distance = pole_set_distance(&poles, &design.closed_loop_poles);
+    assert!(
+        distance < 1e-4,
+        "{poles:?} vs {:?}",
+        design.closed_loop_poles
+    );
+    assert!(model.is_stable(&k));
+    assert!(model.is_stable(&rig.lqr_config().unwrap().k));
+    println!(
+        "designed closed-loop poles: {:.4?}",
+        design.closed_loop_poles
+    );
+}
+
 /// Roots of a real polynomial (coefficients lowest power first) as companion-matrix
 /// eigenvalues.
 fn roots(ascending: &[f64]) -> Vec<Complex<f64>> {
