@@ -756,7 +756,7 @@ mod tests {
         );
         // The pitch integral gain at the top of its range (4 × 7.03): still stable.
         let ki = SPAN * config.k[0][4];
-        assert!(abscissa(&model, &lqr::gains(&t.clone().with(4, ki)).unwrap().0) < -0.5);
+        assert!(abscissa(&model, &lqr::gains(&t.with(4, ki)).unwrap().0) < -0.5);
         t.set(4, ki, true).unwrap();
         // Then the pitch angle gain down to 0.5 V/rad (range 0 … 75.6): with that integral
         // gain the loop is unstable below k_θ ≈ 0.804 V/rad (nalgebra's eigenvalues).
