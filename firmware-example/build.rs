@@ -130,9 +130,18 @@ fn generate() -> Result<(), String> {
             lqr_rig.name, lqr_model.margin
         );
     }
-    let ccpid = table("ccpid", &tras, &tras_origin)?
-        .ccpid_config()
-        .map_err(String::from)?;
+    let ccpid_rig = table("ccpid", &tras, &tras_origin)?;
+    let ccpid = ccpid_rig.ccpid_config().map_err(String::from)?;
+    // The cross-coupled PID's stability model (the TRAS at rest, `Rig::ccpid_model`).
+    let ccpid_model = ccpid_rig.ccpid_model().map_err(String::from)?;
+    if selected == Some("ccpid") && !ccpid_model.is_stable(&ccpid.own, &ccpid.cross) {
+        println!(
+            "cargo:warning={tras_origin}: the [ccpid] gains of rig \"{}\" do not close its \
+             model at rest stably (real parts below -{} 1/s): every gain change will be \
+             refused until they do",
+            ccpid_rig.name, ccpid_model.margin
+        );
+    }
     let dilqr_rig = table("dilqr", &tras, &tras_origin)?;
     // At the rig's f64 period, as the simulator designs (`twinrotor_sim::controllers`).
     let dt = dilqr_rig.control.period_s;
@@ -191,6 +200,13 @@ fn generate() -> Result<(), String> {
         "CCPID",
         "twinrotor_core::pid::CrossCoupledPidConfig",
         &codegen::ccpid_config(&ccpid),
+    );
+    source += &codegen::item(
+        "The cross-coupled PID's stability model (`[plant]` linearised at rest, \
+         `Rig::ccpid_model`): the guard of its parameter table (`params::ccpid::guarded_table`).",
+        "CCPID_MODEL",
+        "twinrotor_runtime::stability::CcpidModel",
+        &codegen::ccpid_model(&ccpid_model),
     );
     if std::env::var_os("CARGO_FEATURE_STANDALONE").is_some() {
         source += &profile(crate::selected(), &trms, &trms_origin, &tras, &tras_origin)?;

@@ -14,7 +14,7 @@ use twinrotor_core::lqr::LqrPidConfig;
 use twinrotor_core::pid::{CrossCoupledPidConfig, PidGains};
 
 use twinrotor_runtime::Rig;
-use twinrotor_runtime::stability::LqrModel;
+use twinrotor_runtime::stability::{CcpidModel, LqrModel};
 
 /// An `f32` literal that parses back to exactly `v` (non-finite values as `f32::` consts).
 ///
@@ -77,13 +77,37 @@ fn vector_f64(v: &[f64]) -> String {
 /// # Ok::<(), twinrotor_rig::RigError>(())
 /// ```
 pub fn lqr_model(m: &LqrModel) -> String {
-    let rows = |rows: Vec<String>| format!("[\n        {},\n    ]", rows.join(",\n        "));
+    let rows = rows_f64;
     format!(
         "twinrotor_runtime::stability::LqrModel {{\n    a: {},\n    b: {},\n    margin: {},\n}}",
         rows(m.a.iter().map(|r| vector_f64(r)).collect()),
         rows(m.b.iter().map(|r| vector_f64(r)).collect()),
         f64_literal(m.margin)
     )
+}
+
+/// `twinrotor_runtime::stability::CcpidModel` literal (the cross-coupled PID's stability
+/// model, every `f64` exact).
+///
+/// ```
+/// use twinrotor_rig::{PlantKind, Rig, codegen::ccpid_model};
+///
+/// let text = ccpid_model(&Rig::paper(PlantKind::Tras).ccpid_model()?);
+/// assert!(text.starts_with("twinrotor_runtime::stability::CcpidModel {\n    a: ["), "{text}");
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
+pub fn ccpid_model(m: &CcpidModel) -> String {
+    format!(
+        "twinrotor_runtime::stability::CcpidModel {{\n    a: {},\n    b: {},\n    margin: {},\n}}",
+        rows_f64(m.a.iter().map(|r| vector_f64(r)).collect()),
+        rows_f64(m.b.iter().map(|r| vector_f64(r)).collect()),
+        f64_literal(m.margin)
+    )
+}
+
+/// A matrix literal of row literals, one per line.
+fn rows_f64(rows: Vec<String>) -> String {
+    format!("[\n        {},\n    ]", rows.join(",\n        "))
 }
 
 /// `[a, b, c]`.

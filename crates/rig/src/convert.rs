@@ -13,7 +13,7 @@ use twinrotor_plant::{
     Linearisation, StopRange, Stops, Tras, TrasCoupling, TrasParams, TrasPlane, Trms, TrmsParams,
     linearise,
 };
-use twinrotor_runtime::stability::LqrModel;
+use twinrotor_runtime::stability::{CcpidModel, LqrModel};
 
 use crate::error::RigError;
 use crate::schema::{AntiWindupKind, DilqrModel, DilqrPlane, PlantKind};
@@ -62,7 +62,33 @@ pub fn trms_hover_linearisation(plant: &Trms) -> Linearisation<4> {
     linearise(plant, &[0.0; 4], &hover)
 }
 
+/// The TRAS linearised at rest (`x = 0`, `u = 0`): the DILQRC's `model = "linearised"`
+/// (per plane, [`Rig::dilqr_plane_model`]) and the cross-coupled PID's stability model
+/// ([`Rig::ccpid_model`]).
+pub fn tras_rest_linearisation(plant: &Tras) -> Linearisation<6> {
+    linearise(plant, &[0.0; 6], &[0.0; 2])
+}
+
 impl Rig {
+    /// The cross-coupled PID's stability model of this TRAS rig ([`tras_rest_linearisation`]
+    /// of `[plant]`, coupling terms included), with [`CcpidModel::MARGIN`]: what the
+    /// firmware's build script generates and the host's guard uses
+    /// (`twinrotor_runtime::params::ccpid::guarded_table`). An error for a TRMS rig.
+    pub fn ccpid_model(&self) -> Result<CcpidModel, RigError> {
+        let params = self.tras_params().ok_or_else(|| {
+            RigError::new(format!(
+                "rig \"{}\" is not a TRAS: no cross-coupled PID model",
+                self.name
+            ))
+        })?;
+        let lin = tras_rest_linearisation(&Tras::new(params));
+        Ok(CcpidModel {
+            a: lin.a,
+            b: lin.b,
+            margin: CcpidModel::MARGIN,
+        })
+    }
+
     /// The FF+LQR+PID's design model of this TRMS rig ([`trms_hover_linearisation`] of
     /// `[plant]`), with the board's stability margin [`LqrModel::MARGIN`]: what the firmware's
     /// build script generates and the host's guard of a parameter change uses
@@ -319,9 +345,7 @@ impl Rig {
         let params = self.tras_params().ok_or_else(|| self.missing("dilqr"))?;
         Ok(match d.model {
             DilqrModel::Printed => plane.printed(),
-            DilqrModel::Linearised => {
-                plane.block(&linearise(&Tras::new(params), &[0.0; 6], &[0.0; 2]))
-            }
+            DilqrModel::Linearised => plane.block(&tras_rest_linearisation(&Tras::new(params))),
         })
     }
 

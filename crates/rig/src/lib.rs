@@ -42,7 +42,7 @@ pub mod schema;
 mod text;
 mod validate;
 
-pub use convert::trms_hover_linearisation;
+pub use convert::{tras_rest_linearisation, trms_hover_linearisation};
 pub use error::RigError;
 pub use schema::{PlantKind, UnknownPlant};
 pub use text::readable;

@@ -32,9 +32,11 @@
 //! and live checks and before anything is applied: [`Guard::Lqr`] closes the design model the
 //! board carries ([`LqrModel`], the TRMS linearised at hover, from the rig file) with the new
 //! `K` and refuses with [`Refusal::Unstable`] unless every closed-loop eigenvalue has a real
-//! part below `−`[`LqrModel::margin`] ([`crate::stability`]). A table without a guard
-//! ([`Guard::None`]: the fuzzy controller, the cross-coupled PID, which has no linear model on
-//! the board) is guarded only by the ranges.
+//! part below `−`[`LqrModel::margin`] ([`crate::stability`]). [`Guard::Ccpid`]
+//! ([`ccpid::guarded_table`]) does the same for the cross-coupled PID's four paths on the
+//! TRAS linearised at rest ([`CcpidModel`], 12 states with the integrators and the derivative
+//! filters). A table without a guard ([`Guard::None`]: the fuzzy controller, the DILQRC, or a
+//! table built with plain [`lqr::table`] / [`ccpid::table`]) is guarded only by the ranges.
 //!
 //! ```
 //! use twinrotor_runtime::params::{Refusal, lqr};
@@ -57,7 +59,7 @@ use twinrotor_core::scalar::Scalar;
 use twinrotor_link::{Message, PARAM_NAME_LEN, PARAM_UNIT_LEN, ParamRefusal};
 
 use crate::checksum::Checksum;
-use crate::stability::LqrModel;
+use crate::stability::{CcpidModel, LqrModel};
 
 /// Most entries a table holds (the wire's index is a `u8`; 32 covers the controllers' gains).
 pub const MAX_PARAMS: usize = 32;
@@ -238,11 +240,14 @@ pub struct ParamTable {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum Guard {
-    /// No model: only the ranges (the fuzzy controller, the cross-coupled PID).
+    /// No model: only the ranges (the fuzzy controller, the DILQRC, a table built without one).
     None,
     /// The FF+LQR+PID's design model: the table's `K` ([`lqr::gains`]) must close it stably
     /// ([`LqrModel::is_stable`]).
     Lqr(LqrModel),
+    /// The TRAS linearised at rest: the table's four PID paths ([`ccpid::gains`]) must close
+    /// it stably ([`CcpidModel::is_stable`]).
+    Ccpid(CcpidModel),
 }
 
 impl Guard {
@@ -255,6 +260,14 @@ impl Guard {
             Self::Lqr(model) => {
                 let (k, _) = lqr::gains(table).ok_or(Refusal::Rejected)?;
                 if model.is_stable(&k) {
+                    Ok(())
+                } else {
+                    Err(Refusal::Unstable)
+                }
+            }
+            Self::Ccpid(model) => {
+                let (own, cross) = ccpid::gains(table).ok_or(Refusal::Rejected)?;
+                if model.is_stable(&own, &cross) {
                     Ok(())
                 } else {
                     Err(Refusal::Unstable)
@@ -457,6 +470,18 @@ pub mod ccpid {
             }
         }
         table
+    }
+
+    /// [`table`] guarded by the TRAS's model at rest `model` ([`Guard::Ccpid`]): a set whose
+    /// gains make the model's closed loop unstable is refused with [`Refusal::Unstable`]. The
+    /// host builds `model` with `twinrotor_rig::Rig::ccpid_model`, the firmware's build script
+    /// generates it from the same function.
+    pub fn guarded_table(
+        config: &CrossCoupledPidConfig,
+        model: CcpidModel,
+        base: u32,
+    ) -> ParamTable {
+        table(config, base).guarded(Guard::Ccpid(model))
     }
 
     /// The four paths' gains of `table` (laid out as by [`table`]); `None` for another table.

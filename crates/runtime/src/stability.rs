@@ -7,8 +7,12 @@
 //! 1. shift by `margin·I` and scale by the largest absolute row sum `s` (`M = (A + σI)/s`: the
 //!    eigenvalues are divided by a positive number, so the signs of their real parts stay,
 //!    and the coefficients below stay of order one);
-//! 2. the characteristic polynomial `det(λI − M) = λⁿ + c₁λⁿ⁻¹ + … + cₙ` by Faddeev–LeVerrier
-//!    (`M₁ = I`, `c_k = −tr(M M_k)/k`, `M_{k+1} = M M_k + c_k I`);
+//! 2. the characteristic polynomial `det(λI − M) = λⁿ + c₁λⁿ⁻¹ + … + cₙ`
+//!    ([`characteristic_polynomial`]: reduction to Hessenberg form by stabilised elementary
+//!    similarity transforms, then La Budde's recursion; no square roots). Faddeev–LeVerrier
+//!    was tried first and refused stable cross-coupled PID loops with a stiff derivative
+//!    filter (`T_f` = 1 ms next to 0.25 s⁻¹ modes): its traces of matrix powers lose the small
+//!    eigenvalues;
 //! 3. the Routh–Hurwitz criterion: every coefficient and every entry of the first column of the
 //!    Routh array strictly positive. A zero pivot (an eigenvalue on the shifted axis, or a
 //!    pair symmetric about it) counts as not Hurwitz: the check errs towards refusing.
@@ -28,27 +32,69 @@
 //! assert!(!is_hurwitz(&[[0.0, 2.0], [-2.0, 0.0]], 0.0));
 //! ```
 
-/// Most states [`is_hurwitz`] decides on (the FF+LQR+PID's closed loop has 6).
-pub const MAX_ORDER: usize = 8;
+/// Most states [`is_hurwitz`] decides on (the FF+LQR+PID's closed loop has 6, the
+/// cross-coupled PID's 12).
+pub const MAX_ORDER: usize = 12;
 
 /// `m[i][j]`, 0 outside the matrix (no indexing on the board).
 fn at<const N: usize>(m: &[[f64; N]; N], i: usize, j: usize) -> f64 {
     m.get(i).and_then(|row| row.get(j)).copied().unwrap_or(0.0)
 }
 
-/// `a · b`.
-fn product<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
-    let mut out = [[0.0; N]; N];
-    for (i, row) in out.iter_mut().enumerate() {
-        for (j, slot) in row.iter_mut().enumerate() {
-            *slot = (0..N).map(|k| at(a, i, k) * at(b, k, j)).sum();
+/// `m[i][j] = v` (nothing outside the matrix).
+fn set<const N: usize>(m: &mut [[f64; N]; N], i: usize, j: usize, v: f64) {
+    if let Some(slot) = m.get_mut(i).and_then(|row| row.get_mut(j)) {
+        *slot = v;
+    }
+}
+
+/// `m` reduced to upper Hessenberg form by stabilised elementary similarity transforms
+/// (Gaussian elimination with partial pivoting, column by column; no square roots): the same
+/// eigenvalues, zeros below the subdiagonal.
+fn hessenberg<const N: usize>(mut m: [[f64; N]; N]) -> [[f64; N]; N] {
+    for k in 0..N.saturating_sub(2) {
+        // The largest entry of column k below the diagonal moves to row k + 1.
+        let pivot_row = (k + 1..N)
+            .map(|i| (i, at(&m, i, k).abs()))
+            .fold((k + 1, -1.0), |best, x| if x.1 > best.1 { x } else { best })
+            .0;
+        if pivot_row != k + 1 && pivot_row < N {
+            m.swap(pivot_row, k + 1);
+            for row in m.iter_mut() {
+                row.swap(pivot_row, k + 1);
+            }
+        }
+        let pivot = at(&m, k + 1, k);
+        if pivot == 0.0 {
+            continue;
+        }
+        for i in k + 2..N {
+            let f = at(&m, i, k) / pivot;
+            if f == 0.0 {
+                continue;
+            }
+            // Row i −= f · row k + 1 (zeroes m[i][k]) ...
+            for j in 0..N {
+                let v = at(&m, i, j) - f * at(&m, k + 1, j);
+                set(&mut m, i, j, v);
+            }
+            set(&mut m, i, k, 0.0);
+            // ... and column k + 1 += f · column i (the inverse transform on the right).
+            for j in 0..N {
+                let v = at(&m, j, k + 1) + f * at(&m, j, i);
+                set(&mut m, j, k + 1, v);
+            }
         }
     }
-    out
+    m
 }
 
 /// The coefficients `[1, c₁, …, cₙ]` (zero-padded to [`MAX_ORDER`] + 1) of
-/// `det(λI − m) = λⁿ + c₁λⁿ⁻¹ + … + cₙ`, by Faddeev–LeVerrier; `None` if `N > MAX_ORDER`.
+/// `det(λI − m) = λⁿ + c₁λⁿ⁻¹ + … + cₙ`; `None` if `N > MAX_ORDER`. Computed on the upper
+/// Hessenberg form `H` of `m` by La Budde's recursion over its leading principal submatrices,
+/// `p₀ = 1`, `p_i = (λ − h_ii) p_{i−1} − Σ_{k=1}^{i−1} h_{i−k,i} (Π_{r=i−k+1}^{i} h_{r,r−1}) p_{i−k−1}`
+/// (1-based), `det(λI − m) = p_n`: better conditioned than Faddeev–LeVerrier's traces of
+/// matrix powers when the eigenvalues spread over decades (a stiff derivative filter).
 ///
 /// ```
 /// use twinrotor_runtime::stability::characteristic_polynomial;
@@ -63,33 +109,48 @@ pub fn characteristic_polynomial<const N: usize>(
     if N > MAX_ORDER {
         return None;
     }
-    let mut coefficients = [0.0; MAX_ORDER + 1];
-    let identity: [[f64; N]; N] =
-        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
-    // M_k, starting at M_1 = I.
-    let mut m_k = identity;
-    // The divisor k of c_k as f64, counted up (N ≤ MAX_ORDER: exact).
-    let mut k = 0.0;
-    for (step, coefficient) in coefficients.iter_mut().enumerate() {
-        if step == 0 {
-            *coefficient = 1.0;
-            continue;
+    let h = hessenberg(*m);
+    // polys[i]: p_i, ascending powers (p_i is monic of degree i).
+    let mut polys = [[0.0; MAX_ORDER + 1]; MAX_ORDER + 1];
+    if let Some(p0) = polys.first_mut().and_then(|p| p.first_mut()) {
+        *p0 = 1.0;
+    }
+    for i in 1..=N {
+        let d = at(&h, i - 1, i - 1);
+        let previous = polys.get(i - 1).copied().unwrap_or_default();
+        // (λ − h_ii) p_{i−1}.
+        let mut p = [0.0; MAX_ORDER + 1];
+        for (power, slot) in p.iter_mut().enumerate() {
+            let shifted = power
+                .checked_sub(1)
+                .and_then(|q| previous.get(q))
+                .copied()
+                .unwrap_or(0.0);
+            *slot = shifted - d * previous.get(power).copied().unwrap_or(0.0);
         }
-        if step > N {
-            break;
-        }
-        k += 1.0;
-        let am = product(m, &m_k);
-        let trace: f64 = (0..N).map(|i| at(&am, i, i)).sum();
-        let c = -trace / k;
-        *coefficient = c;
-        // M_{k+1} = A M_k + c_k I.
-        m_k = am;
-        for (i, row) in m_k.iter_mut().enumerate() {
-            if let Some(diagonal) = row.get_mut(i) {
-                *diagonal += c;
+        // − Σ_k h_{i−k,i} (β_i … β_{i−k+1}) p_{i−k−1}  (0-based rows below).
+        let mut beta = 1.0;
+        for k in 1..i {
+            let r = i - k; // 0-based row of the subdiagonal entry β
+            beta *= at(&h, r, r - 1);
+            let weight = at(&h, r - 1, i - 1) * beta;
+            if weight == 0.0 {
+                continue;
+            }
+            let lower = polys.get(r - 1).copied().unwrap_or_default();
+            for (slot, &q) in p.iter_mut().zip(lower.iter()) {
+                *slot -= weight * q;
             }
         }
+        if let Some(slot) = polys.get_mut(i) {
+            *slot = p;
+        }
+    }
+    let p_n = polys.get(N).copied().unwrap_or_default();
+    // Descending: [1, c₁, …, cₙ] = p_n's coefficients from λⁿ down.
+    let mut coefficients = [0.0; MAX_ORDER + 1];
+    for (k, slot) in coefficients.iter_mut().enumerate().take(N + 1) {
+        *slot = p_n.get(N - k).copied().unwrap_or(0.0);
     }
     Some(coefficients)
 }
@@ -253,11 +314,144 @@ impl LqrModel {
     }
 }
 
+/// `m[i][j] += v` (nothing outside the matrix).
+fn add<const N: usize>(m: &mut [[f64; N]; N], i: usize, j: usize, v: f64) {
+    if let Some(slot) = m.get_mut(i).and_then(|row| row.get_mut(j)) {
+        *slot += v;
+    }
+}
+
+/// The linear model the cross-coupled PID's gains are checked on: the TRAS linearised at rest
+/// (`ẋ = A x + B u` at `x = 0`, `u = 0`; states `[α_h, S_h, I_h ω_h, α_v, S_v, I_v ω_v]`,
+/// inputs `[u_h, u_v]` in command units; `twinrotor_rig::tras_rest_linearisation`, the model
+/// of the DILQRC's `model = "linearised"`). `twinrotor_rig::Rig::ccpid_model` builds it from a
+/// rig file; the firmware's build script generates it as a constant.
+///
+/// The closed loop ([`Self::closed_loop`]) is the controller's law
+/// (`twinrotor_core::pid`) in continuous time at a fixed reference, per output `i` (axis order
+/// `[horizontal, vertical]`, `y = [α_h, α_v]`, `j` the other axis):
+///
+/// ```text
+/// u_i  = −kp_own_i y_i − kp_cross_i y_j + I_i − D_own_i − D_cross_i
+/// I_i' = −ki_own_i y_i − ki_cross_i y_j                                (one integrator per output)
+/// D    = kd (y − q)/T_f,  q' = (y − q)/T_f                              (D = kd·s/(1 + s T_f)·y)
+/// ```
+///
+/// 12 states: `[x (6), I_h, I_v, q_own_h, q_cross_h, q_own_v, q_cross_v]`. A path with
+/// `T_f = 0` has the unfiltered derivative `D = kd ẏ = kd (A x)_y` (the angles' rows of `B`
+/// are zero), and its `q` is left decoupled, `q' = −(1 + margin) q`, so that it neither adds
+/// nor hides an unstable mode. Anti-windup and the output limits act only off the linear
+/// regime: not in this model.
+///
+/// ```
+/// let rig = twinrotor_rig::papers::inteco();
+/// let model = rig.ccpid_model()?;
+/// let c = rig.ccpid_config()?;
+/// assert!(model.is_stable(&c.own, &c.cross)); // the rig file's gains
+/// let mut own = c.own;
+/// own[0].kd = 0.0; // no azimuth damping
+/// assert!(!model.is_stable(&own, &c.cross));
+/// # Ok::<(), twinrotor_rig::RigError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct CcpidModel {
+    /// `A` (`∂ẋ/∂x` at rest), rows and columns `[α_h, S_h, I_h ω_h, α_v, S_v, I_v ω_v]`.
+    pub a: [[f64; 6]; 6],
+    /// `B` (`∂ẋ/∂u`), columns `[u_h, u_v]`.
+    pub b: [[f64; 2]; 6],
+    /// Every closed-loop eigenvalue's real part must be below `−margin`, 1/s
+    /// ([`Self::MARGIN`] from a rig).
+    pub margin: f64,
+}
+
+impl CcpidModel {
+    /// The stability margin of a model built from a rig, 1/s (as [`LqrModel::MARGIN`]: no
+    /// mode slower than a 20 s time constant; the paper rig's gains have −0.25 s⁻¹ at the
+    /// slowest).
+    pub const MARGIN: f64 = 0.05;
+
+    /// The state index of each output's measured angle: `α_h`, `α_v`.
+    const ANGLE: [usize; 2] = [0, 3];
+
+    /// The 12-state closed loop of the gains `own`, `cross` (see the type's docs).
+    pub fn closed_loop(
+        &self,
+        own: &[twinrotor_core::pid::PidGains; 2],
+        cross: &[twinrotor_core::pid::PidGains; 2],
+    ) -> [[f64; 12]; 12] {
+        let mut m = [[0.0; 12]; 12];
+        for (i, row) in self.a.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                add(&mut m, i, j, v);
+            }
+        }
+        for (i, ((own, cross), &y_i)) in own.iter().zip(cross).zip(&Self::ANGLE).enumerate() {
+            let y_j = Self::ANGLE
+                .iter()
+                .copied()
+                .find(|&y| y != y_i)
+                .unwrap_or(y_i);
+            // u_i as a row over the closed loop's states.
+            let mut u = [0.0; 12];
+            let mut put = |j: usize, v: f64| {
+                if let Some(slot) = u.get_mut(j) {
+                    *slot += v;
+                }
+            };
+            put(6 + i, 1.0);
+            for (path, (g, y)) in [(own, y_i), (cross, y_j)].into_iter().enumerate() {
+                let (kp, ki, kd, tf) = (
+                    f64::from(g.kp),
+                    f64::from(g.ki),
+                    f64::from(g.kd),
+                    f64::from(g.tf),
+                );
+                let q = 8 + 2 * i + path;
+                put(y, -kp);
+                add(&mut m, 6 + i, y, -ki);
+                if tf > 0.0 {
+                    add(&mut m, q, y, 1.0 / tf);
+                    add(&mut m, q, q, -1.0 / tf);
+                    put(y, -kd / tf);
+                    put(q, kd / tf);
+                } else {
+                    // D = kd ẏ = kd Σ_k A_yk x_k.
+                    if let Some(row) = self.a.get(y) {
+                        for (k, &a) in row.iter().enumerate() {
+                            put(k, -kd * a);
+                        }
+                    }
+                    add(&mut m, q, q, -(1.0 + self.margin.abs()));
+                }
+            }
+            // ẋ += B[:, i] u_i.
+            for (r, b) in self.b.iter().enumerate() {
+                let b_ri = b.get(i).copied().unwrap_or(0.0);
+                for (j, &v) in u.iter().enumerate() {
+                    add(&mut m, r, j, b_ri * v);
+                }
+            }
+        }
+        m
+    }
+
+    /// The closed loop of `own`, `cross` is Hurwitz with [`Self::margin`] ([`is_hurwitz`]).
+    pub fn is_stable(
+        &self,
+        own: &[twinrotor_core::pid::PidGains; 2],
+        cross: &[twinrotor_core::pid::PidGains; 2],
+    ) -> bool {
+        is_hurwitz(&self.closed_loop(own, cross), self.margin)
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     extern crate std;
 
     use super::*;
+    use twinrotor_core::pid::PidGains;
 
     #[test]
     fn diagonal_matrices_follow_their_diagonal() {
@@ -279,7 +473,7 @@ pub(crate) mod tests {
     /// The companion matrix of `Π (s + rᵢ)`.
     fn companion<const N: usize>(roots: [f64; N]) -> [[f64; N]; N] {
         // Coefficients of the product, highest power first.
-        let mut p = [0.0; 9];
+        let mut p = [0.0; 13];
         p[0] = 1.0;
         for (n, r) in roots.iter().enumerate() {
             for k in (1..=n + 1).rev() {
@@ -309,9 +503,16 @@ pub(crate) mod tests {
         assert!(is_hurwitz(&a, 0.0) && is_hurwitz(&a, 0.9) && !is_hurwitz(&a, 1.1));
         // One root in the right half plane: (s − 0.1)(s+2)(s+3)(s+4).
         assert!(!is_hurwitz(&companion([-0.1, 2.0, 3.0, 4.0]), 0.0));
-        // Eight states (the largest decided).
         let eight = companion([1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5]);
         assert!(is_hurwitz(&eight, 0.5) && !is_hurwitz(&eight, 1.5));
+        // Twelve states (the largest decided), roots over four decades: 0.25 … 1000.
+        let stiff = companion([
+            0.25, 0.4, 0.5, 1.0, 2.0, 3.5, 5.0, 20.0, 20.5, 50.0, 200.0, 1000.0,
+        ]);
+        assert!(is_hurwitz(&stiff, 0.0) && is_hurwitz(&stiff, 0.2) && !is_hurwitz(&stiff, 0.3));
+        let mut unstable = stiff;
+        unstable[11][0] = -unstable[11][0]; // the constant term's sign: a positive real root
+        assert!(!is_hurwitz(&unstable, 0.0));
     }
 
     #[test]
@@ -343,10 +544,10 @@ pub(crate) mod tests {
         assert!(!is_hurwitz(&[[f64::NAN]], 0.0));
         assert!(!is_hurwitz(&[[-1.0]], f64::INFINITY));
         assert!(
-            !is_hurwitz(&[[-1.0; 9]; 9], 0.0),
+            !is_hurwitz(&[[-1.0; 13]; 13], 0.0),
             "more than MAX_ORDER states"
         );
-        assert!(characteristic_polynomial(&[[0.0; 9]; 9]).is_none());
+        assert!(characteristic_polynomial(&[[0.0; 13]; 13]).is_none());
         assert!(!routh_hurwitz(&[1.0, 2.0], 3), "too few coefficients");
         assert!(is_hurwitz::<0>(&[], 0.0));
         assert!(is_hurwitz(&[[-1e-6]], 0.0) && is_hurwitz(&[[-1e6]], 0.0));
@@ -361,6 +562,137 @@ pub(crate) mod tests {
             b: m.b,
             margin: m.margin,
         }
+    }
+
+    /// The INTECO rig's model at rest (`twinrotor_rig::Rig::ccpid_model`), as this crate's
+    /// type.
+    pub(crate) fn paper_ccpid_model() -> CcpidModel {
+        let m = twinrotor_rig::papers::inteco().ccpid_model().unwrap();
+        CcpidModel {
+            a: m.a,
+            b: m.b,
+            margin: m.margin,
+        }
+    }
+
+    /// The cross-coupled PID's closed loop built independently (nalgebra, by blocks:
+    /// `[A + B K_x, B K_I, B K_q; −K_i C, 0, 0; F C, 0, −diag(1/T_f)]`), every `T_f > 0`.
+    fn ccpid_loop_by_blocks(
+        model: &CcpidModel,
+        own: &[PidGains; 2],
+        cross: &[PidGains; 2],
+    ) -> nalgebra::DMatrix<f64> {
+        use nalgebra::DMatrix;
+        let a = DMatrix::from_fn(6, 6, |i, j| model.a[i][j]);
+        let b = DMatrix::from_fn(6, 2, |i, j| model.b[i][j]);
+        // Paths in state order: own_h, cross_h, own_v, cross_v; each reads one angle.
+        let paths = [
+            (0, own[0], 0),
+            (0, cross[0], 3),
+            (1, own[1], 3),
+            (1, cross[1], 0),
+        ];
+        let c = DMatrix::from_fn(4, 6, |p, j| if paths[p].2 == j { 1.0 } else { 0.0 });
+        let g = |p: usize| paths[p].1;
+        let w = |p: usize| f64::from(g(p).kd) / f64::from(g(p).tf);
+        // u = K_x x + I + K_q q with K_x = −Σ (kp + kd/T_f) C_p, K_q = kd/T_f.
+        let k_x = DMatrix::from_fn(2, 6, |i, j| {
+            (0..4)
+                .filter(|&p| paths[p].0 == i)
+                .map(|p| -(f64::from(g(p).kp) + w(p)) * c[(p, j)])
+                .sum()
+        });
+        let k_q = DMatrix::from_fn(2, 4, |i, p| if paths[p].0 == i { w(p) } else { 0.0 });
+        let k_i = DMatrix::from_fn(2, 6, |i, j| {
+            (0..4)
+                .filter(|&p| paths[p].0 == i)
+                .map(|p| f64::from(g(p).ki) * c[(p, j)])
+                .sum()
+        });
+        let f = DMatrix::from_fn(4, 4, |p, q| {
+            if p == q {
+                1.0 / f64::from(g(p).tf)
+            } else {
+                0.0
+            }
+        });
+        let mut m = DMatrix::zeros(12, 12);
+        m.view_mut((0, 0), (6, 6)).copy_from(&(&a + &b * &k_x));
+        m.view_mut((0, 6), (6, 2)).copy_from(&b);
+        m.view_mut((0, 8), (6, 4)).copy_from(&(&b * &k_q));
+        m.view_mut((6, 0), (2, 6)).copy_from(&(-&k_i));
+        m.view_mut((8, 0), (4, 6)).copy_from(&(&f * &c));
+        m.view_mut((8, 8), (4, 4)).copy_from(&(-&f));
+        m
+    }
+
+    fn abscissa_of(m: &nalgebra::DMatrix<f64>) -> f64 {
+        m.complex_eigenvalues()
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// The rig file's cross-coupled PID gains close the TRAS's model at rest stably; the
+    /// board's closed loop is the one built by blocks.
+    #[test]
+    fn the_paper_rigs_ccpid_gains_are_stable() {
+        let model = paper_ccpid_model();
+        let c = twinrotor_rig::papers::inteco_ccpid();
+        let ours = model.closed_loop(&c.own, &c.cross);
+        let blocks = ccpid_loop_by_blocks(&model, &c.own, &c.cross);
+        for i in 0..12 {
+            for j in 0..12 {
+                assert!((ours[i][j] - blocks[(i, j)]).abs() < 1e-9, "({i}, {j})");
+            }
+        }
+        let mut eig: std::vec::Vec<_> = blocks.complex_eigenvalues().iter().copied().collect();
+        eig.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+        std::println!("CCPID closed-loop eigenvalues: {eig:.4?}");
+        let slowest = abscissa_of(&blocks);
+        assert!((slowest + 0.2494).abs() < 1e-3, "{slowest}");
+        assert!(model.is_stable(&c.own, &c.cross));
+        assert!(is_hurwitz(&ours, 0.24) && !is_hurwitz(&ours, 0.26));
+    }
+
+    /// Every one of the 16 gains swept over its range (0 … 4× the rig's value), the others at
+    /// the rig's: the 12-state check agrees with nalgebra's eigenvalues away from the
+    /// boundary, with and without the margin (the conditioning of Faddeev–LeVerrier at 12
+    /// states on this loop).
+    #[test]
+    fn the_ccpid_check_agrees_with_nalgebra_over_each_range() {
+        let model = paper_ccpid_model();
+        let c = twinrotor_rig::papers::inteco_ccpid();
+        let mut unstable = 0;
+        for gain in 0..16 {
+            for n in 0..=200 {
+                let (mut own, mut cross) = (c.own, c.cross);
+                let path = match gain / 4 {
+                    0 => &mut own[0],
+                    1 => &mut own[1],
+                    2 => &mut cross[0],
+                    _ => &mut cross[1],
+                };
+                let slot = match gain % 4 {
+                    0 => &mut path.kp,
+                    1 => &mut path.ki,
+                    2 => &mut path.kd,
+                    _ => &mut path.tf,
+                };
+                *slot *= 4.0 * n as f32 / 200.0;
+                let ours = model.closed_loop(&own, &cross);
+                let m = nalgebra::DMatrix::from_fn(12, 12, |i, j| ours[i][j]);
+                let x = abscissa_of(&m);
+                for margin in [0.0, model.margin] {
+                    if (x + margin).abs() < 1e-6 {
+                        continue;
+                    }
+                    assert_eq!(is_hurwitz(&ours, margin), x < -margin, "{gain} {n} {x}");
+                }
+                unstable += usize::from(x >= 0.0);
+            }
+        }
+        assert!(unstable > 0, "the sweep reaches unstable gains");
     }
 
     /// The paper rig's own gain (a.14) closes its design model stably: the eigenvalues by
@@ -451,6 +783,11 @@ pub(crate) mod tests {
 
             #[test]
             fn eight_states(a in matrix::<8>(), margin in prop_oneof![Just(0.0), 0.0..0.5f64]) {
+                agrees(a, margin)?;
+            }
+
+            #[test]
+            fn twelve_states(a in matrix::<12>(), margin in prop_oneof![Just(0.0), 0.0..0.5f64]) {
                 agrees(a, margin)?;
             }
         }

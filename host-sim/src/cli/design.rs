@@ -34,7 +34,7 @@ use twinrotor_design::{
     Complex, IntegralGains, Mat, augment_error_integral, augment_output_integral, column,
     discrete_observer_gain, eigenvalues, lqr, matrix, observer_gain, trms_integral_lqr, zoh,
 };
-use twinrotor_plant::{TrasPlane, linearise};
+use twinrotor_plant::TrasPlane;
 use twinrotor_rig::Rig;
 use twinrotor_rig::codegen::f32_in_file;
 use twinrotor_rig::schema::DilqrModel;
@@ -449,10 +449,8 @@ fn design_plane(
 ) -> Result<PlaneDesign, CliError> {
     let (a, b) = match model {
         DilqrModel::Printed => plane.printed(),
-        DilqrModel::Linearised => plane.block(&linearise(
+        DilqrModel::Linearised => plane.block(&twinrotor_rig::tras_rest_linearisation(
             &crate::rig::tras(rig, false)?,
-            &[0.0; 6],
-            &[0.0; 2],
         )),
     };
     let failed = |e: twinrotor_design::DesignError| {
