@@ -811,4 +811,74 @@ mod tests {
         let other = table().guarded(Guard::Lqr(model));
         assert_eq!(other.check(0, 1.0, false), Err(Refusal::Rejected));
     }
+
+    #[test]
+    fn the_ccpid_guard_refuses_gains_that_destabilise_the_model_at_rest() {
+        let config = twinrotor_rig::papers::inteco_ccpid();
+        let model = crate::stability::tests::paper_ccpid_model();
+        let plain = ccpid::table(&config, 7);
+        let mut t = ccpid::guarded_table(&config, model, 7);
+        assert_eq!(t.guard(), &Guard::Ccpid(model));
+        assert_eq!(t.checksum(), plain.checksum());
+        let abscissa = |t: &ParamTable| {
+            let (own, cross) = ccpid::gains(t).unwrap();
+            let a = model.closed_loop(&own, &cross);
+            nalgebra::DMatrix::from_fn(12, 12, |i, j| a[i][j])
+                .complex_eigenvalues()
+                .iter()
+                .map(|l| l.re)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        // Bisection on nalgebra's eigenvalues for the boundary of one entry, between a
+        // stable value `inside` and an unstable one `outside`.
+        let boundary = |index: usize, inside: f32, outside: f32| {
+            let (mut good, mut bad) = (inside, outside);
+            for _ in 0..40 {
+                let mid = 0.5 * (good + bad);
+                if abscissa(&t.with(index, mid)) < 0.0 {
+                    good = mid
+                } else {
+                    bad = mid
+                }
+            }
+            good
+        };
+        let own = config.own;
+        // own0.kd (azimuth damping): unstable below 0.756 (0.486× the rig's 1.556).
+        let kd = boundary(2, own[0].kd, 0.0);
+        assert!((kd - 0.756).abs() < 0.002, "{kd}");
+        // own1.kp (vertical): unstable above 1.199 (1.916×); own1.tf: above 0.1447 s (2.894×).
+        let kp = boundary(4, own[1].kp, SPAN * own[1].kp);
+        assert!((kp - 1.199).abs() < 0.002, "{kp}");
+        let tf = boundary(7, own[1].tf, SPAN * own[1].tf);
+        assert!((tf - 0.1447).abs() < 0.0005, "{tf}");
+        let before = t;
+        for (index, value) in [(2u8, 0.9 * kd), (4, 1.1 * kp), (7, 1.1 * tf)] {
+            assert!(abscissa(&t.with(usize::from(index), value)) > 0.0);
+            assert!(t.get(index).unwrap().admits(value));
+            assert_eq!(
+                t.set(index, value, false),
+                Err(Refusal::Unstable),
+                "{index}"
+            );
+            assert_eq!(t, before);
+            assert!(
+                plain.check(index, value, false).is_ok(),
+                "ranges alone take it"
+            );
+        }
+        // The rig's own gains, and a stable change, are taken.
+        assert!(abscissa(&t) < -0.24);
+        // Just stable, but slower than the margin (−0.05 s⁻¹): refused too.
+        let slow = abscissa(&t.with(2, 1.1 * kd));
+        assert!(-LqrModel::MARGIN < slow && slow < 0.0, "{slow}");
+        assert_eq!(t.set(2, 1.1 * kd, true), Err(Refusal::Unstable));
+        assert!(t.set(2, 1.5 * kd, true).is_ok());
+        // The LQR guard cannot read a CCPID table.
+        let lqr_model = crate::stability::tests::paper_model();
+        assert_eq!(
+            plain.guarded(Guard::Lqr(lqr_model)).check(0, 1.0, false),
+            Err(Refusal::Rejected)
+        );
+    }
 }

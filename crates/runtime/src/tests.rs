@@ -1066,6 +1066,78 @@ mod params {
         assert_eq!(arm(&mut s, c2), (Armed, StatusReason::NONE));
     }
 
+    /// A guarded table (the INTECO rig's model at rest): sets within range that make the
+    /// linearised closed loop unstable are refused with `UNSTABLE` (a small azimuth `kd`, a
+    /// slow vertical derivative filter while disarmed; a high vertical `kp` while armed), the
+    /// table, checksum and controller unchanged; a stable change is taken.
+    fn unstable_refused<S: Scalar>() {
+        use twinrotor_link::ArmState::Armed;
+        let pid = CrossCoupledPid::<S>::with_arithmetic(RIG.period_s, config()).unwrap();
+        let model = crate::stability::tests::paper_ccpid_model();
+        let mut s = Session::new(
+            LinkSensor::new(&RIG).unwrap(),
+            pid,
+            NoMotors,
+            ControllerId::Ccpid,
+            &RIG,
+            CHECKSUM,
+            CONFIG,
+        )
+        .with_params(
+            ccpid::guarded_table(&config(), model, CHECKSUM),
+            ccpid::apply::<S>,
+        );
+        let unstable = |s: &mut Pid<S>, index: u8, value: f32| {
+            let (table, checksum) = (*s.params().unwrap(), s.config_checksum());
+            let gains = (
+                s.control().controller().config().own,
+                s.control().controller().config().cross,
+            );
+            assert!(table.get(index).unwrap().admits(value), "{index} {value}");
+            assert_eq!(
+                send(s, Message::ParamSet { index, value }),
+                refused(index, ParamRefusal::UNSTABLE)
+            );
+            assert_eq!((s.params(), s.config_checksum()), (Some(&table), checksum));
+            let now = s.control().controller().config();
+            assert_eq!((now.own, now.cross), gains);
+        };
+        let own = config().own;
+        // Boundaries (margin 0, `stability::tests`): own0.kd below 0.486×, own1.tf above
+        // 2.894×, own1.kp above 1.916× the rig's value.
+        unstable(&mut s, 2, 0.3 * own[0].kd);
+        unstable(&mut s, 7, 3.8 * own[1].tf);
+        for seq in 0..CONFIG.readings_to_arm as u32 {
+            measure(&mut s, seq);
+        }
+        let checksum = s.config_checksum();
+        assert_eq!(arm(&mut s, checksum).0, Armed);
+        unstable(&mut s, 4, 2.5 * own[1].kp);
+        assert_eq!(s.arming().state(), Armed);
+        let kp = 1.5 * own[0].kp;
+        assert!(matches!(
+            send(
+                &mut s,
+                Message::ParamSet {
+                    index: 0,
+                    value: kp
+                }
+            ),
+            Message::ParamAck { index: 0, .. }
+        ));
+        assert_eq!(s.control().controller().config().own[0].kp, kp);
+    }
+
+    #[test]
+    fn an_unstable_ccpid_change_is_refused_f32() {
+        unstable_refused::<f32>();
+    }
+
+    #[test]
+    fn an_unstable_ccpid_change_is_refused_fixed_point() {
+        unstable_refused::<Q8_24>();
+    }
+
     #[test]
     fn parameter_rules_checksum_and_bumpless_change_f32() {
         rules_and_bumpless::<f32>(1e-6);
