@@ -20,8 +20,9 @@
 //! - [`params`]: the controller's parameter table ([`params::ParamTable`]): names, units,
 //!   ranges, values, live-tunable flags, the rules of a change and the checksum that follows
 //!   it; the session lists and sets it over the link.
-//! - [`stability`]: whether a matrix is Hurwitz with a margin (Faddeev–LeVerrier and
-//!   Routh–Hurwitz), the check behind [`params::Guard`].
+//! - [`stability`]: whether a matrix is Hurwitz with a margin (characteristic polynomial and
+//!   Routh–Hurwitz), and the linear models of the FF+LQR+PID and the cross-coupled PID the
+//!   board carries: the check behind [`params::Guard`].
 //! - [`arming`]: Disarmed → Armed → Failsafe ([`Arming`]): motors off unless armed, arming
 //!   only for a matching handshake ([`checksum`]) after enough valid readings, failsafe on link
 //!   loss, watchdog expiry or a latched control-loop fault.

@@ -657,8 +657,8 @@ pub(crate) mod tests {
 
     /// Every one of the 16 gains swept over its range (0 … 4× the rig's value), the others at
     /// the rig's: the 12-state check agrees with nalgebra's eigenvalues away from the
-    /// boundary, with and without the margin (the conditioning of Faddeev–LeVerrier at 12
-    /// states on this loop).
+    /// boundary, with and without the margin (the conditioning at 12 states on a stiff loop:
+    /// Faddeev–LeVerrier failed this test at `own0.tf` = 1 ms).
     #[test]
     fn the_ccpid_check_agrees_with_nalgebra_over_each_range() {
         let model = paper_ccpid_model();
