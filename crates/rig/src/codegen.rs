@@ -72,8 +72,17 @@ fn vector_f64(v: &[f64]) -> String {
 /// ```
 /// use twinrotor_rig::{PlantKind, Rig, codegen::lqr_model};
 ///
-/// let text = lqr_model(&Rig::paper(PlantKind::Trms).lqr_model()?);
+/// let model = Rig::paper(PlantKind::Trms).lqr_model()?;
+/// let text = lqr_model(&model);
 /// assert!(text.starts_with("twinrotor_runtime::stability::LqrModel {\n    a: ["), "{text}");
+/// // Every entry, exactly (the firmware's constant is the host's model, bit for bit).
+/// let numbers: Vec<f64> = text
+///     .split(|c: char| !(c.is_ascii_digit() || ".-e".contains(c)))
+///     .filter_map(|t| t.parse().ok())
+///     .collect();
+/// let entries = model.a.iter().flatten().chain(model.b.iter().flatten());
+/// let expected: Vec<f64> = entries.copied().chain([model.margin]).collect();
+/// assert_eq!(numbers, expected);
 /// # Ok::<(), twinrotor_rig::RigError>(())
 /// ```
 pub fn lqr_model(m: &LqrModel) -> String {
