@@ -217,6 +217,37 @@ fn main() -> ! {
     };
     report("ccpid", measure_controller(&tras, &mut ccpid), None);
 
+    // The stability guard of a parameter change (`params::Guard`, f64 in software on the
+    // M4F): one `ParamTable::check` of a gain within its range, between two periods.
+    {
+        use twinrotor_firmware::config::{CCPID, CCPID_MODEL, LQR, LQR_MODEL};
+        use twinrotor_runtime::params::{ccpid, lqr};
+        let lqr_table = lqr::guarded_table(&LQR, LQR_MODEL, 0);
+        report(
+            "lqr guard",
+            measure_fn(&trms, |r, _| {
+                let k = LQR.k[0][0] * (1.0 + 0.5 * r.angle[0]);
+                [
+                    f32::from(u8::from(lqr_table.check(0, k, false).is_ok())),
+                    0.0,
+                ]
+            }),
+            None,
+        );
+        let ccpid_table = ccpid::guarded_table(&CCPID, CCPID_MODEL, 0);
+        report(
+            "ccpid guard",
+            measure_fn(&tras, |r, _| {
+                let kp = CCPID.own[0].kp * (1.0 + 0.5 * r.angle[0]);
+                [
+                    f32::from(u8::from(ccpid_table.check(0, kp, false).is_ok())),
+                    0.0,
+                ]
+            }),
+            None,
+        );
+    }
+
     // RAM of the control state (all of it lives on the stack of `main` in the firmware).
     type Session<C> =
         twinrotor_runtime::Session<twinrotor_runtime::LinkSensor, C, twinrotor_runtime::NoMotors>;
