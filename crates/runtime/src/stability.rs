@@ -6,7 +6,7 @@
 //!
 //! 1. shift by `margin·I` and scale by the largest absolute row sum `s` (`M = (A + σI)/s`: the
 //!    eigenvalues are divided by a positive number, so the signs of their real parts stay,
-//!    and the coefficients below stay of order one);
+//!    and every eigenvalue is at most 1 in modulus, so no coefficient below can overflow);
 //! 2. the characteristic polynomial `det(λI − M) = λⁿ + c₁λⁿ⁻¹ + … + cₙ`
 //!    ([`characteristic_polynomial`]: reduction to Hessenberg form by stabilised elementary
 //!    similarity transforms, then La Budde's recursion; no square roots). Faddeev–LeVerrier
@@ -227,7 +227,7 @@ pub fn is_hurwitz<const N: usize>(a: &[[f64; N]; N], margin: f64) -> bool {
         .map(|row| row.iter().map(|x| x.abs()).sum::<f64>())
         .fold(0.0, f64::max);
     if !(scale.is_finite() && scale > 0.0) {
-        // The zero matrix (all eigenvalues at −margin… shifted to 0): not below the margin.
+        // A + σI = 0: every eigenvalue at exactly −margin, not below it.
         return false;
     }
     for x in shifted.iter_mut().flatten() {
