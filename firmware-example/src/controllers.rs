@@ -77,7 +77,7 @@ pub fn dilqr_checksum() -> u32 {
 
 macro_rules! select {
     ($cfg:meta, $ty:ty, $id:ident, $rig:ident, $build:expr, $checksum:expr,
-     $factory:ty, $config:expr) => {
+     $factory:ty, $config:expr, $guard:expr) => {
         /// The controller this build runs.
         #[cfg($cfg)]
         pub type Selected = $ty;
@@ -102,7 +102,7 @@ macro_rules! select {
         /// how the session applies a change (`None`: nothing to tune on this controller).
         #[cfg($cfg)]
         pub fn selected_params() -> Option<twinrotor_runtime::build::Params<Selected>> {
-            <$factory as Build>::params(&$config, build_checksum())
+            <$factory as Build>::params(&$config, $guard, build_checksum())
         }
         /// The configuration checksum the host must send in `Arm` before any parameter
         /// change: the table's, or the build's without a table.
@@ -122,7 +122,8 @@ select!(
     fuzzy(),
     rig_checksum(&TRMS),
     build::Fuzzy,
-    FUZZY
+    FUZZY,
+    twinrotor_runtime::params::Guard::None
 );
 select!(
     all(feature = "fuzzy", feature = "fixed"),
@@ -132,7 +133,8 @@ select!(
     fuzzy_fixed(),
     rig_checksum(&TRMS),
     build::FuzzyFixed,
-    FUZZY
+    FUZZY,
+    twinrotor_runtime::params::Guard::None
 );
 select!(
     all(feature = "lqr", not(feature = "fixed")),
@@ -142,7 +144,8 @@ select!(
     lqr(),
     rig_checksum(&TRMS),
     build::Lqr,
-    LQR
+    LQR,
+    twinrotor_runtime::params::Guard::Lqr(crate::config::LQR_MODEL)
 );
 select!(
     all(feature = "dilqr", not(feature = "fixed")),
@@ -152,7 +155,8 @@ select!(
     dilqr(),
     dilqr_checksum(),
     build::Dilqr,
-    DILQR
+    DILQR,
+    twinrotor_runtime::params::Guard::None
 );
 select!(
     all(feature = "ccpid", not(feature = "fixed")),
@@ -162,7 +166,8 @@ select!(
     ccpid(),
     rig_checksum(&TRAS),
     build::Ccpid,
-    CCPID
+    CCPID,
+    twinrotor_runtime::params::Guard::Ccpid(crate::config::CCPID_MODEL)
 );
 select!(
     all(feature = "lqr", feature = "fixed"),
@@ -172,7 +177,8 @@ select!(
     lqr_fixed(),
     rig_checksum(&TRMS),
     build::LqrFixed,
-    LQR
+    LQR,
+    twinrotor_runtime::params::Guard::Lqr(crate::config::LQR_MODEL)
 );
 select!(
     all(feature = "dilqr", feature = "fixed"),
@@ -182,7 +188,8 @@ select!(
     dilqr_fixed(),
     dilqr_checksum(),
     build::DilqrFixed,
-    DILQR
+    DILQR,
+    twinrotor_runtime::params::Guard::None
 );
 select!(
     all(feature = "ccpid", feature = "fixed"),
@@ -192,7 +199,8 @@ select!(
     ccpid_fixed(),
     rig_checksum(&TRAS),
     build::CcpidFixed,
-    CCPID
+    CCPID,
+    twinrotor_runtime::params::Guard::Ccpid(crate::config::CCPID_MODEL)
 );
 
 #[cfg(any(

@@ -7,7 +7,7 @@ use twinrotor_design::{DesignError, DilqrPlaneDesign, dilqr_plane};
 use twinrotor_plant::TrasPlane;
 use twinrotor_rig::{Rig, RigError};
 use twinrotor_runtime::build::{self, Build};
-use twinrotor_runtime::params::{Apply, ParamTable, Refusal};
+use twinrotor_runtime::params::{Apply, Guard, ParamTable, Refusal};
 
 use crate::rig;
 use crate::scenario::PlantKind;
@@ -195,12 +195,13 @@ pub fn build_tunable(
     fn make<B: Build>(
         dt32: f32,
         config: B::Config,
+        guard: Guard,
         base: u32,
     ) -> Result<(Box<dyn Tunable>, Option<ParamTable>), twinrotor_core::antiwindup::ConfigError>
     where
         B::Controller: 'static,
     {
-        let params = B::params(&config, base);
+        let params = B::params(&config, guard, base);
         let controller = B::build(dt32, config)?;
         let (table, apply) = match params {
             Some((table, apply)) => (Some(table), Some(apply)),
@@ -210,28 +211,38 @@ pub fn build_tunable(
     }
     // One arm per controller and format: a new fixed-point controller is one arm here. The
     // constructors and tables are the firmware's (`twinrotor_runtime::build`).
+    // The stability check of a parameter change: the controller's design model, from the
+    // rig as the build script generates it.
+    let guard = match kind {
+        ControllerId::Lqr => Guard::Lqr(rig.lqr_model()?),
+        ControllerId::Ccpid => Guard::Ccpid(rig.ccpid_model()?),
+        ControllerId::Fuzzy | ControllerId::Dilqr => Guard::None,
+    };
+    let g = guard;
     match (kind, arith) {
         (ControllerId::Fuzzy, Arithmetic::F32) => {
-            make::<build::Fuzzy>(dt32, rig.fuzzy_config()?, base)
+            make::<build::Fuzzy>(dt32, rig.fuzzy_config()?, g, base)
         }
         (ControllerId::Fuzzy, Arithmetic::Fixed) => {
-            make::<build::FuzzyFixed>(dt32, rig.fuzzy_config()?, base)
+            make::<build::FuzzyFixed>(dt32, rig.fuzzy_config()?, g, base)
         }
-        (ControllerId::Lqr, Arithmetic::F32) => make::<build::Lqr>(dt32, rig.lqr_config()?, base),
+        (ControllerId::Lqr, Arithmetic::F32) => {
+            make::<build::Lqr>(dt32, rig.lqr_config()?, g, base)
+        }
         (ControllerId::Lqr, Arithmetic::Fixed) => {
-            make::<build::LqrFixed>(dt32, rig.lqr_config()?, base)
+            make::<build::LqrFixed>(dt32, rig.lqr_config()?, g, base)
         }
         (ControllerId::Dilqr, Arithmetic::F32) => {
-            make::<build::Dilqr>(dt32, dilqr_config(rig, dt)?, base)
+            make::<build::Dilqr>(dt32, dilqr_config(rig, dt)?, g, base)
         }
         (ControllerId::Dilqr, Arithmetic::Fixed) => {
-            make::<build::DilqrFixed>(dt32, dilqr_config(rig, dt)?, base)
+            make::<build::DilqrFixed>(dt32, dilqr_config(rig, dt)?, g, base)
         }
         (ControllerId::Ccpid, Arithmetic::F32) => {
-            make::<build::Ccpid>(dt32, rig.ccpid_config()?, base)
+            make::<build::Ccpid>(dt32, rig.ccpid_config()?, g, base)
         }
         (ControllerId::Ccpid, Arithmetic::Fixed) => {
-            make::<build::CcpidFixed>(dt32, rig.ccpid_config()?, base)
+            make::<build::CcpidFixed>(dt32, rig.ccpid_config()?, g, base)
         }
     }
     .map_err(bad)

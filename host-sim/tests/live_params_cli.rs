@@ -277,6 +277,16 @@ fn board_params_lists_gets_and_sets_by_the_boards_rules() {
         assert!(err.contains(why), "{change}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
     }
+    // Within range but unstable on the design model (docs/arming.md §Parameters): with the
+    // integral gain at 4× the rig's, a pitch gain of 0.5 V/rad leaves a closed-loop pole
+    // right of the margin; the board refuses and nothing changes.
+    let unstable = params("lqr", &["set", "k0.ith=28.12", "k0.th=0.5"]);
+    assert!(!unstable.status.success());
+    assert!(
+        stderr(&unstable).contains("the board refused k0.th = 0.5: fails the stability check"),
+        "{}",
+        stderr(&unstable)
+    );
     let none = params("fuzzy", &["list"]);
     assert!(
         stdout(&none).contains("has no parameter table"),

@@ -29,7 +29,7 @@ use twinrotor_core::pid::{CrossCoupledPid, CrossCoupledPidConfig, CrossCoupledPi
 use twinrotor_link::ControllerId;
 
 use crate::checksum::Arithmetic;
-use crate::params::{self, Apply, ParamTable};
+use crate::params::{self, Apply, Guard, ParamTable};
 
 /// A parameter table and how a session applies it to the controller
 /// ([`crate::Session::with_params`]).
@@ -47,15 +47,16 @@ pub trait Build {
     const ARITHMETIC: Arithmetic;
     /// The controller at control period `period_s` (s), or why its settings are refused.
     fn build(period_s: f32, config: Self::Config) -> Result<Self::Controller, ConfigError>;
-    /// The controller's parameter table of `config` on top of the build's configuration
-    /// checksum `base`, and how a changed table is applied (`None`: nothing to tune on the
-    /// board; `docs/arming.md` §Parameters).
-    fn params(config: &Self::Config, base: u32) -> Option<Params<Self::Controller>>;
+    /// The controller's parameter table of `config` guarded by `guard` (the stability check
+    /// of a change: the controller's design model, [`Guard`]) on top of the build's
+    /// configuration checksum `base`, and how a changed table is applied (`None`: nothing to
+    /// tune on the board; `docs/arming.md` §Parameters).
+    fn params(config: &Self::Config, guard: Guard, base: u32) -> Option<Params<Self::Controller>>;
 }
 
 macro_rules! factory {
     ($(#[$doc:meta])* $name:ident, $config:ty, $controller:ty, $id:ident, $arith:ident,
-     |$period:ident, $c:ident| $build:expr, |$pc:ident, $base:ident| $params:expr) => {
+     |$period:ident, $c:ident| $build:expr, |$pc:ident, $guard:ident, $base:ident| $params:expr) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug)]
         pub struct $name;
@@ -68,7 +69,7 @@ macro_rules! factory {
             fn build($period: f32, $c: $config) -> Result<$controller, ConfigError> {
                 $build
             }
-            fn params($pc: &$config, $base: u32) -> Option<Params<$controller>> {
+            fn params($pc: &$config, $guard: Guard, $base: u32) -> Option<Params<$controller>> {
                 $params
             }
         }
@@ -79,47 +80,47 @@ factory!(
     /// Taskin's fuzzy controller (TRMS), `f32`.
     Fuzzy, FuzzyConfig, FuzzyController, Fuzzy, F32,
     |period_s, config| Ok(FuzzyController::new(period_s, Taskin, config)),
-    |_config, _base| None
+    |_config, _guard, _base| None
 );
 factory!(
     /// Taskin's fuzzy controller (TRMS), fixed point.
     FuzzyFixed, FuzzyConfig, FuzzyController<TaskinFixed>, Fuzzy, Fixed,
     |period_s, config| Ok(FuzzyController::new(period_s, TaskinFixed, config)),
-    |_config, _base| None
+    |_config, _guard, _base| None
 );
 factory!(
     /// FF+LQR+PID of the Taskin appendix (TRMS), `f32`.
     Lqr, LqrPidConfig, LqrPid, Lqr, F32,
     |period_s, config| LqrPid::new(period_s, config),
-    |config, base| Some((params::lqr::table(config, base), params::lqr::apply))
+    |config, guard, base| Some((params::lqr::table(config, base).guarded(guard), params::lqr::apply))
 );
 factory!(
     /// FF+LQR+PID of the Taskin appendix (TRMS), fixed point.
     LqrFixed, LqrPidConfig, LqrPidFixed, Lqr, Fixed,
     |period_s, config| LqrPid::new_fixed(period_s, config),
-    |config, base| Some((params::lqr::table(config, base), params::lqr::apply))
+    |config, guard, base| Some((params::lqr::table(config, base).guarded(guard), params::lqr::apply))
 );
 factory!(
     /// DILQRC of Al-Haddad & Wahid (TRAS), `f32`, from gains designed at `period_s`.
     Dilqr, DilqrConfig, DilqrController, Dilqr, F32,
     |period_s, config| DilqrController::new(period_s, config),
-    |_config, _base| None
+    |_config, _guard, _base| None
 );
 factory!(
     /// DILQRC of Al-Haddad & Wahid (TRAS), fixed point, from gains designed at `period_s`.
     DilqrFixed, DilqrConfig, DilqrFixedController, Dilqr, Fixed,
     |period_s, config| DilqrController::new_fixed(period_s, config),
-    |_config, _base| None
+    |_config, _guard, _base| None
 );
 factory!(
     /// Cross-coupled PID (TRAS), `f32`.
     Ccpid, CrossCoupledPidConfig, CrossCoupledPid, Ccpid, F32,
     |period_s, config| CrossCoupledPid::new(period_s, config),
-    |config, base| Some((params::ccpid::table(config, base), params::ccpid::apply))
+    |config, guard, base| Some((params::ccpid::table(config, base).guarded(guard), params::ccpid::apply))
 );
 factory!(
     /// Cross-coupled PID (TRAS), fixed point.
     CcpidFixed, CrossCoupledPidConfig, CrossCoupledPidFixed, Ccpid, Fixed,
     |period_s, config| CrossCoupledPid::new_fixed(period_s, config),
-    |config, base| Some((params::ccpid::table(config, base), params::ccpid::apply))
+    |config, guard, base| Some((params::ccpid::table(config, base).guarded(guard), params::ccpid::apply))
 );
