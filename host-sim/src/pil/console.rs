@@ -16,8 +16,7 @@
 
 use twinrotor_link::ParamRefusal;
 
-use super::lockstep::Status;
-use super::stream::Telemetry;
+use super::exchange::{Status, Telemetry};
 
 /// What the host asks of the board between two periods.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -22,57 +22,10 @@ use twinrotor_runtime::Handshake;
 
 use super::console::{Console as _, Notice, Request, Schedule};
 use super::error::PilError;
+pub use super::exchange::{Answer, Hello, Status, Target};
 use super::params::{self, NamedChange};
 use crate::scenario::Scenario;
 use crate::tick::{SinkError, Tick, Trajectory};
-
-/// What the firmware announces in `Hello`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Hello {
-    /// Its protocol version.
-    pub protocol_version: u16,
-    /// The controller it runs.
-    pub controller: ControllerId,
-    /// Its control period, µs.
-    pub period_us: u32,
-}
-
-/// The firmware's answer to one measurement.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Answer {
-    /// Motor commands, plant input units.
-    pub u: [f32; 2],
-    /// Fault flags it reported.
-    pub faults: Faults,
-    /// The angles it measured (from the counts, or a rig's encoders), rad; NaN if unread.
-    pub angle: [f32; 2],
-}
-
-/// Whatever computes commands from measurement frames.
-pub trait Target {
-    /// Wait for the target's `Hello`.
-    fn start(&mut self) -> Result<Hello, PilError>;
-    /// Send one `Measurement` and return the `Command` that answers it (same `seq`).
-    fn exchange(&mut self, measurement: &Message) -> Result<Answer, PilError>;
-    /// Send an `Arm` or `Disarm` and return the `Status` that answers it.
-    fn request(&mut self, request: &Message) -> Result<Status, PilError>;
-    /// End the run (send `Stop`, wait for the target to finish).
-    fn finish(&mut self) -> Result<(), PilError>;
-    /// Send a parameter request (`ParamList` or `ParamSet`) and return its answer
-    /// (`ParamInfo`, `ParamAck` or `ParamRefused`; `crate::pil::params`).
-    fn param(&mut self, request: &Message) -> Result<Message, PilError>;
-}
-
-/// The firmware's arming state, as its `Status` reports it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Status {
-    /// The state.
-    pub state: ArmState,
-    /// Why.
-    pub reason: StatusReason,
-    /// Valid readings in a row.
-    pub valid_readings: u16,
-}
 
 /// Measurements offered before giving up on arming (the firmware needs far fewer).
 pub const MAX_ARMING_READINGS: u32 = 1_000;

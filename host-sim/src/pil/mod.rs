@@ -19,6 +19,7 @@
 
 pub mod console;
 pub mod error;
+pub mod exchange;
 pub mod firmware;
 pub mod link;
 pub mod lockstep;

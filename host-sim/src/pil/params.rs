@@ -5,7 +5,7 @@ use twinrotor_link::Message;
 
 use super::console::{Change, Notice};
 use super::error::PilError;
-use super::lockstep::Target;
+use super::exchange::Target;
 
 /// One entry of a board's parameter table, as its `ParamInfo` described it.
 #[derive(Clone, Debug, PartialEq)]

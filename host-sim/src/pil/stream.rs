@@ -19,44 +19,17 @@
 
 use std::time::{Duration, Instant};
 
-use twinrotor_link::{ArmState, Faults, Message, StopReason};
+use twinrotor_link::{ArmState, Message, StopReason};
 use twinrotor_runtime::Handshake;
 
 use super::console::{Console, Notice, Request};
 use super::error::PilError;
+pub use super::exchange::Telemetry;
 use super::link::Port;
 use super::lockstep::{self, Answer, FaultCounts, Hello, LockstepConfig, PROGRESS_EVERY, Status};
 use super::params::{self, BoardParam};
 use super::target::LinkTarget;
 use crate::scenario::Scenario;
-
-/// One answered period of a board run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Telemetry {
-    /// Period index from the start of the scenario (0 = t 0).
-    pub period: usize,
-    /// Scenario time of the reference the board answered, s.
-    pub t: f64,
-    /// Reference angle and rate sent for this period, rad and rad/s (as sent, f32).
-    pub reference: [(f32, f32); 2],
-    /// The board's answer: command, fault flags, measured angles.
-    pub answer: Answer,
-}
-
-impl Telemetry {
-    /// The arming state the answer's flags report.
-    pub fn state(&self) -> ArmState {
-        if self.answer.faults.contains(Faults::FAILSAFE) {
-            ArmState::Failsafe
-        } else if self.answer.faults.contains(Faults::CHECK) {
-            ArmState::Checking
-        } else if self.answer.faults.contains(Faults::DISARMED) {
-            ArmState::Disarmed
-        } else {
-            ArmState::Armed
-        }
-    }
-}
 
 /// How a board run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -6,8 +6,8 @@ use std::time::Duration;
 use twinrotor_link::{Message, StopReason};
 
 use super::error::PilError;
+use super::exchange::{Answer, Hello, Status, Target};
 use super::link::{FrameLink, Port};
-use super::lockstep::{Answer, Hello, Status, Target};
 
 /// Bounds on every wait of a link session.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
