@@ -8,6 +8,7 @@ pub mod controllers;
 pub mod counter;
 pub mod faults;
 pub mod identify;
+pub mod live;
 pub mod metrics;
 pub mod pil;
 pub mod plant;
