@@ -27,7 +27,7 @@ const HELP: [(&str, &str); 8] = [
         "stop the run (disarm, stop, write outputs)",
     ),
     ("↑ ↓ (k j)", "select a parameter"),
-    ("+ -", "selected parameter ± 5 % of its value, in range"),
+    ("+ -", "selected parameter ± 5 %, within its range"),
     ("e, Enter", "type a value; Enter sends, Esc cancels"),
     ("non-live", "parameters change only while disarmed"),
     ("?", "this help on and off"),

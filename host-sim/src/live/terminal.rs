@@ -5,7 +5,7 @@
 //! happen on the UI thread, so a stalled terminal cannot delay a measurement.
 //!
 //! The UI is on **stderr**: stdout carries the command's summary line (and may be redirected
-//! to a file), stderr is the terminal the person watches. The terminal is restored (raw mode
+//! to a file), stderr is the terminal the person watches; nothing here writes to stdout. The terminal is restored (raw mode
 //! off, main screen back, cursor shown) when the [`LiveTerminal`] is finished or dropped, on
 //! an error of the UI thread, and by a panic hook before any panic message is printed.
 
@@ -95,7 +95,13 @@ impl LiveTerminal {
         ACTIVE.store(true, Ordering::SeqCst);
         let setup = (|| {
             terminal::enable_raw_mode()?;
-            execute!(io::stderr(), EnterAlternateScreen, cursor::Hide)?;
+            // (Not `Terminal::clear`: it asks the cursor position on stdout, the summary's.)
+            execute!(
+                io::stderr(),
+                EnterAlternateScreen,
+                cursor::Hide,
+                terminal::Clear(terminal::ClearType::All)
+            )?;
             Terminal::new(CrosstermBackend::new(stderr))
         })();
         let terminal = match setup {
@@ -192,7 +198,6 @@ impl Console for LiveTerminal {
 /// The UI thread: keys as they come, a redraw every [`REDRAW_EVERY`] and after each key,
 /// until told to quit.
 fn ui_loop(shared: &Shared, mut terminal: Terminal<CrosstermBackend<Stderr>>) -> io::Result<()> {
-    terminal.clear()?;
     let mut last_draw: Option<Instant> = None;
     let mut dirty = true;
     while !shared.quit.load(Ordering::SeqCst) {
