@@ -50,6 +50,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut angle = [0.0f32; 2];
     let start = Instant::now();
     let mut late = Duration::ZERO;
+    // Longest the loop spent in the console in one period (the lock, the UDP send).
+    let mut in_console = Duration::ZERO;
+    // Periods that spent over 0.1 ms and over 1 ms in it.
+    let (mut over_100us, mut over_1ms) = (0usize, 0usize);
     let periods = (seconds / dt) as usize;
     let mut ended = periods;
     'run: for k in 0..periods {
@@ -58,6 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             std::thread::sleep(wait);
         }
         late = late.max(Instant::now().saturating_duration_since(due));
+        let entered = Instant::now();
         while let Some(request) = console.next_request(k) {
             let notice = match request {
                 Request::Stop => {
@@ -104,7 +109,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t = k as f64 * dt;
         let reference = [
             (0.3 * (0.4 * t).sin() as f32, 0.0),
-            (if (t / 5.0) as u64 % 2 == 0 { 0.2 } else { -0.2 }, 0.0),
+            (
+                if ((t / 5.0) as u64).is_multiple_of(2) {
+                    0.2
+                } else {
+                    -0.2
+                },
+                0.0,
+            ),
         ];
         let mut u = [0.0f32; 2];
         let mut faults = Faults::NONE;
@@ -125,12 +137,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             reference,
             answer: Answer { u, faults, angle },
         });
+        let spent = entered.elapsed();
+        in_console = in_console.max(spent);
+        over_100us += usize::from(spent > Duration::from_micros(100));
+        over_1ms += usize::from(spent > Duration::from_millis(1));
     }
     let Tee(live, stream) = console;
     let view = live.finish()?;
     println!(
         "ended after {ended} of {periods} periods; latest a period began late: {late:?}; \
-         {} datagrams to {target} ({} dropped); final state {:?}; gain0 = {}",
+         in the console: longest {in_console:?}, over 0.1 ms {over_100us}, over 1 ms \
+         {over_1ms} periods; {} datagrams to {target} ({} dropped); final state {:?}; gain0 = {}",
         stream.sent(),
         stream.dropped(),
         view.state(),
