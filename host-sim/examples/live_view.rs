@@ -7,6 +7,7 @@
 //! A 1 kHz loop plays the board: each axis' angle follows its reference through a first-order
 //! lag whose gain is the parameter `gain0`/`gain1`; `a` arms, `d` disarms, changes are
 //! accepted in range (`lag` only while disarmed), `q` ends the run. The summary goes to stdout.
+//! `LIVE_VIEW_PANIC_AT=PERIOD` panics at that period (the terminal is given back first).
 
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
@@ -45,6 +46,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let stream = TelemetryStream::new(PlantKind::Trms, target)?;
     let mut console = Tee(LiveTerminal::start(view)?, stream);
 
+    // `LIVE_VIEW_PANIC_AT=PERIOD`: panic there, to see the terminal given back first.
+    let panic_at: Option<usize> = std::env::var("LIVE_VIEW_PANIC_AT")
+        .ok()
+        .and_then(|s| s.parse().ok());
     let dt = 1e-3;
     let mut state = ArmState::Disarmed;
     let mut angle = [0.0f32; 2];
@@ -105,6 +110,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 },
             };
             console.notice(&notice);
+        }
+        if panic_at == Some(k) {
+            panic!("LIVE_VIEW_PANIC_AT={k}");
         }
         let t = k as f64 * dt;
         let reference = [

@@ -339,7 +339,7 @@ fn draw_help(frame: &mut Frame, over: Rect) {
         .collect();
     frame.render_widget(Clear, area);
     frame.render_widget(
-        Paragraph::new(lines).block(Block::bordered().title(" keys (? closes) ")),
+        Paragraph::new(lines).block(Block::bordered().title(" keys (? or Esc closes) ")),
         area,
     );
 }

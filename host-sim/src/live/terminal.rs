@@ -11,7 +11,7 @@
 
 use std::io::{self, IsTerminal, Stderr};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard, Once};
+use std::sync::{Arc, Mutex, MutexGuard, Once, TryLockError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
@@ -35,8 +35,29 @@ pub const POLL_EVERY: Duration = Duration::from_millis(25);
 static ACTIVE: AtomicBool = AtomicBool::new(false);
 static HOOK: Once = Once::new();
 
+/// Held while a frame is written and while the terminal is given back, so no frame lands on
+/// the main screen after it.
+static OUTPUT: Mutex<()> = Mutex::new(());
+
+/// [`OUTPUT`], waiting at most 200 ms (a panic inside a draw holds it; a terminal that does
+/// not read blocks the draw holding it): `None` after that.
+fn lock_output() -> Option<MutexGuard<'static, ()>> {
+    let start = Instant::now();
+    loop {
+        match OUTPUT.try_lock() {
+            Ok(guard) => return Some(guard),
+            Err(TryLockError::Poisoned(poisoned)) => return Some(poisoned.into_inner()),
+            Err(TryLockError::WouldBlock) if start.elapsed() < Duration::from_millis(200) => {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+            Err(TryLockError::WouldBlock) => return None,
+        }
+    }
+}
+
 /// Raw mode off, main screen back, cursor shown; once however often it is called.
 fn restore() {
+    let _output = lock_output();
     if ACTIVE.swap(false, Ordering::SeqCst) {
         let _ = terminal::disable_raw_mode();
         let _ = execute!(io::stderr(), LeaveAlternateScreen, cursor::Show);
@@ -217,6 +238,11 @@ fn ui_loop(shared: &Shared, mut terminal: Terminal<CrosstermBackend<Stderr>>) ->
         if dirty || last_draw.is_none_or(|at| at.elapsed() >= REDRAW_EVERY) {
             // Copy under the lock, draw without it.
             let view = shared.view().clone();
+            let _output = lock_output();
+            if !ACTIVE.load(Ordering::SeqCst) {
+                // Given back (a panic elsewhere): draw no more.
+                break;
+            }
             terminal.draw(|frame| view.draw(frame))?;
             last_draw = Some(Instant::now());
             dirty = false;

@@ -151,8 +151,12 @@ fn the_help_overlay_and_the_entry_line_show() {
     let mut v = view();
     press(&mut v, KeyCode::Char('?'));
     let screen = text(&render(&v, 80, 24));
-    assert!(screen.contains("keys (? closes)"), "{screen}");
-    press(&mut v, KeyCode::Char('?'));
+    assert!(screen.contains("keys (? or Esc closes)"), "{screen}");
+    // Esc closes the help; it does not stop the run.
+    press(&mut v, KeyCode::Esc);
+    assert!(!v.stopping());
+    let screen = text(&render(&v, 80, 24));
+    assert!(!screen.contains("keys (? or Esc closes)"));
     press(&mut v, KeyCode::Char('e'));
     typed(&mut v, "1.5");
     let screen = text(&render(&v, 80, 24));

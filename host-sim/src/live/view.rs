@@ -228,7 +228,7 @@ impl LiveView {
     /// |---|---|
     /// | `a` | arm |
     /// | `d`, `Space` | disarm (also while typing a value) |
-    /// | `q`, `Ctrl-C` | stop the run (also while typing), `Esc` too when not typing |
+    /// | `q`, `Ctrl-C` | stop the run (also while typing); `Esc` too, unless typing or in help |
     /// | `↑` `↓` (`k` `j`) | select a parameter |
     /// | `+` (`=`) `-` | the selected parameter up or down by 5 % of its value, in its range |
     /// | `e`, `Enter` | type an exact value: digits, `.`, `-`, `e`; `Enter` sends, `Esc` cancels |
@@ -251,6 +251,8 @@ impl LiveView {
             return self.entry_key(key.code);
         }
         match key.code {
+            // Esc first closes the help it would be pressed to close.
+            KeyCode::Esc if self.help => self.help = false,
             KeyCode::Esc => self.request_stop("stop requested"),
             KeyCode::Char('a') => {
                 self.requests.push_back(Request::Arm);
