@@ -42,7 +42,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         param(1, "gain1", 2.0, 20.0, true),
         param(2, "lag", 1.0, 5.0, false),
     ];
-    let view = LiveView::new(PlantKind::Trms, ControllerId::Fuzzy, table.clone(), 10.0);
+    let view = LiveView::new(PlantKind::Trms, ControllerId::Fuzzy, table.clone(), 10.0)
+        .with_note(format!("udp → {target}"));
     let stream = TelemetryStream::new(PlantKind::Trms, target)?;
     let mut console = Tee(LiveTerminal::start(view)?, stream);
 

@@ -99,12 +99,19 @@ impl LiveView {
         } else {
             Style::new().fg(Color::Yellow)
         };
-        Line::from(vec![
+        let mut spans = vec![
             Span::raw(" faults "),
             Span::styled(fault_text(now), style),
             Span::raw("   seen "),
             Span::raw(fault_text(self.faults_seen)),
-        ])
+        ];
+        if let Some(note) = &self.note {
+            spans.push(Span::styled(
+                format!("   {note}"),
+                Style::new().fg(Color::DarkGray),
+            ));
+        }
+        Line::from(spans)
     }
 
     fn notice_line(&self) -> Line<'static> {

@@ -100,7 +100,7 @@ fn text(buffer: &Buffer) -> String {
 
 #[test]
 fn the_view_at_80x24_shows_axes_state_faults_parameters_and_keys() {
-    let mut v = view();
+    let mut v = view().with_note("udp → 127.0.0.1:9870");
     armed(&mut v);
     for k in 0..3000 {
         v.telemetry(&row(k, Faults::SATURATED));
@@ -121,6 +121,7 @@ fn the_view_at_80x24_shows_axes_state_faults_parameters_and_keys() {
         "trms",
         "fuzzy",
         "[V]",
+        "udp → 127.0.0.1:9870",
     ] {
         assert!(screen.contains(needle), "{needle:?} not on the screen");
     }
@@ -535,5 +536,36 @@ fn draw_cost() {
         }
         let clone = start.elapsed() / n;
         println!("{w}x{h}: draw {per:?} per frame (TestBackend), snapshot clone {clone:?}");
+    }
+}
+
+#[test]
+fn a_stream_with_no_listener_neither_fails_nor_blocks() {
+    // A port nobody listens on (bound, then closed).
+    let target = UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .expect("a free port");
+    let mut stream = TelemetryStream::new(PlantKind::Trms, target).expect("stream");
+    let start = Instant::now();
+    for k in 0..1000 {
+        stream.telemetry(&row(k, Faults::NONE));
+    }
+    assert_eq!(stream.sent() + stream.dropped(), 1000);
+    assert!(
+        start.elapsed() < Duration::from_secs(1),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+#[test]
+fn a_window_that_is_not_positive_is_10_s() {
+    for window_s in [0.0, -1.0, f64::NAN] {
+        let mut v = LiveView::new(PlantKind::Trms, ControllerId::Fuzzy, params(), window_s);
+        for k in 0..20_000 {
+            v.telemetry(&row(k, Faults::NONE));
+        }
+        let first = v.points().next().map_or(f64::NAN, |p| p.t);
+        assert!((first - 10.0).abs() < 0.05, "{window_s}: {first}");
     }
 }

@@ -134,6 +134,8 @@ pub struct LiveView {
     pub(super) entry: Option<String>,
     pub(super) help: bool,
     pub(super) stopping: bool,
+    /// Shown after the faults (where the telemetry also goes).
+    pub(super) note: Option<String>,
 }
 
 impl LiveView {
@@ -166,7 +168,15 @@ impl LiveView {
             entry: None,
             help: false,
             stopping: false,
+            note: None,
         }
+    }
+
+    /// A short note on the faults line, e.g. where the UDP stream goes
+    /// (`"udp → 127.0.0.1:9870"`).
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.note = Some(note.into());
+        self
     }
 
     /// The points the charts draw, oldest first (at most [`MAX_POINTS`] + 1).
