@@ -152,7 +152,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         over_1ms += usize::from(spent > Duration::from_millis(1));
     }
     let Tee(live, stream) = console;
-    let view = live.finish()?;
+    let (view, ui) = live.finish();
+    ui?;
     println!(
         "ended after {ended} of {periods} periods; latest a period began late: {late:?}; \
          in the console: longest {in_console:?}, over 0.1 ms {over_100us}, over 1 ms \

@@ -158,12 +158,11 @@ impl LiveTerminal {
         })
     }
 
-    /// Stop the UI thread and give the terminal back; the view as it ended (its parameter
-    /// table, its state), or the UI thread's error.
-    pub fn finish(mut self) -> io::Result<LiveView> {
+    /// Stop the UI thread and give the terminal back: the view as it ended (its parameter
+    /// table as the board confirmed it, its state), and the UI thread's error if it failed.
+    pub fn finish(mut self) -> (LiveView, io::Result<()>) {
         let result = self.stop_ui();
-        let view = self.shared.view().clone();
-        result.map(|()| view)
+        (self.shared.view().clone(), result)
     }
 
     /// A copy of the view now (for a summary, or a test).

@@ -569,3 +569,13 @@ fn a_window_that_is_not_positive_is_10_s() {
         assert!((first - 10.0).abs() < 0.05, "{window_s}: {first}");
     }
 }
+
+#[test]
+fn caps_lock_arms_disarms_and_stops_too() {
+    let mut v = view();
+    typed(&mut v, "ADQ");
+    assert_eq!(
+        requests(&mut v),
+        [Request::Arm, Request::Disarm, Request::Stop]
+    );
+}

@@ -238,6 +238,7 @@ impl LiveView {
     /// |---|---|
     /// | `a` | arm |
     /// | `d`, `Space` | disarm (also while typing a value) |
+    /// | (`A`, `D`, `Q` as their lower case: caps lock on) | |
     /// | `q`, `Ctrl-C` | stop the run (also while typing); `Esc` too, unless typing or in help |
     /// | `↑` `↓` (`k` `j`) | select a parameter |
     /// | `+` (`=`) `-` | the selected parameter up or down by 5 % of its value, in its range |
@@ -250,8 +251,8 @@ impl LiveView {
         let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
         match key.code {
             KeyCode::Char('c') if ctrl => return self.request_stop("stop requested (Ctrl-C)"),
-            KeyCode::Char('q') => return self.request_stop("stop requested"),
-            KeyCode::Char('d') | KeyCode::Char(' ') => {
+            KeyCode::Char('q' | 'Q') => return self.request_stop("stop requested"),
+            KeyCode::Char('d' | 'D' | ' ') => {
                 self.requests.push_back(Request::Disarm);
                 return self.show(Level::Info, "disarm requested".into());
             }
@@ -264,7 +265,7 @@ impl LiveView {
             // Esc first closes the help it would be pressed to close.
             KeyCode::Esc if self.help => self.help = false,
             KeyCode::Esc => self.request_stop("stop requested"),
-            KeyCode::Char('a') => {
+            KeyCode::Char('a' | 'A') => {
                 self.requests.push_back(Request::Arm);
                 self.show(Level::Info, "arm requested".into());
             }
