@@ -30,5 +30,5 @@ mod tests;
 
 pub use tee::{Consoles, Tee};
 pub use terminal::{LiveTerminal, POLL_EVERY, REDRAW_EVERY};
-pub use udp::{DEFAULT_PORT, TelemetryStream, datagram, default_target, loopback_bind_for};
+pub use udp::{DEFAULT_PORT, TelemetryStream, bind_address_for, datagram, default_target};
 pub use view::{Level, LiveView, MAX_POINTS, Point, Shown, format_value};

@@ -425,12 +425,12 @@ fn the_udp_stream_binds_to_loopback_by_default_and_decimates() {
     let stream = TelemetryStream::new(PlantKind::Tras, target).expect("stream");
     assert!(stream.local_addr().expect("addr").ip().is_loopback());
     assert!(
-        loopback_bind_for("[::1]:9870".parse().expect("v6"))
+        bind_address_for("[::1]:9870".parse().expect("v6"))
             .ip()
             .is_loopback()
     );
     assert!(
-        loopback_bind_for("192.0.2.7:9870".parse().expect("v4"))
+        bind_address_for("192.0.2.7:9870".parse().expect("v4"))
             .ip()
             .is_unspecified()
     );

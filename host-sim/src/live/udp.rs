@@ -42,7 +42,7 @@ pub fn default_target() -> SocketAddr {
 /// The address the sending socket binds to for `target`: the loopback address (port chosen by
 /// the system) for a loopback target; for a target the user named elsewhere, every interface
 /// of its family (the only way to reach it; the socket still never reads).
-pub fn loopback_bind_for(target: SocketAddr) -> SocketAddr {
+pub fn bind_address_for(target: SocketAddr) -> SocketAddr {
     match target {
         SocketAddr::V4(t) if t.ip().is_loopback() => (Ipv4Addr::LOCALHOST, 0).into(),
         SocketAddr::V6(t) if t.ip().is_loopback() => (Ipv6Addr::LOCALHOST, 0).into(),
@@ -66,9 +66,9 @@ pub struct TelemetryStream {
 
 impl TelemetryStream {
     /// A stream of `plant`'s telemetry to `target`, from a socket bound as
-    /// [`loopback_bind_for`] says.
+    /// [`bind_address_for`] says.
     pub fn new(plant: PlantKind, target: SocketAddr) -> io::Result<Self> {
-        Self::with_bind(plant, target, loopback_bind_for(target))
+        Self::with_bind(plant, target, bind_address_for(target))
     }
 
     /// A stream to `target` from a socket bound to `bind` (a user-named address).
