@@ -20,7 +20,6 @@
 //!   telemetry and notices to all).
 
 mod draw;
-mod tee;
 mod terminal;
 mod udp;
 mod view;
@@ -28,7 +27,7 @@ mod view;
 #[cfg(test)]
 mod tests;
 
-pub use tee::{Consoles, Tee};
+pub use crate::pil::console::{Consoles, Tee};
 pub use terminal::{LiveTerminal, POLL_EVERY, REDRAW_EVERY};
 pub use udp::{DEFAULT_PORT, TelemetryStream, bind_address_for, datagram, default_target};
 pub use view::{Level, LiveView, MAX_POINTS, Point, Shown, format_value};

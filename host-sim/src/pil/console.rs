@@ -83,23 +83,75 @@ impl Console for Silent {
     }
 }
 
-/// Several consoles at once (the live view, the telemetry stream, a schedule): each asked for
-/// its requests in turn, each told every row and notice.
-pub struct Consoles<'a>(pub Vec<&'a mut dyn Console>);
+/// Two consoles as one; nest for more (`Tee(a, Tee(b, c))`), or use [`Consoles`].
+#[derive(Clone, Debug, Default)]
+pub struct Tee<A, B>(pub A, pub B);
+
+impl<A: Console, B: Console> Console for Tee<A, B> {
+    fn next_request(&mut self, period: usize) -> Option<Request> {
+        self.0
+            .next_request(period)
+            .or_else(|| self.1.next_request(period))
+    }
+
+    fn telemetry(&mut self, row: &Telemetry) {
+        self.0.telemetry(row);
+        self.1.telemetry(row);
+    }
+
+    fn notice(&mut self, notice: &Notice) {
+        self.0.notice(notice);
+        self.1.notice(notice);
+    }
+}
+
+/// Any number of consoles, chosen at run time (`board` with or without `--live`, `--udp`,
+/// `--set`).
+#[derive(Default)]
+pub struct Consoles<'a>(pub Vec<Box<dyn Console + 'a>>);
+
+impl<'a> Consoles<'a> {
+    /// No console yet.
+    pub fn new() -> Self {
+        Self(Vec::new())
+    }
+
+    /// Add `console` after the others.
+    pub fn push(&mut self, console: impl Console + 'a) {
+        self.0.push(Box::new(console));
+    }
+}
 
 impl Console for Consoles<'_> {
     fn next_request(&mut self, period: usize) -> Option<Request> {
         self.0.iter_mut().find_map(|c| c.next_request(period))
     }
+
     fn telemetry(&mut self, row: &Telemetry) {
         for c in &mut self.0 {
             c.telemetry(row);
         }
     }
+
     fn notice(&mut self, notice: &Notice) {
         for c in &mut self.0 {
             c.notice(notice);
         }
+    }
+}
+
+/// A console borrowed for the run (a `Schedule` whose answers the caller reads after it).
+impl<C: Console + ?Sized> Console for &mut C {
+    fn next_request(&mut self, period: usize) -> Option<Request> {
+        (**self).next_request(period)
+    }
+
+    fn telemetry(&mut self, row: &Telemetry) {
+        (**self).telemetry(row);
+    }
+
+    fn notice(&mut self, notice: &Notice) {
+        (**self).notice(notice);
     }
 }
 
