@@ -252,9 +252,9 @@ fn run_command(args: &RunArgs) -> Result<(), CliError> {
     if args.sensor == cli::encoder::SensorModel::Encoder {
         return cli::encoder::execute(&encoder_run(args, plant));
     }
-    if !args.run.set.is_empty() {
+    if !args.run.set.is_empty() || args.run.view.any() {
         return Err(CliError::from(
-            "--set changes a parameter of the firmware runtime: add --sensor encoder",
+            "--set, --live and --udp act on the firmware runtime's session: add --sensor encoder",
         ));
     }
     let options = RunOptions {

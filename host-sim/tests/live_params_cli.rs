@@ -456,3 +456,55 @@ fn the_link_budget_is_the_frames() {
         assert_eq!(cells[5], thousands(f64::from(most)), "{row}");
     }
 }
+
+/// The telemetry stream of a lockstep run (`run --sensor encoder`, as `pil` and `hil`): one
+/// JSON datagram per period to the address given, each with its period and time.
+#[test]
+fn a_lockstep_run_streams_every_period_over_udp() {
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket
+        .set_read_timeout(Some(std::time::Duration::from_secs(5)))
+        .unwrap();
+    let addr = socket.local_addr().unwrap().to_string();
+    let out = sim(&[
+        "run",
+        "--sensor",
+        "encoder",
+        "--controller",
+        "ccpid",
+        "--scenario",
+        "tras-step",
+        "--duration",
+        "0.5",
+        "--udp",
+        &addr,
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains(&format!(
+            "run: 51 datagrams sent to {addr} over UDP (0 dropped)"
+        )),
+        "{}",
+        stderr(&out)
+    );
+    let mut buf = [0u8; 2048];
+    for period in 0..51u64 {
+        let n = socket.recv(&mut buf).unwrap();
+        let json: serde_json::Value = serde_json::from_slice(&buf[..n]).unwrap();
+        assert_eq!(json["period"], period);
+        // t = k·dt as the run computes it, in its shortest text (read as text: serde_json's
+        // default float parser may be an ulp off).
+        let text = std::str::from_utf8(&buf[..n]).unwrap();
+        let t = period as f64 * 0.01;
+        assert!(text.starts_with(&format!("{{\"t\":{t},")), "{text}");
+        assert!(json["horizontal"]["u"].is_number(), "{json}");
+    }
+    let ideal = sim(&["run", "--udp", &addr]);
+    assert!(!ideal.status.success());
+    assert!(
+        stderr(&ideal).contains("add --sensor encoder"),
+        "{}",
+        stderr(&ideal)
+    );
+}

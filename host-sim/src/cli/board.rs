@@ -14,11 +14,7 @@ use twinrotor_link::ArmState;
 
 use super::board_link::{CtrlC, connect, flag_names};
 use crate::controllers::{ControllerId, ControllerPlant as _};
-use crate::live::{LiveTerminal, LiveView, TelemetryStream};
 use crate::pil::console::{Consoles, Notice, Schedule};
-
-/// The seconds of telemetry the live view draws.
-const LIVE_WINDOW_S: f64 = 10.0;
 use crate::pil::lockstep::check_hello;
 use crate::pil::params::{read_table, resolve};
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
@@ -70,20 +66,9 @@ pub struct Args {
     /// `run --sensor encoder --set` predicts it (names and ranges: `board params list`).
     #[arg(long = "set", value_name = "PERIOD:NAME=VALUE")]
     pub set: Vec<crate::pil::params::NamedChange>,
-    /// The live view in this terminal while the run goes: per axis the angle against its
-    /// reference and the command, the arming state, the fault flags and the parameter table,
-    /// with keys to arm, disarm, stop and change a parameter (docs/live-view.md). Replaces the
-    /// progress bar; the summary follows on stdout.
-    #[arg(long)]
-    pub live: bool,
-    /// Also send each answered period as one JSON datagram over UDP to ADDR (default
-    /// 127.0.0.1:9870; PlotJuggler's "UDP Server" with the JSON protocol opens it,
-    /// docs/live-view.md). Output only: nothing arrives by it.
-    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:9870")]
-    pub udp: Option<std::net::SocketAddr>,
-    /// Send every Nth period over `--udp` only.
-    #[arg(long, value_name = "N", default_value_t = std::num::NonZeroUsize::MIN)]
-    pub udp_every: std::num::NonZeroUsize,
+    /// The live view and the telemetry stream (`--live`, `--udp`, `--udp-every`).
+    #[command(flatten)]
+    pub view: super::live::LiveArgs,
     /// After the run, write the rig file (`--rig`, comments kept) with the board's parameter
     /// table as it was at the end (read after Disarm, before Stop): the next build flies the
     /// same gains.
@@ -179,25 +164,9 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         None => None,
     };
     let plant = plan.controller.plant();
-    let mut stream = args
-        .udp
-        .map(|addr| TelemetryStream::new(plant, addr).map(|s| s.every(args.udp_every)))
-        .transpose()
-        .map_err(|e| format!("--udp: cannot open a UDP socket: {e}"))?;
-    let mut live = if args.live {
-        let mut view = LiveView::new(plant, kind, table.clone(), LIVE_WINDOW_S);
-        if let Some(stream) = &stream {
-            view = view.with_note(format!("udp → {}", stream.target()));
-        }
-        Some(
-            LiveTerminal::start(view)
-                .map_err(|e| format!("--live: {e}; without a terminal, use --udp"))?,
-        )
-    } else {
-        None
-    };
+    let mut live = args.view.start(plant, kind, table.clone())?;
     // The live view owns the terminal: no progress bar or status lines under it.
-    let quiet = args.quiet || live.is_some();
+    let quiet = args.quiet || live.owns_terminal();
     let bar = super::outputs::progress_bar(plan.config.ticks(), quiet);
     // The telemetry streams to the CSV and the plot recorder as it arrives (constant memory).
     let mut csv = match csv {
@@ -223,12 +192,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     };
     let mut consoles = Consoles::new();
     consoles.push(&mut schedule);
-    if let Some(live) = live.as_mut() {
-        consoles.push(live);
-    }
-    if let Some(stream) = stream.as_mut() {
-        consoles.push(stream);
-    }
+    live.join(&mut consoles);
     let result = stream_references(
         &mut target,
         hello,
@@ -256,22 +220,11 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     bar.finish_and_clear();
     drop(consoles);
     // The terminal back before anything else is printed.
-    let view = live.map(LiveTerminal::finish);
+    live.finish("board");
     // What was recorded is written on every way out, an error's included.
     let written = finish_outputs(csv, recorder, args.plot.as_deref(), &plan);
     let run = result?;
     written?;
-    if let Some((_, Err(e))) = view {
-        eprintln!("board: the live view failed: {e}");
-    }
-    if let Some(stream) = &stream {
-        eprintln!(
-            "board: {} datagrams sent to {} over UDP ({} dropped)",
-            thousands(stream.sent() as usize),
-            stream.target(),
-            thousands(stream.dropped() as usize)
-        );
-    }
     crate::outln!("{}", summary(&run, plan.config.dt));
     if let (Some((out, (path, original, rig))), Some(end)) = (save, &run.table) {
         super::board_params::save(out, path, &original, &rig, kind, plan.arith, end)?;

@@ -70,9 +70,15 @@ pub fn execute(run: &EncoderRun) -> Result<(), CliError> {
         run.plant,
     )?;
     let mut target = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)?;
-    let (report, summary) = plan.run_into(&mut target, &mut |_| {}, &mut |tick, _| {
+    let mut live = run.run.live(&plan)?;
+    let mut consoles = crate::pil::console::Consoles::new();
+    live.join(&mut consoles);
+    let result = plan.run_into(&mut target, &mut consoles, &mut |_| {}, &mut |tick, _| {
         outputs.record(tick)
-    })?;
+    });
+    drop(consoles);
+    live.finish("run");
+    let (report, summary) = result?;
     if !run.run.json {
         eprintln!(
             "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",

@@ -54,15 +54,27 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             args.serial.port()
         );
     }
-    let bar = progress_bar(plan.config.ticks(), args.quiet);
+    let mut live = args.run.live(&plan)?;
+    let bar = progress_bar(plan.config.ticks(), args.quiet || live.owns_terminal());
+    let mut consoles = crate::pil::console::Consoles::new();
+    live.join(&mut consoles);
     let result = plan.run_serial_into(
         &mut target,
         args.serial.port(),
+        &mut consoles,
         &mut |done| bar.set_position(done as u64),
         &mut |tick, _| outputs.record(tick),
     );
     bar.finish_and_clear();
+    drop(consoles);
+    live.finish("hil");
     let (report, run) = result?;
+    if !args.quiet && run.periods < plan.config.ticks() {
+        eprintln!(
+            "hil: stopped from the live view after {} periods",
+            crate::pil::thousands(run.periods)
+        );
+    }
     if !args.quiet {
         // The board armed: its checksum equals the host's of the rig file (as `pil` prints it).
         let checksum = crate::pil::config_checksum(kind, args.run.format.arith, &plan.rig)?;
@@ -122,6 +134,7 @@ mod tests {
                     &from_file.rig,
                 )
                 .unwrap(),
+                &mut crate::pil::console::Silent,
                 &mut |_| {},
                 &mut |tick, _| outputs.record(tick),
             )

@@ -14,6 +14,7 @@ pub mod export;
 pub mod fis_eval;
 pub mod hil;
 pub mod identify;
+pub mod live;
 pub mod outputs;
 pub mod pil;
 pub mod reproduce;

@@ -16,7 +16,8 @@ use crate::tick::SinkError;
 fn predict(plan: &Plan, mut to: BatchSender<Answer>) -> Result<(), CliError> {
     let mut host = HostRuntime::for_rig_arith(plan.controller, plan.arith, &plan.rig)?;
     let mut closed = false;
-    let result = plan.run_into(&mut host, &mut |_| {}, &mut |_, answer| {
+    let mut silent = crate::pil::console::Silent;
+    let result = plan.run_into(&mut host, &mut silent, &mut |_| {}, &mut |_, answer| {
         to.push(*answer).map_err(|Closed| {
             closed = true;
             SinkError::Stopped("the firmware run stopped")
@@ -124,7 +125,15 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             built.elf
         }
     };
-    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet);
+    if args.check && args.run.view.live {
+        return Err(
+            "--check predicts the whole run as planned; the live view's changes and early stop \
+             cannot be predicted: drop --live (or --check; --set and --udp work with --check)"
+                .into(),
+        );
+    }
+    let mut live = args.run.live(&plan)?;
+    let bar = super::outputs::progress_bar(plan.config.ticks(), args.quiet || live.owns_terminal());
     // With --check the host's prediction runs alongside on another thread (started before
     // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
     // channel: each firmware answer is compared as it comes (constant memory).
@@ -135,9 +144,12 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             scope.spawn(move || predict(plan, to_compare))
         });
         let mut comparison = Comparison::default();
+        let mut consoles = crate::pil::console::Consoles::new();
+        live.join(&mut consoles);
         let result = plan.run_qemu_into(
             Some(firmware),
             &qemu,
+            &mut consoles,
             &mut |done| bar.set_position(done as u64),
             &mut |tick, answer| {
                 if args.check {
@@ -147,6 +159,8 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
             },
         );
         bar.finish_and_clear();
+        drop(consoles);
+        live.finish("pil");
         let (report, run) = result?;
         if let Some(host) = host {
             // Predicted periods beyond the firmware's.
@@ -163,6 +177,12 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
         // file, which a board built from the same file must also give `hil` or `board`.
         let checksum = crate::pil::config_checksum(kind, args.run.format.arith, &plan.rig)?;
         eprintln!("pil: armed with configuration checksum {checksum:#010x}");
+        if run.timing.exchanges < plan.config.ticks() {
+            eprintln!(
+                "pil: stopped from the live view after {} periods",
+                crate::pil::thousands(run.timing.exchanges)
+            );
+        }
         eprintln!("pil: {}", summary_of(&run.timing, &run.faults));
     }
     if args.check {

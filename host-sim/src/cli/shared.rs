@@ -141,6 +141,33 @@ pub struct LockstepArgs {
     /// change ends the run. Needs the firmware runtime (`--sensor encoder`, `pil`, `hil`).
     #[arg(long = "set", value_name = "PERIOD:NAME=VALUE")]
     pub set: Vec<crate::pil::params::NamedChange>,
+    /// The live view and the telemetry stream (`--live`, `--udp`, `--udp-every`; with the
+    /// firmware runtime: `--sensor encoder`, `pil`, `hil`).
+    #[command(flatten)]
+    pub view: super::live::LiveArgs,
+}
+
+impl LockstepArgs {
+    /// The live view and the stream of `plan`'s run, with the parameter table the firmware
+    /// built from the plan's rig starts with (the one it arms with).
+    pub fn live(&self, plan: &Plan) -> Result<super::live::Live, CliError> {
+        let table = if self.view.live {
+            let (_, table) = crate::controllers::build_tunable(
+                plan.controller,
+                plan.arith,
+                &plan.rig,
+                plan.rig.control.period_s,
+                0,
+            )?;
+            table
+                .map(|t| crate::pil::params::from_table(&t))
+                .unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        self.view
+            .start(plan.controller.plant(), plan.controller, table)
+    }
 }
 
 impl LockstepArgs {

@@ -20,8 +20,9 @@ use twinrotor_link::{ArmState, ControllerId, Faults, Message, PROTOCOL_VERSION, 
 use twinrotor_plant::{Motors, Plant};
 use twinrotor_runtime::Handshake;
 
-use super::console::{Console as _, Notice, Request, Schedule};
+use super::console::{Console, Notice, Request, Schedule};
 use super::error::PilError;
+use super::exchange::Telemetry;
 pub use super::exchange::{Answer, Hello, Status, Target};
 use super::params::{self, NamedChange};
 use crate::scenario::Scenario;
@@ -173,7 +174,7 @@ impl FaultCounts {
 pub struct LockstepSummary {
     /// The target's `Hello`.
     pub hello: Hello,
-    /// Periods run (one exchange each).
+    /// Periods run (one exchange each; fewer than planned if the console stopped the run).
     pub periods: usize,
     /// Fault flags of the answers.
     pub faults: FaultCounts,
@@ -257,7 +258,9 @@ pub const PROGRESS_EVERY: usize = 250;
 /// percentile keeps the slowest 1 % of the round trips, 8 bytes per 100 periods). An error of
 /// `sink` ends the run. Each of `changes` (`--set`) is sent as a `ParamSet` just before the
 /// measurement of its period, its name resolved against the target's table first; a refused
-/// change ends the run.
+/// change ends the run. `console` (the live view, the telemetry stream) is asked for its
+/// requests before each period (arm, disarm, parameter changes, whose refusals it is told;
+/// stop ends the run early: the summary counts the periods run) and told every period.
 #[allow(clippy::too_many_arguments)]
 pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     plant: &P,
@@ -266,6 +269,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     config: &LockstepConfig,
     handshake: &Handshake,
     changes: &[NamedChange],
+    console: &mut dyn Console,
     target: &mut dyn Target,
     progress: &mut dyn FnMut(usize),
     sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
@@ -299,13 +303,17 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
     let mut motors = Motors::AT_REST;
     let mut faults = FaultCounts::default();
     let mut round_trips = RoundTrips::new(n);
+    // The checksum the next `Arm` carries: the table's after each accepted change.
+    let mut checksum = handshake.config_checksum;
+    let mut periods = n;
     let started = Instant::now();
-    for k in 0..n {
+    'run: for k in 0..n {
         let t = k as f64 * config.dt;
         let rate = plant.rates(&x);
         let (measurement, r, angle) = measurement_at(first_seq.wrapping_add(k as u32), t, &x);
         while let Some(Request::Set { index, value }) = schedule.next_request(k) {
-            if let Notice::Refused { reason, .. } = params::set(target, index, value)? {
+            let notice = params::set(target, index, value)?;
+            if let Notice::Refused { reason, .. } = notice {
                 let name = table.iter().find(|p| p.index == index).map(|p| &p.name);
                 return Err(PilError::Config(format!(
                     "the firmware refused --set {k}:{}={value}: {}",
@@ -313,6 +321,28 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
                     reason.as_str()
                 )));
             }
+            if let Notice::Accepted { checksum: c, .. } = notice {
+                checksum = c;
+            }
+            console.notice(&notice);
+        }
+        while let Some(request) = console.next_request(k) {
+            let notice = match request {
+                Request::Stop => {
+                    periods = k;
+                    break 'run;
+                }
+                Request::Arm => {
+                    let arm = Handshake::new(handshake.controller, handshake.period_us, checksum);
+                    Notice::Status(target.request(&arm.arm_request())?)
+                }
+                Request::Disarm => Notice::Status(target.request(&Message::Disarm)?),
+                Request::Set { index, value } => params::set(target, index, value)?,
+            };
+            if let Notice::Accepted { checksum: c, .. } = notice {
+                checksum = c;
+            }
+            console.notice(&notice);
         }
         let sent = Instant::now();
         let answer = target.exchange(&measurement)?;
@@ -328,18 +358,24 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
             measured: angle,
         };
         sink(&tick, &answer)?;
+        console.telemetry(&Telemetry {
+            period: k,
+            t,
+            reference: r.map(|(angle, rate)| (angle as f32, rate as f32)),
+            answer,
+        });
         let d = scenario.input_disturbance_at(t);
         x = motors.step(plant, &x, &u, &d, config.dt, config.substeps);
         if (k + 1) % PROGRESS_EVERY == 0 {
             progress(k + 1);
         }
     }
-    progress(n);
+    progress(periods);
     let wall = started.elapsed();
     target.finish()?;
     Ok(LockstepSummary {
         hello,
-        periods: n,
+        periods,
         faults,
         timing: round_trips.timing(wall),
     })

@@ -55,6 +55,7 @@ use crate::controllers::{self, Arithmetic, ControllerId};
 use crate::report::{RunReport, RunSettings, ScenarioMetrics, missing_step_metrics};
 use crate::scenario::{self, PlantKind, Scenario};
 use crate::tick::{SinkError, Tick, TickSink, Trajectory};
+use console::{Console, Silent};
 
 /// A scenario resolved for a controller: the scenario and the lockstep timing.
 #[derive(Clone, Debug, PartialEq)]
@@ -169,11 +170,12 @@ impl Plan {
         let n = self.config.ticks();
         let mut trajectory = Trajectory::with_capacity(n);
         let mut answers = Vec::with_capacity(n);
-        let (report, summary) = self.run_into(target, progress, &mut |tick, answer| {
-            trajectory.record(tick)?;
-            answers.push(*answer);
-            Ok(())
-        })?;
+        let (report, summary) =
+            self.run_into(target, &mut Silent, progress, &mut |tick, answer| {
+                trajectory.record(tick)?;
+                answers.push(*answer);
+                Ok(())
+            })?;
         let run = LockstepRun {
             hello: summary.hello,
             trajectory,
@@ -190,6 +192,7 @@ impl Plan {
     pub fn run_into(
         &self,
         target: &mut dyn Target,
+        console: &mut dyn Console,
         progress: &mut dyn FnMut(usize),
         sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
@@ -211,6 +214,7 @@ impl Plan {
                     &self.config,
                     &handshake,
                     &self.changes,
+                    console,
                     target,
                     progress,
                     &mut both,
@@ -225,6 +229,7 @@ impl Plan {
                     &self.config,
                     &handshake,
                     &self.changes,
+                    console,
                     target,
                     progress,
                     &mut both,
@@ -237,7 +242,12 @@ impl Plan {
             controller: self.arith.label(self.controller.name()),
             scenario: self.scenario.name.into(),
             dt: self.config.dt,
-            duration: self.config.duration,
+            // A run the console stopped early reports the time it ran.
+            duration: if summary.periods < self.config.ticks() {
+                summary.periods.saturating_sub(1) as f64 * self.config.dt
+            } else {
+                self.config.duration
+            },
             axes,
             // The firmware reads encoder counts: its angles are always quantised.
             settings: RunSettings {
@@ -279,11 +289,12 @@ impl Plan {
         &self,
         firmware: Option<PathBuf>,
         qemu: &QemuConfig,
+        console: &mut dyn Console,
         progress: &mut dyn FnMut(usize),
         sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
         let mut target = self.start_qemu(firmware, qemu)?;
-        self.run_into(&mut target, progress, sink)
+        self.run_into(&mut target, console, progress, sink)
     }
 
     /// QEMU started with `firmware` (built first if `None`).
@@ -326,10 +337,11 @@ impl Plan {
         &self,
         target: &mut LinkTarget<Box<dyn serialport::SerialPort>>,
         port: &str,
+        console: &mut dyn Console,
         progress: &mut dyn FnMut(usize),
         sink: &mut dyn FnMut(&Tick, &Answer) -> Result<(), SinkError>,
     ) -> Result<(RunReport, LockstepSummary), PilError> {
-        self.run_into(target, progress, sink)
+        self.run_into(target, console, progress, sink)
             .map_err(|e| no_hello(e, port))
     }
 }

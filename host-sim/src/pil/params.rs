@@ -52,6 +52,15 @@ impl BoardParam {
     }
 }
 
+/// The entries of a table the host built (the one a firmware built from the same rig starts
+/// with), as the board would describe them.
+pub fn from_table(table: &twinrotor_runtime::params::ParamTable) -> Vec<BoardParam> {
+    (0u8..)
+        .zip(table.entries())
+        .filter_map(|(index, p)| BoardParam::from_info(&p.info(index)))
+        .collect()
+}
+
 /// The text of a zero-padded ASCII field.
 fn text(field: &[u8]) -> String {
     let end = field.iter().position(|&b| b == 0).unwrap_or(field.len());
