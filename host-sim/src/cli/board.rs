@@ -10,11 +10,10 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use twinrotor_link::ArmState;
-
-use super::board_link::{CtrlC, connect, flag_names};
+use super::board_link::{CtrlC, connect};
 use crate::controllers::{ControllerId, ControllerPlant as _};
 use crate::pil::console::{Consoles, Notice, Schedule};
+use crate::pil::exchange::{flag_names, state_name};
 use crate::pil::lockstep::check_hello;
 use crate::pil::params::{read_table, resolve};
 use crate::pil::stream::{BoardRun, Ending, Telemetry, stream_references};
@@ -275,16 +274,6 @@ fn has_disturbance(scenario: &Scenario) -> bool {
         .iter()
         .chain(&scenario.output_disturbance)
         .any(|s| *s != ScenarioSignal::Constant(0.0))
-}
-
-/// The lower-case name of an arming state (CSV, summary).
-pub fn state_name(state: ArmState) -> &'static str {
-    match state {
-        ArmState::Disarmed => "disarmed",
-        ArmState::Armed => "armed",
-        ArmState::Failsafe => "failsafe",
-        ArmState::Checking => "checking",
-    }
 }
 
 /// The header of the telemetry CSV: `t_s, period, r_<axis>_rad…, rdot_<axis>_rad_s…,

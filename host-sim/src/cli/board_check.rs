@@ -171,7 +171,7 @@ fn write_csv(
                 x.angle[1],
                 model[0],
                 model[1],
-                super::board_link::flag_names(x.faults)
+                crate::pil::exchange::flag_names(x.faults)
             )?,
             None => writeln!(out, "{t},{k},,,,,{},{},", model[0], model[1])?,
         }

@@ -2,7 +2,6 @@
 //! to its `Hello`.
 
 use std::time::{Duration, Instant};
-use twinrotor_link::Faults;
 
 use nix::sys::signal::{SigSet, Signal};
 use nix::sys::signalfd::{SfdFlags, SignalFd};
@@ -80,19 +79,4 @@ pub fn connect(
             other => return Ok((target, other?)),
         }
     }
-}
-
-/// The fault flags of `faults` by name, `|`-separated (unknown bits by value).
-pub fn flag_names(faults: Faults) -> String {
-    (0..8)
-        .map(|bit| Faults::from_bits(1 << bit))
-        .filter(|flag| faults.contains(*flag))
-        .map(|flag| {
-            Faults::NAMED
-                .iter()
-                .find(|(f, _)| *f == flag)
-                .map_or_else(|| format!("{:#04x}", flag.bits()), |(_, n)| (*n).into())
-        })
-        .collect::<Vec<_>>()
-        .join("|")
 }

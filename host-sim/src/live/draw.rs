@@ -9,7 +9,7 @@ use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph}
 use twinrotor_link::{ArmState, Faults};
 
 use super::view::{Level, LiveView, Point, fault_text, format_value};
-use crate::cli::board::state_name;
+use crate::pil::exchange::state_name;
 
 const REFERENCE: Color = Color::Yellow;
 const ANGLE: Color = Color::Cyan;

@@ -24,9 +24,9 @@ use std::num::NonZeroUsize;
 
 use twinrotor_link::Faults;
 
-use crate::cli::board::state_name;
-use crate::cli::board_link::flag_names;
 use crate::pil::console::{Console, Request};
+use crate::pil::exchange::flag_names;
+use crate::pil::exchange::state_name;
 use crate::pil::stream::Telemetry;
 use crate::scenario::PlantKind;
 use twinrotor_link::ArmState;

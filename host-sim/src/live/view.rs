@@ -6,10 +6,10 @@ use std::collections::VecDeque;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use twinrotor_link::{ArmState, Faults, StatusReason};
 
-use crate::cli::board::state_name;
-use crate::cli::board_link::flag_names;
 use crate::controllers::ControllerId;
 use crate::pil::console::{Console, Notice, Request};
+use crate::pil::exchange::flag_names;
+use crate::pil::exchange::state_name;
 use crate::pil::params::BoardParam;
 use crate::pil::stream::Telemetry;
 use crate::scenario::PlantKind;

@@ -81,3 +81,28 @@ impl Telemetry {
         }
     }
 }
+
+/// The lower-case name of an arming state (CSV, summary).
+pub fn state_name(state: ArmState) -> &'static str {
+    match state {
+        ArmState::Disarmed => "disarmed",
+        ArmState::Armed => "armed",
+        ArmState::Failsafe => "failsafe",
+        ArmState::Checking => "checking",
+    }
+}
+
+/// The fault flags of `faults` by name, `|`-separated (unknown bits by value).
+pub fn flag_names(faults: Faults) -> String {
+    (0..8)
+        .map(|bit| Faults::from_bits(1 << bit))
+        .filter(|flag| faults.contains(*flag))
+        .map(|flag| {
+            Faults::NAMED
+                .iter()
+                .find(|(f, _)| *f == flag)
+                .map_or_else(|| format!("{:#04x}", flag.bits()), |(_, n)| (*n).into())
+        })
+        .collect::<Vec<_>>()
+        .join("|")
+}
