@@ -113,8 +113,19 @@ fn a_live_change_is_predicted_bit_for_bit(case: &Case) {
             assert_eq!(g[&u(axis)], w[&u(axis)], "{} period {k}", case.controller);
         }
     }
-    // Before the change the run is the unchanged one's; after it, it is not.
+    // The change shows in the telemetry from the period it took effect: the board's
+    // configuration checksum, one value before it and another from it on.
     let k = case.period;
+    let checksum = |row: &HashMap<String, String>| row["config_checksum"].clone();
+    assert!(got[..k].iter().all(|r| checksum(r) == checksum(&got[0])));
+    assert!(got[k..].iter().all(|r| checksum(r) == checksum(&got[k])));
+    assert_ne!(checksum(&got[0]), checksum(&got[k]));
+    assert!(
+        stdout(&out).contains(&format!("checksum is {}", checksum(&got[k]))),
+        "{}",
+        stdout(&out)
+    );
+    // Before the change the run is the unchanged one's; after it, it is not.
     for (w, n) in want.iter().zip(&unchanged).take(k) {
         assert_eq!(w[&u(case.axes[0])], n[&u(case.axes[0])]);
     }

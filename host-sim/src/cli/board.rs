@@ -277,31 +277,33 @@ fn has_disturbance(scenario: &Scenario) -> bool {
 }
 
 /// The header of the telemetry CSV: `t_s, period, r_<axis>_rad…, rdot_<axis>_rad_s…,
-/// meas_<axis>_rad…, u_<axis>_<unit>…, state, faults`. `t_s`, `u_…` and `meas_…` are the log
-/// `identify` reads.
+/// meas_<axis>_rad…, u_<axis>_<unit>…, state, faults, config_checksum`. `t_s`, `u_…` and
+/// `meas_…` are the log `identify` reads; `config_checksum` changes at the period a parameter
+/// change took effect.
 pub fn write_csv_header(plant: PlantKind, mut out: impl Write) -> std::io::Result<()> {
     let ([a, b], u) = (plant.axes(), plant.input_unit());
     writeln!(
         out,
         "t_s,period,r_{a}_rad,r_{b}_rad,rdot_{a}_rad_s,rdot_{b}_rad_s,meas_{a}_rad,meas_{b}_rad,\
-         u_{a}_{u},u_{b}_{u},state,faults"
+         u_{a}_{u},u_{b}_{u},state,faults,config_checksum"
     )
 }
 
 /// One row of the telemetry CSV (shortest round-trip decimals of the values as the board sent
 /// them; `meas_` is the angle as the board measured it, `faults` the flag names joined by
-/// `|`).
+/// `|`, `config_checksum` the board's configuration checksum in hex).
 pub fn write_csv_row(row: &Telemetry, mut out: impl Write) -> std::io::Result<()> {
     let [(r0, rd0), (r1, rd1)] = row.reference.map(|(r, rd)| (f64::from(r), f64::from(rd)));
     let [m0, m1] = row.answer.angle.map(f64::from);
     let [u0, u1] = row.answer.u.map(f64::from);
     writeln!(
         out,
-        "{},{},{r0},{r1},{rd0},{rd1},{m0},{m1},{u0},{u1},{},{}",
+        "{},{},{r0},{r1},{rd0},{rd1},{m0},{m1},{u0},{u1},{},{},{:#010x}",
         row.t,
         row.period,
         state_name(row.state()),
-        flag_names(row.answer.faults)
+        flag_names(row.answer.faults),
+        row.checksum
     )
 }
 

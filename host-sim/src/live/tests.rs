@@ -51,6 +51,7 @@ fn row(period: usize, faults: Faults) -> Telemetry {
             faults,
             angle: [(t.sin() * 0.19) as f32, 0.09],
         },
+        checksum: 0x1234_5678,
     }
 }
 
@@ -398,6 +399,7 @@ fn the_udp_stream_sends_json_plotjuggler_reads_from_a_loopback_socket() {
     let json: serde_json::Value = serde_json::from_slice(&buf[..n]).expect("json");
     assert_eq!(json["t"], 1.234);
     assert_eq!(json["period"], 1234);
+    assert_eq!(json["config_checksum"], 0x1234_5678);
     assert_eq!(json["state"], "armed");
     assert_eq!(json["armed"], true);
     assert_eq!(json["faults"], "SATURATED");

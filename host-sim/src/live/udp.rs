@@ -186,8 +186,9 @@ fn write_datagram(out: &mut String, axes: [&str; 2], row: &Telemetry) {
     number(out, row.t);
     let _ = write!(
         out,
-        ",\"period\":{},\"state\":\"{}\",\"armed\":{},\"faults\":\"{}\",\"fault_bits\":{},\"flag\":{{",
+        ",\"period\":{},\"config_checksum\":{},\"state\":\"{}\",\"armed\":{},\"faults\":\"{}\",\"fault_bits\":{},\"flag\":{{",
         row.period,
+        row.checksum,
         state_name(state),
         state == ArmState::Armed,
         flag_names(faults),

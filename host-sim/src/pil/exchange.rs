@@ -65,6 +65,10 @@ pub struct Telemetry {
     pub reference: [(f32, f32); 2],
     /// The board's answer: command, fault flags, measured angles.
     pub answer: Answer,
+    /// The board's configuration checksum when it answered: its parameter table's after
+    /// every change it acknowledged before this period (the board answers in order), so each
+    /// change shows in the telemetry from the period it took effect.
+    pub checksum: u32,
 }
 
 impl Telemetry {

@@ -363,6 +363,7 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
             t,
             reference: r.map(|(angle, rate)| (angle as f32, rate as f32)),
             answer,
+            checksum,
         });
         let d = scenario.input_disturbance_at(t);
         x = motors.step(plant, &x, &u, &d, config.dt, config.substeps);

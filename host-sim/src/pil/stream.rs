@@ -155,6 +155,7 @@ impl Stream<'_, '_, '_> {
                     t,
                     reference,
                     answer: Answer { u, faults, angle },
+                    checksum: self.checksum,
                 };
                 self.console.telemetry(&row);
                 (self.sink)(&row)
