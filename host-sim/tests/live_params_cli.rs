@@ -519,3 +519,41 @@ fn a_lockstep_run_streams_every_period_over_udp() {
         stderr(&ideal)
     );
 }
+
+/// A lockstep run that ends in an error keeps what it recorded: a change the firmware refuses
+/// at period 50 ends `run --sensor encoder` (as it would `pil` or `hil`) with one line, and the
+/// CSV and the plot hold the 50 periods before it.
+#[test]
+fn a_lockstep_run_ended_by_an_error_writes_what_it_recorded() {
+    let (csv, svg) = (temp("ended.csv"), temp("ended.svg"));
+    let out = sim(&[
+        "run",
+        "--sensor",
+        "encoder",
+        "--controller",
+        "lqr",
+        "--duration",
+        "1",
+        "--set",
+        "50:k0.th=-1",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(
+        err.contains("the firmware refused --set 50:k0.th=-1: outside the parameter's range"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert_eq!(rows(&csv).len(), 50);
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("ended early")
+    );
+    std::fs::remove_file(csv).unwrap();
+    std::fs::remove_file(svg).unwrap();
+}

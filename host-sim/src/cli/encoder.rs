@@ -78,7 +78,14 @@ pub fn execute(run: &EncoderRun) -> Result<(), CliError> {
     });
     drop(consoles);
     live.finish("run");
-    let (report, summary) = result?;
+    let (report, summary) = match result {
+        Ok(done) => done,
+        Err(e) => {
+            let name =
+                crate::controllers::ArithmeticLabel::label(plan.arith, plan.controller.name());
+            return Err(outputs.keep(plan.scenario.name, &name, e.into()));
+        }
+    };
     if !run.run.json {
         eprintln!(
             "run --sensor encoder: {} periods through the firmware runtime; firmware flags: {}",

@@ -68,7 +68,14 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     bar.finish_and_clear();
     drop(consoles);
     live.finish("hil");
-    let (report, run) = result?;
+    let (report, run) = match result {
+        Ok(done) => done,
+        Err(e) => {
+            let name =
+                crate::controllers::ArithmeticLabel::label(plan.arith, plan.controller.name());
+            return Err(outputs.keep(plan.scenario.name, &name, e.into()));
+        }
+    };
     if !args.quiet && run.periods < plan.config.ticks() {
         eprintln!(
             "hil: stopped from the live view after {} periods",

@@ -97,25 +97,53 @@ impl Outputs {
 
     /// After the run: flush the CSV, print the report like `run` does (table or JSON), draw
     /// the plot.
-    pub(crate) fn finish(self, report: &RunReport, json: bool) -> Result<(), CliError> {
-        if let Some((csv, path)) = self.csv {
-            csv.finish()
-                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
-        }
+    pub(crate) fn finish(mut self, report: &RunReport, json: bool) -> Result<(), CliError> {
+        self.flush_csv()?;
         if json {
             crate::outln!("{}", report.to_json());
         } else {
             crate::out!("{}", report.table());
         }
-        let Some((recorder, path)) = self.plot else {
-            return Ok(());
-        };
-        let mut title = format!(
+        let title = format!(
             "{} on the {} with {} (firmware in the loop)",
             report.scenario,
             self.plant.name(),
             report.controller
         );
+        self.draw(title)
+    }
+
+    /// After a run that ended in an error: flush the CSV and draw the plot of the periods
+    /// recorded (nothing recorded is lost), then return `error`.
+    pub(crate) fn keep(self, scenario: &str, controller: &str, error: CliError) -> CliError {
+        let title = format!(
+            "{scenario} on the {} with {controller} (firmware in the loop, ended early)",
+            self.plant.name()
+        );
+        let mut outputs = self;
+        match outputs.flush_csv().and_then(|()| outputs.draw(title)) {
+            Ok(()) => error,
+            Err(also) => CliError::from(format!("{error} (and {also})")),
+        }
+    }
+
+    /// Flush the CSV (once).
+    fn flush_csv(&mut self) -> Result<(), CliError> {
+        if let Some((csv, path)) = self.csv.take() {
+            csv.finish()
+                .map_err(|e| format!("writing {} failed: {e}", path.display()))?;
+        }
+        Ok(())
+    }
+
+    /// Draw the plot of what was recorded (nothing if no period was).
+    fn draw(self, mut title: String) -> Result<(), CliError> {
+        let Some((recorder, path)) = self.plot else {
+            return Ok(());
+        };
+        if recorder.trajectory.is_empty() {
+            return Ok(());
+        }
         if recorder.every() > 1 {
             title += &format!(" (every {}th period drawn)", recorder.every());
         }

@@ -137,7 +137,7 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
     // With --check the host's prediction runs alongside on another thread (started before
     // this one pins itself next to QEMU) and its answers arrive in batches over a bounded
     // channel: each firmware answer is compared as it comes (constant memory).
-    let (report, run, comparison) = std::thread::scope(|scope| {
+    let scoped = std::thread::scope(|scope| {
         let (to_compare, mut prediction) = crate::batch::channel::<Answer>();
         let host = args.check.then(|| {
             let plan = &plan;
@@ -171,7 +171,16 @@ pub fn execute(args: &Args) -> Result<(), CliError> {
                 .map_err(|_| "the host's prediction panicked".to_string())??;
         }
         Ok::<_, CliError>((report, run, comparison))
-    })?;
+    });
+    // An error keeps what was recorded: the CSV and the plot of the periods run.
+    let (report, run, comparison) = match scoped {
+        Ok(done) => done,
+        Err(e) => {
+            let name =
+                crate::controllers::ArithmeticLabel::label(plan.arith, plan.controller.name());
+            return Err(outputs.keep(plan.scenario.name, &name, e));
+        }
+    };
     if !args.quiet {
         // The firmware armed: its checksum of the rig constants equals the host's of the rig
         // file, which a board built from the same file must also give `hil` or `board`.
