@@ -125,7 +125,7 @@ pub fn build_arith(
     rig: &Rig,
     dt: f64,
 ) -> Result<Box<dyn Controller>, ControllerError> {
-    let (controller, _) = build_tunable(kind, arith, rig, dt, 0)?;
+    let (controller, _) = build_parts(kind, arith, rig, dt, None)?;
     Ok(controller)
 }
 
@@ -180,6 +180,18 @@ pub fn build_tunable(
     dt: f64,
     base: u32,
 ) -> Result<(Box<dyn Tunable>, Option<ParamTable>), ControllerError> {
+    build_parts(kind, arith, rig, dt, Some(base))
+}
+
+/// [`build_tunable`]; without a `base` no table is wanted, and the stability model behind
+/// its guard is not computed (`build_arith`, which `run`, `robust` and `tune` call per run).
+fn build_parts(
+    kind: ControllerId,
+    arith: Arithmetic,
+    rig: &Rig,
+    dt: f64,
+    base: Option<u32>,
+) -> Result<(Box<dyn Tunable>, Option<ParamTable>), ControllerError> {
     let plant: PlantKind = rig.kind();
     if kind.plant() != plant {
         return Err(ControllerError::WrongPlant {
@@ -209,16 +221,16 @@ pub fn build_tunable(
         };
         Ok((Box::new(Tuned { controller, apply }), table))
     }
-    // One arm per controller and format: a new fixed-point controller is one arm here. The
-    // constructors and tables are the firmware's (`twinrotor_runtime::build`).
     // The stability check of a parameter change: the controller's design model, from the
     // rig as the build script generates it.
-    let guard = match kind {
-        ControllerId::Lqr => Guard::Lqr(rig.lqr_model()?),
-        ControllerId::Ccpid => Guard::Ccpid(rig.ccpid_model()?),
-        ControllerId::Fuzzy | ControllerId::Dilqr => Guard::None,
+    let g = match (kind, base) {
+        (ControllerId::Lqr, Some(_)) => Guard::Lqr(rig.lqr_model()?),
+        (ControllerId::Ccpid, Some(_)) => Guard::Ccpid(rig.ccpid_model()?),
+        _ => Guard::None,
     };
-    let g = guard;
+    let base = base.unwrap_or_default();
+    // One arm per controller and format: a new fixed-point controller is one arm here. The
+    // constructors and tables are the firmware's (`twinrotor_runtime::build`).
     match (kind, arith) {
         (ControllerId::Fuzzy, Arithmetic::F32) => {
             make::<build::Fuzzy>(dt32, rig.fuzzy_config()?, g, base)

@@ -12,28 +12,12 @@ use std::process::{Command, Output, Stdio};
 use std::time::Duration;
 
 mod common;
-use common::SimBoard;
+use common::{SimBoard, rows};
 
 const BIN: &str = env!("CARGO_BIN_EXE_twinrotor-sim");
 
 fn temp(name: &str) -> std::path::PathBuf {
     std::env::temp_dir().join(format!("board-cli-{}-{name}", std::process::id()))
-}
-
-/// The rows of a CSV file as column name → value.
-fn rows(path: &std::path::Path) -> Vec<HashMap<String, String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines
-        .map(|l| {
-            header
-                .iter()
-                .cloned()
-                .zip(l.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
 }
 
 /// The CSV rows of `run --sensor encoder ARGS` (the host's prediction of a board), through a

@@ -8,30 +8,14 @@
 //! link, the streaming, the board's scheduling of the change or the CSV writer.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Output;
 
 mod common;
-use common::{SimBoard, sim, stderr, stdout};
+use common::{SimBoard, rows, sim, stderr, stdout};
 
 fn temp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("live-params-{}-{name}", std::process::id()))
-}
-
-/// The rows of a CSV file as column name → value.
-fn rows(path: &Path) -> Vec<HashMap<String, String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines
-        .map(|l| {
-            header
-                .iter()
-                .cloned()
-                .zip(l.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
 }
 
 fn value(row: &HashMap<String, String>, column: &str) -> f64 {

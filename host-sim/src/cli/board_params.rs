@@ -11,6 +11,7 @@ use std::time::Duration;
 
 use twinrotor_rig::Rig;
 use twinrotor_runtime::Arithmetic;
+use twinrotor_runtime::params::{self, Param, ParamTable};
 
 use super::board_link::{CtrlC, connect};
 use crate::cli::CliError;
@@ -186,8 +187,9 @@ pub fn rig_file(rig: &crate::rig::RigArg) -> Result<(PathBuf, String, Rig), CliE
             "saving the board's parameters needs --rig, the rig file the board was built from",
         ));
     };
-    let original = crate::rig::original_text(crate::rig::read(path)?.kind(), Some(path))?;
-    Ok((path.to_path_buf(), original, crate::rig::read(path)?))
+    let rig = crate::rig::read(path)?;
+    let original = crate::rig::original_text(rig.kind(), Some(path))?;
+    Ok((path.to_path_buf(), original, rig))
 }
 
 /// Write `rig` (read from `path`, text `original`) with the board's `table` in place of its
@@ -242,24 +244,29 @@ fn with_table(rig: &Rig, kind: ControllerId, table: &[BoardParam]) -> Result<Rig
             rig.kind().name()
         )));
     }
+    // The runtime's own layout readers (`params::lqr::gains`, `params::ccpid::gains`) on the
+    // board's values.
+    let mut runtime = ParamTable::new(0);
+    for p in table {
+        if !runtime.push(Param::new(&p.name, &p.unit, p.min, p.max, p.value, p.live)) {
+            return Err(CliError::from(
+                "the board's table has more entries than a table holds",
+            ));
+        }
+    }
+    let not_its = || CliError::from(format!("the board's table is not a {} table", kind.name()));
     // A value the rig file already holds (as the build converts it, `as f32`) keeps its
     // text; a changed one is written as the shortest decimal of the board's `f32`.
-    let value = |index: usize, old: f64| -> Result<f64, CliError> {
-        let p = table
-            .get(index)
-            .ok_or_else(|| CliError::from("the board's table is shorter than its controller's"))?;
-        Ok(decimal(old, p.value))
-    };
     let mut saved = rig.clone();
     match kind {
         ControllerId::Lqr => {
+            let (k, ff_gain) = params::lqr::gains(&runtime).ok_or_else(not_its)?;
             let lqr = saved.lqr.as_mut().ok_or("the rig file has no [lqr]")?;
-            for (row, gains) in lqr.k.iter_mut().enumerate() {
-                for (column, gain) in gains.iter_mut().enumerate() {
-                    *gain = value(6 * row + column, *gain)?;
+            for (row, board) in lqr.k.iter_mut().zip(k) {
+                for (gain, value) in row.iter_mut().zip(board) {
+                    *gain = decimal(*gain, value);
                 }
             }
-            let ff_gain = table.get(12).map(|p| p.value).ok_or("no ff_gain")?;
             let per_factor = rig
                 .trms_params()
                 .ok_or("the rig file has no TRMS plant")?
@@ -270,23 +277,22 @@ fn with_table(rig: &Rig, kind: ControllerId, table: &[BoardParam]) -> Result<Rig
             }
         }
         ControllerId::Ccpid => {
+            let (own, cross) = params::ccpid::gains(&runtime).ok_or_else(not_its)?;
             let c = saved.ccpid.as_mut().ok_or("the rig file has no [ccpid]")?;
-            let paths: [[&mut [f64; 2]; 4]; 2] = [
-                [&mut c.own_kp, &mut c.own_ki, &mut c.own_kd, &mut c.own_tf],
-                [
-                    &mut c.cross_kp,
-                    &mut c.cross_ki,
-                    &mut c.cross_kd,
-                    &mut c.cross_tf,
-                ],
-            ];
-            // Index 4·path + gain, path in own0, own1, cross0, cross1.
-            for (kind_of_path, gains) in paths.into_iter().enumerate() {
-                for (gain, values) in gains.into_iter().enumerate() {
-                    for (axis, slot) in values.iter_mut().enumerate() {
-                        *slot = value(4 * (2 * kind_of_path + axis) + gain, *slot)?;
+            for (axis, (own, cross)) in own.iter().zip(&cross).enumerate() {
+                let set = |slot: &mut [f64; 2], value: f32| {
+                    if let Some(old) = slot.get_mut(axis) {
+                        *old = decimal(*old, value);
                     }
-                }
+                };
+                set(&mut c.own_kp, own.kp);
+                set(&mut c.own_ki, own.ki);
+                set(&mut c.own_kd, own.kd);
+                set(&mut c.own_tf, own.tf);
+                set(&mut c.cross_kp, cross.kp);
+                set(&mut c.cross_ki, cross.ki);
+                set(&mut c.cross_kd, cross.kd);
+                set(&mut c.cross_tf, cross.tf);
             }
         }
         ControllerId::Fuzzy | ControllerId::Dilqr => {

@@ -311,22 +311,13 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
         let t = k as f64 * config.dt;
         let rate = plant.rates(&x);
         let (measurement, r, angle) = measurement_at(first_seq.wrapping_add(k as u32), t, &x);
-        while let Some(Request::Set { index, value }) = schedule.next_request(k) {
-            let notice = params::set(target, index, value)?;
-            if let Notice::Refused { reason, .. } = notice {
-                let name = table.iter().find(|p| p.index == index).map(|p| &p.name);
-                return Err(PilError::Config(format!(
-                    "the firmware refused --set {k}:{}={value}: {}",
-                    name.map_or("?", |n| n.as_str()),
-                    reason.as_str()
-                )));
-            }
-            if let Notice::Accepted { checksum: c, .. } = notice {
-                checksum = c;
-            }
-            console.notice(&notice);
-        }
-        while let Some(request) = console.next_request(k) {
+        // The `--set` schedule's requests first (a refusal ends the run), then the console's
+        // (told of a refusal, like every answer).
+        while let Some((request, scheduled)) = schedule
+            .next_request(k)
+            .map(|r| (r, true))
+            .or_else(|| console.next_request(k).map(|r| (r, false)))
+        {
             let notice = match request {
                 Request::Stop => {
                     periods = k;
@@ -339,8 +330,17 @@ pub fn run_lockstep_into<const N: usize, P: Plant<N>>(
                 Request::Disarm => Notice::Status(target.request(&Message::Disarm)?),
                 Request::Set { index, value } => params::set(target, index, value)?,
             };
-            if let Notice::Accepted { checksum: c, .. } = notice {
-                checksum = c;
+            match (notice, request) {
+                (Notice::Refused { reason, .. }, Request::Set { index, value }) if scheduled => {
+                    let name = table.iter().find(|p| p.index == index).map(|p| &p.name);
+                    return Err(PilError::Config(format!(
+                        "the firmware refused --set {k}:{}={value}: {}",
+                        name.map_or("?", |n| n.as_str()),
+                        reason.as_str()
+                    )));
+                }
+                (Notice::Accepted { checksum: c, .. }, _) => checksum = c,
+                _ => {}
             }
             console.notice(&notice);
         }

@@ -2,6 +2,7 @@
 //! the board): read the board's table, set one entry, and the table as the host keeps it.
 
 use twinrotor_link::Message;
+use twinrotor_runtime::params::Param;
 
 use super::console::{Change, Notice};
 use super::error::PilError;
@@ -38,15 +39,26 @@ impl BoardParam {
                 max,
                 value,
                 live,
-            } => Some(Self {
-                index,
-                name: text(&name),
-                unit: text(&unit),
-                min,
-                max,
-                value,
-                live,
-            }),
+            } => {
+                // The runtime's entry reads its zero-padded name and unit.
+                let entry = Param {
+                    name,
+                    unit,
+                    min,
+                    max,
+                    value,
+                    live,
+                };
+                Some(Self {
+                    index,
+                    name: entry.name().to_string(),
+                    unit: entry.unit().to_string(),
+                    min,
+                    max,
+                    value,
+                    live,
+                })
+            }
             _ => None,
         }
     }
@@ -59,12 +71,6 @@ pub fn from_table(table: &twinrotor_runtime::params::ParamTable) -> Vec<BoardPar
         .zip(table.entries())
         .filter_map(|(index, p)| BoardParam::from_info(&p.info(index)))
         .collect()
-}
-
-/// The text of a zero-padded ASCII field.
-fn text(field: &[u8]) -> String {
-    let end = field.iter().position(|&b| b == 0).unwrap_or(field.len());
-    String::from_utf8_lossy(field.get(..end).unwrap_or_default()).into_owned()
 }
 
 /// The board's whole table: `ParamList{0}`, `{1}`, … until the board refuses an index (its
